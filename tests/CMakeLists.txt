@@ -1,0 +1,3 @@
+# Tests mirror the source folders. tests/support holds the allocation guard linked into every test.
+add_subdirectory(support)
+add_subdirectory(firmware_like)

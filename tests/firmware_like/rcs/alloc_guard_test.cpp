@@ -1,0 +1,56 @@
+// The allocation guard must see the allocations it is meant to catch, or every "zero allocations"
+// assertion elsewhere would pass vacuously.
+#include "tests/support/alloc_guard.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace traverse::test {
+namespace {
+
+// Keeps the optimiser from removing an allocation whose result is otherwise unused.
+void escape(void* p) { asm volatile("" : : "g"(p) : "memory"); }
+
+TEST(AllocGuard, CountsOperatorNew) {
+  AllocationGuard guard;
+  auto p = std::make_unique<std::array<int, 64>>();
+  escape(p.get());
+  EXPECT_GE(guard.count(), 1u);
+}
+
+TEST(AllocGuard, CountsMallocFamily) {
+  AllocationGuard guard;
+  void* a = std::malloc(100);
+  void* b = std::calloc(10, 10);
+  a = std::realloc(a, 1000);
+  void* c = nullptr;
+  ASSERT_EQ(posix_memalign(&c, 64, 128), 0);
+  escape(a);
+  escape(b);
+  escape(c);
+  EXPECT_GE(guard.count(), 4u);
+  std::free(a);
+  std::free(b);
+  std::free(c);
+}
+
+TEST(AllocGuard, CountsGrowingContainers) {
+  std::vector<int> v;
+  const auto n = allocations_in_steady_state(0, 100, [&] { v.push_back(1); });
+  EXPECT_GE(n, 3u);  // geometric growth: at least a few reallocations in 100 pushes
+}
+
+TEST(AllocGuard, ZeroForAllocationFreeWork) {
+  std::array<int, 16> buffer{};
+  int i = 0;
+  const auto n = allocations_in_steady_state(10, 1000, [&] { buffer[i++ % 16] += 1; });
+  EXPECT_EQ(n, 0u);
+}
+
+}  // namespace
+}  // namespace traverse::test
