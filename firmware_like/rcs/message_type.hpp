@@ -3,6 +3,7 @@
 // structs; the catalog of real types lives in firmware_like/msg (DESIGN.md section 4).
 #pragma once
 
+#include <array>
 #include <concepts>
 #include <cstdint>
 #include <type_traits>
@@ -29,5 +30,11 @@ constexpr MessageTypeInfo type_info_of() {
 
 // Type ids 1..99 belong to the kernel (firmware_like/rcs); the message catalog starts at 100.
 constexpr std::uint16_t kFirstCatalogTypeId = 100;
+
+// The name/id/size table for a list of message types, built at compile time.
+template <Message... T>
+constexpr std::array<MessageTypeInfo, sizeof...(T)> type_table() {
+  return {type_info_of<T>()...};
+}
 
 }  // namespace traverse::rcs

@@ -11,9 +11,9 @@
 namespace traverse::rcs {
 
 struct CycleContext {
-  Nanos now = 0;        // scheduled start of this cycle on the executive's clock
-  Nanos period = 0;     // of the rate group
-  Nanos deadline = 0;   // now + period
+  Nanos now = 0;            // scheduled start of this cycle on the executive's clock
+  Nanos period = 0;         // of the rate group
+  Nanos deadline = 0;       // now + period
   std::uint64_t cycle = 0;  // count of this rate group's cycles, from 0
 };
 
@@ -27,11 +27,14 @@ struct CycleStats {
   std::uint32_t deadline_misses = 0;
 
   void record(Nanos elapsed, bool missed_deadline) {
-    if (elapsed < min) min = elapsed;
-    if (elapsed > max) max = elapsed;
+    if (elapsed < min)
+      min = elapsed;
+    if (elapsed > max)
+      max = elapsed;
     total += elapsed;
     ++cycles;
-    if (missed_deadline) ++deadline_misses;
+    if (missed_deadline)
+      ++deadline_misses;
   }
   Nanos mean() const { return cycles == 0 ? 0 : total / static_cast<Nanos>(cycles); }
   Nanos min_or_zero() const { return cycles == 0 ? 0 : min; }

@@ -13,7 +13,13 @@ constexpr Nanos kNanosPerMicro = 1'000;
 constexpr Nanos kNanosPerMilli = 1'000'000;
 constexpr Nanos kNanosPerSecond = 1'000'000'000;
 
-constexpr Nanos period_from_hz(std::int64_t hz) { return kNanosPerSecond / hz; }
-constexpr double to_seconds(Nanos t) { return static_cast<double>(t) / 1e9; }
+// Truncates where hz does not divide 1e9 (3 Hz gives 333333333 ns): fine for a timeout, but a rate
+// group must use rate_group_hz() (executive.hpp), whose releases are exact.
+constexpr Nanos period_from_hz(std::int64_t hz) {
+  return kNanosPerSecond / hz;
+}
+constexpr double to_seconds(Nanos t) {
+  return static_cast<double>(t) / 1e9;
+}
 
 }  // namespace traverse::rcs

@@ -28,9 +28,11 @@ class AllocationGuard {
 // Runs `cycle` warmup times, then counts allocations over `iterations` more runs.
 template <class Fn>
 std::uint64_t allocations_in_steady_state(int warmup, int iterations, Fn&& cycle) {
-  for (int i = 0; i < warmup; ++i) cycle();
+  for (int i = 0; i < warmup; ++i)
+    cycle();
   AllocationGuard guard;
-  for (int i = 0; i < iterations; ++i) cycle();
+  for (int i = 0; i < iterations; ++i)
+    cycle();
   return guard.count();
 }
 

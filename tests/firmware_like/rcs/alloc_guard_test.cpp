@@ -14,7 +14,9 @@ namespace traverse::test {
 namespace {
 
 // Keeps the optimiser from removing an allocation whose result is otherwise unused.
-void escape(void* p) { asm volatile("" : : "g"(p) : "memory"); }
+void escape(void* p) {
+  asm volatile("" : : "g"(p) : "memory");
+}
 
 TEST(AllocGuard, CountsOperatorNew) {
   AllocationGuard guard;

@@ -1,0 +1,13 @@
+// The message catalog: every application message type, by name and id, as config files and the
+// wire know them. Ids start at 100; the kernel's own messages (1..99) are in
+// firmware_like/rcs/kernel_messages.hpp. Add a type here when a module gains one.
+#pragma once
+
+#include "firmware_like/msg/demo_messages.hpp"
+#include "firmware_like/msg/type_list.hpp"
+
+namespace traverse::msg {
+
+using CatalogTypes = TypeList<DemoSample, DemoEstimate, DemoDecision>;
+
+}  // namespace traverse::msg

@@ -1,0 +1,447 @@
+// The channel placement loader: a valid file gives the expected specs, and each kind of mistake
+// stops start-up with the exact file, line and key. Files are written to a temporary folder.
+#include "firmware_like/rcs/channel_config.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace traverse::rcs {
+namespace {
+
+constexpr std::array<MessageTypeInfo, 3> kTypes = {{
+    {"DriveCommand", 120, 24},
+    {"VehicleStatus", 121, 64},
+    {"LocalPose", 130, 48},
+}};
+
+class ChannelConfigTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::temp_directory_path() /
+           ("traverse_channel_config_" + std::string(info->name()) + "_" +
+            std::to_string(static_cast<long long>(::getpid())));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+
+  // Loads text from a file and expects failure; returns the error.
+  ConfigError fail(const std::string& text) {
+    path_ = write("channels.toml", text);
+    ChannelPlacement placement;
+    placement.source_file = "untouched";
+    ConfigError error;
+    EXPECT_FALSE(load_channel_placement(path_, kTypes, placement, error));
+    EXPECT_EQ(placement.source_file, "untouched");  // out is left alone on failure
+    EXPECT_TRUE(placement.channels.empty());
+    EXPECT_EQ(error.file, path_);
+    return error;
+  }
+
+  std::filesystem::path dir_;
+  std::string path_;
+};
+
+constexpr const char* kValid = R"(# Two boards' worth of channels.
+[[channel]]
+name = "drive_command"
+type = "DriveCommand"
+mode = "latest"
+storage = "local"
+
+[[channel]]   # status to the OCU bridge
+name = "vehicle.status"
+type = "VehicleStatus"
+mode = "queued"
+queue = 16
+storage = "udp"
+endpoint = "10.0.0.2:7400"
+
+[[channel]]
+name = "local_pose"
+type = "LocalPose"
+mode = "latest"
+queue = 1
+storage = "shm"
+endpoint = "/traverse.local_pose"
+)";
+
+TEST_F(ChannelConfigTest, ValidFileGivesExpectedSpecs) {
+  const std::string path = write("channels.toml", kValid);
+  ChannelPlacement placement;
+  ConfigError error;
+  ASSERT_TRUE(load_channel_placement(path, kTypes, placement, error)) << error.to_string();
+  EXPECT_EQ(placement.source_file, path);
+  ASSERT_EQ(placement.channels.size(), 3u);
+
+  const ChannelSpec& a = placement.channels[0];
+  EXPECT_EQ(a.name, "drive_command");
+  EXPECT_EQ(a.type_name, "DriveCommand");
+  EXPECT_EQ(a.type_id, 120);
+  EXPECT_EQ(a.message_size, 24u);
+  EXPECT_EQ(a.mode, ChannelMode::kLatest);
+  EXPECT_EQ(a.slots, kDefaultLatestSlots);
+  EXPECT_EQ(a.storage, ChannelStorage::kLocal);
+  EXPECT_EQ(a.endpoint, "");
+  EXPECT_EQ(a.line, 2);
+
+  const ChannelSpec& b = placement.channels[1];
+  EXPECT_EQ(b.name, "vehicle.status");
+  EXPECT_EQ(b.type_name, "VehicleStatus");
+  EXPECT_EQ(b.type_id, 121);
+  EXPECT_EQ(b.message_size, 64u);
+  EXPECT_EQ(b.mode, ChannelMode::kQueued);
+  EXPECT_EQ(b.slots, 16u);
+  EXPECT_EQ(b.storage, ChannelStorage::kUdp);
+  EXPECT_EQ(b.endpoint, "10.0.0.2:7400");
+  EXPECT_EQ(b.line, 8);
+
+  const ChannelSpec& c = placement.channels[2];
+  EXPECT_EQ(c.name, "local_pose");
+  EXPECT_EQ(c.type_id, 130);
+  EXPECT_EQ(c.message_size, 48u);
+  EXPECT_EQ(c.mode, ChannelMode::kLatest);
+  EXPECT_EQ(c.slots, 1u);
+  EXPECT_EQ(c.storage, ChannelStorage::kShm);
+  EXPECT_EQ(c.endpoint, "/traverse.local_pose");
+  EXPECT_EQ(c.line, 16);
+}
+
+TEST_F(ChannelConfigTest, ParseFromTextMatchesFile) {
+  ChannelPlacement placement;
+  ConfigError error;
+  ASSERT_TRUE(parse_channel_placement(kValid, "inline.toml", kTypes, placement, error))
+      << error.to_string();
+  EXPECT_EQ(placement.source_file, "inline.toml");
+  EXPECT_EQ(placement.channels.size(), 3u);
+}
+
+TEST_F(ChannelConfigTest, EmptyFileHasNoChannels) {
+  ChannelPlacement placement;
+  ConfigError error;
+  ASSERT_TRUE(parse_channel_placement("# nothing yet\n", "empty.toml", kTypes, placement, error));
+  EXPECT_TRUE(placement.channels.empty());
+}
+
+TEST_F(ChannelConfigTest, ExampleFileInTheRepositoryLoads) {
+  const std::filesystem::path example =
+      std::filesystem::path(TRAVERSE_SOURCE_DIR) / "config" / "channels.example.toml";
+  constexpr std::array<MessageTypeInfo, 4> kExampleTypes = {{
+      {"DriveCommand", 120, 24},
+      {"VehicleStatus", 121, 64},
+      {"LocalPose", 130, 48},
+      {"Waypoints", 140, 1032},
+  }};
+  ChannelPlacement placement;
+  ConfigError error;
+  ASSERT_TRUE(load_channel_placement(example.string(), kExampleTypes, placement, error))
+      << error.to_string();
+  EXPECT_GE(placement.channels.size(), 3u);
+}
+
+TEST_F(ChannelConfigTest, MissingFile) {
+  const std::string path = (dir_ / "nope.toml").string();
+  ChannelPlacement placement;
+  ConfigError error;
+  ASSERT_FALSE(load_channel_placement(path, kTypes, placement, error));
+  EXPECT_EQ(error.file, path);
+  EXPECT_EQ(error.line, 0);
+  EXPECT_EQ(error.key, "");
+  EXPECT_EQ(error.to_string(), path + ":0:0: cannot open file (No such file or directory)");
+}
+
+TEST_F(ChannelConfigTest, SyntaxError) {
+  const ConfigError e = fail("[[channel]]\nname = \"a\"\ntype = DriveCommand\n");
+  EXPECT_EQ(e.line, 3);
+  EXPECT_GT(e.column, 0);
+  EXPECT_EQ(e.key, "");
+  EXPECT_FALSE(e.reason.empty());
+  EXPECT_EQ(e.to_string().rfind(path_ + ":3:", 0), 0u) << e.to_string();
+}
+
+TEST_F(ChannelConfigTest, DuplicateKeyIsASyntaxError) {
+  const ConfigError e = fail("[[channel]]\nname = \"a\"\nname = \"b\"\n");
+  EXPECT_EQ(e.line, 3);
+}
+
+TEST_F(ChannelConfigTest, UnknownKeyInChannel) {
+  const ConfigError e = fail(
+      "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\n"
+      "storage = \"local\"\nslots = 4\n");
+  EXPECT_EQ(e.line, 6);
+  EXPECT_EQ(e.column, 1);
+  EXPECT_EQ(e.key, "slots");
+  EXPECT_EQ(e.to_string(), path_ +
+                               ":6:1: key 'slots': unknown key (allowed: name, type, mode, queue, "
+                               "storage, endpoint)");
+}
+
+TEST_F(ChannelConfigTest, UnknownKeyReportedIsTheFirstInTheFile) {
+  // "zebra" sorts after "apple" but comes first in the file.
+  const ConfigError e = fail("[[channel]]\nzebra = 1\napple = 2\n");
+  EXPECT_EQ(e.line, 2);
+  EXPECT_EQ(e.key, "zebra");
+}
+
+TEST_F(ChannelConfigTest, UnknownKeyAtTopLevel) {
+  const ConfigError e = fail("version = 1\n[[channel]]\nname = \"a\"\n");
+  EXPECT_EQ(e.line, 1);
+  EXPECT_EQ(e.key, "version");
+  EXPECT_EQ(e.to_string(), path_ + ":1:1: key 'version': unknown key (allowed: channel)");
+}
+
+TEST_F(ChannelConfigTest, MisspelledSectionIsAnUnknownKey) {
+  const ConfigError e = fail("\n[[channels]]\nname = \"a\"\n");
+  EXPECT_EQ(e.line, 2);
+  EXPECT_EQ(e.key, "channels");
+}
+
+TEST_F(ChannelConfigTest, ChannelMustBeAnArrayOfTables) {
+  const ConfigError e = fail("[channel]\nname = \"a\"\n");
+  EXPECT_EQ(e.line, 1);
+  EXPECT_EQ(e.key, "channel");
+  EXPECT_NE(e.reason.find("[[channel]]"), std::string::npos) << e.reason;
+}
+
+TEST_F(ChannelConfigTest, WrongType) {
+  const ConfigError e = fail(
+      "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"queued\"\n"
+      "queue = \"eight\"\nstorage = \"local\"\n");
+  EXPECT_EQ(e.line, 5);
+  EXPECT_EQ(e.column, 9);
+  EXPECT_EQ(e.key, "queue");
+  EXPECT_EQ(e.to_string(), path_ + ":5:9: key 'queue': must be an integer (got string)");
+}
+
+TEST_F(ChannelConfigTest, WrongTypeForName) {
+  const ConfigError e = fail("[[channel]]\nname = 7\n");
+  EXPECT_EQ(e.line, 2);
+  EXPECT_EQ(e.key, "name");
+  EXPECT_EQ(e.reason, "must be a string (got integer)");
+}
+
+TEST_F(ChannelConfigTest, QueueOutOfRange) {
+  for (const char* value : {"0", "4097", "-3"}) {
+    const ConfigError e =
+        fail(std::string("[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"queued\"\n"
+                         "storage = \"local\"\nqueue = ") +
+             value + "\n");
+    EXPECT_EQ(e.line, 6) << value;
+    EXPECT_EQ(e.key, "queue");
+    EXPECT_EQ(e.reason, std::string("must be in 1..4096 (got ") + value + ")");
+  }
+}
+
+TEST_F(ChannelConfigTest, BadModeValue) {
+  const ConfigError e =
+      fail("[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"newest\"\n");
+  EXPECT_EQ(e.line, 4);
+  EXPECT_EQ(e.key, "mode");
+  EXPECT_EQ(e.reason, "must be one of \"latest\", \"queued\" (got \"newest\")");
+}
+
+TEST_F(ChannelConfigTest, BadStorageValue) {
+  const ConfigError e = fail(
+      "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\nstorage = \"tcp\"\n");
+  EXPECT_EQ(e.line, 5);
+  EXPECT_EQ(e.key, "storage");
+  EXPECT_EQ(e.reason, "must be one of \"local\", \"shm\", \"udp\" (got \"tcp\")");
+}
+
+TEST_F(ChannelConfigTest, MissingRequiredKeyPointsAtTheChannel) {
+  const ConfigError e = fail(
+      "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\nstorage = \"local\"\n"
+      "\n[[channel]]\nname = \"b\"\nmode = \"latest\"\nstorage = \"local\"\n");
+  EXPECT_EQ(e.line, 7);
+  EXPECT_EQ(e.key, "type");
+  EXPECT_EQ(e.to_string(), path_ + ":7:1: key 'type': missing required key");
+}
+
+TEST_F(ChannelConfigTest, QueuedNeedsQueue) {
+  const ConfigError e = fail(
+      "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"queued\"\nstorage = "
+      "\"local\"\n");
+  EXPECT_EQ(e.line, 1);
+  EXPECT_EQ(e.key, "queue");
+  EXPECT_EQ(e.reason, "missing required key (a queued channel needs its length)");
+}
+
+TEST_F(ChannelConfigTest, DuplicateChannelNameNamesBothLines) {
+  const ConfigError e = fail(
+      "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\nstorage = \"local\"\n"
+      "[[channel]]\nname = \"b\"\ntype = \"DriveCommand\"\nmode = \"latest\"\nstorage = \"local\"\n"
+      "[[channel]]\ntype = \"LocalPose\"\nname = \"a\"\n");
+  EXPECT_EQ(e.line, 13);
+  EXPECT_EQ(e.key, "name");
+  EXPECT_EQ(e.to_string(),
+            path_ + ":13:8: key 'name': duplicate channel name \"a\" (first declared at line 2)");
+}
+
+TEST_F(ChannelConfigTest, IllFormedChannelName) {
+  for (const char* name : {"Drive", "drive-command", "", "a_name_that_is_far_too_long_to_fit"}) {
+    const ConfigError e = fail(std::string("[[channel]]\nname = \"") + name + "\"\n");
+    EXPECT_EQ(e.line, 2) << name;
+    EXPECT_EQ(e.key, "name");
+    EXPECT_EQ(e.reason,
+              std::string("must be 1..31 characters of [a-z0-9_.] (got \"") + name + "\")");
+  }
+  // 31 characters is the limit, and fine.
+  ChannelPlacement placement;
+  ConfigError error;
+  EXPECT_TRUE(parse_channel_placement(
+      "[[channel]]\nname = \"abcdefghijklmnopqrstuvwxyz01234\"\ntype = \"LocalPose\"\n"
+      "mode = \"latest\"\nstorage = \"local\"\n",
+      "x.toml", kTypes, placement, error))
+      << error.to_string();
+}
+
+TEST_F(ChannelConfigTest, UnknownMessageTypeListsKnownOnes) {
+  const ConfigError e = fail("[[channel]]\nname = \"a\"\ntype = \"DriveComand\"\n");
+  EXPECT_EQ(e.line, 3);
+  EXPECT_EQ(e.key, "type");
+  EXPECT_EQ(e.reason,
+            "unknown message type \"DriveComand\" (known: DriveCommand, VehicleStatus, LocalPose)");
+}
+
+TEST_F(ChannelConfigTest, EndpointMissingForShmAndUdp) {
+  for (const char* storage : {"shm", "udp"}) {
+    const ConfigError e =
+        fail(std::string("[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\n"
+                         "storage = \"") +
+             storage + "\"\n");
+    EXPECT_EQ(e.line, 1) << storage;
+    EXPECT_EQ(e.key, "endpoint");
+    EXPECT_EQ(e.reason,
+              std::string("missing required key (storage \"") + storage + "\" needs an endpoint)");
+  }
+}
+
+TEST_F(ChannelConfigTest, EndpointNotAllowedForLocal) {
+  const ConfigError e = fail(
+      "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\n"
+      "storage = \"local\"\nendpoint = \"/x\"\n");
+  EXPECT_EQ(e.line, 6);
+  EXPECT_EQ(e.key, "endpoint");
+  EXPECT_EQ(e.reason, "not allowed for storage \"local\"");
+}
+
+TEST_F(ChannelConfigTest, IllFormedShmEndpoint) {
+  for (const char* endpoint : {"traverse.drive", "/", "/a/b", "/sp ace"}) {
+    const ConfigError e =
+        fail(std::string("[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\n"
+                         "storage = \"shm\"\nendpoint = \"") +
+             endpoint + "\"\n");
+    EXPECT_EQ(e.line, 6) << endpoint;
+    EXPECT_EQ(e.key, "endpoint");
+    EXPECT_NE(e.reason.find("shm segment name"), std::string::npos) << e.reason;
+  }
+}
+
+TEST_F(ChannelConfigTest, IllFormedUdpEndpoint) {
+  for (const char* endpoint : {"10.0.0.2", "10.0.0.2:", ":7400", "10.0.0.2:0", "10.0.0.2:65536",
+                               "10.0.0.2:74x0", "host name:80", "10.0.0.2:07400"}) {
+    const ConfigError e =
+        fail(std::string("[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\n"
+                         "storage = \"udp\"\nendpoint = \"") +
+             endpoint + "\"\n");
+    EXPECT_EQ(e.line, 6) << endpoint;
+    EXPECT_EQ(e.key, "endpoint");
+    EXPECT_EQ(e.reason,
+              std::string("udp endpoint must be \"host:port\" with port 1..65535 (got \"") +
+                  endpoint + "\")");
+  }
+  ChannelPlacement placement;
+  ConfigError error;
+  EXPECT_TRUE(parse_channel_placement(
+      "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\n"
+      "storage = \"udp\"\nendpoint = \"ocu-laptop.local:65535\"\n",
+      "x.toml", kTypes, placement, error))
+      << error.to_string();
+}
+
+// The reusable table helpers, as the vehicle and course loaders will use them.
+TEST(ConfigTable, HelpersReadAndCheckValues) {
+  ConfigDocument doc;
+  ConfigError error;
+  ASSERT_TRUE(
+      doc.parse("speed = 1\nwidth = 0.75\nenabled = true\nname = \"lagr\"\ncount = 5000000000\n"
+                "[limits]\nmax = 3\n",
+                "vehicle.toml", error))
+      << error.to_string();
+  const ConfigTable root = doc.root();
+  constexpr std::string_view kAllowed[] = {"speed", "width", "enabled", "name", "count", "limits"};
+  EXPECT_TRUE(root.check_keys(kAllowed, error));
+
+  double speed = 0;
+  EXPECT_TRUE(root.required_number("speed", 0.0, 2.0, speed, error));
+  EXPECT_EQ(speed, 1.0);
+  double width = 0;
+  EXPECT_FALSE(root.required_number("width", 0.0, 0.5, width, error));
+  EXPECT_EQ(error.reason, "must be in 0..0.5 (got 0.75)");
+  EXPECT_EQ(error.line, 2);
+  double absent = 9.5;
+  EXPECT_TRUE(root.optional_number("absent", 0.0, 10.0, absent, error));
+  EXPECT_EQ(absent, 9.5);
+
+  bool enabled = false;
+  EXPECT_TRUE(root.required_bool("enabled", enabled, error));
+  EXPECT_TRUE(enabled);
+  EXPECT_FALSE(root.required_bool("name", enabled, error));
+  EXPECT_EQ(error.reason, "must be true or false (got string)");
+
+  std::int64_t count = 0;
+  EXPECT_TRUE(root.required_integer<std::int64_t>("count", 0, 10'000'000'000, count, error));
+  EXPECT_EQ(count, 5'000'000'000);
+  std::uint16_t small = 7;
+  EXPECT_FALSE(root.optional_integer<std::uint16_t>("count", 0, 65535, small, error));
+  EXPECT_EQ(small, 7);
+  EXPECT_EQ(error.line, 5);
+
+  ConfigTable limits;
+  ASSERT_TRUE(root.required_table("limits", limits, error));
+  EXPECT_EQ(limits.line(), 6);
+  int max = 0;
+  EXPECT_TRUE(limits.required_integer<int>("max", 1, 10, max, error));
+  EXPECT_EQ(max, 3);
+  EXPECT_FALSE(root.required_table("missing", limits, error));
+  EXPECT_EQ(error.key, "missing");
+
+  constexpr std::string_view kTooFew[] = {"speed"};
+  EXPECT_FALSE(root.check_keys(kTooFew, error));
+  EXPECT_EQ(error.key, "width");
+  EXPECT_EQ(error.line, 2);
+}
+
+TEST(ConfigTable, DocumentSurvivesAMove) {
+  ConfigDocument first;
+  ConfigError error;
+  ASSERT_TRUE(first.parse("a = 1\n", "moved.toml", error));
+  ConfigDocument second = std::move(first);
+  const ConfigTable root = second.root();
+  EXPECT_EQ(root.file(), "moved.toml");
+  EXPECT_EQ(second.source_name(), "moved.toml");
+  int a = 0;
+  EXPECT_TRUE(root.required_integer<int>("a", 0, 5, a, error));
+  EXPECT_EQ(a, 1);
+}
+
+TEST(ConfigError, ToStringWithoutKey) {
+  const ConfigError e{"f.toml", 3, 7, "", "unexpected character"};
+  EXPECT_EQ(e.to_string(), "f.toml:3:7: unexpected character");
+  const ConfigError k{"f.toml", 4, 1, "queue", "must be an integer (got string)"};
+  EXPECT_EQ(k.to_string(), "f.toml:4:1: key 'queue': must be an integer (got string)");
+}
+
+}  // namespace
+}  // namespace traverse::rcs

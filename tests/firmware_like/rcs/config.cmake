@@ -1,0 +1,9 @@
+# Tests for the channel placement loader, CRC-32C and the wire encoding.
+traverse_add_test(channel_config_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/channel_config_test.cpp
+                  LIBS traverse_rcs_config TIMEOUT 60)
+traverse_add_test(crc32c_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/crc32c_test.cpp
+                  LIBS traverse_rcs_wire TIMEOUT 60)
+traverse_add_test(wire_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/wire_test.cpp
+                  LIBS traverse_rcs_wire TIMEOUT 120)
+# The example placement file in config/ is loaded as a test, so it cannot rot.
+target_compile_definitions(channel_config_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

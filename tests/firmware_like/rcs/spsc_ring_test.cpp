@@ -1,0 +1,170 @@
+// SpscRing on one thread: known answers, element lifetime, a long random sequence against
+// std::deque (wrapping the counters many times over), and zero allocations for push and pop.
+// The two-thread behaviour is in spsc_ring_threads_test.cpp.
+#include "firmware_like/rcs/spsc_ring.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <random>
+
+#include "tests/support/alloc_guard.hpp"
+
+namespace traverse::rcs {
+namespace {
+
+// Counts live objects and marks each one, so destroying a dead or never-built object, or using a
+// destroyed one, is counted as an error. No default constructor on purpose.
+class Tracked {
+ public:
+  explicit Tracked(int v) : value_(v) { ++live; }
+  Tracked(const Tracked& o) : value_(o.get()) { ++live; }
+  Tracked& operator=(const Tracked& o) {
+    check();
+    value_ = o.get();
+    return *this;
+  }
+  ~Tracked() {
+    check();
+    magic_ = 0xDEADu;  // volatile: the store survives the end of the lifetime
+    --live;
+  }
+  int get() const {
+    check();
+    return value_;
+  }
+
+  static inline int live = 0;
+  static inline int errors = 0;
+  static void reset() { live = errors = 0; }
+
+ private:
+  static constexpr std::uint32_t kAlive = 0xA11CE5u;
+  void check() const {
+    if (magic_ != kAlive)
+      ++errors;
+  }
+  int value_;
+  volatile std::uint32_t magic_ = kAlive;
+};
+
+static_assert(SpscRing<int, 8>::capacity() == 8);
+static_assert(alignof(SpscRing<char, 2>) >= kCacheLineBytes);
+// Producer line, consumer line, then the slots: the indices never share a line.
+static_assert(sizeof(SpscRing<char, 2>) >= 3 * kCacheLineBytes);
+
+TEST(SpscRing, UsesAllSlotsInFifoOrder) {
+  SpscRing<int, 4> q;
+  EXPECT_EQ(q.size_approx(), 0u);
+  EXPECT_TRUE(q.empty_approx());
+  for (int i = 1; i <= 4; ++i)
+    EXPECT_TRUE(q.try_push(i));
+  EXPECT_FALSE(q.try_push(5));  // full at N, not N - 1
+  EXPECT_EQ(q.size_approx(), 4u);
+  int out = 0;
+  EXPECT_TRUE(q.try_pop(out));
+  EXPECT_EQ(out, 1);
+  EXPECT_TRUE(q.try_push(5));
+  for (int want = 2; want <= 5; ++want) {
+    ASSERT_TRUE(q.try_pop(out));
+    EXPECT_EQ(out, want);
+  }
+  out = 77;
+  EXPECT_FALSE(q.try_pop(out));
+  EXPECT_EQ(out, 77);  // untouched when empty
+}
+
+TEST(SpscRing, HoldsMoveOnlyTypes) {
+  SpscRing<std::unique_ptr<int>, 2> q;
+  EXPECT_TRUE(q.try_push(std::make_unique<int>(3)));
+  EXPECT_TRUE(q.try_emplace(new int(4)));
+  std::unique_ptr<int> out;
+  ASSERT_TRUE(q.try_pop(out));
+  EXPECT_EQ(*out, 3);
+  ASSERT_TRUE(q.try_pop(out));
+  EXPECT_EQ(*out, 4);
+}
+
+TEST(SpscRing, RunsEveryDestructorOnce) {
+  Tracked::reset();
+  {
+    SpscRing<Tracked, 8> q;
+    for (int i = 0; i < 8; ++i)
+      EXPECT_TRUE(q.try_emplace(i));
+    EXPECT_FALSE(q.try_emplace(8));  // refused: nothing built
+    EXPECT_EQ(Tracked::live, 8);
+    Tracked out(-1);
+    for (int i = 0; i < 3; ++i)
+      ASSERT_TRUE(q.try_pop(out));
+    EXPECT_EQ(out.get(), 2);
+    EXPECT_EQ(Tracked::live, 6);  // five queued plus `out`
+  }
+  EXPECT_EQ(Tracked::live, 0);  // the ring destroyed the five never popped
+  EXPECT_EQ(Tracked::errors, 0);
+}
+
+TEST(SpscRing, MatchesStdDequeOverLongRandomSequence) {
+  Tracked::reset();
+  {
+    constexpr std::size_t kN = 16;
+    std::mt19937 rng(424242u);
+    SpscRing<Tracked, kN> q;
+    std::deque<int> ref;
+    for (int step = 0; step < 100'000; ++step) {
+      // Phases biased to push or to pop, so the ring runs both full and empty.
+      const bool push_phase = (step / 500) % 2 == 0;
+      const bool push = (rng() % 100) < (push_phase ? 70u : 30u);
+      if (push) {
+        const int v = static_cast<int>(rng() % 100'000);
+        const bool ok = (rng() % 2) ? q.try_push(Tracked(v)) : q.try_emplace(v);
+        ASSERT_EQ(ok, ref.size() < kN) << "step " << step;
+        if (ok)
+          ref.push_back(v);
+      } else {
+        Tracked out(-7);
+        const bool ok = q.try_pop(out);
+        ASSERT_EQ(ok, !ref.empty()) << "step " << step;
+        if (ok) {
+          ASSERT_EQ(out.get(), ref.front());
+          ref.pop_front();
+        } else {
+          ASSERT_EQ(out.get(), -7);
+        }
+      }
+      ASSERT_EQ(q.size_approx(), ref.size());
+      ASSERT_EQ(Tracked::live, static_cast<int>(ref.size()));
+    }
+    // Drain and compare the full remaining contents.
+    Tracked out(0);
+    while (!ref.empty()) {
+      ASSERT_TRUE(q.try_pop(out));
+      ASSERT_EQ(out.get(), ref.front());
+      ref.pop_front();
+    }
+    EXPECT_FALSE(q.try_pop(out));
+  }
+  EXPECT_EQ(Tracked::live, 0);
+  EXPECT_EQ(Tracked::errors, 0);
+}
+
+TEST(SpscRing, NoAllocationInSteadyState) {
+  using test::allocations_in_steady_state;
+  SpscRing<Tracked, 32> q;
+  Tracked out(0);
+  int n = 0;
+  EXPECT_EQ(allocations_in_steady_state(10, 1000,
+                                        [&] {
+                                          while (q.try_emplace(n++)) {
+                                          }
+                                          q.try_push(out);  // full
+                                          while (q.try_pop(out)) {
+                                          }
+                                          (void)q.size_approx();
+                                        }),
+            0u);
+}
+
+}  // namespace
+}  // namespace traverse::rcs
