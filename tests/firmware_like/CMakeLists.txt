@@ -1,1 +1,2 @@
 add_subdirectory(rcs)
+add_subdirectory(boards)

@@ -3,12 +3,11 @@
 #include "firmware_like/rcs/channel_config.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <array>
-#include <filesystem>
-#include <fstream>
 #include <string>
+
+#include "tests/support/temp_dir.hpp"
 
 namespace traverse::rcs {
 namespace {
@@ -21,19 +20,8 @@ constexpr std::array<MessageTypeInfo, 3> kTypes = {{
 
 class ChannelConfigTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() /
-           ("traverse_channel_config_" + std::string(info->name()) + "_" +
-            std::to_string(static_cast<long long>(::getpid())));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
   std::string write(const std::string& name, const std::string& text) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
+    return dir_.write(name, text);
   }
 
   // Loads text from a file and expects failure; returns the error.
@@ -49,7 +37,7 @@ class ChannelConfigTest : public ::testing::Test {
     return error;
   }
 
-  std::filesystem::path dir_;
+  test::TempDir dir_;
   std::string path_;
 };
 
@@ -151,7 +139,7 @@ TEST_F(ChannelConfigTest, ExampleFileInTheRepositoryLoads) {
 }
 
 TEST_F(ChannelConfigTest, MissingFile) {
-  const std::string path = (dir_ / "nope.toml").string();
+  const std::string path = (dir_.path() / "nope.toml").string();
   ChannelPlacement placement;
   ConfigError error;
   ASSERT_FALSE(load_channel_placement(path, kTypes, placement, error));
