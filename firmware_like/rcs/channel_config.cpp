@@ -152,6 +152,17 @@ const toml::table& table_of(const void* p) {
   return p != nullptr ? *static_cast<const toml::table*>(p) : empty_table();
 }
 
+// The value of `key`, or null when absent. An absent required key sets `error` and `ok` false;
+// an absent optional key leaves `ok` true, so callers end with `if (!node) return ok;`.
+const toml::node* find_value(const ConfigTable& table, const void* p, std::string_view key,
+                             bool required, bool& ok, ConfigError& error) {
+  const toml::node* node = table_of(p).get(key);
+  ok = node != nullptr || !required;
+  if (!ok)
+    error = table.error_at(key, "missing required key");
+  return node;
+}
+
 }  // namespace
 
 int ConfigTable::line() const {
@@ -205,13 +216,10 @@ bool ConfigTable::check_keys(std::span<const std::string_view> allowed, ConfigEr
 
 bool ConfigTable::string(std::string_view key, bool required, std::string& out,
                          ConfigError& error) const {
-  const toml::node* node = table_of(table_).get(key);
-  if (node == nullptr) {
-    if (!required)
-      return true;
-    error = error_at(key, "missing required key");
-    return false;
-  }
+  bool ok = true;
+  const toml::node* node = find_value(*this, table_, key, required, ok, error);
+  if (node == nullptr)
+    return ok;
   const auto* value = node->as_string();
   if (value == nullptr) {
     error = error_at(key, std::string("must be a string (got ") + type_name(*node) + ")");
@@ -232,13 +240,10 @@ bool ConfigTable::optional_string(std::string_view key, std::string& out,
 
 bool ConfigTable::integer(std::string_view key, bool required, std::int64_t min, std::int64_t max,
                           std::int64_t& out, ConfigError& error) const {
-  const toml::node* node = table_of(table_).get(key);
-  if (node == nullptr) {
-    if (!required)
-      return true;
-    error = error_at(key, "missing required key");
-    return false;
-  }
+  bool ok = true;
+  const toml::node* node = find_value(*this, table_, key, required, ok, error);
+  if (node == nullptr)
+    return ok;
   const auto* value = node->as_integer();
   if (value == nullptr) {
     error = error_at(key, std::string("must be an integer (got ") + type_name(*node) + ")");
@@ -256,13 +261,10 @@ bool ConfigTable::integer(std::string_view key, bool required, std::int64_t min,
 
 bool ConfigTable::number(std::string_view key, bool required, double min, double max, double& out,
                          ConfigError& error) const {
-  const toml::node* node = table_of(table_).get(key);
-  if (node == nullptr) {
-    if (!required)
-      return true;
-    error = error_at(key, "missing required key");
-    return false;
-  }
+  bool ok = true;
+  const toml::node* node = find_value(*this, table_, key, required, ok, error);
+  if (node == nullptr)
+    return ok;
   double v = 0.0;
   if (const auto* f = node->as_floating_point()) {
     v = f->get();
@@ -293,13 +295,10 @@ bool ConfigTable::optional_number(std::string_view key, double min, double max, 
 
 bool ConfigTable::boolean(std::string_view key, bool required, bool& out,
                           ConfigError& error) const {
-  const toml::node* node = table_of(table_).get(key);
-  if (node == nullptr) {
-    if (!required)
-      return true;
-    error = error_at(key, "missing required key");
-    return false;
-  }
+  bool ok = true;
+  const toml::node* node = find_value(*this, table_, key, required, ok, error);
+  if (node == nullptr)
+    return ok;
   const auto* value = node->as_boolean();
   if (value == nullptr) {
     error = error_at(key, std::string("must be true or false (got ") + type_name(*node) + ")");
@@ -319,13 +318,9 @@ bool ConfigTable::optional_bool(std::string_view key, bool& out, ConfigError& er
 bool ConfigTable::choice(std::string_view key, bool required,
                          std::span<const std::string_view> choices, std::size_t& index,
                          ConfigError& error) const {
-  if (!has(key)) {
-    if (!required)
-      return true;
-    error = error_at(key, "missing required key");
-    return false;
-  }
   std::string text;
+  if (!has(key) && !required)
+    return true;
   if (!string(key, true, text, error))
     return false;
   for (std::size_t i = 0; i < choices.size(); ++i) {

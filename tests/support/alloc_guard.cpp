@@ -2,6 +2,8 @@
 // lock, and every thread's allocations count.
 #include "tests/support/alloc_guard.hpp"
 
+#include <Eigen/Core>
+
 #include <atomic>
 #include <cerrno>
 #include <cstddef>
@@ -21,6 +23,11 @@ std::uint64_t allocation_count() {
 }
 bool allocation_counting_active() {
   return true;
+}
+bool set_eigen_malloc_allowed(bool allowed) {
+  const bool was = Eigen::internal::is_malloc_allowed();
+  Eigen::internal::set_is_malloc_allowed(allowed);
+  return was;
 }
 }  // namespace traverse::test
 

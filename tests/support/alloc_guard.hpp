@@ -25,15 +25,23 @@ class AllocationGuard {
   std::uint64_t start_;
 };
 
-// Runs `cycle` warmup times, then counts allocations over `iterations` more runs.
+// Eigen's own check (EIGEN_RUNTIME_NO_MALLOC): while disallowed, any Eigen heap allocation fails
+// an assertion naming it, which points straight at the offending expression. Returns the old value.
+bool set_eigen_malloc_allowed(bool allowed);
+
+// Runs `cycle` warmup times, then counts allocations over `iterations` more runs, with Eigen's
+// heap allocations disallowed meanwhile.
 template <class Fn>
 std::uint64_t allocations_in_steady_state(int warmup, int iterations, Fn&& cycle) {
   for (int i = 0; i < warmup; ++i)
     cycle();
+  const bool eigen_was_allowed = set_eigen_malloc_allowed(false);
   AllocationGuard guard;
   for (int i = 0; i < iterations; ++i)
     cycle();
-  return guard.count();
+  const std::uint64_t count = guard.count();
+  set_eigen_malloc_allowed(eigen_was_allowed);
+  return count;
 }
 
 // True when the guard counts allocations in this build (a self-test checks it really does).

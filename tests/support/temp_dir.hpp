@@ -41,6 +41,8 @@ class TempDir {
 };
 
 // A name unique to this process, for shared-memory segments and the like.
-inline std::string unique_suffix() { return "." + std::to_string(static_cast<long long>(::getpid())); }
+inline std::string unique_suffix() {
+  return "." + std::to_string(static_cast<long long>(::getpid()));
+}
 
 }  // namespace traverse::test

@@ -66,7 +66,8 @@ TEST(DemoBoard, DataFlowsWithoutLossInLockstep) {
   auto board = make_board();
   board->start_lockstep();
   // 50 + 10 + 5 Hz with distinct offsets: 65 steps a second.
-  for (int i = 0; i < 65 * 10; ++i) board->step();
+  for (int i = 0; i < 65 * 10; ++i)
+    board->step();
   const msg::DemoEstimate estimate = board->estimate();
   // Samples from the first 10 s, less the ones after the filter's last cycle.
   EXPECT_GE(estimate.samples_used, 490u);
@@ -80,7 +81,8 @@ TEST(DemoBoard, DataFlowsWithoutLossInLockstep) {
 TEST(DemoBoard, StartAndStopFlowThroughTheSupervisor) {
   auto board = make_board();
   board->start_lockstep();
-  for (int i = 0; i < 65; ++i) board->step();
+  for (int i = 0; i < 65; ++i)
+    board->step();
   rcs::HierarchyStatus h = board->read_hierarchy();
   ASSERT_EQ(h.count, 4u);
   EXPECT_STREQ(h.entries[0].name, "supervisor");
@@ -93,7 +95,8 @@ TEST(DemoBoard, StartAndStopFlowThroughTheSupervisor) {
   }
 
   board->send_to_supervisor(rcs::CommandVerb::kStop);
-  for (int i = 0; i < 65; ++i) board->step();
+  for (int i = 0; i < 65; ++i)
+    board->step();
   h = board->read_hierarchy();
   for (std::uint32_t i = 0; i < h.count; ++i) {
     EXPECT_EQ(h.entries[i].state, rcs::NodeState::kDone) << h.entries[i].name;
@@ -115,7 +118,8 @@ TEST(DemoBoard, WholeBoardCyclesAllocateNothing) {
 TEST(DemoBoard, WatchAttachesToTheRunningBoardsSharedMemory) {
   auto board = make_board();
   board->start_lockstep();
-  for (int i = 0; i < 65; ++i) board->step();
+  for (int i = 0; i < 65; ++i)
+    board->step();
   WatchCommandOptions watch;
   watch.config = kConfig;
   watch.instance = test::unique_suffix().substr(1);
@@ -138,7 +142,8 @@ TEST(DemoBoard, WatchWithoutARunningBoardSaysSo) {
       << err.str();
 }
 
-// --- config mistakes, as `traverse demo` reports them ---------------------------------------------
+// --- config mistakes, as `traverse demo` reports them
+// ---------------------------------------------
 
 class DemoConfigMistakes : public ::testing::Test {
  protected:

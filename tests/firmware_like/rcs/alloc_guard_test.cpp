@@ -3,6 +3,7 @@
 #include "tests/support/alloc_guard.hpp"
 
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 
 #include <array>
 #include <cstdlib>
@@ -53,6 +54,35 @@ TEST(AllocGuard, ZeroForAllocationFreeWork) {
   const auto n = allocations_in_steady_state(10, 1000, [&] { buffer[i++ % 16] += 1; });
   EXPECT_EQ(n, 0u);
 }
+
+TEST(AllocGuard, CountsEigenAllocations) {
+  AllocationGuard guard;
+  Eigen::MatrixXd m = Eigen::MatrixXd::Identity(10, 10);
+  escape(m.data());
+  EXPECT_GE(guard.count(), 1u);
+}
+
+TEST(AllocGuard, FixedSizeEigenAllocatesNothing) {
+  Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Identity();
+  Eigen::Matrix<double, 6, 1> x = Eigen::Matrix<double, 6, 1>::Ones();
+  const auto n = allocations_in_steady_state(1, 100, [&] {
+    x = a * x;
+    escape(x.data());
+  });
+  EXPECT_EQ(n, 0u);
+}
+
+#ifndef NDEBUG
+// Eigen's check is an assertion, so it exists only where assertions do.
+TEST(AllocGuardDeathTest, EigenHeapAllocationInSteadyStateAsserts) {
+  EXPECT_DEATH(allocations_in_steady_state(0, 1,
+                                           [] {
+                                             Eigen::MatrixXd m(8, 8);
+                                             escape(m.data());
+                                           }),
+               "heap allocation is forbidden");
+}
+#endif
 
 }  // namespace
 }  // namespace traverse::test

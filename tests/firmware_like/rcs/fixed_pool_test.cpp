@@ -12,44 +12,13 @@
 #include <vector>
 
 #include "tests/support/alloc_guard.hpp"
+#include "tests/support/tracked.hpp"
 
 namespace traverse::rcs {
 namespace {
 
-// Counts live objects and marks each one, so destroying a dead or never-built object, or using a
-// destroyed one, is counted as an error. No default constructor on purpose.
-class Tracked {
- public:
-  Tracked(int a, int b) : value_(a * 1000 + b) { ++live; }
-  Tracked(const Tracked&) = delete;
-  Tracked& operator=(const Tracked&) = delete;
-  ~Tracked() {
-    check();
-    magic_ = 0xDEADu;  // volatile: the store survives the end of the lifetime
-    --live;
-  }
-  int get() const {
-    check();
-    return value_;
-  }
-  void set(int v) {
-    check();
-    value_ = v;
-  }
-
-  static inline int live = 0;
-  static inline int errors = 0;
-  static void reset() { live = errors = 0; }
-
- private:
-  static constexpr std::uint32_t kAlive = 0xA11CE5u;
-  void check() const {
-    if (magic_ != kAlive)
-      ++errors;
-  }
-  int value_;
-  volatile std::uint32_t magic_ = kAlive;
-};
+// The pool builds elements in place, so its elements need never be copied or moved.
+using Tracked = test::PinnedTracked;
 
 static_assert(std::is_same_v<FixedPool<int, 100>::Index, std::uint16_t>);
 static_assert(std::is_same_v<FixedPool<char, 70'000>::Index, std::uint32_t>);
@@ -77,18 +46,18 @@ TEST(FixedPool, AcquiresUntilExhaustedThenReportsIt) {
     EXPECT_EQ(none.error, PoolError::kExhausted);
     EXPECT_EQ(none.ptr, nullptr);
     EXPECT_EQ(none.index, (FixedPool<Tracked, 4>::kNoIndex));
-    EXPECT_EQ(Tracked::live, 4);  // the refused acquire built nothing
+    EXPECT_EQ(Tracked::live(), 4);  // the refused acquire built nothing
 
     EXPECT_EQ(pool.release(p[1]), PoolError::kNone);
-    EXPECT_EQ(Tracked::live, 3);
+    EXPECT_EQ(Tracked::live(), 3);
     EXPECT_EQ(pool.available(), 1u);
     const auto again = pool.acquire(5, 5);
     ASSERT_TRUE(again);
     EXPECT_EQ(again.ptr, p[1]);  // the freed slot is reused
     EXPECT_EQ(again.index, 1);
   }
-  EXPECT_EQ(Tracked::live, 0);  // the pool destroyed what was still live
-  EXPECT_EQ(Tracked::errors, 0);
+  EXPECT_EQ(Tracked::live(), 0);  // the pool destroyed what was still live
+  EXPECT_EQ(Tracked::errors(), 0);
 }
 
 TEST(FixedPool, RefusesForeignInteriorAndDoubleFrees) {
@@ -114,9 +83,9 @@ TEST(FixedPool, RefusesForeignInteriorAndDoubleFrees) {
   EXPECT_EQ(pool.release(a), PoolError::kNotInUse);  // double free: refused, nothing destroyed
   EXPECT_EQ(pool.release_at(0), PoolError::kNotInUse);
   EXPECT_EQ(pool.in_use(), 1u);
-  EXPECT_EQ(Tracked::live, 3);  // b, foreign, local
+  EXPECT_EQ(Tracked::live(), 3);  // b, foreign, local
   EXPECT_EQ(b->get(), 2002);
-  EXPECT_EQ(Tracked::errors, 0);
+  EXPECT_EQ(Tracked::errors(), 0);
   EXPECT_STREQ(to_string(PoolError::kNotInUse), "not in use");
 }
 
@@ -199,7 +168,7 @@ TEST(FixedPool, MatchesStdSetOverLongRandomSequence) {
       }
       ASSERT_EQ(pool.in_use(), live.size()) << "step " << step;
       ASSERT_EQ(pool.available(), kN - live.size());
-      ASSERT_EQ(Tracked::live, static_cast<int>(live.size()) + 1);
+      ASSERT_EQ(Tracked::live(), static_cast<int>(live.size()) + 1);
       if (step % 8 == 0 || step > 99'000) {
         for (Tracked* p : live) {
           ASSERT_EQ(p->get(), expected[p]);
@@ -210,8 +179,8 @@ TEST(FixedPool, MatchesStdSetOverLongRandomSequence) {
     }
     EXPECT_EQ(ever.size(), kN);  // every slot was used, none outside the pool
   }
-  EXPECT_EQ(Tracked::live, 0);
-  EXPECT_EQ(Tracked::errors, 0);
+  EXPECT_EQ(Tracked::live(), 0);
+  EXPECT_EQ(Tracked::errors(), 0);
 }
 
 TEST(FixedPool, NoAllocationInSteadyState) {

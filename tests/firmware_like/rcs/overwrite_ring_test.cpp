@@ -11,54 +11,12 @@
 #include <vector>
 
 #include "tests/support/alloc_guard.hpp"
+#include "tests/support/tracked.hpp"
 
 namespace traverse::rcs {
 namespace {
 
-// Counts live objects and marks each one, so destroying a dead or never-built object, or using a
-// destroyed one, is counted as an error. No default constructor on purpose.
-class Tracked {
- public:
-  explicit Tracked(int v) : value_(v) { ++live; }
-  Tracked(const Tracked& o) : value_(o.get()) { ++live; }
-  Tracked(Tracked&& o) noexcept : value_(o.get()) {
-    o.value_ = -1;
-    ++live;
-  }
-  Tracked& operator=(const Tracked& o) {
-    check();
-    value_ = o.get();
-    return *this;
-  }
-  Tracked& operator=(Tracked&& o) noexcept {
-    check();
-    value_ = o.get();
-    o.value_ = -1;
-    return *this;
-  }
-  ~Tracked() {
-    check();
-    magic_ = 0xDEADu;  // volatile: the store survives the end of the lifetime
-    --live;
-  }
-  int get() const {
-    check();
-    return value_;
-  }
-
-  static inline int live = 0;
-  static inline int errors = 0;
-  static void reset() { live = errors = 0; }
-
- private:
-  static constexpr std::uint32_t kAlive = 0xA11CE5u;
-  void check() const {
-    if (magic_ != kAlive)
-      ++errors;
-  }
-  int value_;
-  volatile std::uint32_t magic_ = kAlive;
-};
+using test::Tracked;
 
 template <std::size_t N>
 std::vector<int> contents(const OverwriteRing<Tracked, N>& r) {
@@ -110,8 +68,8 @@ TEST(OverwriteRing, PushingItsOwnOldestElementIsSafe) {
     EXPECT_TRUE(r.push(r.front()));  // the argument is the element being dropped
     EXPECT_EQ(contents(r), (std::vector<int>{20, 30, 10}));
   }
-  EXPECT_EQ(Tracked::live, 0);
-  EXPECT_EQ(Tracked::errors, 0);
+  EXPECT_EQ(Tracked::live(), 0);
+  EXPECT_EQ(Tracked::errors(), 0);
 }
 
 TEST(OverwriteRing, RunsEveryDestructorOnce) {
@@ -120,12 +78,12 @@ TEST(OverwriteRing, RunsEveryDestructorOnce) {
     OverwriteRing<Tracked, 5> r;
     for (int i = 0; i < 12; ++i)
       r.emplace(i);
-    EXPECT_EQ(Tracked::live, 5);
+    EXPECT_EQ(Tracked::live(), 5);
     EXPECT_EQ(r.overwritten(), 7u);
     Tracked out(0);
     EXPECT_TRUE(r.pop_front(out));
     EXPECT_EQ(out.get(), 7);
-    EXPECT_EQ(Tracked::live, 5);  // four in the ring plus `out`
+    EXPECT_EQ(Tracked::live(), 5);  // four in the ring plus `out`
     OverwriteRing<Tracked, 5> copy(r);
     EXPECT_EQ(contents(copy), (std::vector<int>{8, 9, 10, 11}));
     EXPECT_EQ(copy.overwritten(), 7u);
@@ -133,10 +91,10 @@ TEST(OverwriteRing, RunsEveryDestructorOnce) {
     copy.emplace(13);  // the copy wraps independently
     r = copy;
     EXPECT_EQ(contents(r), (std::vector<int>{9, 10, 11, 12, 13}));
-    EXPECT_EQ(Tracked::live, 11);
+    EXPECT_EQ(Tracked::live(), 11);
   }
-  EXPECT_EQ(Tracked::live, 0);
-  EXPECT_EQ(Tracked::errors, 0);
+  EXPECT_EQ(Tracked::live(), 0);
+  EXPECT_EQ(Tracked::errors(), 0);
 }
 
 template <std::size_t N>
@@ -194,11 +152,11 @@ void run_random_against_deque(std::uint32_t seed) {
         ASSERT_EQ(r.front().get(), ref.front());
         ASSERT_EQ(r.back().get(), ref.back());
       }
-      ASSERT_EQ(Tracked::live, static_cast<int>(ref.size()));
+      ASSERT_EQ(Tracked::live(), static_cast<int>(ref.size()));
     }
   }
-  EXPECT_EQ(Tracked::live, 0);
-  EXPECT_EQ(Tracked::errors, 0);
+  EXPECT_EQ(Tracked::live(), 0);
+  EXPECT_EQ(Tracked::errors(), 0);
 }
 
 TEST(OverwriteRing, MatchesStdDequeOverLongRandomSequence) {

@@ -11,44 +11,12 @@
 #include <random>
 
 #include "tests/support/alloc_guard.hpp"
+#include "tests/support/tracked.hpp"
 
 namespace traverse::rcs {
 namespace {
 
-// Counts live objects and marks each one, so destroying a dead or never-built object, or using a
-// destroyed one, is counted as an error. No default constructor on purpose.
-class Tracked {
- public:
-  explicit Tracked(int v) : value_(v) { ++live; }
-  Tracked(const Tracked& o) : value_(o.get()) { ++live; }
-  Tracked& operator=(const Tracked& o) {
-    check();
-    value_ = o.get();
-    return *this;
-  }
-  ~Tracked() {
-    check();
-    magic_ = 0xDEADu;  // volatile: the store survives the end of the lifetime
-    --live;
-  }
-  int get() const {
-    check();
-    return value_;
-  }
-
-  static inline int live = 0;
-  static inline int errors = 0;
-  static void reset() { live = errors = 0; }
-
- private:
-  static constexpr std::uint32_t kAlive = 0xA11CE5u;
-  void check() const {
-    if (magic_ != kAlive)
-      ++errors;
-  }
-  int value_;
-  volatile std::uint32_t magic_ = kAlive;
-};
+using test::Tracked;
 
 static_assert(SpscRing<int, 8>::capacity() == 8);
 static_assert(alignof(SpscRing<char, 2>) >= kCacheLineBytes);
@@ -94,15 +62,15 @@ TEST(SpscRing, RunsEveryDestructorOnce) {
     for (int i = 0; i < 8; ++i)
       EXPECT_TRUE(q.try_emplace(i));
     EXPECT_FALSE(q.try_emplace(8));  // refused: nothing built
-    EXPECT_EQ(Tracked::live, 8);
+    EXPECT_EQ(Tracked::live(), 8);
     Tracked out(-1);
     for (int i = 0; i < 3; ++i)
       ASSERT_TRUE(q.try_pop(out));
     EXPECT_EQ(out.get(), 2);
-    EXPECT_EQ(Tracked::live, 6);  // five queued plus `out`
+    EXPECT_EQ(Tracked::live(), 6);  // five queued plus `out`
   }
-  EXPECT_EQ(Tracked::live, 0);  // the ring destroyed the five never popped
-  EXPECT_EQ(Tracked::errors, 0);
+  EXPECT_EQ(Tracked::live(), 0);  // the ring destroyed the five never popped
+  EXPECT_EQ(Tracked::errors(), 0);
 }
 
 TEST(SpscRing, MatchesStdDequeOverLongRandomSequence) {
@@ -134,7 +102,7 @@ TEST(SpscRing, MatchesStdDequeOverLongRandomSequence) {
         }
       }
       ASSERT_EQ(q.size_approx(), ref.size());
-      ASSERT_EQ(Tracked::live, static_cast<int>(ref.size()));
+      ASSERT_EQ(Tracked::live(), static_cast<int>(ref.size()));
     }
     // Drain and compare the full remaining contents.
     Tracked out(0);
@@ -145,8 +113,8 @@ TEST(SpscRing, MatchesStdDequeOverLongRandomSequence) {
     }
     EXPECT_FALSE(q.try_pop(out));
   }
-  EXPECT_EQ(Tracked::live, 0);
-  EXPECT_EQ(Tracked::errors, 0);
+  EXPECT_EQ(Tracked::live(), 0);
+  EXPECT_EQ(Tracked::errors(), 0);
 }
 
 TEST(SpscRing, NoAllocationInSteadyState) {

@@ -14,56 +14,12 @@
 
 #include "firmware_like/rcs/message_type.hpp"
 #include "tests/support/alloc_guard.hpp"
+#include "tests/support/tracked.hpp"
 
 namespace traverse::rcs {
 namespace {
 
-// Counts live objects and marks each one, so destroying a dead or never-built object, or using a
-// destroyed one, is counted as an error. No default constructor on purpose.
-class Tracked {
- public:
-  explicit Tracked(int v) : value_(v) { ++live; }
-  Tracked(const Tracked& o) : value_(o.get()) { ++live; }
-  Tracked(Tracked&& o) noexcept : value_(o.get()) {
-    o.value_ = kMovedFrom;
-    ++live;
-  }
-  Tracked& operator=(const Tracked& o) {
-    check();
-    value_ = o.get();
-    return *this;
-  }
-  Tracked& operator=(Tracked&& o) noexcept {
-    check();
-    value_ = o.get();
-    o.value_ = kMovedFrom;
-    return *this;
-  }
-  ~Tracked() {
-    check();
-    magic_ = kDead;  // volatile: the store survives the end of the lifetime
-    --live;
-  }
-  int get() const {
-    check();
-    return value_;
-  }
-
-  static inline int live = 0;
-  static inline int errors = 0;
-  static void reset() { live = errors = 0; }
-
- private:
-  static constexpr std::uint32_t kAlive = 0xA11CE5u;
-  static constexpr std::uint32_t kDead = 0xDEADu;
-  static constexpr int kMovedFrom = -999;
-  void check() const {
-    if (magic_ != kAlive)
-      ++errors;
-  }
-  int value_;
-  volatile std::uint32_t magic_ = kAlive;
-};
+using test::Tracked;
 
 static_assert(!std::is_default_constructible_v<Tracked>);
 
@@ -138,28 +94,28 @@ TEST(StaticVector, RunsEveryDestructorOnce) {
     for (int i = 0; i < 6; ++i)
       EXPECT_TRUE(v.emplace_back(i));
     EXPECT_FALSE(v.emplace_back(6));  // refused: nothing built
-    EXPECT_EQ(Tracked::live, 6);
+    EXPECT_EQ(Tracked::live(), 6);
     v.erase(0);
     v.erase_unordered(1);
     v.pop_back();
-    EXPECT_EQ(Tracked::live, 3);
+    EXPECT_EQ(Tracked::live(), 3);
     StaticVector<Tracked, 6> copy(v);
-    EXPECT_EQ(Tracked::live, 6);
+    EXPECT_EQ(Tracked::live(), 6);
     StaticVector<Tracked, 6> moved(std::move(copy));
-    EXPECT_EQ(Tracked::live, 9);  // moved-from keeps its (moved-from) elements
+    EXPECT_EQ(Tracked::live(), 9);  // moved-from keeps its (moved-from) elements
     copy = v;
-    EXPECT_EQ(Tracked::live, 9);
+    EXPECT_EQ(Tracked::live(), 9);
     moved = std::move(copy);
-    EXPECT_EQ(Tracked::live, 9);
+    EXPECT_EQ(Tracked::live(), 9);
     copy.clear();
-    EXPECT_EQ(Tracked::live, 6);
+    EXPECT_EQ(Tracked::live(), 6);
     ASSERT_EQ(moved.size(), 3u);
     EXPECT_EQ(moved[0].get(), 1);
     EXPECT_EQ(moved[1].get(), 5);
     EXPECT_EQ(moved[2].get(), 3);
   }
-  EXPECT_EQ(Tracked::live, 0);
-  EXPECT_EQ(Tracked::errors, 0);
+  EXPECT_EQ(Tracked::live(), 0);
+  EXPECT_EQ(Tracked::errors(), 0);
 }
 
 TEST(StaticVector, HoldsMoveOnlyTypes) {
@@ -253,11 +209,11 @@ TEST(StaticVector, MatchesStdVectorOverLongRandomSequence) {
       ASSERT_EQ(v.size(), ref.size()) << "step " << step;
       ASSERT_EQ(v.full(), ref.size() == kN);
       ASSERT_EQ(contents(v), ref) << "step " << step;
-      ASSERT_EQ(Tracked::live, static_cast<int>(ref.size())) << "step " << step;
+      ASSERT_EQ(Tracked::live(), static_cast<int>(ref.size())) << "step " << step;
     }
   }
-  EXPECT_EQ(Tracked::live, 0);
-  EXPECT_EQ(Tracked::errors, 0);
+  EXPECT_EQ(Tracked::live(), 0);
+  EXPECT_EQ(Tracked::errors(), 0);
 }
 
 TEST(StaticVector, NoAllocationInSteadyState) {
