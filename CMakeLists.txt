@@ -9,6 +9,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 option(TRAVERSE_BUILD_TESTS "Build the unit and integration tests" ON)
 option(TRAVERSE_BUILD_BENCH "Build the benchmarks in bench/ (host only)" ON)
 option(TRAVERSE_WERROR "Treat warnings in Traverse's own code as errors" ON)
+option(TRAVERSE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 set(TRAVERSE_SANITIZE "" CACHE STRING "Sanitizers for every target: address;undefined or thread")
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/toolchain/cmake)
@@ -20,11 +21,17 @@ find_package(Threads REQUIRED)
 include_directories(${PROJECT_SOURCE_DIR})
 
 add_subdirectory(firmware_like)
+add_subdirectory(drivers)
 
 if(TRAVERSE_BUILD_TESTS)
   enable_testing()
   include(TraverseTesting)
   add_subdirectory(tests)
+endif()
+
+if(TRAVERSE_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(TRAVERSE_BUILD_BENCH AND NOT CMAKE_CROSSCOMPILING)

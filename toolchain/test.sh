@@ -4,7 +4,8 @@
 #   2. ThreadSanitizer build, the concurrency tests;
 #   3. aarch64 cross build, every test under qemu-aarch64;
 #   4. armhf cross build, every test under qemu-arm;
-#   5. formatting check with clang-format.
+#   5. the parser fuzzers (clang, libFuzzer with ASan+UBSan), each for a bounded time;
+#   6. formatting check with clang-format.
 # Stops at the first failure with a non-zero exit. Usage: toolchain/test.sh [--quick] (host only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +15,7 @@ for arg in "$@"; do
   case "$arg" in
     --quick) quick=1 ;;
     -h | --help)
-      sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'
+      sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'
       exit 0
       ;;
     *) echo "test.sh: unknown option '$arg' (try --help)" >&2; exit 2 ;;
@@ -40,6 +41,7 @@ if [ "$quick" = 0 ]; then
   run_preset tsan
   run_preset aarch64
   run_preset armhf
+  run_preset fuzz
 fi
 
 step "formatting (clang-format)"

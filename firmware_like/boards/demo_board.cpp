@@ -89,6 +89,7 @@ bool DemoBoard::bind_all(std::string* error) {
       !store_.reader("demo.samples", samples_in, error) ||
       !store_.writer("demo.estimate", estimate_out, error) ||
       !store_.reader("demo.estimate", estimate_in, error) ||
+      !store_.reader("demo.estimate", estimate_watch_, error) ||
       !store_.writer("demo.decision", decision_out, error) ||
       !store_.reader("demo.decision", decision_in_, error)) {
     return false;
@@ -113,7 +114,9 @@ bool DemoBoard::bind_all(std::string* error) {
 
 void DemoBoard::send_to_supervisor(rcs::CommandVerb verb) {
   rcs::NodeCommand command;
-  command.serial = ++operator_serial_;
+  if (++operator_serial_ == 0)
+    operator_serial_ = 1;  // 0 means "no command"
+  command.serial = operator_serial_;
   command.verb = verb;
   operator_command_.write(command);
 }
@@ -215,7 +218,9 @@ void DemoBoard::print_hierarchy(rcs::Nanos t, std::ostream& out) {
   }
   print_hierarchy_table(h, out);
   const msg::DemoDecision d = read_decision();
-  const msg::DemoEstimate est = filter_.estimate();
+  // Through the channel, not from the filter: in real time the filter runs on another thread.
+  estimate_watch_.read(estimate_seen_);
+  const msg::DemoEstimate& est = estimate_seen_;
   print(out, "  data: samples used %llu, missed %llu, bad %llu; estimate %+.3f; decisions %llu\n",
         static_cast<unsigned long long>(est.samples_used),
         static_cast<unsigned long long>(est.samples_missed),

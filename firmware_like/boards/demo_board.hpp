@@ -56,6 +56,7 @@ class DemoBoard {
   // What an outside observer sees, read from the channels.
   rcs::HierarchyStatus read_hierarchy();
   msg::DemoDecision read_decision();
+  // The filter's state itself: lockstep only (in real time the filter runs on another thread).
   msg::DemoEstimate estimate() const { return filter_.estimate(); }
   const rcs::Supervisor& supervisor() const { return supervisor_; }
   const rcs::ChannelStore& store() const { return store_; }
@@ -78,16 +79,19 @@ class DemoBoard {
   FilterNode filter_;
   DeciderNode decider_;
   rcs::Supervisor supervisor_;
-  rcs::Executive executive_;
+  // Declared before the executive, so they outlive its threads.
   rcs::VirtualClock virtual_clock_;
   rcs::MonotonicClock monotonic_clock_;
+  rcs::Executive executive_;
 
   // The operator's side: commands in, hierarchy and results out.
   rcs::ChannelWriter<rcs::NodeCommand> operator_command_;
   rcs::ChannelReader<rcs::HierarchyStatus> hierarchy_in_;
   rcs::ChannelReader<msg::DemoDecision> decision_in_;
+  rcs::ChannelReader<msg::DemoEstimate> estimate_watch_;
   rcs::HierarchyStatus hierarchy_;
   msg::DemoDecision decision_;
+  msg::DemoEstimate estimate_seen_;
   std::uint32_t operator_serial_ = 0;
 };
 

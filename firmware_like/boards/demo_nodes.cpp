@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <numbers>
 
 namespace traverse::boards {
 
@@ -11,7 +12,7 @@ double SignalGenerator::sample(rcs::Nanos t) {
   noise_state_ ^= noise_state_ >> 17;
   noise_state_ ^= noise_state_ << 5;
   const double noise = (static_cast<double>(noise_state_ % 1000) / 1000.0 - 0.5) * 0.1;
-  return std::sin(2.0 * M_PI * 0.2 * rcs::to_seconds(t)) + noise;
+  return std::sin(2.0 * std::numbers::pi * 0.2 * rcs::to_seconds(t)) + noise;
 }
 
 void WindowStatistics::add(double value) {

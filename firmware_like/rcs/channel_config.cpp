@@ -550,6 +550,18 @@ bool read_placement(const ConfigDocument& document, std::span<const MessageTypeI
                                    quoted(spec.endpoint) + ")");
         return false;
       }
+      // Two channels in one segment would overwrite each other; udp endpoints may be shared
+      // (the datagram header says which channel).
+      for (std::size_t i = 0; spec.storage == ChannelStorage::kShm && i < placement.channels.size();
+           ++i) {
+        const ChannelSpec& other = placement.channels[i];
+        if (other.storage == ChannelStorage::kShm && other.endpoint == spec.endpoint) {
+          error = table.error_at("endpoint", "shm segment " + quoted(spec.endpoint) +
+                                                 " already used by channel " + quoted(other.name) +
+                                                 " (line " + std::to_string(other.line) + ")");
+          return false;
+        }
+      }
     }
     name_lines.push_back(table.line_of("name"));
     placement.channels.push_back(std::move(spec));

@@ -7,13 +7,19 @@
 namespace traverse::rcs {
 namespace {
 
-std::string where(const ChannelPlacement& placement, const ChannelSpec& spec) {
+// "FILE:LINE" (or "FILE" for line 0), the start of every message about a channel.
+std::string location(const std::string& source_file, int line) {
   // Appends only: GCC 12 at -O3 warns falsely (-Wrestrict) on "literal" + std::string.
-  std::string at = placement.source_file.empty() ? std::string("placement") : placement.source_file;
-  if (spec.line > 0) {
+  std::string at = source_file.empty() ? std::string("placement") : source_file;
+  if (line > 0) {
     at += ':';
-    at += std::to_string(spec.line);
+    at += std::to_string(line);
   }
+  return at;
+}
+
+std::string where(const ChannelPlacement& placement, const ChannelSpec& spec) {
+  std::string at = location(placement.source_file, spec.line);
   at += ": channel '";
   at += spec.name;
   at += "': ";
@@ -61,7 +67,7 @@ ChannelStore::~ChannelStore() {
 }
 
 void ChannelStore::clear() {
-  entries_.clear();
+  entries_.clear();   // source_file_ stays: a bind after a failed init still says which file
   segments_.clear();  // owners unlink here
   arena_.reset();
   arena_bytes_ = 0;
@@ -73,6 +79,7 @@ bool ChannelStore::init(const ChannelPlacement& placement, ShmRole role, std::st
     set_error(error, "channel store: init called twice");
     return false;
   }
+  source_file_ = placement.source_file;
   // Check every spec before touching memory or the shm namespace.
   std::set<std::string, std::less<>> names;
   std::set<std::string, std::less<>> endpoints;
@@ -206,22 +213,25 @@ ChannelCore* ChannelStore::bind(std::string_view name, const MessageTypeInfo& ty
   }
   const char* role = as_writer ? "writer" : "reader";
   if (found == nullptr) {
-    set_error(error, "no channel '" + std::string(name) + "' in the placement (wanted a " + role +
-                         " for " + describe_type(type.name, type.id, type.size) + ")");
+    set_error(error, location(source_file_, 0) + ": no channel '" + std::string(name) +
+                         "' in the placement (wanted a " + role + " for " +
+                         describe_type(type.name, type.id, type.size) + ")");
     return nullptr;
   }
+  const auto at = [&] { return location(source_file_, found->spec.line) + ": "; };
   const ChannelCore& core = found->core;
   if (core.type_id() != type.id || core.message_size() != type.size) {
     const std::string carried =
         found->spec.type_name.empty() ? std::string(core.type_name()) : found->spec.type_name;
-    set_error(error, "channel '" + found->spec.name + "' carries " +
+    set_error(error, at() + "channel '" + found->spec.name + "' carries " +
                          describe_type(carried, core.type_id(), core.message_size()) + ", not " +
                          describe_type(type.name, type.id, type.size) + " (" + role + " refused)");
     return nullptr;
   }
   if (as_writer) {
     if (found->has_writer) {
-      set_error(error, "channel '" + found->spec.name + "' already has a writer in this process");
+      set_error(error,
+                at() + "channel '" + found->spec.name + "' already has a writer in this process");
       return nullptr;
     }
     found->has_writer = true;

@@ -19,7 +19,8 @@
 namespace traverse::rcs {
 
 enum class ShmRole : std::uint8_t {
-  kCreate,  // owning process: creates each shm channel (replacing a stale segment), unlinks at exit
+  kCreate,  // owning process: creates each shm channel (replacing a stale segment, refusing one
+            // whose owner is alive), unlinks at exit
   kAttach,  // any other process: each shm channel must exist and match the placement exactly
 };
 
@@ -44,8 +45,9 @@ class ChannelStore {
   ChannelCore* find(std::string_view name);
   const ChannelSpec* spec(std::string_view name) const;
 
-  // Binds `out` if the channel carries T (same type id and size); else the error names the
-  // channel and both types. One writer per channel per store.
+  // Binds `out` if the channel carries T (same type id and size); else the error starts with
+  // "FILE:LINE: " (the placement file and the channel's line; "FILE: " for a missing channel) and
+  // names the channel and both types. One writer per channel per store.
   template <Message T>
   bool writer(std::string_view name, ChannelWriter<T>& out, std::string* error) {
     ChannelCore* core = bind(name, type_info_of<T>(), /*as_writer=*/true, error);
@@ -86,6 +88,7 @@ class ChannelStore {
   void clear();
 
   std::vector<Entry> entries_;
+  std::string source_file_;  // the placement's, for bind errors
   std::vector<ShmSegment> segments_;
   std::unique_ptr<std::byte, AlignedDelete> arena_;
   std::size_t arena_bytes_ = 0;

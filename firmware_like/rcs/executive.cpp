@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <system_error>
 
 namespace traverse::rcs {
 
@@ -57,16 +56,6 @@ std::string mlockall_warning(int err) {
   }
   return "mlockall failed (" + errno_name(err) + ": " + std::strerror(err) +
          "): memory may be paged out";
-}
-
-// With memory locked, touch the stack once so that its pages are resident before the first
-// cycle, not faulted in during one.
-__attribute__((noinline)) void prefault_stack() {
-  constexpr std::size_t kBytes = 64 * 1024;
-  unsigned char stack[kBytes];
-  for (std::size_t i = 0; i < kBytes; i += 256)
-    stack[i] = 0;
-  asm volatile("" : : "r"(stack) : "memory");  // keep the stores
 }
 
 }  // namespace
@@ -246,51 +235,85 @@ bool Executive::start_real_time(Clock& clock, RealTimeOptions options, std::stri
     return false;
   }
   clock_ = &clock;
+  minimal_timer_slack_ = options.minimal_timer_slack;
   stop_.store(false, std::memory_order_release);
-
-  bool memory_locked = false;
-  if (options.try_mlockall) {
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
-      memory_locked = true;
-    } else {
-      append_warning(warnings, mlockall_warning(errno));
-    }
-  }
-
-  set_bases(clock.now() + options.start_lead);
   mode_.store(Mode::kRealTime, std::memory_order_release);
 
+  // SCHED_FIFO is set through the thread attributes, so a group never runs a moment at normal
+  // priority; when refused, the same group is created again as a normal thread.
   bool fifo_refused = !options.try_sched_fifo;
-  const int min_priority = sched_get_priority_min(SCHED_FIFO);
-  const int max_priority = sched_get_priority_max(SCHED_FIFO);
   for (std::size_t i = 0; i < group_count_; ++i) {
-    try {
-      threads_[i] = std::thread(
-          [this, i, options, memory_locked] { real_time_loop(i, options, memory_locked); });
-    } catch (const std::system_error& e) {
+    Group& group = groups_[i];
+    int rc = create_thread(group, !fifo_refused, options.thread_stack_bytes);
+    if (rc != 0 && !fifo_refused) {
+      append_warning(warnings, sched_fifo_warning(group.spec.name, rc));
+      // Not permitted for one means not permitted for any: say it once.
+      if (rc == EPERM)
+        fifo_refused = true;
+      rc = create_thread(group, false, options.thread_stack_bytes);
+    }
+    if (rc != 0) {
       append_warning(warnings, std::string("executive: cannot create thread for rate group ") +
-                                   groups_[i].spec.name + ": " + e.what());
+                                   group.spec.name + " (" + errno_name(rc) +
+                                   "): " + std::strerror(rc));
       request_stop();
+      open_start_gate();
       join();
       return false;
     }
     char thread_name[16] = {};  // the kernel's limit, with the terminator
-    std::strncpy(thread_name, groups_[i].spec.name, sizeof(thread_name) - 1);
-    pthread_setname_np(threads_[i].native_handle(), thread_name);
-
-    if (fifo_refused)
-      continue;
-    sched_param param{};
-    param.sched_priority = std::clamp(groups_[i].spec.priority, min_priority, max_priority);
-    const int rc = pthread_setschedparam(threads_[i].native_handle(), SCHED_FIFO, &param);
-    if (rc != 0) {
-      append_warning(warnings, sched_fifo_warning(groups_[i].spec.name, rc));
-      // Not permitted for one means not permitted for any: say it once.
-      if (rc == EPERM)
-        fifo_refused = true;
-    }
+    std::strncpy(thread_name, group.spec.name, sizeof(thread_name) - 1);
+    pthread_setname_np(group.thread, thread_name);
   }
+
+  // Locked only now that every thread exists: MCL_CURRENT then also makes their (small) stacks
+  // resident, and no thread creation can fail for want of lockable memory. A refusal leaves
+  // nothing locked (the limit is checked up front), so the executive runs unlocked.
+  if (options.try_mlockall && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    append_warning(warnings, mlockall_warning(errno));
+
+  set_bases(clock.now() + options.start_lead);
+  open_start_gate();
   return true;
+}
+
+int Executive::create_thread(Group& group, bool sched_fifo, std::size_t stack_bytes) {
+  pthread_attr_t attr;
+  int rc = pthread_attr_init(&attr);
+  if (rc != 0)
+    return rc;
+  const auto min_stack = static_cast<std::size_t>(PTHREAD_STACK_MIN);
+  rc = pthread_attr_setstacksize(&attr, std::max(stack_bytes, min_stack));
+  if (rc == 0 && sched_fifo) {
+    sched_param param{};
+    param.sched_priority = std::clamp(group.spec.priority, sched_get_priority_min(SCHED_FIFO),
+                                      sched_get_priority_max(SCHED_FIFO));
+    rc = pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+    if (rc == 0)
+      rc = pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
+    if (rc == 0)
+      rc = pthread_attr_setschedparam(&attr, &param);
+  }
+  group.owner = this;
+  if (rc == 0)
+    rc = pthread_create(&group.thread, &attr, &Executive::thread_entry, &group);
+  pthread_attr_destroy(&attr);
+  group.thread_running = rc == 0;
+  return rc;
+}
+
+void* Executive::thread_entry(void* group) {
+  Group& g = *static_cast<Group*>(group);
+  g.owner->real_time_loop(g);
+  return nullptr;
+}
+
+void Executive::open_start_gate() {
+  {
+    const std::lock_guard<std::mutex> lock(start_mutex_);
+    start_gate_open_ = true;
+  }
+  start_cv_.notify_all();
 }
 
 bool Executive::sleep_until_release(Nanos release) {
@@ -308,13 +331,15 @@ bool Executive::sleep_until_release(Nanos release) {
   return false;
 }
 
-void Executive::real_time_loop(std::size_t group_index, RealTimeOptions options,
-                               bool memory_locked) {
-  if (options.minimal_timer_slack)
+void Executive::real_time_loop(Group& group) {
+  if (minimal_timer_slack_)
     prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
-  if (memory_locked)
-    prefault_stack();
-  Group& group = groups_[group_index];
+  {
+    // The bases are written after the threads are created; the gate orders that write before
+    // the reads below.
+    std::unique_lock<std::mutex> lock(start_mutex_);
+    start_cv_.wait(lock, [this] { return start_gate_open_; });
+  }
   std::uint64_t k = 0;
   while (sleep_until_release(release_of(group, k))) {
     const Nanos release = release_of(group, k);
@@ -334,8 +359,11 @@ void Executive::real_time_loop(std::size_t group_index, RealTimeOptions options,
 
 void Executive::join() {
   for (std::size_t i = 0; i < group_count_; ++i) {
-    if (threads_[i].joinable())
-      threads_[i].join();
+    Group& group = groups_[i];
+    if (group.thread_running) {
+      pthread_join(group.thread, nullptr);
+      group.thread_running = false;
+    }
   }
   if (mode() == Mode::kRealTime)
     mode_.store(Mode::kStopped, std::memory_order_release);

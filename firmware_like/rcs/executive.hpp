@@ -4,14 +4,17 @@
 // DESIGN.md section 3; paper section 5 (every module is a periodic process). See docs/executive.md.
 #pragma once
 
+#include <pthread.h>
+
 #include <array>
 #include <atomic>
+#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <span>
 #include <string>
-#include <thread>
 
 #include "firmware_like/rcs/clock.hpp"
 #include "firmware_like/rcs/latency_histogram.hpp"
@@ -46,6 +49,9 @@ class Executive {
   static constexpr Nanos kNoCycle = std::numeric_limits<Nanos>::min();
   // Longest single sleep in real time, so that a stop request is seen promptly by slow groups.
   static constexpr Nanos kStopPollInterval = 20 * kNanosPerMilli;
+  // Group thread stacks, instead of the 8 MiB default: with mlockall every byte of them is locked
+  // and resident. Cycles must not recurse deeply or keep large locals.
+  static constexpr std::size_t kThreadStackBytes = 256 * 1024;
 
   enum class Mode { kIdle, kLockstep, kRealTime, kStopped };
 
@@ -55,8 +61,10 @@ class Executive {
     // PR_SET_TIMERSLACK of 1 ns on group threads: without SCHED_FIFO the kernel may otherwise
     // defer each wake-up by up to 50 us to batch timers.
     bool minimal_timer_slack = true;
-    // First releases at clock.now() + start_lead + offset, once every thread is up.
+    // First releases at clock.now() + start_lead + offset, taken once every thread is up and
+    // memory is locked.
     Nanos start_lead = 20 * kNanosPerMilli;
+    std::size_t thread_stack_bytes = kThreadStackBytes;  // raised to PTHREAD_STACK_MIN if less
   };
 
   struct GroupStats {
@@ -100,9 +108,10 @@ class Executive {
   // consecutive calls neither repeat nor skip a release. Returns the number of steps.
   std::uint64_t run_lockstep_until(Nanos end_time);
 
-  // Real time: creates one thread per group (the only allocation), sets SCHED_FIFO / mlockall
-  // when asked and permitted. Anything not permitted is described in *warnings (may be null) and
-  // the executive runs anyway; false only when it cannot run at all.
+  // Real time: creates one thread per group (the only allocation), with SCHED_FIFO when asked and
+  // permitted, then mlockall when asked. Anything not permitted is described in *warnings (may be
+  // null) and the executive runs anyway; false only when a thread cannot be created at all
+  // (never because of SCHED_FIFO or memory locking).
   bool start_real_time(Clock& clock, RealTimeOptions options, std::string* warnings);
   // Async-signal-safe: sets a lock-free flag.
   void request_stop() { stop_.store(true, std::memory_order_release); }
@@ -128,6 +137,9 @@ class Executive {
     std::atomic<Nanos> worst_lateness{0};
     std::atomic<Nanos> last_release{kNoCycle};
     LatencyHistogram lateness;
+    Executive* owner = nullptr;  // for the thread entry
+    pthread_t thread{};
+    bool thread_running = false;  // created and not yet joined
   };
 
   static Nanos release_of(const Group& group, std::uint64_t k);
@@ -135,10 +147,12 @@ class Executive {
   void set_bases(Nanos start_time);
   void run_group_cycle(Group& group, std::uint64_t k, Nanos lateness, bool real_time);
   bool sleep_until_release(Nanos release);
-  void real_time_loop(std::size_t group_index, RealTimeOptions options, bool memory_locked);
+  int create_thread(Group& group, bool sched_fifo, std::size_t stack_bytes);
+  static void* thread_entry(void* group);
+  void real_time_loop(Group& group);
+  void open_start_gate();
 
   std::array<Group, kMaxGroups> groups_{};
-  std::array<std::thread, kMaxGroups> threads_{};
   std::size_t group_count_ = 0;
   bool valid_ = true;
   Nanos start_time_ = 0;
@@ -146,6 +160,11 @@ class Executive {
   Clock* clock_ = nullptr;
   std::atomic<Mode> mode_{Mode::kIdle};
   std::atomic<bool> stop_{false};
+  bool minimal_timer_slack_ = true;
+  // Group threads wait here until the bases are set (after thread creation and mlockall).
+  std::mutex start_mutex_;
+  std::condition_variable start_cv_;
+  bool start_gate_open_ = false;
 };
 
 }  // namespace traverse::rcs

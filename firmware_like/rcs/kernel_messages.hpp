@@ -4,6 +4,7 @@
 // EXEC, DONE or ERROR.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 namespace traverse::rcs {
@@ -79,6 +80,12 @@ struct HierarchyStatus {
   std::uint32_t reserved = 0;
   HierarchyEntry entries[kMaxHierarchyNodes] = {};
 };
+
+// Fixed layouts: these cross shared memory and the wire, so every target must agree.
+static_assert(sizeof(NodeCommand) == 24);
+static_assert(sizeof(NodeStatus) == 136);
+static_assert(sizeof(HierarchyEntry) == 72);
+static_assert(sizeof(HierarchyStatus) == 8 + kMaxHierarchyNodes * sizeof(HierarchyEntry));
 
 const char* to_string(NodeState state);
 const char* to_string(NodeHealth health);

@@ -1,12 +1,21 @@
 // POSIX shared-memory segments for channels (DESIGN.md section 4).
+
+// 64-bit off_t on 32-bit targets too, so a segment over 2 GiB gets a clear size error rather than
+// EOVERFLOW from fstat. Nothing in the header depends on off_t.
+#ifndef _FILE_OFFSET_BITS
+#define _FILE_OFFSET_BITS 64
+#endif
+
 #include "firmware_like/rcs/shm_segment.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <utility>
@@ -15,6 +24,9 @@ namespace traverse::rcs {
 namespace {
 
 constexpr std::size_t kMaxNameLength = 255;  // NAME_MAX of the tmpfs behind /dev/shm
+// Rounds of create-or-replace before giving up; each lost round means another process created
+// or replaced the name between our steps.
+constexpr int kCreateAttempts = 4;
 
 ShmStatus failure(ShmError error, int sys_errno, std::string_view name, std::string_view what) {
   ShmStatus status;
@@ -26,13 +38,78 @@ ShmStatus failure(ShmError error, int sys_errno, std::string_view name, std::str
   return status;
 }
 
-// Maps an open descriptor and closes it: the mapping keeps the segment alive on its own.
-ShmStatus map_fd(int fd, std::string_view name, std::size_t bytes, void** data) {
-  void* mapped = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
-  const int mmap_errno = errno;
+// True if `path` still resolves to the file open as `fd` (the name may have been unlinked and
+// reused). `fd` keeps its inode alive, so the inode number cannot have been recycled.
+bool name_resolves_to(const std::string& path, int fd) {
+  struct stat mine {};
+  if (fstat(fd, &mine) != 0)
+    return false;
+  const int now_fd = shm_open(path.c_str(), O_RDONLY, 0);
+  if (now_fd < 0)
+    return false;
+  struct stat now {};
+  const bool same =
+      fstat(now_fd, &now) == 0 && now.st_dev == mine.st_dev && now.st_ino == mine.st_ino;
+  close(now_fd);
+  return same;
+}
+
+// kReplaceStale found `path` taken: unlinks it if its owner is gone. Ok means "try creating
+// again" (replaced, or it vanished meanwhile).
+ShmStatus unlink_if_stale(const std::string& path, std::string_view name) {
+  const int fd = shm_open(path.c_str(), O_RDONLY, 0);
+  if (fd < 0) {
+    const int open_errno = errno;
+    if (open_errno == ENOENT)
+      return ShmStatus{};
+    return failure(ShmError::kOpenFailed, open_errno, name, "cannot open it to check its owner");
+  }
+  if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int lock_errno = errno;
+    close(fd);
+    if (lock_errno == EWOULDBLOCK) {
+      return failure(ShmError::kInUse, 0, name,
+                     "in use by a running process (pid unknown; it holds the owner lock): "
+                     "stop it or use another segment name");
+    }
+    return failure(ShmError::kLockFailed, lock_errno, name, "cannot check its owner lock");
+  }
+  // We hold the lock, so its owner is gone and no one else may unlink it now.
+  if (name_resolves_to(path, fd))
+    shm_unlink(path.c_str());
   close(fd);
-  if (mapped == MAP_FAILED)
+  return ShmStatus{};
+}
+
+// Sizes, locks and maps a segment just created as `fd`. Ok: `*data` is mapped, `fd` stays open.
+ShmStatus take_new(int fd, const std::string& path, std::string_view name, std::size_t bytes,
+                   void** data, bool* lost_race) {
+  *lost_race = false;
+  if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    // A kReplaceStale creator elsewhere took it for stale in the instant before our lock.
+    const int lock_errno = errno;
+    if (lock_errno == EWOULDBLOCK) {
+      return failure(ShmError::kInUse, 0, name,
+                     "in use by a running process (pid unknown; another process is creating it)");
+    }
+    return failure(ShmError::kLockFailed, lock_errno, name, "cannot take the owner lock");
+  }
+  if (!name_resolves_to(path, fd)) {
+    *lost_race = true;  // replaced between our create and our lock: not ours to size or unlink
+    return ShmStatus{};
+  }
+  if (ftruncate(fd, static_cast<off_t>(bytes)) != 0) {
+    const int truncate_errno = errno;
+    shm_unlink(path.c_str());
+    return failure(ShmError::kResizeFailed, truncate_errno, name,
+                   "cannot size to " + std::to_string(bytes) + " bytes");
+  }
+  void* mapped = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  if (mapped == MAP_FAILED) {
+    const int mmap_errno = errno;
+    shm_unlink(path.c_str());
     return failure(ShmError::kMapFailed, mmap_errno, name, "mmap failed");
+  }
   *data = mapped;
   return ShmStatus{};
 }
@@ -43,6 +120,7 @@ ShmSegment::ShmSegment(ShmSegment&& other) noexcept
     : data_(std::exchange(other.data_, nullptr)),
       size_(std::exchange(other.size_, 0)),
       name_(std::move(other.name_)),
+      fd_(std::exchange(other.fd_, -1)),
       owner_(std::exchange(other.owner_, false)) {}
 
 ShmSegment& ShmSegment::operator=(ShmSegment&& other) noexcept {
@@ -51,6 +129,7 @@ ShmSegment& ShmSegment::operator=(ShmSegment&& other) noexcept {
     data_ = std::exchange(other.data_, nullptr);
     size_ = std::exchange(other.size_, 0);
     name_ = std::move(other.name_);
+    fd_ = std::exchange(other.fd_, -1);
     owner_ = std::exchange(other.owner_, false);
   }
   return *this;
@@ -68,39 +147,44 @@ ShmStatus ShmSegment::create(std::string_view name, std::size_t bytes, ShmCreate
     return failure(ShmError::kBadName, 0, name, "invalid segment name");
   if (bytes == 0)
     return failure(ShmError::kBadSize, 0, name, "zero bytes requested");
-  if (bytes > static_cast<std::size_t>(std::numeric_limits<off_t>::max())) {
+  if (static_cast<std::uintmax_t>(bytes) >
+      static_cast<std::uintmax_t>(std::numeric_limits<off_t>::max())) {
     return failure(ShmError::kBadSize, 0, name, "size does not fit off_t");
   }
   const std::string path(name);
-  int fd = shm_open(path.c_str(), O_RDWR | O_CREAT | O_EXCL, 0600);
-  if (fd < 0 && errno == EEXIST && mode == ShmCreateMode::kReplaceStale) {
-    // Left by a run that crashed before unlinking; processes still attached keep the old one.
-    shm_unlink(path.c_str());
-    fd = shm_open(path.c_str(), O_RDWR | O_CREAT | O_EXCL, 0600);
-  }
-  if (fd < 0) {
-    const int open_errno = errno;
-    return failure(open_errno == EEXIST ? ShmError::kExists : ShmError::kOpenFailed, open_errno,
-                   name, "cannot create");
-  }
-  if (ftruncate(fd, static_cast<off_t>(bytes)) != 0) {
-    const int truncate_errno = errno;
-    close(fd);
-    shm_unlink(path.c_str());
-    return failure(ShmError::kResizeFailed, truncate_errno, name,
-                   "cannot size to " + std::to_string(bytes) + " bytes");
-  }
-  void* data = nullptr;
-  ShmStatus status = map_fd(fd, name, bytes, &data);
-  if (!status.ok()) {
-    shm_unlink(path.c_str());
+  for (int attempt = 0; attempt < kCreateAttempts; ++attempt) {
+    const int fd = shm_open(path.c_str(), O_RDWR | O_CREAT | O_EXCL, 0600);
+    if (fd < 0) {
+      const int open_errno = errno;
+      if (open_errno != EEXIST || mode != ShmCreateMode::kReplaceStale) {
+        return failure(open_errno == EEXIST ? ShmError::kExists : ShmError::kOpenFailed, open_errno,
+                       name, "cannot create");
+      }
+      // Left by a run that died without unlinking, unless its owner still holds the lock.
+      // Processes still attached to a replaced segment keep it, and talk to nobody.
+      ShmStatus stale = unlink_if_stale(path, name);
+      if (!stale.ok())
+        return stale;
+      continue;
+    }
+    void* data = nullptr;
+    bool lost_race = false;
+    ShmStatus status = take_new(fd, path, name, bytes, &data, &lost_race);
+    if (!status.ok() || lost_race) {
+      close(fd);
+      if (!status.ok())
+        return status;
+      continue;
+    }
+    out.data_ = data;
+    out.size_ = bytes;
+    out.name_ = path;
+    out.fd_ = fd;
+    out.owner_ = true;
     return status;
   }
-  out.data_ = data;
-  out.size_ = bytes;
-  out.name_ = path;
-  out.owner_ = true;
-  return status;
+  return failure(ShmError::kOpenFailed, 0, name,
+                 "cannot create: the name kept changing (other processes creating it too?)");
 }
 
 ShmStatus ShmSegment::attach(std::string_view name, std::size_t expected_bytes, ShmSegment& out) {
@@ -120,6 +204,15 @@ ShmStatus ShmSegment::attach(std::string_view name, std::size_t expected_bytes, 
     close(fd);
     return failure(ShmError::kStatFailed, stat_errno, name, "fstat failed");
   }
+  // off_t may be wider than size_t (32-bit targets): a bare cast would map a truncated size.
+  if (info.st_size < 0 ||
+      static_cast<std::uintmax_t>(info.st_size) >
+          static_cast<std::uintmax_t>(std::numeric_limits<std::size_t>::max())) {
+    close(fd);
+    return failure(ShmError::kSizeMismatch, 0, name,
+                   "is " + std::to_string(info.st_size) + " bytes, more than size_t holds (" +
+                       std::to_string(std::numeric_limits<std::size_t>::max()) + ")");
+  }
   const auto actual = static_cast<std::size_t>(info.st_size);
   if (actual == 0 || (expected_bytes != 0 && actual != expected_bytes)) {
     close(fd);
@@ -127,15 +220,16 @@ ShmStatus ShmSegment::attach(std::string_view name, std::size_t expected_bytes, 
                    "is " + std::to_string(actual) + " bytes, expected " +
                        (expected_bytes != 0 ? std::to_string(expected_bytes) : "more than 0"));
   }
-  void* data = nullptr;
-  ShmStatus status = map_fd(fd, name, actual, &data);
-  if (!status.ok())
-    return status;
-  out.data_ = data;
+  void* mapped = mmap(nullptr, actual, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  const int mmap_errno = errno;
+  close(fd);  // the mapping keeps the segment alive on its own; attachers hold no lock
+  if (mapped == MAP_FAILED)
+    return failure(ShmError::kMapFailed, mmap_errno, name, "mmap failed");
+  out.data_ = mapped;
   out.size_ = actual;
   out.name_ = path;
   out.owner_ = false;
-  return status;
+  return ShmStatus{};
 }
 
 bool ShmSegment::remove(std::string_view name) {
@@ -144,14 +238,27 @@ bool ShmSegment::remove(std::string_view name) {
   return shm_unlink(std::string(name).c_str()) == 0;
 }
 
+void ShmSegment::release_ownership() {
+  // close, never flock(LOCK_UN): the lock belongs to the open file description, which a forked
+  // child shares with its parent, so LOCK_UN in the child would unlock the parent's segment.
+  if (fd_ >= 0)
+    close(fd_);
+  fd_ = -1;
+  owner_ = false;
+}
+
 void ShmSegment::reset() {
   if (data_ != nullptr)
     munmap(data_, size_);
-  if (owner_ && !name_.empty())
+  // Unlink while still holding the lock: no other process may unlink or replace it meanwhile.
+  if (owner_ && fd_ >= 0 && !name_.empty() && name_resolves_to(name_, fd_))
     shm_unlink(name_.c_str());
+  if (fd_ >= 0)
+    close(fd_);  // drops the lock
   data_ = nullptr;
   size_ = 0;
   name_.clear();
+  fd_ = -1;
   owner_ = false;
 }
 

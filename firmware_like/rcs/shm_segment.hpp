@@ -1,6 +1,14 @@
 // A POSIX shared-memory segment (shm_open + mmap) owned RAII-style, so a channel can live where
 // another process (a second board process, the OCU bridge, a diagnostics tool) attaches to it by
 // name (DESIGN.md section 4). Start-up only: errors are values carrying the errno text.
+//
+// Ownership: the creating process keeps the segment's descriptor open and holds
+// flock(LOCK_EX) on it for the segment's life. A lock nobody holds means the owner is gone (the
+// kernel drops it when the process dies), so kReplaceStale may replace that segment but refuses
+// one whose owner is alive. Only the holder of the lock on the file the name currently resolves
+// to unlinks the name, so an old owner never removes a newer owner's segment. Attachers take no
+// lock: a shared lock would conflict with the exclusive probe, and a tool still attached to a
+// dead owner's segment would then block that owner's restart. See docs/channels.md.
 #pragma once
 
 #include <cstddef>
@@ -15,12 +23,14 @@ enum class ShmError : std::uint8_t {
   kBadName,       // must be "/name": one leading slash, no other, at most 255 characters
   kBadSize,       // zero bytes requested
   kExists,        // create with kExclusive found one
+  kInUse,         // create with kReplaceStale found one whose owner is alive (holds the lock)
   kNotFound,      // attach found none
   kOpenFailed,    // shm_open failed otherwise (see sys_errno)
   kResizeFailed,  // ftruncate
   kStatFailed,    // fstat
-  kSizeMismatch,  // attach: the segment is not the size expected
+  kSizeMismatch,  // attach: the segment is not the size expected, or too big for size_t
   kMapFailed,     // mmap
+  kLockFailed,    // flock failed other than "held by another owner"
 };
 
 struct ShmStatus {
@@ -32,7 +42,7 @@ struct ShmStatus {
 
 enum class ShmCreateMode : std::uint8_t {
   kExclusive,     // fail with kExists if the name is taken
-  kReplaceStale,  // unlink a segment left by an earlier run, then create afresh
+  kReplaceStale,  // replace a segment whose owner is gone (kInUse if it is alive)
 };
 
 class ShmSegment {
@@ -44,20 +54,25 @@ class ShmSegment {
   ShmSegment(const ShmSegment&) = delete;
   ShmSegment& operator=(const ShmSegment&) = delete;
 
-  // Creates `name` with `bytes` bytes (zero-filled) and maps it; `out` becomes its owner, which
-  // unlinks the name when destroyed. On failure `out` is left empty.
+  // Creates `name` with `bytes` bytes (zero-filled) and maps it; `out` becomes its owner: it
+  // holds the owner lock and unlinks the name when destroyed (if the name is still its segment).
+  // On failure `out` is left empty.
   static ShmStatus create(std::string_view name, std::size_t bytes, ShmCreateMode mode,
                           ShmSegment& out);
-  // Maps an existing segment; `expected_bytes` 0 accepts any size. Never unlinks.
+  // Maps an existing segment; `expected_bytes` 0 accepts any size. Takes no lock, never unlinks.
   static ShmStatus attach(std::string_view name, std::size_t expected_bytes, ShmSegment& out);
-  // shm_unlink; false if there was nothing to remove. For clean-up after crashed runs and tests.
+  // shm_unlink; false if there was nothing to remove. For clean-up after crashed runs and tests:
+  // it ignores the owner lock, so a live owner keeps a segment nobody new can attach to.
   static bool remove(std::string_view name);
   static bool valid_name(std::string_view name);
 
-  // Unmaps; the owner also unlinks the name (processes still attached keep their mapping).
+  // Unmaps; the owner also unlinks the name if it still resolves to this segment, then drops
+  // the lock (processes still attached keep their mapping).
   void reset();
-  // Gives up ownership: the name then outlives this object (a forked child must not unlink).
-  void release_ownership() { owner_ = false; }
+  // Gives up ownership and closes this process's descriptor: the name then outlives this object
+  // (a forked child must not unlink). The lock goes only once no process holds the descriptor,
+  // so a forked child releasing its copy leaves its parent the owner.
+  void release_ownership();
 
   bool valid() const { return data_ != nullptr; }
   void* data() const { return data_; }
@@ -69,6 +84,7 @@ class ShmSegment {
   void* data_ = nullptr;
   std::size_t size_ = 0;
   std::string name_;
+  int fd_ = -1;  // the owner's descriptor, holding the lock; -1 when not the owner
   bool owner_ = false;
 };
 

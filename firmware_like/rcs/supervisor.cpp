@@ -35,6 +35,8 @@ void Supervisor::command(std::size_t subordinate, CommandVerb verb) {
     return;
   NodeCommand command;
   command.serial = next_serial_++;
+  if (next_serial_ == 0)
+    next_serial_ = 1;  // 0 means "no command": never send it
   command.verb = verb;
   subordinates_[subordinate].command_out.write(command);
   hierarchy_.entries[subordinate + 1].sent_serial = command.serial;

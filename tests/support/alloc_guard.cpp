@@ -31,7 +31,17 @@ bool set_eigen_malloc_allowed(bool allowed) {
 }
 }  // namespace traverse::test
 
+// GCC says so with __SANITIZE_*__, clang with __has_feature.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define TRAVERSE_UNDER_SANITIZER 1
+#endif
+#endif
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define TRAVERSE_UNDER_SANITIZER 1
+#endif
+
+#if defined(TRAVERSE_UNDER_SANITIZER)
 
 // Part of the sanitizer runtime's public interface; GCC ships no header for it.
 extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,

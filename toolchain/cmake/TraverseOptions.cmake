@@ -15,6 +15,14 @@ if(TRAVERSE_SANITIZE)
   add_link_options(-fsanitize=${_traverse_sanitizers})
 endif()
 
+if(TRAVERSE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TRAVERSE_FUZZ needs clang (libFuzzer): use the fuzz preset")
+  endif()
+  # Coverage instrumentation everywhere; the fuzzer's main is linked into the fuzz targets only.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # Warnings for Traverse's own targets: link this interface library (traverse_add_library does).
 add_library(traverse_warnings INTERFACE)
 target_compile_options(traverse_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

@@ -20,3 +20,21 @@ function(traverse_add_test name)
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
                        ENVIRONMENT "OPENCV_FOR_THREADS_NUM=1;OMP_NUM_THREADS=1")
 endfunction()
+
+# traverse_add_program_test(NAME TARGET t ARGS ... EXIT n OUTPUT regex)
+# Runs a program of ours (under the cross emulator when there is one) and checks its exit code
+# and output; sanitizer reports and faults always fail it.
+function(traverse_add_program_test name)
+  cmake_parse_arguments(ARG "" "TARGET;EXIT;OUTPUT;TIMEOUT" "ARGS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  list(JOIN ARG_ARGS "|" args)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "|" emulator)
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:${ARG_TARGET}> "-DEMULATOR=${emulator}"
+                   "-DARGS=${args}" -DEXPECT_EXIT=${ARG_EXIT} "-DEXPECT_OUTPUT=${ARG_OUTPUT}"
+                   "-DREJECT_OUTPUT=runtime error|AddressSanitizer|LeakSanitizer|ThreadSanitizer"
+                   -P ${PROJECT_SOURCE_DIR}/tests/support/run_expect.cmake)
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+endfunction()

@@ -29,12 +29,15 @@ std::unique_ptr<DemoBoard> make_board() {
   return board;
 }
 
-// What a run produced, step by step, for comparing two runs.
+// What a run produced, step by step, for comparing two runs: the modules' outputs and the
+// hierarchy the supervisor published, less its timing fields (measurements of real compute time,
+// outside the lockstep guarantee; see docs/executive.md).
 struct Trace {
   static constexpr std::size_t kSteps = 400;
   std::array<rcs::Nanos, kSteps> times{};
   std::array<msg::DemoDecision, kSteps> decisions{};
   std::array<msg::DemoEstimate, kSteps> estimates{};
+  std::array<rcs::HierarchyStatus, kSteps> hierarchies{};
 };
 
 void record(DemoBoard& board, Trace& trace) {
@@ -43,6 +46,13 @@ void record(DemoBoard& board, Trace& trace) {
     trace.times[i] = board.step();
     trace.decisions[i] = board.read_decision();
     trace.estimates[i] = board.estimate();
+    rcs::HierarchyStatus h = board.read_hierarchy();
+    for (rcs::HierarchyEntry& entry : h.entries) {
+      entry.cycle_mean_ns = 0;
+      entry.cycle_max_ns = 0;
+      entry.deadline_misses = 0;
+    }
+    trace.hierarchies[i] = h;
   }
 }
 
@@ -60,6 +70,7 @@ TEST(DemoBoard, LockstepRunsAreIdentical) {
   EXPECT_EQ(std::memcmp(first.get(), second.get(), sizeof(Trace)), 0)
       << "two lockstep runs of the same board must give identical traces";
   EXPECT_GT(first->decisions.back().decisions, 10u);
+  EXPECT_GT(first->hierarchies.back().entries[1].heartbeat, 100u);
 }
 
 TEST(DemoBoard, DataFlowsWithoutLossInLockstep) {
@@ -209,7 +220,7 @@ TEST_F(DemoConfigMistakes, UnknownMessageType) {
 TEST_F(DemoConfigMistakes, ChannelTheBoardNeedsIsMissing) {
   const std::string err = fail_with(
       "[[channel]]\nname = \"a\"\ntype = \"DemoSample\"\nmode = \"latest\"\nstorage = \"local\"\n");
-  EXPECT_NE(err.find("source.command"), std::string::npos) << err;
+  EXPECT_NE(err.find(path() + ": no channel 'source.command'"), std::string::npos) << err;
 }
 
 TEST_F(DemoConfigMistakes, ChannelWithTheWrongType) {
@@ -226,7 +237,8 @@ TEST_F(DemoConfigMistakes, ChannelWithTheWrongType) {
   ASSERT_NE(at, std::string::npos);
   text.replace(at, from.size(), "name = \"demo.samples\"\ntype = \"DemoEstimate\"");
   const std::string err = fail_with(text);
-  EXPECT_NE(err.find("demo.samples"), std::string::npos) << err;
+  // The sample channel is declared at line 57 of the real placement.
+  EXPECT_NE(err.find(path() + ":57: channel 'demo.samples'"), std::string::npos) << err;
   EXPECT_NE(err.find("DemoEstimate"), std::string::npos) << err;
   EXPECT_NE(err.find("DemoSample"), std::string::npos) << err;
 }

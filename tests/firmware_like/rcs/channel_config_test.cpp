@@ -276,6 +276,31 @@ TEST_F(ChannelConfigTest, DuplicateChannelNameNamesBothLines) {
             path_ + ":13:8: key 'name': duplicate channel name \"a\" (first declared at line 2)");
 }
 
+TEST_F(ChannelConfigTest, SharedMemorySegmentUsedTwice) {
+  const ConfigError e = fail(
+      "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\nstorage = \"shm\"\n"
+      "endpoint = \"/traverse.x\"\n"
+      "[[channel]]\nname = \"b\"\ntype = \"LocalPose\"\nmode = \"latest\"\nstorage = \"shm\"\n"
+      "endpoint = \"/traverse.x\"\n");
+  EXPECT_EQ(e.to_string(),
+            path_ +
+                ":12:12: key 'endpoint': shm segment \"/traverse.x\" already used by "
+                "channel \"a\" (line 1)");
+}
+
+TEST_F(ChannelConfigTest, UdpEndpointsMayBeShared) {
+  ChannelPlacement placement;
+  ConfigError error;
+  EXPECT_TRUE(parse_channel_placement(
+      "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\nstorage = \"udp\"\n"
+      "endpoint = \"127.0.0.1:5600\"\n"
+      "[[channel]]\nname = \"b\"\ntype = \"LocalPose\"\nmode = \"latest\"\nstorage = \"udp\"\n"
+      "endpoint = \"127.0.0.1:5600\"\n",
+      "x.toml", kTypes, placement, error))
+      << error.to_string();
+  EXPECT_EQ(placement.channels.size(), 2u);
+}
+
 TEST_F(ChannelConfigTest, IllFormedChannelName) {
   for (const char* name : {"Drive", "drive-command", "", "a_name_that_is_far_too_long_to_fit"}) {
     const ConfigError e = fail(std::string("[[channel]]\nname = \"") + name + "\"\n");

@@ -1,7 +1,8 @@
 // Channels across processes: the parent creates shm channels through a ChannelStore, a forked
 // child attaches to them by name through its own store, and the two exchange 100,000 checksummed
 // messages per run (queued: every one must arrive, in order; latest: the reader's accounting
-// must add up). Segment names carry the pid so parallel runs never collide.
+// must add up). Then segment ownership across processes: a live owner is never taken over, a dead
+// owner's segments are replaced. Segment names carry the pid so parallel runs never collide.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -297,6 +298,118 @@ TEST(ChannelShmProcess, LatestReaderAccountsForEveryGeneration) {
     ::testing::Test::RecordProperty("latest_busy", std::to_string(busy));
   }
   expect_segments_removed(p);
+}
+
+// Child exit codes for the ownership tests: 0 is success, anything else says what went wrong.
+constexpr int kChildTookOver = 30;      // a second owner was not refused
+constexpr int kChildWrongMessage = 31;  // refused, but the message does not say why
+constexpr int kChildCannotAttach = 32;  // the owner's segments are gone
+constexpr int kChildCannotCreate = 33;
+
+bool says_in_use(const std::string& error, const std::string& endpoint) {
+  return error.find("shared memory '" + endpoint + "': in use by a running process") !=
+         std::string::npos;
+}
+
+TEST(ChannelShmProcess, AnotherProcessCannotTakeOverALiveOwnersSegments) {
+  const ChannelPlacement p = placement();
+  {
+    ChannelStore store;
+    std::string error;
+    ASSERT_TRUE(store.init(p, ShmRole::kCreate, &error)) << error;
+    ChannelWriter<Ack> out;
+    ASSERT_TRUE(store.writer("ack", out, &error)) << error;
+
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      // The child shares the parent's locked descriptors through fork; its own shm_open is a new
+      // open file description, so the parent's lock still refuses it.
+      ChannelStore usurper;
+      std::string why;
+      if (usurper.init(p, ShmRole::kCreate, &why))
+        _exit(kChildTookOver);
+      if (!says_in_use(why, p.channels[0].endpoint))
+        _exit(kChildWrongMessage);
+      ChannelStore guest;
+      ChannelReader<Ack> in;
+      if (!guest.init(p, ShmRole::kAttach, nullptr) || !guest.reader("ack", in, nullptr))
+        _exit(kChildCannotAttach);
+      _exit(0);
+    }
+    EXPECT_EQ(wait_for(child), 0) << "30: took over, 31: message, 32: segments gone";
+
+    // Still the parent's channels, and still attachable.
+    ChannelStore guest;
+    ASSERT_TRUE(guest.init(p, ShmRole::kAttach, &error)) << error;
+    ChannelReader<Ack> in;
+    ASSERT_TRUE(guest.reader("ack", in, &error)) << error;
+    out.write(Ack{77});
+    Ack got{};
+    ASSERT_TRUE(in.read(got).is_new());
+    EXPECT_EQ(got.received, 77u);
+  }
+  expect_segments_removed(p);
+}
+
+TEST(ChannelShmProcess, ADeadOwnersSegmentsAreReplaced) {
+  const ChannelPlacement p = placement();
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ChannelStore store;  // never destroyed: _exit leaves every segment behind, as a crash would
+    if (!store.init(p, ShmRole::kCreate, nullptr))
+      _exit(kChildCannotCreate);
+    ChannelWriter<Ack> out;
+    if (!store.writer("ack", out, nullptr))
+      _exit(kChildCannotCreate);
+    out.write(Ack{5});
+    _exit(0);
+  }
+  ASSERT_EQ(wait_for(child), 0) << "33: the child could not create";
+  {
+    ChannelStore leftover;
+    std::string error;
+    ASSERT_TRUE(leftover.init(p, ShmRole::kAttach, &error)) << "left behind: " << error;
+  }
+  {
+    ChannelStore store;
+    std::string error;
+    ASSERT_TRUE(store.init(p, ShmRole::kCreate, &error)) << error;  // its owner is gone
+    ChannelReader<Ack> in;
+    ASSERT_TRUE(store.reader("ack", in, &error)) << error;
+    Ack got{};
+    EXPECT_EQ(in.read(got).status, ReadStatus::kNoNew) << "fresh segments, not the dead owner's";
+  }
+  expect_segments_removed(p);
+}
+
+TEST(ChannelShmProcess, AForkedChildReleasingOwnershipLeavesTheParentOwner) {
+  const std::string name = "/traverse.shm_process_test." + std::to_string(getpid()) + ".release";
+  {
+    ShmSegment owner;
+    const ShmStatus status = ShmSegment::create(name, 4096, ShmCreateMode::kExclusive, owner);
+    ASSERT_TRUE(status.ok()) << status.message;
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      // The child's copy shares the parent's open file description: releasing it must close
+      // only the child's descriptor, not unlock the parent's segment.
+      owner.release_ownership();
+      ShmSegment usurper;
+      const ShmStatus taken = ShmSegment::create(name, 4096, ShmCreateMode::kReplaceStale, usurper);
+      if (taken.ok())
+        _exit(kChildTookOver);
+      if (taken.error != ShmError::kInUse || !says_in_use(taken.message, name))
+        _exit(kChildWrongMessage);
+      _exit(0);
+    }
+    EXPECT_EQ(wait_for(child), 0) << "30: took over, 31: message";
+    ShmSegment guest;
+    EXPECT_TRUE(ShmSegment::attach(name, 4096, guest).ok());
+    EXPECT_TRUE(owner.owner());
+  }
+  EXPECT_FALSE(ShmSegment::remove(name)) << "the parent unlinked it";
 }
 
 }  // namespace

@@ -2,10 +2,13 @@
 // readers, torn-read refusal, zero allocations; the store and shared-memory segments.
 #include "firmware_like/rcs/channel.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <array>
+#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <deque>
@@ -624,7 +627,10 @@ TEST(ShmSegment, ReplacesAStaleSegment) {
   ShmSegment stale;
   ASSERT_TRUE(ShmSegment::create(name, 4096, ShmCreateMode::kExclusive, stale).ok());
   static_cast<unsigned char*>(stale.data())[0] = 9;
-  stale.release_ownership();  // as if its process had crashed
+  ShmSegment guest;  // still attached: attachers hold no lock, so they do not block a restart
+  ASSERT_TRUE(ShmSegment::attach(name, 4096, guest).ok());
+  stale.release_ownership();  // as if its process had crashed: the lock goes with the descriptor
+  EXPECT_FALSE(stale.owner());
   stale.reset();
 
   ShmSegment fresh;
@@ -632,8 +638,85 @@ TEST(ShmSegment, ReplacesAStaleSegment) {
   ASSERT_TRUE(status.ok()) << status.message;
   EXPECT_EQ(fresh.size(), 8192u);
   EXPECT_EQ(static_cast<unsigned char*>(fresh.data())[0], 0) << "a new, zeroed segment";
+  EXPECT_EQ(static_cast<unsigned char*>(guest.data())[0], 9) << "the guest keeps the old one";
   fresh.reset();
   EXPECT_FALSE(ShmSegment::remove(name)) << "already unlinked by its owner";
+}
+
+TEST(ShmSegment, RefusesToReplaceASegmentWhoseOwnerIsAlive) {
+  // flock is per open file description, so two ShmSegments in one process contend like two
+  // processes would.
+  const std::string name = segment_name("live");
+  ShmSegment owner;
+  ASSERT_TRUE(ShmSegment::create(name, 4096, ShmCreateMode::kReplaceStale, owner).ok());
+  static_cast<unsigned char*>(owner.data())[7] = 42;
+
+  ShmSegment usurper;
+  ShmStatus status = ShmSegment::create(name, 4096, ShmCreateMode::kReplaceStale, usurper);
+  EXPECT_EQ(status.error, ShmError::kInUse) << status.message;
+  EXPECT_NE(status.message.find("shared memory '" + name + "'"), std::string::npos)
+      << status.message;
+  EXPECT_NE(status.message.find("in use by a running process"), std::string::npos)
+      << status.message;
+  EXPECT_FALSE(usurper.valid());
+  EXPECT_FALSE(usurper.owner());
+  status = ShmSegment::create(name, 4096, ShmCreateMode::kExclusive, usurper);
+  EXPECT_EQ(status.error, ShmError::kExists) << status.message;
+
+  // The owner's segment is untouched and still the one the name finds.
+  ShmSegment guest;
+  ASSERT_TRUE(ShmSegment::attach(name, 4096, guest).ok());
+  EXPECT_EQ(static_cast<unsigned char*>(guest.data())[7], 42);
+  owner.reset();
+  EXPECT_FALSE(ShmSegment::remove(name)) << "the owner unlinked it";
+}
+
+TEST(ShmSegment, AnOldOwnerNeverUnlinksANewerOwnersSegment) {
+  const std::string name = segment_name("newer");
+  {
+    ShmSegment old_owner;
+    ASSERT_TRUE(ShmSegment::create(name, 4096, ShmCreateMode::kExclusive, old_owner).ok());
+    ASSERT_TRUE(ShmSegment::remove(name));  // by hand, while the old owner still runs
+    ShmSegment newer;
+    const ShmStatus status = ShmSegment::create(name, 8192, ShmCreateMode::kExclusive, newer);
+    ASSERT_TRUE(status.ok()) << status.message;
+    static_cast<unsigned char*>(newer.data())[1] = 5;
+
+    old_owner.reset();  // the name is no longer its segment: it must leave it alone
+    ShmSegment guest;
+    const ShmStatus attached = ShmSegment::attach(name, 8192, guest);
+    ASSERT_TRUE(attached.ok()) << attached.message;
+    EXPECT_EQ(static_cast<unsigned char*>(guest.data())[1], 5);
+
+    // The newer owner is still the owner: a third one is refused.
+    ShmSegment third;
+    EXPECT_EQ(ShmSegment::create(name, 4096, ShmCreateMode::kReplaceStale, third).error,
+              ShmError::kInUse);
+  }
+  EXPECT_FALSE(ShmSegment::remove(name)) << "the newer owner unlinked its own segment";
+}
+
+TEST(ShmSegment, AttachRefusesASegmentTooBigForSizeT) {
+  if constexpr (sizeof(std::size_t) >= sizeof(off64_t)) {
+    GTEST_SKIP() << "size_t holds every segment size on this target";
+  } else {
+    const std::string name = segment_name("huge");
+    ShmSegment owner;
+    ASSERT_TRUE(ShmSegment::create(name, 4096, ShmCreateMode::kExclusive, owner).ok());
+    const int fd = shm_open(name.c_str(), O_RDWR, 0);
+    ASSERT_GE(fd, 0) << std::strerror(errno);
+    // SIZE_MAX + 1 + 4096: a bare cast to size_t would read 4096 and map a prefix.
+    const off64_t huge = static_cast<off64_t>(std::numeric_limits<std::size_t>::max()) + 4097;
+    const int truncated = ftruncate64(fd, huge);  // sparse on tmpfs: costs no memory
+    const int truncate_errno = errno;
+    close(fd);
+    ASSERT_EQ(truncated, 0) << std::strerror(truncate_errno);
+    ShmSegment guest;
+    const ShmStatus status = ShmSegment::attach(name, 0, guest);
+    EXPECT_EQ(status.error, ShmError::kSizeMismatch) << status.message;
+    EXPECT_NE(status.message.find("more than size_t holds"), std::string::npos) << status.message;
+    EXPECT_FALSE(guest.valid());
+  }
 }
 
 TEST(ShmSegment, RefusesBadNamesAndSizes) {
@@ -724,7 +807,7 @@ TEST(ChannelStore, BuildsEveryChannelAndBindsViews) {
 
   ChannelWriter<Small> second;
   EXPECT_FALSE(store.writer("pose", second, &error));
-  EXPECT_NE(error.find("already has a writer"), std::string::npos) << error;
+  EXPECT_EQ(error.rfind("test.toml:3: channel 'pose' already has a writer", 0), 0u) << error;
   ChannelReader<Small> second_reader;
   EXPECT_TRUE(store.reader("pose", second_reader, &error)) << "readers are not limited";
 
@@ -737,21 +820,30 @@ TEST(ChannelStore, RefusesTheWrongTypeWithAMessage) {
   std::string error;
   ASSERT_TRUE(store.init(placement_with_shm(segment_name("types")), ShmRole::kCreate, &error))
       << error;
+  // Every message starts with FILE:LINE of the channel's declaration, like the config errors.
   ChannelReader<Other> wrong;
   EXPECT_FALSE(store.reader("pose", wrong, &error));
   EXPECT_FALSE(wrong.valid());
-  EXPECT_NE(error.find("'pose'"), std::string::npos) << error;
-  EXPECT_NE(error.find("TestSmall"), std::string::npos) << error;
-  EXPECT_NE(error.find("TestOther"), std::string::npos) << error;
+  EXPECT_EQ(error.rfind("test.toml:3: channel 'pose' carries TestSmall (type id 9001, 16 bytes), "
+                        "not TestOther (type id 9002, 16 bytes) (reader refused)",
+                        0),
+            0u)
+      << error;
 
   ChannelWriter<SmallResized> resized;
   EXPECT_FALSE(store.writer("commands", resized, &error));
+  EXPECT_EQ(error.rfind("test.toml:4: channel 'commands' carries ", 0), 0u) << error;
   EXPECT_NE(error.find("16 bytes"), std::string::npos) << error;
   EXPECT_NE(error.find("24 bytes"), std::string::npos) << error;
+  EXPECT_NE(error.find("(writer refused)"), std::string::npos) << error;
 
   ChannelWriter<Small> writer;
   EXPECT_FALSE(store.writer("commandz", writer, &error));
-  EXPECT_NE(error.find("no channel 'commandz'"), std::string::npos) << error;
+  EXPECT_EQ(error.rfind("test.toml: no channel 'commandz' in the placement (wanted a writer for "
+                        "TestSmall",
+                        0),
+            0u)
+      << error;
   // A refused writer does not use up the channel's one writer.
   EXPECT_TRUE(store.writer("pose", writer, &error)) << error;
 }
@@ -829,6 +921,49 @@ TEST(ChannelStore, SecondStoreAttachesToTheOwnersSegments) {
                                    ChannelStorage::kShm, shm_name, 6);
   EXPECT_FALSE(wrong.init(mismatched, ShmRole::kAttach, &error));
   EXPECT_NE(error.find("slot count"), std::string::npos) << error;
+}
+
+TEST(ChannelStore, BindErrorsWithoutAFileOrLineStillSayPlacement) {
+  ChannelPlacement placement;
+  placement.channels.push_back(
+      spec_of("pose", type_info_of<Small>(), ChannelMode::kLatest, 1, ChannelStorage::kLocal));
+  ChannelStore store;
+  std::string error;
+  ASSERT_TRUE(store.init(placement, ShmRole::kCreate, &error)) << error;
+  ChannelReader<Other> wrong;
+  EXPECT_FALSE(store.reader("pose", wrong, &error));
+  EXPECT_EQ(error.rfind("placement: channel 'pose' carries TestSmall", 0), 0u) << error;
+  EXPECT_FALSE(store.reader("nothing", wrong, &error));
+  EXPECT_EQ(error.rfind("placement: no channel 'nothing' in the placement", 0), 0u) << error;
+}
+
+TEST(ChannelStore, ASecondOwnerOfTheSameSegmentsIsRefused) {
+  // Two `traverse demo` runs with the same segment names: the second must not take over.
+  const std::string shm_name = segment_name("owners");
+  ChannelStore first;
+  std::string error;
+  ASSERT_TRUE(first.init(placement_with_shm(shm_name), ShmRole::kCreate, &error)) << error;
+  ChannelWriter<Other> out;
+  ASSERT_TRUE(first.writer("shared", out, &error)) << error;
+  {
+    ChannelStore second;
+    EXPECT_FALSE(second.init(placement_with_shm(shm_name), ShmRole::kCreate, &error));
+    EXPECT_EQ(error.rfind("test.toml:6: channel 'shared': shared memory '" + shm_name +
+                              "': in use by a running process",
+                          0),
+              0u)
+        << error;
+    EXPECT_EQ(second.memory_bytes(), 0u);
+  }
+  // The failed store unlinked nothing: the first owner's channel is still the one attached to.
+  ChannelStore guest;
+  ASSERT_TRUE(guest.init(placement_with_shm(shm_name), ShmRole::kAttach, &error)) << error;
+  ChannelReader<Other> in;
+  ASSERT_TRUE(guest.reader("shared", in, &error)) << error;
+  out.write(Other{11, 12});
+  Other got{};
+  ASSERT_TRUE(in.read(got).is_new());
+  EXPECT_EQ(got.value, 11u);
 }
 
 TEST(ChannelStore, AttachWithoutACreatorFails) {

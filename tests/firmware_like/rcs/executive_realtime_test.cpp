@@ -1,14 +1,24 @@
 // Real-time executive on real threads: cycle counts, prompt stop, releases exactly on the
-// computed schedule (lateness kept apart), slips instead of bursts, no allocation while running.
+// computed schedule (lateness kept apart), slips instead of bursts, no allocation while running,
+// and memory locking that, refused or not, never keeps the executive from starting.
 // Tolerances are loose on purpose: this runs on a loaded 2-core machine and under qemu.
 #include <gtest/gtest.h>
+#include <linux/capability.h>
 #include <pthread.h>
 #include <sched.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <string>
 #include <thread>
 
@@ -22,8 +32,8 @@ namespace {
 
 constexpr Nanos kMs = kNanosPerMilli;
 
-// Safe defaults for tests: mlockall would try to lock the sanitizers' huge shadow mappings, and
-// SCHED_FIFO is exercised by its own test only.
+// Defaults for tests: mlockall and SCHED_FIFO are exercised by their own tests only (mlockall
+// under a lowered memlock limit, since it is process-wide and would lock every later test).
 Executive::RealTimeOptions test_options() {
   Executive::RealTimeOptions options;
   options.try_sched_fifo = false;
@@ -287,6 +297,202 @@ TEST(ExecutiveRealTime, SchedFifoIsAppliedOrClearlyWarnedAbout) {
     EXPECT_NE(warnings.find("SCHED_FIFO"), std::string::npos) << warnings;
     EXPECT_NE(probe.policy_.load(), SCHED_FIFO);
   }
+}
+
+// The sanitizer runtimes intercept mlockall and return 0 without locking anything (the kernel can
+// stall locking their terabytes of shadow), so there the refusal path cannot be reached.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kMlockallIsANoOp = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kMlockallIsANoOp = true;
+#else
+constexpr bool kMlockallIsANoOp = false;
+#endif
+#else
+constexpr bool kMlockallIsANoOp = false;
+#endif
+
+// A "Name:  N kB" line of /proc/self/status, in KiB (-1 when missing).
+long status_kib(const char* name) {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (f == nullptr)
+    return -1;
+  long kib = -1;
+  char line[256];
+  const std::size_t len = std::strlen(name);
+  while (std::fgets(line, sizeof(line), f) != nullptr) {
+    if (std::strncmp(line, name, len) == 0 && line[len] == ':') {
+      kib = std::strtol(line + len + 1, nullptr, 10);
+      break;
+    }
+  }
+  std::fclose(f);
+  return kib;
+}
+
+// Sets the RLIMIT_MEMLOCK soft limit (raising the hard one if needed and allowed); restores both.
+class ScopedMemlockLimit {
+ public:
+  explicit ScopedMemlockLimit(rlim_t bytes) {
+    if (getrlimit(RLIMIT_MEMLOCK, &saved_) != 0)
+      return;
+    rlimit limit = saved_;
+    limit.rlim_cur = bytes;
+    if (limit.rlim_max != RLIM_INFINITY && limit.rlim_max < bytes)
+      limit.rlim_max = bytes;
+    ok_ = setrlimit(RLIMIT_MEMLOCK, &limit) == 0;
+  }
+  ~ScopedMemlockLimit() {
+    if (ok_)
+      setrlimit(RLIMIT_MEMLOCK, &saved_);
+  }
+  ScopedMemlockLimit(const ScopedMemlockLimit&) = delete;
+  ScopedMemlockLimit& operator=(const ScopedMemlockLimit&) = delete;
+  bool ok() const { return ok_; }
+
+ private:
+  rlimit saved_{};
+  bool ok_ = false;
+};
+
+// Drops a capability from this thread's effective set (kept in the permitted set, so that it can
+// be restored), so that root here meets the limits a board's unprivileged user does. Raw
+// capget/capset: capabilities are per thread, and only this one (which creates the group threads
+// and calls mlockall) should change; the group threads inherit it.
+class ScopedWithoutCapability {
+ public:
+  explicit ScopedWithoutCapability(int capability) : bit_(1u << capability) {
+    if (syscall(SYS_capget, &header_, data_) != 0)
+      return;
+    saved_ = data_[0].effective;
+    if ((saved_ & bit_) == 0)
+      return;
+    data_[0].effective = saved_ & ~bit_;
+    dropped_ = syscall(SYS_capset, &header_, data_) == 0;
+    data_[0].effective = saved_;
+  }
+  ~ScopedWithoutCapability() {
+    if (dropped_)
+      syscall(SYS_capset, &header_, data_);
+  }
+  ScopedWithoutCapability(const ScopedWithoutCapability&) = delete;
+  ScopedWithoutCapability& operator=(const ScopedWithoutCapability&) = delete;
+  // Whether this thread still holds it (it could not be dropped).
+  bool still_held() const { return (saved_ & bit_) != 0 && !dropped_; }
+
+ private:
+  std::uint32_t bit_;  // the capabilities used here are < 32: in the first word
+  __user_cap_header_struct header_{_LINUX_CAPABILITY_VERSION_3, 0};
+  __user_cap_data_struct data_[_LINUX_CAPABILITY_U32S_3]{};
+  std::uint32_t saved_ = 0;
+  bool dropped_ = false;
+};
+
+struct LockedRun {
+  bool started = false;
+  std::string warnings;
+  Nanos start_took = 0;
+  std::uint64_t min_cycles = 0;  // over the groups
+  long locked_kib = -1;          // VmLck while running
+};
+
+// Three groups with try_mlockall, under the current limit; unlocks afterwards (MCL_FUTURE would
+// otherwise outlive the test).
+LockedRun run_with_mlockall() {
+  const RateGroupSpec table[] = {
+      {"m5", 5 * kMs, 0, 30}, {"m10", 10 * kMs, kMs, 20}, {"m20", 20 * kMs, 2 * kMs, 10}};
+  Recorder a("a"), b("b"), c("c");
+  Executive exec(table);
+  exec.add(0, a);
+  exec.add(1, b);
+  exec.add(2, c);
+  MonotonicClock clock;
+  Executive::RealTimeOptions options = test_options();
+  options.try_mlockall = true;
+  LockedRun run;
+  const Nanos t0 = clock.now();
+  run.started = exec.start_real_time(clock, options, &run.warnings);
+  run.start_took = clock.now() - t0;
+  if (run.started) {
+    sleep_ms(120);
+    run.locked_kib = status_kib("VmLck");
+    exec.request_stop();
+    exec.join();
+    run.min_cycles = std::min(
+        {exec.group_stats(0).cycles, exec.group_stats(1).cycles, exec.group_stats(2).cycles});
+  }
+  munlockall();
+  return run;
+}
+
+TEST(ExecutiveRealTime, RefusedMemoryLockingIsWarnedAboutAndRunsAnyway) {
+  ScopedMemlockLimit limit(64 * 1024);  // far below the process
+  ASSERT_TRUE(limit.ok());
+  ScopedWithoutCapability no_ipc_lock(CAP_IPC_LOCK);
+  const LockedRun run = run_with_mlockall();
+  ASSERT_TRUE(run.started) << run.warnings;
+  EXPECT_LT(run.start_took, 2 * kNanosPerSecond);
+  EXPECT_GE(run.min_cycles, 2u);  // 120 ms of 20 ms periods
+  if (kMlockallIsANoOp) {
+    EXPECT_EQ(run.warnings, "");
+  } else if (no_ipc_lock.still_held()) {
+    EXPECT_EQ(run.warnings, "");
+    EXPECT_GT(run.locked_kib, 0);
+  } else {
+    EXPECT_NE(run.warnings.find("mlockall not permitted (ENOMEM)"), std::string::npos)
+        << run.warnings;
+    EXPECT_NE(run.warnings.find("ulimit -l"), std::string::npos) << run.warnings;
+    EXPECT_EQ(run.locked_kib, 0);
+  }
+}
+
+TEST(ExecutiveRealTime, MemoryLockingThatFitsTheProcessLeavesRoomForTheGroupThreads) {
+  // Room for 16 MiB more than the process maps now: ample for three small group stacks, but not
+  // for three 8 MiB default ones, which once were created after locking and failed (EAGAIN).
+  const long vm_kib = status_kib("VmSize");
+  ASSERT_GT(vm_kib, 0);
+  ScopedMemlockLimit limit(static_cast<rlim_t>(vm_kib + 16 * 1024) * 1024);
+  if (!limit.ok())
+    GTEST_SKIP() << "cannot raise RLIMIT_MEMLOCK to VmSize + 16 MiB here";
+  ScopedWithoutCapability no_ipc_lock(CAP_IPC_LOCK);
+  const LockedRun run = run_with_mlockall();
+  ASSERT_TRUE(run.started) << run.warnings;
+  EXPECT_EQ(run.warnings, "");
+  EXPECT_LT(run.start_took, 2 * kNanosPerSecond);
+  EXPECT_GE(run.min_cycles, 2u);
+  if (!kMlockallIsANoOp) {
+    EXPECT_GT(run.locked_kib, 0);
+  }
+}
+
+TEST(ExecutiveRealTime, RefusedSchedFifoFallsBackToNormalThreadsWithOneWarning) {
+  // Without CAP_SYS_NICE and with RLIMIT_RTPRIO 0, creating a SCHED_FIFO thread fails (EPERM).
+  rlimit rtprio{};
+  ASSERT_EQ(getrlimit(RLIMIT_RTPRIO, &rtprio), 0);
+  ScopedWithoutCapability no_nice(CAP_SYS_NICE);
+  if (no_nice.still_held() || rtprio.rlim_cur != 0)
+    GTEST_SKIP() << "SCHED_FIFO cannot be refused here (CAP_SYS_NICE kept or RLIMIT_RTPRIO > 0)";
+  const RateGroupSpec table[] = {{"f1", 5 * kMs, 0, 50}, {"f2", 10 * kMs, kMs, 40}};
+  PolicyProbe p1, p2;
+  Executive exec(table);
+  ASSERT_TRUE(exec.add(0, p1));
+  ASSERT_TRUE(exec.add(1, p2));
+  MonotonicClock clock;
+  Executive::RealTimeOptions options = test_options();
+  options.try_sched_fifo = true;
+  std::string warnings;
+  ASSERT_TRUE(exec.start_real_time(clock, options, &warnings)) << warnings;
+  sleep_ms(80);
+  exec.request_stop();
+  exec.join();
+  EXPECT_GE(exec.group_stats(0).cycles, 2u);
+  EXPECT_GE(exec.group_stats(1).cycles, 2u);
+  EXPECT_EQ(warnings,
+            "SCHED_FIFO not permitted (EPERM): running with normal priority; run as root or grant "
+            "CAP_SYS_NICE / rtprio (ulimit -r, limits.conf)");  // once, not per group
+  EXPECT_EQ(p1.policy_.load(), SCHED_OTHER);
+  EXPECT_EQ(p2.policy_.load(), SCHED_OTHER);
 }
 
 }  // namespace

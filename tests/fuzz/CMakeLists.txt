@@ -1,0 +1,21 @@
+# libFuzzer targets for every parser that reads bytes from outside (DESIGN.md: bad input is
+# counted and dropped, never a crash). `ctest --preset fuzz` runs each for a bounded time, starting
+# from its seed corpus in tests/fixtures/fuzz/<name>/; new inputs go to the build folder.
+set(TRAVERSE_FUZZ_SECONDS 20 CACHE STRING "How long ctest runs each fuzzer")
+
+# traverse_add_fuzzer(NAME SOURCES ... LIBS ...)
+function(traverse_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  set(seeds ${PROJECT_SOURCE_DIR}/tests/fixtures/fuzz/${name})
+  set(corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus/${name})
+  file(MAKE_DIRECTORY ${corpus})
+  add_test(NAME ${name}
+           COMMAND ${name} -max_total_time=${TRAVERSE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+                   -print_final_stats=1 ${corpus} ${seeds})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 300 LABELS fuzz)
+endfunction()
+
+traverse_add_fuzzer(fuzz_wire SOURCES fuzz_wire.cpp LIBS traverse_rcs_wire)
