@@ -3,5 +3,6 @@ traverse_add_library(traverse_boards
   SOURCES demo_nodes.cpp demo_board.cpp demo_command.cpp hierarchy_table.cpp
   LIBS traverse_rcs traverse_msg)
 
-# `traverse`: the one program with subcommands (today: demo, watch).
-traverse_add_executable(traverse SOURCES traverse_main.cpp LIBS traverse_boards)
+# `traverse`: the one program with subcommands (demo, watch, nmea, can decode, can dump).
+traverse_add_executable(traverse SOURCES traverse_main.cpp
+  LIBS traverse_boards traverse_nmea traverse_vehicle_protocol traverse_can)

@@ -1,11 +1,17 @@
-// `traverse`: the one program, with a subcommand per job. Today: `demo` (the demo controller)
-// and `watch` (another process attaching to its shared-memory channels).
+// `traverse`: the one program, with a subcommand per job: `demo` (the demo controller), `watch`
+// (another process attaching to its shared-memory channels), `nmea` (decode a GPS log),
+// `can decode` (a candump log through a DBC) and `can dump` (live frames from an interface).
 #include <CLI/CLI.hpp>
 
 #include <atomic>
 #include <csignal>
+#include <cstring>
+#include <fstream>
 #include <iostream>
 
+#include "drivers/can/can_dump_command.hpp"
+#include "drivers/serial/nmea_command.hpp"
+#include "drivers/vehicle/can_decode_command.hpp"
 #include "firmware_like/boards/demo_command.hpp"
 
 namespace {
@@ -58,6 +64,36 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   watch_cmd->add_option("--instance", watch.instance, "The demo's --instance");
 
+  traverse::drivers::gps::NmeaCommandOptions nmea;
+  std::string nmea_file;
+  std::string nmea_date;
+  CLI::App* nmea_cmd = app.add_subcommand(
+      "nmea",
+      "Decode an NMEA 0183 log (a file or - for standard input): one fix per reporting cycle, "
+      "then counts of accepted and rejected sentences by reason on standard error");
+  nmea_cmd->add_option("FILE", nmea_file, "The log, or - for standard input")->required();
+  nmea_cmd->add_flag("--json", nmea.json, "One JSON object per fix instead of a table");
+  nmea_cmd->add_option("--date", nmea_date,
+                       "yyyy-mm-dd for logs whose sentences carry no date (no RMC or ZDA)");
+
+  CLI::App* can_cmd =
+      app.add_subcommand("can", "CAN tools: decode a candump log, dump live frames");
+  can_cmd->require_subcommand(1);
+  traverse::drivers::vehicle::CanDecodeOptions can_decode;
+  CLI::App* decode_cmd = can_cmd->add_subcommand(
+      "decode", "Decode a candump log with a DBC file; unknown ids are counted on standard error");
+  decode_cmd->add_option("--dbc", can_decode.dbc_path, "The DBC file (e.g. config/vehicle.dbc)")
+      ->required();
+  decode_cmd->add_option("LOG", can_decode.log_path, "The candump log (candump -l format)")
+      ->required();
+  decode_cmd->add_flag("--json", can_decode.json, "One JSON object per frame instead of a table");
+  traverse::drivers::can::CanDumpOptions can_dump;
+  CLI::App* dump_cmd = can_cmd->add_subcommand(
+      "dump", "Print live frames from a SocketCAN interface in candump log format");
+  dump_cmd->add_option("IFACE", can_dump.interface, "The interface, e.g. can0")->required();
+  dump_cmd->add_option("--max-frames", can_dump.max_frames, "Stop after this many (0: no limit)");
+  dump_cmd->add_option("--seconds", can_dump.seconds, "Stop after this long (0: no limit)");
+
   CLI11_PARSE(app, argc, argv);
   install_stop_handlers();
 
@@ -65,5 +101,21 @@ int main(int argc, char** argv) {
     return traverse::boards::run_demo_command(demo, g_stop, std::cout, std::cerr);
   if (*watch_cmd)
     return traverse::boards::run_watch_command(watch, g_stop, std::cout, std::cerr);
+  if (*nmea_cmd) {
+    if (!nmea_date.empty())
+      nmea.date = nmea_date;
+    if (nmea_file == "-")
+      return traverse::drivers::gps::run_nmea(nmea, std::cin, std::cout, std::cerr);
+    std::ifstream in(nmea_file, std::ios::binary);
+    if (!in) {
+      std::cerr << "error: " << nmea_file << ": " << std::strerror(errno) << "\n";
+      return 1;
+    }
+    return traverse::drivers::gps::run_nmea(nmea, in, std::cout, std::cerr);
+  }
+  if (*decode_cmd)
+    return traverse::drivers::vehicle::run_can_decode(can_decode, std::cout, std::cerr);
+  if (*dump_cmd)
+    return traverse::drivers::can::run_can_dump(can_dump, g_stop, std::cout, std::cerr);
   return 2;
 }

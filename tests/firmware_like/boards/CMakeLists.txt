@@ -21,3 +21,20 @@ traverse_add_program_test(traverse_demo_real_time TARGET traverse EXIT 0
   OUTPUT "final hierarchy.*decider +DONE +ok.*timing summary \\(real time\\)")
 traverse_add_program_test(traverse_help TARGET traverse EXIT 0 ARGS demo --help
   OUTPUT "--lockstep")
+
+# The driver tools, as a user runs them.
+traverse_add_program_test(traverse_nmea_json TARGET traverse EXIT 0
+  ARGS nmea --json ${PROJECT_SOURCE_DIR}/tests/fixtures/nmea/triton400.log
+  OUTPUT "\\{\"time\":\"2013-04-01T03:01:29.000Z\",\"lat\":26.636210000,\"lon\":-80.189820000,.*truncated 1")
+traverse_add_program_test(traverse_nmea_missing_file TARGET traverse EXIT 1
+  ARGS nmea ${CMAKE_CURRENT_SOURCE_DIR}/no_such.log OUTPUT "no_such.log: No such file")
+traverse_add_program_test(traverse_can_decode_json TARGET traverse EXIT 0
+  ARGS can decode --json --dbc ${PROJECT_SOURCE_DIR}/tests/fixtures/dbc/motohawk.dbc
+       ${PROJECT_SOURCE_DIR}/tests/fixtures/candump/motohawk_trace.log
+  OUTPUT "\"Temperature\":250.55,\"AverageRadius\":3.2,\"Enable\":1.*\"Temperature\":229.53.*unknown id 0x123: 1 frames")
+traverse_add_program_test(traverse_can_decode_bad_dbc TARGET traverse EXIT 1
+  ARGS can decode --dbc ${PROJECT_SOURCE_DIR}/tests/fixtures/dbc/bad_message_length.dbc
+       ${PROJECT_SOURCE_DIR}/tests/fixtures/candump/motohawk_trace.log
+  OUTPUT "bad_message_length.dbc:40:2: signal 'Signal1'.*lies outside message 'Message1'")
+traverse_add_program_test(traverse_can_dump_no_interface TARGET traverse EXIT 1
+  ARGS can dump nosuchcan0 --max-frames 1 OUTPUT "cannot open CAN interface 'nosuchcan0'")

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/firmware_like/rcs/channel_fixture.hpp"
+#include "tests/support/local_channel.hpp"
 #include "tests/support/alloc_guard.hpp"
 
 namespace traverse::rcs {

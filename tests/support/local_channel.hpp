@@ -19,6 +19,7 @@ class LocalChannel {
   }
   rcs::ChannelWriter<T> writer() { return rcs::ChannelWriter<T>(core_); }
   rcs::ChannelReader<T> reader() { return rcs::ChannelReader<T>(core_); }
+  rcs::ChannelCore& core() { return core_; }
 
  private:
   struct AlignedDelete {

@@ -1,0 +1,168 @@
+#include "drivers/udp/channel_bridge.hpp"
+
+#include <algorithm>
+
+namespace traverse::drivers::udp {
+
+bool ChannelBridgeSender::start(const rcs::ChannelCore& core, UdpSocket& socket,
+                                const BridgeSenderConfig& config) {
+  if (!core.valid() || !socket.is_open() || core.message_size() > rcs::kWireMaxPayload ||
+      config.rate.burst < 1 || config.rate.burst > kBridgeMaxBurst) {
+    return false;
+  }
+  core_ = core;
+  config_ = config;
+  if (config_.max_per_cycle == 0)
+    config_.max_per_cycle = core.slot_count();
+  const std::size_t words =
+      (core.message_size() + sizeof(std::uintptr_t) - 1) / sizeof(std::uintptr_t);
+  message_ = std::make_unique<std::uintptr_t[]>(std::max<std::size_t>(words, 1));
+  scratch_ = std::make_unique<std::uintptr_t[]>(std::max<std::size_t>(core.scratch_words(), 1));
+  datagram_capacity_ = rcs::kWireHeaderSize + core.message_size();
+  datagram_ = std::make_unique<std::byte[]>(datagram_capacity_);
+  next_ = core.first_generation();
+  capacity_ = static_cast<std::int64_t>(config.rate.burst) * rcs::kNanosPerSecond;
+  tokens_ = capacity_;
+  refilled_once_ = false;
+  counters_ = BridgeSenderCounters{};
+  socket_ = &socket;
+  return true;
+}
+
+void ChannelBridgeSender::refill(rcs::Nanos now) {
+  if (!refilled_once_) {
+    refilled_once_ = true;
+    last_refill_ = now;
+    return;
+  }
+  const rcs::Nanos elapsed = now - last_refill_;
+  if (elapsed <= 0)
+    return;
+  last_refill_ = now;
+  const auto rate = static_cast<std::int64_t>(config_.rate.datagrams_per_second);
+  // Past the time to fill the bucket from empty it is simply full; this also keeps the product
+  // below from overflowing after a long pause.
+  if (elapsed >= capacity_ / rate + 1)
+    tokens_ = capacity_;
+  else
+    tokens_ = std::min(capacity_, tokens_ + elapsed * rate);
+}
+
+std::uint32_t ChannelBridgeSender::cycle(rcs::Nanos now) {
+  if (socket_ == nullptr)
+    return 0;
+  const bool limited = config_.rate.datagrams_per_second != 0;
+  if (limited)
+    refill(now);
+  const std::size_t size = core_.message_size();
+  std::uint32_t sent = 0;
+  for (std::uint32_t i = 0; i < config_.max_per_cycle; ++i) {
+    if (core_.generation() == next_)
+      break;  // nothing new
+    // Leave the message in the channel while waiting: a latest-value channel then sends the
+    // newest when a token comes, a queued one keeps its backlog (up to its slot count).
+    if (limited && tokens_ < rcs::kNanosPerSecond) {
+      ++counters_.rate_limited;
+      break;
+    }
+    const rcs::ReadResult r = core_.read(next_, message_.get(), scratch_.get());
+    counters_.missed += r.missed;
+    if (r.status == rcs::ReadStatus::kBusy) {
+      ++counters_.busy;
+      break;
+    }
+    if (r.status != rcs::ReadStatus::kNew)
+      break;
+    rcs::WireHeader header;
+    header.type_id = core_.type_id();
+    header.channel_id = config_.channel_id;
+    header.sequence = r.generation;
+    header.timestamp = now;
+    const std::size_t n = rcs::encode_datagram(
+        header,
+        std::span<const std::byte>(reinterpret_cast<const std::byte*>(message_.get()), size),
+        std::span<std::byte>(datagram_.get(), datagram_capacity_));
+    if (limited)
+      tokens_ -= rcs::kNanosPerSecond;
+    const UdpIoResult io =
+        socket_->send_to(std::span<const std::byte>(datagram_.get(), n), config_.destination);
+    if (io.status == UdpStatus::kOk) {
+      ++counters_.sent;
+      ++sent;
+    } else if (io.status == UdpStatus::kWouldBlock) {
+      ++counters_.send_would_block;
+      break;  // the socket buffer is full; more sends this cycle would fail too
+    } else {
+      ++counters_.send_errors;
+    }
+  }
+  return sent;
+}
+
+bool ChannelBridgeReceiver::start(const rcs::ChannelCore& core, UdpSocket& socket,
+                                  const BridgeReceiverConfig& config) {
+  if (!core.valid() || !socket.is_open() || config.known_types.empty() ||
+      config.max_per_cycle == 0) {
+    return false;
+  }
+  core_ = core;
+  config_ = config;
+  buffer_ = std::make_unique<std::byte[]>(rcs::kWireMaxDatagram);
+  have_sequence_ = false;
+  last_sequence_ = 0;
+  wire_rejects_.reset();
+  counters_ = BridgeReceiverCounters{};
+  socket_ = &socket;
+  return true;
+}
+
+std::uint32_t ChannelBridgeReceiver::cycle() {
+  if (socket_ == nullptr)
+    return 0;
+  std::uint32_t accepted = 0;
+  const std::span<std::byte> buffer(buffer_.get(), rcs::kWireMaxDatagram);
+  for (std::uint32_t i = 0; i < config_.max_per_cycle; ++i) {
+    const UdpIoResult io = socket_->receive(buffer);
+    if (io.status == UdpStatus::kWouldBlock)
+      break;
+    if (io.status == UdpStatus::kError || io.status == UdpStatus::kNotOpen) {
+      ++counters_.receive_errors;
+      break;
+    }
+    if (io.status == UdpStatus::kTruncated) {
+      wire_rejects_.record(rcs::WireError::kLong);  // larger than any datagram we accept
+      continue;
+    }
+    if (config_.expected_peer.port != 0 && io.peer != config_.expected_peer) {
+      ++counters_.wrong_peer;
+      continue;
+    }
+    const rcs::DecodeResult d = rcs::decode_datagram(buffer.first(io.bytes), config_.known_types);
+    wire_rejects_.record(d.error);
+    if (d.error != rcs::WireError::kNone)
+      continue;
+    if (d.header.channel_id != config_.channel_id) {
+      ++counters_.wrong_channel;
+      continue;
+    }
+    if (d.type->id != core_.type_id() || d.payload.size() != core_.message_size()) {
+      ++counters_.wrong_type;
+      continue;
+    }
+    const std::uint64_t sequence = d.header.sequence;
+    if (have_sequence_ && sequence <= last_sequence_) {
+      ++counters_.stale;
+      continue;
+    }
+    if (have_sequence_)
+      counters_.lost += sequence - last_sequence_ - 1;
+    have_sequence_ = true;
+    last_sequence_ = sequence;
+    core_.write(d.payload.data());
+    ++counters_.accepted;
+    ++accepted;
+  }
+  return accepted;
+}
+
+}  // namespace traverse::drivers::udp

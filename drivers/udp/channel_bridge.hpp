@@ -1,0 +1,129 @@
+// A UDP bridge carries one channel to another board or to the OCU (DESIGN.md section 4; NML's
+// role, paper section 2.1): the sender sends each new message as one wire datagram within a token
+// bucket rate; the receiver checks it and writes the far channel. Buffers are sized at start();
+// cycles never allocate, block or throw. See docs/udp.md.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "drivers/udp/udp_socket.hpp"
+#include "firmware_like/rcs/channel.hpp"
+#include "firmware_like/rcs/message_type.hpp"
+#include "firmware_like/rcs/time.hpp"
+#include "firmware_like/rcs/wire.hpp"
+
+namespace traverse::drivers::udp {
+
+// Token bucket: `datagrams_per_second` tokens a second, at most `burst` saved up; it starts full.
+struct BridgeRateLimit {
+  std::uint32_t datagrams_per_second = 0;  // 0: unlimited
+  std::uint32_t burst = 1;                 // 1 .. kBridgeMaxBurst
+};
+constexpr std::uint32_t kBridgeMaxBurst = 1'000'000;
+
+struct BridgeSenderConfig {
+  std::uint16_t channel_id = 0;
+  UdpEndpoint destination{};
+  BridgeRateLimit rate{};
+  // At most this many datagrams per cycle, so one cycle's time stays bounded; 0: the slot count.
+  std::uint32_t max_per_cycle = 0;
+};
+
+struct BridgeSenderCounters {
+  std::uint64_t sent = 0;
+  // Overwritten in the channel before the bridge could read them (a latest-value channel that is
+  // written faster than the rate limit; a queued one overrun while waiting for tokens).
+  std::uint64_t missed = 0;
+  std::uint64_t send_would_block = 0;  // socket buffer full: the message is dropped
+  std::uint64_t send_errors = 0;
+  std::uint64_t rate_limited = 0;  // cycles that ended with a message waiting for a token
+  std::uint64_t busy = 0;          // reads that lost to the writer (retried next cycle)
+  std::uint64_t dropped() const { return missed + send_would_block + send_errors; }
+};
+
+class ChannelBridgeSender {
+ public:
+  // Start-up: binds to `core` (valid) and `socket` (open; must outlive the sender) and allocates
+  // the message, scratch and datagram buffers. False when an argument is unusable.
+  bool start(const rcs::ChannelCore& core, UdpSocket& socket, const BridgeSenderConfig& config);
+  bool started() const { return socket_ != nullptr; }
+
+  // Cycle path: sends what is new since the last cycle, within the rate limit. `now` drives the
+  // token bucket and becomes each datagram's timestamp. Returns the datagrams sent.
+  std::uint32_t cycle(rcs::Nanos now);
+
+  const BridgeSenderCounters& counters() const { return counters_; }
+  std::size_t datagram_capacity() const { return datagram_capacity_; }
+
+ private:
+  void refill(rcs::Nanos now);
+
+  rcs::ChannelCore core_{};
+  UdpSocket* socket_ = nullptr;
+  BridgeSenderConfig config_{};
+  std::uint64_t next_ = 0;  // reader cursor into core_
+  std::unique_ptr<std::uintptr_t[]> message_;
+  std::unique_ptr<std::uintptr_t[]> scratch_;
+  std::unique_ptr<std::byte[]> datagram_;
+  std::size_t datagram_capacity_ = 0;
+  // Tokens in units of 1/kNanosPerSecond datagram, so integer refills are exact.
+  std::int64_t tokens_ = 0;
+  std::int64_t capacity_ = 0;
+  rcs::Nanos last_refill_ = 0;
+  bool refilled_once_ = false;
+  BridgeSenderCounters counters_{};
+};
+
+struct BridgeReceiverConfig {
+  std::uint16_t channel_id = 0;
+  // The catalog decode_datagram checks type ids against; not copied, so it must outlive the
+  // receiver (normally a static type_table()).
+  std::span<const rcs::MessageTypeInfo> known_types{};
+  // Port 0: accept from anyone; otherwise only from this address and port.
+  UdpEndpoint expected_peer{};
+  std::uint32_t max_per_cycle = 64;  // datagrams drained per cycle at most
+};
+
+struct BridgeReceiverCounters {
+  std::uint64_t accepted = 0;       // written into the local channel
+  std::uint64_t wrong_peer = 0;     // from an address other than expected_peer
+  std::uint64_t wrong_channel = 0;  // decoded, but for another channel id
+  std::uint64_t wrong_type = 0;     // decoded, a known type, but not this channel's
+  std::uint64_t stale = 0;          // sequence not above the last accepted: duplicate or reordered
+  std::uint64_t lost = 0;           // sequence numbers skipped between accepted datagrams
+  std::uint64_t receive_errors = 0;
+  std::uint64_t rejected() const { return wrong_peer + wrong_channel + wrong_type + stale; }
+};
+
+class ChannelBridgeReceiver {
+ public:
+  // Start-up: binds to `core` (valid; written only by this receiver) and `socket` (open; must
+  // outlive the receiver); allocates a kWireMaxDatagram receive buffer.
+  bool start(const rcs::ChannelCore& core, UdpSocket& socket, const BridgeReceiverConfig& config);
+  bool started() const { return socket_ != nullptr; }
+
+  // Cycle path: drains up to max_per_cycle datagrams. Returns how many were written to the channel.
+  std::uint32_t cycle();
+
+  // Per WireError reason; count(kNone) counts datagrams that decoded (before the checks below).
+  const rcs::WireRejectCounters& wire_rejects() const { return wire_rejects_; }
+  const BridgeReceiverCounters& counters() const { return counters_; }
+  // After a link timeout or a peer restart: accept the next sequence whatever it is.
+  void reset_sequence() { have_sequence_ = false; }
+  std::uint64_t last_sequence() const { return last_sequence_; }
+
+ private:
+  rcs::ChannelCore core_{};
+  UdpSocket* socket_ = nullptr;
+  BridgeReceiverConfig config_{};
+  std::unique_ptr<std::byte[]> buffer_;
+  bool have_sequence_ = false;
+  std::uint64_t last_sequence_ = 0;
+  rcs::WireRejectCounters wire_rejects_{};
+  BridgeReceiverCounters counters_{};
+};
+
+}  // namespace traverse::drivers::udp
