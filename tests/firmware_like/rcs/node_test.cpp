@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/support/local_channel.hpp"
 #include "tests/support/alloc_guard.hpp"
+#include "tests/support/local_channel.hpp"
 
 namespace traverse::rcs {
 namespace {
