@@ -22,6 +22,7 @@ include_directories(${PROJECT_SOURCE_DIR})
 
 add_subdirectory(firmware_like)
 add_subdirectory(drivers)
+add_subdirectory(planning)
 
 if(TRAVERSE_BUILD_TESTS)
   enable_testing()

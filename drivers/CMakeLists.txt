@@ -1,8 +1,3 @@
-# The vehicle boundary (DESIGN.md section 5): can/, serial/, udp/, vehicle/ (the protocol as data),
-# camera/. Each subfolder with a CMakeLists.txt is one driver.
-file(GLOB driver_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir ${driver_dirs})
-  if(EXISTS ${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+# The vehicle boundary (DESIGN.md section 5): can/, serial/, imu/, udp/, vehicle/ (the protocol as
+# data). Each subfolder with a CMakeLists.txt is one driver.
+traverse_add_subdirectories()

@@ -2,3 +2,4 @@
 add_subdirectory(support)
 add_subdirectory(firmware_like)
 add_subdirectory(drivers)
+add_subdirectory(planning)

@@ -5,9 +5,10 @@
 
 #include "firmware_like/msg/demo_messages.hpp"
 #include "firmware_like/msg/type_list.hpp"
+#include "firmware_like/msg/vehicle_messages.hpp"
 
 namespace traverse::msg {
 
-using CatalogTypes = TypeList<DemoSample, DemoEstimate, DemoDecision>;
+using CatalogTypes = TypeList<DemoSample, DemoEstimate, DemoDecision, DriveCommand, VehicleStatus>;
 
 }  // namespace traverse::msg
