@@ -72,10 +72,14 @@ int run_can_dump(const CanDumpOptions& options, const std::atomic<bool>& stop, s
       if (r.status != ReadStatus::kFrame)
         break;
       CandumpRecord record;
-      if (!record_from_frame(frame, name, frame.timestamp, record))
+      // Microseconds, as candump writes them, so canplayer and friends read the log back.
+      const rcs::Nanos stamp = frame.timestamp - frame.timestamp % rcs::kNanosPerMicro;
+      if (!record_from_frame(frame, name, stamp, record))
         continue;
       const std::size_t n = format_candump_line(record, line);
       out.write(line.data(), static_cast<std::streamsize>(n));
+      if (options.annotator != nullptr)
+        options.annotator->annotate(frame, out);
       out.put('\n');
       if (options.max_frames > 0 && ++frames >= options.max_frames) {
         out.flush();

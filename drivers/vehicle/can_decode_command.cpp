@@ -62,6 +62,36 @@ void write_id(std::ostream& out, std::uint32_t id, bool extended) {
 
 }  // namespace
 
+void write_decoded_signals(std::ostream& out, const Dbc& dbc, const DbcMessage& message,
+                           std::span<const DecodedSignal> values) {
+  const std::span<const DbcSignal> signals = dbc.signals_of(message);
+  out << "  " << message.name.view();
+  for (std::size_t i = 0; i < signals.size() && i < values.size(); ++i) {
+    if (!values[i].present)
+      continue;
+    out << "  " << signals[i].name.view() << '=';
+    write_number(out, values[i].physical);
+    if (signals[i].unit.size > 0)
+      out << ' ' << signals[i].unit.view();
+    const std::string_view text = dbc.value_text(signals[i], values[i].raw);
+    if (!text.empty())
+      out << " (" << text << ')';
+  }
+}
+
+void DbcFrameAnnotator::annotate(const can::CanFrame& frame, std::ostream& out) {
+  if (frame.rtr || frame.error)
+    return;
+  const DbcMessage* message = nullptr;
+  const CodecError result =
+      decode_frame(dbc_, frame.id, frame.extended, frame.data, frame.dlc, values_, message);
+  if (result == CodecError::kNone) {
+    write_decoded_signals(out, dbc_, *message, values_);
+  } else {
+    out << "  (" << to_string(result) << ")";
+  }
+}
+
 bool parse_can_decode_arguments(std::span<const std::string_view> args, CanDecodeOptions& options,
                                 std::string& error) {
   CanDecodeOptions parsed;
@@ -173,18 +203,7 @@ int run_can_decode(const CanDecodeOptions& options, std::ostream& out, std::ostr
       write_time(out, frame.timestamp);
       out << "  ";
       write_id(out, frame.id, frame.extended);
-      out << "  " << message->name.view();
-      for (std::size_t i = 0; i < signals.size(); ++i) {
-        if (!values[i].present)
-          continue;
-        out << "  " << signals[i].name.view() << '=';
-        write_number(out, values[i].physical);
-        if (signals[i].unit.size > 0)
-          out << ' ' << signals[i].unit.view();
-        const std::string_view text = dbc->value_text(signals[i], values[i].raw);
-        if (!text.empty())
-          out << " (" << text << ')';
-      }
+      write_decoded_signals(out, *dbc, *message, values);
       out << "\n";
     }
   }

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <memory>
 
 #include "drivers/can/can_dump_command.hpp"
 #include "drivers/serial/nmea_command.hpp"
@@ -93,6 +94,8 @@ int main(int argc, char** argv) {
   dump_cmd->add_option("IFACE", can_dump.interface, "The interface, e.g. can0")->required();
   dump_cmd->add_option("--max-frames", can_dump.max_frames, "Stop after this many (0: no limit)");
   dump_cmd->add_option("--seconds", can_dump.seconds, "Stop after this long (0: no limit)");
+  std::string dump_dbc;
+  dump_cmd->add_option("--dbc", dump_dbc, "Decode each frame's signals with this DBC file");
 
   CLI11_PARSE(app, argc, argv);
   install_stop_handlers();
@@ -115,7 +118,19 @@ int main(int argc, char** argv) {
   }
   if (*decode_cmd)
     return traverse::drivers::vehicle::run_can_decode(can_decode, std::cout, std::cerr);
-  if (*dump_cmd)
+  if (*dump_cmd) {
+    auto dbc = std::make_unique<traverse::drivers::vehicle::Dbc>();
+    std::unique_ptr<traverse::drivers::vehicle::DbcFrameAnnotator> annotator;
+    if (!dump_dbc.empty()) {
+      traverse::rcs::ConfigError error;
+      if (!dbc->load_file(dump_dbc, error)) {
+        std::cerr << "error: " << error.to_string() << "\n";
+        return 1;
+      }
+      annotator = std::make_unique<traverse::drivers::vehicle::DbcFrameAnnotator>(*dbc);
+      can_dump.annotator = annotator.get();
+    }
     return traverse::drivers::can::run_can_dump(can_dump, g_stop, std::cout, std::cerr);
+  }
   return 2;
 }
