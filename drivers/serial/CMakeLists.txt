@@ -3,4 +3,5 @@
 traverse_add_library(traverse_serial SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/serial_port.cpp
                      LIBS traverse_rcs_containers)
 traverse_add_library(traverse_nmea SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/nmea.cpp
-                     ${CMAKE_CURRENT_SOURCE_DIR}/nmea_command.cpp)
+                     ${CMAKE_CURRENT_SOURCE_DIR}/nmea_command.cpp
+                     ${CMAKE_CURRENT_SOURCE_DIR}/nmea_writer.cpp)

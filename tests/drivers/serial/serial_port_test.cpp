@@ -14,37 +14,26 @@
 #include <vector>
 
 #include "tests/support/alloc_guard.hpp"
+#include "tests/support/pty_pair.hpp"
 
 namespace traverse::drivers::serial {
 namespace {
 
-// The test is the device: it holds the master side, the driver opens the slave by path.
-class Pty {
+// The test is the device: it holds the master side, the driver opens the slave by path. The pty
+// keeps the kernel's cooked defaults, so the termios checks below see the driver's own settings.
+class Pty : public test::PtyPair {
  public:
-  Pty() {
-    master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK);
-    EXPECT_GE(master_, 0);
-    EXPECT_EQ(::grantpt(master_), 0);
-    EXPECT_EQ(::unlockpt(master_), 0);
-    std::array<char, 128> name{};
-    EXPECT_EQ(::ptsname_r(master_, name.data(), name.size()), 0);
-    path_ = name.data();
-  }
-  ~Pty() { close(); }
-  void close() {
-    if (master_ >= 0)
-      ::close(master_);
-    master_ = -1;
-  }
-  const std::string& path() const { return path_; }
+  Pty() : PtyPair(Mode::kAsCreated) {}
+  void close() { close_master(); }
+  const std::string& path() const { return slave_path(); }
   void send(const std::vector<std::uint8_t>& bytes) const {
-    ASSERT_EQ(::write(master_, bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
+    ASSERT_EQ(::write(master_fd(), bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
   }
   std::vector<std::uint8_t> receive() const {
     std::vector<std::uint8_t> out;
     std::array<std::uint8_t, 512> buf{};
     for (int tries = 0; tries < 200; ++tries) {
-      const ssize_t n = ::read(master_, buf.data(), buf.size());
+      const ssize_t n = ::read(master_fd(), buf.data(), buf.size());
       if (n > 0)
         out.insert(out.end(), buf.begin(), buf.begin() + n);
       else if (!out.empty())
@@ -54,10 +43,6 @@ class Pty {
     }
     return out;
   }
-
- private:
-  int master_ = -1;
-  std::string path_;
 };
 
 // Reads until `count` bytes arrived or about a second passed (the pty delivers asynchronously).
