@@ -2,7 +2,8 @@
 # library, and the node that binds them to channels and the drive base over CAN.
 traverse_add_library(traverse_comms_interface
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/drive_limiter.cpp ${CMAKE_CURRENT_SOURCE_DIR}/comms_interface.cpp
-  LIBS traverse_msg traverse_rcs_base)
+          ${CMAKE_CURRENT_SOURCE_DIR}/comms_config.cpp
+  LIBS traverse_msg traverse_rcs_base traverse_rcs_config)
 traverse_add_library(traverse_comms_node
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/comms_node.cpp
   LIBS traverse_comms_interface traverse_rcs_node traverse_can traverse_vehicle_protocol)

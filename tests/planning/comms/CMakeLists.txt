@@ -9,3 +9,6 @@ traverse_add_test(comms_node_test
                           ${CMAKE_CURRENT_SOURCE_DIR}/mock_drive_base.cpp
                   LIBS traverse_comms_node LABELS planning TIMEOUT 120)
 target_compile_definitions(comms_node_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+traverse_add_test(comms_config_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/comms_config_test.cpp
+                  LIBS traverse_comms_interface LABELS planning TIMEOUT 60)
+target_compile_definitions(comms_config_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
