@@ -13,6 +13,8 @@ packages=(
   libtomlplusplus-dev                   # config files (used header-only, so cross builds need no arm libs)
   libeigen3-dev                         # fixed-size linear algebra (header-only)
   libcli11-dev                          # command lines (header-only)
+  # OpenCV for cameras, calibration and image I/O (host builds; see docs/camera.md for the boards)
+  libopencv-dev
   # fuzzing the parsers (tests/fuzz): clang with libFuzzer and the sanitizer runtimes
   clang libclang-rt-14-dev
   # cross builds and running their tests under emulation

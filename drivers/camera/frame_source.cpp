@@ -1,0 +1,36 @@
+// Error texts of the frame-source interface (frame_source.hpp).
+#include "drivers/camera/frame_source.hpp"
+
+namespace traverse::drivers::camera {
+
+std::string OpenError::to_string() const {
+  // Appends rather than operator+ chains: GCC 12 at -O3 gives a false -Wrestrict on those.
+  std::string text = source;
+  if (line > 0) {
+    text.append(":");
+    text.append(std::to_string(line));
+  }
+  text.append(": ");
+  text.append(reason);
+  return text;
+}
+
+const char* to_string(GrabError error) {
+  switch (error) {
+    case GrabError::kNone:
+      return "none";
+    case GrabError::kNotOpen:
+      return "not open";
+    case GrabError::kSlotMismatch:
+      return "slot does not match the source format";
+    case GrabError::kRead:
+      return "read failed";
+    case GrabError::kDecode:
+      return "corrupt or truncated image";
+    case GrabError::kSizeMismatch:
+      return "image size differs from the configured size";
+  }
+  return "unknown";
+}
+
+}  // namespace traverse::drivers::camera
