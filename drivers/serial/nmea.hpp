@@ -73,6 +73,15 @@ struct NmeaCounters {
 // Days since 1970-01-01 of a civil date (proleptic Gregorian).
 std::int64_t days_from_civil(int year, int month, int day);
 
+struct CivilDate {
+  int year;
+  int month;
+  int day;
+};
+
+// The inverse: the proleptic Gregorian date of a day count since 1970-01-01.
+CivilDate civil_from_days(std::int64_t days);
+
 class NmeaParser {
  public:
   // One byte of the stream. After kAccepted/kRejected, sentence() holds the text (without CR LF).

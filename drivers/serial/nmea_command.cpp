@@ -10,24 +10,6 @@
 namespace traverse::drivers::gps {
 namespace {
 
-struct CivilDate {
-  int year, month, day;
-};
-
-// Inverse of days_from_civil (H. Hinnant).
-CivilDate civil_from_days(std::int64_t z) {
-  z += 719468;
-  const std::int64_t era = (z >= 0 ? z : z - 146096) / 146097;
-  const std::int64_t doe = z - era * 146097;
-  const std::int64_t yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-  const std::int64_t doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-  const std::int64_t mp = (5 * doy + 2) / 153;
-  const std::int64_t d = doy - (153 * mp + 2) / 5 + 1;
-  const std::int64_t m = mp < 10 ? mp + 3 : mp - 9;
-  const std::int64_t y = yoe + era * 400 + (m <= 2 ? 1 : 0);
-  return {static_cast<int>(y), static_cast<int>(m), static_cast<int>(d)};
-}
-
 bool parse_date(const std::string& s, CivilDate& out) {
   int y = 0, m = 0, d = 0;
   char tail = 0;

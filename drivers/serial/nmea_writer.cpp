@@ -2,6 +2,8 @@
 // simulator and the mock peers produce exactly the bytes a u-blox receiver would.
 #include "drivers/serial/nmea_writer.hpp"
 
+#include "drivers/serial/nmea.hpp"
+
 #include <cmath>
 
 namespace traverse::drivers::gps {
@@ -17,26 +19,6 @@ constexpr std::int64_t pow10(int n) {
   for (int i = 0; i < n; ++i)
     p *= 10;
   return p;
-}
-
-struct Civil {
-  int year;
-  int month;
-  int day;
-};
-
-// Inverse of days_from_civil (H. Hinnant's algorithm), for the RMC date.
-Civil civil_from_days(std::int64_t z) {
-  z += 719468;
-  const std::int64_t era = (z >= 0 ? z : z - 146096) / 146097;
-  const std::int64_t doe = z - era * 146097;
-  const std::int64_t yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-  const std::int64_t doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-  const std::int64_t mp = (5 * doy + 2) / 153;
-  const int day = static_cast<int>(doy - (153 * mp + 2) / 5 + 1);
-  const int month = static_cast<int>(mp < 10 ? mp + 3 : mp - 9);
-  const int year = static_cast<int>(yoe + era * 400 + (month <= 2 ? 1 : 0));
-  return {year, month, day};
 }
 
 // Appends to the caller's buffer; remembers overflow and bad values instead of failing midway,
@@ -217,7 +199,7 @@ std::size_t encode_rmc(const NmeaFixData& fix, std::span<char> out) {
       s.fixed(fix.course_deg, 2);
     s.comma();
   }
-  const Civil date = civil_from_days(fix.time_ms / kMsPerDay);
+  const CivilDate date = civil_from_days(fix.time_ms / kMsPerDay);
   s.unsigned_int(static_cast<std::uint64_t>(date.day), 2);
   s.unsigned_int(static_cast<std::uint64_t>(date.month), 2);
   s.unsigned_int(static_cast<std::uint64_t>(date.year % 100), 2);
