@@ -14,6 +14,7 @@ set(TRAVERSE_SANITIZE "" CACHE STRING "Sanitizers for every target: address;unde
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/toolchain/cmake)
 include(TraverseOptions)
+include(TraverseGeographicLib)
 
 find_package(Threads REQUIRED)
 
@@ -22,7 +23,12 @@ include_directories(${PROJECT_SOURCE_DIR})
 
 add_subdirectory(firmware_like)
 add_subdirectory(drivers)
+add_subdirectory(perception)
+add_subdirectory(mapping)
 add_subdirectory(planning)
+if(NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(sim)
+endif()
 
 if(TRAVERSE_BUILD_TESTS)
   enable_testing()

@@ -13,6 +13,8 @@ packages=(
   libtomlplusplus-dev                   # config files (used header-only, so cross builds need no arm libs)
   libeigen3-dev                         # fixed-size linear algebra (header-only)
   libcli11-dev                          # command lines (header-only)
+  libgeographiclib-dev geographiclib-tools  # UTM conversion (static library); GeoConvert for tests
+  libboost-graph-dev                    # bench/: Boost Graph Library's A* as the planner's peer
   # OpenCV for cameras, calibration and image I/O (host builds; see docs/camera.md for the boards)
   libopencv-dev
   # fuzzing the parsers (tests/fuzz): clang with libFuzzer and the sanitizer runtimes
@@ -20,6 +22,37 @@ packages=(
   # cross builds and running their tests under emulation
   g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user
 )
+
+# GeographicLib is not multi-arch co-installable, so the boards' static library is unpacked from
+# Debian's arm64 and armhf packages into /opt/traverse-cross/<triple> (see toolchain/cross-common.cmake).
+cross_libs() {
+  local arch triple root
+  for arch in arm64 armhf; do
+    case $arch in arm64) triple=aarch64-linux-gnu ;; armhf) triple=arm-linux-gnueabihf ;; esac
+    root=/opt/traverse-cross/$triple
+    [ -f "$root/usr/lib/$triple/libGeographicLib.a" ] && continue
+    echo "setup: unpacking libgeographiclib-dev:$arch into $root"
+    if ! dpkg --print-foreign-architectures | grep -qx "$arch"; then
+      $SUDO dpkg --add-architecture "$arch"
+      need_update=1
+    fi
+    if [ "${need_update:-0}" = 1 ]; then
+      $SUDO apt-get update -qq
+      need_update=0
+    fi
+    local tmp
+    tmp=$(mktemp -d)
+    chmod 777 "$tmp"
+    (cd "$tmp" && apt-get download -qq "libgeographiclib-dev:$arch")
+    $SUDO mkdir -p "$root"
+    $SUDO dpkg-deb -x "$tmp"/libgeographiclib-dev_*_"$arch".deb "$root"
+    rm -rf "$tmp"
+  done
+}
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
 
 missing=()
 for p in "${packages[@]}"; do
@@ -30,13 +63,10 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#packages[@]} packages present"
-  exit 0
+else
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-
-echo "setup: installing ${missing[*]}"
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+cross_libs
 echo "setup: done"

@@ -1,0 +1,2 @@
+# Tests of sim/, one subfolder per module.
+traverse_add_subdirectories()
