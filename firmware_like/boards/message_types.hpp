@@ -3,6 +3,7 @@
 #pragma once
 
 #include <span>
+#include <string_view>
 
 #include "firmware_like/msg/catalog.hpp"
 #include "firmware_like/rcs/kernel_messages.hpp"

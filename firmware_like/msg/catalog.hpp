@@ -4,11 +4,16 @@
 #pragma once
 
 #include "firmware_like/msg/demo_messages.hpp"
+#include "firmware_like/msg/map_messages.hpp"
+#include "firmware_like/msg/plan_messages.hpp"
+#include "firmware_like/msg/pose_messages.hpp"
 #include "firmware_like/msg/type_list.hpp"
 #include "firmware_like/msg/vehicle_messages.hpp"
 
 namespace traverse::msg {
 
-using CatalogTypes = TypeList<DemoSample, DemoEstimate, DemoDecision, DriveCommand, VehicleStatus>;
+using CatalogTypes =
+    TypeList<DemoSample, DemoEstimate, DemoDecision, DriveCommand, VehicleStatus, LocalPose,
+             GlobalPose, CostCellBatch, LocalCostGrid, PlannerGrid, WaypointList>;
 
 }  // namespace traverse::msg

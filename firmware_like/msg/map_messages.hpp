@@ -1,0 +1,79 @@
+// Messages of world modelling (DESIGN.md sections 1 and 6; paper section 4): cost cells from the
+// sensory-processing modules to WM1 and WM2, the local grid WM1 gives the follower, and the
+// enumerated terrain grid WM2 gives the planner. Grids are north-up rasters with the orientation
+// of mapping/grid/grid_view.hpp (x east, y north, row 0 south, row-major).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace traverse::msg {
+
+// The source of evidence in a cost cell; the same order as mapping's per-source layers.
+enum class CostSource : std::uint8_t {
+  kStereo = 0,
+  kNegativeObstacle = 1,
+  kColour = 2,
+  kTerrainLearning = 3,
+  kContact = 4,
+};
+
+enum class MapFrame : std::uint8_t { kLocal = 0, kGlobal = 1 };
+
+struct CostCell {
+  float x_m = 0.0f;  // cell centre, in the batch's frame
+  float y_m = 0.0f;
+  float height_m = 0.0f;      // mean height of the points in the cell (0 when not measured)
+  std::uint8_t cost = 0;      // 0..250, or mapping::kCostLethal
+  std::uint8_t evidence = 0;  // points behind the value (saturating), 0 for a clearing vote
+  std::uint8_t reserved[2] = {};
+};
+static_assert(sizeof(CostCell) == 16);
+
+constexpr std::size_t kCostCellBatchCapacity = 2048;
+
+// One module's cells of one cycle (SP1 stereo writes 0.2 m cells; SPc writes contact cells).
+struct CostCellBatch {
+  static constexpr std::uint16_t kTypeId = 130;
+  static constexpr const char* kTypeName = "CostCellBatch";
+  std::int64_t stamp_ns = 0;
+  std::uint64_t sequence = 0;
+  CostSource source = CostSource::kStereo;
+  MapFrame frame = MapFrame::kLocal;
+  std::uint16_t count = 0;
+  std::uint32_t dropped = 0;  // cells that did not fit this batch
+  CostCell cells[kCostCellBatchCapacity] = {};
+};
+static_assert(sizeof(CostCellBatch) == 24 + 16 * kCostCellBatchCapacity);
+
+constexpr int kLocalGridSize = 200;    // WM1: 200 x 200 cells of 0.2 m
+constexpr int kPlannerGridSize = 201;  // WM2's enumerated grid for A*: 201 x 201 cells of 0.6 m
+
+// WM1's fused costs for the follower, in the local (odometry) frame.
+struct LocalCostGrid {
+  static constexpr std::uint16_t kTypeId = 131;
+  static constexpr const char* kTypeName = "LocalCostGrid";
+  std::int64_t stamp_ns = 0;
+  std::uint64_t generation = 0;  // increments when the content changes
+  double origin_x_m = 0.0;       // western edge of column 0
+  double origin_y_m = 0.0;       // southern edge of row 0
+  double cell_size_m = 0.2;
+  std::uint8_t cells[kLocalGridSize * kLocalGridSize] = {};
+};
+
+// WM2's enumerated terrain grid for the planner, in the global (UTM) frame, centred on the vehicle.
+struct PlannerGrid {
+  static constexpr std::uint16_t kTypeId = 132;
+  static constexpr const char* kTypeName = "PlannerGrid";
+  std::int64_t stamp_ns = 0;
+  std::uint64_t generation = 0;
+  double origin_x_m = 0.0;  // easting of the western edge of column 0
+  double origin_y_m = 0.0;  // northing of the southern edge of row 0
+  double cell_size_m = 0.6;
+  std::uint8_t utm_zone = 0;
+  std::uint8_t north = 1;
+  std::uint8_t reserved[6] = {};
+  std::uint8_t cells[kPlannerGridSize * kPlannerGridSize] = {};
+};
+
+}  // namespace traverse::msg

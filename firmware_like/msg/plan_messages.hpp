@@ -1,0 +1,34 @@
+// Messages of behaviour generation (DESIGN.md sections 1 and 7; paper section 5): the waypoint
+// list BG2 gives BG1 in local coordinates, and the mission state the supervisor reports.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace traverse::msg {
+
+constexpr std::size_t kWaypointCapacity = 512;  // 0.6 m apart: about 300 m of path
+
+struct Waypoint {
+  float x_m = 0.0f;  // local (odometry) frame
+  float y_m = 0.0f;
+};
+
+enum class PathSource : std::uint8_t { kNone = 0, kPlanner = 1, kRoute = 2 };
+
+struct WaypointList {
+  static constexpr std::uint16_t kTypeId = 140;
+  static constexpr const char* kTypeName = "WaypointList";
+  std::int64_t stamp_ns = 0;
+  std::uint64_t generation = 0;  // increments with every new plan
+  float goal_x_m = 0.0f;         // the mission goal in the local frame
+  float goal_y_m = 0.0f;
+  float path_cost = 0.0f;
+  std::uint16_t count = 0;
+  PathSource source = PathSource::kNone;
+  std::uint8_t reserved = 0;
+  Waypoint points[kWaypointCapacity] = {};
+};
+static_assert(sizeof(WaypointList) == 32 + 8 * kWaypointCapacity);
+
+}  // namespace traverse::msg
