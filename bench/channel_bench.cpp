@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/best_time_reporter.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/shm_segment.hpp"
 
@@ -106,29 +107,6 @@ void bm_mutex_memcpy(benchmark::State& state) {
                           static_cast<std::int64_t>(kSize));
 }
 
-// Keeps the fastest repetition of each benchmark (the machines are shared and noisy).
-class CapturingReporter : public benchmark::ConsoleReporter {
- public:
-  // Colour only on a terminal, so logs stay plain text.
-  CapturingReporter() : ConsoleReporter(isatty(STDOUT_FILENO) ? OO_Defaults : OO_Tabular) {}
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& run : runs) {
-      if (run.error_occurred || run.run_type != Run::RT_Iteration)
-        continue;
-      const std::string name = run.run_name.function_name;
-      const double t = run.GetAdjustedRealTime();
-      auto it = best_.find(name);
-      if (it == best_.end() || t < it->second)
-        best_[name] = t;
-    }
-    ConsoleReporter::ReportRuns(runs);
-  }
-  const std::map<std::string, double>& best() const { return best_; }
-
- private:
-  std::map<std::string, double> best_;
-};
-
 template <std::size_t kSize>
 void register_size(const char* label) {
   benchmark::RegisterBenchmark((std::string("channel_local/") + label).c_str(),
@@ -150,7 +128,7 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv))
     return 1;
-  traverse::rcs::CapturingReporter reporter;
+  traverse::bench::BestTimeReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
 

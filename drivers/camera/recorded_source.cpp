@@ -1,17 +1,19 @@
-// Recorded stereo source (recorded_source.hpp). Files are read with POSIX calls into one buffer
-// sized at open() for the largest listed image and decoded with cv::imdecode. Decoding allocates
-// per image (OpenCV's decoder object, libpng's state and the decoded Mat): it is I/O on a
-// replay/tool path at the recording's rate. The copy into the preallocated slot is what a cycle
-// sees, and that copy never allocates.
+// Recorded stereo source (recorded_source.hpp). open() flattens the index into fixed arrays and
+// takes one staging buffer for a pair. A grab builds each file name in a fixed char buffer, reads
+// the PNM header with pread() and the pixel bytes with pread() straight into staging, and copies
+// the pair into the caller's slot only when both files were complete and valid, so a bad file
+// never shows half a frame and never disturbs the previous one. Nothing on that path allocates.
 #include "drivers/camera/recorded_source.hpp"
 
 #include <fcntl.h>
+#include <limits.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <opencv2/core.hpp>
-#include <opencv2/core/utility.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <vector>
 
 #include "drivers/camera/recorded_index.hpp"
@@ -19,48 +21,60 @@
 namespace traverse::drivers::camera {
 
 struct RecordedSource::Impl {
-  std::vector<RecordedPair> pairs;
-  std::vector<std::string> left_paths;  // full paths, built once
-  std::vector<std::string> right_paths;
-  std::vector<std::uint8_t> file;  // capacity: the largest listed image; never grows
-  cv::Mat left;                    // the last decoded images
-  cv::Mat right;
+  std::size_t pairs = 0;
+  std::unique_ptr<rcs::Nanos[]> timestamps;
+  std::unique_ptr<std::size_t[]> name_offsets;  // two a pair (left, right) into `names`
+  std::unique_ptr<char[]> names;                // NUL-terminated, as written in the index
+  std::unique_ptr<std::uint8_t[]> staging;      // left then right, format.bytes() each
   rcs::Nanos lap_period = 0;
+  char directory[PATH_MAX] = {};
+  char path[PATH_MAX] = {};  // the file being read
+  std::uint8_t header[kPnmMaxHeaderBytes] = {};
 };
 
 namespace {
 
-// Reads a whole file into `buffer` without growing it. False when unreadable or larger than the
-// buffer's capacity (the file changed since open()).
-bool read_file(const std::string& path, std::vector<std::uint8_t>& buffer) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0)
-    return false;
-  buffer.resize(buffer.capacity());  // within capacity: no allocation
-  std::size_t used = 0;
-  bool ok = true;
-  while (true) {
-    if (used == buffer.size()) {  // full: one more byte means the file grew
-      std::uint8_t probe = 0;
-      ok = ::read(fd, &probe, 1) == 0;
-      break;
-    }
-    const ssize_t n = ::read(fd, buffer.data() + used, buffer.size() - used);
+// Reads up to `size` bytes at `offset`; `got` is what arrived before end of file. False on error.
+bool pread_all(int fd, std::uint8_t* data, std::size_t size, off_t offset, std::size_t& got) {
+  got = 0;
+  while (got < size) {
+    const ssize_t n = ::pread(fd, data + got, size - got, offset + static_cast<off_t>(got));
     if (n < 0) {
-      ok = false;
-      break;
+      if (errno == EINTR)
+        continue;
+      return false;
     }
     if (n == 0)
       break;
-    used += static_cast<std::size_t>(n);
+    got += static_cast<std::size_t>(n);
   }
-  ::close(fd);
-  buffer.resize(used);
-  return ok && used > 0;
+  return true;
 }
 
-int cv_type(PixelFormat format) {
-  return format == PixelFormat::kGrey8 ? CV_8UC1 : CV_8UC3;
+// True when the file starts with the PNG signature (checked at open(), so a PNG recording is
+// refused with a message instead of dropping every frame).
+bool is_png(const std::string& path) {
+  static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0)
+    return false;  // unreadable now: grab() counts it if it stays so
+  std::uint8_t head[8] = {};
+  std::size_t got = 0;
+  const bool ok = pread_all(fd, head, sizeof head, 0, got);
+  ::close(fd);
+  return ok && got == sizeof head && std::memcmp(head, kSignature, sizeof head) == 0;
+}
+
+GrabError grab_error_for(PnmError reason) {
+  switch (reason) {
+    case PnmError::kRead:
+      return GrabError::kRead;
+    case PnmError::kWrongFormat:
+    case PnmError::kWrongSize:
+      return GrabError::kSizeMismatch;
+    default:
+      return GrabError::kDecode;
+  }
 }
 
 }  // namespace
@@ -69,35 +83,69 @@ RecordedSource::RecordedSource(RecordedSourceConfig config) : config_(std::move(
 RecordedSource::~RecordedSource() = default;
 
 std::size_t RecordedSource::pair_count() const {
-  return impl_ ? impl_->pairs.size() : 0;
+  return impl_ ? impl_->pairs : 0;
 }
 
 bool RecordedSource::open(OpenError& error) {
   close();
-  cv::setNumThreads(0);  // the executive owns every thread (DESIGN.md section 3)
   if (!config_.format.valid()) {
     error = OpenError{config_.directory, 0,
                       "invalid image size " + std::to_string(config_.format.width) + "x" +
                           std::to_string(config_.format.height)};
     return false;
   }
-  auto impl = std::make_unique<Impl>();
+  std::vector<RecordedPair> pairs;
   std::size_t max_bytes = 0;
-  if (!load_recorded_index(config_.directory, impl->pairs, max_bytes, error))
+  if (!load_recorded_index(config_.directory, pairs, max_bytes, error))
     return false;
   namespace fs = std::filesystem;
-  for (const RecordedPair& pair : impl->pairs) {
-    impl->left_paths.push_back((fs::path(config_.directory) / pair.left).string());
-    impl->right_paths.push_back((fs::path(config_.directory) / pair.right).string());
+  const std::string index = (fs::path(config_.directory) / kRecordedIndexName).string();
+  auto impl = std::make_unique<Impl>();
+  std::size_t name_bytes = 0;
+  for (const RecordedPair& pair : pairs) {
+    for (const std::string* name : {&pair.left, &pair.right}) {
+      const std::string file = (fs::path(config_.directory) / *name).string();
+      if (config_.directory.size() + 1 + name->size() >= sizeof impl->path) {
+        error = OpenError{index, pair.line, "image path '" + file + "' is longer than PATH_MAX"};
+        return false;
+      }
+      if (is_png(file)) {
+        error = OpenError{index, pair.line,
+                          "image '" + file +
+                              "' is PNG; recorded frames must be binary PGM (P5, grey) or PPM "
+                              "(P6, colour) with maxval 255. Record with the simulator or the "
+                              "recorder (they write PNM) or convert it (see docs/camera.md)"};
+        return false;
+      }
+      name_bytes += name->size() + 1;
+    }
   }
-  impl->file.reserve(max_bytes);
+  std::snprintf(impl->directory, sizeof impl->directory, "%s", config_.directory.c_str());
+  impl->pairs = pairs.size();
+  impl->timestamps = std::make_unique<rcs::Nanos[]>(pairs.size());
+  impl->name_offsets = std::make_unique<std::size_t[]>(2 * pairs.size());
+  impl->names = std::make_unique<char[]>(name_bytes);
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    impl->timestamps[i] = pairs[i].timestamp;
+    const std::string* names[2] = {&pairs[i].left, &pairs[i].right};
+    for (std::size_t side = 0; side < 2; ++side) {
+      impl->name_offsets[2 * i + side] = used;
+      std::memcpy(impl->names.get() + used, names[side]->c_str(), names[side]->size() + 1);
+      used += names[side]->size() + 1;
+    }
+  }
+  impl->staging = std::make_unique<std::uint8_t[]>(2 * config_.format.bytes());
   // A lap lasts the recording's span plus one mean frame gap, so looped time keeps increasing.
-  const std::size_t n = impl->pairs.size();
-  const rcs::Nanos span = impl->pairs.back().timestamp - impl->pairs.front().timestamp;
+  const std::size_t n = pairs.size();
+  const rcs::Nanos span = pairs.back().timestamp - pairs.front().timestamp;
   impl->lap_period =
       n > 1 ? span + span / static_cast<rcs::Nanos>(n - 1) : 100 * rcs::kNanosPerMilli;
   impl_ = std::move(impl);
   counters_ = FrameCounters{};
+  for (std::uint64_t& count : errors_)
+    count = 0;
+  last_error_ = PnmError::kNone;
   position_ = 0;
   lap_ = 0;
   sequence_ = 0;
@@ -108,12 +156,57 @@ void RecordedSource::close() {
   impl_.reset();
 }
 
+PnmError RecordedSource::read_image(const char* name, std::uint8_t* staging) {
+  Impl& impl = *impl_;
+  const int length = std::snprintf(impl.path, sizeof impl.path, "%s/%s", impl.directory, name);
+  if (length < 0 || static_cast<std::size_t>(length) >= sizeof impl.path)
+    return PnmError::kRead;  // checked at open(); kept so a bug cannot read the wrong file
+  const int fd = ::open(impl.path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0)
+    return PnmError::kRead;
+  const ImageFormat& format = config_.format;
+  const std::size_t image_bytes = format.bytes();
+  auto finish = [fd](PnmError result) {
+    ::close(fd);
+    return result;
+  };
+  struct stat info {};
+  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode) || info.st_size < 0)
+    return finish(PnmError::kRead);
+  const auto file_bytes = static_cast<std::uint64_t>(info.st_size);
+  const std::size_t header_window =
+      file_bytes < kPnmMaxHeaderBytes ? static_cast<std::size_t>(file_bytes) : kPnmMaxHeaderBytes;
+  std::size_t got = 0;
+  if (!pread_all(fd, impl.header, header_window, 0, got))
+    return finish(PnmError::kRead);
+  PnmHeader header;
+  PnmError result = parse_pnm_header(std::span<const std::uint8_t>(impl.header, got), header);
+  if (result == PnmError::kTruncated && got == kPnmMaxHeaderBytes)
+    result = PnmError::kBadHeader;  // the file goes on: the header is just too long
+  if (result == PnmError::kNone)
+    result = check_pnm_header(header, format);
+  if (result != PnmError::kNone)
+    return finish(result);
+  const std::uint64_t expected = static_cast<std::uint64_t>(header.header_bytes) + image_bytes;
+  if (file_bytes < expected)
+    return finish(PnmError::kTruncated);
+  if (file_bytes > expected)
+    return finish(PnmError::kTrailingData);
+  if (!pread_all(fd, staging, image_bytes, static_cast<off_t>(header.header_bytes), got))
+    return finish(PnmError::kRead);
+  if (got != image_bytes)
+    return finish(PnmError::kTruncated);  // shrank after fstat()
+  if (format.format == PixelFormat::kBgr8)
+    swap_red_blue(staging, static_cast<std::size_t>(format.width) * format.height);
+  return finish(PnmError::kNone);
+}
+
 GrabResult RecordedSource::grab(StereoFrame& out) {
   if (!impl_)
     return {GrabStatus::kError, GrabError::kNotOpen};
   if (!out.left.matches(config_.format) || !out.right.matches(config_.format))
     return {GrabStatus::kError, GrabError::kSlotMismatch};
-  if (position_ == impl_->pairs.size()) {
+  if (position_ == impl_->pairs) {
     if (!config_.loop)
       return {GrabStatus::kEnd, GrabError::kNone};
     position_ = 0;
@@ -121,38 +214,25 @@ GrabResult RecordedSource::grab(StereoFrame& out) {
   }
   const std::size_t i = position_++;
   const std::uint64_t sequence = sequence_++;
-  auto drop = [&](GrabError why, std::uint64_t& counter) {
-    ++counter;
-    ++counters_.dropped;
-    return GrabResult{GrabStatus::kError, why};
-  };
-  const int flags =
-      config_.format.format == PixelFormat::kGrey8 ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR;
-  cv::Mat* targets[2] = {&impl_->left, &impl_->right};
-  const std::string* paths[2] = {&impl_->left_paths[i], &impl_->right_paths[i]};
-  for (int side = 0; side < 2; ++side) {
-    if (!read_file(*paths[side], impl_->file))
-      return drop(GrabError::kRead, counters_.read_errors);
-    const cv::Mat encoded(1, static_cast<int>(impl_->file.size()), CV_8UC1, impl_->file.data());
-    // Not decoded into a preallocated Mat: when no decoder knows the bytes or the header is bad,
-    // OpenCV 4.6 returns without touching the destination, so a reused Mat would pass off the
-    // previous image as this one. An empty destination makes every failure visible.
-    targets[side]->release();
-    cv::imdecode(encoded, flags | cv::IMREAD_IGNORE_ORIENTATION, targets[side]);
-    if (targets[side]->empty())
-      return drop(GrabError::kDecode, counters_.decode_errors);
-    if (targets[side]->cols != config_.format.width ||
-        targets[side]->rows != config_.format.height ||
-        targets[side]->type() != cv_type(config_.format.format))
-      return drop(GrabError::kSizeMismatch, counters_.size_errors);
-  }
-  const PixelFormat pf = config_.format.format;
   const ImageFormat& f = config_.format;
-  copy_into(impl_->left.data, static_cast<int>(impl_->left.step[0]), f.width, f.height, pf,
-            out.left);
-  copy_into(impl_->right.data, static_cast<int>(impl_->right.step[0]), f.width, f.height, pf,
-            out.right);
-  out.timestamp = impl_->pairs[i].timestamp + static_cast<rcs::Nanos>(lap_) * impl_->lap_period;
+  std::uint8_t* staging[2] = {impl_->staging.get(), impl_->staging.get() + f.bytes()};
+  for (std::size_t side = 0; side < 2; ++side) {
+    const char* name = impl_->names.get() + impl_->name_offsets[2 * i + side];
+    const PnmError reason = read_image(name, staging[side]);
+    if (reason == PnmError::kNone)
+      continue;
+    ++errors_[static_cast<std::size_t>(reason)];
+    last_error_ = reason;
+    ++counters_.dropped;
+    const GrabError why = grab_error_for(reason);
+    ++(why == GrabError::kRead           ? counters_.read_errors
+       : why == GrabError::kSizeMismatch ? counters_.size_errors
+                                         : counters_.decode_errors);
+    return {GrabStatus::kError, why};
+  }
+  copy_into(staging[0], f.stride(), f.width, f.height, f.format, out.left);
+  copy_into(staging[1], f.stride(), f.width, f.height, f.format, out.right);
+  out.timestamp = impl_->timestamps[i] + static_cast<rcs::Nanos>(lap_) * impl_->lap_period;
   out.sequence = sequence;
   ++counters_.frames;
   return {GrabStatus::kFrame, GrabError::kNone};

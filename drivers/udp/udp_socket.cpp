@@ -11,40 +11,6 @@
 namespace traverse::drivers::udp {
 namespace {
 
-// Decimal 0..max, no sign, no leading zeros beyond a lone "0".
-bool parse_decimal(std::string_view text, std::uint32_t max, std::uint32_t& out) {
-  if (text.empty() || text.size() > 5 || (text.size() > 1 && text[0] == '0'))
-    return false;
-  std::uint32_t value = 0;
-  for (const char c : text) {
-    if (c < '0' || c > '9')
-      return false;
-    value = value * 10 + static_cast<std::uint32_t>(c - '0');
-  }
-  if (value > max)
-    return false;
-  out = value;
-  return true;
-}
-
-bool parse_ipv4(std::string_view text, std::uint32_t& out) {
-  std::uint32_t address = 0;
-  for (int part = 0; part < 4; ++part) {
-    const std::size_t dot = text.find('.');
-    const bool last = part == 3;
-    if (last != (dot == std::string_view::npos))
-      return false;
-    std::uint32_t octet = 0;
-    if (!parse_decimal(last ? text : text.substr(0, dot), 255, octet))
-      return false;
-    address = (address << 8) | octet;
-    if (!last)
-      text.remove_prefix(dot + 1);
-  }
-  out = address;
-  return true;
-}
-
 sockaddr_in to_sockaddr(const UdpEndpoint& endpoint) {
   sockaddr_in sa{};
   sa.sin_family = AF_INET;
@@ -56,19 +22,11 @@ sockaddr_in to_sockaddr(const UdpEndpoint& endpoint) {
 }  // namespace
 
 bool parse_endpoint(std::string_view text, UdpEndpoint& out) {
-  const std::size_t colon = text.rfind(':');
-  if (colon == std::string_view::npos)
+  // The rule lives in rcs so that the channel placement check accepts exactly what opens here.
+  rcs::Ipv4Endpoint parsed;
+  if (!rcs::parse_ipv4_endpoint(text, parsed))
     return false;
-  const std::string_view host = text.substr(0, colon);
-  std::uint32_t port = 0;
-  if (!parse_decimal(text.substr(colon + 1), 65535, port))
-    return false;
-  std::uint32_t address = 0;
-  if (host == "localhost")
-    address = kLoopbackAddress;
-  else if (!parse_ipv4(host, address))
-    return false;
-  out = UdpEndpoint{address, static_cast<std::uint16_t>(port)};
+  out = UdpEndpoint{parsed.address, parsed.port};
   return true;
 }
 

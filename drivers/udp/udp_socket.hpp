@@ -9,6 +9,8 @@
 #include <span>
 #include <string_view>
 
+#include "firmware_like/rcs/endpoint.hpp"
+
 namespace traverse::drivers::udp {
 
 // An IPv4 address and port, both in host byte order.
@@ -18,10 +20,12 @@ struct UdpEndpoint {
   bool operator==(const UdpEndpoint&) const = default;
 };
 
-constexpr std::uint32_t kLoopbackAddress = 0x7F000001u;  // 127.0.0.1
+constexpr std::uint32_t kLoopbackAddress = rcs::kLoopbackAddress;  // 127.0.0.1
 
 // Parses "a.b.c.d:port" or "localhost:port" (port 0..65535; 0 binds an ephemeral port). No DNS:
 // a robot must not stall at start-up on a name server. Start-up only, but allocation-free anyway.
+// The rule is rcs::parse_ipv4_endpoint (firmware_like/rcs/endpoint.hpp), which the channel
+// placement loader also applies, so a placement never names an endpoint this cannot open.
 bool parse_endpoint(std::string_view text, UdpEndpoint& out);
 // Writes "a.b.c.d:port" with a terminating NUL into `out` (22 bytes is always enough); returns the
 // length, or 0 when `out` is too small.

@@ -7,6 +7,8 @@
 
 #include <toml++/toml.h>
 
+#include "firmware_like/rcs/endpoint.hpp"
+
 namespace traverse::rcs {
 namespace {
 
@@ -388,7 +390,6 @@ constexpr std::string_view kModes[] = {"latest", "queued"};        // ChannelMod
 constexpr std::string_view kStorages[] = {"local", "shm", "udp"};  // ChannelStorage order
 // POSIX allows NAME_MAX (255) characters including the leading '/'.
 constexpr std::size_t kMaxShmNameLength = 255;
-constexpr std::size_t kMaxHostLength = 253;
 
 bool is_name_char(char c) {
   return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '.';
@@ -417,27 +418,11 @@ bool valid_shm_name(std::string_view name) {
   return true;
 }
 
+// The UDP driver's own rule (rcs/endpoint.hpp): numeric IPv4 or localhost, no DNS, and a port a
+// peer can be reached at (1..65535). A hostname here would pass start-up checks and then fail to
+// open in the bridge, so it is refused with the placement's file and line instead.
 bool valid_udp_endpoint(std::string_view endpoint) {
-  const std::size_t colon = endpoint.rfind(':');
-  if (colon == std::string_view::npos)
-    return false;
-  const std::string_view host = endpoint.substr(0, colon);
-  const std::string_view port = endpoint.substr(colon + 1);
-  if (host.empty() || host.size() > kMaxHostLength)
-    return false;
-  for (char c : host) {
-    if (!is_alnum(c) && c != '.' && c != '-')
-      return false;
-  }
-  if (port.empty() || port.size() > 5 || port[0] == '0')
-    return false;
-  unsigned value = 0;
-  for (char c : port) {
-    if (c < '0' || c > '9')
-      return false;
-    value = value * 10 + static_cast<unsigned>(c - '0');
-  }
-  return value >= 1 && value <= 65535;
+  return valid_udp_peer_endpoint(endpoint);
 }
 
 std::string known_type_list(std::span<const MessageTypeInfo> types) {
@@ -545,9 +530,10 @@ bool read_placement(const ConfigDocument& document, std::span<const MessageTypeI
         return false;
       }
       if (spec.storage == ChannelStorage::kUdp && !valid_udp_endpoint(spec.endpoint)) {
-        error = table.error_at("endpoint",
-                               "udp endpoint must be \"host:port\" with port 1..65535 (got " +
-                                   quoted(spec.endpoint) + ")");
+        error = table.error_at(
+            "endpoint",
+            "udp endpoint must be \"a.b.c.d:port\" or \"localhost:port\" with port 1..65535 (got " +
+                quoted(spec.endpoint) + ")");
         return false;
       }
       // Two channels in one segment would overwrite each other; udp endpoints may be shared

@@ -1,14 +1,15 @@
-# Camera driver tests. frame_test is OpenCV-free and runs on every board; the source tests need
-# OpenCV (to write the recording, and the sources themselves) and are host-only.
+# Camera driver tests. The frame ring, the PNM reader/writer and the recorded source are
+# OpenCV-free and run on every board (aarch64 and armhf under qemu too); the V4L2 source needs
+# OpenCV and is host-only.
 traverse_add_test(camera_frame_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/frame_test.cpp
                   LIBS traverse_camera_frame TIMEOUT 60)
+traverse_add_test(camera_pnm_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/pnm_test.cpp
+                  LIBS traverse_camera_pnm TIMEOUT 60)
+traverse_add_test(camera_recorded_source_test
+                  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/recorded_source_test.cpp
+                  LIBS traverse_camera_recorded TIMEOUT 120)
 
 if(NOT CMAKE_CROSSCOMPILING)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
-  traverse_add_test(camera_recorded_source_test
-                    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/recorded_source_test.cpp
-                    LIBS traverse_camera_recorded opencv_core opencv_imgproc opencv_imgcodecs
-                    TIMEOUT 120)
   traverse_add_test(camera_v4l2_source_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_source_test.cpp
                     LIBS traverse_camera_v4l2 TIMEOUT 60)
 endif()

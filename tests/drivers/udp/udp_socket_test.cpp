@@ -31,6 +31,31 @@ TEST(UdpEndpoint, Parses) {
   }
 }
 
+// The channel placement check (rcs::valid_udp_peer_endpoint) must accept exactly what this driver
+// can open, apart from port 0, which binds but names no peer. One list, both functions.
+TEST(UdpEndpoint, PlacementRuleMatchesTheDriver) {
+  struct Case {
+    const char* text;
+    bool driver;     // parse_endpoint
+    bool placement;  // rcs::valid_udp_peer_endpoint
+  };
+  constexpr Case kCases[] = {
+      {"127.0.0.1:7000", true, true},    {"localhost:7000", true, true},
+      {"10.0.0.2:7400", true, true},     {"0.0.0.0:1", true, true},
+      {"1.2.3.4:65535", true, true},     {"127.0.0.1:0", true, false},
+      {"localhost:0", true, false},      {"ocu.local:7000", false, false},
+      {"ocu-laptop:7000", false, false}, {"example.com:80", false, false},
+      {"127.0.0.1:65536", false, false}, {"127.0.0.1:07000", false, false},
+      {"127.0.0.1", false, false},       {":7000", false, false},
+      {"256.1.1.1:7000", false, false},  {"LOCALHOST:7000", false, false},
+  };
+  for (const Case& c : kCases) {
+    UdpEndpoint e;
+    EXPECT_EQ(parse_endpoint(c.text, e), c.driver) << c.text;
+    EXPECT_EQ(rcs::valid_udp_peer_endpoint(c.text), c.placement) << c.text;
+  }
+}
+
 TEST(UdpEndpoint, Formats) {
   std::array<char, 22> text{};
   EXPECT_EQ(format_endpoint(UdpEndpoint{0xFFFFFFFFu, 65535}, text), 21u);

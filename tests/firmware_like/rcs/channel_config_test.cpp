@@ -7,6 +7,7 @@
 #include <array>
 #include <string>
 
+#include "firmware_like/rcs/endpoint.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace traverse::rcs {
@@ -370,17 +371,54 @@ TEST_F(ChannelConfigTest, IllFormedUdpEndpoint) {
              endpoint + "\"\n");
     EXPECT_EQ(e.line, 6) << endpoint;
     EXPECT_EQ(e.key, "endpoint");
-    EXPECT_EQ(e.reason,
-              std::string("udp endpoint must be \"host:port\" with port 1..65535 (got \"") +
-                  endpoint + "\")");
+    EXPECT_EQ(e.reason, std::string("udp endpoint must be \"a.b.c.d:port\" or \"localhost:port\" "
+                                    "with port 1..65535 (got \"") +
+                            endpoint + "\")");
   }
   ChannelPlacement placement;
   ConfigError error;
   EXPECT_TRUE(parse_channel_placement(
       "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\n"
-      "storage = \"udp\"\nendpoint = \"ocu-laptop.local:65535\"\n",
+      "storage = \"udp\"\nendpoint = \"localhost:65535\"\n",
       "x.toml", kTypes, placement, error))
       << error.to_string();
+}
+
+// The placement accepts exactly what the UDP driver can open (rcs/endpoint.hpp): numeric IPv4 or
+// localhost, no host names (no DNS at start-up), port 1..65535.
+TEST_F(ChannelConfigTest, UdpEndpointMustBeWhatTheDriverOpens) {
+  const ConfigError e = fail(
+      "# the OCU by name: the bridge could not open it\n"
+      "[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\n"
+      "storage = \"udp\"\nendpoint = \"ocu.local:7000\"\n");
+  EXPECT_EQ(
+      e.to_string(),
+      path_ +
+          ":7:12: key 'endpoint': udp endpoint must be \"a.b.c.d:port\" or \"localhost:port\" with "
+          "port 1..65535 (got \"ocu.local:7000\")");
+  for (const char* bad : {"ocu-laptop:7000", "127.0.0.1:0", "localhost:0", "127.0.0.1:65536",
+                          "localhost:65536", "LOCALHOST:7000", "10.0.0.256:7000", "10.0.0:7000"}) {
+    const ConfigError b =
+        fail(std::string("[[channel]]\nname = \"a\"\ntype = \"DriveCommand\"\nmode = \"latest\"\n"
+                         "storage = \"udp\"\nendpoint = \"") +
+             bad + "\"\n");
+    EXPECT_EQ(b.line, 6) << bad;
+    EXPECT_EQ(b.key, "endpoint") << bad;
+  }
+  for (const char* good : {"127.0.0.1:7000", "localhost:7000", "10.0.0.2:1", "0.0.0.0:65535"}) {
+    const std::string path = write("good.toml", std::string("[[channel]]\nname = \"a\"\n"
+                                                            "type = \"DriveCommand\"\n"
+                                                            "mode = \"latest\"\nstorage = \"udp\"\n"
+                                                            "endpoint = \"") +
+                                                    good + "\"\n");
+    ChannelPlacement placement;
+    ConfigError error;
+    ASSERT_TRUE(load_channel_placement(path, kTypes, placement, error)) << error.to_string();
+    ASSERT_EQ(placement.channels.size(), 1u);
+    EXPECT_EQ(placement.channels[0].endpoint, good);
+  }
+  EXPECT_TRUE(valid_udp_peer_endpoint("127.0.0.1:7000"));
+  EXPECT_FALSE(valid_udp_peer_endpoint("ocu.local:7000"));
 }
 
 // The reusable table helpers, as the vehicle and course loaders will use them.

@@ -1,0 +1,37 @@
+// The constants of confidence-based mapping and cost fusion (paper section 4, after Oskard; the
+// value-judgement weights W_s of the fused-cost equation). Plain values read on the cycle path;
+// loaded at start-up from config/mapping.toml by fusion_config.hpp. See docs/world-model.md.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "mapping/cells/map_cell.hpp"
+
+namespace traverse::mapping::cells {
+
+struct SourceParams {
+  float weight = 1.0f;         // W_s in the fused cost
+  std::uint8_t vote = 40;      // confidence added by an agreeing observation
+  std::uint8_t contrary = 20;  // confidence removed by a disagreeing one
+};
+
+struct FusionParams {
+  // In Source order: stereo, negative obstacle, colour, terrain learning, contact.
+  std::array<SourceParams, kSourceCount> sources = {{
+      {1.0f, 40, 20},
+      {1.0f, 40, 20},
+      {0.5f, 20, 10},
+      {1.0f, 30, 15},
+      {3.0f, 100, 50},
+  }};
+  std::uint8_t max_confidence = 200;  // confidences are clamped to [0, max_confidence]
+  std::uint8_t min_evidence = 1;      // a source counts in the fusion from this confidence on
+  std::uint8_t agree_band = 25;       // costs this close are votes for the same class
+  std::uint8_t drive_vote = 60;       // free-confidence gained per footprint pass (contact)
+  std::uint8_t elevation_vote = 4;    // elevation confidence gained per height sample
+
+  const SourceParams& of(Source s) const { return sources[index_of(s)]; }
+};
+
+}  // namespace traverse::mapping::cells

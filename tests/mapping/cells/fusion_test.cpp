@@ -1,0 +1,221 @@
+// Confidence-based mapping and cost fusion of one cell (paper section 4; DESIGN.md section 6), with
+// values worked out by hand from the default constants (docs/world-model.md has the same
+// example), and the Welford height statistics against a direct two-pass computation.
+#include "mapping/cells/fusion.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <initializer_list>
+#include <random>
+#include <utility>
+#include <vector>
+
+namespace traverse::mapping::cells {
+namespace {
+
+// The defaults: stereo vote 40, contrary 20; max 200; agree band 25.
+const FusionParams kParams;
+
+TEST(Confidence, FirstVoteAgreeingVotesAndTheCeiling) {
+  SourceEvidence e;
+  observe(e, 100, 40, 20, kParams);
+  EXPECT_EQ(e.cost, 100);
+  EXPECT_EQ(e.confidence, 40);
+  observe(e, 110, 40, 20, kParams);  // agrees: (100*40 + 110*40 + 40) / 80 = 105 (rounded)
+  EXPECT_EQ(e.cost, 105);
+  EXPECT_EQ(e.confidence, 80);
+  const int expected[] = {120, 160, 200, 200, 200};  // +40 each, clamped at max = 200
+  for (int c : expected) {
+    observe(e, 105, 40, 20, kParams);
+    EXPECT_EQ(e.confidence, c);
+  }
+  EXPECT_EQ(e.cost, 105);
+}
+
+TEST(Confidence, ContraryVotesLowerItUntilTheNewClassWins) {
+  SourceEvidence e{105, 200};
+  // 220 is 115 away from 105 (band 25): each vote removes 20. Eight leave 40, which still holds
+  // against a fresh vote of 40; the ninth leaves 20 < 40 and the new class takes the cell.
+  for (int k = 1; k <= 8; ++k) {
+    observe(e, 220, 40, 20, kParams);
+    EXPECT_EQ(e.cost, 105) << k;
+    EXPECT_EQ(e.confidence, 200 - 20 * k) << k;
+  }
+  observe(e, 220, 40, 20, kParams);
+  EXPECT_EQ(e.cost, 220);
+  EXPECT_EQ(e.confidence, 40);
+}
+
+TEST(Confidence, ClampsAtZeroWithoutWrapping) {
+  SourceEvidence e{100, 30};
+  observe(e, 200, 10, 50, kParams);  // 30 - 50 clamps to 0 (a uint8 wrap would give 236)
+  EXPECT_EQ(e.cost, 200);
+  EXPECT_EQ(e.confidence, 10);
+  SourceEvidence big{0, 0};
+  observe(big, 0, 255, 0, kParams);  // a vote above max enters at max
+  EXPECT_EQ(big.confidence, 200);
+}
+
+TEST(Confidence, LethalIsItsOwnClass) {
+  SourceEvidence e{kCostMaxTraversable, 100};
+  observe(e, kCostLethal, 100, 50, kParams);  // 250 vs lethal: contrary, 100 - 50 = 50 < 100
+  EXPECT_EQ(e.cost, kCostLethal);
+  EXPECT_EQ(e.confidence, 100);
+  observe(e, kCostLethal, 100, 50, kParams);
+  EXPECT_EQ(e.cost, kCostLethal);
+  EXPECT_EQ(e.confidence, 200);
+}
+
+TEST(Observe, RefusesCostsWithoutEvidenceAndKeepsLethalForContact) {
+  MapCell cell;
+  EXPECT_FALSE(observe(cell, Source::kStereo, kCostUnknown, kParams));
+  EXPECT_FALSE(observe(cell, Source::kStereo, 251, kParams));
+  EXPECT_FALSE(observe(cell, static_cast<Source>(7), 10, kParams));
+  EXPECT_EQ(cell.evidence(Source::kStereo).confidence, 0);
+  EXPECT_TRUE(observe(cell, Source::kStereo, kCostLethal, kParams));
+  EXPECT_EQ(cell.evidence(Source::kStereo).cost, kCostMaxTraversable);  // only contact is lethal
+  EXPECT_EQ(cell.evidence(Source::kStereo).confidence, 40);
+  EXPECT_TRUE(observe(cell, Source::kContact, kCostLethal, kParams));
+  EXPECT_EQ(cell.evidence(Source::kContact).cost, kCostLethal);
+  EXPECT_EQ(cell.evidence(Source::kContact).confidence, 100);
+}
+
+MapCell cell_with(std::initializer_list<std::pair<Source, Cost>> evidence) {
+  MapCell cell;
+  for (auto [s, c] : evidence)
+    cell.evidence(s) = {c, 50};
+  return cell;
+}
+
+TEST(Fuse, NoEvidenceIsUnknown) {
+  EXPECT_EQ(fuse_cell(MapCell{}, kParams), kCostUnknown);
+}
+
+TEST(Fuse, HandComputedWeightMixes) {
+  // Weights: stereo 1, negative obstacle 1, colour 0.5, terrain learning 1, contact 3.
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 100}}), kParams), 100);
+  // (100*1 + 40*0.5) / 1.5 = 80: colour alone would be 40, renormalising keeps the scale.
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 100}, {Source::kColour, 40}}), kParams), 80);
+  // (200 + 100 + 0.5*50 + 0) / 3.5 = 92.86 -> 93
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 200},
+                                 {Source::kNegativeObstacle, 100},
+                                 {Source::kColour, 50},
+                                 {Source::kTerrainLearning, 0}}),
+                      kParams),
+            93);
+  // The same with contact 0 (driven over): 325 / 6.5 = 50.
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 200},
+                                 {Source::kNegativeObstacle, 100},
+                                 {Source::kColour, 50},
+                                 {Source::kTerrainLearning, 0},
+                                 {Source::kContact, 0}}),
+                      kParams),
+            50);
+  // (101 + 0.5*100) / 1.5 = 100.67 -> 101
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 101}, {Source::kColour, 100}}), kParams), 101);
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 250}, {Source::kContact, 250}}), kParams), 250);
+}
+
+TEST(Fuse, EvidenceThresholdAndZeroWeights) {
+  FusionParams p;
+  p.min_evidence = 60;
+  MapCell cell = cell_with({{Source::kStereo, 100}});  // confidence 50 < 60
+  EXPECT_EQ(fuse_cell(cell, p), kCostUnknown);
+  cell.evidence(Source::kStereo).confidence = 60;
+  EXPECT_EQ(fuse_cell(cell, p), 100);
+  p = FusionParams{};
+  p.sources[index_of(Source::kColour)].weight = 0.0f;
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kColour, 30}}), p), kCostUnknown);
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kColour, 30}, {Source::kStereo, 90}}), p), 90);
+}
+
+TEST(Fuse, BumperMakesLethalAndDrivingOverUnlearnsIt) {
+  MapCell cell = cell_with({{Source::kStereo, 0}});
+  ASSERT_TRUE(observe(cell, Source::kContact, kCostLethal, kParams));
+  ASSERT_TRUE(observe(cell, Source::kContact, kCostLethal, kParams));  // hit twice: 200
+  EXPECT_EQ(fuse_cell(cell, kParams), kCostLethal);
+  // Each footprint pass is a contrary vote of 50 against lethal: 150, 100, 50 < 60 -> free.
+  driven_over(cell, kParams);
+  driven_over(cell, kParams);
+  EXPECT_EQ(fuse_cell(cell, kParams), kCostLethal);
+  driven_over(cell, kParams);
+  EXPECT_EQ(cell.evidence(Source::kContact).cost, kCostFree);
+  EXPECT_EQ(cell.evidence(Source::kContact).confidence, 60);
+  EXPECT_EQ(fuse_cell(cell, kParams), 0);
+}
+
+TEST(Fuse, DrivingThroughWhatStereoCallsAnObstacleLowersItsCost) {
+  // Tall grass: stereo says 200. After one pass, (200*1 + 0*3) / 4 = 50.
+  MapCell cell = cell_with({{Source::kStereo, 200}});
+  EXPECT_EQ(fuse_cell(cell, kParams), 200);
+  driven_over(cell, kParams);
+  EXPECT_EQ(fuse_cell(cell, kParams), 50);
+  driven_over(cell, kParams);
+  EXPECT_EQ(cell.evidence(Source::kContact).confidence, 120);  // raised by experience
+}
+
+TEST(HeightStats, SmallExactCase) {
+  HeightStats h;
+  for (float z : {1.0f, 2.0f, 3.0f, 4.0f})
+    h.add(z);
+  EXPECT_EQ(h.count, 4);
+  EXPECT_FLOAT_EQ(h.mean, 2.5f);
+  EXPECT_FLOAT_EQ(h.variance(), 1.25f);  // ((1.5^2 + 0.5^2) * 2) / 4
+  EXPECT_FLOAT_EQ(h.min, 1.0f);
+  EXPECT_FLOAT_EQ(h.max, 4.0f);
+  HeightStats one;
+  one.add(-0.3f);
+  EXPECT_FLOAT_EQ(one.variance(), 0.0f);
+  EXPECT_FLOAT_EQ(one.min, -0.3f);
+  EXPECT_FLOAT_EQ(one.max, -0.3f);
+}
+
+TEST(HeightStats, WelfordMatchesTwoPass) {
+  std::mt19937 rng(7);
+  std::normal_distribution<float> z(12.0f, 0.15f);  // a large offset: where naive sums fail
+  HeightStats h;
+  std::vector<double> samples;
+  for (int i = 0; i < 5000; ++i) {
+    samples.push_back(z(rng));
+    h.add(static_cast<float>(samples.back()));
+  }
+  double mean = 0.0;
+  for (double s : samples)
+    mean += s;
+  mean /= static_cast<double>(samples.size());
+  double ss = 0.0, lo = samples[0], hi = samples[0];
+  for (double s : samples) {
+    ss += (s - mean) * (s - mean);
+    lo = std::min(lo, s);
+    hi = std::max(hi, s);
+  }
+  const double variance = ss / static_cast<double>(samples.size());
+  EXPECT_NEAR(h.mean, mean, 1e-4);
+  EXPECT_NEAR(h.variance(), variance, variance * 1e-3);
+  EXPECT_FLOAT_EQ(h.min, static_cast<float>(lo));
+  EXPECT_FLOAT_EQ(h.max, static_cast<float>(hi));
+}
+
+TEST(HeightStats, SaturatedCountKeepsFollowing) {
+  HeightStats h;
+  for (int i = 0; i < 70000; ++i)
+    h.add(i % 2 == 0 ? 0.0f : 1.0f);
+  EXPECT_EQ(h.count, HeightStats::kMaxCount);
+  EXPECT_NEAR(h.mean, 0.5f, 1e-3);
+  EXPECT_NEAR(h.variance(), 0.25f, 5e-3);  // bounded, not growing past saturation
+}
+
+TEST(HeightStats, CellKeepsGroundAndObstacleApartWithConfidence) {
+  MapCell cell;
+  add_height(cell, 0.1f, false, kParams);
+  add_height(cell, 0.5f, true, kParams);
+  add_height(cell, 0.7f, true, kParams);
+  EXPECT_EQ(cell.ground.count, 1);
+  EXPECT_EQ(cell.obstacle.count, 2);
+  EXPECT_FLOAT_EQ(cell.obstacle.mean, 0.6f);
+  EXPECT_EQ(cell.elevation_confidence, 12);  // 3 samples x vote 4
+}
+
+}  // namespace
+}  // namespace traverse::mapping::cells
