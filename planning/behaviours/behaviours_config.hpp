@@ -1,0 +1,19 @@
+// The behaviour table's thresholds from config/behaviours.toml (BG1 behaviours, paper section 5;
+// DESIGN.md section 7). Start-up only.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "firmware_like/rcs/channel_config.hpp"
+#include "planning/behaviours/behaviour_table.hpp"
+
+namespace traverse::planning::behaviours {
+
+// Keys left out keep the values `out` already holds (the defaults in BehaviourConfig). On a
+// mistake `out` is untouched and `error` names the file, line and key.
+bool load_behaviours_config(const std::string& path, BehaviourConfig& out, rcs::ConfigError& error);
+bool parse_behaviours_config(std::string_view text, const std::string& source_name,
+                             BehaviourConfig& out, rcs::ConfigError& error);
+
+}  // namespace traverse::planning::behaviours
