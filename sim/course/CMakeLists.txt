@@ -1,0 +1,6 @@
+# Courses (DESIGN.md section 8; docs/courses.md): the course file loader with file:line:key errors
+# and the local frame's place on Earth (GeographicLib). Host only.
+traverse_add_library(
+  traverse_sim_course
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/course_loader.cpp ${CMAKE_CURRENT_SOURCE_DIR}/geo_frame.cpp
+  LIBS traverse_sim_world traverse_rcs_config traverse::geographiclib)
