@@ -1,0 +1,134 @@
+// SP1 stereo correlation (paper section 3.1.1; DESIGN.md sections 1 and 3): an SRI-style block
+// matcher on rectified grey images. x-Sobel prefilter, SAD correlation with running sums, texture
+// and uniqueness filters, left-right check, sub-pixel fit (equiangular or parabola), int16
+// disparities scaled by 16. Every buffer is taken at construction for one image size and disparity
+// range, so match() allocates nothing, throws nothing and needs no OpenCV (it builds and runs on
+// every board).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+
+namespace traverse::perception {
+
+// Disparities are fixed point, like OpenCV's StereoBM output: value / 16 pixels.
+constexpr int kDisparityScale = 16;
+constexpr std::int16_t kInvalidDisparity = std::numeric_limits<std::int16_t>::min();
+
+// A grey image the matcher reads; the caller owns the bytes.
+struct GreyView {
+  const std::uint8_t* data = nullptr;
+  int width = 0;
+  int height = 0;
+  int stride = 0;  // bytes per row
+
+  const std::uint8_t* row(int y) const { return data + static_cast<std::ptrdiff_t>(y) * stride; }
+};
+
+// The disparity image the matcher writes; the caller owns the memory.
+struct DisparityView {
+  std::int16_t* data = nullptr;
+  int width = 0;
+  int height = 0;
+  int stride = 0;  // elements (int16) per row
+
+  std::int16_t* row(int y) const { return data + static_cast<std::ptrdiff_t>(y) * stride; }
+};
+
+enum class MatcherKernel : std::uint8_t {
+  kScalar,  // plain loops: the reference the vectorised kernel is tested against
+  kVector,  // 8 disparities per operation (GCC/Clang vector extensions: SSE2, NEON)
+};
+
+// Sub-pixel refinement from the best cost and its two neighbours.
+enum class SubpixelFit : std::uint8_t {
+  kNone,         // whole pixels
+  kParabola,     // vertex of the parabola through the three costs
+  kEquiangular,  // vertex of the symmetric V through them (StereoBM's fit; suits SAD best)
+};
+
+struct MatcherParams {
+  int min_disparity = 0;     // >= 0
+  int num_disparities = 64;  // multiple of 16 (as StereoBM; the vector kernel takes 8 at a time)
+  int window_size = 9;       // odd, 5..21
+  int prefilter_cap = 31;    // x-Sobel response clipped to +-cap, 1..63
+  // Sum over the window of |prefiltered - cap| (StereoBM's meaning); below it, no match.
+  int texture_threshold = 10;
+  // Percent: any disparity other than the best and its two neighbours must cost more than
+  // best * (100 + ratio) / 100, or the match is ambiguous.
+  int uniqueness_ratio = 15;
+  // Largest |left disparity - right disparity| in whole pixels; -1 switches the check off.
+  int lr_max_diff = 1;
+  SubpixelFit subpixel = SubpixelFit::kEquiangular;
+  MatcherKernel kernel = MatcherKernel::kVector;
+};
+
+// Why parameters cannot be used; nullptr when they can. Checked again by the matcher.
+const char* check_matcher_params(const MatcherParams& params);
+
+enum class MatchStatus : std::uint8_t { kOk, kNotReady, kSizeMismatch };
+const char* to_string(MatchStatus status);
+
+struct MatchStats {
+  int valid = 0;            // pixels with a disparity
+  int low_texture = 0;      // rejected by the texture filter
+  int not_unique = 0;       // rejected by the uniqueness filter
+  int lr_inconsistent = 0;  // rejected by the left-right check
+};
+
+class DisparityMatcher {
+ public:
+  // Start-up: takes every buffer. ready() is false for bad parameters or sizes; why() says why.
+  DisparityMatcher(int width, int height, const MatcherParams& params);
+  ~DisparityMatcher();
+  DisparityMatcher(const DisparityMatcher&) = delete;
+  DisparityMatcher& operator=(const DisparityMatcher&) = delete;
+
+  bool ready() const { return why_ == nullptr; }
+  const char* why() const { return why_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const MatcherParams& params() const { return params_; }
+  // Switches between the scalar and the vector kernel (results are identical).
+  void set_kernel(MatcherKernel kernel) { params_.kernel = kernel; }
+  // Bytes taken at construction.
+  std::size_t bytes() const { return bytes_; }
+
+  // Left is the reference image. Pixels without a disparity (borders, the leftmost
+  // min_disparity + num_disparities - 1 + window/2 columns, rejected matches) get
+  // kInvalidDisparity. Allocation-free.
+  MatchStatus match(const GreyView& left, const GreyView& right, DisparityView out,
+                    MatchStats* stats = nullptr);
+
+ private:
+  void prefilter(const GreyView& image, std::uint8_t* out, int out_stride, bool reversed) const;
+  void texture_row(int y, bool first);
+  void cost_row(int y, bool first);
+  void select_row(int y, DisparityView out, MatchStats& stats);
+
+  int width_ = 0;
+  int height_ = 0;
+  MatcherParams params_;
+  const char* why_ = nullptr;
+  int radius_ = 0;
+  int x_lo_ = 0;  // first column with the full disparity range
+  int x_hi_ = 0;  // one past the last column with a full window
+  int right_stride_ = 0;
+  std::size_t bytes_ = 0;
+
+  std::unique_ptr<std::uint8_t[]> memory_;
+  std::uint8_t* left_pre_ = nullptr;         // height x width
+  std::uint8_t* right_pre_ = nullptr;        // height x right_stride_, each row reversed and padded
+  std::uint16_t* column_sums_ = nullptr;     // width x D: SAD down the window's rows per column
+  std::uint16_t* costs_ = nullptr;           // width x D: the window SAD of the current row
+  std::int32_t* texture_columns_ = nullptr;  // width
+  std::int32_t* texture_ = nullptr;          // width: window texture of the current row
+  // The right image's winners, indexed width - 1 - xr so that one left pixel's disparities
+  // touch ascending addresses (the vector kernel updates 8 at a time).
+  std::uint16_t* right_best_cost_ = nullptr;  // width (+ padding)
+  std::uint16_t* right_best_d_ = nullptr;     // width (+ padding); 0xFFFF: none
+};
+
+}  // namespace traverse::perception

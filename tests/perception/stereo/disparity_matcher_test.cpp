@@ -1,0 +1,393 @@
+// The block matcher on synthetic pairs with known disparities (paper section 3.1.1): a constant
+// shift and a slanted (ground-plane-like) disparity come back within a quarter pixel; flat
+// regions, repetitive texture and occluded pixels come back invalid; the vector kernel equals the
+// scalar one bit for bit; match() allocates nothing. OpenCV-free: runs on every board.
+#include "perception/stereo/disparity_matcher.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "tests/support/alloc_guard.hpp"
+
+namespace traverse::perception {
+namespace {
+
+constexpr float kOccluded = -1.0F;
+
+struct Pair {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> left, right;
+  std::vector<float> truth;  // left-image disparity in pixels, kOccluded where the right misses it
+
+  Pair(int w, int h)
+      : width(w),
+        height(h),
+        left(static_cast<std::size_t>(w) * h),
+        right(left.size()),
+        truth(left.size()) {}
+  std::size_t at(int x, int y) const { return static_cast<std::size_t>(y) * width + x; }
+  GreyView left_view() const { return {left.data(), width, height, width}; }
+  GreyView right_view() const { return {right.data(), width, height, width}; }
+};
+
+struct Disparity {
+  Disparity(int w, int h) : width(w), height(h), data(static_cast<std::size_t>(w) * h, 0) {}
+  DisparityView view() { return {data.data(), width, height, width}; }
+  std::int16_t at(int x, int y) const { return data[static_cast<std::size_t>(y) * width + x]; }
+  int width, height;
+  std::vector<std::int16_t> data;
+};
+
+// Random bytes from mt19937's raw output, which the standard fixes bit for bit on every platform.
+struct Noise {
+  Noise(int w, int h, std::uint32_t seed) : width(w), bytes(static_cast<std::size_t>(w) * h) {
+    std::mt19937 rng(seed);
+    for (auto& v : bytes)
+      v = static_cast<std::uint8_t>(rng() >> 24);
+  }
+  std::uint8_t operator()(int x, int y) const {
+    return bytes[static_cast<std::size_t>(y) * width + x];
+  }
+  int width;
+  std::vector<std::uint8_t> bytes;
+};
+
+// Smooth random texture defined at every real x: lattice noise blurred by a Gaussian
+// (sigma 0.7 px), so a copy shifted by a fraction of a pixel needs no interpolation.
+class SmoothNoise {
+ public:
+  SmoothNoise(int w, int h, std::uint32_t seed) : width_(w + 2 * kPad), rows_(h) {
+    const Noise n(width_, h + 2 * kPad, seed);
+    blurred_.resize(static_cast<std::size_t>(width_) * h);
+    for (int y = 0; y < h; ++y) {
+      for (int i = 0; i < width_; ++i) {
+        double s = 0.0;
+        for (int k = -kPad; k <= kPad; ++k)
+          s += (n(i, y + kPad + k) - 127.5) * gauss(k);
+        blurred_[static_cast<std::size_t>(y) * width_ + i] = s;
+      }
+    }
+  }
+  std::uint8_t operator()(double x, int y) const {
+    const int i0 = static_cast<int>(std::floor(x));
+    double s = 0.0;
+    for (int i = i0 - kPad; i <= i0 + kPad + 1; ++i)
+      s += blurred_[static_cast<std::size_t>(y) * width_ + (i + kPad)] * gauss(x - i);
+    return static_cast<std::uint8_t>(std::lround(std::clamp(128.0 + 0.1 * s, 0.0, 255.0)));
+  }
+
+ private:
+  static constexpr int kPad = 4;
+  static double gauss(double t) { return std::exp(-t * t / (2 * 0.7 * 0.7)); }
+  int width_;
+  int rows_;
+  std::vector<double> blurred_;
+};
+
+// Left pixel x with disparity d is right pixel x - d, so right(x) = left(x + d).
+Pair constant_pair(int w, int h, int d) {
+  Pair p(w, h);
+  const Noise world(w + d, h, 7);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      p.left[p.at(x, y)] = world(x, y);
+      p.right[p.at(x, y)] = world(x + d, y);
+      p.truth[p.at(x, y)] = static_cast<float>(d);
+    }
+  }
+  return p;
+}
+
+// Disparity growing linearly down the image, as on flat ground ahead of the vehicle.
+Pair slanted_pair(int w, int h, double d_top, double d_bottom) {
+  Pair p(w, h);
+  const SmoothNoise texture(w + static_cast<int>(std::ceil(std::max(d_top, d_bottom))) + 2, h, 11);
+  for (int y = 0; y < h; ++y) {
+    const double d = d_top + (d_bottom - d_top) * y / (h - 1);
+    for (int x = 0; x < w; ++x) {
+      p.left[p.at(x, y)] = texture(x, y);
+      p.right[p.at(x, y)] = texture(x + d, y);
+      p.truth[p.at(x, y)] = static_cast<float>(d);
+    }
+  }
+  return p;
+}
+
+// A textured box at disparity `fore` in front of a textured wall at `back`. Between the box's
+// left edge and fore - back pixels left of it, the left camera sees wall the right one cannot.
+struct BoxScene {
+  int x0, x1, y0, y1;
+  int back, fore;
+};
+Pair box_pair(int w, int h, const BoxScene& s) {
+  Pair p(w, h);
+  const Noise wall(w + s.fore, h, 21);
+  const Noise box(w + s.fore, h, 22);
+  auto in_box = [&](int x, int y) { return x >= s.x0 && x < s.x1 && y >= s.y0 && y < s.y1; };
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      p.left[p.at(x, y)] = in_box(x, y) ? box(x, y) : wall(x, y);
+      p.right[p.at(x, y)] = in_box(x + s.fore, y) ? box(x + s.fore, y) : wall(x + s.back, y);
+      float t = static_cast<float>(in_box(x, y) ? s.fore : s.back);
+      if (!in_box(x, y) && in_box(x - s.back + s.fore, y))
+        t = kOccluded;
+      p.truth[p.at(x, y)] = t;
+    }
+  }
+  return p;
+}
+
+MatcherParams params_for(int num_disparities, int window) {
+  MatcherParams p;
+  p.num_disparities = num_disparities;
+  p.window_size = window;
+  return p;
+}
+
+double error_px(std::int16_t value, float truth) {
+  return std::fabs(static_cast<double>(value) / kDisparityScale - truth);
+}
+
+// Counts valid pixels and the largest error against the truth over the matched area.
+struct Score {
+  int valid = 0;
+  int matchable = 0;  // pixels with a full window and the full disparity range
+  double max_error = 0.0;
+};
+Score score(const Pair& p, const Disparity& d, const DisparityMatcher& m) {
+  Score s;
+  const int r = m.params().window_size / 2;
+  const int x_lo = m.params().min_disparity + m.params().num_disparities - 1 + r;
+  for (int y = r; y < p.height - r; ++y) {
+    for (int x = x_lo; x < p.width - r; ++x) {
+      ++s.matchable;
+      if (d.at(x, y) == kInvalidDisparity)
+        continue;
+      ++s.valid;
+      s.max_error = std::max(s.max_error, error_px(d.at(x, y), p.truth[p.at(x, y)]));
+    }
+  }
+  return s;
+}
+
+TEST(DisparityMatcher, ConstantShiftIsFoundWithinAQuarterPixel) {
+  const Pair p = constant_pair(160, 120, 13);
+  DisparityMatcher matcher(p.width, p.height, params_for(32, 9));
+  ASSERT_TRUE(matcher.ready()) << matcher.why();
+  Disparity out(p.width, p.height);
+  MatchStats stats;
+  ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), out.view(), &stats), MatchStatus::kOk);
+  const Score s = score(p, out, matcher);
+  std::printf("constant: %d of %d valid, max error %.3f px\n", s.valid, s.matchable, s.max_error);
+  EXPECT_GT(s.valid, s.matchable * 95 / 100);
+  EXPECT_LE(s.max_error, 0.25);
+  EXPECT_EQ(stats.valid, s.valid);
+  // Borders without a full window or the full range are invalid, never guessed.
+  EXPECT_EQ(out.at(0, 60), kInvalidDisparity);
+  EXPECT_EQ(out.at(31 + 4 - 1, 60), kInvalidDisparity);
+  EXPECT_EQ(out.at(80, 3), kInvalidDisparity);
+  EXPECT_EQ(out.at(p.width - 1, 60), kInvalidDisparity);
+}
+
+TEST(DisparityMatcher, SlantedDisparityIsFoundWithinAQuarterPixel) {
+  const Pair p = slanted_pair(200, 150, 8.0, 20.0);
+  MatcherParams params = params_for(32, 9);
+  DisparityMatcher matcher(p.width, p.height, params);
+  ASSERT_TRUE(matcher.ready()) << matcher.why();
+  Disparity out(p.width, p.height);
+  ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), out.view()), MatchStatus::kOk);
+  const Score s = score(p, out, matcher);
+  std::printf("slanted: %d of %d valid, max error %.3f px\n", s.valid, s.matchable, s.max_error);
+  EXPECT_GT(s.valid, s.matchable * 90 / 100);
+  EXPECT_LE(s.max_error, 0.25);
+
+  // Sub-pixel refinement is what brings fractional disparities within a quarter pixel; the
+  // parabola does it less well on SAD costs (printed for docs/stereo.md).
+  params.subpixel = SubpixelFit::kNone;
+  DisparityMatcher whole(p.width, p.height, params);
+  ASSERT_EQ(whole.match(p.left_view(), p.right_view(), out.view()), MatchStatus::kOk);
+  const Score w = score(p, out, whole);
+  EXPECT_GT(w.max_error, 0.45);
+  params.subpixel = SubpixelFit::kParabola;
+  DisparityMatcher parabola(p.width, p.height, params);
+  ASSERT_EQ(parabola.match(p.left_view(), p.right_view(), out.view()), MatchStatus::kOk);
+  const Score q = score(p, out, parabola);
+  std::printf("slanted: max error %.3f px whole pixels, %.3f parabola\n", w.max_error, q.max_error);
+  EXPECT_LT(q.max_error, w.max_error);
+}
+
+TEST(DisparityMatcher, TexturelessRegionIsInvalid) {
+  Pair p = constant_pair(160, 120, 10);
+  // A flat grey patch on the surface, seen 10 px further left in the right image.
+  for (int y = 40; y < 80; ++y) {
+    for (int x = 70; x < 120; ++x) {
+      p.left[p.at(x, y)] = 90;
+      p.right[p.at(x - 10, y)] = 90;
+    }
+  }
+  DisparityMatcher matcher(p.width, p.height, params_for(32, 9));
+  Disparity out(p.width, p.height);
+  MatchStats stats;
+  ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), out.view(), &stats), MatchStatus::kOk);
+  // Windows entirely inside the patch (the Sobel needs one more pixel) have no texture at all.
+  int inside = 0;
+  for (int y = 40 + 5; y < 80 - 5; ++y) {
+    for (int x = 70 + 5; x < 120 - 5; ++x) {
+      ++inside;
+      EXPECT_EQ(out.at(x, y), kInvalidDisparity) << x << "," << y;
+    }
+  }
+  EXPECT_GE(stats.low_texture, inside);
+  // The textured surface around it still matches the right whole disparity (windows that are
+  // partly flat have lopsided cost curves, so the sub-pixel part is looser there).
+  const Score s = score(p, out, matcher);
+  EXPECT_LT(s.max_error, 0.5);
+  EXPECT_GT(s.valid, s.matchable / 2);
+}
+
+TEST(DisparityMatcher, RepetitiveTextureFailsTheUniquenessFilter) {
+  // Vertical stripes with a period of 8 px: every 8th disparity matches equally well.
+  Pair p(160, 100);
+  for (int y = 0; y < p.height; ++y) {
+    for (int x = 0; x < p.width; ++x) {
+      p.left[p.at(x, y)] = static_cast<std::uint8_t>((x + 100) % 8 < 4 ? 60 : 190);
+      p.right[p.at(x, y)] = static_cast<std::uint8_t>((x + 100 + 5) % 8 < 4 ? 60 : 190);
+    }
+  }
+  DisparityMatcher matcher(p.width, p.height, params_for(32, 9));
+  Disparity out(p.width, p.height);
+  MatchStats stats;
+  ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), out.view(), &stats), MatchStatus::kOk);
+  EXPECT_EQ(stats.valid, 0);
+  EXPECT_GT(stats.not_unique, 0);
+}
+
+TEST(DisparityMatcher, LeftRightCheckRemovesOccludedPixels) {
+  const BoxScene scene{90, 150, 30, 90, 8, 24};
+  const Pair p = box_pair(200, 120, scene);
+  MatcherParams params = params_for(32, 9);
+  params.uniqueness_ratio = 0;  // let the left-right check do the work here
+  DisparityMatcher checked(p.width, p.height, params);
+  params.lr_max_diff = -1;
+  DisparityMatcher unchecked(p.width, p.height, params);
+  Disparity with_check(p.width, p.height), without_check(p.width, p.height);
+  MatchStats stats;
+  ASSERT_EQ(checked.match(p.left_view(), p.right_view(), with_check.view(), &stats),
+            MatchStatus::kOk);
+  ASSERT_EQ(unchecked.match(p.left_view(), p.right_view(), without_check.view()), MatchStatus::kOk);
+
+  const int r = params.window_size / 2;
+  int occluded = 0, survived_check = 0, survived_no_check = 0, far_wrong = 0, far_valid = 0;
+  for (int y = scene.y0 + r; y < scene.y1 - r; ++y) {
+    for (int x = 40; x < p.width - r; ++x) {
+      const float t = p.truth[p.at(x, y)];
+      if (t == kOccluded) {
+        ++occluded;
+        survived_check += with_check.at(x, y) != kInvalidDisparity;
+        survived_no_check += without_check.at(x, y) != kInvalidDisparity;
+        continue;
+      }
+      // Away from the box's edges every window sees one surface, so every match is right.
+      const bool near_edge =
+          std::abs(x - scene.x0) <= r + (scene.fore - scene.back) || std::abs(x - scene.x1) <= r;
+      if (near_edge || with_check.at(x, y) == kInvalidDisparity)
+        continue;
+      ++far_valid;
+      far_wrong += error_px(with_check.at(x, y), t) > 0.25;
+    }
+  }
+  std::printf("occluded band: %d pixels, %d valid with the check, %d without\n", occluded,
+              survived_check, survived_no_check);
+  ASSERT_EQ(occluded, (scene.fore - scene.back) * (scene.y1 - scene.y0 - 2 * r));
+  EXPECT_GE(survived_no_check, occluded * 95 / 100);  // without it nearly every one is a guess
+  EXPECT_LE(survived_check, occluded / 10);
+  EXPECT_GT(stats.lr_inconsistent, 0);
+  EXPECT_GT(far_valid, 1000);
+  EXPECT_EQ(far_wrong, 0);
+}
+
+TEST(DisparityMatcher, VectorKernelEqualsScalarBitForBit) {
+  const Pair pairs[] = {constant_pair(173, 91, 17), slanted_pair(211, 97, 3.0, 40.0),
+                        box_pair(190, 100, {80, 140, 20, 80, 10, 30})};
+  struct Setting {
+    int min_d, nd, window, cap;
+    SubpixelFit subpixel;
+  };
+  const Setting settings[] = {{0, 16, 5, 31, SubpixelFit::kEquiangular},
+                              {0, 48, 9, 31, SubpixelFit::kParabola},
+                              {5, 32, 15, 63, SubpixelFit::kEquiangular},
+                              {2, 64, 21, 63, SubpixelFit::kNone}};
+  for (const Pair& p : pairs) {
+    for (const Setting& s : settings) {
+      MatcherParams params = params_for(s.nd, s.window);
+      params.min_disparity = s.min_d;
+      params.prefilter_cap = s.cap;
+      params.subpixel = s.subpixel;
+      params.kernel = MatcherKernel::kScalar;
+      DisparityMatcher matcher(p.width, p.height, params);
+      ASSERT_TRUE(matcher.ready()) << matcher.why();
+      Disparity scalar(p.width, p.height), vector(p.width, p.height);
+      MatchStats a, b;
+      ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), scalar.view(), &a), MatchStatus::kOk);
+      matcher.set_kernel(MatcherKernel::kVector);
+      ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), vector.view(), &b), MatchStatus::kOk);
+      EXPECT_GT(a.valid, 0);
+      EXPECT_EQ(a.valid, b.valid);
+      EXPECT_EQ(std::memcmp(scalar.data.data(), vector.data.data(), scalar.data.size() * 2), 0)
+          << p.width << "x" << p.height << " nd " << s.nd << " window " << s.window;
+    }
+  }
+}
+
+TEST(DisparityMatcher, MatchAllocatesNothing) {
+  ASSERT_TRUE(test::allocation_counting_active());
+  const Pair p = slanted_pair(160, 120, 4.0, 20.0);
+  for (MatcherKernel kernel : {MatcherKernel::kScalar, MatcherKernel::kVector}) {
+    MatcherParams params = params_for(32, 9);
+    params.kernel = kernel;
+    DisparityMatcher matcher(p.width, p.height, params);
+    Disparity out(p.width, p.height);
+    MatchStats stats;
+    const std::uint64_t n = test::allocations_in_steady_state(1, 5, [&] {
+      ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), out.view(), &stats), MatchStatus::kOk);
+    });
+    EXPECT_EQ(n, 0u);
+    EXPECT_GT(stats.valid, 0);
+  }
+}
+
+TEST(DisparityMatcher, BadParametersAndSizesAreRefused) {
+  MatcherParams p;
+  p.num_disparities = 40;
+  EXPECT_STREQ(check_matcher_params(p), "num_disparities must be a multiple of 16 in 16..256");
+  p = MatcherParams{};
+  p.window_size = 8;
+  EXPECT_STREQ(check_matcher_params(p), "window_size must be odd, 5..21");
+  p = MatcherParams{};
+  p.window_size = 21;
+  p.prefilter_cap = 63;
+  EXPECT_EQ(check_matcher_params(p), nullptr);  // 2 * 63 * 441 = 55566 fits
+  DisparityMatcher bad(160, 120, MatcherParams{.num_disparities = 20});
+  EXPECT_FALSE(bad.ready());
+  DisparityMatcher narrow(60, 120, MatcherParams{.num_disparities = 64});
+  EXPECT_FALSE(narrow.ready());
+  EXPECT_STREQ(narrow.why(), "image too small for the window and disparity range");
+
+  const Pair pair = constant_pair(160, 120, 5);
+  Disparity out(160, 120);
+  EXPECT_EQ(bad.match(pair.left_view(), pair.right_view(), out.view()), MatchStatus::kNotReady);
+  DisparityMatcher other(161, 120, MatcherParams{});
+  EXPECT_EQ(other.match(pair.left_view(), pair.right_view(), out.view()),
+            MatchStatus::kSizeMismatch);
+}
+
+}  // namespace
+}  // namespace traverse::perception
