@@ -14,15 +14,22 @@ namespace traverse::bench {
 
 class BestTimeReporter : public benchmark::ConsoleReporter {
  public:
+  // Which time to keep: wall time, or the thread's CPU time (steadier when the machine is loaded
+  // by other jobs, for single-threaded work).
+  enum class Measure { kRealTime, kCpuTime };
+
   // Colour only on a terminal, so logs stay plain text.
-  BestTimeReporter() : ConsoleReporter(isatty(STDOUT_FILENO) ? OO_Defaults : OO_Tabular) {}
+  explicit BestTimeReporter(Measure measure = Measure::kRealTime)
+      : ConsoleReporter(isatty(STDOUT_FILENO) ? OO_Defaults : OO_Tabular), measure_(measure) {}
 
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs) {
       if (run.error_occurred || run.run_type != Run::RT_Iteration)
         continue;
       const std::string name = run.benchmark_name();
-      const double t = run.GetAdjustedRealTime();  // in the benchmark's time unit (ns by default)
+      // In the benchmark's time unit (ns by default).
+      const double t =
+          measure_ == Measure::kCpuTime ? run.GetAdjustedCPUTime() : run.GetAdjustedRealTime();
       auto it = best_.find(name);
       if (it == best_.end() || t < it->second)
         best_[name] = t;
@@ -34,6 +41,7 @@ class BestTimeReporter : public benchmark::ConsoleReporter {
   const std::map<std::string, double>& best() const { return best_; }
 
  private:
+  Measure measure_;
   std::map<std::string, double> best_;
 };
 

@@ -1,6 +1,7 @@
 // `traverse`: the one program, with a subcommand per job: `demo` (the demo controller), `watch`
 // (another process attaching to its shared-memory channels), `nmea` (decode a GPS log),
-// `can decode` (a candump log through a DBC) and `can dump` (live frames from an interface).
+// `can decode` (a candump log through a DBC), `can dump` (live frames from an interface) and
+// `plan` (the A* planner on a benchmark or a cost image).
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -14,6 +15,7 @@
 #include "drivers/serial/nmea_command.hpp"
 #include "drivers/vehicle/can_decode_command.hpp"
 #include "firmware_like/boards/demo_command.hpp"
+#include "firmware_like/boards/plan_command.hpp"
 
 namespace {
 
@@ -97,6 +99,22 @@ int main(int argc, char** argv) {
   std::string dump_dbc;
   dump_cmd->add_option("--dbc", dump_dbc, "Decode each frame's signals with this DBC file");
 
+  traverse::boards::PlanCommandOptions plan;
+  CLI::App* plan_cmd = app.add_subcommand(
+      "plan",
+      "A* on a Moving AI benchmark (--map, --scen; CSV row per problem) or on a cost image "
+      "(--grid, grey level = cost; host builds) with the path drawn on a copy (--out)");
+  plan_cmd->add_option("--map", plan.map, "Moving AI .map file");
+  plan_cmd->add_option("--scen", plan.scen, "Moving AI .map.scen file of problems on --map");
+  plan_cmd->add_option("--grid", plan.grid,
+                       "Cost image, 8-bit grey: 0..250 cost, 254 unknown, 255 lethal");
+  plan_cmd->add_option("--start", plan.start, "Start cell X,Y (without --scen)");
+  plan_cmd->add_option("--goal", plan.goal, "Goal cell X,Y (without --scen)");
+  plan_cmd->add_option("--out", plan.out, "With --grid: PNG to write with the path in red");
+  plan_cmd->add_option("--config", plan.config, "Planner settings (e.g. config/planner.toml)");
+  plan_cmd->add_option("--heading", plan.heading_deg,
+                       "With --grid: vehicle heading at the start, degrees from +x, for the bias");
+
   CLI11_PARSE(app, argc, argv);
   install_stop_handlers();
 
@@ -115,6 +133,10 @@ int main(int argc, char** argv) {
       return 1;
     }
     return traverse::drivers::gps::run_nmea(nmea, in, std::cout, std::cerr);
+  }
+  if (*plan_cmd) {
+    plan.heading_set = plan_cmd->count("--heading") > 0;
+    return traverse::boards::run_plan_command(plan, std::cout, std::cerr);
   }
   if (*decode_cmd)
     return traverse::drivers::vehicle::run_can_decode(can_decode, std::cout, std::cerr);

@@ -1,0 +1,65 @@
+// The planner's cost table (paper section 5; DESIGN.md section 7): WM2's enumerated terrain grid
+// (0..250 traversable, unknown, lethal; mapping/cost/cost.hpp) becomes per-cell step multipliers
+// for GridAStar by a 256-entry lookup, then a heading bias in a window around the vehicle lowers
+// the cells ahead of it and raises those behind it, so the plan keeps the current direction
+// instead of flipping between two nearly equal paths. build() runs every plan: no allocation.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "mapping/cost/cost.hpp"
+#include "mapping/grid/grid_view.hpp"
+
+namespace traverse::planning::cost_table {
+
+struct CostTableConfig {
+  double cost_scale = 50.0;             // multiplier = 1 + cost / cost_scale (250 -> 6x free)
+  mapping::Cost unknown_cost = 100;     // unknown cells are planned as this cost (0..250)
+  int bias_radius_cells = 8;            // the window around the vehicle (0 turns the bias off)
+  double ahead_half_angle_deg = 30.0;   // cone around the heading that is made cheaper
+  double ahead_scale = 0.8;             // multiplier scale inside that cone (0 < s <= 1)
+  double behind_half_angle_deg = 60.0;  // cone around the opposite direction made dearer
+  double behind_scale = 1.5;            // multiplier scale inside it (>= 1)
+};
+
+// Where the vehicle is on the grid: column and row (grid_view.hpp orientation: x east, y north)
+// and its heading, radians counter-clockwise from +x.
+struct VehicleCell {
+  int col = 0;
+  int row = 0;
+  double heading_rad = 0.0;
+};
+
+enum class BuildStatus : std::uint8_t { kOk, kBadGrid, kOutputTooSmall };
+
+class CostTable {
+ public:
+  // The config must have passed the loader's checks (or be the defaults).
+  explicit CostTable(const CostTableConfig& config);
+
+  // Unbiased multiplier of one cost value; kBlocked (planning/astar/grid_astar.hpp) for lethal
+  // and for the undefined values 251..253, which no layer may produce and are never trusted.
+  float multiplier(mapping::Cost c) const { return table_[c]; }
+  // No passable cell of a built grid has a smaller multiplier: GridAStar's heuristic scale.
+  float min_factor() const { return min_factor_; }
+
+  // Fills `out` (row-major, grid.cols x grid.rows) with multipliers, without a bias.
+  BuildStatus build(const mapping::CostGridView& grid, std::span<float> out) const;
+  // The same, then the heading bias around `vehicle` (the vehicle's own cell is not changed; the
+  // window is clipped at the grid edges, and the vehicle may be outside the grid).
+  BuildStatus build(const mapping::CostGridView& grid, const VehicleCell& vehicle,
+                    std::span<float> out) const;
+
+ private:
+  std::array<float, 256> table_{};
+  float min_factor_ = 1.0f;
+  int radius_ = 0;
+  float ahead_scale_ = 1.0f;
+  float behind_scale_ = 1.0f;
+  double cos_ahead_ = 1.0;    // a cell is ahead when cos(angle to heading) >= this
+  double cos_behind_ = -1.0;  // behind when cos(angle to heading) <= this
+};
+
+}  // namespace traverse::planning::cost_table

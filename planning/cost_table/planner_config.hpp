@@ -1,0 +1,19 @@
+// The planner's settings from config/planner.toml: the cost table and the heading bias (BG2,
+// paper section 5; DESIGN.md section 7). Start-up only.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "firmware_like/rcs/channel_config.hpp"
+#include "planning/cost_table/cost_table.hpp"
+
+namespace traverse::planning::cost_table {
+
+// Keys left out keep the values `out` already holds (the defaults in CostTableConfig). On a
+// mistake `out` is untouched and `error` names the file, line and key.
+bool load_planner_config(const std::string& path, CostTableConfig& out, rcs::ConfigError& error);
+bool parse_planner_config(std::string_view text, const std::string& source_name,
+                          CostTableConfig& out, rcs::ConfigError& error);
+
+}  // namespace traverse::planning::cost_table
