@@ -1,0 +1,119 @@
+// SP1 outputs (paper section 3.1.1: "the corresponding 3D points are accumulated onto a 2D cost map
+// of 20 cm by 20 cm cell resolution. Each cell has a cost value representing the percentage of
+// OBSTACLE pixels in the cell", sent to WM1, WM2 and SP2; DESIGN.md sections 1 and 6). Obstacle
+// cost cells and negative-obstacle border cells as CostCellBatch messages in the local frame, and
+// the labelled 3D points with colour and pixel for SP2. Sized at construction; the per-frame
+// calls allocate nothing and never throw.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "firmware_like/msg/map_messages.hpp"
+#include "firmware_like/msg/pose_messages.hpp"
+#include "perception/obstacles/negative_obstacles.hpp"
+#include "perception/obstacles/obstacle_labeler.hpp"
+#include "perception/obstacles/vehicle_frame.hpp"
+#include "perception/stereo/reprojection.hpp"
+
+namespace traverse::perception {
+
+struct CostCellParams {
+  double cell_size_m = 0.2;
+  // The window binned, in the vehicle frame: x in [min_x_m, max_x_m), y in [-half_width_m,
+  // half_width_m). Points outside it are not counted.
+  double min_x_m = 0.0;
+  double max_x_m = 16.0;
+  double half_width_m = 10.0;
+  int min_points = 2;  // ground + obstacle points a cell needs before it reports a cost
+  std::uint8_t negative_cost = 250;  // cost of a negative-obstacle border cell
+};
+
+// Null when the parameters are usable, else what is wrong.
+const char* check_cost_cell_params(const CostCellParams& params);
+
+// round(250 * obstacle / (obstacle + ground)), halves rounded up (3 of 4 -> 187.5 -> 188), in
+// integers so every board computes the same value. 0 when there are no points.
+std::uint8_t obstacle_fraction_cost(int obstacle, int ground);
+
+class ObstacleCostMapper {
+ public:
+  // `params` must pass check_cost_cell_params.
+  explicit ObstacleCostMapper(const CostCellParams& params);
+
+  // One cell per window cell with at least min_points ground + obstacle points, in row-major
+  // window order (x outward, then y leftward), with the cell centre moved into the local frame by
+  // `pose`. kShortObstacle points count as ground (the vehicle drives over them); kCover and
+  // kInvalid points are not counted. Cells beyond the batch capacity are counted in `dropped`.
+  // Returns out.count. Allocation-free.
+  int build(std::span<const VehiclePoint> points, std::span<const PointLabel> labels,
+            const msg::LocalPose& pose, std::int64_t stamp_ns, msg::CostCellBatch& out);
+
+  // The negative-obstacle borders as their own batch (source kNegativeObstacle), each cell at
+  // negative_cost. Returns out.count. Allocation-free.
+  int build_negative(std::span<const NegativeBorderCell> borders, const msg::LocalPose& pose,
+                     std::int64_t stamp_ns, msg::CostCellBatch& out);
+
+  int cells_x() const { return nx_; }
+  int cells_y() const { return ny_; }
+  const CostCellParams& params() const { return params_; }
+
+ private:
+  CostCellParams params_;
+  int nx_ = 0;
+  int ny_ = 0;
+  std::unique_ptr<std::uint16_t[]> ground_;
+  std::unique_ptr<std::uint16_t[]> obstacle_;
+  std::unique_ptr<float[]> sum_z_;
+  std::uint64_t sequence_ = 0;
+  std::uint64_t negative_sequence_ = 0;
+};
+
+// An interleaved 8-bit RGB image (the rectified reference image); data may be null (no colour).
+struct RgbView {
+  const std::uint8_t* data = nullptr;
+  int width = 0;
+  int height = 0;
+  int stride_bytes = 0;
+};
+
+// One labelled 3D point for SP2 (paper section 3.2: "labeled pixels with associated (x, y, z)
+// positions").
+struct LabelledPoint {
+  float x_m = 0.0f;  // vehicle frame
+  float y_m = 0.0f;
+  float z_m = 0.0f;
+  std::uint16_t u = 0;
+  std::uint16_t v = 0;
+  std::uint8_t r = 0;
+  std::uint8_t g = 0;
+  std::uint8_t b = 0;
+  PointLabel label = PointLabel::kInvalid;
+};
+static_assert(sizeof(LabelledPoint) == 20);
+
+constexpr std::size_t kLabelledPointCapacity = 16384;
+
+// One eye's labelled points of one frame, with the pose they were taken at, so SP2 can project
+// them into its map. A plain struct: the SP2 channel can carry it as it is.
+struct LabelledPointBuffer {
+  std::int64_t stamp_ns = 0;
+  double pose_x_m = 0.0;  // local frame
+  double pose_y_m = 0.0;
+  double pose_yaw_rad = 0.0;
+  std::uint32_t count = 0;
+  std::uint32_t skipped = 0;  // labelled points left out by the decimation
+  std::uint32_t stride = 1;   // every stride-th labelled point is kept
+  std::uint32_t reserved = 0;
+  LabelledPoint points[kLabelledPointCapacity] = {};
+};
+
+// Copies the labelled (not kInvalid) points into `out`, keeping every k-th one with the smallest k
+// that fits the capacity, and takes each point's colour from `image` at (u, v) (black when the
+// image is null or the pixel outside it). Returns out.count. Allocation-free.
+int fill_labelled_points(std::span<const VehiclePoint> points, std::span<const PointLabel> labels,
+                         const RgbView& image, const msg::LocalPose& pose, std::int64_t stamp_ns,
+                         LabelledPointBuffer& out);
+
+}  // namespace traverse::perception

@@ -1,0 +1,131 @@
+#include "perception/obstacles/negative_obstacles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace traverse::perception {
+
+namespace {
+
+// Cell counts of a window, rounding so that 0.5 m / 0.1 m is 5 and not 4.
+int cells_in(double length_m, double cell_m) {
+  return static_cast<int>(std::floor(length_m / cell_m + 1e-9));
+}
+
+}  // namespace
+
+const char* check_negative_obstacle_params(const NegativeObstacleParams& p) {
+  if (!(p.cell_size_m >= 0.01 && p.cell_size_m <= 1.0))
+    return "cell_size_m must be in 0.01..1";
+  if (!(p.max_x_m > p.min_x_m))
+    return "max_x_m must be above min_x_m";
+  if (!(p.half_width_m > 0.0))
+    return "half_width_m must be positive";
+  const double nx = (p.max_x_m - p.min_x_m) / p.cell_size_m;
+  const double ny = 2.0 * p.half_width_m / p.cell_size_m;
+  if (nx > 4000.0 || ny > 4000.0 || nx * ny > 1'000'000.0)
+    return "the window has too many cells (at most 4000 a side and 1000000 in all)";
+  if (!(p.depth_m > 0.0))
+    return "depth_m must be positive";
+  if (!(p.max_gap_m >= 0.0) || !(p.min_hole_m >= 0.0))
+    return "max_gap_m and min_hole_m must not be negative";
+  if (p.min_points < 1)
+    return "min_points must be at least 1";
+  return nullptr;
+}
+
+NegativeObstacleDetector::NegativeObstacleDetector(const NegativeObstacleParams& params)
+    : params_(params),
+      nx_(std::max(cells_in(params.max_x_m - params.min_x_m, params.cell_size_m), 1)),
+      ny_(std::max(cells_in(2.0 * params.half_width_m, params.cell_size_m), 1)),
+      max_gap_cells_(cells_in(params.max_gap_m, params.cell_size_m)),
+      min_hole_cells_(cells_in(params.min_hole_m, params.cell_size_m)),
+      count_(std::make_unique<std::uint16_t[]>(static_cast<std::size_t>(nx_) * ny_)),
+      sum_z_(std::make_unique<float[]>(static_cast<std::size_t>(nx_) * ny_)),
+      // A cell is a border at most once (edge_marked), so one slot per cell always suffices.
+      borders_(std::make_unique<NegativeBorderCell[]>(static_cast<std::size_t>(nx_) * ny_)) {}
+
+float NegativeObstacleDetector::mean_height(int ix, int iy) const {
+  const std::size_t i = index(ix, iy);
+  return count_[i] == 0 ? 0.0f : sum_z_[i] / static_cast<float>(count_[i]);
+}
+
+int NegativeObstacleDetector::detect(std::span<const VehiclePoint> points,
+                                     std::span<const PointLabel> labels) {
+  const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
+  std::fill_n(count_.get(), cells, std::uint16_t{0});
+  std::fill_n(sum_z_.get(), cells, 0.0f);
+  border_count_ = 0;
+
+  const std::size_t n = std::min(points.size(), labels.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (labels[i] != PointLabel::kGround)
+      continue;
+    const VehiclePoint& p = points[i];
+    const double fx = (p.x - params_.min_x_m) / params_.cell_size_m;
+    const double fy = (p.y + params_.half_width_m) / params_.cell_size_m;
+    if (!(fx >= 0.0 && fx < nx_ && fy >= 0.0 && fy < ny_))
+      continue;
+    const std::size_t c = index(static_cast<int>(fx), static_cast<int>(fy));
+    if (count_[c] == std::numeric_limits<std::uint16_t>::max())
+      continue;
+    ++count_[c];
+    sum_z_[c] += p.z;
+  }
+  for (int iy = 0; iy < ny_; ++iy)
+    scan_strip(iy);
+  return border_count_;
+}
+
+void NegativeObstacleDetector::scan_strip(int iy) {
+  int edge = -1;  // the last cell at ground level
+  float edge_z = 0.0f;
+  bool edge_marked = false;
+  float lowest = 0.0f;
+  for (int ix = 0; ix < nx_; ++ix) {
+    const std::size_t c = index(ix, iy);
+    if (count_[c] < params_.min_points)
+      continue;
+    const float z = sum_z_[c] / static_cast<float>(count_[c]);
+    if (edge < 0) {
+      edge = ix;
+      edge_z = z;
+      continue;
+    }
+    const int gap = ix - edge - 1;
+    const bool low = z < edge_z - static_cast<float>(params_.depth_m);
+    if (low) {
+      // Close behind the edge, or beyond a gap long enough to be a hole on its own.
+      if (!edge_marked &&
+          (gap <= max_gap_cells_ || (min_hole_cells_ > 0 && gap >= min_hole_cells_))) {
+        edge_marked = true;
+        lowest = z;
+        add_border(edge, iy, edge_z - z, BorderKind::kDrop);
+      } else if (edge_marked && z < lowest) {
+        // Report the deepest point seen beyond the edge.
+        lowest = z;
+        borders_[border_count_ - 1].depth_m = edge_z - z;
+      }
+      continue;
+    }
+    if (!edge_marked && min_hole_cells_ > 0 && gap >= min_hole_cells_)
+      add_border(edge, iy, 0.0f, BorderKind::kHole);
+    edge = ix;
+    edge_z = z;
+    edge_marked = false;
+  }
+}
+
+void NegativeObstacleDetector::add_border(int ix, int iy, float depth, BorderKind kind) {
+  NegativeBorderCell& b = borders_[border_count_++];
+  b.x_m = static_cast<float>(params_.min_x_m + (ix + 0.5) * params_.cell_size_m);
+  b.y_m = static_cast<float>(-params_.half_width_m + (iy + 0.5) * params_.cell_size_m);
+  b.height_m = mean_height(ix, iy);
+  b.depth_m = depth;
+  b.ix = static_cast<std::int16_t>(ix);
+  b.iy = static_cast<std::int16_t>(iy);
+  b.kind = kind;
+}
+
+}  // namespace traverse::perception

@@ -1,0 +1,87 @@
+// SP1 positive obstacle detection, column by column from the wheel contact point (paper section
+// 3.1.1 and its Figure 6; DESIGN.md sections 1 and 3). Each image column is walked from the bottom
+// of the image upward, starting at the ground where the front wheels touch it; a point that rises
+// high enough and abruptly enough (slope from the last ground point) is an obstacle. Buffers are
+// sized at construction for one image size; label() allocates nothing and never throws.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "perception/stereo/reprojection.hpp"
+
+namespace traverse::perception {
+
+// The paper's pixel classes. Pixels without a 3D point never reach the labeler; a point the
+// labeler cannot place (outside the image, non-finite, a second point on one pixel) is kInvalid.
+enum class PointLabel : std::uint8_t {
+  kInvalid = 0,
+  kGround = 1,
+  kObstacle = 2,
+  kShortObstacle =
+      3,       // steep but lower than short_obstacle_height_m: pebbles the vehicle drives over
+  kCover = 4,  // higher than cover_height_m above the ground: canopy the vehicle passes under
+};
+
+struct ObstacleParams {
+  // Where the front wheels touch the ground, in the vehicle frame: the first ground point.
+  double contact_x_m = 0.0;
+  double contact_z_m = 0.0;
+  // A point is steep when (height above the last ground point) / (horizontal distance to it)
+  // exceeds this; shallower points are ground and become the new ground reference.
+  double max_ground_slope = 0.5;
+  // The horizontal distance is at least this, so stereo noise between neighbouring pixels at
+  // the same range does not become an infinite slope.
+  double min_run_m = 0.05;
+  // Rises up to this are ground whatever the slope (stereo noise on flat ground).
+  double ground_tolerance_m = 0.02;
+  double short_obstacle_height_m = 0.05;
+  double cover_height_m = 1.5;
+};
+
+// Null when the parameters are usable, else what is wrong.
+const char* check_obstacle_params(const ObstacleParams& params);
+
+struct LabelCounts {
+  int invalid = 0;
+  int ground = 0;
+  int obstacle = 0;
+  int short_obstacle = 0;
+  int cover = 0;
+  int dropped = 0;  // points beyond the capacity (width * height): neither read nor labelled
+};
+
+class ObstacleLabeler {
+ public:
+  // Start-up: room for one point per pixel of a width x height image. `params` must pass
+  // check_obstacle_params.
+  ObstacleLabeler(const ObstacleParams& params, int width, int height);
+
+  // Labels `points` (any order; u, v are reference-image pixels). labels()[i] belongs to
+  // points[i] for the first labels().size() points. Allocation-free.
+  LabelCounts label(std::span<const VehiclePoint> points);
+
+  std::span<const PointLabel> labels() const {
+    return {labels_.get(), static_cast<std::size_t>(count_)};
+  }
+  const ObstacleParams& params() const { return params_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  std::size_t capacity() const { return capacity_; }
+
+ private:
+  void label_column(std::span<const VehiclePoint> points, int u, LabelCounts& counts);
+
+  ObstacleParams params_;
+  int width_ = 0;
+  int height_ = 0;
+  std::size_t capacity_ = 0;
+  // Column-major pixel-to-point index: column u holds rows [u * height, (u + 1) * height), so each
+  // column is its own contiguous buffer. -1 where the pixel has no point.
+  std::unique_ptr<std::int32_t[]> column_index_;
+  std::unique_ptr<PointLabel[]> labels_;
+  int count_ = 0;
+};
+
+}  // namespace traverse::perception

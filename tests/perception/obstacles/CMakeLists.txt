@@ -1,0 +1,12 @@
+# SP1 obstacle detection tests (docs/obstacles.md): synthetic point sets with known labels, cells
+# and borders; OpenCV-free, so they run on every board.
+traverse_add_test(obstacle_labeler_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/obstacle_labeler_test.cpp
+                  LIBS traverse_obstacles LABELS perception TIMEOUT 60)
+traverse_add_test(negative_obstacles_test
+                  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/negative_obstacles_test.cpp
+                  LIBS traverse_obstacles LABELS perception TIMEOUT 60)
+traverse_add_test(obstacle_cost_cells_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cost_cells_test.cpp
+                  LIBS traverse_obstacles LABELS perception TIMEOUT 60)
+traverse_add_test(obstacle_config_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/obstacle_config_test.cpp
+                  LIBS traverse_obstacles LABELS perception TIMEOUT 60)
+target_compile_definitions(obstacle_config_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,264 @@
+// Cost cells and labelled points with known answers: the obstacle fraction and its rounding
+// (3 obstacle + 1 ground -> 187.5 -> 188), which labels count, cell centres moved into the local
+// frame by a hand-computed transform, the negative-obstacle batch, overflow counting, colour and
+// decimation of the labelled points, and no allocation per frame.
+#include "perception/obstacles/cost_cells.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "tests/support/alloc_guard.hpp"
+
+namespace traverse::perception {
+namespace {
+
+CostCellParams test_params() {
+  CostCellParams p;
+  p.cell_size_m = 0.2;
+  p.min_x_m = 0.0;
+  p.max_x_m = 16.0;
+  p.half_width_m = 10.0;
+  p.min_points = 2;
+  p.negative_cost = 250;
+  return p;
+}
+
+VehiclePoint at(double x, double y, double z) {
+  return {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z), 0, 0};
+}
+
+TEST(CostCells, ObstacleFractionRoundsHalvesUp) {
+  EXPECT_EQ(obstacle_fraction_cost(3, 1), 188);  // 187.5
+  EXPECT_EQ(obstacle_fraction_cost(1, 3), 63);   // 62.5
+  EXPECT_EQ(obstacle_fraction_cost(1, 2), 83);   // 83.33
+  EXPECT_EQ(obstacle_fraction_cost(2, 1), 167);  // 166.67
+  EXPECT_EQ(obstacle_fraction_cost(1, 1), 125);
+  EXPECT_EQ(obstacle_fraction_cost(5, 0), 250);
+  EXPECT_EQ(obstacle_fraction_cost(0, 5), 0);
+  EXPECT_EQ(obstacle_fraction_cost(0, 0), 0);
+  EXPECT_EQ(obstacle_fraction_cost(65535, 65535), 125);
+}
+
+TEST(VehicleToLocal, HandComputedTransform) {
+  // yaw 30 degrees: cos = 0.8660254, sin = 0.5.
+  const VehicleToLocal t(PlanarPose{2.0, -1.0, std::numbers::pi / 6.0});
+  const PlanarPoint a = t(1.0, 0.0);
+  EXPECT_NEAR(a.x_m, 2.8660254, 1e-7);
+  EXPECT_NEAR(a.y_m, -0.5, 1e-12);
+  const PlanarPoint b = t(0.0, 1.0);
+  EXPECT_NEAR(b.x_m, 1.5, 1e-12);
+  EXPECT_NEAR(b.y_m, -0.1339746, 1e-7);
+  const PlanarPoint c = t(3.0, -2.0);  // 2 + 2.5980762 + 1, -1 + 1.5 - 1.7320508
+  EXPECT_NEAR(c.x_m, 5.5980762, 1e-7);
+  EXPECT_NEAR(c.y_m, -1.2320508, 1e-7);
+  msg::LocalPose pose;
+  pose.x_m = 10.0;
+  pose.y_m = 5.0;
+  pose.yaw_rad = std::numbers::pi / 2.0;
+  const PlanarPoint d = VehicleToLocal(pose)(1.1, 0.1);
+  EXPECT_NEAR(d.x_m, 9.9, 1e-12);
+  EXPECT_NEAR(d.y_m, 6.1, 1e-12);
+}
+
+TEST(CostCells, CellsFromAKnownPointSet) {
+  std::vector<VehiclePoint> points;
+  std::vector<PointLabel> labels;
+  auto add = [&](double x, double y, double z, PointLabel l) {
+    points.push_back(at(x, y, z));
+    labels.push_back(l);
+  };
+  // Cell x [1.0, 1.2), y [0.0, 0.2): 3 obstacle + 1 ground -> 188, centre (1.1, 0.1).
+  add(1.05, 0.05, 0.30, PointLabel::kObstacle);
+  add(1.15, 0.15, 0.40, PointLabel::kObstacle);
+  add(1.10, 0.10, 0.50, PointLabel::kObstacle);
+  add(1.01, 0.01, 0.00, PointLabel::kGround);
+  // Cover and invalid points in the same cell are not counted.
+  add(1.10, 0.10, 2.50, PointLabel::kCover);
+  add(1.10, 0.10, 9.00, PointLabel::kInvalid);
+  // Cell x [2.0, 2.2), y [-0.2, 0.0): 1 obstacle + 1 short obstacle (counts as ground) -> 125.
+  add(2.10, -0.10, 0.20, PointLabel::kObstacle);
+  add(2.10, -0.10, 0.04, PointLabel::kShortObstacle);
+  // Cell x [3.0, 3.2), y [0.4, 0.6): one point only, below min_points: no cell.
+  add(3.10, 0.50, 0.00, PointLabel::kGround);
+  // Outside the window: ignored.
+  add(-0.1, 0.0, 0.0, PointLabel::kObstacle);
+  add(16.0, 0.0, 0.0, PointLabel::kObstacle);
+  add(5.0, 10.0, 0.0, PointLabel::kObstacle);
+
+  ObstacleCostMapper mapper(test_params());
+  ASSERT_EQ(mapper.cells_x(), 80);
+  ASSERT_EQ(mapper.cells_y(), 100);
+  msg::CostCellBatch batch;
+  msg::LocalPose pose;  // identity
+  ASSERT_EQ(mapper.build(points, labels, pose, 1234, batch), 2);
+  EXPECT_EQ(batch.source, msg::CostSource::kStereo);
+  EXPECT_EQ(batch.frame, msg::MapFrame::kLocal);
+  EXPECT_EQ(batch.stamp_ns, 1234);
+  EXPECT_EQ(batch.dropped, 0u);
+  // Row-major window order: y row -0.2..0 (iy 49) comes before 0..0.2 (iy 50).
+  EXPECT_NEAR(batch.cells[0].x_m, 2.1, 1e-6);
+  EXPECT_NEAR(batch.cells[0].y_m, -0.1, 1e-6);
+  EXPECT_EQ(batch.cells[0].cost, 125);
+  EXPECT_EQ(batch.cells[0].evidence, 2);
+  EXPECT_NEAR(batch.cells[0].height_m, 0.12, 1e-6);
+  EXPECT_NEAR(batch.cells[1].x_m, 1.1, 1e-6);
+  EXPECT_NEAR(batch.cells[1].y_m, 0.1, 1e-6);
+  EXPECT_EQ(batch.cells[1].cost, 188);
+  EXPECT_EQ(batch.cells[1].evidence, 4);
+  EXPECT_NEAR(batch.cells[1].height_m, 0.3, 1e-6);
+
+  // The same points from a pose at (10, 5) facing +y: (1.1, 0.1) -> (9.9, 6.1).
+  pose.x_m = 10.0;
+  pose.y_m = 5.0;
+  pose.yaw_rad = std::numbers::pi / 2.0;
+  ASSERT_EQ(mapper.build(points, labels, pose, 1300, batch), 2);
+  EXPECT_NEAR(batch.cells[1].x_m, 9.9, 1e-5);
+  EXPECT_NEAR(batch.cells[1].y_m, 6.1, 1e-5);
+  EXPECT_NEAR(batch.cells[0].x_m, 10.1, 1e-5);  // (2.1, -0.1) -> (10 + 0.1, 5 + 2.1)
+  EXPECT_NEAR(batch.cells[0].y_m, 7.1, 1e-5);
+  EXPECT_EQ(batch.sequence, 1u);
+}
+
+TEST(CostCells, CellsBeyondTheBatchCapacityAreCounted) {
+  CostCellParams p = test_params();
+  p.min_points = 1;
+  std::vector<VehiclePoint> points;
+  for (int iy = 0; iy < 30; ++iy)
+    for (int ix = 0; ix < 80; ++ix)
+      points.push_back(at(0.1 + 0.2 * ix, -9.9 + 0.2 * iy, 0.0));
+  const std::vector<PointLabel> labels(points.size(), PointLabel::kGround);
+  ObstacleCostMapper mapper(p);
+  msg::CostCellBatch batch;
+  EXPECT_EQ(mapper.build(points, labels, msg::LocalPose{}, 0, batch),
+            static_cast<int>(msg::kCostCellBatchCapacity));
+  EXPECT_EQ(batch.dropped, 2400u - msg::kCostCellBatchCapacity);
+}
+
+TEST(CostCells, NegativeObstacleBatch) {
+  NegativeBorderCell borders[2];
+  borders[0].x_m = 2.95f;
+  borders[0].y_m = -0.45f;
+  borders[0].height_m = 0.1f;
+  borders[1].x_m = 1.0f;
+  borders[1].y_m = 0.0f;
+  msg::LocalPose pose;
+  pose.x_m = -3.0;
+  pose.y_m = 4.0;
+  pose.yaw_rad = std::numbers::pi;  // facing -x: (x, y) -> (-3 - x, 4 - y)
+  CostCellParams p = test_params();
+  p.negative_cost = 240;
+  ObstacleCostMapper mapper(p);
+  msg::CostCellBatch batch;
+  ASSERT_EQ(mapper.build_negative(borders, pose, 77, batch), 2);
+  EXPECT_EQ(batch.source, msg::CostSource::kNegativeObstacle);
+  EXPECT_EQ(batch.frame, msg::MapFrame::kLocal);
+  EXPECT_EQ(batch.stamp_ns, 77);
+  EXPECT_NEAR(batch.cells[0].x_m, -5.95, 1e-5);
+  EXPECT_NEAR(batch.cells[0].y_m, 4.45, 1e-5);
+  EXPECT_FLOAT_EQ(batch.cells[0].height_m, 0.1f);
+  EXPECT_EQ(batch.cells[0].cost, 240);
+  EXPECT_NEAR(batch.cells[1].x_m, -4.0, 1e-5);
+  EXPECT_NEAR(batch.cells[1].y_m, 4.0, 1e-5);
+}
+
+TEST(LabelledPoints, ColourPixelAndLabelGoWithEachPoint) {
+  // A 4 x 2 RGB image with a 16-byte stride; pixel (u, v) = (10u + v, 100 + u, 200 + v).
+  std::uint8_t image[2 * 16] = {};
+  for (int v = 0; v < 2; ++v) {
+    for (int u = 0; u < 4; ++u) {
+      image[v * 16 + u * 3 + 0] = static_cast<std::uint8_t>(10 * u + v);
+      image[v * 16 + u * 3 + 1] = static_cast<std::uint8_t>(100 + u);
+      image[v * 16 + u * 3 + 2] = static_cast<std::uint8_t>(200 + v);
+    }
+  }
+  const VehiclePoint points[] = {{1.0f, 2.0f, 3.0f, 3, 1},
+                                 {4.0f, 5.0f, 6.0f, 2, 0},
+                                 {7.0f, 8.0f, 9.0f, 1, 1},
+                                 {1.5f, 0.0f, 0.0f, 9, 9}};  // outside the image: black
+  const PointLabel labels[] = {PointLabel::kObstacle, PointLabel::kInvalid, PointLabel::kGround,
+                               PointLabel::kCover};
+  msg::LocalPose pose;
+  pose.x_m = 1.0;
+  pose.y_m = 2.0;
+  pose.yaw_rad = 0.5;
+  auto out = std::make_unique<LabelledPointBuffer>();
+  ASSERT_EQ(fill_labelled_points(points, labels, RgbView{image, 4, 2, 16}, pose, 99, *out), 3);
+  EXPECT_EQ(out->stamp_ns, 99);
+  EXPECT_EQ(out->pose_yaw_rad, 0.5);
+  EXPECT_EQ(out->stride, 1u);
+  EXPECT_EQ(out->skipped, 0u);
+  const LabelledPoint& a = out->points[0];
+  EXPECT_EQ(a.label, PointLabel::kObstacle);
+  EXPECT_EQ(a.u, 3);
+  EXPECT_EQ(a.v, 1);
+  EXPECT_EQ(a.r, 31);
+  EXPECT_EQ(a.g, 103);
+  EXPECT_EQ(a.b, 201);
+  EXPECT_FLOAT_EQ(a.z_m, 3.0f);
+  const LabelledPoint& b = out->points[1];
+  EXPECT_EQ(b.label, PointLabel::kGround);
+  EXPECT_EQ(b.r, 11);
+  EXPECT_EQ(b.g, 101);
+  EXPECT_EQ(b.b, 201);
+  EXPECT_EQ(out->points[2].label, PointLabel::kCover);
+  EXPECT_EQ(out->points[2].r, 0);
+  // No image: every colour black.
+  ASSERT_EQ(fill_labelled_points(points, labels, RgbView{}, pose, 100, *out), 3);
+  EXPECT_EQ(out->points[0].r, 0);
+}
+
+TEST(LabelledPoints, DecimatedToFitTheCapacity) {
+  const std::size_t n = 40000;  // stride ceil(40000 / 16384) = 3
+  std::vector<VehiclePoint> points(n);
+  for (std::size_t i = 0; i < n; ++i)
+    points[i].x = static_cast<float>(i);
+  const std::vector<PointLabel> labels(n, PointLabel::kGround);
+  auto out = std::make_unique<LabelledPointBuffer>();
+  ASSERT_EQ(fill_labelled_points(points, labels, RgbView{}, msg::LocalPose{}, 0, *out), 13334);
+  EXPECT_EQ(out->stride, 3u);
+  EXPECT_EQ(out->skipped, 40000u - 13334u);
+  EXPECT_FLOAT_EQ(out->points[1].x_m, 3.0f);
+  EXPECT_FLOAT_EQ(out->points[13333].x_m, 39999.0f);
+}
+
+TEST(CostCells, ParameterChecks) {
+  EXPECT_EQ(check_cost_cell_params(test_params()), nullptr);
+  CostCellParams p = test_params();
+  p.negative_cost = 251;
+  EXPECT_STREQ(check_cost_cell_params(p), "negative_cost must be in 0..250");
+  p = test_params();
+  p.min_points = 0;
+  EXPECT_STREQ(check_cost_cell_params(p), "min_points must be at least 1");
+}
+
+TEST(CostCells, AFrameAllocatesNothing) {
+  std::vector<VehiclePoint> points;
+  std::vector<PointLabel> labels;
+  for (int i = 0; i < 20000; ++i) {
+    points.push_back(at(0.5 + 0.0007 * i, -5.0 + 0.0005 * i, 0.1));
+    labels.push_back(i % 3 == 0 ? PointLabel::kObstacle : PointLabel::kGround);
+  }
+  NegativeBorderCell borders[4];
+  ObstacleCostMapper mapper(test_params());
+  auto batch = std::make_unique<msg::CostCellBatch>();
+  auto negative = std::make_unique<msg::CostCellBatch>();
+  auto labelled = std::make_unique<LabelledPointBuffer>();
+  msg::LocalPose pose;
+  pose.yaw_rad = 0.3;
+  int cells = 0;
+  const auto allocations = test::allocations_in_steady_state(3, 20, [&] {
+    cells = mapper.build(points, labels, pose, 1, *batch);
+    mapper.build_negative(borders, pose, 1, *negative);
+    fill_labelled_points(points, labels, RgbView{}, pose, 1, *labelled);
+  });
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(cells, 0);
+  EXPECT_EQ(negative->count, 4);
+  EXPECT_EQ(labelled->count, 10000u);  // 20000 labelled points, stride 2
+}
+
+}  // namespace
+}  // namespace traverse::perception
