@@ -114,6 +114,10 @@ const char* to_string(SavedKind kind) {
       return "map memory";
     case SavedKind::kRoute:
       return "route";
+    case SavedKind::kColourModels:
+      return "colour models";
+    case SavedKind::kColourPrior:
+      return "a priori colour model";
   }
   return "unknown kind";
 }

@@ -37,6 +37,8 @@ constexpr std::size_t kSavedMaxParts = 8;
 enum class SavedKind : std::uint16_t {
   kMapMemory = 1,
   kRoute = 2,
+  kColourModels = 16,  // SP1's learned ground and background colour models
+  kColourPrior = 17,   // an a priori colour model (mulch, white lime, orange fence)
 };
 
 const char* to_string(SavedKind kind);
