@@ -8,3 +8,5 @@ traverse_add_test(pose_estimator_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/pose_e
 traverse_add_test(pose_config_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/pose_config_test.cpp
                   LIBS traverse_pose LABELS mapping TIMEOUT 120)
 target_compile_definitions(pose_config_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+traverse_add_test(pose_node_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/pose_node_test.cpp
+                  LIBS traverse_pose_node LABELS mapping TIMEOUT 120)

@@ -1,0 +1,234 @@
+#include "mapping/pose/pose_node.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+
+#include "firmware_like/rcs/wire.hpp"
+
+namespace traverse::mapping {
+
+PoseNode::PoseNode(const PoseNodeConfig& config)
+    : Node("pose"), config_(config), local_(config.pose.local), global_(config.pose.global) {
+  local_.reset(Pose2d{});
+}
+
+void PoseNode::bind(rcs::ChannelReader<msg::VehicleStatus> status,
+                    rcs::ChannelWriter<msg::LocalPose> local,
+                    rcs::ChannelWriter<msg::GlobalPose> global) {
+  status_in_ = status;
+  local_out_ = local;
+  global_out_ = global;
+}
+
+// Reads what the port holds now, in chunks, without waiting.
+template <class Fn>
+void PoseNode::drain(int fd, std::uint64_t& byte_count, Fn&& consume) {
+  if (fd < 0)
+    return;
+  for (int i = 0; i < kPoseMaxReadsPerCycle; ++i) {
+    const ssize_t n = ::read(fd, buffer_.data(), buffer_.size());
+    if (n > 0) {
+      byte_count += static_cast<std::uint64_t>(n);
+      consume(std::span<const std::uint8_t>(buffer_.data(), static_cast<std::size_t>(n)));
+      continue;
+    }
+    if (n == 0) {
+      ++counters_.port_closed;
+      return;
+    }
+    if (errno == EINTR)
+      continue;
+    if (errno != EAGAIN && errno != EWOULDBLOCK)
+      ++counters_.read_errors;
+    return;
+  }
+}
+
+// Wheel speeds from the encoder increments between two status messages over the time between
+// their stamps (the counters wrap; the unsigned difference takes that in its stride).
+void PoseNode::read_wheels(LocalPoseInput& in) {
+  msg::VehicleStatus status;
+  if (!status_in_.read(status).is_new())
+    return;
+  ++counters_.status_messages;
+  if (have_status_) {
+    const auto dl =
+        static_cast<std::int32_t>(static_cast<std::uint32_t>(status.encoder_left) -
+                                  static_cast<std::uint32_t>(previous_status_.encoder_left));
+    const auto dr =
+        static_cast<std::int32_t>(static_cast<std::uint32_t>(status.encoder_right) -
+                                  static_cast<std::uint32_t>(previous_status_.encoder_right));
+    const double dt = rcs::to_seconds(status.stamp_ns - previous_status_.stamp_ns);
+    if (dt > 0.0 && dt <= config_.pose.local.max_dt_s) {
+      wheel_speeds_from_ticks(dl, dr, dt, config_.pose.local.ticks_per_metre, in.left_mps,
+                              in.right_mps);
+      in.has_wheels = true;
+    }
+  }
+  previous_status_ = status;
+  have_status_ = true;
+}
+
+// IMU axes: x forward, y left, z up (gyro z counter-clockwise positive), as docs/imu-frame.md.
+// Several frames in one cycle are averaged.
+void PoseNode::read_imu(LocalPoseInput& in) {
+  double gyro_z = 0.0, accel_x = 0.0;
+  int samples = 0;
+  drain(imu_fd_, counters_.bytes_imu, [&](std::span<const std::uint8_t> bytes) {
+    std::span<const std::byte> rest = std::as_bytes(bytes);
+    while (!rest.empty()) {
+      drivers::imu::ImuSample sample;
+      const drivers::imu::ImuFeedResult r = imu_.feed(rest, sample);
+      rest = rest.subspan(r.consumed);
+      if (r.frame) {
+        gyro_z += sample.gyro_rad_s[2];
+        accel_x += sample.accel_m_s2[0];
+        ++samples;
+      } else if (r.consumed == 0) {
+        break;
+      }
+    }
+  });
+  if (samples == 0)
+    return;
+  counters_.imu_samples += static_cast<std::uint64_t>(samples);
+  in.has_gyro = true;
+  in.yaw_rate_rad_s = gyro_z / samples;
+  in.has_accel = true;
+  in.accel_forward_mps2 = accel_x / samples;
+}
+
+void PoseNode::read_gps() {
+  drain(gps_fd_, counters_.bytes_gps, [&](std::span<const std::uint8_t> bytes) {
+    nmea_.feed(
+        bytes, [](drivers::gps::NmeaEvent, const drivers::gps::NmeaParser&) {},
+        [&](const drivers::gps::GpsFix& f) {
+          const bool no_fix = (f.has_quality && f.quality == 0) || (f.has_mode && f.mode < 2);
+          if (!f.has_position || no_fix) {
+            ++counters_.gps_no_position;
+            return;
+          }
+          ++counters_.gps_fixes;
+          GpsFix fix;
+          fix.lat_deg = f.lat_deg;
+          fix.lon_deg = f.lon_deg;
+          // GST's one-sigma errors when sent; otherwise the configured sigma.
+          fix.sigma_m = f.has_error ? std::fmax(f.lat_sigma_m, f.lon_sigma_m) : 0.0;
+          fix.has_velocity = f.has_speed && f.has_course;
+          fix.speed_mps = f.speed_mps;
+          fix.course_deg = f.course_deg;
+          pending_fix_ = fix;  // the newest of the cycle wins
+          fix_pending_ = true;
+        });
+  });
+}
+
+rcs::NodeState PoseNode::execute(const rcs::CycleContext& context) {
+  ++counters_.cycles;
+  const double dt =
+      started_ ? rcs::to_seconds(context.now - last_now_) : rcs::to_seconds(context.period);
+  last_now_ = context.now;
+  started_ = true;
+
+  LocalPoseInput in;
+  in.dt_s = dt;
+  read_wheels(in);
+  read_imu(in);
+  read_gps();
+
+  if (local_.step(in) == PoseInputError::kNone)
+    local_valid_ = true;
+  else
+    ++counters_.local_input_errors;
+  const LocalPose lp = local_.pose();
+  if (global_.predict(lp.pose, dt) != PoseInputError::kNone)
+    ++counters_.global_input_errors;
+  if (fix_pending_) {
+    fix_pending_ = false;
+    last_fix_arrival_ns_ = context.now;
+    have_fix_ = true;
+    const GpsResult r = global_.update_gps(pending_fix_);
+    switch (r.outcome) {
+      case GpsOutcome::kAccepted:
+      case GpsOutcome::kInitialising:
+      case GpsOutcome::kReset:
+        ++counters_.gps_accepted;
+        last_fix_used_ns_ = context.now;
+        break;
+      case GpsOutcome::kRejectedGate:
+        ++counters_.gps_rejected_gate;
+        break;
+      case GpsOutcome::kBadFix:
+        ++counters_.gps_bad;
+        break;
+    }
+  }
+  publish(context);
+  return rcs::NodeState::kExec;
+}
+
+void PoseNode::publish(const rcs::CycleContext& context) {
+  const LocalPose lp = local_.pose();
+  msg::LocalPose& l = local_out_msg_;
+  l.stamp_ns = context.now;
+  l.sequence = ++sequence_;
+  l.x_m = lp.pose.x;
+  l.y_m = lp.pose.y;
+  l.yaw_rad = lp.pose.yaw;
+  l.speed_mps = lp.speed_mps;
+  l.yaw_rate_rad_s = lp.yaw_rate_rad_s;
+  l.slip_ratio = lp.slip_ratio;
+  l.sigma_xy_m = static_cast<float>(lp.sigma_xy_m);
+  l.sigma_yaw_rad = static_cast<float>(lp.sigma_yaw_rad);
+  l.slipping = lp.slipping ? 1 : 0;
+  l.valid = local_valid_ ? 1 : 0;
+  local_out_.write(l);
+
+  const GlobalPose gp = global_.pose();
+  const FrameTransform& t = global_.local_to_global();
+  msg::GlobalPose& g = global_out_msg_;
+  g.stamp_ns = context.now;
+  g.sequence = sequence_;
+  g.easting_m = gp.pose.x;
+  g.northing_m = gp.pose.y;
+  g.yaw_rad = gp.pose.yaw;
+  g.transform_x_m = t.x;
+  g.transform_y_m = t.y;
+  g.transform_yaw_rad = t.yaw;
+  g.last_fix_ns = last_fix_used_ns_;
+  g.sigma_xy_m = static_cast<float>(gp.sigma_xy_m);
+  g.sigma_yaw_rad = static_cast<float>(gp.sigma_yaw_rad);
+  g.fixes_used = gp.fixes_accepted;
+  g.fixes_rejected = gp.fixes_rejected;
+  g.utm_zone = static_cast<std::uint8_t>(gp.utm_zone);
+  g.north = gp.north ? 1 : 0;
+  // Valid once heading is known too: only then is the transform usable (WM2, the planner).
+  g.valid = gp.state == GlobalState::kTracking ? 1 : 0;
+  g.gps_ok =
+      have_fix_ && rcs::to_seconds(context.now - last_fix_arrival_ns_) <= config_.gps_timeout_s ? 1
+                                                                                                : 0;
+  global_out_.write(g);
+}
+
+void PoseNode::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {
+  const auto put = [&](std::size_t offset, std::uint64_t v) {
+    rcs::store_le32(reinterpret_cast<std::byte*>(bytes + offset),
+                    v > 0xffffffffu ? 0xffffffffu : static_cast<std::uint32_t>(v));
+  };
+  put(0, counters_.gps_fixes);
+  put(4, counters_.gps_accepted);
+  put(8, counters_.gps_rejected_gate);
+  put(12, nmea_.counters().rejected_total());
+  put(16, nmea_.counters().garbage_bytes);
+  put(20, imu_.frames());
+  put(24, imu_.rejected_total());
+  put(28, imu_.skipped_bytes());
+  put(32, counters_.local_input_errors);
+  put(36, counters_.read_errors + counters_.port_closed);
+  bytes[40] = global_out_msg_.gps_ok;
+  bytes[41] = local_out_msg_.slipping;
+}
+
+}  // namespace traverse::mapping

@@ -1,0 +1,130 @@
+// Inserting one CostCellBatch from a sensory-processing module into a WM grid, shared by WM1 and
+// WM2 (paper section 4: "Sensory information is inserted into these maps and fused with existing
+// information over time"; DESIGN.md section 6). The batch's points are moved into the map's frame
+// by a FrameTransform (identity for WM1), converted in fixed chunks and handed to
+// insert_cost_points / insert_height_points. Cycle path: no allocation, no exceptions.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "firmware_like/msg/map_messages.hpp"
+#include "mapping/cells/map_update.hpp"
+#include "mapping/pose/frame_transform.hpp"
+
+namespace traverse::mapping::wm {
+
+struct BatchStats {
+  int cost_inserted = 0;
+  int height_inserted = 0;
+  int outside = 0;   // not a number, or off the map
+  int rejected = 0;  // unknown source, or a cost carrying no evidence
+  CellRect touched;
+};
+
+inline void merge_rect(CellRect& into, const CellRect& r) {
+  if (r.empty())
+    return;
+  if (into.empty()) {
+    into = r;
+    return;
+  }
+  into.col0 = r.col0 < into.col0 ? r.col0 : into.col0;
+  into.row0 = r.row0 < into.row0 ? r.row0 : into.row0;
+  into.col1 = r.col1 > into.col1 ? r.col1 : into.col1;
+  into.row1 = r.row1 > into.row1 ? r.row1 : into.row1;
+}
+
+// msg::CostSource and cells::Source share their order; anything else is refused.
+inline bool source_of(msg::CostSource s, cells::Source& out) {
+  const auto v = static_cast<std::uint8_t>(s);
+  if (v >= cells::kSourceCount)
+    return false;
+  out = static_cast<cells::Source>(v);
+  return true;
+}
+
+// Points per chunk: the batch is converted piecewise so the scratch stays small on the stack.
+inline constexpr std::size_t kInsertChunk = 128;
+
+// `to_map` takes a batch point into the map's frame. A count above the capacity is clamped (a
+// damaged message is never read past its end) and the excess counted as rejected.
+template <int kSize, class ToMap>
+BatchStats insert_batch(cells::CellGrid<kSize>& grid, const msg::CostCellBatch& batch,
+                        ToMap&& to_map, Cost height_obstacle_cost,
+                        const cells::FusionParams& params) {
+  BatchStats stats;
+  std::size_t count = batch.count;
+  if (count > msg::kCostCellBatchCapacity) {
+    stats.rejected += static_cast<int>(count - msg::kCostCellBatchCapacity);
+    count = msg::kCostCellBatchCapacity;
+  }
+  cells::Source source = cells::Source::kStereo;
+  if (!source_of(batch.source, source)) {
+    stats.rejected += static_cast<int>(count);
+    return stats;
+  }
+  std::array<cells::CostPoint, kInsertChunk> costs;
+  std::array<cells::HeightPoint, kInsertChunk> heights;
+  for (std::size_t start = 0; start < count; start += kInsertChunk) {
+    const std::size_t n = count - start < kInsertChunk ? count - start : kInsertChunk;
+    std::size_t h = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const msg::CostCell& c = batch.cells[start + i];
+      const Point2d p = to_map(Point2d{c.x_m, c.y_m});
+      costs[i] = cells::CostPoint{p.x, p.y, c.cost, source};
+      if (c.evidence > 0 && c.height_m != 0.0f) {
+        const bool obstacle = c.cost >= height_obstacle_cost && c.cost != kCostUnknown;
+        heights[h++] = cells::HeightPoint{p.x, p.y, c.height_m, obstacle};
+      }
+    }
+    const cells::InsertStats ci =
+        cells::insert_cost_points(grid, std::span<const cells::CostPoint>(costs.data(), n), params);
+    const cells::InsertStats hi = cells::insert_height_points(
+        grid, std::span<const cells::HeightPoint>(heights.data(), h), params);
+    stats.cost_inserted += ci.inserted;
+    stats.height_inserted += hi.inserted;
+    stats.outside += ci.outside;
+    stats.rejected += ci.rejected + hi.rejected;
+    merge_rect(stats.touched, ci.touched);
+    merge_rect(stats.touched, hi.touched);
+  }
+  return stats;
+}
+
+// The cells drive_over votes for lie inside this rectangle (the footprint's bounding box).
+template <int kSize>
+CellRect footprint_rect(const cells::CellGrid<kSize>& grid, const cells::Footprint& footprint,
+                        double x, double y, double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const double hl = 0.5 * footprint.length_m, hw = 0.5 * footprint.width_m;
+  const double ex = std::fabs(c) * hl + std::fabs(s) * hw;
+  const double ey = std::fabs(s) * hl + std::fabs(c) * hw;
+  int col0 = 0, row0 = 0, col1 = 0, row1 = 0;
+  if (!grid.world_cell_of(x - ex, y - ey, col0, row0) ||
+      !grid.world_cell_of(x + ex, y + ey, col1, row1)) {
+    return {};
+  }
+  return {col0, row0, col1 + 1, row1 + 1};
+}
+
+// Recomputes the fused cost of every cell of `rect`; true when any of them changed.
+template <int kSize>
+bool fuse_changed(cells::CellGrid<kSize>& grid, CellRect rect, const cells::FusionParams& params) {
+  bool changed = false;
+  grid.for_each_block(rect, [&](const GridBlock<cells::MapCell>& b) {
+    for (int i = 0; i < b.rows; ++i) {
+      cells::MapCell* p = b.row(i);
+      for (int j = 0; j < b.cols; ++j) {
+        const Cost fused = cells::fuse_cell(p[j], params);
+        changed = changed || fused != p[j].fused;
+        p[j].fused = fused;
+      }
+    }
+  });
+  return changed;
+}
+
+}  // namespace traverse::mapping::wm
