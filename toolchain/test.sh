@@ -27,18 +27,27 @@ jobs=$(nproc)
 start=$(date +%s)
 step() { echo; echo "=== $* ($(( $(date +%s) - start )) s) ==="; }
 
+# run_preset PRESET [LABEL]: configure, build, test. With a label, only the tests carrying it are
+# built and run (each test is one binary named like its target).
 run_preset() {
-  local preset=$1
-  step "configure and build: $preset"
+  local preset=$1 label=${2:-}
+  step "configure and build: $preset${label:+ (tests labelled $label)}"
   cmake --preset "$preset" >/dev/null
-  cmake --build --preset "$preset" -j "$jobs"
-  step "tests: $preset"
-  ctest --preset "$preset" -j "$jobs"
+  if [ -n "$label" ]; then
+    mapfile -t targets < <(ctest --preset "$preset" -L "$label" -N | sed -n 's/^ *Test *#[0-9]*: //p')
+    cmake --build --preset "$preset" -j "$jobs" --target "${targets[@]}"
+    step "tests: $preset (label $label)"
+    ctest --preset "$preset" -j "$jobs" -L "$label"
+  else
+    cmake --build --preset "$preset" -j "$jobs"
+    step "tests: $preset"
+    ctest --preset "$preset" -j "$jobs"
+  fi
 }
 
 run_preset debug
 if [ "$quick" = 0 ]; then
-  run_preset tsan
+  run_preset tsan concurrency
   run_preset aarch64
   run_preset armhf
   run_preset fuzz
