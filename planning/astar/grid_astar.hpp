@@ -3,13 +3,14 @@
 // costs 1) and the terrain grid from the cost table: the caller supplies a per-cell step
 // multiplier, kBlocked for cells that may never be entered.
 //
-// Every array is a member sized for kWidth x kHeight, so the object is large (about 36 bytes per
+// Every array is a member sized for kWidth x kHeight, so the object is large (about 32 bytes per
 // cell): create it once at start-up (static storage or make_unique). search() allocates nothing,
 // throws nothing and reports errors as values.
 #pragma once
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -93,7 +94,6 @@ template <int kWidth, int kHeight>
 class GridAStar {
   static_assert(kWidth > 0 && kHeight > 0);
   static_assert(static_cast<long long>(kWidth) * kHeight < (1LL << 30), "cell indices are 32-bit");
-  static_assert(kWidth <= 65535 && kHeight <= 65535, "the heap keeps coordinates in 16 bits");
 
  public:
   static constexpr int kCells = kWidth * kHeight;
@@ -132,62 +132,72 @@ class GridAStar {
     }
     begin_search();
     goal_ = goal;
+    // Neighbour offsets in the caller's row-major array; its stride is only known now.
+    const std::ptrdiff_t w = width_;
+    factor_offset_ = {-1, 1, -w, w, -w - 1, -w + 1, w - 1, w + 1};
 
-    touch(s, 0.0, -1);
-    push(s, start.x, start.y, heuristic(start.x, start.y));
+    const std::uint32_t s_node = node_index(start.x, start.y);
+    const std::uint32_t g_node = node_index(goal.x, goal.y);
+    tag_[s_node] = stamp_ | kNoParent;
+    g_[s_node] = 0.0;
+    pos_[s_node] = -1;
+    push(s_node, 0.0, heuristic(start.x, start.y));
     while (heap_size_ > 0) {
-      const HeapEntry top = pop();
-      const std::int32_t cell = top.y * width_ + top.x;
-      set_closed(cell);
+      const std::uint32_t cell = pop();
       ++result.expansions;
-      if (cell == g) {
-        result.cost = nodes_[cell].g;
-        return trace(g, path, result);
+      if (cell == g_node) {
+        result.cost = g_[cell];
+        return trace(goal, path, result);
       }
-      expand(cell, top.x, top.y);
+      expand(cell);
     }
     result.status = PlanStatus::kUnreachable;
     return result;
   }
 
  private:
-  // 16 bytes, so that sifting moves little memory. The cell is kept as x and y so that an
-  // expansion needs no integer division to find its neighbours.
+  // Directions: 0..3 straight (-x, +x, -y, +y), 4..7 diagonal. A diagonal is legal only when
+  // both straight cells it passes are passable (no corner cutting): kCorners names them.
+  static constexpr int kDx[8] = {-1, 1, 0, 0, -1, 1, -1, 1};
+  static constexpr int kDy[8] = {0, 0, -1, 1, -1, -1, 1, 1};
+  static constexpr unsigned kCorners[4] = {0b0101, 0b0110, 0b1001, 0b1010};
+  static constexpr double kLength[8] = {1.0, 1.0, 1.0, 1.0, kSqrt2, kSqrt2, kSqrt2, kSqrt2};
+  // Internal arrays use the compile-time stride kWidth, not the grid's width: neighbour offsets
+  // are constants and x, y come back from an index by a cheap constant division.
+  static constexpr std::int32_t kNodeOffset[8] = {-1,          1,           -kWidth,    kWidth,
+                                                  -kWidth - 1, -kWidth + 1, kWidth - 1, kWidth + 1};
+
+  // 16 bytes, so that sifting moves little memory.
   struct HeapEntry {
     double f;
     float h;  // tie-break only: of equal f, the one nearer the goal first (fewer expansions)
-    std::uint16_t x;
-    std::uint16_t y;
+    std::uint32_t cell;  // node index (stride kWidth)
   };
+
+  // Per cell, in three arrays (structure of arrays: a cache line holds 16 tags or positions):
+  // tag_ is the search's stamp (high bits) with the direction of the step that reached the cell
+  // (low 4 bits, kNoParent at the start), so the parent needs no array of its own, and a cell
+  // whose stamp is old is simply unseen: a new search clears nothing. g_ and pos_ (heap
+  // position, >= 0 on the open list, -1 otherwise: closed once seen and popped) are valid only
+  // where the stamp is current. The heap updates pos_ at every move: kept apart from g_, the
+  // open list's positions stay few cache lines.
+  static constexpr std::uint32_t kDirBits = 4;
+  static constexpr std::uint32_t kDirMask = (1U << kDirBits) - 1;
+  static constexpr std::uint32_t kNoParent = 8;
 
   bool inside(GridCell c) const { return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_; }
   std::int32_t index(GridCell c) const { return c.y * width_ + c.x; }
+  static std::uint32_t node_index(int x, int y) {
+    return static_cast<std::uint32_t>(y * kWidth + x);
+  }
 
-  // A generation stamp instead of clearing: resetting g, parent and heap position for every cell
-  // would cost more than a short search itself (20 bytes per cell). Only the closed bits, 1/64 of
-  // a word per cell, are cleared, and only for the cells this search can touch.
   void begin_search() {
-    ++generation_;
-    if (generation_ == 0) {  // wrapped after 2^32 searches: old stamps could look current
-      for (Node& n : nodes_)
-        n.stamp = 0;
-      generation_ = 1;
+    stamp_ += 1U << kDirBits;
+    if (stamp_ == 0) {  // wrapped after 2^28 searches: old stamps could look current
+      tag_.fill(0);
+      stamp_ = 1U << kDirBits;
     }
-    const std::size_t cells = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
-    std::fill_n(closed_.begin(), (cells + 63) / 64, std::uint64_t{0});
     heap_size_ = 0;
-  }
-
-  bool seen(std::int32_t cell) const { return nodes_[cell].stamp == generation_; }
-  bool closed(std::int32_t cell) const {
-    return (closed_[static_cast<std::size_t>(cell) >> 6] >> (cell & 63)) & 1U;
-  }
-  void set_closed(std::int32_t cell) {
-    closed_[static_cast<std::size_t>(cell) >> 6] |= std::uint64_t{1} << (cell & 63);
-  }
-  void touch(std::int32_t cell, double g, std::int32_t parent) {
-    nodes_[cell] = Node{g, generation_, -1};
-    parent_[cell] = parent;
   }
 
   // Octile distance times the smallest multiplier: never above the true remaining cost, and
@@ -201,50 +211,56 @@ class GridAStar {
     return h_scale_ * (static_cast<double>(hi - lo) + kSqrt2 * static_cast<double>(lo));
   }
 
-  void expand(std::int32_t cell, int x, int y) {
-    const double g0 = nodes_[cell].g;
-    // Straight neighbours first: their passability also decides the diagonals (no corner cutting).
-    bool open_dir[4] = {false, false, false, false};  // -x, +x, -y, +y
-    constexpr int kDx[4] = {-1, 1, 0, 0};
-    constexpr int kDy[4] = {0, 0, -1, 1};
-    for (int d = 0; d < 4; ++d) {
-      const int nx = x + kDx[d];
-      const int ny = y + kDy[d];
-      if (nx < 0 || ny < 0 || nx >= width_ || ny >= height_)
-        continue;
-      const std::int32_t n = ny * width_ + nx;
-      const float f = factors_[n];
-      if (!is_passable(f))
-        continue;
-      open_dir[d] = true;
-      relax(n, nx, ny, cell, g0 + static_cast<double>(f));
+  void expand(std::uint32_t cell) {
+    const int x = static_cast<int>(cell % kWidth);
+    const int y = static_cast<int>(cell / kWidth);
+    // The neighbours' records are the cache misses that dominate on a grid this size: ask for
+    // all three rows at once, before the factor loads and branches below serialise them.
+    for (const std::int32_t off : {-kWidth - 1, -kWidth + 1, -1, 1, kWidth - 1, kWidth + 1}) {
+      // Clamped: on the border a row above or below lies outside the arrays.
+      const std::int64_t n = std::clamp<std::int64_t>(std::int64_t{cell} + off, 0, kCells - 1);
+      __builtin_prefetch(tag_.data() + n);
+      __builtin_prefetch(g_.data() + n);
     }
-    for (int sx = 0; sx < 2; ++sx) {
-      for (int sy = 2; sy < 4; ++sy) {
-        if (!open_dir[sx] || !open_dir[sy])
-          continue;
-        const int nx = x + kDx[sx];
-        const int ny = y + kDy[sy];
-        const std::int32_t n = ny * width_ + nx;
-        const float f = factors_[n];
-        if (!is_passable(f))
-          continue;
-        relax(n, nx, ny, cell, g0 + kSqrt2 * static_cast<double>(f));
-      }
+    const double g0 = g_[cell];
+    const float* here = factors_ + index(GridCell{x, y});
+    // The legal moves as a bit mask: straight ones first (inside and passable), then the
+    // diagonals whose two corner cells are both open. Only the set bits are relaxed.
+    float f[8];
+    f[0] = x > 0 ? here[-1] : kBlocked;
+    f[1] = x + 1 < width_ ? here[1] : kBlocked;
+    f[2] = y > 0 ? here[factor_offset_[2]] : kBlocked;
+    f[3] = y + 1 < height_ ? here[factor_offset_[3]] : kBlocked;
+    unsigned moves = 0;
+    for (unsigned d = 0; d < 4; ++d)
+      moves |= static_cast<unsigned>(is_passable(f[d])) << d;
+    for (unsigned d = 4; d < 8; ++d) {
+      if ((moves & kCorners[d - 4]) != kCorners[d - 4])
+        continue;  // a corner is blocked or outside: then so is the diagonal, unread
+      f[d] = here[factor_offset_[d]];
+      moves |= static_cast<unsigned>(is_passable(f[d])) << d;
+    }
+    while (moves != 0) {
+      const unsigned d = static_cast<unsigned>(std::countr_zero(moves));
+      moves &= moves - 1;
+      relax(cell + static_cast<std::uint32_t>(kNodeOffset[d]), x + kDx[d], y + kDy[d], d,
+            g0 + kLength[d] * static_cast<double>(f[d]));
     }
   }
 
-  void relax(std::int32_t n, int nx, int ny, std::int32_t parent, double g) {
-    if (!seen(n)) {
-      touch(n, g, parent);
-      push(n, nx, ny, heuristic(nx, ny));
+  void relax(std::uint32_t n, int nx, int ny, unsigned dir, double g) {
+    if ((tag_[n] & ~kDirMask) != stamp_) {  // first seen in this search
+      tag_[n] = stamp_ | dir;
+      g_[n] = g;
+      push(n, g, heuristic(nx, ny));
       return;
     }
-    if (closed(n) || g >= nodes_[n].g)
+    // A closed cell (seen, off the open list) is final: the heuristic is consistent.
+    if (g >= g_[n] || pos_[n] < 0)
       return;
-    nodes_[n].g = g;
-    parent_[n] = parent;
-    const std::size_t pos = static_cast<std::size_t>(nodes_[n].heap_pos);
+    g_[n] = g;
+    tag_[n] = stamp_ | dir;
+    const std::size_t pos = static_cast<std::size_t>(pos_[n]);
     heap_[pos].f = g + heuristic(nx, ny);  // recomputed: the stored h is rounded to float
     sift_up(pos);
   }
@@ -252,37 +268,37 @@ class GridAStar {
   // A 4-ary heap (half the depth of a binary one; the four children share a cache line). It
   // holds at most one entry per cell (decrease-key instead of duplicates), so kCells entries
   // always suffice and nothing is ever dropped.
-  void push(std::int32_t cell, int x, int y, double h) {
+  void push(std::uint32_t cell, double g, double h) {
     const std::size_t pos = heap_size_++;
-    heap_[pos] = HeapEntry{nodes_[cell].g + h, static_cast<float>(h), static_cast<std::uint16_t>(x),
-                           static_cast<std::uint16_t>(y)};
+    heap_[pos] = HeapEntry{g + h, static_cast<float>(h), cell};
     sift_up(pos);
   }
 
-  HeapEntry pop() {
-    const HeapEntry top = heap_[0];
-    nodes_[top.y * width_ + top.x].heap_pos = -1;
+  // Takes the best cell off the open list; it is closed from then on (pos_ -1).
+  std::uint32_t pop() {
+    const std::uint32_t top = heap_[0].cell;
+    pos_[top] = -1;
     --heap_size_;
-    if (heap_size_ > 0) {
-      heap_[0] = heap_[heap_size_];
-      sift_down(0);
-    }
+    if (heap_size_ > 0)
+      sift_down(heap_[heap_size_]);
     return top;
   }
 
   static constexpr std::size_t kArity = 4;
 
+  // Bitwise & and | rather than && and ||: the comparisons are unpredictable, so the compiler
+  // should evaluate all of them without branching.
   static bool before(const HeapEntry& a, const HeapEntry& b) {
-    return a.f < b.f || (a.f == b.f && a.h < b.h);
+    return (a.f < b.f) | ((a.f == b.f) & (a.h < b.h));
   }
 
   void place(std::size_t pos, const HeapEntry& e) {
     heap_[pos] = e;
-    nodes_[e.y * width_ + e.x].heap_pos = static_cast<std::int32_t>(pos);
+    pos_[e.cell] = static_cast<std::int32_t>(pos);
   }
 
-  void sift_up(std::size_t pos) {
-    const HeapEntry e = heap_[pos];
+  void sift_up(std::size_t pos) { sift_up(pos, heap_[pos]); }
+  void sift_up(std::size_t pos, const HeapEntry e) {
     while (pos > 0) {
       const std::size_t parent = (pos - 1) / kArity;
       if (!before(e, heap_[parent]))
@@ -293,29 +309,38 @@ class GridAStar {
     place(pos, e);
   }
 
-  void sift_down(std::size_t pos) {
-    const HeapEntry e = heap_[pos];
+  // Re-inserts `e` (the former last entry) after the root was taken. The former last entry is
+  // nearly always among the worst, so instead of comparing it at every level the hole left by
+  // the root first moves down along the best children to a leaf, then `e` rises from there
+  // (one comparison per level saved, as in std::pop_heap).
+  void sift_down(const HeapEntry e) {
+    std::size_t pos = 0;
+    const std::size_t size = heap_size_;
     for (;;) {
       const std::size_t first = kArity * pos + 1;
-      if (first >= heap_size_)
+      if (first >= size)
         break;
-      const std::size_t last = std::min(first + kArity, heap_size_);
       std::size_t child = first;
-      for (std::size_t c = first + 1; c < last; ++c) {
-        if (before(heap_[c], heap_[child]))
-          child = c;
+      if (first + kArity <= size) {  // all four children exist: the common case, unrolled
+        const std::size_t a = before(heap_[first + 1], heap_[first]) ? first + 1 : first;
+        const std::size_t b = before(heap_[first + 3], heap_[first + 2]) ? first + 3 : first + 2;
+        child = before(heap_[b], heap_[a]) ? b : a;
+      } else {
+        for (std::size_t c = first + 1; c < size; ++c) {
+          if (before(heap_[c], heap_[child]))
+            child = c;
+        }
       }
-      if (!before(heap_[child], e))
-        break;
       place(pos, heap_[child]);
       pos = child;
     }
-    place(pos, e);
+    sift_up(pos, e);
   }
 
-  PlanResult trace(std::int32_t goal, std::span<GridCell> path, PlanResult result) const {
-    std::size_t count = 0;
-    for (std::int32_t c = goal; c >= 0; c = parent_[c])
+  // Walks back from the goal along the stored step directions.
+  PlanResult trace(GridCell goal, std::span<GridCell> path, PlanResult result) const {
+    std::size_t count = 1;
+    for (GridCell c = goal; !is_start(c); c = parent_of(c))
       ++count;
     result.path_cells = count;
     if (path.empty()) {
@@ -327,25 +352,27 @@ class GridAStar {
       return result;
     }
     std::size_t i = count;
-    for (std::int32_t c = goal; c >= 0; c = parent_[c])
-      path[--i] = GridCell{c % width_, c / width_};
+    GridCell c = goal;
+    for (; !is_start(c); c = parent_of(c))
+      path[--i] = c;
+    path[0] = c;
     result.status = PlanStatus::kFound;
     return result;
   }
+  std::uint32_t dir_of(GridCell c) const { return tag_[node_index(c.x, c.y)] & kDirMask; }
+  bool is_start(GridCell c) const { return dir_of(c) == kNoParent; }
+  GridCell parent_of(GridCell c) const {
+    const std::uint32_t d = dir_of(c);
+    return GridCell{c.x - kDx[d], c.y - kDy[d]};
+  }
 
-  // What relax() reads together sits together (one cache line fetch per neighbour); parents are
-  // only written there and read once when tracing. Valid only where stamp == generation_.
-  struct Node {
-    double g;
-    std::uint32_t stamp;
-    std::int32_t heap_pos;  // -1 when not on the open list
-  };
-  std::array<Node, kCells> nodes_{};
-  std::array<std::int32_t, kCells> parent_{};
+  std::array<std::uint32_t, kCells> tag_{};
+  std::array<double, kCells> g_{};
+  std::array<std::int32_t, kCells> pos_{};
   std::array<HeapEntry, kCells> heap_{};
-  std::array<std::uint64_t, (kCells + 63) / 64> closed_{};
+  std::array<std::ptrdiff_t, 8> factor_offset_{};
   std::size_t heap_size_ = 0;
-  std::uint32_t generation_ = 0;
+  std::uint32_t stamp_ = 0;  // generation << kDirBits
   int width_ = 0;
   int height_ = 0;
   const float* factors_ = nullptr;
