@@ -4,7 +4,9 @@ traverse_add_library(traverse_boards
   LIBS traverse_rcs traverse_msg)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/plan_command.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/stereo_command.cmake)
 
 # `traverse`: the one program with subcommands (demo, watch, nmea, can decode, can dump).
 traverse_add_executable(traverse SOURCES traverse_main.cpp
-  LIBS traverse_boards traverse_nmea traverse_vehicle_protocol traverse_can traverse_plan_command)
+  LIBS traverse_boards traverse_nmea traverse_vehicle_protocol traverse_can traverse_plan_command
+  traverse_stereo_command)

@@ -1,7 +1,8 @@
 // `traverse`: the one program, with a subcommand per job: `demo` (the demo controller), `watch`
 // (another process attaching to its shared-memory channels), `nmea` (decode a GPS log),
 // `can decode` (a candump log through a DBC), `can dump` (live frames from an interface) and
-// `plan` (the A* planner on a benchmark or a cost image).
+// `plan` (the A* planner on a benchmark or a cost image) and `stereo` (an image pair to a PFM
+// disparity, ours or OpenCV's matchers).
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -16,6 +17,7 @@
 #include "drivers/vehicle/can_decode_command.hpp"
 #include "firmware_like/boards/demo_command.hpp"
 #include "firmware_like/boards/plan_command.hpp"
+#include "firmware_like/boards/stereo_command.hpp"
 
 namespace {
 
@@ -115,6 +117,21 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--heading", plan.heading_deg,
                        "With --grid: vehicle heading at the start, degrees from +x, for the bias");
 
+  traverse::boards::StereoCommandOptions stereo;
+  CLI::App* stereo_cmd = app.add_subcommand(
+      "stereo",
+      "Disparity of a stereo pair (left is the reference) to a PFM file, with our matcher or "
+      "OpenCV's for comparison (host builds)");
+  stereo_cmd->add_option("--left", stereo.left, "Left (reference) image")->required();
+  stereo_cmd->add_option("--right", stereo.right, "Right image")->required();
+  stereo_cmd->add_option("--calib", stereo.calib,
+                         "OpenCV stereo calibration (M1 D1 M2 D2 R T): rectify first");
+  stereo_cmd->add_option("--num-disp", stereo.num_disparities,
+                         "Disparities searched, a multiple of 16 up to 256");
+  stereo_cmd->add_option("--block", stereo.block, "Correlation window, odd");
+  stereo_cmd->add_option("--matcher", stereo.matcher, "ours, opencv-bm or opencv-sgbm");
+  stereo_cmd->add_option("--out", stereo.out, "PFM file to write")->required();
+
   CLI11_PARSE(app, argc, argv);
   install_stop_handlers();
 
@@ -138,6 +155,8 @@ int main(int argc, char** argv) {
     plan.heading_set = plan_cmd->count("--heading") > 0;
     return traverse::boards::run_plan_command(plan, std::cout, std::cerr);
   }
+  if (*stereo_cmd)
+    return traverse::boards::run_stereo_command(stereo, std::cout, std::cerr);
   if (*decode_cmd)
     return traverse::drivers::vehicle::run_can_decode(can_decode, std::cout, std::cerr);
   if (*dump_cmd) {
