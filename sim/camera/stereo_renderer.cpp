@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "sim/world/ray_cylinder.hpp"
+
 namespace traverse::sim {
 namespace {
 
@@ -65,45 +67,15 @@ double texture(const ValueNoise& noise, double u, double v, double scale, double
   return 1.8 * sum / norm;
 }
 
-// Entry into the vertical cylinder of radius r around (cx, cy) between z0 and z1 for the ray
-// o + t d. `top` tells whether the entry is through a flat end (else the side).
-bool ray_cylinder(const std::array<double, 3>& o, const std::array<double, 3>& d, double cx,
-                  double cy, double r, double z0, double z1, double& t_hit, bool& cap) {
-  double side_in = -kInf;
-  double side_out = kInf;
-  const double a = d[0] * d[0] + d[1] * d[1];
-  const double fx = o[0] - cx;
-  const double fy = o[1] - cy;
-  const double c = fx * fx + fy * fy - r * r;
-  if (a < 1e-18) {
-    if (c > 0.0)
-      return false;
-  } else {
-    const double b = fx * d[0] + fy * d[1];
-    const double disc = b * b - a * c;
-    if (disc < 0.0)
-      return false;
-    const double s = std::sqrt(disc);
-    side_in = (-b - s) / a;
-    side_out = (-b + s) / a;
-  }
-  double z_in = -kInf;
-  double z_out = kInf;
-  if (std::abs(d[2]) < 1e-18) {
-    if (o[2] < z0 || o[2] > z1)
-      return false;
-  } else {
-    z_in = (z0 - o[2]) / d[2];
-    z_out = (z1 - o[2]) / d[2];
-    if (z_in > z_out)
-      std::swap(z_in, z_out);
-  }
-  const double t_in = std::max(side_in, z_in);
-  const double t_out = std::min(side_out, z_out);
-  if (t_in > t_out || t_in < kMinT)
-    return false;  // missed, or the camera is inside (nothing to draw)
-  t_hit = t_in;
-  cap = z_in > side_in;
+// Entry into a cylinder in front of the camera; `cap` tells whether through a flat end. A camera
+// inside the cylinder draws nothing of it.
+bool ray_enters_cylinder(const std::array<double, 3>& o, const std::array<double, 3>& d, double cx,
+                         double cy, double r, double z0, double z1, double& t_hit, bool& cap) {
+  CylinderSpan span;
+  if (!ray_cylinder(o, d, cx, cy, r, z0, z1, span) || span.t_in < kMinT)
+    return false;
+  t_hit = span.t_in;
+  cap = span.through_cap;
   return true;
 }
 
@@ -421,12 +393,13 @@ bool StereoRenderer::trace(const std::array<double, 3>& o, const std::array<doub
       case ObjectKind::kTree: {
         const Tree& tr = w.trees()[i];
         const double base = tree_base_[i];
-        if (ray_cylinder(o, d, tr.x, tr.y, tr.trunk_radius, base - 0.5, base + tr.height, t, cap) &&
+        if (ray_enters_cylinder(o, d, tr.x, tr.y, tr.trunk_radius, base - 0.5, base + tr.height, t,
+                                cap) &&
             t < best) {
           take_cylinder(PixelLabel::kTrunk, tr.x, tr.y, tr.trunk_radius, cap);
         }
-        if (ray_cylinder(o, d, tr.x, tr.y, tr.canopy_radius, base + tr.canopy_base,
-                         base + tr.height, t, cap) &&
+        if (ray_enters_cylinder(o, d, tr.x, tr.y, tr.canopy_radius, base + tr.canopy_base,
+                                base + tr.height, t, cap) &&
             t < best) {
           take_cylinder(PixelLabel::kCanopy, tr.x, tr.y, tr.canopy_radius, cap);
         }
@@ -435,7 +408,7 @@ bool StereoRenderer::trace(const std::array<double, 3>& o, const std::array<doub
       case ObjectKind::kBush: {
         const Bush& b = w.bushes()[i];
         const double base = bush_base_[i];
-        if (ray_cylinder(o, d, b.x, b.y, b.radius, base - 0.5, base + b.height, t, cap) &&
+        if (ray_enters_cylinder(o, d, b.x, b.y, b.radius, base - 0.5, base + b.height, t, cap) &&
             t < best) {
           take_cylinder(PixelLabel::kBush, b.x, b.y, b.radius, cap);
         }
@@ -444,7 +417,7 @@ bool StereoRenderer::trace(const std::array<double, 3>& o, const std::array<doub
       case ObjectKind::kRock: {
         const Rock& r = w.rocks()[i];
         const double base = rock_base_[i];
-        if (ray_cylinder(o, d, r.x, r.y, r.radius, base - 0.5, base + r.height, t, cap) &&
+        if (ray_enters_cylinder(o, d, r.x, r.y, r.radius, base - 0.5, base + r.height, t, cap) &&
             t < best) {
           take_cylinder(PixelLabel::kRock, r.x, r.y, r.radius, cap);
         }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "sim/world/ray_cylinder.hpp"
+
 namespace traverse::sim {
 namespace {
 
@@ -50,42 +52,13 @@ double ray_disc(double ox, double oy, double dx, double dy, double cx, double cy
   return -b - std::sqrt(disc);
 }
 
-// Parameter interval [t0, t1] where a 3D ray is inside the vertical cylinder of radius r around
-// (cx, cy) between z0 and z1; false when it never is.
-bool ray_cylinder(const std::array<double, 3>& o, const std::array<double, 3>& d, double cx,
-                  double cy, double r, double z0, double z1, double& t_hit) {
-  double t_in = 0.0;
-  double t_out = kInf;
-  const double a = d[0] * d[0] + d[1] * d[1];
-  const double fx = o[0] - cx;
-  const double fy = o[1] - cy;
-  const double c = fx * fx + fy * fy - r * r;
-  if (a < 1e-12) {
-    if (c > 0.0)
-      return false;
-  } else {
-    const double b = fx * d[0] + fy * d[1];
-    const double disc = b * b - a * c;
-    if (disc < 0.0)
-      return false;
-    const double s = std::sqrt(disc);
-    t_in = std::max(t_in, (-b - s) / a);
-    t_out = std::min(t_out, (-b + s) / a);
-  }
-  if (std::abs(d[2]) < 1e-12) {
-    if (o[2] < z0 || o[2] > z1)
-      return false;
-  } else {
-    double ta = (z0 - o[2]) / d[2];
-    double tb = (z1 - o[2]) / d[2];
-    if (ta > tb)
-      std::swap(ta, tb);
-    t_in = std::max(t_in, ta);
-    t_out = std::min(t_out, tb);
-  }
-  if (t_in > t_out)
+// First point at or after the ray's origin inside the cylinder (0 when the origin is inside).
+bool ray_hits_cylinder(const std::array<double, 3>& o, const std::array<double, 3>& d, double cx,
+                       double cy, double r, double z0, double z1, double& t_hit) {
+  CylinderSpan span;
+  if (!ray_cylinder(o, d, cx, cy, r, z0, z1, span) || span.t_out < 0.0)
     return false;
-  t_hit = t_in;
+  t_hit = std::max(0.0, span.t_in);
   return true;
 }
 
@@ -266,24 +239,25 @@ bool World::ray_cast(const std::array<double, 3>& origin, const std::array<doubl
       case ObjectKind::kTree: {
         const Tree& tr = trees_[i];
         const double base = height(tr.x, tr.y);
-        if (ray_cylinder(origin, d, tr.x, tr.y, tr.trunk_radius, base - 0.5, base + tr.height, t))
+        if (ray_hits_cylinder(origin, d, tr.x, tr.y, tr.trunk_radius, base - 0.5, base + tr.height,
+                              t))
           take(t, ObjectKind::kTree, i);
-        if (ray_cylinder(origin, d, tr.x, tr.y, tr.canopy_radius, base + tr.canopy_base,
-                         base + tr.height, t))
+        if (ray_hits_cylinder(origin, d, tr.x, tr.y, tr.canopy_radius, base + tr.canopy_base,
+                              base + tr.height, t))
           take(t, ObjectKind::kTree, i);
         break;
       }
       case ObjectKind::kBush: {
         const Bush& b = bushes_[i];
         const double base = height(b.x, b.y);
-        if (ray_cylinder(origin, d, b.x, b.y, b.radius, base - 0.5, base + b.height, t))
+        if (ray_hits_cylinder(origin, d, b.x, b.y, b.radius, base - 0.5, base + b.height, t))
           take(t, ObjectKind::kBush, i);
         break;
       }
       case ObjectKind::kRock: {
         const Rock& r = rocks_[i];
         const double base = height(r.x, r.y);
-        if (ray_cylinder(origin, d, r.x, r.y, r.radius, base - 0.5, base + r.height, t))
+        if (ray_hits_cylinder(origin, d, r.x, r.y, r.radius, base - 0.5, base + r.height, t))
           take(t, ObjectKind::kRock, i);
         break;
       }
