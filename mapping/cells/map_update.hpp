@@ -95,6 +95,23 @@ InsertStats insert_height_points(CellGrid<kSize>& grid, std::span<const HeightPo
   return stats;
 }
 
+// The cells under a footprint at (x, y, yaw) lie inside this rectangle (the rotated footprint's
+// bounding box, in world cells); empty when a corner is off the world.
+template <int kSize>
+CellRect footprint_rect(const CellGrid<kSize>& grid, const Footprint& footprint, double x, double y,
+                        double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const double hl = 0.5 * footprint.length_m, hw = 0.5 * footprint.width_m;
+  const double ex = std::fabs(c) * hl + std::fabs(s) * hw;
+  const double ey = std::fabs(s) * hl + std::fabs(c) * hw;
+  int col0 = 0, row0 = 0, col1 = 0, row1 = 0;
+  if (!grid.world_cell_of(x - ex, y - ey, col0, row0) ||
+      !grid.world_cell_of(x + ex, y + ey, col1, row1)) {
+    return {};
+  }
+  return {col0, row0, col1 + 1, row1 + 1};
+}
+
 // Learning by experience: every cell whose centre lies under the footprint at (x, y, yaw) gets a
 // free vote from contact. Returns the number of cells voted for.
 template <int kSize>
@@ -102,23 +119,17 @@ int drive_over(CellGrid<kSize>& grid, const Footprint& footprint, double x, doub
                const FusionParams& params) {
   const double c = std::cos(yaw), s = std::sin(yaw);
   const double hl = 0.5 * footprint.length_m, hw = 0.5 * footprint.width_m;
-  // Half extents of the rotated rectangle's bounding box.
-  const double ex = std::fabs(c) * hl + std::fabs(s) * hw;
-  const double ey = std::fabs(s) * hl + std::fabs(c) * hw;
-  int col0 = 0, row0 = 0, col1 = 0, row1 = 0;
-  if (!grid.world_cell_of(x - ex, y - ey, col0, row0) ||
-      !grid.world_cell_of(x + ex, y + ey, col1, row1)) {
-    return 0;
-  }
   int voted = 0;
-  grid.for_each_cell({col0, row0, col1 + 1, row1 + 1}, [&](int col, int row, MapCell& cell) {
-    const double dx = grid.cell_center_x(col) - x, dy = grid.cell_center_y(row) - y;
-    const double along = c * dx + s * dy, across = -s * dx + c * dy;
-    if (std::fabs(along) <= hl && std::fabs(across) <= hw) {
-      driven_over(cell, params);
-      ++voted;
-    }
-  });
+  grid.for_each_cell(footprint_rect(grid, footprint, x, y, yaw),
+                     [&](int col, int row, MapCell& cell) {
+                       const double dx = grid.cell_center_x(col) - x;
+                       const double dy = grid.cell_center_y(row) - y;
+                       const double along = c * dx + s * dy, across = -s * dx + c * dy;
+                       if (std::fabs(along) <= hl && std::fabs(across) <= hw) {
+                         driven_over(cell, params);
+                         ++voted;
+                       }
+                     });
   return voted;
 }
 

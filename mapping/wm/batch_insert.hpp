@@ -94,21 +94,8 @@ BatchStats insert_batch(cells::CellGrid<kSize>& grid, const msg::CostCellBatch& 
   return stats;
 }
 
-// The cells drive_over votes for lie inside this rectangle (the footprint's bounding box).
-template <int kSize>
-CellRect footprint_rect(const cells::CellGrid<kSize>& grid, const cells::Footprint& footprint,
-                        double x, double y, double yaw) {
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  const double hl = 0.5 * footprint.length_m, hw = 0.5 * footprint.width_m;
-  const double ex = std::fabs(c) * hl + std::fabs(s) * hw;
-  const double ey = std::fabs(s) * hl + std::fabs(c) * hw;
-  int col0 = 0, row0 = 0, col1 = 0, row1 = 0;
-  if (!grid.world_cell_of(x - ex, y - ey, col0, row0) ||
-      !grid.world_cell_of(x + ex, y + ey, col1, row1)) {
-    return {};
-  }
-  return {col0, row0, col1 + 1, row1 + 1};
-}
+// The cells drive_over votes for lie inside cells::footprint_rect (mapping/cells/map_update.hpp).
+using cells::footprint_rect;
 
 // Recomputes the fused cost of every cell of `rect`; true when any of them changed.
 template <int kSize>
