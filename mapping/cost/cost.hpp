@@ -14,6 +14,8 @@ inline constexpr Cost kCostMaxTraversable = 250;
 inline constexpr Cost kCostUnknown = 254;
 inline constexpr Cost kCostLethal = 255;
 
-constexpr bool is_traversable(Cost c) { return c <= kCostMaxTraversable; }
+constexpr bool is_traversable(Cost c) {
+  return c <= kCostMaxTraversable;
+}
 
 }  // namespace traverse::mapping
