@@ -30,7 +30,7 @@ bool same_cell_size(double a, double b) {
 }
 
 int path_length(std::string_view path) {
-  return static_cast<int>(std::min<std::size_t>(path.size(), persist::kSavedMaxPath));
+  return static_cast<int>(std::min<std::size_t>(path.size(), rcs::kSavedMaxPath));
 }
 
 }  // namespace
@@ -92,7 +92,7 @@ std::size_t MapMemory::known_cells() const {
       std::count_if(cost_.begin(), cost_.end(), [](Cost c) { return c != kCostUnknown; }));
 }
 
-persist::SavedResult MapMemory::save(std::string_view path) const {
+rcs::SavedResult MapMemory::save(std::string_view path) const {
   std::array<std::byte, kMapMemoryMetaSize> meta{};
   rcs::store_le16(&meta[kMetaCols], static_cast<std::uint16_t>(kMapMemoryCols));
   rcs::store_le16(&meta[kMetaRows], static_cast<std::uint16_t>(kMapMemoryRows));
@@ -106,17 +106,16 @@ persist::SavedResult MapMemory::save(std::string_view path) const {
   rcs::store_le32(&meta[kMetaReserved2], 0);
   const std::span<const std::byte> parts[3] = {meta, std::as_bytes(std::span(cost_)),
                                                std::as_bytes(std::span(confidence_))};
-  return persist::save_file_parts(path, persist::SavedKind::kMapMemory, kMapMemoryPayloadVersion,
-                                  parts);
+  return rcs::save_file_parts(path, rcs::SavedKind::kMapMemory, kMapMemoryPayloadVersion, parts);
 }
 
-persist::SavedResult MapMemory::check_meta(const std::array<std::byte, kMapMemoryMetaSize>& meta,
-                                           std::uint32_t payload_length, std::string_view path,
-                                           MapOrigin& file_origin) const {
-  persist::SavedResult r;
+rcs::SavedResult MapMemory::check_meta(const std::array<std::byte, kMapMemoryMetaSize>& meta,
+                                       std::uint32_t payload_length, std::string_view path,
+                                       MapOrigin& file_origin) const {
+  rcs::SavedResult r;
   const int n = path_length(path);
   const char* p = path.data();
-  using persist::SavedError;
+  using rcs::SavedError;
   const unsigned cols = rcs::load_le16(&meta[kMetaCols]);
   const unsigned rows = rcs::load_le16(&meta[kMetaRows]);
   if (payload_length < kMapMemoryMetaSize || cols != kMapMemoryCols || rows != kMapMemoryRows) {
@@ -155,18 +154,18 @@ persist::SavedResult MapMemory::check_meta(const std::array<std::byte, kMapMemor
   return r;
 }
 
-persist::SavedResult MapMemory::load(std::string_view path) {
+rcs::SavedResult MapMemory::load(std::string_view path) {
   std::array<std::byte, kMapMemoryMetaSize> meta{};
   const std::span<std::byte> parts[3] = {meta, std::as_writable_bytes(std::span(cost_)),
                                          std::as_writable_bytes(std::span(confidence_))};
-  persist::SavedResult r = persist::load_file_parts(path, persist::SavedKind::kMapMemory,
-                                                    kMapMemoryPayloadVersion, parts);
+  rcs::SavedResult r =
+      rcs::load_file_parts(path, rcs::SavedKind::kMapMemory, kMapMemoryPayloadVersion, parts);
   if (!r.ok()) {
     clear();
     return r;
   }
   MapOrigin file_origin = origin_;
-  persist::SavedResult checked = check_meta(meta, r.payload_length, path, file_origin);
+  rcs::SavedResult checked = check_meta(meta, r.payload_length, path, file_origin);
   if (!checked.ok()) {
     clear();
     return checked;
@@ -175,7 +174,7 @@ persist::SavedResult MapMemory::load(std::string_view path) {
   std::size_t known = 0;
   for (std::size_t i = 0; i < kMapMemoryCells; ++i) {
     if (!valid_cost(cost_[i])) {
-      checked.fail(persist::SavedError::kBadPayload,
+      checked.fail(rcs::SavedError::kBadPayload,
                    "%.*s: refused: cell %zu (col %zu, row %zu) has cost %u, outside the scale",
                    path_length(path), path.data(), i, i % kMapMemoryCols, i / kMapMemoryCols,
                    static_cast<unsigned>(cost_[i]));
@@ -186,9 +185,8 @@ persist::SavedResult MapMemory::load(std::string_view path) {
   }
   const std::uint32_t recorded = rcs::load_le32(&meta[kMetaKnownCells]);
   if (known != recorded) {
-    checked.fail(persist::SavedError::kBadPayload,
-                 "%.*s: refused: %zu known cells, the header says %u", path_length(path),
-                 path.data(), known, static_cast<unsigned>(recorded));
+    checked.fail(rcs::SavedError::kBadPayload, "%.*s: refused: %zu known cells, the header says %u",
+                 path_length(path), path.data(), known, static_cast<unsigned>(recorded));
     clear();
     return checked;
   }

@@ -11,8 +11,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "firmware_like/rcs/saved_file.hpp"
 #include "mapping/cost/cost.hpp"
-#include "mapping/persist/saved_file.hpp"
 
 namespace traverse::mapping::memory {
 
@@ -73,17 +73,17 @@ class MapMemory {
   // Cells holding anything but unknown (walks the raster; for status and tests, not every cycle).
   std::size_t known_cells() const;
 
-  persist::SavedResult save(std::string_view path) const;
+  rcs::SavedResult save(std::string_view path) const;
   // Refuses a file of another UTM zone or hemisphere, cell size or raster size, or with a cost
   // outside the scale. On success the file's origin is adopted (same zone and cell size, so the
   // world cells agree); on any refusal the memory is left empty, so the run goes on without it.
-  persist::SavedResult load(std::string_view path);
+  rcs::SavedResult load(std::string_view path);
 
  private:
   std::size_t index(std::int32_t world_col, std::int32_t world_row) const;
-  persist::SavedResult check_meta(const std::array<std::byte, kMapMemoryMetaSize>& meta,
-                                  std::uint32_t payload_length, std::string_view path,
-                                  MapOrigin& file_origin) const;
+  rcs::SavedResult check_meta(const std::array<std::byte, kMapMemoryMetaSize>& meta,
+                              std::uint32_t payload_length, std::string_view path,
+                              MapOrigin& file_origin) const;
 
   MapOrigin origin_;
   std::array<Cost, kMapMemoryCells> cost_;

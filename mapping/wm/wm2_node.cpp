@@ -56,9 +56,9 @@ Wm2Node::Wm2Node(const WmCommonConfig& config, const Wm2Config& memory_config,
       batch_(std::make_unique<msg::CostCellBatch>()),
       out_(std::make_unique<msg::PlannerGrid>()),
       raster_(std::make_unique<std::array<Cost, Wm2Grid::kCells>>()),
-      load_(std::make_unique<persist::SavedResult>()),
-      remembered_load_(std::make_unique<persist::SavedResult>()),
-      save_(std::make_unique<persist::SavedResult>()) {
+      load_(std::make_unique<rcs::SavedResult>()),
+      remembered_load_(std::make_unique<rcs::SavedResult>()),
+      save_(std::make_unique<rcs::SavedResult>()) {
   grid_->set_filler(&filler_);
   out_->cell_size_m = kWm2CellSize;
   std::memset(out_->cells, kCostUnknown, sizeof(out_->cells));
@@ -85,8 +85,8 @@ void Wm2Node::place(const msg::GlobalPose& pose) {
       pose.utm_zone, pose.north != 0, kWm2CellSize, pose.easting_m, pose.northing_m);
   std::destroy_at(memory_.get());
   std::construct_at(memory_.get(), origin);
-  *load_ = persist::SavedResult{};
-  *remembered_load_ = persist::SavedResult{};
+  *load_ = rcs::SavedResult{};
+  *remembered_load_ = rcs::SavedResult{};
   if (!memory_config_.map_file.empty()) {
     *remembered_load_ = memory_->load(memory_config_.map_file);
     *load_ = *remembered_load_;
@@ -270,7 +270,7 @@ void Wm2Node::publish(rcs::Nanos now, bool changed) {
 
 void Wm2Node::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {
   write_wm_status(counters_, out_->generation, bytes);
-  const persist::SavedError e = !save_->ok() ? save_->error : load_->error;
+  const rcs::SavedError e = !save_->ok() ? save_->error : load_->error;
   put_status_u32(bytes, kStatusMemoryError, static_cast<std::uint64_t>(e));
   put_status_u32(bytes, kStatusLoadFailures, counters_.load_failures);
 }

@@ -16,10 +16,10 @@
 #include "firmware_like/msg/pose_messages.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
+#include "firmware_like/rcs/saved_file.hpp"
 #include "mapping/cells/fusion_params.hpp"
 #include "mapping/cells/map_update.hpp"
 #include "mapping/memory/map_memory.hpp"
-#include "mapping/persist/saved_file.hpp"
 #include "mapping/pose/frame_transform.hpp"
 #include "mapping/wm/wm1_node.hpp"
 #include "mapping/wm/wm_commands.hpp"
@@ -77,9 +77,9 @@ class Wm2Node : public rcs::Node {
   // it; a refused file leaves an empty map and the run goes on). With an a priori map configured
   // and the remembered one refused, this is the a priori map's result and remembered_load() the
   // other.
-  const persist::SavedResult& last_load() const { return *load_; }
-  const persist::SavedResult& remembered_load() const { return *remembered_load_; }
-  const persist::SavedResult& last_save() const { return *save_; }
+  const rcs::SavedResult& last_load() const { return *load_; }
+  const rcs::SavedResult& remembered_load() const { return *remembered_load_; }
+  const rcs::SavedResult& last_save() const { return *save_; }
 
  protected:
   rcs::NodeState on_command(const rcs::NodeCommand& command) override;
@@ -103,9 +103,9 @@ class Wm2Node : public rcs::Node {
   std::unique_ptr<msg::CostCellBatch> batch_;
   std::unique_ptr<msg::PlannerGrid> out_;
   std::unique_ptr<std::array<Cost, Wm2Grid::kCells>> raster_;
-  std::unique_ptr<persist::SavedResult> load_;
-  std::unique_ptr<persist::SavedResult> remembered_load_;
-  std::unique_ptr<persist::SavedResult> save_;
+  std::unique_ptr<rcs::SavedResult> load_;
+  std::unique_ptr<rcs::SavedResult> remembered_load_;
+  std::unique_ptr<rcs::SavedResult> save_;
   rcs::ChannelReader<msg::GlobalPose> pose_in_;
   rcs::ChannelWriter<msg::PlannerGrid> grid_out_;
   std::array<rcs::ChannelReader<msg::CostCellBatch>, kMaxBatchInputs> inputs_{};

@@ -50,7 +50,7 @@ bool read_config(const rcs::ConfigTable& root, WorldModelConfig& out, rcs::Confi
       error = t.error_at("prior_confidence_scale", "must be above 0 (a prior of no weight)");
       return false;
     }
-    // Saved-file paths are bounded (persist::kSavedMaxPath): refuse now, not at the first save.
+    // Saved-file paths are bounded (rcs::kSavedMaxPath): refuse now, not at the first save.
     if (c.memory.map_file.size() > 400) {
       error = t.error_at("map_file", "path longer than 400 characters");
       return false;

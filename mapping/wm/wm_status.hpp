@@ -18,7 +18,7 @@ constexpr std::size_t kStatusBatchesRefused = 8;
 constexpr std::size_t kStatusBatchesMissed = 12;
 constexpr std::size_t kStatusCellsRejected = 16;
 constexpr std::size_t kStatusCyclesWithoutPose = 20;
-constexpr std::size_t kStatusMemoryError = 24;   // WM2: persist::SavedError of the last load/save
+constexpr std::size_t kStatusMemoryError = 24;   // WM2: rcs::SavedError of the last load/save
 constexpr std::size_t kStatusLoadFailures = 28;  // WM2: map files refused at the first pose
 
 inline void put_status_u32(std::uint8_t (&bytes)[rcs::kModuleStatusBytes], std::size_t offset,

@@ -7,7 +7,7 @@ traverse_add_library(
           ${CMAKE_CURRENT_SOURCE_DIR}/image_reduce.cpp ${CMAKE_CURRENT_SOURCE_DIR}/model_set.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/colour_model_config.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/colour_classifier.cpp
-  LIBS traverse_saved_file traverse_rcs_config traverse_rcs_wire)
+  LIBS traverse_rcs_saved_file traverse_rcs_config traverse_rcs_wire)
 # Writes the a priori model files of config/color_models/ from synthetic colour samples
 # (docs/color-model.md has the command lines).
 traverse_add_executable(traverse_color_prior SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/make_prior_main.cpp

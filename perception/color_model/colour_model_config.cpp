@@ -163,7 +163,7 @@ ModelLoadReport load_configured_models(const ColourModelConfig& config, ModelSet
   models.prior_count = 0;
   for (const std::string& file : config.prior_files) {
     PriorModel prior;
-    const mapping::persist::SavedResult r = load_prior_model(file, prior);
+    const rcs::SavedResult r = load_prior_model(file, prior);
     if (!r.ok()) {
       report.messages.emplace_back(r.what());
       continue;
@@ -172,7 +172,7 @@ ModelLoadReport load_configured_models(const ColourModelConfig& config, ModelSet
   }
   report.priors_loaded = models.prior_count;
   if (!config.saved_models.empty()) {
-    const mapping::persist::SavedResult r = load_model_set(config.saved_models, models);
+    const rcs::SavedResult r = load_model_set(config.saved_models, models);
     if (r.ok()) {
       report.saved_loaded = true;
       // The pool may have shrunk since the file was written: keep the most-used models.
@@ -185,7 +185,7 @@ ModelLoadReport load_configured_models(const ColourModelConfig& config, ModelSet
         models.ground[least] = models.ground[models.ground_count - 1];
         --models.ground_count;
       }
-    } else if (r.error != mapping::persist::SavedError::kMissing) {
+    } else if (r.error != rcs::SavedError::kMissing) {
       report.messages.emplace_back(r.what());
     }
   }

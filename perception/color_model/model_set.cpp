@@ -10,8 +10,6 @@
 
 namespace traverse::perception {
 
-namespace persist = mapping::persist;
-
 namespace {
 
 constexpr std::size_t kHistogramBytes = 4 * kColourBinCount;
@@ -47,9 +45,9 @@ bool get_histogram(const std::byte* p, bool may_be_empty, ColourHistogram& h) {
   return std::fabs(sum - 1.0) < 1e-3 || (may_be_empty && sum == 0.0);
 }
 
-persist::SavedResult bad_payload(std::string_view path, const char* what) {
-  persist::SavedResult r;
-  r.fail(persist::SavedError::kBadPayload, "%.*s: bad payload (%s)", static_cast<int>(path.size()),
+rcs::SavedResult bad_payload(std::string_view path, const char* what) {
+  rcs::SavedResult r;
+  r.fail(rcs::SavedError::kBadPayload, "%.*s: bad payload (%s)", static_cast<int>(path.size()),
          path.data(), what);
   return r;
 }
@@ -87,7 +85,7 @@ float ground_probability(const ModelSet& models, std::uint8_t r, std::uint8_t g,
   return any ? best : unknown;
 }
 
-persist::SavedResult save_model_set(std::string_view path, const ModelSet& models) {
+rcs::SavedResult save_model_set(std::string_view path, const ModelSet& models) {
   std::vector<std::byte> buffer(kSetHeaderBytes + kHistogramBytes +
                                 static_cast<std::size_t>(models.ground_count) * kModelBytes);
   std::byte* p = buffer.data();
@@ -101,13 +99,13 @@ persist::SavedResult save_model_set(std::string_view path, const ModelSet& model
     rcs::store_le32(p + 4, models.ground[i].uses);
     put_histogram(p + 8, models.ground[i].histogram);
   }
-  return persist::save_file(path, kSavedKindColourModels, kColourModelsPayloadVersion, buffer);
+  return rcs::save_file(path, kSavedKindColourModels, kColourModelsPayloadVersion, buffer);
 }
 
-persist::SavedResult load_model_set(std::string_view path, ModelSet& out) {
+rcs::SavedResult load_model_set(std::string_view path, ModelSet& out) {
   std::vector<std::byte> buffer(kSetMaxBytes);
-  persist::SavedResult r =
-      persist::load_file(path, kSavedKindColourModels, kColourModelsPayloadVersion, buffer);
+  rcs::SavedResult r =
+      rcs::load_file(path, kSavedKindColourModels, kColourModelsPayloadVersion, buffer);
   if (!r.ok())
     return r;
   if (r.payload_length < kSetHeaderBytes + kHistogramBytes)
@@ -138,20 +136,20 @@ persist::SavedResult load_model_set(std::string_view path, ModelSet& out) {
   return r;
 }
 
-persist::SavedResult save_prior_model(std::string_view path, const PriorModel& model) {
+rcs::SavedResult save_prior_model(std::string_view path, const PriorModel& model) {
   std::array<std::byte, kPriorBytes> buffer{};
   std::memcpy(buffer.data(), model.name.data(), kModelNameLength);
   buffer[kModelNameLength - 1] = std::byte{0};
   buffer[kModelNameLength] = static_cast<std::byte>(model.model_class);
   rcs::store_le32(&buffer[kModelNameLength + 4], model.samples);
   put_histogram(&buffer[kModelNameLength + 8], model.histogram);
-  return persist::save_file(path, kSavedKindColourPrior, kColourPriorPayloadVersion, buffer);
+  return rcs::save_file(path, kSavedKindColourPrior, kColourPriorPayloadVersion, buffer);
 }
 
-persist::SavedResult load_prior_model(std::string_view path, PriorModel& out) {
+rcs::SavedResult load_prior_model(std::string_view path, PriorModel& out) {
   std::array<std::byte, kPriorBytes> buffer{};
-  persist::SavedResult r =
-      persist::load_file(path, kSavedKindColourPrior, kColourPriorPayloadVersion, buffer);
+  rcs::SavedResult r =
+      rcs::load_file(path, kSavedKindColourPrior, kColourPriorPayloadVersion, buffer);
   if (!r.ok())
     return r;
   if (r.payload_length != kPriorBytes)

@@ -2,7 +2,7 @@
 // ground models, one background model, and a priori models "for a path covered in mulch, a path
 // covered in white lime, and an orange obstacle"; DESIGN.md sections 3 and 6). Pools are fixed at
 // compile time. Learned models are saved at the end of a run and loaded at the next; a priori
-// models come from config/color_models/. Both go through mapping/persist/saved_file (versioned,
+// models come from config/color_models/. Both go through firmware_like/rcs/saved_file (versioned,
 // checksummed, atomically replaced; a damaged file is refused with its message). Files are
 // start-up and shutdown work; ground_probability() is the per-pixel cycle path.
 #pragma once
@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "mapping/persist/saved_file.hpp"
+#include "firmware_like/rcs/saved_file.hpp"
 #include "perception/color_model/colour_histogram.hpp"
 
 namespace traverse::perception {
@@ -21,9 +21,9 @@ constexpr int kMaxGroundModels = 8;  // learned pool; config's max_ground_models
 constexpr int kMaxPriorModels = 4;
 constexpr std::size_t kModelNameLength = 24;  // with its terminating NUL
 
-// Saved-file kinds and payload versions of the colour model files (mapping/persist/saved_file).
-constexpr auto kSavedKindColourModels = mapping::persist::SavedKind::kColourModels;
-constexpr auto kSavedKindColourPrior = mapping::persist::SavedKind::kColourPrior;
+// Saved-file kinds and payload versions of the colour model files (firmware_like/rcs/saved_file).
+constexpr auto kSavedKindColourModels = rcs::SavedKind::kColourModels;
+constexpr auto kSavedKindColourPrior = rcs::SavedKind::kColourPrior;
 constexpr std::uint16_t kColourModelsPayloadVersion = 1;
 constexpr std::uint16_t kColourPriorPayloadVersion = 1;
 
@@ -62,13 +62,13 @@ float ground_probability_bin(float n_ground, float n_background, float unknown);
 
 // Learned ground models and the background model (a priori models are not saved: they are read
 // from their own files at every start).
-mapping::persist::SavedResult save_model_set(std::string_view path, const ModelSet& models);
+rcs::SavedResult save_model_set(std::string_view path, const ModelSet& models);
 // On success replaces out's learned and background models; priors stay. On failure out is
 // unchanged and the result names the file and the reason.
-mapping::persist::SavedResult load_model_set(std::string_view path, ModelSet& out);
+rcs::SavedResult load_model_set(std::string_view path, ModelSet& out);
 
-mapping::persist::SavedResult save_prior_model(std::string_view path, const PriorModel& model);
-mapping::persist::SavedResult load_prior_model(std::string_view path, PriorModel& out);
+rcs::SavedResult save_prior_model(std::string_view path, const PriorModel& model);
+rcs::SavedResult load_prior_model(std::string_view path, PriorModel& out);
 
 // A small deterministic generator (splitmix64) for background sampling and synthetic samples:
 // the same sequence on every board.

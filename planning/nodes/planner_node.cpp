@@ -70,8 +70,7 @@ bool PlannerNode::set_goal(const GoalArgs& goal) {
   return true;
 }
 
-mapping::persist::SavedResult PlannerNode::load_route(const std::string& path, int utm_zone,
-                                                      bool north) {
+rcs::SavedResult PlannerNode::load_route(const std::string& path, int utm_zone, bool north) {
   return buffers_->memory.load(path, utm_zone, north, remembered_);
 }
 

@@ -17,7 +17,7 @@
 #include "firmware_like/msg/pose_messages.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
-#include "mapping/persist/saved_file.hpp"
+#include "firmware_like/rcs/saved_file.hpp"
 #include "planning/astar/grid_astar.hpp"
 #include "planning/cost_table/cost_table.hpp"
 #include "planning/nodes/bg_verbs.hpp"
@@ -83,7 +83,7 @@ class PlannerNode : public rcs::Node {
   bool set_goal(const GoalArgs& goal);
   // Start-up: loads the remembered route of the goal's zone. A missing or damaged file is
   // reported in the result and ignored (the run explores as on a first run).
-  mapping::persist::SavedResult load_route(const std::string& path, int utm_zone, bool north);
+  rcs::SavedResult load_route(const std::string& path, int utm_zone, bool north);
 
   const route::Route& remembered_route() const { return remembered_; }
   const route::RouteRecorder& recorder() const { return recorder_; }
@@ -94,7 +94,7 @@ class PlannerNode : public rcs::Node {
   astar::GridCell last_goal_cell() const { return goal_cell_; }
   waypoints::ReplanReason last_reason() const { return reason_; }
   const PlannerCounters& counters() const { return counters_; }
-  const mapping::persist::SavedResult& last_save() const { return buffers_->save; }
+  const rcs::SavedResult& last_save() const { return buffers_->save; }
   route::CleanStats last_clean() const { return clean_stats_; }
   bool on_local_pose() const { return hold_transform_; }
 
@@ -121,7 +121,7 @@ class PlannerNode : public rcs::Node {
     msg::WaypointList message;
     route::Route to_save;
     route::RouteMemory memory;
-    mapping::persist::SavedResult save;
+    rcs::SavedResult save;
   };
 
   PlannerNodeConfig config_;
@@ -130,7 +130,7 @@ class PlannerNode : public rcs::Node {
   waypoints::ReplanPolicy policy_;
   std::unique_ptr<PlannerSearch> search_;
   std::unique_ptr<Buffers> buffers_;
-  std::array<char, mapping::persist::kSavedMaxPath> route_file_{};
+  std::array<char, rcs::kSavedMaxPath> route_file_{};
   route::Route remembered_;
   route::RouteRecorder recorder_;
 

@@ -17,17 +17,16 @@ constexpr std::size_t kMetaCount = 4;       // u32, points that follow
 constexpr std::size_t kMetaReserved2 = 8;   // u64, zero
 
 int path_length(std::string_view path) {
-  return static_cast<int>(std::min<std::size_t>(path.size(), persist::kSavedMaxPath));
+  return static_cast<int>(std::min<std::size_t>(path.size(), rcs::kSavedMaxPath));
 }
 
 }  // namespace
 
-persist::SavedResult RouteMemory::save(std::string_view path, const Route& route) {
-  persist::SavedResult r;
+rcs::SavedResult RouteMemory::save(std::string_view path, const Route& route) {
+  rcs::SavedResult r;
   if (route.utm_zone < 1 || route.utm_zone > 60) {
-    return r.fail(persist::SavedError::kWriteFailed,
-                  "%.*s: save failed: route has no UTM zone (%d)", path_length(path), path.data(),
-                  route.utm_zone);
+    return r.fail(rcs::SavedError::kWriteFailed, "%.*s: save failed: route has no UTM zone (%d)",
+                  path_length(path), path.data(), route.utm_zone);
   }
   buffer_.fill(std::byte{0});
   buffer_[kMetaZone] = static_cast<std::byte>(route.utm_zone);
@@ -40,23 +39,21 @@ persist::SavedResult RouteMemory::save(std::string_view path, const Route& route
     out += kRoutePointSize;
   }
   const std::size_t length = kRouteMetaSize + route.points.size() * kRoutePointSize;
-  return persist::save_file(path, persist::SavedKind::kRoute, kRoutePayloadVersion,
-                            std::span<const std::byte>(buffer_.data(), length));
+  return rcs::save_file(path, rcs::SavedKind::kRoute, kRoutePayloadVersion,
+                        std::span<const std::byte>(buffer_.data(), length));
 }
 
-persist::SavedResult RouteMemory::load(std::string_view path, int utm_zone, bool north,
-                                       Route& out) {
+rcs::SavedResult RouteMemory::load(std::string_view path, int utm_zone, bool north, Route& out) {
   out.points.clear();
   out.utm_zone = utm_zone;
   out.north = north;
-  persist::SavedResult r =
-      persist::load_file(path, persist::SavedKind::kRoute, kRoutePayloadVersion, buffer_);
+  rcs::SavedResult r = rcs::load_file(path, rcs::SavedKind::kRoute, kRoutePayloadVersion, buffer_);
   if (!r.ok())
     return r;
   const int n = path_length(path);
   const char* name = path.data();
-  using persist::SavedError;
-  persist::SavedResult refused;
+  using rcs::SavedError;
+  rcs::SavedResult refused;
   if (r.payload_length < kRouteMetaSize) {
     return refused.fail(SavedError::kBadPayload, "%.*s: refused: payload is %u bytes, under %zu", n,
                         name, static_cast<unsigned>(r.payload_length), kRouteMetaSize);

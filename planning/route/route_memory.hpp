@@ -8,12 +8,10 @@
 #include <cstdint>
 #include <string_view>
 
-#include "mapping/persist/saved_file.hpp"
+#include "firmware_like/rcs/saved_file.hpp"
 #include "planning/route/route.hpp"
 
 namespace traverse::planning::route {
-
-namespace persist = mapping::persist;
 
 constexpr std::uint16_t kRoutePayloadVersion = 1;
 // Payload: this fixed block (zone, hemisphere, point count), then x and y of each point as
@@ -26,10 +24,10 @@ constexpr std::size_t kRouteMaxPayload = kRouteMetaSize + kRouteCapacity * kRout
 class RouteMemory {
  public:
   // Refuses a route with no UTM zone (recorded before the first fix).
-  persist::SavedResult save(std::string_view path, const Route& route);
+  rcs::SavedResult save(std::string_view path, const Route& route);
   // Refuses a file of another zone or hemisphere, or with a point count, size or coordinate that
   // does not make sense. On any refusal `out` is left empty: the run goes on without a route.
-  persist::SavedResult load(std::string_view path, int utm_zone, bool north, Route& out);
+  rcs::SavedResult load(std::string_view path, int utm_zone, bool north, Route& out);
 
  private:
   std::array<std::byte, kRouteMaxPayload> buffer_{};

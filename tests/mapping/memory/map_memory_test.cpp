@@ -140,7 +140,7 @@ TEST(MapMemory, OtherZoneHemisphereOrCellSizeIsRefusedAndLeavesItEmpty) {
     auto m = std::make_unique<MapMemory>(c.origin);
     ASSERT_TRUE(m->store(m->origin().origin_col, m->origin().origin_row, 5, 5));
     const auto r = m->load(path);
-    EXPECT_EQ(r.error, persist::SavedError::kBadPayload);
+    EXPECT_EQ(r.error, rcs::SavedError::kBadPayload);
     EXPECT_EQ(std::string(r.what()), c.message);
     EXPECT_EQ(m->known_cells(), 0u);
     EXPECT_EQ(m->origin().utm_zone, c.origin.utm_zone);
@@ -154,13 +154,13 @@ TEST(MapMemory, DamagedFilesAreRefusedAndLeaveItEmpty) {
   fill_pattern(*saved);
   ASSERT_TRUE(saved->save(path).ok());
   const auto good = read_all(path);
-  ASSERT_EQ(good.size(), persist::kSavedHeaderSize + kMapMemoryPayloadSize);
+  ASSERT_EQ(good.size(), rcs::kSavedHeaderSize + kMapMemoryPayloadSize);
 
   auto m = std::make_unique<MapMemory>(course_origin());
   const std::string bad = (dir.path() / "bad.trvs").string();
 
   auto flipped = good;
-  flipped[persist::kSavedHeaderSize + kMapMemoryMetaSize + 1000] ^= 0x10;
+  flipped[rcs::kSavedHeaderSize + kMapMemoryMetaSize + 1000] ^= 0x10;
   write_all(bad, flipped);
   fill_pattern(*m);
   auto r = m->load(bad);
@@ -177,11 +177,10 @@ TEST(MapMemory, DamagedFilesAreRefusedAndLeaveItEmpty) {
 
   // A checksummed file whose content is off the cost scale: re-wrapped with a correct CRC.
   std::vector<std::byte> payload(kMapMemoryPayloadSize);
-  std::memcpy(payload.data(), good.data() + persist::kSavedHeaderSize, payload.size());
+  std::memcpy(payload.data(), good.data() + rcs::kSavedHeaderSize, payload.size());
   payload[kMapMemoryMetaSize + 5 * kMapMemoryCols + 2] = std::byte{252};
   ASSERT_TRUE(
-      persist::save_file(bad, persist::SavedKind::kMapMemory, kMapMemoryPayloadVersion, payload)
-          .ok());
+      rcs::save_file(bad, rcs::SavedKind::kMapMemory, kMapMemoryPayloadVersion, payload).ok());
   fill_pattern(*m);
   r = m->load(bad);
   EXPECT_EQ(std::string(r.what()),
@@ -189,13 +188,13 @@ TEST(MapMemory, DamagedFilesAreRefusedAndLeaveItEmpty) {
   EXPECT_EQ(m->known_cells(), 0u);
 
   // A route file is not a map.
-  ASSERT_TRUE(persist::save_file(bad, persist::SavedKind::kRoute, 1, payload).ok());
+  ASSERT_TRUE(rcs::save_file(bad, rcs::SavedKind::kRoute, 1, payload).ok());
   r = m->load(bad);
   EXPECT_EQ(std::string(r.what()),
             bad + ": wrong kind (file holds route (2), expected map memory)");
 
   r = m->load((dir.path() / "none.trvs").string());
-  EXPECT_EQ(r.error, persist::SavedError::kMissing);
+  EXPECT_EQ(r.error, rcs::SavedError::kMissing);
   EXPECT_EQ(m->known_cells(), 0u);
 }
 

@@ -188,7 +188,7 @@ TEST(Wm2Node, SavedMapIsLoadedByAFreshNodeAndFillsEnteringStrips) {
     a.set_pose(kEast, kNorth);
     a.send({{6.0f, 0.0f, 200}});
     a.cycle();
-    EXPECT_EQ(a.node().last_load().error, persist::SavedError::kMissing);  // first run
+    EXPECT_EQ(a.node().last_load().error, rcs::SavedError::kMissing);  // first run
     a.command(kSaveMap);
     a.cycle();
     EXPECT_EQ(a.node().last_status().state, rcs::NodeState::kDone) << a.node().last_save().what();
@@ -227,7 +227,7 @@ TEST(Wm2Node, APrioriMapIsUsedWhenTheRememberedOneIsMissing) {
   Harness h(c);
   h.set_pose(kEast, kNorth);
   h.cycle();
-  EXPECT_EQ(h.node().remembered_load().error, persist::SavedError::kMissing);
+  EXPECT_EQ(h.node().remembered_load().error, rcs::SavedError::kMissing);
   EXPECT_TRUE(h.node().last_load().ok()) << h.node().last_load().what();
   EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 200);  // the whole first window is filled
 }
@@ -240,14 +240,14 @@ TEST(Wm2Node, DamagedMapFileIsReportedAndTheRunGoesOn) {
   h.set_pose(kEast, kNorth);
   h.cycle();
   EXPECT_FALSE(h.node().last_load().ok());
-  EXPECT_EQ(h.node().last_load().error, persist::SavedError::kBadMagic);
+  EXPECT_EQ(h.node().last_load().error, rcs::SavedError::kBadMagic);
   EXPECT_NE(std::string(h.node().last_load().what()).find("wm2.trvs"), std::string::npos)
       << h.node().last_load().what();
   EXPECT_EQ(h.node().counters().load_failures, 1u);
   EXPECT_EQ(h.node().map_memory().known_cells(), 0u);
   const rcs::NodeStatus& s = h.node().last_status();
   EXPECT_EQ(rcs::load_le32(reinterpret_cast<const std::byte*>(s.module + kStatusMemoryError)),
-            static_cast<std::uint32_t>(persist::SavedError::kBadMagic));
+            static_cast<std::uint32_t>(rcs::SavedError::kBadMagic));
   EXPECT_EQ(rcs::load_le32(reinterpret_cast<const std::byte*>(s.module + kStatusLoadFailures)), 1u);
   // Still mapping.
   h.send({{6.0f, 0.0f, 200}});

@@ -21,8 +21,6 @@
 namespace traverse::perception {
 namespace {
 
-namespace persist = mapping::persist;
-
 const std::string kSource = TRAVERSE_SOURCE_DIR;
 
 std::string read_all(const std::string& path) {
@@ -56,7 +54,7 @@ TEST(PriorFiles, CommittedFilesLoadAndMatchTheGenerator) {
   for (const PriorSpec& spec : kPriors) {
     const std::string path = kSource + "/config/color_models/" + spec.file;
     PriorModel model;
-    const persist::SavedResult r = load_prior_model(path, model);
+    const rcs::SavedResult r = load_prior_model(path, model);
     ASSERT_TRUE(r.ok()) << r.what();
     EXPECT_STREQ(model.name.data(), spec.name);
     EXPECT_EQ(model.model_class, spec.model_class);
@@ -80,30 +78,30 @@ TEST(PriorFiles, CommittedFilesLoadAndMatchTheGenerator) {
 TEST(PriorFiles, DamagedFilesAreRefusedWithTheirMessage) {
   test::TempDir dir;
   const std::string good = read_all(kSource + "/config/color_models/mulch.trvs");
-  ASSERT_GT(good.size(), persist::kSavedHeaderSize + 100);
+  ASSERT_GT(good.size(), rcs::kSavedHeaderSize + 100);
   PriorModel model;
   model.samples = 99;  // failure leaves it untouched
 
   std::string flipped = good;
-  flipped[persist::kSavedHeaderSize + 100] ^= 0x10;
+  flipped[rcs::kSavedHeaderSize + 100] ^= 0x10;
   const std::string flipped_path = dir.write("flipped.trvs", flipped);
-  persist::SavedResult r = load_prior_model(flipped_path, model);
-  EXPECT_EQ(r.error, persist::SavedError::kPayloadChecksum);
+  rcs::SavedResult r = load_prior_model(flipped_path, model);
+  EXPECT_EQ(r.error, rcs::SavedError::kPayloadChecksum);
   EXPECT_NE(std::strstr(r.what(), "flipped.trvs"), nullptr) << r.what();
   EXPECT_EQ(model.samples, 99U);
 
   const std::string truncated_path = dir.write("short.trvs", good.substr(0, good.size() - 10));
   r = load_prior_model(truncated_path, model);
-  EXPECT_EQ(r.error, persist::SavedError::kTruncated);
+  EXPECT_EQ(r.error, rcs::SavedError::kTruncated);
   EXPECT_NE(std::strstr(r.what(), "short.trvs"), nullptr) << r.what();
 
   std::string header = good;
   header[2] = 'X';
   r = load_prior_model(dir.write("magic.trvs", header), model);
-  EXPECT_EQ(r.error, persist::SavedError::kBadMagic);
+  EXPECT_EQ(r.error, rcs::SavedError::kBadMagic);
 
   r = load_prior_model((dir.path() / "none.trvs").string(), model);
-  EXPECT_EQ(r.error, persist::SavedError::kMissing);
+  EXPECT_EQ(r.error, rcs::SavedError::kMissing);
 
   // Checksums fine but the content is wrong: a negative bin.
   PriorModel bad = make_synthetic_prior("bad", ModelClass::kGround, 1, 2, 3, 4, 100, 1);
@@ -111,7 +109,7 @@ TEST(PriorFiles, DamagedFilesAreRefusedWithTheirMessage) {
   const std::string bad_path = (dir.path() / "bad.trvs").string();
   ASSERT_TRUE(save_prior_model(bad_path, bad).ok());
   r = load_prior_model(bad_path, model);
-  EXPECT_EQ(r.error, persist::SavedError::kBadPayload);
+  EXPECT_EQ(r.error, rcs::SavedError::kBadPayload);
   EXPECT_NE(std::strstr(r.what(), "bad.trvs"), nullptr) << r.what();
   EXPECT_EQ(model.samples, 99U);
 }
@@ -172,7 +170,7 @@ TEST(ModelSetFile, ModelsOfOneRunAreLoadedAtTheNext) {
   // A model set is not an a priori model.
   PriorModel prior;
   ASSERT_TRUE(save_model_set(path, first->models()).ok());
-  EXPECT_EQ(load_prior_model(path, prior).error, persist::SavedError::kWrongKind);
+  EXPECT_EQ(load_prior_model(path, prior).error, rcs::SavedError::kWrongKind);
 }
 
 TEST(Config, TheShippedFileLoads) {

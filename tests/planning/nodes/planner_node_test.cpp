@@ -257,7 +257,7 @@ TEST_F(PlannerLockstep, RememberedRouteIsLoadedAndChosenWhenCheaper) {
   route::RouteMemory memory;
   const std::string path = (dir_.path() / "previous.trvs").string();
   ASSERT_TRUE(memory.save(path, route_through(141)).ok());
-  const mapping::persist::SavedResult loaded = node_->load_route(path, 17, true);
+  const rcs::SavedResult loaded = node_->load_route(path, 17, true);
   ASSERT_TRUE(loaded.ok()) << loaded.what();
   ASSERT_EQ(node_->remembered_route().points.size(), 3u);
   wall(140, 142);
@@ -296,13 +296,13 @@ TEST_F(PlannerLockstep, RememberedRouteThroughANewObstacleIsNotFollowed) {
 
 TEST_F(PlannerLockstep, DamagedOrMissingRouteFileIsReportedAndIgnored) {
   const std::string damaged = dir_.write("damaged.trvs", "TRVS this is not a route file at all");
-  const mapping::persist::SavedResult bad = node_->load_route(damaged, 17, true);
+  const rcs::SavedResult bad = node_->load_route(damaged, 17, true);
   EXPECT_FALSE(bad.ok());
   EXPECT_NE(std::string(bad.what()).find("damaged.trvs"), std::string::npos) << bad.what();
   EXPECT_TRUE(node_->remembered_route().points.empty());
-  const mapping::persist::SavedResult missing =
+  const rcs::SavedResult missing =
       node_->load_route((dir_.path() / "none.trvs").string(), 17, true);
-  EXPECT_EQ(missing.error, mapping::persist::SavedError::kMissing);
+  EXPECT_EQ(missing.error, rcs::SavedError::kMissing);
   // Another zone's route is refused too.
   route::RouteMemory memory;
   const std::string other = (dir_.path() / "other.trvs").string();
@@ -351,7 +351,7 @@ TEST_F(PlannerLockstep, SaveRouteCleansAndSavesTheDrivenRoute) {
 
   route::RouteMemory memory;
   route::Route back;
-  const mapping::persist::SavedResult loaded =
+  const rcs::SavedResult loaded =
       memory.load((dir_.path() / "route.trvs").string(), 17, true, back);
   ASSERT_TRUE(loaded.ok()) << loaded.what();
   ASSERT_GE(back.points.size(), 2u);

@@ -255,10 +255,10 @@ TEST(RouteMemory, SaveLoadRoundTripAndZoneCheck) {
     std::ifstream in(path, std::ios::binary);
     bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
-  bytes[persist::kSavedHeaderSize + 100] ^= 1;
+  bytes[rcs::kSavedHeaderSize + 100] ^= 1;
   std::ofstream(path, std::ios::binary | std::ios::trunc)
       .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  ASSERT_TRUE(memory->load(path, 18, true, loaded).error == persist::SavedError::kPayloadChecksum);
+  ASSERT_TRUE(memory->load(path, 18, true, loaded).error == rcs::SavedError::kPayloadChecksum);
   EXPECT_TRUE(loaded.points.empty());
 
   // A checksummed file with a count that does not match its size, and one that is not a position.
@@ -266,21 +266,19 @@ TEST(RouteMemory, SaveLoadRoundTripAndZoneCheck) {
   payload[0] = std::byte{18};
   payload[1] = std::byte{1};
   payload[4] = std::byte{2};  // says two points, holds one
-  ASSERT_TRUE(
-      persist::save_file(path, persist::SavedKind::kRoute, kRoutePayloadVersion, payload).ok());
+  ASSERT_TRUE(rcs::save_file(path, rcs::SavedKind::kRoute, kRoutePayloadVersion, payload).ok());
   EXPECT_EQ(std::string(memory->load(path, 18, true, loaded).what()),
             path + ": refused: 2 points in 32 bytes (at most 4096 points)");
   payload[4] = std::byte{1};
   payload[kRouteMetaSize + 7] = std::byte{0x7F};  // x: exponent all ones -> NaN / infinity
   payload[kRouteMetaSize + 6] = std::byte{0xF0};
-  ASSERT_TRUE(
-      persist::save_file(path, persist::SavedKind::kRoute, kRoutePayloadVersion, payload).ok());
+  ASSERT_TRUE(rcs::save_file(path, rcs::SavedKind::kRoute, kRoutePayloadVersion, payload).ok());
   EXPECT_EQ(std::string(memory->load(path, 18, true, loaded).what()),
             path + ": refused: point 0 is not a position");
   EXPECT_TRUE(loaded.points.empty());
 
   Route no_zone;
-  EXPECT_EQ(memory->save(path, no_zone).error, persist::SavedError::kWriteFailed);
+  EXPECT_EQ(memory->save(path, no_zone).error, rcs::SavedError::kWriteFailed);
 }
 
 std::vector<int> raster(std::span<const Point2d> route, const RouteGridWindow& w, double radius) {

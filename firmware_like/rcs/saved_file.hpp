@@ -11,7 +11,7 @@
 #include <span>
 #include <string_view>
 
-namespace traverse::mapping::persist {
+namespace traverse::rcs {
 
 // Header layout (all little-endian; docs/map-memory.md has the table).
 constexpr std::array<char, 4> kSavedMagic = {'T', 'R', 'V', 'S'};
@@ -102,4 +102,4 @@ std::array<std::byte, kSavedHeaderSize> make_header(SavedKind kind, std::uint16_
                                                     std::uint32_t payload_length,
                                                     std::uint32_t payload_crc);
 
-}  // namespace traverse::mapping::persist
+}  // namespace traverse::rcs

@@ -1,7 +1,7 @@
 // Saved files: a round trip, then every way a file can be damaged or wrong (each prefix, each
 // single bit flipped, wrong versions and kind, missing) refused with its exact message; the atomic
 // replace leaves no .tmp and a failed save leaves the old file; save and load allocate nothing.
-#include "mapping/persist/saved_file.hpp"
+#include "firmware_like/rcs/saved_file.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -17,7 +17,7 @@
 #include "tests/support/alloc_guard.hpp"
 #include "tests/support/temp_dir.hpp"
 
-namespace traverse::mapping::persist {
+namespace traverse::rcs {
 namespace {
 
 std::vector<std::byte> pattern(std::size_t n) {
@@ -257,4 +257,4 @@ TEST(SavedFile, SaveAndLoadAllocateNothing) {
 }
 
 }  // namespace
-}  // namespace traverse::mapping::persist
+}  // namespace traverse::rcs

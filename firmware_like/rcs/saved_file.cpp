@@ -1,4 +1,4 @@
-#include "mapping/persist/saved_file.hpp"
+#include "firmware_like/rcs/saved_file.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -12,7 +12,7 @@
 #include "firmware_like/rcs/crc32c.hpp"
 #include "firmware_like/rcs/wire.hpp"
 
-namespace traverse::mapping::persist {
+namespace traverse::rcs {
 
 namespace {
 
@@ -374,4 +374,4 @@ SavedResult load_file_parts(std::string_view path, SavedKind kind, std::uint16_t
   return r;
 }
 
-}  // namespace traverse::mapping::persist
+}  // namespace traverse::rcs
