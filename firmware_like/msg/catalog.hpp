@@ -14,6 +14,6 @@ namespace traverse::msg {
 
 using CatalogTypes =
     TypeList<DemoSample, DemoEstimate, DemoDecision, DriveCommand, VehicleStatus, LocalPose,
-             GlobalPose, CostCellBatch, LocalCostGrid, PlannerGrid, WaypointList>;
+             GlobalPose, CostCellBatch, LocalCostGrid, PlannerGrid, MapLayers, WaypointList>;
 
 }  // namespace traverse::msg

@@ -76,4 +76,33 @@ struct PlannerGrid {
   std::uint8_t cells[kPlannerGridSize * kPlannerGridSize] = {};
 };
 
+// Which world model a MapLayers message comes from.
+enum class MapLevel : std::uint8_t { kWm1 = 1, kWm2 = 2 };
+
+// Layers of MapLayers::cells: the fused cost, then one per source in CostSource order (a source's
+// layer is unknown where that source has given no evidence).
+constexpr int kMapLayerCount = 6;
+constexpr int kMapLayerFused = 0;
+constexpr int map_layer_of(CostSource source) {
+  return 1 + static_cast<int>(source);
+}
+
+// The fused and per-source layers of WM1 or WM2 for the operator display (paper section 6), at a
+// low rate: 200 x 200 cells per layer, the orientation of the other grids.
+struct MapLayers {
+  static constexpr std::uint16_t kTypeId = 133;
+  static constexpr const char* kTypeName = "MapLayers";
+  std::int64_t stamp_ns = 0;
+  std::uint64_t generation = 0;  // increments with every message
+  double origin_x_m = 0.0;       // western edge of column 0 (easting for WM2)
+  double origin_y_m = 0.0;       // southern edge of row 0 (northing for WM2)
+  double cell_size_m = 0.0;
+  MapLevel level = MapLevel::kWm1;
+  MapFrame frame = MapFrame::kLocal;
+  std::uint8_t utm_zone = 0;  // WM2 only
+  std::uint8_t north = 1;
+  std::uint8_t reserved[4] = {};
+  std::uint8_t cells[kMapLayerCount][kLocalGridSize * kLocalGridSize] = {};
+};
+
 }  // namespace traverse::msg

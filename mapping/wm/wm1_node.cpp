@@ -124,6 +124,7 @@ void Wm1Node::always(const rcs::CycleContext& context) {
   out_->stamp_ns = context.now;
   grid_out_.write(*out_);
   ++counters_.grids_published;
+  layers_.cycle(*grid_, context.now);
 }
 
 void Wm1Node::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {

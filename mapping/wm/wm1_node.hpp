@@ -17,6 +17,7 @@
 #include "firmware_like/rcs/node.hpp"
 #include "mapping/cells/fusion_params.hpp"
 #include "mapping/cells/map_update.hpp"
+#include "mapping/wm/map_layers.hpp"
 #include "mapping/wm/wm_commands.hpp"
 #include "mapping/wm/wm_config.hpp"
 
@@ -49,6 +50,10 @@ class Wm1Node : public rcs::Node {
 
   // Start-up.
   void bind(rcs::ChannelReader<msg::LocalPose> pose, rcs::ChannelWriter<msg::LocalCostGrid> grid);
+  // Optional: the fused and per-source layers for the operator, every `every_n_cycles` cycles.
+  void bind_layers(rcs::ChannelWriter<msg::MapLayers> layers, int every_n_cycles) {
+    layers_.bind(layers, every_n_cycles, msg::MapLevel::kWm1, msg::MapFrame::kLocal);
+  }
   // False when kMaxBatchInputs are already bound or the reader is not bound to a channel.
   bool add_batch_input(rcs::ChannelReader<msg::CostCellBatch> batches);
 
@@ -72,6 +77,7 @@ class Wm1Node : public rcs::Node {
   std::unique_ptr<std::array<Cost, Wm1Grid::kCells>> raster_;
   rcs::ChannelReader<msg::LocalPose> pose_in_;
   rcs::ChannelWriter<msg::LocalCostGrid> grid_out_;
+  LayerPublisher layers_;
   std::array<rcs::ChannelReader<msg::CostCellBatch>, kMaxBatchInputs> inputs_{};
   int input_count_ = 0;
   msg::LocalPose pose_;

@@ -266,6 +266,7 @@ void Wm2Node::publish(rcs::Nanos now, bool changed) {
   out_->stamp_ns = now;
   grid_out_.write(*out_);
   ++counters_.grids_published;
+  layers_.cycle(*grid_, now, memory_->origin().utm_zone, memory_->origin().north);
 }
 
 void Wm2Node::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {

@@ -21,6 +21,7 @@
 #include "mapping/cells/map_update.hpp"
 #include "mapping/memory/map_memory.hpp"
 #include "mapping/pose/frame_transform.hpp"
+#include "mapping/wm/map_layers.hpp"
 #include "mapping/wm/wm1_node.hpp"
 #include "mapping/wm/wm_commands.hpp"
 #include "mapping/wm/wm_config.hpp"
@@ -65,6 +66,10 @@ class Wm2Node : public rcs::Node {
 
   // Start-up.
   void bind(rcs::ChannelReader<msg::GlobalPose> pose, rcs::ChannelWriter<msg::PlannerGrid> grid);
+  // Optional: the fused and per-source layers for the operator, every `every_n_cycles` cycles.
+  void bind_layers(rcs::ChannelWriter<msg::MapLayers> layers, int every_n_cycles) {
+    layers_.bind(layers, every_n_cycles, msg::MapLevel::kWm2, msg::MapFrame::kGlobal);
+  }
   bool add_batch_input(rcs::ChannelReader<msg::CostCellBatch> batches);
 
   const Wm2Grid& grid() const { return *grid_; }
@@ -108,6 +113,7 @@ class Wm2Node : public rcs::Node {
   std::unique_ptr<rcs::SavedResult> save_;
   rcs::ChannelReader<msg::GlobalPose> pose_in_;
   rcs::ChannelWriter<msg::PlannerGrid> grid_out_;
+  LayerPublisher layers_;
   std::array<rcs::ChannelReader<msg::CostCellBatch>, kMaxBatchInputs> inputs_{};
   int input_count_ = 0;
   msg::GlobalPose pose_;

@@ -30,6 +30,7 @@ class Wm1Lockstep : public ::testing::Test {
     node_ = std::make_unique<Wm1Node>(WmCommonConfig{}, cells::FusionParams{});
     node_->bind_command(commands_.reader());
     node_->bind(pose_.reader(), grid_.writer());
+    node_->bind_layers(layers_.writer(), 1);  // every cycle, so the allocation test covers it
     ASSERT_TRUE(node_->add_batch_input(stereo_.reader()));
     ASSERT_TRUE(node_->add_batch_input(colour_.reader()));
     grid_reader_ = grid_.reader();
@@ -82,6 +83,7 @@ class Wm1Lockstep : public ::testing::Test {
   test::LocalChannel<msg::CostCellBatch> stereo_{rcs::ChannelMode::kQueued, 8};
   test::LocalChannel<msg::CostCellBatch> colour_{rcs::ChannelMode::kQueued, 8};
   test::LocalChannel<msg::LocalCostGrid> grid_;
+  test::LocalChannel<msg::MapLayers> layers_;
   rcs::ChannelReader<msg::LocalCostGrid> grid_reader_;
   std::unique_ptr<msg::LocalCostGrid> received_ = std::make_unique<msg::LocalCostGrid>();
   rcs::Nanos now_ = rcs::kNanosPerSecond;
@@ -133,6 +135,34 @@ TEST_F(Wm1Lockstep, ObstacleLandsAtItsCellWithHandFusedCost) {
   cycle();
   view();
   EXPECT_EQ(received_->generation, g2);
+}
+
+TEST_F(Wm1Lockstep, OperatorLayersShowEachSourceApart) {
+  set_pose(0.1, 0.1, 0.0);
+  send(stereo_, msg::CostSource::kStereo, {{5.1f, 0.1f, 200}});
+  send(colour_, msg::CostSource::kColour, {{-3.1f, 0.1f, 40}});
+  cycle();
+  auto layers = std::make_unique<msg::MapLayers>();
+  ASSERT_TRUE(layers_.reader().read(*layers).is_new());
+  EXPECT_EQ(layers->level, msg::MapLevel::kWm1);
+  EXPECT_EQ(layers->frame, msg::MapFrame::kLocal);
+  EXPECT_DOUBLE_EQ(layers->origin_x_m, -20.0);
+  EXPECT_DOUBLE_EQ(layers->cell_size_m, 0.2);
+  const auto at = [&](int layer, int col, int row) {
+    return layers->cells[layer][row * msg::kLocalGridSize + col];
+  };
+  const int stereo = msg::map_layer_of(msg::CostSource::kStereo);
+  const int colour = msg::map_layer_of(msg::CostSource::kColour);
+  // Stereo's obstacle at world cell 25 -> column 125; colour's cell at world cell -16 -> 84.
+  EXPECT_EQ(at(stereo, 125, 100), 200);
+  EXPECT_EQ(at(colour, 125, 100), kCostUnknown);
+  EXPECT_EQ(at(colour, 84, 100), 40);
+  EXPECT_EQ(at(stereo, 84, 100), kCostUnknown);
+  // The fused layer is what the follower gets.
+  const CostGridView v = view();
+  EXPECT_EQ(at(msg::kMapLayerFused, 125, 100), v.at(125, 100));
+  EXPECT_EQ(at(msg::kMapLayerFused, 84, 100), v.at(84, 100));
+  EXPECT_EQ(at(msg::map_layer_of(msg::CostSource::kContact), 125, 100), kCostUnknown);
 }
 
 TEST_F(Wm1Lockstep, ScrollKeepsObstacleAtItsWorldPosition) {
