@@ -5,6 +5,7 @@
 // timing, every problem is solved by both and the costs must agree. Then 1000 plans each give
 // p50/p99 and expansions per second, and Google Benchmark gives the ratio.
 #include <benchmark/benchmark.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -243,25 +244,39 @@ bool costs_agree(Case& c) {
   return equal == static_cast<int>(c.grid.problems.size());
 }
 
+double thread_cpu_micros() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
+// Wall and thread CPU time per plan: on the shared machine the wall p99 mostly measures the
+// time slices given to other users, the CPU p99 the search itself.
 template <class Plan>
 void time_plans(const char* who, const Case& c, Plan&& plan) {
-  std::vector<double> micros(kTimedPlans);
+  std::vector<double> wall(kTimedPlans);
+  std::vector<double> cpu(kTimedPlans);
   std::uint64_t expansions = 0;
-  double total = 0.0;
+  double total_cpu = 0.0;
   for (int i = 0; i < kTimedPlans; ++i) {
     const auto& [s, t] = c.grid.problems[static_cast<std::size_t>(i) % c.grid.problems.size()];
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = thread_cpu_micros();
     expansions += plan(s, t);
+    const double c1 = thread_cpu_micros();
     const auto t1 = std::chrono::steady_clock::now();
-    micros[static_cast<std::size_t>(i)] =
-        std::chrono::duration<double, std::micro>(t1 - t0).count();
-    total += micros[static_cast<std::size_t>(i)];
+    wall[static_cast<std::size_t>(i)] = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    cpu[static_cast<std::size_t>(i)] = c1 - c0;
+    total_cpu += c1 - c0;
   }
-  std::sort(micros.begin(), micros.end());
+  std::sort(wall.begin(), wall.end());
+  std::sort(cpu.begin(), cpu.end());
   std::printf(
-      "%s %s: %d plans, p50 %.0f us, p99 %.0f us, %.2f M expansions/s, %.0f expansions/plan\n", who,
-      c.grid.name.c_str(), kTimedPlans, micros[kTimedPlans / 2], micros[kTimedPlans * 99 / 100],
-      static_cast<double>(expansions) / total, static_cast<double>(expansions) / kTimedPlans);
+      "%s %-6s: %d plans, CPU p50 %.0f us p99 %.0f us, wall p50 %.0f us p99 %.0f us, "
+      "%.2f M expansions/s (CPU), %.0f expansions/plan\n",
+      who, c.grid.name.c_str(), kTimedPlans, cpu[kTimedPlans / 2], cpu[kTimedPlans * 99 / 100],
+      wall[kTimedPlans / 2], wall[kTimedPlans * 99 / 100],
+      static_cast<double>(expansions) / total_cpu, static_cast<double>(expansions) / kTimedPlans);
 }
 
 }  // namespace
@@ -281,6 +296,12 @@ int main(int argc, char** argv) {
   cases.push_back({random_grid(rng), nullptr});
   cases.push_back({maze_grid(rng), nullptr});
   g_cases = &cases;
+  // Neither side's set-up is timed: BGL's adjacency list (which has passability, the corner rule
+  // and the weights folded into its edges) is built here, while ours has none: each search reads
+  // the multipliers as the vehicle gives them, a new grid every plan.
+  std::printf(
+      "timed: one search each; BGL's graph and property maps are built beforehand, ours "
+      "needs no preparation\n");
   bool ok = true;
   for (Case& c : cases) {
     pick_problems(c.grid, rng, *planner);

@@ -1,8 +1,10 @@
-// `traverse`: the one program, with a subcommand per job: `demo` (the demo controller), `watch`
+// `traverse`: the one program, with a subcommand per job: `run` (the main job: the controller and
+// the simulator in closed loop, with reports; host builds), `demo` (the demo controller), `watch`
 // (another process attaching to its shared-memory channels), `nmea` (decode a GPS log),
-// `can decode` (a candump log through a DBC), `can dump` (live frames from an interface) and
-// `plan` (the A* planner on a benchmark or a cost image) and `stereo` (an image pair to a PFM
-// disparity, ours or OpenCV's matchers).
+// `can decode` (a candump log through a DBC), `can dump` (live frames from an interface), `plan`
+// (the A* planner on a benchmark or a cost image), `stereo` (an image pair to a PFM disparity,
+// ours or OpenCV's matchers), `classify` (the colour classifier on an image) and `sim snapshot`
+// (what the simulated vehicle sees; host builds).
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -15,9 +17,14 @@
 #include "drivers/can/can_dump_command.hpp"
 #include "drivers/serial/nmea_command.hpp"
 #include "drivers/vehicle/can_decode_command.hpp"
+#include "firmware_like/boards/classify_command.hpp"
 #include "firmware_like/boards/demo_command.hpp"
 #include "firmware_like/boards/plan_command.hpp"
 #include "firmware_like/boards/stereo_command.hpp"
+#if TRAVERSE_SIM
+#include "firmware_like/boards/run_command.hpp"
+#include "firmware_like/boards/sim_snapshot_command.hpp"
+#endif
 
 namespace {
 
@@ -132,6 +139,71 @@ int main(int argc, char** argv) {
   stereo_cmd->add_option("--matcher", stereo.matcher, "ours, opencv-bm or opencv-sgbm");
   stereo_cmd->add_option("--out", stereo.out, "PFM file to write")->required();
 
+  traverse::boards::ClassifyCommandOptions classify;
+  CLI::App* classify_cmd = app.add_subcommand(
+      "classify",
+      "SP1 colour classification of one image (ground models from the ground trapezoid) drawn "
+      "as a PNG: ground green, cost red (host builds)");
+  classify_cmd->add_option("--image", classify.image, "Colour image of one eye")->required();
+  classify_cmd->add_option("--config", classify.config,
+                           "Colour settings (e.g. config/color_model.toml); default: its camera");
+  classify_cmd->add_option("--models", classify.models,
+                           "Folder of .trvs models (a priori, or a learned set) to use");
+  classify_cmd->add_option("--frames", classify.frames, "Classify the image this many times");
+  classify_cmd->add_option("--out", classify.out, "PNG overlay to write")->required();
+
+#if TRAVERSE_SIM
+  CLI::App* sim_cmd = app.add_subcommand("sim", "Simulator tools (host builds)");
+  sim_cmd->require_subcommand(1);
+  traverse::boards::SimSnapshotOptions snapshot;
+  CLI::App* snapshot_cmd = sim_cmd->add_subcommand(
+      "snapshot",
+      "What the vehicle sees on a course at time T: each eye's left and right PNG images, "
+      "ground-truth depth (PFM, sky = inf) and labels (palette PNG, legend in labels.txt), the "
+      "eye's calibration (OpenCV YAML), and overhead.png/overhead_cost.pgm of the true cost. With "
+      "no controller the vehicle is placed on the straight line from the start towards the goal "
+      "at 1.3 m/s (the start pose at T = 0, facing the goal after), stopping at the goal, "
+      "obstacles ignored");
+  snapshot_cmd
+      ->add_option("--course", snapshot.course,
+                   "Course NAME (config/courses/NAME.toml) or a course file path")
+      ->required();
+  snapshot_cmd->add_option("--time", snapshot.time_s, "Seconds since the start")
+      ->capture_default_str();
+  snapshot_cmd->add_option("--out", snapshot.out, "Directory to write (created if missing)")
+      ->required();
+  snapshot_cmd->add_option("--width", snapshot.width, "Image width")->capture_default_str();
+  snapshot_cmd->add_option("--height", snapshot.height, "Image height")->capture_default_str();
+  snapshot_cmd->add_option("--eye", snapshot.eye, "left, right or both")->capture_default_str();
+  snapshot_cmd->add_option("--cameras", snapshot.cameras,
+                           "Camera rig file (e.g. config/sim_cameras.toml); default: built in");
+
+  traverse::boards::RunCommandOptions run;
+  CLI::App* run_cmd = app.add_subcommand(
+      "run",
+      "The main job: the controller and the simulator in lockstep on a course, --runs times, "
+      "each run after the first starting from the WM2 map, route and colour models the run "
+      "before saved; progress while it runs, then OUT/COURSE/report.json, report.md and "
+      "pictures. Exit 0 when every run reached the goal, 3 when one did not");
+  run_cmd->add_option("--course", run.course, "Course NAME (config/courses/NAME.toml) or a file")
+      ->capture_default_str();
+  run_cmd->add_option("--runs", run.runs, "Runs of the course")->capture_default_str();
+  run_cmd->add_flag("--fresh", run.fresh, "Forget what earlier runs saved before run 1");
+  run_cmd->add_flag("--no-stereo", run.no_stereo, "Drive without stereo obstacles");
+  run_cmd->add_flag(
+      "--baseline", run.baseline,
+      "Learning off: stereo obstacles only, no colour models, no memory between runs");
+  run_cmd->add_flag("--suite", run.suite,
+                    "Every LAGR-like course, learning and baseline, then OUT/summary.md");
+  run_cmd->add_option("--out", run.out, "Report folder")->capture_default_str();
+  run_cmd->add_option("--config", run.config, "Config folder")->capture_default_str();
+  run_cmd->add_option("--size", run.size, "Camera image size WxH (the rig's is 512x384)")
+      ->capture_default_str();
+  run_cmd->add_option("--seed", run.seed, "Added to the sensors' noise seeds")
+      ->capture_default_str();
+  run_cmd->add_flag("--quiet", run.quiet, "No progress lines, only each run's result");
+#endif
+
   CLI11_PARSE(app, argc, argv);
   install_stop_handlers();
 
@@ -157,6 +229,14 @@ int main(int argc, char** argv) {
   }
   if (*stereo_cmd)
     return traverse::boards::run_stereo_command(stereo, std::cout, std::cerr);
+  if (*classify_cmd)
+    return traverse::boards::run_classify_command(classify, std::cout, std::cerr);
+#if TRAVERSE_SIM
+  if (*snapshot_cmd)
+    return traverse::boards::run_sim_snapshot_command(snapshot, std::cout, std::cerr);
+  if (*run_cmd)
+    return traverse::boards::run_run_command(run, std::cout, std::cerr);
+#endif
   if (*decode_cmd)
     return traverse::drivers::vehicle::run_can_decode(can_decode, std::cout, std::cerr);
   if (*dump_cmd) {

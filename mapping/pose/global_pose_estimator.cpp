@@ -108,6 +108,18 @@ void GlobalPoseEstimator::start_tracking(const UtmPoint& p, double sigma, double
   update_transform();
 }
 
+bool GlobalPoseEstimator::update_compass(double yaw) noexcept {
+  if (state_ != GlobalState::kPositionOnly || !std::isfinite(yaw))
+    return false;
+  UtmPoint p;
+  p.zone = zone_;
+  p.north = north_;
+  p.easting = x_(0);
+  p.northing = x_(1);
+  start_tracking(p, std::sqrt(p_(0, 0)), yaw, config_.compass_sigma_rad);
+  return true;
+}
+
 bool GlobalPoseEstimator::update_course(double yaw, double sigma_yaw) noexcept {
   const double r = square(sigma_yaw);
   const double innovation = wrap(yaw - x_(2));

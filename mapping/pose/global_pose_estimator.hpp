@@ -37,6 +37,9 @@ struct GlobalPoseConfig {
   // course_noise_rad_mps / speed.
   double heading_min_speed_mps = 0.5;
   double course_noise_rad_mps = 0.1;
+  // A magnetometer heading (one sigma) starts tracking before the vehicle has moved; once
+  // tracking, GPS course and odometry are trusted over it (motors disturb a compass).
+  double compass_sigma_rad = 0.15;
   // Without a usable course, heading comes from the direction of travel between two fixes this
   // far apart (compared with the same stretch in the local frame).
   double heading_init_distance_m = 5.0;
@@ -96,6 +99,9 @@ class GlobalPoseEstimator {
   PoseInputError predict(const Pose2d& local, double dt_s) noexcept;
   // A fix taken at the time of the last predict.
   GpsResult update_gps(const GpsFix& fix) noexcept;
+  // A magnetometer heading (yaw counter-clockwise from grid east): with a position but no
+  // heading yet, tracking starts from it. True when it was used.
+  bool update_compass(double yaw) noexcept;
 
   GlobalPose pose() const noexcept;
   // global = transform(local); valid (utm_zone != 0) once tracking.

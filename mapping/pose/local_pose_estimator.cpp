@@ -44,6 +44,7 @@ void LocalPoseEstimator::reset(const Pose2d& start) noexcept {
   accel_speed_mps_ = 0.0;
   accel_seen_ = false;
   slip_count_ = 0;
+  slipping_cycles_ = 0;
   clean_count_ = 0;
   slipping_ = false;
   slip_ratio_ = 0.0;
@@ -97,14 +98,23 @@ void LocalPoseEstimator::update_slip(const LocalPoseInput& in, double v_enc,
     bad = bad || std::fabs(w_enc - in.yaw_rate_rad_s) > config_.slip.yaw_rate_threshold_rad_s;
   if (accel_seen_)
     bad = bad || std::fabs(v_enc - accel_speed_mps_) > config_.slip.speed_threshold_mps;
+  if (slipping_ && ++slipping_cycles_ >= config_.slip.max_slip_cycles) {
+    accel_speed_mps_ = v_enc;  // re-anchor on the wheels, and start detecting afresh
+    slipping_ = false;
+    slipping_cycles_ = 0;
+    slip_count_ = 0;
+    bad = false;
+  }
   if (bad) {
     clean_count_ = 0;
     if (++slip_count_ >= config_.slip.detect_cycles)
       slipping_ = true;
   } else {
     slip_count_ = 0;
-    if (++clean_count_ >= config_.slip.clear_cycles)
+    if (++clean_count_ >= config_.slip.clear_cycles) {
       slipping_ = false;
+      slipping_cycles_ = 0;
+    }
   }
 
   // Longitudinal slip of each wheel against the ground speed under it.

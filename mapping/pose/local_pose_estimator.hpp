@@ -17,6 +17,10 @@ struct SlipConfig {
   double speed_threshold_mps = 0.25;       // |encoder speed - accelerometer speed| above this too
   int detect_cycles = 3;                   // consecutive slipping cycles before the flag is raised
   int clear_cycles = 10;                   // consecutive clean cycles before it is lowered
+  // Slip flagged this many cycles in a row ends by trusting the encoders again: the integrated
+  // accelerometer carries gravity on slopes and its bias, so over seconds it runs away and would
+  // keep the flag up for ever (a real slip on mud lasts a few seconds).
+  int max_slip_cycles = 300;
   double encoder_noise_inflation = 100.0;  // encoder standard deviations times this while slipping
 };
 
@@ -107,6 +111,7 @@ class LocalPoseEstimator {
   double accel_speed_mps_ = 0.0;  // accelerometer-integrated speed
   bool accel_seen_ = false;
   int slip_count_ = 0;
+  int slipping_cycles_ = 0;
   int clean_count_ = 0;
   bool slipping_ = false;
   double slip_ratio_ = 0.0;

@@ -15,9 +15,9 @@ constexpr std::string_view kLocalKeys[] = {"wheel_track_m",
                                            "gyro_yaw_rate_noise_rad_s",
                                            "accel_speed_noise_mps",
                                            "accel_speed_time_constant_s"};
-constexpr std::string_view kSlipKeys[] = {"yaw_rate_threshold_rad_s", "speed_threshold_mps",
-                                          "detect_cycles", "clear_cycles",
-                                          "encoder_noise_inflation"};
+constexpr std::string_view kSlipKeys[] = {
+    "yaw_rate_threshold_rad_s", "speed_threshold_mps",    "detect_cycles", "clear_cycles",
+    "max_slip_cycles",          "encoder_noise_inflation"};
 constexpr std::string_view kGlobalKeys[] = {"utm_zone",
                                             "hemisphere",
                                             "gps_sigma_m",
@@ -31,7 +31,8 @@ constexpr std::string_view kGlobalKeys[] = {"utm_zone",
                                             "yaw_noise_per_sqrt_s",
                                             "heading_min_speed_mps",
                                             "course_noise_rad_mps",
-                                            "heading_init_distance_m"};
+                                            "heading_init_distance_m",
+                                            "compass_sigma_rad"};
 constexpr std::string_view kHemispheres[] = {"north", "south"};
 
 // Ranges a small ground robot and its sensors can have; anything outside is a typo. Noises must be
@@ -62,6 +63,7 @@ bool read_slip(const rcs::ConfigTable& t, SlipConfig& c, rcs::ConfigError& error
          t.optional_number("speed_threshold_mps", 0.001, 10.0, c.speed_threshold_mps, error) &&
          t.optional_integer<int>("detect_cycles", 1, 1000, c.detect_cycles, error) &&
          t.optional_integer<int>("clear_cycles", 1, 1000, c.clear_cycles, error) &&
+         t.optional_integer<int>("max_slip_cycles", 1, 100000, c.max_slip_cycles, error) &&
          t.optional_number("encoder_noise_inflation", 1.0, 1e6, c.encoder_noise_inflation, error);
 }
 
@@ -86,7 +88,8 @@ bool read_global(const rcs::ConfigTable& t, GlobalPoseConfig& c, rcs::ConfigErro
       !t.optional_number("heading_min_speed_mps", 0.05, 20.0, c.heading_min_speed_mps, error) ||
       !t.optional_number("course_noise_rad_mps", 1e-4, 10.0, c.course_noise_rad_mps, error) ||
       !t.optional_number("heading_init_distance_m", 0.5, 1000.0, c.heading_init_distance_m,
-                         error)) {
+                         error) ||
+      !t.optional_number("compass_sigma_rad", 0.001, 3.2, c.compass_sigma_rad, error)) {
     return false;
   }
   if (t.has("hemisphere") && c.utm_zone == 0) {

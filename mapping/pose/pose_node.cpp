@@ -74,8 +74,8 @@ void PoseNode::read_wheels(LocalPoseInput& in) {
 // IMU axes: x forward, y left, z up (gyro z counter-clockwise positive), as docs/imu-frame.md.
 // Several frames in one cycle are averaged.
 void PoseNode::read_imu(LocalPoseInput& in) {
-  double gyro_z = 0.0, accel_x = 0.0;
-  int samples = 0;
+  double gyro_z = 0.0, accel_x = 0.0, mag_x = 0.0, mag_y = 0.0;
+  int samples = 0, mag_samples = 0;
   drain(imu_fd_, counters_.bytes_imu, [&](std::span<const std::uint8_t> bytes) {
     std::span<const std::byte> rest = std::as_bytes(bytes);
     while (!rest.empty()) {
@@ -86,6 +86,11 @@ void PoseNode::read_imu(LocalPoseInput& in) {
         gyro_z += sample.gyro_rad_s[2];
         accel_x += sample.accel_m_s2[0];
         ++samples;
+        if (sample.has_magnetometer) {
+          mag_x += sample.mag_ut[0];
+          mag_y += sample.mag_ut[1];
+          ++mag_samples;
+        }
       } else if (r.consumed == 0) {
         break;
       }
@@ -98,6 +103,11 @@ void PoseNode::read_imu(LocalPoseInput& in) {
   in.yaw_rate_rad_s = gyro_z / samples;
   in.has_accel = true;
   in.accel_forward_mps2 = accel_x / samples;
+  // Body x forward, y left: the field's northward part reads H sin(yaw) on x and H cos(yaw) on y.
+  if (mag_samples > 0 && (mag_x != 0.0 || mag_y != 0.0)) {
+    have_compass_ = true;
+    compass_yaw_ = std::atan2(mag_x, mag_y);
+  }
 }
 
 void PoseNode::read_gps() {
@@ -165,6 +175,9 @@ rcs::NodeState PoseNode::execute(const rcs::CycleContext& context) {
         break;
     }
   }
+  // Only used while the heading is still unknown (a position from GPS, the vehicle at rest).
+  if (have_compass_ && global_.update_compass(compass_yaw_))
+    ++counters_.compass_starts;
   publish(context);
   return rcs::NodeState::kExec;
 }

@@ -50,6 +50,7 @@ struct PoseNodeCounters {
   std::uint64_t port_closed = 0;  // read() returned end of file
   std::uint64_t bytes_imu = 0;
   std::uint64_t bytes_gps = 0;
+  std::uint64_t compass_starts = 0;  // tracking started from the magnetometer heading
 };
 
 class PoseNode : public rcs::Node {
@@ -102,6 +103,8 @@ class PoseNode : public rcs::Node {
   msg::VehicleStatus previous_status_;
   bool local_valid_ = false;
   bool fix_pending_ = false;
+  bool have_compass_ = false;
+  double compass_yaw_ = 0.0;  // heading from the IMU magnetometer, counter-clockwise from east
   GpsFix pending_fix_;
   rcs::Nanos last_fix_arrival_ns_ = 0;  // any fix with a position (gps_ok)
   rcs::Nanos last_fix_used_ns_ = 0;     // a fix the filter used

@@ -12,6 +12,8 @@ const char* check_obstacle_params(const ObstacleParams& p) {
     return "min_run_m must be positive";
   if (!(p.ground_tolerance_m >= 0.0))
     return "ground_tolerance_m must not be negative";
+  if (!(p.tolerance_per_m >= 0.0))
+    return "tolerance_per_m must not be negative";
   if (!(p.short_obstacle_height_m >= p.ground_tolerance_m))
     return "short_obstacle_height_m must be at least ground_tolerance_m";
   if (!(p.cover_height_m > p.short_obstacle_height_m))
@@ -84,17 +86,22 @@ void ObstacleLabeler::label_column(std::span<const VehiclePoint> points, int u,
     }
     const double rise = p.z - ground_z;
     const double run = std::max(std::hypot(p.x - ground_x, p.y - ground_y), params_.min_run_m);
+    const double tolerance =
+        params_.ground_tolerance_m + params_.tolerance_per_m * std::hypot(p.x, p.y);
+    const bool steep = std::abs(rise) / run > params_.max_ground_slope;
     PointLabel label = PointLabel::kGround;
     if (rise > params_.cover_height_m) {
       // Whatever the slope: ground never jumps to canopy height.
       label = PointLabel::kCover;
-    } else if (rise > params_.ground_tolerance_m && rise / run > params_.max_ground_slope) {
+    } else if (rise > tolerance && steep) {
       label = rise < params_.short_obstacle_height_m ? PointLabel::kShortObstacle
                                                      : PointLabel::kObstacle;
-    } else if (rise < 0.0 && -rise / run > params_.max_ground_slope) {
-      // The ground falls away steeply (a ditch, a drop): still ground, but the reference stays at
-      // the edge, so the far side is measured against the near edge. Negative obstacles are
-      // found in the ground map (negative_obstacles.hpp), as in the paper.
+    } else if (steep) {
+      // Within the tolerance but steep (noise, or the first rows of a face): ground, but the
+      // reference stays, so the next rows of a face are measured against the ground below it.
+      // A steep fall (a ditch, a drop) likewise keeps the reference at the edge, so the far side
+      // is measured against the near edge; negative obstacles are found in the ground map
+      // (negative_obstacles.hpp), as in the paper.
       label = PointLabel::kGround;
     } else {
       ground_x = p.x;

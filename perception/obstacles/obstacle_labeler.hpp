@@ -32,10 +32,15 @@ struct ObstacleParams {
   // exceeds this; shallower points are ground and become the new ground reference.
   double max_ground_slope = 0.5;
   // The horizontal distance is at least this, so stereo noise between neighbouring pixels at
-  // the same range does not become an infinite slope.
-  double min_run_m = 0.05;
-  // Rises up to this are ground whatever the slope (stereo noise on flat ground).
+  // the same range does not become an infinite slope. Small: rows on a face 4 m away are about
+  // 1 cm apart at 512 x 384, and a larger floor would make the face look gentle.
+  double min_run_m = 0.01;
+  // Rises up to ground_tolerance_m + tolerance_per_m * range are ground whatever the slope
+  // (stereo noise on flat ground; a point's height error grows with its range). Range is the
+  // point's horizontal distance from the vehicle origin. Such a point becomes the ground
+  // reference only when it is also gentle, so the reference cannot creep up a face row by row.
   double ground_tolerance_m = 0.02;
+  double tolerance_per_m = 0.01;
   double short_obstacle_height_m = 0.05;
   double cover_height_m = 1.5;
 };

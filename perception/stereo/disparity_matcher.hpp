@@ -39,7 +39,7 @@ struct DisparityView {
 
 enum class MatcherKernel : std::uint8_t {
   kScalar,  // plain loops: the reference the vectorised kernel is tested against
-  kVector,  // 8 disparities per operation (GCC/Clang vector extensions: SSE2, NEON)
+  kVector,  // one fused pass per row, 16 disparities per step (vector types: SSE2, NEON)
 };
 
 // Sub-pixel refinement from the best cost and its two neighbours.
@@ -107,6 +107,15 @@ class DisparityMatcher {
   void texture_row(int y, bool first);
   void cost_row(int y, bool first);
   void select_row(int y, DisparityView out, MatchStats& stats);
+  void first_sums_vector(int y);
+  template <bool kUpdate, bool kRight>
+  void vector_row(int y, DisparityView out, MatchStats& stats);
+  int refine(int best, int best_cost, int cm, int cp) const;
+  void finish_row(int y, DisparityView out, MatchStats& stats);
+
+  // left_best_ codes for rejected pixels.
+  static constexpr std::int16_t kLowTexture = -1;
+  static constexpr std::int16_t kNotUnique = -2;
 
   int width_ = 0;
   int height_ = 0;
@@ -122,11 +131,16 @@ class DisparityMatcher {
   std::uint8_t* left_pre_ = nullptr;         // height x width
   std::uint8_t* right_pre_ = nullptr;        // height x right_stride_, each row reversed and padded
   std::uint16_t* column_sums_ = nullptr;     // width x D: SAD down the window's rows per column
-  std::uint16_t* costs_ = nullptr;           // width x D: the window SAD of the current row
+  std::uint16_t* costs_ = nullptr;           // width x D: the window SAD of the row (scalar)
+  std::int16_t* row_cost_ = nullptr;         // D: one pixel's window SAD, biased (vector)
+  std::uint16_t* zero_column_ = nullptr;     // D zeros: the column that leaves the first window
+  std::uint8_t* prefilter_row_ = nullptr;    // width: a right row before it is reversed
+  std::int16_t* left_best_ = nullptr;        // width: the row's winners (vector), or a code
+  std::int16_t* left_value_ = nullptr;       // width: their sub-pixel disparities
   std::int32_t* texture_columns_ = nullptr;  // width
   std::int32_t* texture_ = nullptr;          // width: window texture of the current row
   // The right image's winners, indexed width - 1 - xr so that one left pixel's disparities
-  // touch ascending addresses (the vector kernel updates 8 at a time).
+  // touch ascending addresses (the vector kernel updates 16 at a time; its costs are biased).
   std::uint16_t* right_best_cost_ = nullptr;  // width (+ padding)
   std::uint16_t* right_best_d_ = nullptr;     // width (+ padding); 0xFFFF: none
 };

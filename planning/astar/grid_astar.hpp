@@ -3,7 +3,7 @@
 // costs 1) and the terrain grid from the cost table: the caller supplies a per-cell step
 // multiplier, kBlocked for cells that may never be entered.
 //
-// Every array is a member sized for kWidth x kHeight, so the object is large (about 32 bytes per
+// Every array is a member sized for kWidth x kHeight, so the object is large (about 36 bytes per
 // cell): create it once at start-up (static storage or make_unique). search() allocates nothing,
 // throws nothing and reports errors as values.
 #pragma once
@@ -138,12 +138,14 @@ class GridAStar {
 
     const std::uint32_t s_node = node_index(start.x, start.y);
     const std::uint32_t g_node = node_index(goal.x, goal.y);
-    tag_[s_node] = stamp_ | kNoParent;
+    begin_queue(start);
+    tag_[s_node] = stamp_ | kHot | kNoParent;
     g_[s_node] = 0.0;
-    pos_[s_node] = -1;
-    push(s_node, 0.0, heuristic(start.x, start.y));
-    while (heap_size_ > 0) {
+    push_hot(s_node, 0.0, heuristic(start.x, start.y));
+    for (;;) {
       const std::uint32_t cell = pop();
+      if (cell == kNone)
+        break;
       ++result.expansions;
       if (cell == g_node) {
         result.cost = g_[cell];
@@ -174,16 +176,34 @@ class GridAStar {
     std::uint32_t cell;  // node index (stride kWidth)
   };
 
-  // Per cell, in three arrays (structure of arrays: a cache line holds 16 tags or positions):
-  // tag_ is the search's stamp (high bits) with the direction of the step that reached the cell
-  // (low 4 bits, kNoParent at the start), so the parent needs no array of its own, and a cell
-  // whose stamp is old is simply unseen: a new search clears nothing. g_ and pos_ (heap
-  // position, >= 0 on the open list, -1 otherwise: closed once seen and popped) are valid only
-  // where the stamp is current. The heap updates pos_ at every move: kept apart from g_, the
-  // open list's positions stay few cache lines.
-  static constexpr std::uint32_t kDirBits = 4;
-  static constexpr std::uint32_t kDirMask = (1U << kDirBits) - 1;
+  // The open list is a bucket queue on f (width delta_) whose lowest bucket is a 4-ary heap
+  // ordered exactly by (f, h), so cells come off in the same order as from one big heap: the
+  // search stays exact whatever delta_ is, and delta_ only sets how much the heap holds (a few
+  // cells instead of the whole frontier). A* with a consistent heuristic pops f in rising order,
+  // so the other buckets need no order: each is a doubly linked list through next_/prev_, in a
+  // ring of kRing buckets after the current one, and f beyond the ring goes to one overflow list
+  // that is sorted out as the ring reaches it. A decrease-key that stays in its bucket (most do)
+  // only writes g. Nothing is ever dropped: every cell is in at most one place.
+  //
+  // Per cell: tag_ holds the search's stamp (high bits), where the cell is (open in a bucket,
+  // open in the heap, closed) and the direction of the step that reached it (low 4 bits,
+  // kNoParent at the start): a cell whose stamp is old is unseen, so a new search clears nothing.
+  // g_ is valid where the stamp is current. prev_ is the heap position while the cell is in the
+  // heap, its list link while it is in a bucket.
+  static constexpr std::uint32_t kDirMask = 0xF;
   static constexpr std::uint32_t kNoParent = 8;
+  static constexpr std::uint32_t kBucketed = 1U << 4;
+  static constexpr std::uint32_t kHot = 2U << 4;
+  static constexpr std::uint32_t kClosed = 3U << 4;
+  static constexpr std::uint32_t kWhereMask = 3U << 4;
+  static constexpr std::uint32_t kLowMask = kDirMask | kWhereMask;
+  static constexpr std::uint32_t kNone = 0xFFFFFFFFU;
+  static constexpr std::uint32_t kRing = 16384;               // a multiple of 64
+  static constexpr std::uint32_t kOverflow = kCells + kRing;  // the overflow list's sentinel
+  static constexpr std::int64_t kNoBucket = std::numeric_limits<std::int64_t>::max();
+  // Buckets per smallest step (h_scale_): most hold one cell or none on the benchmark grids,
+  // so the heap is rarely needed (256 measured best of 8..1024); the ring spans 64 such steps.
+  static constexpr double kBucketsPerStep = 256.0;
 
   bool inside(GridCell c) const { return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_; }
   std::int32_t index(GridCell c) const { return c.y * width_ + c.x; }
@@ -192,12 +212,41 @@ class GridAStar {
   }
 
   void begin_search() {
-    stamp_ += 1U << kDirBits;
-    if (stamp_ == 0) {  // wrapped after 2^28 searches: old stamps could look current
-      tag_.fill(0);
-      stamp_ = 1U << kDirBits;
+    stamp_ += 1U << 6;
+    if (stamp_ == 0) {  // wrapped after 2^26 searches: old stamps could look current
+      tags_.fill(0);
+      stamp_ = 1U << 6;
     }
     heap_size_ = 0;
+  }
+
+  // The bucket width follows the smallest step: h_scale_, or for a Dijkstra search the cheapest
+  // passable neighbour of the start. Too wide only fills the heap, too narrow only skips empty
+  // buckets or uses the overflow list: neither changes the result.
+  void begin_queue(GridCell start) {
+    double step = h_scale_;
+    if (!(step > 0.0)) {
+      step = std::numeric_limits<double>::infinity();
+      for (unsigned d = 0; d < 4; ++d) {
+        const GridCell n{start.x + kDx[d], start.y + kDy[d]};
+        if (inside(n) && factors_[index(n)] > 0.0f)
+          step = std::min(step, static_cast<double>(factors_[index(n)]));
+      }
+      if (!(step < std::numeric_limits<double>::infinity()))
+        step = 1.0;
+    }
+    inv_delta_ = kBucketsPerStep / step;
+    occupied_.fill(0);
+    next_[kOverflow] = kOverflow;
+    prev_[kOverflow] = kOverflow;
+    ring_count_ = 0;
+    overflow_min_ = kNoBucket;
+    current_ = bucket_of(heuristic(start.x, start.y));
+  }
+
+  std::int64_t bucket_of(double f) const {
+    const double b = f * inv_delta_;
+    return b < 0x1p60 ? static_cast<std::int64_t>(b) : std::int64_t{1} << 60;
   }
 
   // Octile distance times the smallest multiplier: never above the true remaining cost, and
@@ -214,14 +263,6 @@ class GridAStar {
   void expand(std::uint32_t cell) {
     const int x = static_cast<int>(cell % kWidth);
     const int y = static_cast<int>(cell / kWidth);
-    // The neighbours' records are the cache misses that dominate on a grid this size: ask for
-    // all three rows at once, before the factor loads and branches below serialise them.
-    for (const std::int32_t off : {-kWidth - 1, -kWidth + 1, -1, 1, kWidth - 1, kWidth + 1}) {
-      // Clamped: on the border a row above or below lies outside the arrays.
-      const std::int64_t n = std::clamp<std::int64_t>(std::int64_t{cell} + off, 0, kCells - 1);
-      __builtin_prefetch(tag_.data() + n);
-      __builtin_prefetch(g_.data() + n);
-    }
     const double g0 = g_[cell];
     const float* here = factors_ + index(GridCell{x, y});
     // The legal moves as a bit mask: straight ones first (inside and passable), then the
@@ -240,6 +281,13 @@ class GridAStar {
       f[d] = here[factor_offset_[d]];
       moves |= static_cast<unsigned>(is_passable(f[d])) << d;
     }
+    // Closed neighbours (about half of them behind a wavefront) are dropped from the mask without
+    // a branch each: the padding around tag_ makes all eight reads safe.
+    const std::uint32_t closed = stamp_ | kClosed;
+    for (unsigned d = 0; d < 8; ++d) {
+      const std::uint32_t t = tag_[static_cast<std::int64_t>(cell) + kNodeOffset[d]];
+      moves &= ~(static_cast<unsigned>((t & ~kDirMask) == closed) << d);
+    }
     while (moves != 0) {
       const unsigned d = static_cast<unsigned>(std::countr_zero(moves));
       moves &= moves - 1;
@@ -249,39 +297,186 @@ class GridAStar {
   }
 
   void relax(std::uint32_t n, int nx, int ny, unsigned dir, double g) {
-    if ((tag_[n] & ~kDirMask) != stamp_) {  // first seen in this search
-      tag_[n] = stamp_ | dir;
+    const std::uint32_t tag = tag_[n];
+    if ((tag & ~kLowMask) != stamp_) {  // first seen in this search
       g_[n] = g;
-      push(n, g, heuristic(nx, ny));
+      const double h = heuristic(nx, ny);
+      tag_[n] = stamp_ | insert(n, g, h) | dir;
       return;
     }
-    // A closed cell (seen, off the open list) is final: the heuristic is consistent.
-    if (g >= g_[n] || pos_[n] < 0)
+    // A closed cell (popped) is final: the heuristic is consistent.
+    const std::uint32_t where = tag & kWhereMask;
+    if (where == kClosed || g >= g_[n])
       return;
+    const double h = heuristic(nx, ny);
+    const double old_g = g_[n];
     g_[n] = g;
-    tag_[n] = stamp_ | dir;
-    const std::size_t pos = static_cast<std::size_t>(pos_[n]);
-    heap_[pos].f = g + heuristic(nx, ny);  // recomputed: the stored h is rounded to float
-    sift_up(pos);
+    if (where == kHot) {
+      tag_[n] = stamp_ | kHot | dir;
+      const std::size_t pos = static_cast<std::size_t>(prev_[n]);
+      heap_[pos].f = g + h;  // recomputed: the stored h is rounded to float
+      sift_up(pos);
+      return;
+    }
+    const std::int64_t from = bucket_of(old_g + h);
+    const std::int64_t to = bucket_of(g + h);
+    if (to == from || (from - current_ >= kRing && to - current_ >= kRing)) {
+      tag_[n] = stamp_ | kBucketed | dir;  // same list: f is read back from g when it leaves
+      if (to - current_ >= kRing)
+        overflow_min_ = std::min(overflow_min_, to);  // or the ring could pass it by
+      return;
+    }
+    unlink(n, from);
+    tag_[n] = stamp_ | insert(n, g, h) | dir;
   }
 
-  // A 4-ary heap (half the depth of a binary one; the four children share a cache line). It
-  // holds at most one entry per cell (decrease-key instead of duplicates), so kCells entries
-  // always suffice and nothing is ever dropped.
-  void push(std::uint32_t cell, double g, double h) {
-    const std::size_t pos = heap_size_++;
-    heap_[pos] = HeapEntry{g + h, static_cast<float>(h), cell};
-    sift_up(pos);
+  // Puts an open cell where its f belongs; returns kHot or kBucketed.
+  std::uint32_t insert(std::uint32_t n, double g, double h) {
+    const double f = g + h;
+    const std::int64_t b = bucket_of(f);
+    if (b <= current_) {  // <: f rounded a hair below the popped cell's
+      push_hot(n, f, h);
+      return kHot;
+    }
+    if (b - current_ < kRing) {
+      link_ring(n, b);
+    } else {
+      link(n, kOverflow);
+      overflow_min_ = std::min(overflow_min_, b);
+    }
+    return kBucketed;
   }
 
-  // Takes the best cell off the open list; it is closed from then on (pos_ -1).
+  // A ring bucket's list is valid only while its occupied_ bit is set: a search starts by
+  // clearing kRing bits, not by resetting kRing sentinels.
+  void link_ring(std::uint32_t n, std::int64_t b) {
+    const std::uint32_t slot = static_cast<std::uint32_t>(b) & (kRing - 1);
+    const std::uint64_t bit = std::uint64_t{1} << (slot & 63);
+    std::uint64_t& word = occupied_[slot >> 6];
+    ++ring_count_;
+    if ((word & bit) != 0) {
+      link(n, kCells + slot);
+      return;
+    }
+    word |= bit;
+    next_[kCells + slot] = n;
+    prev_[kCells + slot] = n;
+    next_[n] = kCells + slot;
+    prev_[n] = kCells + slot;
+  }
+
+  // The first ring bucket at or after `b` whose bit is set (there is one: ring_count_ > 0).
+  std::int64_t next_occupied(std::int64_t b) const {
+    std::uint32_t slot = static_cast<std::uint32_t>(b) & (kRing - 1);
+    std::uint64_t word = occupied_[slot >> 6] & (~std::uint64_t{0} << (slot & 63));
+    std::uint32_t w = slot >> 6;
+    while (word == 0) {
+      w = (w + 1) & (kRing / 64 - 1);
+      word = occupied_[w];
+    }
+    const std::uint32_t found = w * 64 + static_cast<std::uint32_t>(std::countr_zero(word));
+    return b + ((found - slot) & (kRing - 1));
+  }
+
+  void link(std::uint32_t n, std::uint32_t sentinel) {
+    const std::uint32_t first = next_[sentinel];
+    next_[n] = first;
+    prev_[n] = sentinel;
+    prev_[first] = n;
+    next_[sentinel] = n;
+  }
+  void unlink(std::uint32_t n, std::int64_t bucket) {
+    const std::uint32_t p = prev_[n];
+    const std::uint32_t q = next_[n];
+    next_[p] = q;
+    prev_[q] = p;
+    if (bucket - current_ < kRing)
+      --ring_count_;
+  }
+
+  double f_of(std::uint32_t c) const {
+    return g_[c] + heuristic(static_cast<int>(c % kWidth), static_cast<int>(c / kWidth));
+  }
+
+  // Takes the best open cell off the list (kNone when none is left); it is closed from then on.
   std::uint32_t pop() {
+    while (heap_size_ == 0) {
+      if (ring_count_ == 0) {
+        if (overflow_min_ == kNoBucket)
+          return kNone;
+        current_ = overflow_min_;
+      } else {
+        current_ = next_occupied(current_ + 1);
+      }
+      if (overflow_min_ < current_ + kRing)
+        sort_overflow();
+      const std::uint32_t only = drain(current_);
+      if (only != kNone) {  // a bucket of one (the usual case): no heap needed
+        tag_[only] = (tag_[only] & ~kWhereMask) | kClosed;
+        return only;
+      }
+    }
     const std::uint32_t top = heap_[0].cell;
-    pos_[top] = -1;
+    tag_[top] = (tag_[top] & ~kWhereMask) | kClosed;
     --heap_size_;
     if (heap_size_ > 0)
       sift_down(heap_[heap_size_]);
     return top;
+  }
+
+  // The current bucket's cells go into the heap, in exact order from now on; a lone cell is
+  // returned instead (kNone otherwise), as it is the best by itself.
+  std::uint32_t drain(std::int64_t b) {
+    const std::uint32_t slot = static_cast<std::uint32_t>(b) & (kRing - 1);
+    const std::uint64_t bit = std::uint64_t{1} << (slot & 63);
+    if ((occupied_[slot >> 6] & bit) == 0)
+      return kNone;
+    occupied_[slot >> 6] &= ~bit;
+    const std::uint32_t sentinel = kCells + slot;
+    std::uint32_t c = next_[sentinel];
+    if (c != sentinel && next_[c] == sentinel) {
+      --ring_count_;
+      return c;
+    }
+    while (c != sentinel) {
+      const std::uint32_t following = next_[c];
+      const int x = static_cast<int>(c % kWidth);
+      const int y = static_cast<int>(c / kWidth);
+      const double h = heuristic(x, y);
+      push_hot(c, g_[c] + h, h);
+      tag_[c] = (tag_[c] & ~kWhereMask) | kHot;
+      --ring_count_;
+      c = following;
+    }
+    return kNone;
+  }
+
+  // Overflow cells whose bucket the ring now covers move into it (rare: only where one step
+  // costs more than kRing / kBucketsPerStep smallest steps).
+  void sort_overflow() {
+    std::int64_t still = kNoBucket;
+    std::uint32_t c = next_[kOverflow];
+    while (c != kOverflow) {
+      const std::uint32_t following = next_[c];
+      const std::int64_t b = bucket_of(f_of(c));
+      if (b - current_ < kRing) {
+        next_[prev_[c]] = following;
+        prev_[following] = prev_[c];
+        link_ring(c, b);
+      } else {
+        still = std::min(still, b);
+      }
+      c = following;
+    }
+    overflow_min_ = still;
+  }
+
+  // The lowest bucket: a 4-ary heap (half the depth of a binary one; the four children share a
+  // cache line). It holds at most one entry per cell, so kCells entries always suffice.
+  void push_hot(std::uint32_t cell, double f, double h) {
+    const std::size_t pos = heap_size_++;
+    heap_[pos] = HeapEntry{f, static_cast<float>(h), cell};
+    sift_up(pos);
   }
 
   static constexpr std::size_t kArity = 4;
@@ -294,7 +489,7 @@ class GridAStar {
 
   void place(std::size_t pos, const HeapEntry& e) {
     heap_[pos] = e;
-    pos_[e.cell] = static_cast<std::int32_t>(pos);
+    prev_[e.cell] = static_cast<std::uint32_t>(pos);
   }
 
   void sift_up(std::size_t pos) { sift_up(pos, heap_[pos]); }
@@ -366,17 +561,25 @@ class GridAStar {
     return GridCell{c.x - kDx[d], c.y - kDy[d]};
   }
 
-  std::array<std::uint32_t, kCells> tag_{};
+  static constexpr std::int64_t kPad = kWidth + 1;  // one row and a cell either side
+  std::array<std::uint32_t, kCells + 2 * kPad> tags_{};
+  std::uint32_t* const tag_ = tags_.data() + kPad;
   std::array<double, kCells> g_{};
-  std::array<std::int32_t, kCells> pos_{};
+  std::array<std::uint32_t, kCells + kRing + 1> next_{};  // then the buckets' sentinels
+  std::array<std::uint32_t, kCells + kRing + 1> prev_{};  // or the heap position
   std::array<HeapEntry, kCells> heap_{};
+  std::array<std::uint64_t, kRing / 64> occupied_{};  // ring buckets whose list is valid
   std::array<std::ptrdiff_t, 8> factor_offset_{};
   std::size_t heap_size_ = 0;
-  std::uint32_t stamp_ = 0;  // generation << kDirBits
+  std::uint32_t stamp_ = 0;  // generation << 6
   int width_ = 0;
   int height_ = 0;
   const float* factors_ = nullptr;
   double h_scale_ = 1.0;
+  double inv_delta_ = 1.0;    // buckets per unit of f
+  std::int64_t current_ = 0;  // the bucket the heap holds
+  std::int64_t overflow_min_ = kNoBucket;
+  std::uint32_t ring_count_ = 0;  // cells in the ring's lists
   GridCell goal_{};
 };
 

@@ -26,7 +26,7 @@ CostTable::CostTable(const CostTableConfig& config)
       cos_behind_(-std::cos(radians(config.behind_half_angle_deg))) {
   for (int v = 0; v < 256; ++v) {
     float f = astar::kBlocked;
-    if (v <= mapping::kCostMaxTraversable)
+    if (v <= mapping::kCostMaxTraversable && v < config.blocked_cost)
       f = static_cast<float>(1.0 + v / config.cost_scale);
     else if (v == mapping::kCostUnknown)
       f = static_cast<float>(1.0 + config.unknown_cost / config.cost_scale);

@@ -15,8 +15,11 @@
 namespace traverse::planning::cost_table {
 
 struct CostTableConfig {
-  double cost_scale = 50.0;             // multiplier = 1 + cost / cost_scale (250 -> 6x free)
-  mapping::Cost unknown_cost = 100;     // unknown cells are planned as this cost (0..250)
+  double cost_scale = 50.0;          // multiplier = 1 + cost / cost_scale (250 -> 6x free)
+  mapping::Cost unknown_cost = 100;  // unknown cells are planned as this cost (0..250)
+  // Traversable costs at or above this are blocked like lethal ones: without it a wall the
+  // cameras saw costs only 6x free to cross, cheaper than any detour (251: nothing extra blocked).
+  int blocked_cost = mapping::kCostMaxTraversable + 1;
   int bias_radius_cells = 8;            // the window around the vehicle (0 turns the bias off)
   double ahead_half_angle_deg = 30.0;   // cone around the heading that is made cheaper
   double ahead_scale = 0.8;             // multiplier scale inside that cone (0 < s <= 1)

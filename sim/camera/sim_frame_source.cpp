@@ -1,6 +1,14 @@
 #include "sim/camera/sim_frame_source.hpp"
 
 namespace traverse::sim {
+namespace {
+
+bool copy_image(const drivers::camera::Image& from, drivers::camera::Image& to) {
+  return drivers::camera::copy_into(from.data, from.stride, from.width, from.height, from.format,
+                                    to);
+}
+
+}  // namespace
 
 using drivers::camera::GrabError;
 using drivers::camera::GrabResult;
@@ -36,9 +44,14 @@ GrabResult SimFrameSource::grab(drivers::camera::StereoFrame& out) {
     return {GrabStatus::kError, GrabError::kSlotMismatch};
   if (delivered_ && state_.time == last_time_)
     return {GrabStatus::kNone, GrabError::kNone};
-  const double t_s = static_cast<double>(state_.time) * 1e-9;
-  if (!renderer_.render_into(state_.pose, t_s, eye_, out.left, out.right, nullptr, nullptr))
-    return {GrabStatus::kError, GrabError::kSlotMismatch};
+  if (const drivers::camera::StereoFrame* pair = state_.rendered[eye_]; pair != nullptr) {
+    if (!copy_image(pair->left, out.left) || !copy_image(pair->right, out.right))
+      return {GrabStatus::kError, GrabError::kSlotMismatch};
+  } else {
+    const double t_s = static_cast<double>(state_.time) * 1e-9;
+    if (!renderer_.render_into(state_.pose, t_s, eye_, out.left, out.right, nullptr, nullptr))
+      return {GrabStatus::kError, GrabError::kSlotMismatch};
+  }
   const std::uint64_t sequence = sequence_++;
   out.timestamp = state_.time;
   out.sequence = sequence;

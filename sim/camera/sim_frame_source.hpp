@@ -2,9 +2,11 @@
 // recorded (a log or directory), or the simulator"; section 8: sensors through the real
 // interfaces). In lockstep the simulation loop writes the vehicle pose and the sim time into a
 // SimCameraState, then the controller's camera node grabs: each grab renders that pose's pair for
-// one eye straight into the ring slot, stamped with the sim time. Allocation-free after open().
+// one eye straight into the ring slot (or copies the pair the loop rendered), stamped with the sim
+// time. Allocation-free after open().
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 
@@ -16,9 +18,13 @@
 namespace traverse::sim {
 
 // Written by the simulation loop before the controller's cycle; read by every SimFrameSource.
+// When the loop renders an eye itself (so that the render time counts against the simulator, not
+// against the SP1 node's cycle), it points `rendered[eye]` at that pair: the source then copies it
+// instead of rendering.
 struct SimCameraState {
   VehiclePose pose;
   rcs::Nanos time = 0;
+  std::array<const drivers::camera::StereoFrame*, kEyeCount> rendered{};
 
   void set(const VehicleState& state, rcs::Nanos t) {
     pose = VehiclePose{state.x, state.y, state.z, state.yaw, state.pitch, state.roll};

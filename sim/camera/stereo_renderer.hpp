@@ -1,13 +1,15 @@
 // The simulator's stereo renderer (DESIGN.md sections 3, 5 and 8; paper section 3.1.1: stereo
 // pairs from each eye): ray casts every pixel of an eye's left and right cameras into the World
 // at the vehicle pose. The ground (height field plus vegetation, so tall grass stands up like an
-// obstacle for stereo) is marched in the horizontal plane a grid cell at a time, skipping
-// blocks the ray passes above; objects are hit exactly through the ObjectIndex. Shading: material
-// or object colour, world-anchored texture noise (both cameras see the same texture at the same
-// world point, which stereo matching needs), Lambert sun plus ambient, sky beyond max range.
-// Ground truth (depth along the optical axis, surface label) is a separate output for tests and
-// benchmarks, never sent to the controller. Everything is sized in open(); rendering allocates
-// nothing, so it runs in lockstep beside the controller's counted cycles.
+// obstacle for stereo) is marched through a max-height pyramid, skipping blocks the ray passes
+// above, rays of 8x8 pixel tiles together as far as they are all clear, and the crossing of a
+// cell's bilinear patch is solved exactly; objects are hit exactly, the candidates coming from
+// per-frame lists of the objects whose projected bounding box covers each 16x16 pixel tile.
+// Shading: material or object colour, world-anchored texture noise (both cameras see the same
+// texture at the same world point, which stereo matching needs), Lambert sun plus ambient, sky
+// beyond max range. Ground truth (depth along the optical axis, surface label) is a separate output
+// for tests and benchmarks, never sent to the controller. Everything is sized in open(); rendering
+// allocates nothing, so it runs in lockstep beside the controller's counted cycles.
 #pragma once
 
 #include <array>
@@ -96,15 +98,34 @@ class StereoRenderer {
   bool render(const VehiclePose& pose, double t_s, std::size_t eye);
 
   const drivers::camera::Image& image(std::size_t side) const { return images_[side]; }
+  // The rendered ground surface (height plus vegetation, bilinear on the grid), for tests.
+  double surface_height(double x, double y) const { return surface(x, y); }
   const CameraTruth& truth(std::size_t side) const { return truth_[side]; }
 
   // One camera (side of `eye`) at `pose`: BGR8 into `out`, truth optional. Allocation-free.
   void render_camera(const VehiclePose& pose, double t_s, std::size_t eye, std::size_t side,
                      drivers::camera::Image& out, CameraTruth* truth) const;
 
-  // Block sizes (in grid cells) of the height maxima the ground march skips with, coarse first.
+  // Which algorithm renders. kFast (the default): the pyramid march and the per-tile object
+  // lists. kReference: the original per-pixel march (steps of one cell, skipping kLevelCells
+  // blocks, regula falsi) and the ObjectIndex walk, kept so that tests can compare the two.
+  enum class Path : std::uint8_t { kFast, kReference };
+  void set_path(Path path) { path_ = path; }
+  Path path() const { return path_; }
+
+  // Block sizes (in grid cells) of the height maxima the reference march skips with, coarse first.
   static constexpr std::size_t kLevels = 3;
   static constexpr int kLevelCells[kLevels] = {128, 32, 4};
+  // The fast march's pyramid: level k holds the highest node of each 2^k x 2^k cell block
+  // (level 0, single cells, is read from the nodes themselves).
+  static constexpr int kPyramidLevels = 8;
+  // Image tiles for the per-frame object lists, and how many objects a tile lists before it
+  // falls back to the ObjectIndex walk.
+  static constexpr int kTilePx = 16;
+  static constexpr std::size_t kTileCapacity = 32;
+  // Ray bundles: the rays of a kBundlePx square tile are marched together (through their
+  // bounding frustum) as far as they are all above the ground; each ray then marches alone.
+  static constexpr int kBundlePx = 8;
 
  private:
   struct Hit {
@@ -118,6 +139,29 @@ class StereoRenderer {
              Hit& hit) const;
   bool march_ground(const std::array<double, 3>& o, const std::array<double, 3>& d, double t_max,
                     double& t_hit) const;
+  // `start_level`: the march may begin at this level (every higher level's block around the
+  // lens is taller than the lens, so its test would fail for any ray); `lens_buried`: the lens
+  // is inside vegetation. Both per frame (camera_start_level).
+  bool march_pyramid(const std::array<double, 3>& o, const std::array<double, 3>& d, double t_max,
+                     double t_start, int start_level, bool lens_buried, double& t_hit) const;
+  // Per frame: for each kBundlePx tile, a depth up to which all its rays are above the ground.
+  void fill_safe_depths(const CameraPose& cam, double max_depth) const;
+  bool box_above_ground(double x0, double y0, double x1, double y1, double z) const;
+  int camera_start_level(const std::array<double, 3>& o) const;
+  // `grid`: the ray's origin and direction in grid cells (x0, y0, dx, dy).
+  bool cell_crossing(std::size_t c, std::size_t r, const std::array<double, 3>& o,
+                     const std::array<double, 3>& d, const std::array<double, 4>& grid, double t0,
+                     double t1, double& t_hit) const;
+  void ground_hit(const std::array<double, 3>& o, const std::array<double, 3>& d, double tg,
+                  Hit& hit) const;
+  // Tests one object; on a hit nearer than `best` updates best and hit.
+  void hit_object(const ObjectRef& ref, const std::array<double, 3>& o,
+                  const std::array<double, 3>& d, double& best, Hit& hit) const;
+  // The fast path's trace: candidates from tile `tile`'s list.
+  bool trace_tile(const std::array<double, 3>& o, const std::array<double, 3>& d, double t_max,
+                  std::size_t tile, double t_start, int start_level, bool lens_buried,
+                  Hit& hit) const;
+  void fill_tiles(const CameraPose& cam, double max_range) const;
   double surface(double x, double y) const;
   std::array<double, 3> surface_normal(double x, double y) const;
   Material ground_material(double x, double y) const;
@@ -125,6 +169,7 @@ class StereoRenderer {
   const World* world_ = nullptr;
   const CameraRig* rig_ = nullptr;
   GridGeometry geometry_;
+  double inv_cell_ = 10.0;
   std::vector<float> surface_;  // ground height plus vegetation height at each node
   struct BlockLevel {
     double size_m = 0.0;
@@ -133,6 +178,37 @@ class StereoRenderer {
     std::vector<float> max;  // highest surface node of each block
   };
   BlockLevel levels_[kLevels];
+  struct PyramidLevel {
+    std::size_t cols = 0;
+    std::size_t rows = 0;
+    std::vector<float> max;
+  };
+  PyramidLevel pyramid_[kPyramidLevels];
+  // World bounding box of every object (trees: trunk and canopy together), for the tile lists.
+  struct ObjectBox {
+    ObjectRef ref;
+    std::array<double, 3> lo;
+    std::array<double, 3> hi;
+  };
+  std::vector<ObjectBox> boxes_;
+  std::size_t tiles_x_ = 0;
+  std::size_t tiles_y_ = 0;
+  std::vector<float> tile_bounds_;      // per tile: min/max of the rays' xn, then of yn
+  std::vector<float> tile_col_bounds_;  // per tile column: xn min, max over its pixels
+  std::vector<float> tile_row_bounds_;  // per tile row: yn min, max
+  // Per-frame scratch of the fast path (render_camera is const but not reentrant: one thread
+  // renders at a time, as in lockstep). A count above kTileCapacity means "walk the index".
+  mutable std::vector<std::uint32_t> tile_count_;
+  struct TileEntry {
+    ObjectRef ref;
+    double t_min = 0.0;  // nearest depth of the object's box: no hit behind a nearer one
+  };
+  mutable std::vector<TileEntry> tile_refs_;
+  std::vector<std::uint8_t> standing_;  // per cell: a corner's vegetation may stand (> 9 cm)
+  std::size_t bundles_x_ = 0;
+  std::vector<float> bundle_bounds_;         // per bundle tile: xn min, max, yn min, max
+  mutable std::vector<double> bundle_safe_;  // per frame: the bundle's ground-free depth
+  Path path_ = Path::kFast;
   std::vector<double> tree_base_;
   std::vector<double> bush_base_;
   std::vector<double> rock_base_;

@@ -42,7 +42,16 @@ std::size_t ImuSensor::step(double t_s, const VehicleState& truth, std::span<std
   sample_.timestamp_us =
       static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(due * 1e6)) & 0xFFFFFFFFu);
   sample_.temperature_c = static_cast<float>(spec_.temperature_c);
-  sample_.has_magnetometer = false;
+  sample_.has_magnetometer = spec_.magnetometer;
+  if (spec_.magnetometer) {
+    // Level approximation: pitch and roll of a few degrees move the heading little.
+    const double yaw = truth.yaw + spec_.mag_heading_error_rad;
+    sample_.mag_ut[0] = static_cast<float>(spec_.mag_horizontal_ut * std::sin(yaw) +
+                                           noise_.next(spec_.mag_noise_ut));
+    sample_.mag_ut[1] = static_cast<float>(spec_.mag_horizontal_ut * std::cos(yaw) +
+                                           noise_.next(spec_.mag_noise_ut));
+    sample_.mag_ut[2] = static_cast<float>(spec_.mag_vertical_ut + noise_.next(spec_.mag_noise_ut));
+  }
   return drivers::imu::encode_imu_frame(sample_, out);
 }
 

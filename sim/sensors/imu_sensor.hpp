@@ -22,6 +22,14 @@ struct ImuSpec {
   double accel_noise_m_s2 = 0.03;
   double accel_bias_m_s2 = 0.05;  // constant, one sigma per axis
   double temperature_c = 30.0;
+  // Magnetometer: the Earth's field (horizontal part pointing north, vertical part down in the
+  // northern hemisphere) seen in the body frame, with noise and a fixed heading error
+  // (declination left uncorrected, soft iron).
+  bool magnetometer = true;
+  double mag_horizontal_ut = 20.0;
+  double mag_vertical_ut = -45.0;
+  double mag_noise_ut = 0.3;
+  double mag_heading_error_rad = 0.03;
   double gravity = 9.81;
   std::uint32_t seed = 11;
 };

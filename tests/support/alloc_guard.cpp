@@ -1,25 +1,14 @@
-// See alloc_guard.hpp. The counter is a relaxed atomic: counting must itself never allocate or
-// lock, and every thread's allocations count.
+// See alloc_guard.hpp. The counting itself is firmware_like/rcs/allocation_counter, shared
+// with the programs that report their own allocations.
 #include "tests/support/alloc_guard.hpp"
 
 #include <Eigen/Core>
 
-#include <atomic>
-#include <cerrno>
-#include <cstddef>
-#include <cstdlib>
-#include <new>
-
-namespace {
-std::atomic<std::uint64_t> g_allocations{0};
-inline void count_one() {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
+#include "firmware_like/rcs/allocation_counter.hpp"
 
 namespace traverse::test {
 std::uint64_t allocation_count() {
-  return g_allocations.load(std::memory_order_relaxed);
+  return rcs::allocation_count();
 }
 bool allocation_counting_active() {
   return true;
@@ -30,149 +19,3 @@ bool set_eigen_malloc_allowed(bool allowed) {
   return was;
 }
 }  // namespace traverse::test
-
-// GCC says so with __SANITIZE_*__, clang with __has_feature.
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define TRAVERSE_UNDER_SANITIZER 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define TRAVERSE_UNDER_SANITIZER 1
-#endif
-
-#if defined(TRAVERSE_UNDER_SANITIZER)
-
-// Part of the sanitizer runtime's public interface; GCC ships no header for it.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
-                                                                             std::size_t),
-                                                         void (*free_hook)(const volatile void*));
-
-namespace {
-void on_malloc(const volatile void*, std::size_t) {
-  count_one();
-}
-void on_free(const volatile void*) {}
-// Installed before main() runs; the sanitizer calls it for malloc and operator new alike.
-const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
-}  // namespace
-
-#else
-
-// glibc's allocator under its internal names: the replacements forward here, so memory from
-// any of them can be freed by any other.
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-void* __libc_memalign(std::size_t, std::size_t);
-void* __libc_valloc(std::size_t);
-void* __libc_pvalloc(std::size_t);
-
-void* malloc(std::size_t size) {
-  count_one();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  count_one();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t size) {
-  count_one();
-  return __libc_realloc(p, size);
-}
-void free(void* p) {
-  __libc_free(p);
-}
-void* memalign(std::size_t alignment, std::size_t size) {
-  count_one();
-  return __libc_memalign(alignment, size);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t size) {
-  count_one();
-  return __libc_memalign(alignment, size);
-}
-void* valloc(std::size_t size) {
-  count_one();
-  return __libc_valloc(size);
-}
-void* pvalloc(std::size_t size) {
-  count_one();
-  return __libc_pvalloc(size);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
-  if (alignment < sizeof(void*) || (alignment & (alignment - 1)) != 0)
-    return EINVAL;
-  count_one();
-  void* p = __libc_memalign(alignment, size);
-  if (p == nullptr)
-    return ENOMEM;
-  *out = p;
-  return 0;
-}
-}  // extern "C"
-
-namespace {
-void* checked_new(std::size_t size) {
-  count_one();
-  void* p = __libc_malloc(size == 0 ? 1 : size);
-  if (p == nullptr)
-    throw std::bad_alloc();
-  return p;
-}
-void* checked_new_aligned(std::size_t size, std::align_val_t alignment) {
-  count_one();
-  void* p = __libc_memalign(static_cast<std::size_t>(alignment), size == 0 ? 1 : size);
-  if (p == nullptr)
-    throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-
-void* operator new(std::size_t size) {
-  return checked_new(size);
-}
-void* operator new[](std::size_t size) {
-  return checked_new(size);
-}
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  count_one();
-  return __libc_malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  count_one();
-  return __libc_malloc(size == 0 ? 1 : size);
-}
-void* operator new(std::size_t size, std::align_val_t a) {
-  return checked_new_aligned(size, a);
-}
-void* operator new[](std::size_t size, std::align_val_t a) {
-  return checked_new_aligned(size, a);
-}
-void operator delete(void* p) noexcept {
-  __libc_free(p);
-}
-void operator delete[](void* p) noexcept {
-  __libc_free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  __libc_free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  __libc_free(p);
-}
-void operator delete(void* p, std::align_val_t) noexcept {
-  __libc_free(p);
-}
-void operator delete[](void* p, std::align_val_t) noexcept {
-  __libc_free(p);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  __libc_free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  __libc_free(p);
-}
-
-#endif

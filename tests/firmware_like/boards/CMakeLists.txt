@@ -38,3 +38,22 @@ traverse_add_program_test(traverse_can_decode_bad_dbc TARGET traverse EXIT 1
   OUTPUT "bad_message_length.dbc:40:2: signal 'Signal1'.*lies outside message 'Message1'")
 traverse_add_program_test(traverse_can_dump_no_interface TARGET traverse EXIT 1
   ARGS can dump nosuchcan0 --max-frames 1 OUTPUT "cannot open CAN interface 'nosuchcan0'")
+
+# `traverse sim snapshot` (host only: sim/ is not built for the boards): the files and their
+# sizes, depth against the calibration on flat ground, the pose at T, errors naming the file.
+if(NOT CMAKE_CROSSCOMPILING)
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+  traverse_add_test(sim_snapshot_command_test SOURCES sim_snapshot_command_test.cpp
+    LIBS traverse_sim_snapshot_command opencv_core opencv_imgcodecs LABELS sim TIMEOUT 300)
+  target_compile_definitions(sim_snapshot_command_test
+    PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  traverse_add_program_test(traverse_sim_snapshot_smoke TARGET traverse EXIT 0
+    ARGS sim snapshot --course smoke --width 128 --height 96
+         --out ${CMAKE_CURRENT_BINARY_DIR}/snapshot_smoke
+    OUTPUT "course smoke .*left_eye_left.png 128x96.*right_eye_right_depth.pfm.*right_eye_calib.yaml.*overhead.png")
+  traverse_add_program_test(traverse_sim_snapshot_missing_course TARGET traverse EXIT 1
+    ARGS sim snapshot --course no_such_course --out ${CMAKE_CURRENT_BINARY_DIR}/snapshot_missing
+    OUTPUT "error: config/courses/no_such_course.toml:0:")
+  traverse_add_program_test(traverse_sim_snapshot_help TARGET traverse EXIT 0
+    ARGS sim snapshot --help OUTPUT "straight line from the start.*--eye")
+endif()

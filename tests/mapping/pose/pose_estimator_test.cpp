@@ -353,6 +353,33 @@ TEST(GlobalPose, HeadingFromCourseOrFromTravel) {
   }
 }
 
+TEST(GlobalPose, CompassStartsTrackingAtRestAndIsIgnoredOnceTracking) {
+  // The vehicle stands still: GPS gives a position, only a magnetometer can give the heading.
+  Scenario s;
+  s.path = Path::kStraight;
+  SyntheticRun sim(s);
+  LocalPoseEstimator local(local_config());
+  GlobalPoseEstimator global{GlobalPoseConfig{}};
+  EXPECT_FALSE(global.update_compass(0.7));  // no position yet: nothing to start from
+  Cycle c;
+  while (!c.has_fix) {
+    sim.next(c);
+    local.step(c.local_input);
+    global.predict(local.pose().pose, kDt);
+  }
+  global.update_gps(c.fix);
+  ASSERT_EQ(global.pose().state, GlobalState::kPositionOnly);
+  EXPECT_FALSE(global.update_compass(std::nan("")));
+  ASSERT_TRUE(global.update_compass(0.7));
+  EXPECT_EQ(global.pose().state, GlobalState::kTracking);
+  EXPECT_NEAR(global.pose().pose.yaw, 0.7, 1e-12);
+  EXPECT_NEAR(distance(global.pose().pose, Pose2d{c.fix_utm.x, c.fix_utm.y, 0.0}), 0.0, 1e-3);
+  EXPECT_NEAR(std::sqrt(global.covariance()(2, 2)), GlobalPoseConfig{}.compass_sigma_rad, 1e-9);
+  // Tracking: the compass (disturbed by the motors) no longer moves the estimate.
+  EXPECT_FALSE(global.update_compass(-1.0));
+  EXPECT_NEAR(global.pose().pose.yaw, 0.7, 1e-12);
+}
+
 TEST(GlobalPose, FrameTransformMapsLocalPosesOntoTheGlobalEstimate) {
   Scenario s;
   s.path = Path::kFigureEight;

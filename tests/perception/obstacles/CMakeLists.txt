@@ -10,3 +10,12 @@ traverse_add_test(obstacle_cost_cells_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/c
 traverse_add_test(obstacle_config_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/obstacle_config_test.cpp
                   LIBS traverse_obstacles LABELS perception TIMEOUT 60)
 target_compile_definitions(obstacle_config_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Rendered simulator frames through the matcher, reprojection and labeler: the simulator is
+# host-only.
+if(NOT CMAKE_CROSSCOMPILING)
+  traverse_add_test(obstacle_sim_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/obstacle_sim_test.cpp
+                    LIBS traverse_obstacles traverse_stereo_reprojection traverse_sim_camera
+                    LABELS perception sim TIMEOUT 300)
+  target_compile_definitions(obstacle_sim_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

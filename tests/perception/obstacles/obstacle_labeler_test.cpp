@@ -27,6 +27,7 @@ ObstacleParams test_params() {
   p.max_ground_slope = 0.5;
   p.min_run_m = 0.05;
   p.ground_tolerance_m = 0.02;
+  p.tolerance_per_m = 0.0;  // a fixed tolerance, so the answers below are easy to check
   p.short_obstacle_height_m = 0.05;
   p.cover_height_m = 1.5;
   return p;
@@ -249,6 +250,48 @@ TEST(ObstacleLabeler, LabellingAllocatesNothing) {
       test::allocations_in_steady_state(3, 20, [&] { obstacles = labeler.label(points).obstacle; });
   EXPECT_EQ(allocations, 0u);
   EXPECT_GT(obstacles, 0);
+}
+
+// A vertical face 4 m ahead whose points are 1 cm apart in height (a 0.5 m rock's rows at
+// 512 x 384): each step is within the 2 cm tolerance, but steep, so the reference stays on the
+// ground in front and the face above 2 cm is an obstacle, above 5 cm a full one. With the old
+// 5 cm minimum run each 1 cm step looked gentle (0.2) and the reference crept up the face.
+TEST(ObstacleLabeler, FaceInFineStepsDoesNotLiftTheGroundReference) {
+  std::vector<VehiclePoint> points;
+  std::vector<XZ> face;
+  for (int i = 1; i <= 45; ++i)
+    face.push_back({4.0, 0.01 * i});
+  add_column(points, 0, join({flat(1.0, 4.25, 0.25), face}));
+  const std::size_t first = points.size() - face.size();
+  ObstacleParams p = test_params();
+  p.min_run_m = 0.01;
+  ObstacleLabeler labeler(p, kWidth, kHeight);
+  const LabelCounts counts = labeler.label(points);
+  // 1 and 2 cm: within the tolerance. 3 and 4 cm: short. 5 cm and up: obstacle (41 points).
+  EXPECT_EQ(labeler.labels()[first], PointLabel::kGround);
+  EXPECT_EQ(labeler.labels()[first + 1], PointLabel::kGround);
+  EXPECT_EQ(labeler.labels()[first + 2], PointLabel::kShortObstacle);
+  EXPECT_EQ(labeler.labels()[first + 3], PointLabel::kShortObstacle);
+  EXPECT_EQ(counts.obstacle, 41);
+  p.min_run_m = 0.05;
+  ObstacleLabeler old(p, kWidth, kHeight);
+  EXPECT_EQ(old.label(points).obstacle, 0);
+}
+
+// The tolerance grows with range: a 5 cm bump is ground at 4 m with 1 cm per metre (2 + 4 = 6 cm
+// tolerance) but steep at 2 m (4 cm tolerance).
+TEST(ObstacleLabeler, ToleranceGrowsWithRange) {
+  ObstacleParams p = test_params();
+  p.tolerance_per_m = 0.01;
+  p.short_obstacle_height_m = 0.06;
+  for (const auto& [x, expected] :
+       {std::pair{2.0, PointLabel::kShortObstacle}, std::pair{4.0, PointLabel::kGround}}) {
+    std::vector<VehiclePoint> points;
+    add_column(points, 0, join({flat(0.5, x - 0.25, 0.25), {{x - 0.05, 0.0}, {x, 0.05}}}));
+    ObstacleLabeler labeler(p, kWidth, kHeight);
+    labeler.label(points);
+    EXPECT_EQ(labeler.labels()[points.size() - 1], expected) << "bump at " << x << " m";
+  }
 }
 
 }  // namespace

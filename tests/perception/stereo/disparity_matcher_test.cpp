@@ -314,6 +314,13 @@ TEST(DisparityMatcher, LeftRightCheckRemovesOccludedPixels) {
   EXPECT_EQ(far_wrong, 0);
 }
 
+void expect_same(const MatchStats& a, const MatchStats& b) {
+  EXPECT_EQ(a.valid, b.valid);
+  EXPECT_EQ(a.low_texture, b.low_texture);
+  EXPECT_EQ(a.not_unique, b.not_unique);
+  EXPECT_EQ(a.lr_inconsistent, b.lr_inconsistent);
+}
+
 TEST(DisparityMatcher, VectorKernelEqualsScalarBitForBit) {
   const Pair pairs[] = {constant_pair(173, 91, 17), slanted_pair(211, 97, 3.0, 40.0),
                         box_pair(190, 100, {80, 140, 20, 80, 10, 30})};
@@ -340,9 +347,42 @@ TEST(DisparityMatcher, VectorKernelEqualsScalarBitForBit) {
       matcher.set_kernel(MatcherKernel::kVector);
       ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), vector.view(), &b), MatchStatus::kOk);
       EXPECT_GT(a.valid, 0);
-      EXPECT_EQ(a.valid, b.valid);
+      expect_same(a, b);
       EXPECT_EQ(std::memcmp(scalar.data.data(), vector.data.data(), scalar.data.size() * 2), 0)
           << p.width << "x" << p.height << " nd " << s.nd << " window " << s.window;
+    }
+  }
+}
+
+// The vector kernel's filters are its own code (thresholds on biased costs, the right winners
+// updated inside the fused row pass), so each filter setting is compared on its own; the widths
+// are not multiples of 16, so the prefilter's vector body and scalar ends both run.
+TEST(DisparityMatcher, VectorKernelEqualsScalarForEveryFilterSetting) {
+  const Pair pairs[] = {box_pair(301, 70, {120, 200, 15, 55, 12, 40}),
+                        slanted_pair(299, 64, 2.0, 60.0)};
+  struct Setting {
+    int nd, texture, uniqueness, lr;
+  };
+  const Setting settings[] = {{16, 0, 0, -1},   {32, 40, 0, 0},    {64, 10, 15, 1},
+                              {96, 200, 50, 3}, {128, 10, 100, 1}, {256, 10, 5, 256}};
+  for (const Pair& p : pairs) {
+    for (const Setting& s : settings) {
+      MatcherParams params = params_for(s.nd, 7);
+      params.texture_threshold = s.texture;
+      params.uniqueness_ratio = s.uniqueness;
+      params.lr_max_diff = s.lr;
+      params.kernel = MatcherKernel::kScalar;
+      DisparityMatcher matcher(p.width, p.height, params);
+      ASSERT_TRUE(matcher.ready()) << matcher.why();
+      Disparity scalar(p.width, p.height), vector(p.width, p.height);
+      MatchStats a, b;
+      ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), scalar.view(), &a), MatchStatus::kOk);
+      matcher.set_kernel(MatcherKernel::kVector);
+      ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), vector.view(), &b), MatchStatus::kOk);
+      expect_same(a, b);
+      EXPECT_EQ(std::memcmp(scalar.data.data(), vector.data.data(), scalar.data.size() * 2), 0)
+          << p.width << "x" << p.height << " nd " << s.nd << " texture " << s.texture
+          << " uniqueness " << s.uniqueness << " lr " << s.lr;
     }
   }
 }

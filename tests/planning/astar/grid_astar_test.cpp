@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <queue>
 #include <random>
@@ -141,6 +142,60 @@ TEST(GridAStar, MatchesDijkstraOnRandomGrids) {
   // The mix must really cover both outcomes, or the test proves less than it claims.
   EXPECT_GT(found, 200);
   EXPECT_GT(unreachable, 10);
+}
+
+// The open list is a bucket queue whose width follows the smallest step, with a ring of buckets
+// and an overflow list for f beyond it. Multipliers spread over up to six decades put many cells
+// in the overflow list (decrease-keys there included) and wrap the ring many times; min_factor 0
+// (Dijkstra) takes the width from the start's neighbours; small integer multipliers make many
+// exact ties. All must stay exact. (A decrease-key within the overflow list that
+// did not lower its minimum failed 2 of these searches.)
+TEST(GridAStar, MatchesDijkstraWhateverTheCostSpread) {
+  std::mt19937 rng(20261219);
+  auto planner = std::make_unique<Planner>();
+  std::vector<GridCell> path(Planner::kCells);
+  int found = 0;
+  int failures = 0;
+  for (int trial = 0; trial < 3000 && failures < 5; ++trial) {
+    std::uniform_int_distribution<int> side(20, 40);
+    TestGrid g{side(rng), side(rng), {}};
+    g.factors.resize(static_cast<std::size_t>(g.width * g.height));
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const int kind = trial % 3;
+    const double decades = u(rng) * 6.0;
+    for (float& f : g.factors) {
+      if (u(rng) < 0.2)
+        f = kBlocked;
+      else if (kind == 2)
+        f = static_cast<float>(1 + static_cast<int>(u(rng) * 3.0));
+      else
+        f = static_cast<float>(std::pow(10.0, u(rng) * decades - 1.0));  // 0.1 .. 10^5
+    }
+    StepCosts costs = g.costs();
+    if (kind == 1)
+      costs.min_factor = 0.0f;
+    std::uniform_int_distribution<int> ux(0, g.width - 1);
+    std::uniform_int_distribution<int> uy(0, g.height - 1);
+    const GridCell s{ux(rng), uy(rng)};
+    const GridCell t{ux(rng), uy(rng)};
+    if (!g.passable(s.x, s.y) || !g.passable(t.x, t.y))
+      continue;
+    const double expected = dijkstra(g, s, t);
+    const PlanResult r = planner->search(costs, s, t, path);
+    SCOPED_TRACE(testing::Message() << "trial " << trial << " kind " << kind);
+    if (std::isinf(expected)) {
+      EXPECT_EQ(r.status, PlanStatus::kUnreachable);
+      failures += r.status != PlanStatus::kUnreachable;
+      continue;
+    }
+    ASSERT_EQ(r.status, PlanStatus::kFound);
+    EXPECT_NEAR(r.cost, expected, 1e-9 * std::max(1.0, expected));
+    failures += std::abs(r.cost - expected) > 1e-9 * std::max(1.0, expected);
+    expect_legal_path(g, std::span<const GridCell>(path.data(), r.path_cells), s, t, r.cost);
+    ++found;
+  }
+  EXPECT_EQ(failures, 0);
+  EXPECT_GT(found, 1500);
 }
 
 TEST(GridAStar, KnownCostsByHand) {

@@ -46,6 +46,16 @@ TEST(CostTable, LookupOfEveryKindOfValue) {
   EXPECT_EQ(CostTable(no_bias).min_factor(), 1.0f);
 }
 
+TEST(CostTable, CostsFromTheBlockedThresholdUpAreBlocked) {
+  CostTableConfig c = test_config();
+  c.blocked_cost = 240;
+  const CostTable t(c);
+  EXPECT_EQ(t.multiplier(239), static_cast<float>(1.0 + 239 / 50.0));
+  EXPECT_EQ(t.multiplier(240), kBlocked);
+  EXPECT_EQ(t.multiplier(250), kBlocked);
+  EXPECT_EQ(t.multiplier(mapping::kCostUnknown), 3.0f);  // unknown stays plannable
+}
+
 TEST(CostTable, BuildWithoutBias) {
   const CostTable t(test_config());
   const std::array<mapping::Cost, 6> cells = {0, 25, 250, 254, 255, 100};

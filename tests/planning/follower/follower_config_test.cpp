@@ -21,7 +21,8 @@ TEST(FollowerConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(c.corridor.max_speed_mps, 0.5);
   EXPECT_EQ(c.scoring.clearance_cost, 220);
   EXPECT_FALSE(c.scoring.reject_unknown);
-  EXPECT_DOUBLE_EQ(c.speed.min_speed_factor, 0.3);
+  EXPECT_DOUBLE_EQ(c.speed.min_speed_factor, 0.5);  // tuned in closed loop (docs/main-job.md)
+  EXPECT_DOUBLE_EQ(c.scoring.speed_weight, 2.0);
   EXPECT_DOUBLE_EQ(c.goal.lookahead_m, 8.0);
   EXPECT_TRUE(Follower(c).ok());
 }

@@ -11,6 +11,9 @@
 #include <cstring>
 #include <memory>
 #include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "drivers/camera/frame.hpp"
 #include "drivers/camera/recorded_source.hpp"
@@ -338,6 +341,163 @@ TEST(StereoRenderer, SamePoseRendersBitForBit) {
   }
   EXPECT_EQ(ground, 128);
   EXPECT_GT(sky, 64);
+}
+
+// The fast path (pyramid march, ray bundles, per-tile object lists) against the reference path
+// (cell steps with regula falsi, ObjectIndex walk) on real courses, and each fast ground hit
+// checked on its own: on the surface, with the ray above the ground before it.
+struct CourseScene {
+  Course course;
+  std::unique_ptr<World> world = std::make_unique<World>();
+  std::unique_ptr<CameraRig> rig;
+  StereoRenderer renderer;
+
+  CourseScene(const char* name, const CameraRigConfig& config) {
+    rcs::ConfigError error;
+    EXPECT_TRUE(load_course(std::string(TRAVERSE_SOURCE_DIR "/config/courses/") + name + ".toml",
+                            course, error))
+        << error.to_string();
+    build_world(course.world, *world);
+    rig = std::make_unique<CameraRig>(config);
+    std::string why;
+    EXPECT_TRUE(renderer.open(*world, *rig, why)) << why;
+  }
+  VehiclePose start(double pitch = 0.0, double roll = 0.0, double turn = 0.0) const {
+    return {course.start_x,
+            course.start_y,
+            world->height(course.start_x, course.start_y),
+            course.start_yaw_rad + turn,
+            pitch,
+            roll};
+  }
+};
+
+CameraRigConfig small_rig(double k1 = 0.0) {
+  CameraRigConfig c = default_camera_rig();
+  c.width = 128;
+  c.height = 96;
+  c.k1 = k1;
+  return c;
+}
+
+// Built once per test program (building a course takes seconds in the sanitizer build); the
+// tests only render, switching the path.
+CourseScene& course_scene(const std::string& name) {
+  static std::vector<std::pair<std::string, std::unique_ptr<CourseScene>>> scenes;
+  for (auto& [n, scene] : scenes) {
+    if (n == name)
+      return *scene;
+  }
+  scenes.emplace_back(name, std::make_unique<CourseScene>(name.c_str(), small_rig(-0.1)));
+  return *scenes.back().second;
+}
+
+TEST(StereoRenderer, FastPathMatchesTheReference) {
+  for (const char* name : {"open_field", "fence_gap", "tall_grass"}) {
+    CourseScene& s = course_scene(name);
+    const int w = s.rig->width();
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(s.rig->height());
+    for (const VehiclePose& pose : {s.start(), s.start(0.05, -0.03, 0.7)}) {
+      for (std::size_t eye = 0; eye < kEyeCount; ++eye) {
+        s.renderer.set_path(StereoRenderer::Path::kReference);
+        ASSERT_TRUE(s.renderer.render(pose, 2.0, eye));
+        const CameraTruth ref = s.renderer.truth(kLeftCamera);
+        const std::vector<std::uint8_t> ref_image(
+            s.renderer.image(kLeftCamera).data,
+            s.renderer.image(kLeftCamera).data + s.renderer.format().bytes());
+        s.renderer.set_path(StereoRenderer::Path::kFast);
+        ASSERT_TRUE(s.renderer.render(pose, 2.0, eye));
+        const CameraTruth& fast = s.renderer.truth(kLeftCamera);
+        std::size_t labels = 0, depths = 0, same_hit_other_colour = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          labels += fast.label[i] != ref.label[i];
+          const double a = fast.depth[i], b = ref.depth[i];
+          // Objects are exact in both paths; the reference's cell steps can cut a bump's top.
+          const bool object =
+              fast.label[i] >= PixelLabel::kTrunk && fast.label[i] != PixelLabel::kSky;
+          if (fast.label[i] == ref.label[i] && object) {
+            EXPECT_NEAR(a, b, 1e-5 * b) << name << " pixel " << i;
+          }
+          depths += std::abs(a - b) > 1e-3 * std::max(a, b);
+          if (a == b && fast.label[i] == ref.label[i]) {
+            const std::uint8_t* p = s.renderer.image(kLeftCamera).data + i * 3;
+            same_hit_other_colour += std::memcmp(p, ref_image.data() + i * 3, 3) != 0;
+          }
+        }
+        EXPECT_LE(labels, n / 200) << name << " eye " << eye;  // at most 0.5 %
+        EXPECT_LE(depths, n / 50) << name << " eye " << eye;   // at most 2 % off by 0.1 %
+        // The same hit shades the same: the texture cache and the tiles change nothing.
+        EXPECT_EQ(same_hit_other_colour, 0u) << name << " eye " << eye;
+      }
+    }
+  }
+}
+
+TEST(StereoRenderer, FastGroundHitsAreOnTheSurfaceWithClearRaysBefore) {
+  CourseScene& s = course_scene("tall_grass");
+  s.renderer.set_path(StereoRenderer::Path::kFast);
+  const CameraRig& rig = *s.rig;
+  const int w = rig.width();
+  for (const VehiclePose& pose : {s.start(), s.start(0.06, 0.04, 1.3)}) {
+    ASSERT_TRUE(s.renderer.render(pose, 0.0, 1));
+    const CameraTruth& truth = s.renderer.truth(kLeftCamera);
+    const CameraPose cam = camera_in_world(pose, rig.mount(1, kLeftCamera));
+    const std::array<double, 9>& m = cam.rotation;
+    const std::array<double, 3>& o = cam.position;
+    int checked = 0;
+    for (int v = 0; v < rig.height(); v += 3) {
+      for (int u = v % 7; u < w; u += 7) {
+        double xn = 0.0, yn = 0.0;
+        rig.unproject(u, v, xn, yn);
+        const std::array<double, 3> d = {m[0] - m[1] * xn - m[2] * yn, m[3] - m[4] * xn - m[5] * yn,
+                                         m[6] - m[7] * xn - m[8] * yn};
+        const PixelLabel label = truth.label_at(u, v, w);
+        const double depth = truth.depth_at(u, v, w);
+        const bool ground = label < PixelLabel::kTrunk;
+        const double len = std::sqrt(1.0 + xn * xn + yn * yn);
+        const double end = ground ? depth : (label == PixelLabel::kSky ? 60.0 / len : depth);
+        auto above = [&](double t) {
+          return o[2] + d[2] * t - s.renderer.surface_height(o[0] + d[0] * t, o[1] + d[1] * t);
+        };
+        if (ground) {
+          // The truth depth is a float: its rounding moves the point along the ray.
+          EXPECT_NEAR(above(depth), 0.0, 1e-6 * depth * len + 1e-6) << u << "," << v;
+          ++checked;
+        }
+        // Nothing of the ground before the hit (or, for the sky, within range on the world).
+        const GridGeometry& g = s.world->geometry();
+        for (double t = 0.0; t < end * (1.0 - 1e-6) - 1e-4; t += 0.02) {
+          if (!g.contains(o[0] + d[0] * t, o[1] + d[1] * t))
+            break;
+          ASSERT_GT(above(t), -1e-6) << u << "," << v << " t " << t << " hit " << depth;
+        }
+      }
+    }
+    EXPECT_GT(checked, 100);
+  }
+}
+
+TEST(StereoRenderer, CrowdedTileFallsBackToTheIndexWalk) {
+  // More rocks in front of the camera than a tile lists: the crowded tiles walk the index, and
+  // every object pixel agrees with the reference exactly.
+  auto w = flat_world();
+  for (int i = 0; i < 3 * static_cast<int>(StereoRenderer::kTileCapacity); ++i)
+    w->mutable_rocks().push_back(Rock{6.0 + 0.3 * i, 0.02 * (i % 7) - 0.06, 0.1, 0.3 + 0.01 * i});
+  w->mutable_fences().push_back(FenceSegment{20.0, -6.0, 20.0, 6.0, 1.2, 0.05});
+  Scene s(std::move(w), test_rig(128, 96, 8.0));
+  s.renderer.set_path(StereoRenderer::Path::kReference);
+  ASSERT_TRUE(s.renderer.render(VehiclePose{}, 0.0, 0));
+  const CameraTruth ref = s.renderer.truth(kLeftCamera);
+  s.renderer.set_path(StereoRenderer::Path::kFast);
+  ASSERT_TRUE(s.renderer.render(VehiclePose{}, 0.0, 0));
+  const CameraTruth& fast = s.renderer.truth(kLeftCamera);
+  int rocks = 0;
+  for (std::size_t i = 0; i < fast.label.size(); ++i) {
+    ASSERT_EQ(fast.label[i], ref.label[i]) << i;
+    EXPECT_NEAR(fast.depth[i], ref.depth[i], 1e-4 * ref.depth[i]) << i;
+    rocks += fast.label[i] == PixelLabel::kRock;
+  }
+  EXPECT_GT(rocks, 30);
 }
 
 TEST(StereoRenderer, RenderAllocatesNothing) {

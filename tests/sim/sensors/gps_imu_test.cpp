@@ -196,7 +196,7 @@ TEST(ImuSensor, FramesParseWithTheTrueRatesAndGravity) {
   std::vector<std::byte> stream;
   for (int i = 0; i < 100; ++i) {
     const std::size_t n = imu.step(i * 0.01, vehicle.state(), buffer);
-    ASSERT_EQ(n, drivers::imu::kImuFrameSizeBasic);
+    ASSERT_EQ(n, drivers::imu::kImuFrameSizeWithMag);
     stream.insert(stream.end(), buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(n));
   }
   drivers::imu::ImuFrameParser parser;
@@ -225,6 +225,18 @@ TEST(ImuSensor, FramesParseWithTheTrueRatesAndGravity) {
   EXPECT_NEAR(ax, 1.924, 0.2);
   EXPECT_NEAR(az, 9.620, 0.2);
   EXPECT_NEAR(gz, 0.0, 0.02);
+  // The magnetometer, facing east (yaw 0) with its 0.03 rad heading error: the 20 uT northward
+  // field reads 20 sin(0.03) on x (forward) and 20 cos(0.03) on y (left); POSE's compass heading
+  // atan2(x, y) is the yaw.
+  double mx = 0.0, my = 0.0;
+  for (const auto& sample : samples) {
+    ASSERT_TRUE(sample.has_magnetometer);
+    mx += sample.mag_ut[0] / 100.0;
+    my += sample.mag_ut[1] / 100.0;
+  }
+  EXPECT_NEAR(mx, 20.0 * std::sin(0.03), 0.1);
+  EXPECT_NEAR(my, 20.0 * std::cos(0.03), 0.1);
+  EXPECT_NEAR(std::atan2(mx, my), 0.03, 0.01);
 
   // Turning in place at 2 rad/s on flat ground.
   world_spec.tilt_x = 0.0;

@@ -1,0 +1,433 @@
+#include "firmware_like/boards/controller_board.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "drivers/vehicle/dbc.hpp"
+#include "drivers/vehicle/signal_map.hpp"
+#include "firmware_like/boards/message_types.hpp"
+#include "mapping/cells/fusion_config.hpp"
+#include "mapping/pose/pose_config.hpp"
+#include "mapping/pose/pose_node.hpp"
+#include "mapping/wm/wm1_node.hpp"
+#include "mapping/wm/wm2_node.hpp"
+#include "mapping/wm/wm_config.hpp"
+#include "perception/color_model/colour_classifier.hpp"
+#include "perception/color_model/colour_model_config.hpp"
+#include "perception/color_model/model_set.hpp"
+#include "perception/contact/contact_config.hpp"
+#include "perception/nodes/colour_stage.hpp"
+#include "perception/nodes/rectify_stage.hpp"
+#include "perception/nodes/sp1_node.hpp"
+#include "perception/nodes/spc_node.hpp"
+#include "perception/obstacles/obstacle_config.hpp"
+#include "perception/stereo/stereo_config.hpp"
+#include "planning/behaviours/behaviours_config.hpp"
+#include "planning/comms/comms_config.hpp"
+#include "planning/comms/comms_node.hpp"
+#include "planning/cost_table/planner_config.hpp"
+#include "planning/follower/follower_config.hpp"
+#include "planning/nodes/follower_node.hpp"
+#include "planning/nodes/planner_node.hpp"
+#include "planning/nodes/supervisor_node.hpp"
+#include "planning/supervisor/supervisor_config.hpp"
+
+namespace traverse::boards {
+namespace {
+
+using planning::supervisor::ModuleId;
+
+constexpr std::size_t kGroup50Hz = 0;
+constexpr std::size_t kGroup20Hz = 1;
+constexpr std::size_t kGroup10Hz = 2;
+constexpr std::size_t kGroup5Hz = 3;
+constexpr std::size_t kGroup1Hz = 4;
+constexpr int kLayersEveryNCycles = 5;
+
+constexpr const char* kEyeNames[kEyes] = {"sp1_left", "sp1_right"};
+constexpr const char* kEyeSuffix[kEyes] = {"left", "right"};
+
+bool fail(std::string& error, const rcs::ConfigError& config_error) {
+  error = config_error.to_string();
+  return false;
+}
+
+std::string saved_path(const ControllerOptions& options, const char* file) {
+  const std::string& dir = options.learning.state_dir;
+  return dir.empty() ? std::string("maps/") + file : dir + "/" + file;
+}
+
+}  // namespace
+
+ControllerBoard::ControllerBoard() : executive_(kRateGroups) {}
+ControllerBoard::~ControllerBoard() = default;
+
+bool ControllerBoard::init(const ControllerOptions& options, const VehicleLinks& links,
+                           std::string& error) {
+  options_ = options;
+  links_ = links;
+  const std::string channels = options.channels.empty()
+                                   ? options.config_dir + "/controller/channels.toml"
+                                   : options.channels;
+  rcs::ConfigError config_error;
+  if (!rcs::load_channel_placement(channels, known_message_types(), placement_, config_error))
+    return fail(error, config_error);
+  if (!store_.init(placement_, rcs::ShmRole::kCreate, &error))
+    return false;
+  if (!options.learning.state_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.learning.state_dir, ec);
+    if (ec) {
+      error = options.learning.state_dir + ": cannot create: " + ec.message();
+      return false;
+    }
+  }
+  return build_nodes(error) && bind_nodes(error) && add_to_executive(error);
+}
+
+bool ControllerBoard::build_nodes(std::string& error) {
+  const std::string& dir = options_.config_dir;
+  rcs::ConfigError e;
+
+  // SP1, one node per eye, with the colour stage when colour learning is on.
+  perception::StereoConfig stereo;
+  perception::ObstacleConfig obstacles;
+  perception::ColourModelConfig colour;
+  if (!perception::load_stereo_config(dir + "/stereo.toml", stereo, e) ||
+      !perception::load_obstacle_config(dir + "/obstacles.toml", obstacles, e) ||
+      !perception::load_colour_model_config(dir + "/color_model.toml", colour, e))
+    return fail(error, e);
+  for (std::size_t eye = 0; eye < kEyes; ++eye) {
+    drivers::camera::FrameSource* source = links_.cameras[eye];
+    if (source == nullptr)
+      continue;
+    const EyeGeometry& g = links_.eyes[eye];
+    drivers::camera::OpenError open_error;
+    if (!source->open(open_error)) {
+      error = std::string(kEyeNames[eye]) + ": camera: " + open_error.to_string();
+      return false;
+    }
+    perception::Sp1Config sp1;
+    sp1.matcher = stereo.matcher;
+    sp1.camera = g.camera;
+    sp1.mount = g.mount;
+    sp1.max_range_m = stereo.max_range_m;
+    sp1.obstacles = obstacles;
+    rectify_[eye] = std::make_unique<perception::PassThroughRectifyStage>(g.width, g.height);
+    sp1_[eye] = std::make_unique<perception::Sp1Node>(kEyeNames[eye], sp1, *source, *rectify_[eye]);
+    if (!sp1_[eye]->ready()) {
+      error = std::string(kEyeNames[eye]) + ": " + sp1_[eye]->why();
+      return false;
+    }
+    if (options_.learning.colour) {
+      perception::ColourModelConfig c = colour;
+      c.camera.width = g.width;
+      c.camera.height = g.height;
+      c.camera.focal_px = g.camera.focal_px;
+      c.camera.cx = g.camera.cx;
+      c.camera.cy = g.camera.cy;
+      c.camera.x_m = g.mount.x_m;
+      c.camera.y_m = g.mount.y_m;
+      c.camera.z_m = g.mount.z_m;
+      c.camera.pitch_rad = g.mount.pitch_rad;
+      c.camera.yaw_rad = g.mount.yaw_rad;
+      colour_model_files_[eye] =
+          saved_path(options_, (std::string("color_models_") + kEyeSuffix[eye] + ".trvs").c_str());
+      c.saved_models = colour_model_files_[eye];
+      classifiers_[eye] = std::make_unique<perception::ColourClassifier>(c);
+      perception::load_configured_models(c, classifiers_[eye]->models());
+      colour_stages_[eye] = std::make_unique<perception::ClassifierColourStage>(*classifiers_[eye]);
+    }
+  }
+
+  perception::ContactParams contact;
+  if (!perception::load_contact_config(dir + "/contact.toml", contact, e))
+    return fail(error, e);
+  spc_ = std::make_unique<perception::SpcNode>(contact);
+
+  mapping::PoseNodeConfig pose;
+  if (!mapping::load_pose_config(dir + "/pose.toml", pose.pose, e))
+    return fail(error, e);
+  pose_ = std::make_unique<mapping::PoseNode>(pose);
+  pose_->set_ports(links_.imu_fd, links_.gps_fd);
+
+  mapping::wm::WorldModelConfig wm;
+  mapping::cells::FusionParams fusion;
+  if (!mapping::wm::load_world_model_config(dir + "/world_model.toml", wm, e) ||
+      !mapping::cells::load_fusion_config(dir + "/mapping.toml", fusion, e))
+    return fail(error, e);
+  wm.memory.map_file = saved_path(options_, "wm2_memory.trvs");
+  wm1_ = std::make_unique<mapping::wm::Wm1Node>(wm.wm1, fusion);
+  wm2_ = std::make_unique<mapping::wm::Wm2Node>(wm.wm2, wm.memory, fusion);
+
+  planning::nodes::PlannerNodeConfig planner;
+  if (!planning::cost_table::load_planner_config(dir + "/planner.toml", planner.cost_table, e))
+    return fail(error, e);
+  planner.route_file = saved_path(options_, "route.trvs");
+  planner_ = std::make_unique<planning::nodes::PlannerNode>(planner);
+  if (std::filesystem::exists(planner.route_file)) {
+    const rcs::SavedResult loaded =
+        planner_->load_route(planner.route_file, options_.goal.utm_zone, options_.goal.north);
+    if (!loaded.ok())
+      std::fprintf(stderr, "warning: %s: %s (planning without the remembered route)\n",
+                   planner.route_file.c_str(), loaded.what());
+  }
+
+  planning::nodes::FollowerNodeConfig follower;
+  if (!planning::follower::load_follower_config(dir + "/follower.toml", follower.follower, e) ||
+      !planning::behaviours::load_behaviours_config(dir + "/behaviours.toml", follower.behaviours,
+                                                    e))
+    return fail(error, e);
+  follower_ = std::make_unique<planning::nodes::FollowerNode>(follower);
+
+  planning::nodes::SupervisorNodeConfig supervisor;
+  if (!planning::supervisor::load_supervisor_config(dir + "/supervisor.toml", supervisor.supervisor,
+                                                    e))
+    return fail(error, e);
+  supervisor_ = std::make_unique<planning::nodes::SupervisorNode>(options_.goal, supervisor);
+
+  planning::comms::CommsConfig comms;
+  if (!planning::comms::load_comms_config(dir + "/comms.toml", comms, e))
+    return fail(error, e);
+  comms_ = std::make_unique<planning::comms::CommsNode>(comms);
+  dbc_ = std::make_unique<drivers::vehicle::Dbc>();
+  signals_ = std::make_unique<drivers::vehicle::SignalMap>();
+  if (!dbc_->load_file(dir + "/vehicle.dbc", e) ||
+      !drivers::vehicle::load_signal_map(dir + "/vehicle_signals.toml", *dbc_, *signals_, e) ||
+      !comms_->configure(*dbc_, *signals_, e))
+    return fail(error, e);
+  if (const int rc = comms_->socket().adopt(links_.can_fd); rc != 0) {
+    error = std::string("comms: cannot use the CAN link: ") + std::strerror(rc);
+    return false;
+  }
+  links_.can_fd = -1;  // the socket owns it now
+  return true;
+}
+
+bool ControllerBoard::bind_nodes(std::string& error) {
+  std::string* e = &error;
+  // Command in and status out of a node; the supervisor gets the other ends.
+  const auto bind_handshake = [&](rcs::Node& node, const std::string& name, bool supervised,
+                                  ModuleId id) {
+    rcs::ChannelReader<rcs::NodeCommand> command_in;
+    rcs::ChannelWriter<rcs::NodeStatus> status_out;
+    if (!store_.reader(name + ".command", command_in, e) ||
+        !store_.writer(name + ".status", status_out, e))
+      return false;
+    node.bind_command(command_in);
+    node.bind_status(status_out);
+    if (!supervised)
+      return true;
+    rcs::ChannelWriter<rcs::NodeCommand> command_out;
+    rcs::ChannelReader<rcs::NodeStatus> status_in;
+    if (!store_.writer(name + ".command", command_out, e) ||
+        !store_.reader(name + ".status", status_in, e))
+      return false;
+    supervisor_->bind_module(id, status_in, command_out);
+    return true;
+  };
+
+  constexpr ModuleId kEyeIds[kEyes] = {ModuleId::kSp1Left, ModuleId::kSp1Right};
+  for (std::size_t eye = 0; eye < kEyes; ++eye) {
+    if (!sp1_[eye])
+      continue;
+    const std::string name = kEyeNames[eye];
+    rcs::ChannelReader<msg::LocalPose> pose;
+    rcs::ChannelWriter<msg::CostCellBatch> stereo;
+    rcs::ChannelWriter<msg::CostCellBatch> negative;
+    rcs::ChannelWriter<msg::CostCellBatch> colour;
+    if (!bind_handshake(*sp1_[eye], name, true, kEyeIds[eye]) ||
+        !store_.reader("pose.local", pose, e))
+      return false;
+    // Without stereo the matcher's cells go nowhere (the node still reports its frames).
+    if (options_.learning.stereo && (!store_.writer(name + ".stereo", stereo, e) ||
+                                     !store_.writer(name + ".negative", negative, e)))
+      return false;
+    sp1_[eye]->bind(pose, stereo, negative);
+    if (colour_stages_[eye]) {
+      if (!store_.writer(name + ".colour", colour, e))
+        return false;
+      sp1_[eye]->bind_colour(colour_stages_[eye].get(), colour);
+    }
+  }
+
+  rcs::ChannelReader<msg::VehicleStatus> status_for_spc;
+  rcs::ChannelReader<msg::LocalPose> pose_for_spc;
+  rcs::ChannelWriter<msg::CostCellBatch> contact;
+  if (!bind_handshake(*spc_, "spc", true, ModuleId::kSpContact) ||
+      !store_.reader("vehicle.status", status_for_spc, e) ||
+      !store_.reader("pose.local", pose_for_spc, e) || !store_.writer("spc.contact", contact, e))
+    return false;
+  spc_->bind(status_for_spc, pose_for_spc, contact);
+
+  rcs::ChannelReader<msg::VehicleStatus> status_for_pose;
+  rcs::ChannelWriter<msg::LocalPose> local;
+  rcs::ChannelWriter<msg::GlobalPose> global;
+  if (!bind_handshake(*pose_, "pose", true, ModuleId::kPose) ||
+      !store_.reader("vehicle.status", status_for_pose, e) ||
+      !store_.writer("pose.local", local, e) || !store_.writer("pose.global", global, e))
+    return false;
+  pose_->bind(status_for_pose, local, global);
+
+  // WM1 and WM2 read every cost cell channel.
+  const auto add_inputs = [&](auto& wm) {
+    for (std::size_t eye = 0; eye < kEyes; ++eye) {
+      for (const char* source : {".stereo", ".negative", ".colour"}) {
+        rcs::ChannelReader<msg::CostCellBatch> in;
+        if (!store_.reader(std::string(kEyeNames[eye]) + source, in, e) || !wm.add_batch_input(in))
+          return false;
+      }
+    }
+    rcs::ChannelReader<msg::CostCellBatch> in;
+    return store_.reader("spc.contact", in, e) && wm.add_batch_input(in);
+  };
+  rcs::ChannelReader<msg::LocalPose> pose_for_wm1;
+  rcs::ChannelWriter<msg::LocalCostGrid> wm1_grid;
+  rcs::ChannelWriter<msg::MapLayers> wm1_layers;
+  if (!bind_handshake(*wm1_, "wm1", true, ModuleId::kWm1) ||
+      !store_.reader("pose.local", pose_for_wm1, e) || !store_.writer("wm1.grid", wm1_grid, e) ||
+      !store_.writer("wm1.layers", wm1_layers, e) || !add_inputs(*wm1_))
+    return false;
+  wm1_->bind(pose_for_wm1, wm1_grid);
+  wm1_->bind_layers(wm1_layers, kLayersEveryNCycles);
+  rcs::ChannelReader<msg::GlobalPose> pose_for_wm2;
+  rcs::ChannelWriter<msg::PlannerGrid> wm2_grid;
+  rcs::ChannelWriter<msg::MapLayers> wm2_layers;
+  if (!bind_handshake(*wm2_, "wm2", true, ModuleId::kWm2) ||
+      !store_.reader("pose.global", pose_for_wm2, e) || !store_.writer("wm2.grid", wm2_grid, e) ||
+      !store_.writer("wm2.layers", wm2_layers, e) || !add_inputs(*wm2_))
+    return false;
+  wm2_->bind(pose_for_wm2, wm2_grid);
+  wm2_->bind_layers(wm2_layers, kLayersEveryNCycles);
+
+  rcs::ChannelReader<msg::PlannerGrid> planner_grid;
+  rcs::ChannelReader<msg::GlobalPose> pose_for_planner;
+  rcs::ChannelWriter<msg::WaypointList> waypoints;
+  if (!bind_handshake(*planner_, "planner", true, ModuleId::kWaypoints) ||
+      !store_.reader("wm2.grid", planner_grid, e) ||
+      !store_.reader("pose.global", pose_for_planner, e) ||
+      !store_.writer("waypoints", waypoints, e))
+    return false;
+  planner_->bind(planner_grid, pose_for_planner, waypoints);
+
+  rcs::ChannelReader<msg::WaypointList> waypoints_in;
+  rcs::ChannelReader<msg::LocalCostGrid> follower_grid;
+  rcs::ChannelReader<msg::LocalPose> pose_for_follower;
+  rcs::ChannelReader<msg::VehicleStatus> status_for_follower;
+  rcs::ChannelWriter<msg::DriveCommand> drive;
+  if (!bind_handshake(*follower_, "follower", true, ModuleId::kFollower) ||
+      !store_.reader("waypoints", waypoints_in, e) ||
+      !store_.reader("wm1.grid", follower_grid, e) ||
+      !store_.reader("pose.local", pose_for_follower, e) ||
+      !store_.reader("vehicle.status", status_for_follower, e) ||
+      !store_.writer("drive.command", drive, e))
+    return false;
+  follower_->bind(waypoints_in, follower_grid, pose_for_follower, status_for_follower, drive);
+
+  rcs::ChannelReader<msg::DriveCommand> drive_in;
+  rcs::ChannelWriter<msg::VehicleStatus> vehicle_status;
+  if (!bind_handshake(*comms_, "comms", true, ModuleId::kComms) ||
+      !store_.reader("drive.command", drive_in, e) ||
+      !store_.writer("vehicle.status", vehicle_status, e))
+    return false;
+  comms_->bind(drive_in, vehicle_status);
+
+  rcs::ChannelReader<msg::GlobalPose> pose_for_supervisor;
+  if (!bind_handshake(*supervisor_, "supervisor", false, ModuleId::kComms) ||
+      !store_.reader("pose.global", pose_for_supervisor, e) ||
+      !store_.writer("supervisor.command", operator_command_, e))
+    return false;
+  supervisor_->bind_pose(pose_for_supervisor);
+  return true;
+}
+
+bool ControllerBoard::add_to_executive(std::string& error) {
+  bool ok = executive_.add(kGroup50Hz, *comms_) && executive_.add(kGroup50Hz, *pose_) &&
+            executive_.add(kGroup20Hz, *spc_) && executive_.add(kGroup10Hz, *wm1_) &&
+            executive_.add(kGroup10Hz, *follower_);
+  for (auto& sp1 : sp1_)
+    if (sp1)
+      ok = ok && executive_.add(kGroup5Hz, *sp1);
+  ok = ok && executive_.add(kGroup5Hz, *wm2_) && executive_.add(kGroup5Hz, *planner_) &&
+       executive_.add(kGroup1Hz, *supervisor_);
+  if (!ok)
+    error = "controller: the executive refused a node (rate group full?)";
+  return ok;
+}
+
+void ControllerBoard::start_lockstep(rcs::Nanos start_time) {
+  executive_.start_lockstep(clock_, start_time);
+  operator_command_.write(rcs::NodeCommand{1, rcs::CommandVerb::kStart, 0, {}});
+}
+
+bool ControllerBoard::mission_finished() const {
+  return supervisor_->finished();
+}
+
+ControllerSnapshot ControllerBoard::snapshot() const {
+  ControllerSnapshot s;
+  s.mission_state = static_cast<std::uint8_t>(supervisor_->mission_state());
+  s.mission_elapsed_s = supervisor_->elapsed_s();
+  s.behaviour = static_cast<std::uint8_t>(follower_->behaviour_status().current);
+  s.commanded_speed_mps = follower_->last_command().speed_mps;
+  s.plan = planning::nodes::to_string(planner_->last_outcome());
+  s.follower = follower_->stop_reason() == planning::nodes::StopReason::kNone
+                   ? "driving"
+                   : planning::nodes::to_string(follower_->stop_reason());
+  const rcs::Periodic* nodes[] = {comms_.get(),    pose_.get(),  spc_.get(),     wm1_.get(),
+                                  follower_.get(), wm2_.get(),   planner_.get(), supervisor_.get(),
+                                  sp1_[0].get(),   sp1_[1].get()};
+  for (const rcs::Periodic* node : nodes)
+    if (node != nullptr)
+      s.deadline_misses += node->stats().deadline_misses;
+  for (const auto& sp1 : sp1_) {
+    if (sp1) {
+      s.sp1_frames += sp1->counters().frames;
+      s.sp1_bad_frames += sp1->counters().bad_frames;
+    }
+  }
+  return s;
+}
+
+bool ControllerBoard::save_learned(std::string& error) {
+  bool ok = true;
+  for (std::size_t eye = 0; eye < kEyes; ++eye) {
+    if (!classifiers_[eye])
+      continue;
+    const rcs::SavedResult saved =
+        perception::save_model_set(colour_model_files_[eye], classifiers_[eye]->models());
+    if (!saved.ok()) {
+      error += colour_model_files_[eye] + ": " + saved.what() + "\n";
+      ok = false;
+    }
+  }
+  return ok;
+}
+
+std::size_t ControllerBoard::memory_bytes() const {
+  return store_.memory_bytes() + sizeof(*this);
+}
+
+std::string ControllerBoard::timing_summary() const {
+  std::string out;
+  const rcs::Node* nodes[] = {comms_.get(),    pose_.get(),      spc_.get(),    wm1_.get(),
+                              follower_.get(), sp1_[0].get(),    sp1_[1].get(), wm2_.get(),
+                              planner_.get(),  supervisor_.get()};
+  char line[160];
+  std::snprintf(line, sizeof line, "%-12s %8s %10s %10s %8s\n", "node", "cycles", "mean_us",
+                "max_us", "misses");
+  out += line;
+  for (const rcs::Node* node : nodes) {
+    if (node == nullptr)
+      continue;
+    const rcs::CycleStats& st = node->stats();
+    std::snprintf(line, sizeof line, "%-12s %8llu %10.1f %10.1f %8u\n", node->name(),
+                  static_cast<unsigned long long>(st.cycles), static_cast<double>(st.mean()) / 1e3,
+                  static_cast<double>(st.max) / 1e3, st.deadline_misses);
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace traverse::boards

@@ -1,0 +1,178 @@
+// The controller board: the whole two-level 4D/RCS hierarchy of DESIGN.md section 1 (paper
+// sections 2 and 3) in one process, composed at start-up from config/: both SP1 eyes, SPc, POSE,
+// WM1, WM2, the BG2 supervisor and planner (waypoint generator + A*), the BG1 follower with its
+// behaviours and the BG0 comms interface, over the channels placed by
+// config/controller/channels.toml, run by the executive in rate groups. The vehicle is reached
+// only through file descriptors and frame sources handed in (a CAN socket, the GPS and IMU serial
+// ports, the cameras), so the same board drives the real vehicle or the simulator.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "drivers/camera/frame_source.hpp"
+#include "firmware_like/rcs/channel_config.hpp"
+#include "firmware_like/rcs/channel_store.hpp"
+#include "firmware_like/rcs/clock.hpp"
+#include "firmware_like/rcs/executive.hpp"
+#include "firmware_like/rcs/kernel_messages.hpp"
+#include "perception/stereo/reprojection.hpp"
+#include "planning/supervisor/goal_file.hpp"
+
+namespace traverse::drivers::vehicle {
+class Dbc;
+class SignalMap;
+}  // namespace traverse::drivers::vehicle
+namespace traverse::perception {
+class Sp1Node;
+class SpcNode;
+class ColourClassifier;
+class ClassifierColourStage;
+class PassThroughRectifyStage;
+}  // namespace traverse::perception
+namespace traverse::mapping {
+class PoseNode;
+}
+namespace traverse::mapping::wm {
+class Wm1Node;
+class Wm2Node;
+}  // namespace traverse::mapping::wm
+namespace traverse::planning::nodes {
+class PlannerNode;
+class FollowerNode;
+class SupervisorNode;
+}  // namespace traverse::planning::nodes
+namespace traverse::planning::comms {
+class CommsNode;
+}
+
+namespace traverse::boards {
+
+constexpr std::size_t kEyes = 2;
+
+// One eye's rectified left camera and where it sits on the vehicle (from its calibration).
+struct EyeGeometry {
+  int width = 0;
+  int height = 0;
+  perception::CameraModel camera;
+  perception::MountingPose mount;
+};
+
+// The vehicle as the board sees it. The board adopts the fds (closes them); the frame sources
+// must outlive it. A null camera leaves that eye out.
+struct VehicleLinks {
+  int can_fd = -1;
+  int gps_fd = -1;
+  int imu_fd = -1;
+  std::array<drivers::camera::FrameSource*, kEyes> cameras{};
+  std::array<EyeGeometry, kEyes> eyes;
+};
+
+// What the controller learns (the --baseline switch turns colour off and the runner wipes the
+// state folder before every baseline run, so nothing is remembered between them).
+struct LearningOptions {
+  bool stereo = true;     // stereo obstacles (false: colour and contact only)
+  bool colour = true;     // colour-model ground classification (section 3.1.2)
+  std::string state_dir;  // saved WM2 map, route and colour models: loaded at start-up when
+                          // present, saved at the goal ("": maps/ under the working directory)
+};
+
+struct ControllerOptions {
+  std::string config_dir = "config";
+  std::string channels;  // "": config_dir/controller/channels.toml
+  planning::supervisor::MissionGoal goal;
+  LearningOptions learning;
+};
+
+// Counts the runner reports, read after a lockstep step (the board's nodes are not shared).
+struct ControllerSnapshot {
+  std::uint8_t mission_state = 0;  // supervisor::MissionState
+  double mission_elapsed_s = 0.0;
+  std::uint8_t behaviour = 0;  // behaviours::Behaviour
+  double commanded_speed_mps = 0.0;
+  std::uint32_t deadline_misses = 0;  // over every node so far
+  std::uint64_t sp1_frames = 0;
+  std::uint64_t sp1_bad_frames = 0;
+  const char* plan = "";      // the planner's last outcome
+  const char* follower = "";  // why the follower stops, or "driving"
+};
+
+class ControllerBoard {
+ public:
+  // Rate groups (DESIGN.md section 1): offsets spread them inside the 20 ms base period.
+  static constexpr rcs::RateGroupSpec kRateGroups[] = {
+      rcs::rate_group_hz("50Hz", 50, 0, 40),                        // comms, POSE
+      rcs::rate_group_hz("20Hz", 20, 1 * rcs::kNanosPerMilli, 35),  // SPc
+      rcs::rate_group_hz("10Hz", 10, 2 * rcs::kNanosPerMilli, 30),  // WM1, follower
+      rcs::rate_group_hz("5Hz", 5, 3 * rcs::kNanosPerMilli, 20),    // SP1 x2, WM2, planner
+      rcs::rate_group_hz("1Hz", 1, 4 * rcs::kNanosPerMilli, 10),    // supervisor
+  };
+
+  ControllerBoard();
+  ~ControllerBoard();
+  ControllerBoard(const ControllerBoard&) = delete;
+  ControllerBoard& operator=(const ControllerBoard&) = delete;
+
+  // Start-up: reads every config file, creates the channels, builds and binds every node, loads
+  // what the last run saved (when learning.remember). `error` names the file and the line.
+  bool init(const ControllerOptions& options, const VehicleLinks& links, std::string& error);
+
+  // Lockstep: the runner's clock drives the executive; start() also sends the operator's start
+  // command to the supervisor.
+  void start_lockstep(rcs::Nanos start_time);
+  void run_until(rcs::Nanos end_time) { executive_.run_lockstep_until(end_time); }
+
+  // After the mission: saves the colour models (the supervisor has already had WM2 save its map
+  // and the planner its route when the goal was reached). Start-up/shut-down code, may allocate.
+  bool save_learned(std::string& error);
+
+  ControllerSnapshot snapshot() const;
+  bool mission_finished() const;
+  const rcs::ChannelStore& store() const { return store_; }
+  rcs::ChannelStore& store() { return store_; }
+  std::size_t memory_bytes() const;
+  // One line per node: cycles, mean and max compute time, deadline misses.
+  std::string timing_summary() const;
+
+  const mapping::wm::Wm1Node& wm1() const { return *wm1_; }
+  const mapping::wm::Wm2Node& wm2() const { return *wm2_; }
+  const planning::nodes::PlannerNode& planner() const { return *planner_; }
+  const planning::nodes::FollowerNode& follower() const { return *follower_; }
+  const planning::nodes::SupervisorNode& supervisor() const { return *supervisor_; }
+  const mapping::PoseNode& pose() const { return *pose_; }
+  const perception::Sp1Node* sp1(std::size_t eye) const { return sp1_[eye].get(); }
+
+ private:
+  bool build_nodes(std::string& error);
+  bool bind_nodes(std::string& error);
+  bool add_to_executive(std::string& error);
+
+  ControllerOptions options_;
+  VehicleLinks links_;
+  rcs::ChannelPlacement placement_;
+  rcs::ChannelStore store_;
+  std::unique_ptr<drivers::vehicle::Dbc> dbc_;
+  std::unique_ptr<drivers::vehicle::SignalMap> signals_;
+
+  std::array<std::unique_ptr<perception::PassThroughRectifyStage>, kEyes> rectify_;
+  std::array<std::unique_ptr<perception::ColourClassifier>, kEyes> classifiers_;
+  std::array<std::unique_ptr<perception::ClassifierColourStage>, kEyes> colour_stages_;
+  std::array<std::string, kEyes> colour_model_files_;
+  std::array<std::unique_ptr<perception::Sp1Node>, kEyes> sp1_;
+  std::unique_ptr<perception::SpcNode> spc_;
+  std::unique_ptr<mapping::PoseNode> pose_;
+  std::unique_ptr<mapping::wm::Wm1Node> wm1_;
+  std::unique_ptr<mapping::wm::Wm2Node> wm2_;
+  std::unique_ptr<planning::nodes::PlannerNode> planner_;
+  std::unique_ptr<planning::nodes::FollowerNode> follower_;
+  std::unique_ptr<planning::nodes::SupervisorNode> supervisor_;
+  std::unique_ptr<planning::comms::CommsNode> comms_;
+
+  rcs::ChannelWriter<rcs::NodeCommand> operator_command_;
+  rcs::VirtualClock clock_;
+  rcs::Executive executive_;
+};
+
+}  // namespace traverse::boards

@@ -1,0 +1,200 @@
+#include "firmware_like/boards/run_report.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "planning/behaviours/behaviour_table.hpp"
+
+namespace traverse::boards {
+namespace {
+
+template <class... Args>
+std::string format(const char* f, Args... args) {
+  char line[512];
+  std::snprintf(line, sizeof line, f, args...);
+  return line;
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\')
+      out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20)
+      continue;
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string run_json(const RunResult& r) {
+  std::string out = format(
+      "{\"run\": %d, \"success\": %s, \"end\": %s, \"time_s\": %.2f, \"distance_m\": %.2f, "
+      "\"mean_speed_mps\": %.3f, \"final_distance_to_goal_m\": %.2f, \"bumper_hits\": %u, "
+      "\"stuck_events\": %u, \"behaviours\": {",
+      r.run, r.success ? "true" : "false", json_string(r.end_reason).c_str(), r.time_s,
+      r.distance_m, r.mean_speed_mps, r.final_distance_to_goal_m, r.bumper_hits, r.stuck_events);
+  for (std::size_t b = 0; b < r.behaviour_cycles.size(); ++b)
+    out += format("%s\"%s\": %u", b == 0 ? "" : ", ",
+                  planning::behaviours::to_string(static_cast<planning::behaviours::Behaviour>(b)),
+                  r.behaviour_cycles[b]);
+  out += format(
+      "}, \"deadline_misses\": %u, \"allocations_after_start\": %llu, "
+      "\"sim_hash\": \"%016llx\"}",
+      r.deadline_misses, static_cast<unsigned long long>(r.allocations_after_start),
+      static_cast<unsigned long long>(r.sim_hash));
+  return out;
+}
+
+std::string runs_json(const std::vector<RunResult>& runs) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    out += (i == 0 ? "\n    " : ",\n    ") + run_json(runs[i]);
+  return out + "\n  ]";
+}
+
+std::string runs_table(const std::vector<RunResult>& runs) {
+  std::string out =
+      "| run | result | time (s) | distance (m) | mean speed (m/s) | bumps | stuck | deadline "
+      "misses | allocations | wall (s) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const RunResult& r : runs)
+    out += format("| %d | %s (%s) | %.1f | %.1f | %.2f | %u | %u | %u | %llu | %.0f |\n", r.run,
+                  r.success ? "success" : "FAILED", r.end_reason.c_str(), r.time_s, r.distance_m,
+                  r.mean_speed_mps, r.bumper_hits, r.stuck_events, r.deadline_misses,
+                  static_cast<unsigned long long>(r.allocations_after_start), r.wall_s);
+  return out;
+}
+
+}  // namespace
+
+double mean_time_s(const std::vector<RunResult>& runs) {
+  if (runs.empty())
+    return 0.0;
+  double total = 0.0;
+  for (const RunResult& r : runs)
+    total += r.time_s;
+  return total / static_cast<double>(runs.size());
+}
+
+std::string report_json(const CourseReport& report) {
+  std::string out = "{\"course\": " + json_string(report.course) +
+                    format(", \"seed\": %u, \"baseline\": %s,\n  \"runs\": ", report.seed,
+                           report.baseline ? "true" : "false") +
+                    runs_json(report.runs);
+  if (!report.baseline_runs.empty())
+    out += ",\n  \"baseline_runs\": " + runs_json(report.baseline_runs);
+  return out + "}\n";
+}
+
+std::string report_markdown(const CourseReport& report) {
+  std::string out =
+      "# Course `" + report.course + "`" + (report.baseline ? " (baseline)" : "") + "\n\n" +
+      report.description + "\n\n" +
+      format("Seed %u. Times are mission times on the simulated clock.\n\n", report.seed) +
+      runs_table(report.runs);
+  if (report.runs.size() >= 3 && report.runs[0].time_s > 0.0)
+    out += format("\nRun 3 took %.0f%% of run 1's time.\n",
+                  100.0 * report.runs[2].time_s / report.runs[0].time_s);
+  if (!report.baseline_runs.empty()) {
+    out += "\n## Baseline (learning off: stereo only, no colour models, no memory)\n\n" +
+           runs_table(report.baseline_runs);
+    const double ours = mean_time_s(report.runs), base = mean_time_s(report.baseline_runs);
+    if (base > 0.0)
+      out += format("\nMean time: %.1f s against the baseline's %.1f s: %.2fx (goal 0.5x).\n", ours,
+                    base, ours / base);
+  }
+  out += "\n## Behaviours (10 Hz cycles in each while the mission ran)\n\n| run |";
+  for (std::size_t b = 0; b < 6; ++b)
+    out += std::string(" ") +
+           planning::behaviours::to_string(static_cast<planning::behaviours::Behaviour>(b)) + " |";
+  out += "\n|---|---|---|---|---|---|---|\n";
+  for (const RunResult& r : report.runs) {
+    out += format("| %d |", r.run);
+    for (std::uint32_t n : r.behaviour_cycles)
+      out += format(" %u |", n);
+    out += "\n";
+  }
+  for (const RunResult& r : report.runs) {
+    out += format(
+        "\n## Run %d\n\nWM1 (local frame) and WM2 (global frame) at the end of the run, "
+        "with the driven path (blue) and the last plan (magenta); the course's true "
+        "traversability with the driven path.\n\n",
+        r.run);
+    out += format("![WM1](run%d_wm1.png) ![WM2](run%d_wm2.png)\n\n![truth](run%d_truth.png)\n",
+                  r.run, r.run, r.run);
+    out += "\n```\n" + r.timing + "```\n";
+  }
+  return out;
+}
+
+std::string summary_markdown(const std::vector<CourseReport>& reports) {
+  std::string out =
+      "# Course suite\n\n| course | run 1 | run 2 | run 3 | all reached the goal | run 3 / run 1 | "
+      "baseline mean (s) | ours mean (s) | ours / baseline "
+      "|\n|---|---|---|---|---|---|---|---|---|\n";
+  double ours_total = 0.0, base_total = 0.0;
+  int courses_compared = 0;
+  for (const CourseReport& c : reports) {
+    std::string row = "| " + c.course + " |";
+    bool all = !c.runs.empty();
+    for (std::size_t i = 0; i < 3; ++i)
+      row += i < c.runs.size()
+                 ? format(" %.1f%s |", c.runs[i].time_s, c.runs[i].success ? "" : " (failed)")
+                 : std::string(" - |");
+    for (const RunResult& r : c.runs)
+      all = all && r.success;
+    row += all ? " yes |" : " NO |";
+    row += c.runs.size() >= 3 && c.runs[0].time_s > 0.0
+               ? format(" %.2f |", c.runs[2].time_s / c.runs[0].time_s)
+               : std::string(" - |");
+    const double ours = mean_time_s(c.runs), base = mean_time_s(c.baseline_runs);
+    if (base > 0.0) {
+      row += format(" %.1f | %.1f | %.2fx |", base, ours, ours / base);
+      ours_total += ours;
+      base_total += base;
+      ++courses_compared;
+    } else {
+      row += " - | " + format("%.1f", ours) + " | - |";
+    }
+    out += row + "\n";
+  }
+  if (courses_compared > 0 && base_total > 0.0)
+    out += format(
+        "\nOver the suite the learning controller's mean time is %.2fx the baseline's "
+        "(%d courses; LAGR's goal 0.5x, ours at most 0.7x).\n",
+        ours_total / base_total, courses_compared);
+  return out;
+}
+
+std::string summary_json(const std::vector<CourseReport>& reports) {
+  std::string out = "{\"courses\": [";
+  double ours_total = 0.0, base_total = 0.0;
+  for (std::size_t i = 0; i < reports.size(); ++i) {
+    const CourseReport& c = reports[i];
+    const double ours = mean_time_s(c.runs), base = mean_time_s(c.baseline_runs);
+    ours_total += base > 0.0 ? ours : 0.0;
+    base_total += base;
+    out += format("%s\n  {\"course\": %s, \"mean_time_s\": %.2f, \"baseline_mean_time_s\": %.2f}",
+                  i == 0 ? "" : ",", json_string(c.course).c_str(), ours, base);
+  }
+  out += format("\n], \"ratio_to_baseline\": %.3f}\n",
+                base_total > 0.0 ? ours_total / base_total : 0.0);
+  return out;
+}
+
+bool write_text_file(const std::string& path, const std::string& text, std::string& error) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) {
+    error = path + ": cannot create (" + std::strerror(errno) + ")";
+    return false;
+  }
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok) {
+    error = path + ": write failed";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace traverse::boards

@@ -1,0 +1,373 @@
+#include "sim/realtime/realtime_sim.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <limits>
+#include <memory>
+
+#include "sim/rig/sim_rig.hpp"
+
+namespace traverse::sim {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: traverse-sim --course NAME [--config DIR] [--can-socket PATH] [--seconds S]\n"
+    "                    [--speedup K] [--status S] [--seed N]\n"
+    "\n"
+    "Runs the simulated vehicle on a course in real time, as its own process. The controller\n"
+    "reaches it only through the vehicle-boundary links, printed at start-up:\n"
+    "  gps /dev/pts/N   NMEA 0183 on a pseudo-terminal (raw; open it as the GPS serial port)\n"
+    "  imu /dev/pts/M   IMU frames on a pseudo-terminal\n"
+    "  can PATH         AF_UNIX SOCK_SEQPACKET listening socket carrying struct can_frame as a\n"
+    "                   raw CAN socket does (config/vehicle.dbc); one client at a time. When the\n"
+    "                   client goes, the drive base's 100 ms watchdog stops the wheels.\n"
+    "Cameras are not served by this process (use the lockstep runner, `traverse run`).\n"
+    "\n"
+    "  --course NAME     config/courses/NAME.toml under --config, or a path to a course file\n"
+    "  --config DIR      vehicle.dbc, vehicle_signals.toml, comms.toml (default: ./config, else\n"
+    "                    the source tree's config)\n"
+    "  --can-socket PATH the CAN socket (default /tmp/traverse-sim-can.sock; replaced if stale)\n"
+    "  --seconds S       stop after S simulated seconds (default: run until SIGINT/SIGTERM)\n"
+    "  --speedup K       K simulated seconds per wall second (default 1)\n"
+    "  --status S        a status line every S wall seconds (default 2; 0: none)\n"
+    "  --seed N          added to the sensors' noise seeds\n";
+
+std::atomic<bool> g_stop{false};
+
+void on_signal(int) {
+  g_stop.store(true);
+}
+
+void close_fd(int& fd) {
+  if (fd >= 0)
+    ::close(fd);
+  fd = -1;
+}
+
+bool parse_double(const char* text, double& value) {
+  char* end = nullptr;
+  value = std::strtod(text, &end);
+  return end != text && *end == '\0' && std::isfinite(value);
+}
+
+// A pseudo-terminal master in raw mode, non-blocking; `slave` gets the path to print.
+bool open_pty(int& master, std::string& slave, std::string& error, const char* what) {
+  master = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
+  if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0) {
+    error = std::string("cannot create the ") + what + " pseudo-terminal: " + std::strerror(errno);
+    return false;
+  }
+  // Raw both ways: NMEA's CR LF and the IMU's binary frames must pass untouched.
+  termios tio{};
+  if (::tcgetattr(master, &tio) == 0) {
+    ::cfmakeraw(&tio);
+    ::tcsetattr(master, TCSANOW, &tio);
+  }
+  ::fcntl(master, F_SETFL, ::fcntl(master, F_GETFL) | O_NONBLOCK);
+  const char* name = ::ptsname(master);
+  if (name == nullptr) {
+    error = std::string("cannot name the ") + what + " pseudo-terminal: " + std::strerror(errno);
+    return false;
+  }
+  slave = name;
+  return true;
+}
+
+bool listen_can(const std::string& path, int& fd, std::string& error) {
+  sockaddr_un addr{};
+  if (path.empty() || path.size() >= sizeof addr.sun_path) {
+    error = "--can-socket: the path must be 1 to " + std::to_string(sizeof addr.sun_path - 1) +
+            " characters: " + path;
+    return false;
+  }
+  // A socket file left by a run that was killed would make bind fail; anything else is not ours.
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0) {
+    if (!S_ISSOCK(st.st_mode)) {
+      error = "--can-socket: " + path + " exists and is not a socket";
+      return false;
+    }
+    ::unlink(path.c_str());
+  }
+  fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  std::memcpy(addr.sun_path, path.c_str(), path.size());
+  addr.sun_family = AF_UNIX;
+  if (fd < 0 || ::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0 ||
+      ::listen(fd, 1) != 0) {
+    error = "cannot listen on " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+rcs::Nanos monotonic_now() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<rcs::Nanos>(ts.tv_sec) * rcs::kNanosPerSecond + ts.tv_nsec;
+}
+
+// Sleeps to an absolute deadline, so the schedule never drifts however long a step took.
+void sleep_until(rcs::Nanos deadline) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(deadline / rcs::kNanosPerSecond);
+  ts.tv_nsec = static_cast<long>(deadline % rcs::kNanosPerSecond);
+  while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    if (g_stop.load())
+      return;
+  }
+}
+
+const char* bumper_name(const VehicleState& s) {
+  if (s.bumper_front)
+    return "front";
+  if (s.bumper_left)
+    return "left";
+  if (s.bumper_right)
+    return "right";
+  return "none";
+}
+
+// One line, printed from a fixed buffer: the loop allocates nothing.
+void print_status(std::ostream& out, const SimRig& rig, rcs::Nanos now, bool client,
+                  std::uint64_t clients, std::uint64_t overruns) {
+  const VehicleState& s = rig.truth();
+  const SimDriveBase& base = rig.drive_base();
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "status t %.2f s  x %.2f y %.2f m  yaw %.1f deg  speed %.2f m/s  bumper %s "
+                "(hits %u)  goal %.1f m  client %s (%llu)  cmds %u bad %u timeouts %u  "
+                "overruns %llu\n",
+                rcs::to_seconds(now), s.x, s.y, s.yaw * 180.0 / M_PI, s.speed_mps, bumper_name(s),
+                s.bumper_hits, rig.distance_to_goal(), client ? "yes" : "no",
+                static_cast<unsigned long long>(clients), base.commands_seen(), base.bad_commands(),
+                base.command_timeouts(), static_cast<unsigned long long>(overruns));
+  out << line << std::flush;
+}
+
+std::string default_config_dir() {
+  if (std::filesystem::exists("config/vehicle.dbc"))
+    return "config";
+  return std::string(TRAVERSE_SOURCE_DIR) + "/config";
+}
+
+}  // namespace
+
+bool parse_realtime_options(int argc, char** argv, RealtimeOptions& options, std::string& error) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      options.help = true;
+      return true;
+    }
+    if (i + 1 >= argc) {
+      error = arg.starts_with("--") ? arg + " needs a value" : "unexpected argument: " + arg;
+      return false;
+    }
+    const char* value = argv[++i];
+    double number = 0.0;
+    if (arg == "--course") {
+      options.course = value;
+    } else if (arg == "--config") {
+      options.config_dir = value;
+    } else if (arg == "--can-socket") {
+      options.can_socket = value;
+    } else if (arg == "--seconds") {
+      if (!parse_double(value, number) || number < 0.0) {
+        error = std::string("--seconds: not a number >= 0: ") + value;
+        return false;
+      }
+      options.seconds = number;
+    } else if (arg == "--speedup") {
+      if (!parse_double(value, number) || number <= 0.0 || number > 1000.0) {
+        error = std::string("--speedup: not a number in (0, 1000]: ") + value;
+        return false;
+      }
+      options.speedup = number;
+    } else if (arg == "--status") {
+      if (!parse_double(value, number) || number < 0.0) {
+        error = std::string("--status: not a number >= 0: ") + value;
+        return false;
+      }
+      options.status_period_s = number;
+    } else if (arg == "--seed") {
+      if (!parse_double(value, number) || number < 0.0 || number > 4294967295.0 ||
+          number != std::floor(number)) {
+        error = std::string("--seed: not an unsigned integer: ") + value;
+        return false;
+      }
+      options.seed = static_cast<std::uint32_t>(number);
+    } else {
+      error = "unknown option: " + arg;
+      return false;
+    }
+  }
+  if (options.course.empty()) {
+    error = "--course is required";
+    return false;
+  }
+  return true;
+}
+
+int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ostream& err) {
+  SimRigOptions rig_options;
+  rig_options.config_dir = options.config_dir.empty() ? default_config_dir() : options.config_dir;
+  rig_options.course = options.course;
+  rig_options.seed = options.seed;
+  rig_options.camera_rate_hz = 0.0;  // no cameras across the process boundary (yet)
+  rig_options.image_width = 64;      // the renderer still opens; keep it small
+  rig_options.image_height = 48;
+  const std::string course_path = resolve_course_path(rig_options.config_dir, options.course);
+
+  auto rig = std::make_unique<SimRig>();
+  std::string error;
+  if (!rig->open(rig_options, error)) {
+    err << "traverse-sim: error: " << error << "\n";
+    return 1;
+  }
+
+  int gps = -1;
+  int imu = -1;
+  int listener = -1;
+  int client = -1;
+  std::string gps_path;
+  std::string imu_path;
+  auto cleanup = [&] {
+    if (client >= 0) {
+      std::string ignored;
+      rig->attach_can(-1, ignored);
+    }
+    close_fd(client);
+    if (listener >= 0)
+      ::unlink(options.can_socket.c_str());
+    close_fd(listener);
+    rig.reset();  // stops writing to the ptys before they close
+    close_fd(gps);
+    close_fd(imu);
+  };
+  if (!open_pty(gps, gps_path, error, "GPS") || !open_pty(imu, imu_path, error, "IMU") ||
+      !listen_can(options.can_socket, listener, error)) {
+    err << "traverse-sim: error: " << error << "\n";
+    cleanup();
+    return 1;
+  }
+  SimLinks ends;
+  ends.gps_fd = gps;
+  ends.imu_fd = imu;
+  rig->use_external_links(ends);
+
+  // A client that vanishes mid-send must not kill us; the signals only ask the loop to stop.
+  std::signal(SIGPIPE, SIG_IGN);
+  g_stop.store(false);
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+
+  out << "course " << rig->course().name << " (" << course_path << ")\n"
+      << "gps " << gps_path << "\n"
+      << "imu " << imu_path << "\n"
+      << "can " << options.can_socket << "\n"
+      << "cameras off\n"
+      << "running at " << options.speedup << "x real time, physics step "
+      << rcs::to_seconds(rig_options.physics_step) * 1e3 << " ms\n"
+      << std::flush;
+
+  const rcs::Nanos step = rig_options.physics_step;
+  const auto wall_step =
+      static_cast<rcs::Nanos>(std::llround(static_cast<double>(step) / options.speedup));
+  const auto end = options.seconds > 0.0
+                       ? static_cast<rcs::Nanos>(std::llround(options.seconds * 1e9))
+                       : std::numeric_limits<rcs::Nanos>::max();
+  const auto status_period = static_cast<rcs::Nanos>(std::llround(options.status_period_s * 1e9));
+  const rcs::Nanos start = monotonic_now();
+  rcs::Nanos next_status = start + status_period;
+  std::uint64_t clients = 0;
+  std::uint64_t overruns = 0;
+  std::int64_t k = 0;
+  int exit_code = 0;
+  while (!g_stop.load()) {
+    // The bus: one client at a time; a second is refused by closing it at once.
+    for (;;) {
+      const int fd = ::accept4(listener, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+      if (fd < 0)
+        break;
+      if (client >= 0) {
+        ::close(fd);
+        continue;
+      }
+      if (!rig->attach_can(fd, error)) {
+        err << "traverse-sim: error: " << error << "\n";
+        ::close(fd);
+        g_stop.store(true);
+        exit_code = 1;
+        break;
+      }
+      client = fd;
+      ++clients;
+      out << "can client connected\n" << std::flush;
+    }
+    if (client >= 0) {
+      pollfd p{client, POLLIN | POLLRDHUP, 0};
+      if (::poll(&p, 1, 0) > 0 && (p.revents & (POLLHUP | POLLRDHUP | POLLERR)) != 0) {
+        rig->attach_can(-1, error);
+        close_fd(client);
+        out << "can client disconnected\n" << std::flush;
+      }
+    }
+
+    const rcs::Nanos now = k * step;
+    rig->step(now);
+    if (now >= end)
+      break;
+
+    const rcs::Nanos wall = monotonic_now();
+    if (status_period > 0 && wall >= next_status) {
+      print_status(out, *rig, now, client >= 0, clients, overruns);
+      next_status += status_period;
+      if (next_status <= wall)
+        next_status = wall + status_period;
+    }
+    ++k;
+    const rcs::Nanos deadline = start + k * wall_step;
+    if (wall > deadline)
+      ++overruns;  // late: the next steps run back to back until the schedule is met
+    else
+      sleep_until(deadline);
+  }
+  print_status(out, *rig, k * step, client >= 0, clients, overruns);
+  out << (g_stop.load() ? "stopped by signal\n" : "done\n") << std::flush;
+  cleanup();
+  return exit_code;
+}
+
+int realtime_sim_main(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  RealtimeOptions options;
+  std::string error;
+  if (!parse_realtime_options(argc, argv, options, error)) {
+    err << "traverse-sim: " << error << "\n" << kUsage;
+    return 2;
+  }
+  if (options.help) {
+    out << kUsage;
+    return 0;
+  }
+  return run_realtime_sim(options, out, err);
+}
+
+}  // namespace traverse::sim

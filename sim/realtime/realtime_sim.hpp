@@ -1,0 +1,35 @@
+// The simulated vehicle as its own process in real time (DESIGN.md sections 3, 5 and 8; paper
+// section 3: the LAGR vehicle the controller drives). SimRig stepped at its 10 ms physics step on
+// absolute CLOCK_MONOTONIC deadlines (no drift; optionally faster than real time), with the
+// controller's links as a real vehicle has them: GPS and IMU on pseudo-terminals that the serial
+// drivers open like /dev/ttyUSB*, and the CAN bus as an AF_UNIX SOCK_SEQPACKET listening socket
+// carrying struct can_frame exactly as a raw CAN socket does (one client at a time). Cameras are
+// not served here yet: the controller's camera sources cannot cross a process boundary.
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+namespace traverse::sim {
+
+struct RealtimeOptions {
+  std::string course;  // NAME (config/courses/NAME.toml) or a path
+  std::string config_dir;
+  std::string can_socket = "/tmp/traverse-sim-can.sock";
+  double seconds = 0.0;          // sim seconds to run; 0: until SIGINT/SIGTERM
+  double speedup = 1.0;          // sim seconds per wall second
+  double status_period_s = 2.0;  // wall seconds between status lines
+  std::uint32_t seed = 0;
+  bool help = false;
+};
+
+// Parses argv[1..]; false with `error` set on a bad or missing option.
+bool parse_realtime_options(int argc, char** argv, RealtimeOptions& options, std::string& error);
+
+// Runs until --seconds or a signal. Exit code: 0 done, 1 start-up failure, 2 usage.
+int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ostream& err);
+
+int realtime_sim_main(int argc, char** argv, std::ostream& out, std::ostream& err);
+
+}  // namespace traverse::sim

@@ -1,0 +1,94 @@
+// The whole system in closed loop (issue: closed loop; DESIGN.md sections 8 and 10: whole-system
+// tests run short simulated courses in lockstep): the controller board drives the simulator's
+// smoke course to the goal at reduced image size with no allocation after start-up, saves what
+// the next run starts from, and repeats bit for bit with the same seed.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "firmware_like/boards/closed_loop.hpp"
+#include "firmware_like/boards/run_report.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace traverse::boards {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kConfig = std::string(TRAVERSE_SOURCE_DIR) + "/config";
+
+ClosedLoopOptions smoke_options(const traverse::test::TempDir& dir) {
+  ClosedLoopOptions o;
+  o.config_dir = kConfig;
+  o.course = "smoke";
+  o.learning.state_dir = (dir.path() / "state").string();
+  o.picture_dir = dir.path().string();
+  o.image_width = 128;
+  o.image_height = 96;
+  return o;
+}
+
+TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
+  traverse::test::TempDir dir;
+  RunResult result;
+  std::string error;
+  ASSERT_TRUE(run_closed_loop(smoke_options(dir), result, error)) << error;
+  EXPECT_TRUE(result.success) << result.end_reason << ", " << result.final_distance_to_goal_m
+                              << " m from the goal";
+  EXPECT_EQ(result.end_reason, "goal");
+  EXPECT_LT(result.time_s, 60.0);
+  // 20 m as the crow flies: the driven distance is at least that and not absurdly more.
+  EXPECT_GE(result.distance_m, 18.0);
+  EXPECT_LT(result.distance_m, 60.0);
+  EXPECT_EQ(result.allocations_after_start, 0u);
+  EXPECT_GT(result.sp1_frames, 2u * 5u * 10u);  // both eyes at 5 Hz for over 10 s
+  // What run 2 starts from: the supervisor had WM2 and the planner save at the goal, and the
+  // board saved both eyes' colour models.
+  for (const char* file :
+       {"wm2_memory.trvs", "route.trvs", "color_models_left.trvs", "color_models_right.trvs"})
+    EXPECT_TRUE(fs::exists(dir.path() / "state" / file)) << file;
+  for (const char* file : {"run1_wm1.png", "run1_wm2.png", "run1_truth.png"})
+    EXPECT_GT(fs::file_size(dir.path() / file), 1000u) << file;
+
+  CourseReport report;
+  report.course = "smoke";
+  report.runs.push_back(result);
+  const std::string json = report_json(report);
+  EXPECT_NE(json.find("\"success\": true"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"allocations_after_start\": 0"), std::string::npos) << json;
+}
+
+TEST(ClosedLoop, TheSameSeedGivesTheSameRunAndAnotherSeedDoesNot) {
+  traverse::test::TempDir dir;
+  ClosedLoopOptions options = smoke_options(dir);
+  options.picture_dir.clear();
+  options.max_sim_s = 12.0;
+  RunResult first, second, other;
+  std::string error;
+  ASSERT_TRUE(run_closed_loop(options, first, error)) << error;
+  fs::remove_all(options.learning.state_dir);
+  ASSERT_TRUE(run_closed_loop(options, second, error)) << error;
+  fs::remove_all(options.learning.state_dir);
+  options.seed = 5;
+  ASSERT_TRUE(run_closed_loop(options, other, error)) << error;
+  EXPECT_EQ(first.sim_hash, second.sim_hash);
+  ASSERT_EQ(first.trace.size(), second.trace.size());
+  ASSERT_FALSE(first.trace.empty());
+  EXPECT_EQ(first.trace.back().true_x, second.trace.back().true_x);
+  EXPECT_EQ(first.trace.back().true_y, second.trace.back().true_y);
+  EXPECT_EQ(first.distance_m, second.distance_m);
+  EXPECT_GT(first.distance_m, 2.0);  // it did drive
+  EXPECT_NE(first.sim_hash, other.sim_hash);
+}
+
+TEST(ClosedLoop, AMissingCourseIsAnErrorNamingTheFile) {
+  traverse::test::TempDir dir;
+  ClosedLoopOptions options = smoke_options(dir);
+  options.course = "no_such_course";
+  RunResult result;
+  std::string error;
+  EXPECT_FALSE(run_closed_loop(options, result, error));
+  EXPECT_NE(error.find("no_such_course.toml"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace traverse::boards

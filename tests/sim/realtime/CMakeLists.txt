@@ -1,0 +1,16 @@
+# Tests of `traverse-sim` (DESIGN.md sections 5 and 8): the built program is started with fork
+# and exec, and the test plays the controller on its pseudo-terminals and CAN socket.
+traverse_add_test(sim_realtime_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/traverse_sim_test.cpp
+                  LIBS traverse_serial traverse_nmea traverse_can traverse_vehicle_protocol
+                  LABELS sim TIMEOUT 120)
+target_compile_definitions(sim_realtime_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           TRAVERSE_SIM_PROGRAM="$<TARGET_FILE:traverse-sim>")
+add_dependencies(sim_realtime_test traverse-sim)
+
+traverse_add_program_test(traverse_sim_missing_course TARGET traverse-sim EXIT 1
+  ARGS --course no_such_course --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "config/courses/no_such_course.toml:.*cannot open")
+traverse_add_program_test(traverse_sim_help TARGET traverse-sim EXIT 0 ARGS --help
+  OUTPUT "--can-socket PATH.*Cameras are not served")
+traverse_add_program_test(traverse_sim_bad_option TARGET traverse-sim EXIT 2
+  ARGS --course smoke --speedup fast OUTPUT "--speedup: not a number")
