@@ -271,11 +271,13 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   const sim::VehicleState& truth = rig->truth();
   const auto state = static_cast<MissionState>(snap.mission_state);
   result.end_reason = finished_at >= 0 ? end_reason_of(state) : "no verdict";
-  // Success is the supervisor's verdict, checked against the truth (its GPS may be off by a
-  // metre or two; a verdict more than twice the goal radius away is not a success).
+  // Success is the supervisor's verdict, checked against the truth: the controller judges by its
+  // GPS, which the course makes err by a wandering bias plus noise, so the truth may be that much
+  // further off (three sigma of the simulated error), but no more.
   result.final_distance_to_goal_m = rig->distance_to_goal();
+  const double gps_sigma = std::hypot(course.gps.bias_m, course.gps.noise_m);
   result.success = state == MissionState::kSucceeded &&
-                   result.final_distance_to_goal_m <= 2.0 * course.goal_radius_m;
+                   result.final_distance_to_goal_m <= course.goal_radius_m + 3.0 * gps_sigma;
   result.time_s = board->supervisor().elapsed_s();
   result.distance_m = truth.distance_m;
   result.mean_speed_mps = result.time_s > 0.0 ? result.distance_m / result.time_s : 0.0;

@@ -46,15 +46,66 @@ inline bool source_of(msg::CostSource s, cells::Source& out) {
   return true;
 }
 
+// Keeps, per map cell, the highest cost one batch gives it. In WM2's 0.6 m cells a 0.2 m
+// obstacle cell from SP1 would otherwise be out-voted by the ground cells beside it, and a wall
+// the cameras saw would be planned through (DESIGN.md section 6: WM2 is the coarse map). Used for
+// the obstacle sources only (stereo, negative obstacles, contact); colour and terrain costs are
+// fused as they come. Open addressing over more than twice the batch capacity; no allocation.
+class CellMaxMerge {
+ public:
+  static constexpr std::size_t kSlots = 4096;
+  static_assert(kSlots >= 2 * msg::kCostCellBatchCapacity);
+
+  void clear() {
+    for (std::size_t i = 0; i < count_; ++i)
+      slot_point_[used_[i]] = 0;
+    count_ = 0;
+  }
+  // Cells are world cells (ScrollingGrid::world_cell_of), so the key never wraps with a scroll.
+  void add(int col, int row, const cells::CostPoint& p) {
+    const auto key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(col)) << 32) |
+                     static_cast<std::uint32_t>(row);
+    std::size_t slot = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 52) & (kSlots - 1);
+    while (slot_point_[slot] != 0 && keys_[slot] != key)
+      slot = (slot + 1) & (kSlots - 1);
+    if (slot_point_[slot] == 0) {
+      if (count_ >= points_.size())
+        return;
+      keys_[slot] = key;
+      used_[count_] = static_cast<std::uint16_t>(slot);
+      points_[count_] = p;
+      slot_point_[slot] = static_cast<std::uint16_t>(++count_);
+      return;
+    }
+    cells::CostPoint& kept = points_[slot_point_[slot] - 1];
+    if (p.cost > kept.cost)
+      kept = p;
+  }
+  std::span<const cells::CostPoint> points() const { return {points_.data(), count_}; }
+
+ private:
+  std::array<std::uint16_t, kSlots> slot_point_{};  // 1 + index into points_, 0 when empty
+  std::array<std::uint64_t, kSlots> keys_{};
+  std::array<std::uint16_t, msg::kCostCellBatchCapacity> used_{};
+  std::array<cells::CostPoint, msg::kCostCellBatchCapacity> points_{};
+  std::size_t count_ = 0;
+};
+
+constexpr bool is_obstacle_source(cells::Source s) {
+  return s == cells::Source::kStereo || s == cells::Source::kNegativeObstacle ||
+         s == cells::Source::kContact;
+}
+
 // Points per chunk: the batch is converted piecewise so the scratch stays small on the stack.
 inline constexpr std::size_t kInsertChunk = 128;
 
 // `to_map` takes a batch point into the map's frame. A count above the capacity is clamped (a
-// damaged message is never read past its end) and the excess counted as rejected.
+// damaged message is never read past its end) and the excess counted as rejected. With `merge`,
+// an obstacle source's costs reach each cell once per batch, as the highest (CellMaxMerge).
 template <int kSize, class ToMap>
 BatchStats insert_batch(cells::CellGrid<kSize>& grid, const msg::CostCellBatch& batch,
                         ToMap&& to_map, Cost height_obstacle_cost,
-                        const cells::FusionParams& params) {
+                        const cells::FusionParams& params, CellMaxMerge* merge = nullptr) {
   BatchStats stats;
   std::size_t count = batch.count;
   if (count > msg::kCostCellBatchCapacity) {
@@ -66,6 +117,9 @@ BatchStats insert_batch(cells::CellGrid<kSize>& grid, const msg::CostCellBatch& 
     stats.rejected += static_cast<int>(count);
     return stats;
   }
+  const bool merging = merge != nullptr && is_obstacle_source(source);
+  if (merging)
+    merge->clear();
   std::array<cells::CostPoint, kInsertChunk> costs;
   std::array<cells::HeightPoint, kInsertChunk> heights;
   for (std::size_t start = 0; start < count; start += kInsertChunk) {
@@ -80,8 +134,21 @@ BatchStats insert_batch(cells::CellGrid<kSize>& grid, const msg::CostCellBatch& 
         heights[h++] = cells::HeightPoint{p.x, p.y, c.height_m, obstacle};
       }
     }
-    const cells::InsertStats ci =
-        cells::insert_cost_points(grid, std::span<const cells::CostPoint>(costs.data(), n), params);
+    cells::InsertStats ci;
+    if (merging) {
+      for (std::size_t i = 0; i < n; ++i) {
+        int col = 0, row = 0;
+        if (costs[i].cost == kCostUnknown)
+          ++ci.rejected;  // carries no evidence
+        else if (!grid.world_cell_of(costs[i].x, costs[i].y, col, row))
+          ++ci.outside;
+        else
+          merge->add(col, row, costs[i]);
+      }
+    } else {
+      ci = cells::insert_cost_points(grid, std::span<const cells::CostPoint>(costs.data(), n),
+                                     params);
+    }
     const cells::InsertStats hi = cells::insert_height_points(
         grid, std::span<const cells::HeightPoint>(heights.data(), h), params);
     stats.cost_inserted += ci.inserted;
@@ -90,6 +157,13 @@ BatchStats insert_batch(cells::CellGrid<kSize>& grid, const msg::CostCellBatch& 
     stats.rejected += ci.rejected + hi.rejected;
     merge_rect(stats.touched, ci.touched);
     merge_rect(stats.touched, hi.touched);
+  }
+  if (merging) {
+    const cells::InsertStats ci = cells::insert_cost_points(grid, merge->points(), params);
+    stats.cost_inserted += ci.inserted;
+    stats.outside += ci.outside;
+    stats.rejected += ci.rejected;
+    merge_rect(stats.touched, ci.touched);
   }
   return stats;
 }

@@ -54,6 +54,7 @@ Wm2Node::Wm2Node(const WmCommonConfig& config, const Wm2Config& memory_config,
       memory_(std::make_unique<memory::MapMemory>(memory::MapOrigin{})),
       filler_(*memory_, fusion_, memory_config.prior_confidence_scale),
       batch_(std::make_unique<msg::CostCellBatch>()),
+      merge_(std::make_unique<CellMaxMerge>()),
       out_(std::make_unique<msg::PlannerGrid>()),
       raster_(std::make_unique<std::array<Cost, Wm2Grid::kCells>>()),
       load_(std::make_unique<rcs::SavedResult>()),
@@ -219,10 +220,10 @@ void Wm2Node::always(const rcs::CycleContext& context) {
       BatchStats s;
       if (batch_->frame == msg::MapFrame::kLocal) {
         s = insert_batch<kWm2Size>(*grid_, *batch_, local_to_global, config_.height_obstacle_cost,
-                                   fusion_);
+                                   fusion_, merge_.get());
       } else if (batch_->frame == msg::MapFrame::kGlobal) {
-        s = insert_batch<kWm2Size>(*grid_, *batch_, identity, config_.height_obstacle_cost,
-                                   fusion_);
+        s = insert_batch<kWm2Size>(*grid_, *batch_, identity, config_.height_obstacle_cost, fusion_,
+                                   merge_.get());
       } else {
         ++counters_.batches_refused;
         continue;

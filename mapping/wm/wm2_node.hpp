@@ -21,6 +21,7 @@
 #include "mapping/cells/map_update.hpp"
 #include "mapping/memory/map_memory.hpp"
 #include "mapping/pose/frame_transform.hpp"
+#include "mapping/wm/batch_insert.hpp"
 #include "mapping/wm/map_layers.hpp"
 #include "mapping/wm/wm1_node.hpp"
 #include "mapping/wm/wm_commands.hpp"
@@ -106,6 +107,7 @@ class Wm2Node : public rcs::Node {
   std::unique_ptr<memory::MapMemory> memory_;
   MemoryFiller filler_;
   std::unique_ptr<msg::CostCellBatch> batch_;
+  std::unique_ptr<CellMaxMerge> merge_;  // obstacle costs: the highest per 0.6 m cell per batch
   std::unique_ptr<msg::PlannerGrid> out_;
   std::unique_ptr<std::array<Cost, Wm2Grid::kCells>> raster_;
   std::unique_ptr<rcs::SavedResult> load_;

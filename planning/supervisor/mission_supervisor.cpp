@@ -128,11 +128,18 @@ SupervisorOutput MissionSupervisor::cycle(const SupervisorInputs& in) {
     if (in.has_global_pose) {
       out.distance_to_goal_m = std::hypot(in.global_position.x - goal_.easting_m,
                                           in.global_position.y - goal_.northing_m);
+      const bool travelled =
+          config_.stuck_min_travel_m > 0.0 &&
+          std::hypot(in.global_position.x - anchor_position_.x,
+                     in.global_position.y - anchor_position_.y) >= config_.stuck_min_travel_m;
       if (!have_anchor_) {
         have_anchor_ = true;
         anchor_distance_ = out.distance_to_goal_m;
-      } else if (out.distance_to_goal_m <= anchor_distance_ - config_.stuck_min_progress_m) {
+        anchor_position_ = in.global_position;
+      } else if (out.distance_to_goal_m <= anchor_distance_ - config_.stuck_min_progress_m ||
+                 travelled) {
         anchor_distance_ = out.distance_to_goal_m;
+        anchor_position_ = in.global_position;
         anchor_at_ = in.now;
       }
     }

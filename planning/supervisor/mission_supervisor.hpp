@@ -80,6 +80,9 @@ struct SupervisorCommand {
 struct SupervisorConfig {
   double stuck_window_s = 60.0;       // no progress over this long is stuck...
   double stuck_min_progress_m = 2.0;  // ...progress meaning the distance to goal fell this much
+  // ...or (when > 0) the vehicle moved this far from where the window began: backing out of a
+  // cul-de-sac takes the vehicle away from the goal for a while, and that is not being stuck.
+  double stuck_min_travel_m = 0.0;
   double gps_stale_s = 2.0;           // no GPS fix for longer: degrade to local pose
   double module_stale_s = 2.0;        // no module status for longer: stale
   bool clear_maps_at_start = false;   // false: start from the remembered maps
@@ -142,6 +145,7 @@ class MissionSupervisor {
   bool on_local_pose_ = false;
   bool have_anchor_ = false;
   double anchor_distance_ = 0.0;
+  mapping::Point2d anchor_position_;
   rcs::Nanos anchor_at_ = 0;
   FaultReason fault_ = FaultReason::kNone;
   ModuleId fault_module_ = ModuleId::kSp1Left;

@@ -5,7 +5,7 @@ namespace traverse::planning::supervisor {
 namespace {
 
 constexpr std::string_view kTopKeys[] = {"stuck", "health", "maps"};
-constexpr std::string_view kStuckKeys[] = {"window_s", "min_progress_m"};
+constexpr std::string_view kStuckKeys[] = {"window_s", "min_progress_m", "min_travel_m"};
 constexpr std::string_view kHealthKeys[] = {"gps_stale_s", "module_stale_s"};
 constexpr std::string_view kMapKeys[] = {"clear_at_start", "save_on_failure"};
 
@@ -17,7 +17,8 @@ bool read_config(const rcs::ConfigTable& root, SupervisorConfig& out, rcs::Confi
   if (root.has("stuck") &&
       (!root.required_table("stuck", t, error) || !t.check_keys(kStuckKeys, error) ||
        !t.optional_number("window_s", 1.0, 3600.0, c.stuck_window_s, error) ||
-       !t.optional_number("min_progress_m", 0.0, 100.0, c.stuck_min_progress_m, error))) {
+       !t.optional_number("min_progress_m", 0.0, 100.0, c.stuck_min_progress_m, error) ||
+       !t.optional_number("min_travel_m", 0.0, 1000.0, c.stuck_min_travel_m, error))) {
     return false;
   }
   // At least one 1 Hz supervisor cycle, or every missed message would count.

@@ -68,9 +68,10 @@ class Harness {
     pose_.writer().write(p);
   }
 
-  void send(std::initializer_list<Cell> cells, msg::MapFrame frame = msg::MapFrame::kLocal) {
+  void send(std::initializer_list<Cell> cells, msg::MapFrame frame = msg::MapFrame::kLocal,
+            msg::CostSource source = msg::CostSource::kStereo) {
     auto batch = std::make_unique<msg::CostCellBatch>();
-    batch->source = msg::CostSource::kStereo;
+    batch->source = source;
     batch->frame = frame;
     for (const Cell& c : cells) {
       msg::CostCell& out = batch->cells[batch->count++];
@@ -155,6 +156,22 @@ TEST(Wm2Node, LocalBatchesLandAtRotatedUtmCells) {
   h.cycle();
   EXPECT_EQ(h.view().at_point(kEast + 3.0, kNorth - 3.0), 100);
   EXPECT_EQ(h.node().counters().batches, 2u);
+}
+
+TEST(Wm2Node, AThinObstacleIsNotAveragedAwayInACoarseCell) {
+  // Three of SP1's 0.2 m cells in one 0.6 m WM2 cell (local x north: northings 4000006.3 to .5,
+  // row kRow + 10): a wall between two ground cells. Stereo keeps the wall; colour, which is not
+  // an obstacle source, is fused cell by cell as it comes (here the last one wins).
+  Harness h;
+  h.set_pose(kEast, kNorth);
+  h.send({{6.0f, 0.0f, 0}, {6.1f, 0.0f, 250}, {6.2f, 0.0f, 0}});
+  h.send({{6.0f, 3.0f, 0}, {6.1f, 3.0f, 250}, {6.2f, 3.0f, 0}}, msg::MapFrame::kLocal,
+         msg::CostSource::kColour);
+  h.cycle();
+  const CostGridView v = h.view();
+  EXPECT_EQ(v.at(100, 110), 250);
+  EXPECT_EQ(v.at(95, 110), 0);
+  EXPECT_EQ(h.node().counters().cells_inserted, 1u + 3u);  // one merged stereo cell, 3 colour
 }
 
 TEST(Wm2Node, LeavingCellsAreRememberedAndComeBack) {
@@ -338,7 +355,9 @@ TEST(Wm2Node, SteadyStateCycleAllocatesNothing) {
   };
   EXPECT_EQ(traverse::test::allocations_in_steady_state(5, 200, step), 0u);
   EXPECT_EQ(h.node().counters().batches, 205u);
-  EXPECT_GT(h.node().counters().cells_inserted, 40000u);
+  // Stereo cells are merged to one per 0.6 m cell per batch (CellMaxMerge): the 500 points of
+  // 0.1 x 0.8 m spacing cover about 100 WM2 cells.
+  EXPECT_GT(h.node().counters().cells_inserted, 15000u);
   EXPECT_GT(h.node().counters().cells_stored, 0u);
   EXPECT_GT(h.node().counters().cells_filled, 0u);
 }

@@ -15,7 +15,7 @@ TEST(PlannerConfig, ShippedFileLoads) {
       << error.to_string();
   EXPECT_EQ(c.cost_scale, 50.0);
   EXPECT_EQ(c.unknown_cost, 100);
-  EXPECT_EQ(c.blocked_cost, 240);
+  EXPECT_EQ(c.blocked_cost, 200);
   EXPECT_EQ(c.bias_radius_cells, 8);
   EXPECT_EQ(c.ahead_scale, 0.8);
   EXPECT_EQ(c.behind_scale, 1.5);

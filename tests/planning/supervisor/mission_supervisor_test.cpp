@@ -150,6 +150,33 @@ TEST_F(Mission, WanderingBackAndForthIsStuck) {
   EXPECT_EQ(tick().state, MissionState::kFailedStuck);
 }
 
+class MissionCountingTravel : public Mission {
+ protected:
+  static SupervisorConfig config() {
+    SupervisorConfig c;
+    c.stuck_min_travel_m = 5.0;
+    return c;
+  }
+  MissionCountingTravel() : Mission(config()) {}
+};
+
+TEST_F(MissionCountingTravel, BackingOutOfATrapIsNotStuckButWanderingStillIs) {
+  sup_.start(0);
+  // 100 s driving away from the goal at 1 m/s (out of a cul-de-sac): travel, not stuck.
+  speed_ = -1.0;
+  for (int i = 0; i < 100; ++i) {
+    last_ = tick();
+    ASSERT_EQ(last_.state, MissionState::kRunning) << i;
+  }
+  // Then back and forth within a metre: stuck one window after the last 5 m of travel.
+  for (int i = 0; i < 100 && last_.state == MissionState::kRunning; ++i) {
+    speed_ = i % 2 == 0 ? 1.0 : -1.0;
+    last_ = tick();
+  }
+  EXPECT_EQ(last_.state, MissionState::kFailedStuck);
+  EXPECT_LE(now_, 100 * kSecond + 62 * kSecond);
+}
+
 TEST_F(Mission, FatalModuleStopsTheVehicle) {
   sup_.start(0);
   for (int i = 0; i < 10; ++i)
