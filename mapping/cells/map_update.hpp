@@ -51,6 +51,28 @@ struct InsertStats {
 struct Footprint {
   double length_m = 0.9;
   double width_m = 0.7;
+  // The footprint votes again only once the vehicle has moved this far (0: every cycle).
+  double min_travel_m = 0.0;
+};
+
+// Learning by experience needs the ground to have carried the vehicle: one standing still
+// (pressed against a wall, waiting) votes once, not every cycle, or in WM2's 0.6 m cells its
+// footprint wears away the obstacle it is touching and the next run's remembered wall has a gap.
+class FootprintGate {
+ public:
+  bool should_vote(double x, double y, const Footprint& footprint) {
+    if (voted_ && std::hypot(x - x_, y - y_) < footprint.min_travel_m)
+      return false;
+    voted_ = true;
+    x_ = x;
+    y_ = y;
+    return true;
+  }
+
+ private:
+  bool voted_ = false;
+  double x_ = 0.0;
+  double y_ = 0.0;
 };
 
 template <int kSize>

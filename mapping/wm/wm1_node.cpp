@@ -106,11 +106,13 @@ void Wm1Node::always(const rcs::CycleContext& context) {
   }
 
   // Learning by experience: the ground under the vehicle carried it.
-  const int voted =
-      cells::drive_over(*grid_, config_.footprint, pose_.x_m, pose_.y_m, pose_.yaw_rad, fusion_);
-  counters_.footprint_cells += static_cast<std::uint64_t>(voted);
-  merge_rect(touched,
-             footprint_rect(*grid_, config_.footprint, pose_.x_m, pose_.y_m, pose_.yaw_rad));
+  if (footprint_gate_.should_vote(pose_.x_m, pose_.y_m, config_.footprint)) {
+    const int voted =
+        cells::drive_over(*grid_, config_.footprint, pose_.x_m, pose_.y_m, pose_.yaw_rad, fusion_);
+    counters_.footprint_cells += static_cast<std::uint64_t>(voted);
+    merge_rect(touched,
+               footprint_rect(*grid_, config_.footprint, pose_.x_m, pose_.y_m, pose_.yaw_rad));
+  }
   changed = fuse_changed(*grid_, touched, fusion_) || changed;
 
   if (changed) {

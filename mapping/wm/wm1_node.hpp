@@ -82,6 +82,7 @@ class Wm1Node : public rcs::Node {
   int input_count_ = 0;
   msg::LocalPose pose_;
   bool have_pose_ = false;
+  cells::FootprintGate footprint_gate_;
   bool first_publish_ = true;
   bool running_ = false;
   WmCounters counters_;

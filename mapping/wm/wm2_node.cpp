@@ -236,11 +236,13 @@ void Wm2Node::always(const rcs::CycleContext& context) {
       merge_rect(touched, s.touched);
     }
   }
-  const int voted = cells::drive_over(*grid_, config_.footprint, pose_.easting_m, pose_.northing_m,
-                                      pose_.yaw_rad, fusion_);
-  counters_.footprint_cells += static_cast<std::uint64_t>(voted);
-  merge_rect(touched, footprint_rect(*grid_, config_.footprint, pose_.easting_m, pose_.northing_m,
-                                     pose_.yaw_rad));
+  if (footprint_gate_.should_vote(pose_.easting_m, pose_.northing_m, config_.footprint)) {
+    const int voted = cells::drive_over(*grid_, config_.footprint, pose_.easting_m,
+                                        pose_.northing_m, pose_.yaw_rad, fusion_);
+    counters_.footprint_cells += static_cast<std::uint64_t>(voted);
+    merge_rect(touched, footprint_rect(*grid_, config_.footprint, pose_.easting_m, pose_.northing_m,
+                                       pose_.yaw_rad));
+  }
   changed = fuse_changed(*grid_, touched, fusion_) || changed;
   publish(context.now, changed);
 }

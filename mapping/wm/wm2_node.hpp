@@ -121,6 +121,7 @@ class Wm2Node : public rcs::Node {
   msg::GlobalPose pose_;
   FrameTransform transform_;
   bool have_pose_ = false;
+  cells::FootprintGate footprint_gate_;
   bool placed_ = false;
   bool running_ = false;
   bool dirty_ = true;  // publish a new generation at the next cycle

@@ -5,7 +5,7 @@ namespace traverse::mapping::wm {
 namespace {
 
 constexpr std::string_view kTopKeys[] = {"footprint", "wm1", "wm2", "memory"};
-constexpr std::string_view kFootprintKeys[] = {"length_m", "width_m"};
+constexpr std::string_view kFootprintKeys[] = {"length_m", "width_m", "min_travel_m"};
 constexpr std::string_view kNodeKeys[] = {"max_batches_per_input", "height_obstacle_cost"};
 constexpr std::string_view kMemoryKeys[] = {"map_file", "a_priori_map", "prior_confidence_scale"};
 
@@ -30,7 +30,8 @@ bool read_config(const rcs::ConfigTable& root, WorldModelConfig& out, rcs::Confi
     cells::Footprint f = c.wm1.footprint;
     if (!root.required_table("footprint", t, error) || !t.check_keys(kFootprintKeys, error) ||
         !t.optional_number("length_m", 0.05, 10.0, f.length_m, error) ||
-        !t.optional_number("width_m", 0.05, 10.0, f.width_m, error)) {
+        !t.optional_number("width_m", 0.05, 10.0, f.width_m, error) ||
+        !t.optional_number("min_travel_m", 0.0, 10.0, f.min_travel_m, error)) {
       return false;
     }
     c.wm1.footprint = f;

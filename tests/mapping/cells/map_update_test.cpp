@@ -80,6 +80,20 @@ std::set<std::pair<int, int>> voted_cells(CellGrid<20>& grid) {
   return out;
 }
 
+TEST(FootprintGate, AVehicleStandingStillVotesOnce) {
+  Footprint f;
+  f.min_travel_m = 0.3;
+  FootprintGate gate;
+  EXPECT_TRUE(gate.should_vote(10.0, 5.0, f));   // the first pose always votes
+  EXPECT_FALSE(gate.should_vote(10.0, 5.0, f));  // standing still (pressed against a wall)
+  EXPECT_FALSE(gate.should_vote(10.2, 5.0, f));  // 0.2 m on: not yet
+  EXPECT_TRUE(gate.should_vote(10.0, 5.35, f));  // 0.35 m from the last vote
+  EXPECT_FALSE(gate.should_vote(10.1, 5.35, f));
+  f.min_travel_m = 0.0;  // the built-in default: every cycle
+  EXPECT_TRUE(gate.should_vote(10.1, 5.3, f));
+  EXPECT_TRUE(gate.should_vote(10.1, 5.3, f));
+}
+
 TEST(DriveOver, VotesFreeForTheCellsUnderTheFootprint) {
   // 0.2 m cells, 0.9 x 0.7 m body at (0.1, 0.1) facing east: cell centres within 0.45 m along
   // and 0.35 m across are x = -0.3..0.5 (cols -2..2) and y = -0.1..0.3 (rows -1..1).

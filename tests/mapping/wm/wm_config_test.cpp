@@ -18,6 +18,7 @@ TEST(WmConfig, ShippedFileLoads) {
       << error.to_string();
   EXPECT_DOUBLE_EQ(c.wm1.footprint.length_m, 0.9);
   EXPECT_DOUBLE_EQ(c.wm2.footprint.width_m, 0.7);
+  EXPECT_DOUBLE_EQ(c.wm2.footprint.min_travel_m, 0.3);
   EXPECT_EQ(c.wm1.max_batches_per_input, 8);
   EXPECT_EQ(c.wm2.height_obstacle_cost, 128);
   EXPECT_EQ(c.memory.map_file, "maps/wm2_memory.trvs");
