@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 
 #include "firmware_like/boards/run_pictures.hpp"
 #include "firmware_like/rcs/allocation_counter.hpp"
@@ -236,25 +235,6 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
                          static_cast<planning::behaviours::Behaviour>(snap.behaviour)),
                      truth.bumper_hits, snap.plan, snap.follower);
         std::fflush(options.progress);
-        if (std::getenv("TRAVERSE_DEBUG") != nullptr) {
-          const auto& pc = board->pose().counters();
-          std::fprintf(
-              options.progress,
-              "    pose: cycles %llu status %llu imu %llu gps fixes %llu accepted %llu "
-              "bytes %llu/%llu local %d global %d | wm1 batches %llu wm2 %llu placed %d "
-              "| plans %llu goals %u | node states sup %d pose %d wm2 %d plan %d fol %d comms %d\n",
-              (unsigned long long)pc.cycles, (unsigned long long)pc.status_messages,
-              (unsigned long long)pc.imu_samples, (unsigned long long)pc.gps_fixes,
-              (unsigned long long)pc.gps_accepted, (unsigned long long)pc.bytes_gps,
-              (unsigned long long)pc.bytes_imu, board->pose().last_local().valid,
-              board->pose().last_global().valid,
-              (unsigned long long)board->wm1().counters().batches,
-              (unsigned long long)board->wm2().counters().batches, board->wm2().placed(),
-              (unsigned long long)board->planner().counters().plans,
-              board->planner().counters().goals_received, (int)board->supervisor().state(),
-              (int)board->pose().state(), (int)board->wm2().state(), (int)board->planner().state(),
-              (int)board->follower().state(), 0);
-        }
       }
     }
     if (finished_at < 0 && board->mission_finished())

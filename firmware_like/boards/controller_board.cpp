@@ -370,7 +370,6 @@ ControllerSnapshot ControllerBoard::snapshot() const {
   s.mission_state = static_cast<std::uint8_t>(supervisor_->mission_state());
   s.mission_elapsed_s = supervisor_->elapsed_s();
   s.behaviour = static_cast<std::uint8_t>(follower_->behaviour_status().current);
-  s.commanded_speed_mps = follower_->last_command().speed_mps;
   s.plan = planning::nodes::to_string(planner_->last_outcome());
   s.follower = follower_->stop_reason() == planning::nodes::StopReason::kNone
                    ? "driving"
@@ -382,10 +381,8 @@ ControllerSnapshot ControllerBoard::snapshot() const {
     if (node != nullptr)
       s.deadline_misses += node->stats().deadline_misses;
   for (const auto& sp1 : sp1_) {
-    if (sp1) {
+    if (sp1)
       s.sp1_frames += sp1->counters().frames;
-      s.sp1_bad_frames += sp1->counters().bad_frames;
-    }
   }
   return s;
 }

@@ -90,11 +90,9 @@ struct ControllerOptions {
 struct ControllerSnapshot {
   std::uint8_t mission_state = 0;  // supervisor::MissionState
   double mission_elapsed_s = 0.0;
-  std::uint8_t behaviour = 0;  // behaviours::Behaviour
-  double commanded_speed_mps = 0.0;
+  std::uint8_t behaviour = 0;         // behaviours::Behaviour
   std::uint32_t deadline_misses = 0;  // over every node so far
   std::uint64_t sp1_frames = 0;
-  std::uint64_t sp1_bad_frames = 0;
   const char* plan = "";      // the planner's last outcome
   const char* follower = "";  // why the follower stops, or "driving"
 };

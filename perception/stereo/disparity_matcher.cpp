@@ -577,12 +577,9 @@ void DisparityMatcher::finish_row(int y, DisparityView out, MatchStats& stats) {
       ++stats.not_unique;
       continue;
     }
-    if (lr) {
-      const int rd = right_best_d_[width_ - 1 - (x - min_d - best)];
-      if (rd == 0xFFFF || (rd > best ? rd - best : best - rd) > params_.lr_max_diff) {
-        ++stats.lr_inconsistent;
-        continue;
-      }
+    if (lr && !lr_consistent(x, min_d, best)) {
+      ++stats.lr_inconsistent;
+      continue;
     }
     o[x] = left_value_[x];
     ++stats.valid;
@@ -627,12 +624,9 @@ void DisparityMatcher::select_row(int y, DisparityView out, MatchStats& stats) {
       ++stats.not_unique;
       continue;
     }
-    if (lr) {
-      const int rd = right_best_d_[width_ - 1 - (x - min_d - best)];
-      if (rd == 0xFFFF || (rd > best ? rd - best : best - rd) > params_.lr_max_diff) {
-        ++stats.lr_inconsistent;
-        continue;
-      }
+    if (lr && !lr_consistent(x, min_d, best)) {
+      ++stats.lr_inconsistent;
+      continue;
     }
     const int value =
         refine(best, best_cost, best > 0 ? c[best - 1] : 0, best < nd - 1 ? c[best + 1] : 0);

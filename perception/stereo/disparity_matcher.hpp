@@ -112,6 +112,12 @@ class DisparityMatcher {
   void vector_row(int y, DisparityView out, MatchStats& stats);
   int refine(int best, int best_cost, int cm, int cp) const;
   void finish_row(int y, DisparityView out, MatchStats& stats);
+  // The left-right check both kernels share: the right image's winner for the pixel that left
+  // pixel x matched at disparity `best` must agree within lr_max_diff.
+  bool lr_consistent(int x, int min_d, int best) const {
+    const int rd = right_best_d_[width_ - 1 - (x - min_d - best)];
+    return rd != 0xFFFF && (rd > best ? rd - best : best - rd) <= params_.lr_max_diff;
+  }
 
   // left_best_ codes for rejected pixels.
   static constexpr std::int16_t kLowTexture = -1;
