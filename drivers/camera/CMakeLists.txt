@@ -1,7 +1,7 @@
 # Camera frame sources (DESIGN.md section 5; docs/camera.md). The interface, the frame ring, the
-# recorded-directory index, the PNM reader/writer and the recorded source are OpenCV-free and
-# build everywhere. The V4L2 source needs OpenCV and is host-only: the cross sysroots have no ARM
-# OpenCV, and find_package would find the host's x86 one.
+# recorded-directory index, the PNM reader/writer, the recorded source and the shared-memory
+# source and writer are OpenCV-free and build everywhere. The V4L2 source needs OpenCV and is
+# host-only: the cross sysroots have no ARM OpenCV, and find_package would find the host's x86 one.
 traverse_add_library(
   traverse_camera_frame
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/frame.cpp ${CMAKE_CURRENT_SOURCE_DIR}/frame_source.cpp
@@ -14,6 +14,13 @@ traverse_add_library(traverse_camera_pnm SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/pnm
 traverse_add_library(traverse_camera_recorded
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/recorded_source.cpp
                      LIBS traverse_camera_pnm)
+# Frames across a process boundary in POSIX shared memory: the writer (the real-time simulator,
+# a recorder) and the reading frame source. OpenCV-free: the boards' controllers read it.
+traverse_add_library(
+  traverse_camera_shm
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/shm_frame_layout.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/shm_frame_writer.cpp ${CMAKE_CURRENT_SOURCE_DIR}/shm_source.cpp
+  LIBS traverse_camera_frame traverse_rcs_channel)
 
 if(NOT CMAKE_CROSSCOMPILING)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)

@@ -8,6 +8,8 @@
 #include <limits>
 #include <new>
 
+#include "firmware_like/rcs/seqlock_words.hpp"
+
 namespace traverse::rcs {
 
 static_assert(std::atomic<std::uint64_t>::is_always_lock_free,
@@ -44,35 +46,6 @@ constexpr std::size_t kWord = sizeof(std::uintptr_t);
 // recreated under the reader; it reads nothing rather than chase a bogus overrun.
 constexpr std::uint64_t kReaderAheadLimit = std::uint64_t{1} << 63;
 
-// ThreadSanitizer does not model standalone fences (GCC warns with -Wtsan), so under TSan the
-// payload words carry the ordering themselves (release stores, acquire loads): equally correct,
-// slower on ARM, free on x86. Plain builds use relaxed words between two fences.
-#if defined(__SANITIZE_THREAD__)
-constexpr bool kPayloadOrdered = true;
-#elif defined(__has_feature)
-#if __has_feature(thread_sanitizer)
-constexpr bool kPayloadOrdered = true;
-#else
-constexpr bool kPayloadOrdered = false;
-#endif
-#else
-constexpr bool kPayloadOrdered = false;
-#endif
-
-constexpr std::memory_order kPayloadStore =
-    kPayloadOrdered ? std::memory_order_release : std::memory_order_relaxed;
-constexpr std::memory_order kPayloadLoad =
-    kPayloadOrdered ? std::memory_order_acquire : std::memory_order_relaxed;
-
-inline void fence_after_sequence_odd() {
-  if constexpr (!kPayloadOrdered)
-    std::atomic_thread_fence(std::memory_order_release);
-}
-inline void fence_before_sequence_check() {
-  if constexpr (!kPayloadOrdered)
-    std::atomic_thread_fence(std::memory_order_acquire);
-}
-
 constexpr std::size_t round_up(std::size_t value, std::size_t to) {
   return (value + to - 1) / to * to;
 }
@@ -89,45 +62,6 @@ std::size_t stride_for(std::uint32_t message_size) {
 std::uintptr_t* payload_of(ChannelCore::SlotHeader& slot) {
   return reinterpret_cast<std::uintptr_t*>(reinterpret_cast<std::byte*>(&slot) +
                                            sizeof(ChannelCore::SlotHeader));
-}
-
-// Word-sized atomic accesses: a racing reader sees each word whole and the C++ model calls it no
-// data race; whether the words belong together is the sequence counter's business.
-void store_words(std::uintptr_t* dst, const void* src, std::size_t size) {
-  const auto* bytes = static_cast<const unsigned char*>(src);
-  const std::size_t full = size / kWord;
-  std::size_t i = 0;
-  // Four words a step: the atomic accesses cannot be vectorised, but loop overhead can go.
-  for (; i + 4 <= full; i += 4) {
-    std::uintptr_t w[4];
-    std::memcpy(w, bytes + i * kWord, sizeof(w));
-    std::atomic_ref<std::uintptr_t>(dst[i]).store(w[0], kPayloadStore);
-    std::atomic_ref<std::uintptr_t>(dst[i + 1]).store(w[1], kPayloadStore);
-    std::atomic_ref<std::uintptr_t>(dst[i + 2]).store(w[2], kPayloadStore);
-    std::atomic_ref<std::uintptr_t>(dst[i + 3]).store(w[3], kPayloadStore);
-  }
-  for (; i < full; ++i) {
-    std::uintptr_t word;
-    std::memcpy(&word, bytes + i * kWord, kWord);
-    std::atomic_ref<std::uintptr_t>(dst[i]).store(word, kPayloadStore);
-  }
-  if (const std::size_t tail = size % kWord; tail != 0) {
-    std::uintptr_t word = 0;
-    std::memcpy(&word, bytes + full * kWord, tail);
-    std::atomic_ref<std::uintptr_t>(dst[full]).store(word, kPayloadStore);
-  }
-}
-
-void load_words(std::uintptr_t* dst, std::uintptr_t* src, std::size_t words) {
-  std::size_t i = 0;
-  for (; i + 4 <= words; i += 4) {
-    dst[i] = std::atomic_ref<std::uintptr_t>(src[i]).load(kPayloadLoad);
-    dst[i + 1] = std::atomic_ref<std::uintptr_t>(src[i + 1]).load(kPayloadLoad);
-    dst[i + 2] = std::atomic_ref<std::uintptr_t>(src[i + 2]).load(kPayloadLoad);
-    dst[i + 3] = std::atomic_ref<std::uintptr_t>(src[i + 3]).load(kPayloadLoad);
-  }
-  for (; i < words; ++i)
-    dst[i] = std::atomic_ref<std::uintptr_t>(src[i]).load(kPayloadLoad);
 }
 
 bool valid_mode(std::uint8_t mode) {

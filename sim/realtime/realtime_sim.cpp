@@ -8,6 +8,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -20,14 +21,17 @@
 #include <limits>
 #include <memory>
 
+#include "firmware_like/rcs/shm_segment.hpp"
+#include "sim/realtime/camera_server.hpp"
 #include "sim/rig/sim_rig.hpp"
 
 namespace traverse::sim {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: traverse-sim --course NAME [--config DIR] [--can-socket PATH] [--seconds S]\n"
-    "                    [--speedup K] [--status S] [--seed N]\n"
+    "usage: traverse-sim --course NAME [--config DIR] [--can-socket PATH] [--camera-shm PREFIX]\n"
+    "                    [--camera-rate HZ] [--image-size WxH] [--seconds S] [--speedup K]\n"
+    "                    [--status S] [--seed N]\n"
     "\n"
     "Runs the simulated vehicle on a course in real time, as its own process. The controller\n"
     "reaches it only through the vehicle-boundary links, printed at start-up:\n"
@@ -36,12 +40,21 @@ constexpr const char* kUsage =
     "  can PATH         AF_UNIX SOCK_SEQPACKET listening socket carrying struct can_frame as a\n"
     "                   raw CAN socket does (config/vehicle.dbc); one client at a time. When the\n"
     "                   client goes, the drive base's 100 ms watchdog stops the wheels.\n"
-    "Cameras are not served by this process (use the lockstep runner, `traverse run`).\n"
+    "  camera E NAME WxH bgr8\n"
+    "                   eye E's stereo pairs (E 0 and 1) in POSIX shared memory NAME, each\n"
+    "                   stamped with the sim time it was rendered at; read it with\n"
+    "                   drivers/camera's ShmFrameSource (docs/camera.md). A slow reader skips\n"
+    "                   to the newest pair; the simulator never waits for it.\n"
     "\n"
     "  --course NAME     config/courses/NAME.toml under --config, or a path to a course file\n"
     "  --config DIR      vehicle.dbc, vehicle_signals.toml, comms.toml (default: ./config, else\n"
     "                    the source tree's config)\n"
     "  --can-socket PATH the CAN socket (default /tmp/traverse-sim-can.sock; replaced if stale)\n"
+    "  --camera-shm PREFIX\n"
+    "                    the eyes' frame segments are PREFIX0 and PREFIX1 (default\n"
+    "                    /traverse-sim-eye: /dev/shm/traverse-sim-eye0; replaced if stale)\n"
+    "  --camera-rate HZ  stereo pairs per simulated second per eye (default 5; 0: no cameras)\n"
+    "  --image-size WxH  every camera's image size (default 256x192)\n"
     "  --seconds S       stop after S simulated seconds (default: run until SIGINT/SIGTERM)\n"
     "  --speedup K       K simulated seconds per wall second (default 1)\n"
     "  --status S        a status line every S wall seconds (default 2; 0: none)\n"
@@ -63,6 +76,21 @@ bool parse_double(const char* text, double& value) {
   char* end = nullptr;
   value = std::strtod(text, &end);
   return end != text && *end == '\0' && std::isfinite(value);
+}
+
+// "WxH", each 16..4096 (real time needs far smaller; see docs/simulator.md).
+bool parse_size(const char* text, int& width, int& height) {
+  char* end = nullptr;
+  const long w = std::strtol(text, &end, 10);
+  if (end == text || *end != 'x')
+    return false;
+  const char* h_text = end + 1;
+  const long h = std::strtol(h_text, &end, 10);
+  if (end == h_text || *end != '\0' || w < 16 || w > 4096 || h < 16 || h > 4096)
+    return false;
+  width = static_cast<int>(w);
+  height = static_cast<int>(h);
+  return true;
 }
 
 // A pseudo-terminal master in raw mode, non-blocking; `slave` gets the path to print.
@@ -144,18 +172,20 @@ const char* bumper_name(const VehicleState& s) {
 
 // One line, printed from a fixed buffer: the loop allocates nothing.
 void print_status(std::ostream& out, const SimRig& rig, rcs::Nanos now, bool client,
-                  std::uint64_t clients, std::uint64_t overruns) {
+                  std::uint64_t clients, std::uint64_t overruns, const CameraServer& cameras) {
   const VehicleState& s = rig.truth();
   const SimDriveBase& base = rig.drive_base();
   char line[320];
   std::snprintf(line, sizeof line,
                 "status t %.2f s  x %.2f y %.2f m  yaw %.1f deg  speed %.2f m/s  bumper %s "
                 "(hits %u)  goal %.1f m  client %s (%llu)  cmds %u bad %u timeouts %u  "
-                "overruns %llu\n",
+                "overruns %llu  frames %llu skipped %llu\n",
                 rcs::to_seconds(now), s.x, s.y, s.yaw * 180.0 / M_PI, s.speed_mps, bumper_name(s),
                 s.bumper_hits, rig.distance_to_goal(), client ? "yes" : "no",
                 static_cast<unsigned long long>(clients), base.commands_seen(), base.bad_commands(),
-                base.command_timeouts(), static_cast<unsigned long long>(overruns));
+                base.command_timeouts(), static_cast<unsigned long long>(overruns),
+                static_cast<unsigned long long>(cameras.published()),
+                static_cast<unsigned long long>(cameras.skipped()));
   out << line << std::flush;
 }
 
@@ -186,6 +216,26 @@ bool parse_realtime_options(int argc, char** argv, RealtimeOptions& options, std
       options.config_dir = value;
     } else if (arg == "--can-socket") {
       options.can_socket = value;
+    } else if (arg == "--camera-shm") {
+      options.camera_shm = value;
+      if (!rcs::ShmSegment::valid_name(drivers::camera::shm_eye_segment_name(value, 0))) {
+        error = std::string(
+                    "--camera-shm: not a shared-memory name prefix (one leading '/', no "
+                    "other, at most 254 characters): ") +
+                value;
+        return false;
+      }
+    } else if (arg == "--camera-rate") {
+      if (!parse_double(value, number) || number < 0.0 || number > 100.0) {
+        error = std::string("--camera-rate: not a number in [0, 100]: ") + value;
+        return false;
+      }
+      options.camera_rate_hz = number;
+    } else if (arg == "--image-size") {
+      if (!parse_size(value, options.image_width, options.image_height)) {
+        error = std::string("--image-size: not WxH with each 16 to 4096: ") + value;
+        return false;
+      }
     } else if (arg == "--seconds") {
       if (!parse_double(value, number) || number < 0.0) {
         error = std::string("--seconds: not a number >= 0: ") + value;
@@ -228,9 +278,10 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
   rig_options.config_dir = options.config_dir.empty() ? default_config_dir() : options.config_dir;
   rig_options.course = options.course;
   rig_options.seed = options.seed;
-  rig_options.camera_rate_hz = 0.0;  // no cameras across the process boundary (yet)
-  rig_options.image_width = 64;      // the renderer still opens; keep it small
-  rig_options.image_height = 48;
+  const bool cameras = options.camera_rate_hz > 0.0;
+  rig_options.camera_rate_hz = 0.0;  // the camera server renders, on its own thread
+  rig_options.image_width = cameras ? options.image_width : 64;  // off: the renderer still opens
+  rig_options.image_height = cameras ? options.image_height : 48;
   const std::string course_path = resolve_course_path(rig_options.config_dir, options.course);
 
   auto rig = std::make_unique<SimRig>();
@@ -246,7 +297,9 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
   int client = -1;
   std::string gps_path;
   std::string imu_path;
+  auto camera_server = std::make_unique<CameraServer>();
   auto cleanup = [&] {
+    camera_server.reset();  // stops rendering, marks the segments closed, removes their names
     if (client >= 0) {
       std::string ignored;
       rig->attach_can(-1, ignored);
@@ -260,7 +313,9 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     close_fd(imu);
   };
   if (!open_pty(gps, gps_path, error, "GPS") || !open_pty(imu, imu_path, error, "IMU") ||
-      !listen_can(options.can_socket, listener, error)) {
+      !listen_can(options.can_socket, listener, error) ||
+      (cameras &&
+       !camera_server->open(rig->renderer(), options.camera_shm, options.camera_rate_hz, error))) {
     err << "traverse-sim: error: " << error << "\n";
     cleanup();
     return 1;
@@ -282,9 +337,17 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
   out << "course " << rig->course().name << " (" << course_path << ")\n"
       << "gps " << gps_path << "\n"
       << "imu " << imu_path << "\n"
-      << "can " << options.can_socket << "\n"
-      << "cameras off\n"
-      << "running at " << options.speedup << "x real time, physics step "
+      << "can " << options.can_socket << "\n";
+  if (cameras) {
+    for (std::size_t eye = 0; eye < kEyeCount; ++eye) {
+      const drivers::camera::ImageFormat& f = camera_server->format();
+      out << "camera " << eye << " " << camera_server->segment(eye) << " " << f.width << "x"
+          << f.height << " " << drivers::camera::to_string(f.format) << "\n";
+    }
+  } else {
+    out << "cameras off\n";
+  }
+  out << "running at " << options.speedup << "x real time, physics step "
       << rcs::to_seconds(rig_options.physics_step) * 1e3 << " ms\n"
       << std::flush;
 
@@ -333,12 +396,13 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
 
     const rcs::Nanos now = k * step;
     rig->step(now);
+    camera_server->step(now, rig->truth());
     if (now >= end)
       break;
 
     const rcs::Nanos wall = monotonic_now();
     if (status_period > 0 && wall >= next_status) {
-      print_status(out, *rig, now, client >= 0, clients, overruns);
+      print_status(out, *rig, now, client >= 0, clients, overruns, *camera_server);
       next_status += status_period;
       if (next_status <= wall)
         next_status = wall + status_period;
@@ -350,7 +414,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     else
       sleep_until(deadline);
   }
-  print_status(out, *rig, k * step, client >= 0, clients, overruns);
+  print_status(out, *rig, k * step, client >= 0, clients, overruns, *camera_server);
   out << (g_stop.load() ? "stopped by signal\n" : "done\n") << std::flush;
   cleanup();
   return exit_code;

@@ -3,13 +3,18 @@
 // absolute CLOCK_MONOTONIC deadlines (no drift; optionally faster than real time), with the
 // controller's links as a real vehicle has them: GPS and IMU on pseudo-terminals that the serial
 // drivers open like /dev/ttyUSB*, and the CAN bus as an AF_UNIX SOCK_SEQPACKET listening socket
-// carrying struct can_frame exactly as a raw CAN socket does (one client at a time). Cameras are
-// not served here yet: the controller's camera sources cannot cross a process boundary.
+// carrying struct can_frame exactly as a raw CAN socket does (one client at a time), and both
+// stereo eyes as POSIX shared-memory frame segments PREFIX0 and PREFIX1
+// (drivers/camera/shm_frame_layout.hpp) that the controller's ShmFrameSource grabs as it grabs
+// V4L2 or recorded frames, each pair stamped with the sim time it was rendered at.
+// docs/simulator.md "Real time: traverse-sim".
 #pragma once
 
 #include <cstdint>
 #include <ostream>
 #include <string>
+
+#include "drivers/camera/shm_frame_layout.hpp"
 
 namespace traverse::sim {
 
@@ -17,6 +22,11 @@ struct RealtimeOptions {
   std::string course;  // NAME (config/courses/NAME.toml) or a path
   std::string config_dir;
   std::string can_socket = "/tmp/traverse-sim-can.sock";
+  // Both eyes' frames: segments camera_shm + "0" and + "1".
+  std::string camera_shm = std::string(drivers::camera::kShmFrameDefaultPrefix);
+  double camera_rate_hz = 5.0;  // pairs per second per eye (sim time); 0: no cameras
+  int image_width = 256;        // of every camera
+  int image_height = 192;
   double seconds = 0.0;          // sim seconds to run; 0: until SIGINT/SIGTERM
   double speedup = 1.0;          // sim seconds per wall second
   double status_period_s = 2.0;  // wall seconds between status lines

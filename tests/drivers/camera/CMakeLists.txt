@@ -1,6 +1,6 @@
-# Camera driver tests. The frame ring, the PNM reader/writer and the recorded source are
-# OpenCV-free and run on every board (aarch64 and armhf under qemu too); the V4L2 source needs
-# OpenCV and is host-only.
+# Camera driver tests. The frame ring, the PNM reader/writer, the recorded source and the
+# shared-memory frames are OpenCV-free and run on every board (aarch64 and armhf under qemu too);
+# the V4L2 source needs OpenCV and is host-only.
 traverse_add_test(camera_frame_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/frame_test.cpp
                   LIBS traverse_camera_frame TIMEOUT 60)
 traverse_add_test(camera_pnm_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/pnm_test.cpp
@@ -8,6 +8,9 @@ traverse_add_test(camera_pnm_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/pnm_test.c
 traverse_add_test(camera_recorded_source_test
                   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/recorded_source_test.cpp
                   LIBS traverse_camera_recorded TIMEOUT 120)
+# Writer and reader over a real POSIX segment, a writer thread racing the reader included.
+traverse_add_test(camera_shm_source_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/shm_source_test.cpp
+                  LIBS traverse_camera_shm LABELS concurrency TIMEOUT 60)
 
 if(NOT CMAKE_CROSSCOMPILING)
   traverse_add_test(camera_v4l2_source_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_source_test.cpp

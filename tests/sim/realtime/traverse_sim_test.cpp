@@ -1,7 +1,8 @@
 // `traverse-sim` as a process (DESIGN.md sections 5 and 8): the test starts the built program on
 // the smoke course faster than real time and plays the controller through the real drivers'
 // pieces: the GPS pseudo-terminal through SerialPort and NmeaParser, the CAN socket with sealed
-// WheelSpeedCommand frames and the DBC codec. The smoke course starts facing east.
+// WheelSpeedCommand frames and the DBC codec, both eyes' camera segments through ShmFrameSource.
+// The smoke course starts facing east.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <poll.h>
@@ -12,6 +13,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
@@ -23,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "drivers/camera/shm_source.hpp"
 #include "drivers/can/can_frame.hpp"
 #include "drivers/serial/nmea.hpp"
 #include "drivers/serial/serial_port.hpp"
@@ -174,6 +177,7 @@ class TraverseSimTest : public ::testing::Test {
     ASSERT_TRUE(
         vehicle::resolve_integrity(*dbc_, *command_, "Counter", "Checksum", layout_, error));
     can_path_ = "/tmp/traverse-sim-test-" + std::to_string(::getpid()) + ".sock";
+    camera_prefix_ = "/traverse-sim-test-" + std::to_string(::getpid()) + "-eye";
   }
 
   void TearDown() override { ::unlink(can_path_.c_str()); }
@@ -213,10 +217,12 @@ class TraverseSimTest : public ::testing::Test {
     return got;
   }
 
-  std::vector<std::string> args(double seconds) const {
-    return {"--course",     "smoke",   "--config",  kConfig,
-            "--can-socket", can_path_, "--speedup", std::to_string(kSpeedup),
-            "--status",     "0.5",     "--seconds", std::to_string(seconds)};
+  // Small images unless a test looks at them: the render thread shares the two cores.
+  std::vector<std::string> args(double seconds, const char* image_size = "64x48") const {
+    return {"--course",     "smoke",    "--config",     kConfig,
+            "--can-socket", can_path_,  "--camera-shm", camera_prefix_,
+            "--image-size", image_size, "--speedup",    std::to_string(kSpeedup),
+            "--status",     "0.5",      "--seconds",    std::to_string(seconds)};
   }
 
   std::unique_ptr<vehicle::Dbc> dbc_;
@@ -225,6 +231,7 @@ class TraverseSimTest : public ::testing::Test {
   vehicle::IntegrityLayout layout_;
   std::uint8_t counter_ = 0;
   std::string can_path_;
+  std::string camera_prefix_;
   std::uint64_t frames_ = 0;
 };
 
@@ -362,6 +369,103 @@ TEST_F(TraverseSimTest, RefusesASecondClientWhileOneIsConnected) {
   ::close(second);
   ::close(first);
   EXPECT_EQ(sim.stop(SIGTERM, 10000), 0) << sim.output();
+}
+
+// The issue's last item: a controller in another process grabs both eyes' stereo pairs through
+// ShmFrameSource as it would grab V4L2 or recorded frames. Pairs fall due every 200 ms of sim
+// time (5 Hz) and are stamped with it; the physics steps land on those instants exactly.
+TEST_F(TraverseSimTest, ServesBothEyesStereoPairsThroughSharedMemory) {
+  namespace camera = drivers::camera;
+  SimProcess sim;
+  ASSERT_TRUE(sim.start(args(60.0, "128x96")));
+  const camera::ImageFormat format{128, 96, camera::PixelFormat::kBgr8};
+  std::array<std::unique_ptr<camera::ShmFrameSource>, 2> sources;
+  std::array<camera::FrameRing, 2> rings;
+  for (std::size_t eye = 0; eye < 2; ++eye) {
+    const std::string name = camera_prefix_ + std::to_string(eye);
+    const std::optional<std::string> line =
+        sim.wait_for("camera " + std::to_string(eye) + " ", 20000);
+    ASSERT_TRUE(line.has_value()) << sim.output();
+    EXPECT_EQ(*line, name + " 128x96 bgr8");
+    sources[eye] = std::make_unique<camera::ShmFrameSource>(camera::ShmSourceConfig{name, format});
+    camera::OpenError error;
+    ASSERT_TRUE(sources[eye]->open(error)) << error.to_string();
+    EXPECT_EQ(sources[eye]->writer_pid(), sources[0]->writer_pid());
+    EXPECT_NE(sources[eye]->writer_pid(), ::getpid());
+    ASSERT_TRUE(rings[eye].allocate(sources[eye]->format(), 4));
+  }
+
+  struct Seen {
+    std::uint64_t sequence;
+    rcs::Nanos timestamp;
+  };
+  std::array<std::vector<Seen>, 2> seen;
+  const rcs::Nanos end = wall_now() + 15000 * rcs::kNanosPerMilli;
+  while ((seen[0].size() < 3 || seen[1].size() < 3) && wall_now() < end) {
+    for (std::size_t eye = 0; eye < 2; ++eye) {
+      camera::StereoFrame& out = rings[eye].next();
+      const camera::GrabResult r = sources[eye]->grab(out);
+      if (r.status != camera::GrabStatus::kFrame) {
+        ASSERT_EQ(r.status, camera::GrabStatus::kNone) << camera::to_string(r.error);
+        continue;
+      }
+      ASSERT_TRUE(out.left.matches(format));
+      // Rendered scenes, not blank buffers: ground, sky and texture give many values.
+      for (const camera::Image* image : {&out.left, &out.right}) {
+        int lo = 255;
+        int hi = 0;
+        for (std::size_t i = 0; i < format.bytes(); ++i) {
+          lo = std::min<int>(lo, image->data[i]);
+          hi = std::max<int>(hi, image->data[i]);
+        }
+        EXPECT_GT(hi - lo, 50) << "eye " << eye << " frame " << out.sequence;
+      }
+      seen[eye].push_back({out.sequence, out.timestamp});
+    }
+    sim.pump(0);
+    sleep_ms(20);
+  }
+  for (std::size_t eye = 0; eye < 2; ++eye) {
+    ASSERT_GE(seen[eye].size(), 2u) << "eye " << eye << "\n" << sim.output();
+    for (std::size_t i = 0; i < seen[eye].size(); ++i) {
+      EXPECT_EQ(seen[eye][i].timestamp % (200 * rcs::kNanosPerMilli), 0) << seen[eye][i].timestamp;
+      if (i > 0) {
+        EXPECT_GT(seen[eye][i].sequence, seen[eye][i - 1].sequence);
+        EXPECT_GT(seen[eye][i].timestamp, seen[eye][i - 1].timestamp);
+      }
+    }
+    EXPECT_EQ(sources[eye]->counters().dropped, 0u);
+  }
+  // Both eyes of a pair number come from one hand-over: the same sim time.
+  for (const Seen& a : seen[0]) {
+    for (const Seen& b : seen[1]) {
+      if (a.sequence == b.sequence) {
+        EXPECT_EQ(a.timestamp, b.timestamp) << "pair " << a.sequence;
+      }
+    }
+  }
+
+  EXPECT_EQ(sim.stop(SIGINT, 10000), 0) << sim.output();
+  EXPECT_NE(sim.output().find(" frames "), std::string::npos) << sim.output();
+  // The writer has gone: the readers drain to kEnd and the names are removed.
+  for (std::size_t eye = 0; eye < 2; ++eye) {
+    camera::GrabStatus status = camera::GrabStatus::kFrame;
+    for (int i = 0; i < 3 && status == camera::GrabStatus::kFrame; ++i)
+      status = sources[eye]->grab(rings[eye].next()).status;
+    EXPECT_EQ(status, camera::GrabStatus::kEnd);
+    camera::ShmFrameSource late(camera::ShmSourceConfig{camera_prefix_ + std::to_string(eye), {}});
+    camera::OpenError error;
+    EXPECT_FALSE(late.open(error));
+  }
+  if (std::getenv("TRAVERSE_TEST_VERBOSE") != nullptr) {
+    std::cout << sim.output();
+    for (std::size_t eye = 0; eye < 2; ++eye) {
+      std::cout << "eye " << eye << ":";
+      for (const Seen& f : seen[eye])
+        std::cout << " #" << f.sequence << " at " << rcs::to_seconds(f.timestamp) << " s";
+      std::cout << "\n";
+    }
+  }
 }
 
 }  // namespace
