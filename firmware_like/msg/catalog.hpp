@@ -5,6 +5,7 @@
 
 #include "firmware_like/msg/demo_messages.hpp"
 #include "firmware_like/msg/map_messages.hpp"
+#include "firmware_like/msg/perception_messages.hpp"
 #include "firmware_like/msg/plan_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
 #include "firmware_like/msg/type_list.hpp"
@@ -12,8 +13,8 @@
 
 namespace traverse::msg {
 
-using CatalogTypes =
-    TypeList<DemoSample, DemoEstimate, DemoDecision, DriveCommand, VehicleStatus, LocalPose,
-             GlobalPose, CostCellBatch, LocalCostGrid, PlannerGrid, MapLayers, WaypointList>;
+using CatalogTypes = TypeList<DemoSample, DemoEstimate, DemoDecision, DriveCommand, VehicleStatus,
+                              LocalPose, GlobalPose, CostCellBatch, LocalCostGrid, PlannerGrid,
+                              MapLayers, WaypointList, LabelledPoints>;
 
 }  // namespace traverse::msg

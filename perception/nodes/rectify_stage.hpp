@@ -17,6 +17,10 @@ class RectifyStage {
   virtual bool rectify(const GreyView& left, const GreyView& right) = 0;
   virtual GreyView left() const = 0;
   virtual GreyView right() const = 0;
+  // True when the rectified left image keeps the grabbed image's geometry, so the grabbed colour
+  // pixel at (u, v) is the reference pixel at (u, v). The labelled points for SP2 take their
+  // colour from the grabbed image only then (else they go without colour).
+  virtual bool keeps_geometry() const { return false; }
 };
 
 // Input already rectified: the views are passed on unchanged, once their size is checked.
@@ -33,6 +37,7 @@ class PassThroughRectifyStage final : public RectifyStage {
   }
   GreyView left() const override { return left_; }
   GreyView right() const override { return right_; }
+  bool keeps_geometry() const override { return true; }
 
  private:
   int width_ = 0;

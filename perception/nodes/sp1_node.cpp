@@ -45,6 +45,7 @@ Sp1Node::Sp1Node(const char* name, const Sp1Config& config, camera::FrameSource&
   stereo_batch_ = std::make_unique<msg::CostCellBatch>();
   negative_batch_ = std::make_unique<msg::CostCellBatch>();
   colour_batch_ = std::make_unique<msg::CostCellBatch>();
+  points_batch_ = std::make_unique<msg::LabelledPoints>();
   if (!format.valid()) {
     why_ = "frame source format invalid (not open?)";
     return;
@@ -74,7 +75,12 @@ Sp1Node::Sp1Node(const char* name, const Sp1Config& config, camera::FrameSource&
     disparity_memory_[static_cast<std::size_t>(i)] = kInvalidDisparity;
   reprojector_ = std::make_unique<Reprojector>(config.camera, config.mount, width_, height_,
                                                config.max_range_m);
-  labeler_ = std::make_unique<ObstacleLabeler>(config.obstacles.labeler, width_, height_);
+  // The labeler's tolerance is the disparity error through this camera's f B
+  // (obstacle_labeler.hpp).
+  ObstacleParams labeler_params = config.obstacles.labeler;
+  labeler_params.camera = config.camera;
+  labeler_params.mount = config.mount;
+  labeler_ = std::make_unique<ObstacleLabeler>(labeler_params, width_, height_);
   negative_ = std::make_unique<NegativeObstacleDetector>(config.obstacles.negative);
   mapper_ = std::make_unique<ObstacleCostMapper>(config.obstacles.cells);
 }
@@ -145,6 +151,19 @@ Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, std::int64_t st
   counters_.negative_cells += static_cast<std::uint64_t>(r.negative_cells);
   if (r.negative_cells > 0 || negative_batch_->dropped > 0)
     publish(negative_out_, *negative_batch_);
+  if (points_out_.valid()) {
+    // Colour from the grabbed left image, which is the reference image when rectification keeps
+    // its geometry (pass-through); otherwise the points go without colour.
+    RgbView colour;
+    if (format.format == camera::PixelFormat::kBgr8 && rectify_->keeps_geometry())
+      colour = RgbView{frame.left.data, width_, height_, frame.left.stride, true};
+    r.labelled_points =
+        fill_labelled_points(points, labeler_->labels(), colour, pose_, stamp_ns, *points_batch_);
+    points_batch_->sequence = frame.sequence;
+    points_out_.write(*points_batch_);
+    ++counters_.point_batches;
+    counters_.labelled_points += static_cast<std::uint64_t>(r.labelled_points);
+  }
   if (colour_ != nullptr && format.format == camera::PixelFormat::kBgr8 &&
       colour_->process(frame.left, pose_, stamp_ns, *colour_batch_)) {
     r.colour_cells = colour_batch_->count;

@@ -2,7 +2,10 @@
 // DESIGN.md sections 1 and 3): grabs a pair from a FrameSource, rectifies it (RectifyStage),
 // matches it (DisparityMatcher), reprojects into the vehicle frame (Reprojector), labels obstacles
 // column by column (ObstacleLabeler), finds negative-obstacle borders, and publishes stereo and
-// negative-obstacle CostCellBatch messages in the local frame, placed with the latest LocalPose.
+// negative-obstacle CostCellBatch messages in the local frame, placed with the latest LocalPose,
+// and, when bound, the labelled 3D points with colour and pixel for SP2 (msg::LabelledPoints,
+// paper sections 3.1.1 and 3.2). The labeler's stereo noise model gets the camera's focal length,
+// baseline and mount from this node's config.
 // Colour classification (paper section 3.1.2) plugs in through ColourStage. Everything is taken in
 // the constructor; a cycle allocates nothing and throws nothing.
 #pragma once
@@ -13,6 +16,7 @@
 #include "drivers/camera/frame.hpp"
 #include "drivers/camera/frame_source.hpp"
 #include "firmware_like/msg/map_messages.hpp"
+#include "firmware_like/msg/perception_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
@@ -63,8 +67,10 @@ struct Sp1Counters {
   std::uint64_t cells = 0;       // stereo cells published
   std::uint64_t negative_cells = 0;
   std::uint64_t colour_cells = 0;
-  std::uint64_t dropped_cells = 0;  // cells that did not fit a batch (all sources)
-  std::uint64_t batches = 0;        // CostCellBatch messages written (all sources)
+  std::uint64_t dropped_cells = 0;    // cells that did not fit a batch (all sources)
+  std::uint64_t batches = 0;          // CostCellBatch messages written (all sources)
+  std::uint64_t point_batches = 0;    // LabelledPoints messages written
+  std::uint64_t labelled_points = 0;  // points in them
 };
 
 // What the last good frame gave, for status and tests.
@@ -77,6 +83,7 @@ struct Sp1FrameReport {
   int cells = 0;
   int negative_cells = 0;
   int colour_cells = 0;
+  int labelled_points = 0;      // points sent to SP2 (0 when the output is not bound)
   double valid_fraction = 0.0;  // valid disparities / pixels
 };
 
@@ -110,9 +117,13 @@ class Sp1Node : public rcs::Node {
   // The last good frame's disparities (fixed point, kDisparityScale) and labelled points.
   DisparityView disparity() const { return disparity_; }
   const Reprojector& reprojector() const { return *reprojector_; }
+  // Optional: the labelled points of every placed frame, for SP2 (one message per frame).
+  void bind_points(rcs::ChannelWriter<msg::LabelledPoints> points) { points_out_ = points; }
+
   const ObstacleLabeler& labeler() const { return *labeler_; }
   const msg::CostCellBatch& last_stereo_batch() const { return *stereo_batch_; }
   const msg::CostCellBatch& last_negative_batch() const { return *negative_batch_; }
+  const msg::LabelledPoints& last_points() const { return *points_batch_; }
 
  protected:
   void always(const rcs::CycleContext& context) override;
@@ -145,11 +156,13 @@ class Sp1Node : public rcs::Node {
   std::unique_ptr<msg::CostCellBatch> stereo_batch_;
   std::unique_ptr<msg::CostCellBatch> negative_batch_;
   std::unique_ptr<msg::CostCellBatch> colour_batch_;
+  std::unique_ptr<msg::LabelledPoints> points_batch_;  // 320 KiB: taken at start-up
 
   rcs::ChannelReader<msg::LocalPose> pose_in_;
   rcs::ChannelWriter<msg::CostCellBatch> stereo_out_;
   rcs::ChannelWriter<msg::CostCellBatch> negative_out_;
   rcs::ChannelWriter<msg::CostCellBatch> colour_out_;
+  rcs::ChannelWriter<msg::LabelledPoints> points_out_;
   msg::LocalPose pose_;
   bool have_pose_ = false;
 

@@ -156,6 +156,8 @@ int fill_labelled_points(std::span<const VehiclePoint> points, std::span<const P
   out.count = 0;
   out.skipped = 0;
   out.stride = static_cast<std::uint32_t>(stride);
+  out.has_colour = image.data != nullptr ? 1 : 0;
+  const int red = image.bgr ? 2 : 0;
   std::size_t seen = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (labels[i] == PointLabel::kInvalid)
@@ -176,9 +178,9 @@ int fill_labelled_points(std::span<const VehiclePoint> points, std::span<const P
     if (image.data != nullptr && p.u < image.width && p.v < image.height) {
       const std::uint8_t* px = image.data + static_cast<std::ptrdiff_t>(p.v) * image.stride_bytes +
                                static_cast<std::ptrdiff_t>(p.u) * 3;
-      q.r = px[0];
+      q.r = px[red];
       q.g = px[1];
-      q.b = px[2];
+      q.b = px[2 - red];
     }
   }
   return static_cast<int>(out.count);

@@ -11,6 +11,7 @@
 #include <span>
 
 #include "firmware_like/msg/map_messages.hpp"
+#include "firmware_like/msg/perception_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
 #include "perception/obstacles/negative_obstacles.hpp"
 #include "perception/obstacles/obstacle_labeler.hpp"
@@ -70,48 +71,27 @@ class ObstacleCostMapper {
   std::uint64_t negative_sequence_ = 0;
 };
 
-// An interleaved 8-bit RGB image (the rectified reference image); data may be null (no colour).
+// An interleaved 8-bit colour image (the rectified reference image); data may be null (no colour).
 struct RgbView {
   const std::uint8_t* data = nullptr;
   int width = 0;
   int height = 0;
   int stride_bytes = 0;
+  bool bgr = false;  // channels in B, G, R order (the camera frames', OpenCV's) instead of R, G, B
 };
 
 // One labelled 3D point for SP2 (paper section 3.2: "labeled pixels with associated (x, y, z)
-// positions").
-struct LabelledPoint {
-  float x_m = 0.0f;  // vehicle frame
-  float y_m = 0.0f;
-  float z_m = 0.0f;
-  std::uint16_t u = 0;
-  std::uint16_t v = 0;
-  std::uint8_t r = 0;
-  std::uint8_t g = 0;
-  std::uint8_t b = 0;
-  PointLabel label = PointLabel::kInvalid;
-};
-static_assert(sizeof(LabelledPoint) == 20);
-
-constexpr std::size_t kLabelledPointCapacity = 16384;
-
-// One eye's labelled points of one frame, with the pose they were taken at, so SP2 can project
-// them into its map. A plain struct: the SP2 channel can carry it as it is.
-struct LabelledPointBuffer {
-  std::int64_t stamp_ns = 0;
-  double pose_x_m = 0.0;  // local frame
-  double pose_y_m = 0.0;
-  double pose_yaw_rad = 0.0;
-  std::uint32_t count = 0;
-  std::uint32_t skipped = 0;  // labelled points left out by the decimation
-  std::uint32_t stride = 1;   // every stride-th labelled point is kept
-  std::uint32_t reserved = 0;
-  LabelledPoint points[kLabelledPointCapacity] = {};
-};
+// positions"), and one eye's points of one frame with the pose they were taken at: the message
+// types themselves (firmware_like/msg/perception_messages.hpp), so the channel carries the buffer
+// as it is.
+using LabelledPoint = msg::LabelledPoint;
+using LabelledPointBuffer = msg::LabelledPoints;
+using msg::kLabelledPointCapacity;
 
 // Copies the labelled (not kInvalid) points into `out`, keeping every k-th one with the smallest k
 // that fits the capacity, and takes each point's colour from `image` at (u, v) (black when the
-// image is null or the pixel outside it). Returns out.count. Allocation-free.
+// image is null or the pixel outside it; has_colour says whether an image was given). Leaves
+// out.sequence alone. Returns out.count. Allocation-free.
 int fill_labelled_points(std::span<const VehiclePoint> points, std::span<const PointLabel> labels,
                          const RgbView& image, const msg::LocalPose& pose, std::int64_t stamp_ns,
                          LabelledPointBuffer& out);

@@ -6,8 +6,10 @@ namespace {
 
 constexpr std::string_view kTopKeys[] = {"labeler", "negative", "cells"};
 constexpr std::string_view kLabelerKeys[] = {
-    "contact_x_m",        "contact_z_m",     "max_ground_slope",        "min_run_m",
-    "ground_tolerance_m", "tolerance_per_m", "short_obstacle_height_m", "cover_height_m"};
+    "contact_x_m",   "contact_z_m",        "max_ground_slope",
+    "min_run_m",     "ground_tolerance_m", "disparity_sigma_px",
+    "noise_sigmas",  "tolerance_per_m",    "short_obstacle_height_m",
+    "cover_height_m"};
 constexpr std::string_view kNegativeKeys[] = {"cell_size_m",  "min_x_m",   "max_x_m",
                                               "half_width_m", "depth_m",   "max_gap_m",
                                               "min_hole_m",   "min_points"};
@@ -21,6 +23,8 @@ bool read_labeler(const rcs::ConfigTable& t, ObstacleParams& p, rcs::ConfigError
       !t.optional_number("max_ground_slope", 0.01, 10.0, p.max_ground_slope, error) ||
       !t.optional_number("min_run_m", 0.001, 1.0, p.min_run_m, error) ||
       !t.optional_number("ground_tolerance_m", 0.0, 0.5, p.ground_tolerance_m, error) ||
+      !t.optional_number("disparity_sigma_px", 0.0, 4.0, p.disparity_sigma_px, error) ||
+      !t.optional_number("noise_sigmas", 0.0, 10.0, p.noise_sigmas, error) ||
       !t.optional_number("tolerance_per_m", 0.0, 0.1, p.tolerance_per_m, error) ||
       !t.optional_number("short_obstacle_height_m", 0.0, 1.0, p.short_obstacle_height_m, error) ||
       !t.optional_number("cover_height_m", 0.1, 10.0, p.cover_height_m, error)) {

@@ -12,8 +12,14 @@ const char* check_obstacle_params(const ObstacleParams& p) {
     return "min_run_m must be positive";
   if (!(p.ground_tolerance_m >= 0.0))
     return "ground_tolerance_m must not be negative";
+  if (!(p.disparity_sigma_px >= 0.0))
+    return "disparity_sigma_px must not be negative";
   if (!(p.tolerance_per_m >= 0.0))
     return "tolerance_per_m must not be negative";
+  if (!(p.noise_sigmas >= 0.0))
+    return "noise_sigmas must not be negative";
+  if (!(p.camera.focal_px >= 0.0) || !(p.camera.baseline_m >= 0.0))
+    return "camera focal_px and baseline_m must not be negative";
   if (!(p.short_obstacle_height_m >= p.ground_tolerance_m))
     return "short_obstacle_height_m must be at least ground_tolerance_m";
   if (!(p.cover_height_m > p.short_obstacle_height_m))
@@ -29,6 +35,25 @@ ObstacleLabeler::ObstacleLabeler(const ObstacleParams& params, int width, int he
       column_index_(std::make_unique<std::int32_t[]>(capacity_)),
       labels_(std::make_unique<PointLabel[]>(capacity_)) {
   std::fill_n(column_index_.get(), capacity_, -1);
+  centre_[0] = params.mount.x_m;
+  centre_[1] = params.mount.y_m;
+  centre_[2] = params.mount.z_m;
+  // The optical axis is the camera body's x axis: Rz(yaw) * Ry(pitch) * (1, 0, 0).
+  axis_[0] = std::cos(params.mount.yaw_rad) * std::cos(params.mount.pitch_rad);
+  axis_[1] = std::sin(params.mount.yaw_rad) * std::cos(params.mount.pitch_rad);
+  axis_[2] = -std::sin(params.mount.pitch_rad);
+  const double fb = params.camera.focal_px * params.camera.baseline_m;
+  noise_per_m2_ = fb > 0.0 ? params.disparity_sigma_px / fb : 0.0;
+}
+
+double ObstacleLabeler::height_sigma(const VehiclePoint& p) const {
+  // Z = f B / d, so a disparity error e moves the point along its ray by a fraction
+  // dZ / Z = Z e / (f B); its height moves by that fraction of its height below the camera.
+  const double dx = p.x - centre_[0];
+  const double dy = p.y - centre_[1];
+  const double dz = p.z - centre_[2];
+  const double depth = std::max(dx * axis_[0] + dy * axis_[1] + dz * axis_[2], 0.0);
+  return std::abs(dz) * depth * noise_per_m2_;
 }
 
 LabelCounts ObstacleLabeler::label(std::span<const VehiclePoint> points) {
@@ -73,6 +98,7 @@ void ObstacleLabeler::label_column(std::span<const VehiclePoint> points, int u,
   double ground_x = params_.contact_x_m;
   double ground_y = 0.0;
   double ground_z = params_.contact_z_m;
+  double ground_sigma = 0.0;  // the reference's height error: none at the wheel contact
   // The bottom row is nearest the vehicle.
   for (int v = height_ - 1; v >= 0; --v) {
     const std::int32_t index = column[v];
@@ -86,8 +112,10 @@ void ObstacleLabeler::label_column(std::span<const VehiclePoint> points, int u,
     }
     const double rise = p.z - ground_z;
     const double run = std::max(std::hypot(p.x - ground_x, p.y - ground_y), params_.min_run_m);
-    const double tolerance =
-        params_.ground_tolerance_m + params_.tolerance_per_m * std::hypot(p.x, p.y);
+    const double sigma = height_sigma(p);
+    const double tolerance = params_.ground_tolerance_m +
+                             params_.tolerance_per_m * std::hypot(p.x, p.y) +
+                             params_.noise_sigmas * std::hypot(sigma, ground_sigma);
     const bool steep = std::abs(rise) / run > params_.max_ground_slope;
     PointLabel label = PointLabel::kGround;
     if (rise > params_.cover_height_m) {
@@ -107,6 +135,7 @@ void ObstacleLabeler::label_column(std::span<const VehiclePoint> points, int u,
       ground_x = p.x;
       ground_y = p.y;
       ground_z = p.z;
+      ground_sigma = sigma;
     }
     labels_[static_cast<std::size_t>(index)] = label;
     switch (label) {

@@ -1,28 +1,26 @@
 // SP1 positive obstacle detection, column by column from the wheel contact point (paper section
 // 3.1.1 and its Figure 6; DESIGN.md sections 1 and 3). Each image column is walked from the bottom
 // of the image upward, starting at the ground where the front wheels touch it; a point that rises
-// high enough and abruptly enough (slope from the last ground point) is an obstacle. Buffers are
-// sized at construction for one image size; label() allocates nothing and never throws.
+// high enough and abruptly enough (slope from the last ground point) is an obstacle; "high enough"
+// is above the stereo height noise, from the matcher's disparity error through the camera's f B.
+// Buffers are sized at construction for one image size; label() allocates nothing and never throws.
 #pragma once
 
 #include <cstdint>
 #include <memory>
 #include <span>
 
+#include "firmware_like/msg/perception_messages.hpp"
 #include "perception/stereo/reprojection.hpp"
 
 namespace traverse::perception {
 
-// The paper's pixel classes. Pixels without a 3D point never reach the labeler; a point the
-// labeler cannot place (outside the image, non-finite, a second point on one pixel) is kInvalid.
-enum class PointLabel : std::uint8_t {
-  kInvalid = 0,
-  kGround = 1,
-  kObstacle = 2,
-  kShortObstacle =
-      3,       // steep but lower than short_obstacle_height_m: pebbles the vehicle drives over
-  kCover = 4,  // higher than cover_height_m above the ground: canopy the vehicle passes under
-};
+// The paper's pixel classes (msg::PointLabel, so labelled points go to SP2 as they are). Pixels
+// without a 3D point never reach the labeler; a point the labeler cannot place (outside the image,
+// non-finite, a second point on one pixel) is kInvalid. kShortObstacle: steep but lower than
+// short_obstacle_height_m (pebbles the vehicle drives over); kCover: higher than cover_height_m
+// above the ground (canopy the vehicle passes under).
+using PointLabel = msg::PointLabel;
 
 struct ObstacleParams {
   // Where the front wheels touch the ground, in the vehicle frame: the first ground point.
@@ -35,12 +33,23 @@ struct ObstacleParams {
   // the same range does not become an infinite slope. Small: rows on a face 4 m away are about
   // 1 cm apart at 512 x 384, and a larger floor would make the face look gentle.
   double min_run_m = 0.01;
-  // Rises up to ground_tolerance_m + tolerance_per_m * range are ground whatever the slope
-  // (stereo noise on flat ground; a point's height error grows with its range). Range is the
-  // point's horizontal distance from the vehicle origin. Such a point becomes the ground
-  // reference only when it is also gentle, so the reference cannot creep up a face row by row.
+  // Rises up to the tolerance are ground whatever the slope (stereo noise on flat ground). The
+  // tolerance is ground_tolerance_m plus noise_sigmas times the rise's height error from stereo:
+  // the matcher's disparity error, disparity_sigma_px, turned into metres for the point and for
+  // the ground reference (a depth error of Z^2 / (f B) per disparity pixel, along the viewing ray).
+  // Such a point becomes the ground reference only when it is also gentle, so the reference cannot
+  // creep up a face row by row.
   double ground_tolerance_m = 0.02;
-  double tolerance_per_m = 0.01;
+  double disparity_sigma_px = 0.2;
+  double noise_sigmas = 2.5;
+  // An extra tolerance per metre of horizontal range: the model before the stereo one (0: off).
+  // Kept so the tests can compare the two; the shipped config leaves it at 0.
+  double tolerance_per_m = 0.0;
+  // The stereo camera the points come from: set at start-up by the SP1 node from its calibration
+  // and mount (not from the config file). focal_px or baseline_m 0: no stereo model, and the
+  // tolerance is ground_tolerance_m alone (synthetic points in tests).
+  CameraModel camera;
+  MountingPose mount;
   double short_obstacle_height_m = 0.05;
   double cover_height_m = 1.5;
 };
@@ -77,8 +86,14 @@ class ObstacleLabeler {
 
  private:
   void label_column(std::span<const VehiclePoint> points, int u, LabelCounts& counts);
+  // The 1-sigma height error of a stereo point (0 without a stereo model).
+  double height_sigma(const VehiclePoint& p) const;
 
   ObstacleParams params_;
+  // Optical centre and axis in the vehicle frame, and disparity_sigma_px / (f B).
+  double centre_[3] = {};
+  double axis_[3] = {};
+  double noise_per_m2_ = 0.0;
   int width_ = 0;
   int height_ = 0;
   std::size_t capacity_ = 0;

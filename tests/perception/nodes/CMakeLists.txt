@@ -2,6 +2,8 @@
 # synthetic stereo pairs and vehicle status.
 traverse_add_test(sp1_node_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp1_node_test.cpp
                   LIBS traverse_sp1_node LABELS perception TIMEOUT 300)
+traverse_add_test(sp1_points_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp1_points_test.cpp
+                  LIBS traverse_sp1_node LABELS perception TIMEOUT 300)
 traverse_add_test(spc_node_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/spc_node_test.cpp
                   LIBS traverse_spc_node LABELS perception TIMEOUT 60)
 

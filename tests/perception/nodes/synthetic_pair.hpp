@@ -106,19 +106,28 @@ inline std::vector<std::uint8_t> render(bool right_eye, bool with_box) {
 // A frame source over one fixed pair in memory; can drop the next pair on request.
 class PairSource final : public camera::FrameSource {
  public:
-  // Grey pair; with `bgr`, each grey value v becomes (v, v, v) so that its luma is v again.
-  PairSource(std::vector<std::uint8_t> left, std::vector<std::uint8_t> right, bool bgr = false)
+  // Grey pair; with `bgr`, each grey value v becomes (v, v, v) so that its luma is v again; with
+  // `tint` too, (B, G, R) = (v / 4, v, v / 2): three different channels whose luma still grows
+  // with v, so both eyes still match.
+  PairSource(std::vector<std::uint8_t> left, std::vector<std::uint8_t> right, bool bgr = false,
+             bool tint = false)
       : left_(std::move(left)), right_(std::move(right)) {
     if (!bgr)
       return;
     format_.format = camera::PixelFormat::kBgr8;
     for (auto* image : {&left_, &right_}) {
       std::vector<std::uint8_t> colour(image->size() * 3);
-      for (std::size_t i = 0; i < image->size(); ++i)
-        colour[3 * i] = colour[3 * i + 1] = colour[3 * i + 2] = (*image)[i];
+      for (std::size_t i = 0; i < image->size(); ++i) {
+        const std::uint8_t v = (*image)[i];
+        colour[3 * i] = tint ? static_cast<std::uint8_t>(v / 4) : v;
+        colour[3 * i + 1] = v;
+        colour[3 * i + 2] = tint ? static_cast<std::uint8_t>(v / 2) : v;
+      }
       *image = std::move(colour);
     }
   }
+  // The left image as handed out (grey, or BGR rows of 3 * kWidth bytes).
+  const std::vector<std::uint8_t>& left_image() const { return left_; }
   bool open(camera::OpenError&) override { return true; }
   camera::GrabResult grab(camera::StereoFrame& out) override {
     ++sequence_;

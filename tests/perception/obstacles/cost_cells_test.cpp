@@ -205,9 +205,17 @@ TEST(LabelledPoints, ColourPixelAndLabelGoWithEachPoint) {
   EXPECT_EQ(b.b, 201);
   EXPECT_EQ(out->points[2].label, PointLabel::kCover);
   EXPECT_EQ(out->points[2].r, 0);
+  EXPECT_EQ(out->has_colour, 1);
+  // The same bytes read as B, G, R (camera frames): red and blue swap.
+  ASSERT_EQ(fill_labelled_points(points, labels, RgbView{image, 4, 2, 16, true}, pose, 99, *out),
+            3);
+  EXPECT_EQ(out->points[0].r, 201);
+  EXPECT_EQ(out->points[0].g, 103);
+  EXPECT_EQ(out->points[0].b, 31);
   // No image: every colour black.
   ASSERT_EQ(fill_labelled_points(points, labels, RgbView{}, pose, 100, *out), 3);
   EXPECT_EQ(out->points[0].r, 0);
+  EXPECT_EQ(out->has_colour, 0);
 }
 
 TEST(LabelledPoints, DecimatedToFitTheCapacity) {

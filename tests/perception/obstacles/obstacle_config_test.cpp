@@ -19,7 +19,11 @@ TEST(ObstacleConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(config.labeler.max_ground_slope, 0.5);
   EXPECT_DOUBLE_EQ(config.labeler.short_obstacle_height_m, 0.05);
   EXPECT_DOUBLE_EQ(config.labeler.min_run_m, 0.01);
-  EXPECT_DOUBLE_EQ(config.labeler.tolerance_per_m, 0.01);
+  EXPECT_DOUBLE_EQ(config.labeler.disparity_sigma_px, 0.2);
+  EXPECT_DOUBLE_EQ(config.labeler.noise_sigmas, 2.5);
+  EXPECT_DOUBLE_EQ(config.labeler.tolerance_per_m, 0.0);
+  // The camera comes from the calibration at start-up, never from this file.
+  EXPECT_DOUBLE_EQ(config.labeler.camera.focal_px, 0.0);
   EXPECT_DOUBLE_EQ(config.labeler.cover_height_m, 1.5);
   EXPECT_DOUBLE_EQ(config.negative.cell_size_m, 0.1);
   EXPECT_DOUBLE_EQ(config.negative.max_x_m, 6.0);
@@ -53,7 +57,10 @@ TEST(ObstacleConfig, MistakesNameFileLineAndKeyAndChangeNothing) {
   const Case cases[] = {
       {"[labeler]\nslope = 0.5\n",
        "o.toml:2:1: key 'slope': unknown key (allowed: contact_x_m, contact_z_m, max_ground_slope, "
-       "min_run_m, ground_tolerance_m, tolerance_per_m, short_obstacle_height_m, cover_height_m)"},
+       "min_run_m, ground_tolerance_m, disparity_sigma_px, noise_sigmas, tolerance_per_m, "
+       "short_obstacle_height_m, cover_height_m)"},
+      {"[labeler]\ndisparity_sigma_px = 5\n",
+       "o.toml:2:22: key 'disparity_sigma_px': must be in 0..4 (got 5)"},
       {"[labeler]\nmax_ground_slope = 0\n",
        "o.toml:2:20: key 'max_ground_slope': must be in 0.01..10 (got 0)"},
       {"[labeler]\ncover_height_m = 0.2\nshort_obstacle_height_m = 0.3\n",

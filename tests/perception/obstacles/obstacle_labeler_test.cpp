@@ -294,5 +294,52 @@ TEST(ObstacleLabeler, ToleranceGrowsWithRange) {
   }
 }
 
+// With the stereo model the tolerance is ground_tolerance_m + noise_sigmas x the rise's height
+// error, from a disparity error of disparity_sigma_px through f B: a camera 1 m up looking along
+// x, sigma 0.2 px, 2.5 sigmas. A bump at 2 m with its ground reference at 1.95 m: height errors
+// |z - 1| x depth x 0.2 / (f B) of 0.9 x 2 and 1 x 1.95 times 0.2 / (f B). At f = 100 px,
+// B = 0.1 m: 0.036 and 0.039 m, tolerance 0.02 + 2.5 x 0.0531 = 0.153 m, so a 10 cm bump is
+// noise. At four times the resolution (f = 400 px): 0.02 + 2.5 x 0.0133 = 0.0532 m, so 10 and
+// 5.5 cm are obstacles and 5 cm is still ground.
+TEST(ObstacleLabeler, ToleranceFollowsTheDisparityErrorThroughFocalLengthAndBaseline) {
+  ObstacleParams p = test_params();
+  p.disparity_sigma_px = 0.2;
+  p.noise_sigmas = 2.5;
+  p.camera = CameraModel{100.0, 0.0, 0.0, 0.1};
+  p.mount = MountingPose{0.0, 0.0, 1.0, 0.0, 0.0, 0.0};
+  const auto label_of_bump = [&](double focal_px, double height_m) {
+    ObstacleParams q = p;
+    q.camera.focal_px = focal_px;
+    std::vector<VehiclePoint> points;
+    add_column(points, 0, join({flat(0.5, 2.0, 0.25), {{1.95, 0.0}, {2.0, height_m}}}));
+    ObstacleLabeler labeler(q, kWidth, kHeight);
+    labeler.label(points);
+    return labeler.labels().back();
+  };
+  EXPECT_EQ(label_of_bump(100.0, 0.10), PointLabel::kGround);
+  EXPECT_EQ(label_of_bump(100.0, 0.16), PointLabel::kObstacle);
+  EXPECT_EQ(label_of_bump(400.0, 0.10), PointLabel::kObstacle);
+  EXPECT_EQ(label_of_bump(400.0, 0.055), PointLabel::kObstacle);
+  EXPECT_EQ(label_of_bump(400.0, 0.05), PointLabel::kGround);
+  // Without a camera model (f = 0) the tolerance is the fixed 2 cm.
+  EXPECT_EQ(label_of_bump(0.0, 0.03), PointLabel::kShortObstacle);
+  // A larger disparity error raises the tolerance: 0.4 px at f = 400 is 0.02 + 2.5 x 0.0265.
+  p.disparity_sigma_px = 0.4;
+  EXPECT_EQ(label_of_bump(400.0, 0.08), PointLabel::kGround);
+  EXPECT_EQ(label_of_bump(400.0, 0.09), PointLabel::kObstacle);
+}
+
+TEST(ObstacleLabeler, StereoModelParameterChecks) {
+  ObstacleParams p = test_params();
+  p.disparity_sigma_px = -0.1;
+  EXPECT_STREQ(check_obstacle_params(p), "disparity_sigma_px must not be negative");
+  p = test_params();
+  p.noise_sigmas = -1.0;
+  EXPECT_STREQ(check_obstacle_params(p), "noise_sigmas must not be negative");
+  p = test_params();
+  p.camera.baseline_m = -0.1;
+  EXPECT_STREQ(check_obstacle_params(p), "camera focal_px and baseline_m must not be negative");
+}
+
 }  // namespace
 }  // namespace traverse::perception

@@ -5,6 +5,7 @@
 // of its pixel. The default thresholds of config/obstacles.toml are the ones under test.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -81,6 +82,11 @@ struct SceneResult {
   ClassCount tall_grass;   // above 0.3 m: its front, not the ground under it
   ClassCount rock[3];      // points above 0.1 m of each rock
   ClassCount trunk;        // trunk points above 0.1 m
+  // The matcher's disparity error on short-grass pixels against the renderer's depth (pixels):
+  // median absolute error, robust sigma (1.4826 x median absolute deviation), share beyond 1 px.
+  double disparity_median_abs_px = 0.0;
+  double disparity_sigma_px = 0.0;
+  double disparity_outliers = 0.0;
 };
 
 class SimScene {
@@ -101,8 +107,15 @@ class SimScene {
   static MountingPose mount() { return MountingPose{0.35, 0.0, 1.0, 0.0, kPitch, 0.0}; }
 
   // Labels the frame's points with `params` and counts them per true class.
-  SceneResult label(Source source, const ObstacleParams& params, bool print,
+  // The camera model goes into the labeler's params here, as the SP1 node does at start-up.
+  SceneResult label(Source source, const ObstacleParams& shipped, bool print,
                     const char* name) const {
+    ObstacleParams params = shipped;
+    params.camera = camera();
+    params.mount = mount();
+    if (source == Source::kTrueDepth)
+      params.disparity_sigma_px = 0.0;  // exact depth: no disparity error to allow for
+    SceneResult r;
     const int w = rig_->width(), h = rig_->height();
     Reprojector reprojector(camera(), mount(), w, h, 20.0);
     std::vector<VehiclePoint> points;
@@ -141,10 +154,37 @@ class SimScene {
                     DisparityView{disparity.data(), w, h, w});
       const int n = reprojector.reproject(DisparityView{disparity.data(), w, h, w});
       points.assign(reprojector.points().begin(), reprojector.points().begin() + n);
+      std::vector<double> errors;
+      for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) {
+          const std::int16_t d = disparity[static_cast<std::size_t>(v) * w + u];
+          const double depth = truth.depth_at(u, v, w);
+          if (d <= 0 || depth <= 0.0 || truth.label_at(u, v, w) != sim::PixelLabel::kShortGrass)
+            continue;
+          errors.push_back(static_cast<double>(d) / kDisparityScale -
+                           rig_->focal_px() * 0.12 / depth);
+        }
+      if (!errors.empty()) {
+        const auto median = [](std::vector<double> x) {
+          std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2),
+                           x.end());
+          return x[x.size() / 2];
+        };
+        const double m = median(errors);
+        std::vector<double> dev, abs_err;
+        int outliers = 0;
+        for (double e : errors) {
+          dev.push_back(std::abs(e - m));
+          abs_err.push_back(std::abs(e));
+          outliers += std::abs(e) > 1.0;
+        }
+        r.disparity_median_abs_px = median(abs_err);
+        r.disparity_sigma_px = 1.4826 * median(dev);
+        r.disparity_outliers = static_cast<double>(outliers) / static_cast<double>(errors.size());
+      }
     }
     ObstacleLabeler labeler(params, w, h);
     labeler.label(points);
-    SceneResult r;
     for (std::size_t i = 0; i < points.size(); ++i) {
       const VehiclePoint& p = points[i];
       const sim::PixelLabel truth_label = truth.label_at(p.u, p.v, w);
@@ -175,6 +215,12 @@ class SimScene {
       c->obstacle += l == PointLabel::kObstacle;
       c->ground += l == PointLabel::kGround || l == PointLabel::kShortObstacle;
     }
+    if (print && source == Source::kMatcher)
+      std::printf(
+          "%s %dx%d disparity error on ground: median |e| %.3f px, sigma %.3f px, %.1f %% "
+          "beyond 1 px\n",
+          name, w, h, r.disparity_median_abs_px, r.disparity_sigma_px,
+          100.0 * r.disparity_outliers);
     if (print) {
       std::printf(
           "%s %dx%d %s: ground %d pts %.1f %% ground %.2f %% obstacle (near %.2f %%); rocks 4/7/10 "
@@ -232,9 +278,9 @@ void expect_objects(const SceneResult& r, double rock_min, double trunk_min) {
   EXPECT_GE(r.trunk.obstacle_share(), trunk_min);
 }
 
-// Measured (true depth, 512 / 256 / 128): ground and slope 100 % ground at all three; rocks at
-// 4/7/10 m 99/99/94, 100/98/85, 99/90/86 % obstacle; trunk 97, 97, 95 %; tall grass 94, 96,
-// 93 % obstacle.
+// Measured (true depth, no disparity error allowed for; 512 / 256 / 128): ground and slope 100 %
+// ground at all three; rocks at 4/7/10 m 100/100/100, 100/99/99, 99/100/100 % obstacle; trunk
+// 98 % at all three; tall grass 94, 96, 93 % obstacle.
 TEST(ObstacleSim, TrueDepthEveryResolution) {
   const ObstacleParams params = shipped_params();
   for (int w : {512, 256, 128}) {
@@ -242,38 +288,42 @@ TEST(ObstacleSim, TrueDepthEveryResolution) {
     const Scenes s = run_scenes(w, Source::kTrueDepth, params);
     EXPECT_GE(s.objects.ground.ground_share(), 0.995);
     EXPECT_GE(s.slope.ground.ground_share(), 0.999);
-    expect_objects(s.objects, 0.75, 0.85);
+    expect_objects(s.objects, 0.9, 0.9);
     EXPECT_GE(s.grass.tall_grass.obstacle_share(), 0.85);
   }
 }
 
-// Measured (matcher, 512 x 384): ground 97.1 %, slope 97.4 % ground; rocks 99/81/88 %; trunk
-// 99 %; tall grass 90 %.
+// Measured (matcher, 512 x 384): ground 97.6 %, slope 97.0 % ground; rocks 98/80/85 %; trunk
+// 98 %; tall grass 91 %.
 TEST(ObstacleSim, Matcher512) {
   const Scenes s = run_scenes(512, Source::kMatcher, shipped_params());
-  EXPECT_GE(s.objects.ground.ground_share(), 0.94);
-  EXPECT_GE(s.slope.ground.ground_share(), 0.94);
-  expect_objects(s.objects, 0.7, 0.85);
+  EXPECT_GE(s.objects.ground.ground_share(), 0.95);
+  EXPECT_GE(s.slope.ground.ground_share(), 0.95);
+  expect_objects(s.objects, 0.7, 0.9);
   EXPECT_GE(s.grass.tall_grass.obstacle_share(), 0.8);
 }
 
-// Measured (matcher, 256 x 192): ground 90.9 %, slope 89.8 %; rocks 96/77/95 %; trunk 96 %; tall
-// grass 96 %.
+// Measured (matcher, 256 x 192): ground 96.2 %, slope 96.3 %; rocks 94/63/62 %; trunk 93 %; tall
+// grass 96 %. The 7 and 10 m rocks lose their lowest 0.2 to 0.3 m to the tolerance (2.5 sigma of
+// the rise is about 0.27 m at 10 m here).
 TEST(ObstacleSim, Matcher256) {
   const Scenes s = run_scenes(256, Source::kMatcher, shipped_params());
-  EXPECT_GE(s.objects.ground.ground_share(), 0.86);
-  EXPECT_GE(s.slope.ground.ground_share(), 0.85);
-  expect_objects(s.objects, 0.65, 0.85);
+  EXPECT_GE(s.objects.ground.ground_share(), 0.95);
+  EXPECT_GE(s.slope.ground.ground_share(), 0.95);
+  expect_objects(s.objects, 0.55, 0.85);
   EXPECT_GE(s.grass.tall_grass.obstacle_share(), 0.85);
 }
 
-// 128 x 96 through the matcher: the near rock and tall grass are found, but ground noise is large
-// (measured: ground 78 %, rocks 100/62/43 %, trunk 83 %, tall grass 91 %); the bounds only keep
-// it from getting worse (docs/obstacles.md).
+// 128 x 96 through the matcher (measured: ground 92.7 %, slope 94.6 %, rocks 80/8/4 %, trunk
+// 79 %, tall grass 85 %): at 7 and 10 m the disparity is 1.6 and 1.1 px, and a 0.5 m rock is
+// within 2.5 sigma of the ground's height noise; the near rock, the trunk and tall grass are found
+// (docs/obstacles.md).
 TEST(ObstacleSim, Matcher128) {
   const Scenes s = run_scenes(128, Source::kMatcher, shipped_params());
-  EXPECT_GE(s.objects.ground.ground_share(), 0.72);
-  EXPECT_GE(s.objects.rock[0].obstacle_share(), 0.9);
+  EXPECT_GE(s.objects.ground.ground_share(), 0.9);
+  EXPECT_GE(s.slope.ground.ground_share(), 0.9);
+  EXPECT_GE(s.objects.rock[0].obstacle_share(), 0.7);
+  EXPECT_GE(s.objects.trunk.obstacle_share(), 0.7);
   EXPECT_GE(s.grass.tall_grass.obstacle_share(), 0.8);
 }
 
@@ -282,12 +332,84 @@ TEST(ObstacleSim, Matcher128) {
 TEST(ObstacleSim, OldDefaultsMissTheNearRock) {
   ObstacleParams old = shipped_params();
   old.min_run_m = 0.05;
+  old.noise_sigmas = 0.0;  // a fixed 2 cm tolerance
   old.tolerance_per_m = 0.0;
   auto world = flat_world();
   add_objects(*world);
   const SceneResult r =
       SimScene(std::move(world), 512, 384).label(Source::kTrueDepth, old, true, "old defaults");
   EXPECT_LT(r.rock[0].obstacle_share(), 0.1);
+}
+
+// The tolerance before the stereo noise model: 2 cm + 1 cm per metre of range, whatever the
+// camera.
+ObstacleParams range_model_params() {
+  ObstacleParams p = shipped_params();
+  p.noise_sigmas = 0.0;
+  p.tolerance_per_m = 0.01;
+  return p;
+}
+
+// Ground false obstacles and obstacle detection, before (range term) and after (disparity-pixel
+// error through f B) at the three sim resolutions, through the matcher.
+struct Rates {
+  double ground_false = 0.0;  // short-grass points labelled OBSTACLE, flat ground scene
+  double slope_false = 0.0;   // the same on the 0.15 slope
+  double rocks = 0.0;         // rock points (all three rocks) labelled OBSTACLE
+  double trunk = 0.0;
+};
+
+Rates rates_of(const Scenes& s) {
+  Rates r;
+  r.ground_false = s.objects.ground.obstacle_share();
+  r.slope_false = s.slope.ground.obstacle_share();
+  int rock_points = 0, rock_obstacle = 0;
+  for (const ClassCount& c : s.objects.rock) {
+    rock_points += c.points;
+    rock_obstacle += c.obstacle;
+  }
+  r.rocks = rock_points ? static_cast<double>(rock_obstacle) / rock_points : 0.0;
+  r.trunk = s.objects.trunk.obstacle_share();
+  return r;
+}
+
+// Measured (before -> after): ground false obstacles 21.6 -> 7.1 %, 9.1 -> 3.8 %, 2.9 -> 2.4 %
+// (128 / 256 / 512); slope 22.0 -> 5.4, 10.2 -> 3.7, 2.6 -> 3.0 %; rocks detected 86.5 -> 57.5,
+// 92.3 -> 84.9, 94.5 -> 93.3 %; trunk 82.8 -> 78.7, 95.9 -> 92.9, 98.5 -> 98.0 % (the table in
+// docs/obstacles.md). The sigma printed with each scene is the matcher's measured disparity error
+// on the ground, 0.16 to 0.22 px at every resolution: the noise is a fraction of a pixel, so the
+// tolerance follows f B.
+TEST(ObstacleSim, StereoNoiseModelAgainstTheRangeTerm) {
+  struct Bound {
+    int width;
+    double before_false_above;  // the range term fails the bound ...
+    double after_false_below;   // ... the noise model meets it
+    double rocks_min;
+    double trunk_min;
+  };
+  for (const Bound& b : {Bound{128, 0.15, 0.10, 0.5, 0.7}, Bound{256, 0.05, 0.05, 0.8, 0.9},
+                         Bound{512, 0.0, 0.03, 0.9, 0.95}}) {
+    const int w = b.width;
+    SCOPED_TRACE(w);
+    const Rates before = rates_of(run_scenes(w, Source::kMatcher, range_model_params()));
+    const Scenes shipped = run_scenes(w, Source::kMatcher, shipped_params());
+    const Rates after = rates_of(shipped);
+    std::printf(
+        "noise model %dx%d: ground false obstacle %.2f %% -> %.2f %%, slope %.2f %% -> %.2f %%; "
+        "rocks detected %.1f %% -> %.1f %%, trunk %.1f %% -> %.1f %%\n",
+        w, w * 3 / 4, 100.0 * before.ground_false, 100.0 * after.ground_false,
+        100.0 * before.slope_false, 100.0 * after.slope_false, 100.0 * before.rocks,
+        100.0 * after.rocks, 100.0 * before.trunk, 100.0 * after.trunk);
+    EXPECT_GT(before.ground_false, b.before_false_above);
+    EXPECT_GT(before.slope_false, b.before_false_above);
+    EXPECT_LT(after.ground_false, b.after_false_below);
+    EXPECT_LT(after.slope_false, b.after_false_below);
+    EXPECT_GE(after.rocks, b.rocks_min);
+    EXPECT_GE(after.trunk, b.trunk_min);
+    // Its tolerance disparity_sigma_px covers the matcher's measured noise.
+    EXPECT_GT(shipped.objects.disparity_sigma_px, 0.1);
+    EXPECT_LE(shipped.objects.disparity_sigma_px, shipped_params().disparity_sigma_px * 1.2);
+  }
 }
 
 }  // namespace

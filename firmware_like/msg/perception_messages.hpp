@@ -1,0 +1,57 @@
+// Messages of sensory processing (DESIGN.md sections 1 and 4; paper sections 3.1.1 and 3.2): the
+// labelled 3D points SP1 sends up to SP2, "labeled pixels with associated (x, y, z) positions",
+// each with the colour of its pixel in the reference image and the pose they were taken at.
+// Board-safe: no OpenCV, no perception headers (msg depends on nothing of ours).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace traverse::msg {
+
+// The obstacle labeler's pixel classes (paper section 3.1.1); perception::PointLabel is this type.
+enum class PointLabel : std::uint8_t {
+  kInvalid = 0,
+  kGround = 1,
+  kObstacle = 2,
+  kShortObstacle = 3,  // steep but under 5 cm: pebbles the vehicle drives over
+  kCover = 4,          // over 1.5 m above the ground: canopy the vehicle passes under
+};
+
+struct LabelledPoint {
+  float x_m = 0.0f;  // vehicle frame (x forward, y left, z up) at the batch's pose
+  float y_m = 0.0f;
+  float z_m = 0.0f;
+  std::uint16_t u = 0;  // reference-image (rectified left) pixel
+  std::uint16_t v = 0;
+  std::uint8_t r = 0;
+  std::uint8_t g = 0;
+  std::uint8_t b = 0;
+  PointLabel label = PointLabel::kInvalid;
+};
+static_assert(sizeof(LabelledPoint) == 20);
+
+// 16384 points (320 KiB) hold every labelled point of a 128 x 96 frame and of most 256 x 192
+// frames; larger frames are decimated evenly (stride). Too large for one UDP datagram (like
+// MapLayers): the channel lives in process memory or shared memory.
+constexpr std::size_t kLabelledPointCapacity = 16384;
+
+// One eye's labelled points of one frame (SP1 to SP2).
+struct LabelledPoints {
+  static constexpr std::uint16_t kTypeId = 150;
+  static constexpr const char* kTypeName = "LabelledPoints";
+  std::int64_t stamp_ns = 0;
+  double pose_x_m = 0.0;  // the LocalPose the points were placed with (local frame)
+  double pose_y_m = 0.0;
+  double pose_yaw_rad = 0.0;
+  std::uint64_t sequence = 0;  // the camera pair's sequence number
+  std::uint32_t count = 0;
+  std::uint32_t skipped = 0;    // labelled points left out by the decimation
+  std::uint32_t stride = 1;     // every stride-th labelled point is kept
+  std::uint8_t has_colour = 0;  // 0: r, g, b are 0 (grey camera, or colour not registered)
+  std::uint8_t reserved[3] = {};
+  LabelledPoint points[kLabelledPointCapacity] = {};
+};
+static_assert(sizeof(LabelledPoints) == 56 + 20 * kLabelledPointCapacity);
+
+}  // namespace traverse::msg
