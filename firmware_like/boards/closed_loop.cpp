@@ -66,12 +66,18 @@ void write_pictures(const ClosedLoopOptions& options, const ControllerBoard& boa
   const std::string prefix = options.picture_dir + "/run" + std::to_string(result.run) + "_";
   // The trace as CSV, for plots and for checking the pose estimate against the truth.
   if (std::FILE* csv = std::fopen((prefix + "trace.csv").c_str(), "w"); csv != nullptr) {
-    std::fprintf(csv, "t_s,true_x,true_y,local_x,local_y,easting,northing,speed_mps,behaviour\n");
+    std::fprintf(
+        csv,
+        "t_s,true_x,true_y,local_x,local_y,easting,northing,speed_mps,behaviour,"
+        "arc_speed_mps,speed_factor,arc_mean_cost,arc_clearance_m,goal_point_m,goal_point_rad\n");
     for (const TraceSample& s : result.trace)
-      std::fprintf(csv, "%.1f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s\n", s.t_s, s.true_x, s.true_y,
-                   s.local_x, s.local_y, s.easting, s.northing, s.speed_mps,
-                   planning::behaviours::to_string(
-                       static_cast<planning::behaviours::Behaviour>(s.behaviour)));
+      std::fprintf(
+          csv, "%.1f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s,%.3f,%.3f,%.1f,%.2f,%.2f,%.3f\n", s.t_s,
+          s.true_x, s.true_y, s.local_x, s.local_y, s.easting, s.northing, s.speed_mps,
+          planning::behaviours::to_string(
+              static_cast<planning::behaviours::Behaviour>(s.behaviour)),
+          s.arc_speed_mps, s.speed_factor, s.arc_mean_cost, s.arc_clearance_m, s.goal_point_m,
+          s.goal_point_rad);
     std::fclose(csv);
   }
   std::vector<std::array<double, 2>> local, global, truth, plan_local, plan_global;
@@ -210,6 +216,12 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
       s.northing = gp.valid ? gp.northing_m : 0.0;
       s.speed_mps = static_cast<float>(truth.speed_mps);
       s.behaviour = snap.behaviour;
+      s.arc_speed_mps = snap.arc_speed_mps;
+      s.speed_factor = snap.speed_factor;
+      s.arc_mean_cost = snap.arc_mean_cost;
+      s.arc_clearance_m = snap.arc_clearance_m;
+      s.goal_point_m = snap.goal_point_m;
+      s.goal_point_rad = snap.goal_point_rad;
       if (result.trace.size() < result.trace.capacity())
         result.trace.push_back(s);
       const bool running = snap.mission_state == static_cast<std::uint8_t>(MissionState::kRunning);

@@ -43,6 +43,12 @@ struct TraceSample {
   double easting = 0.0, northing = 0.0;  // the controller's global pose (UTM)
   float speed_mps = 0.0f;
   std::uint8_t behaviour = 0;
+  float arc_speed_mps = 0.0f;  // the follower's last choice (ControllerSnapshot)
+  float speed_factor = 1.0f;
+  float arc_mean_cost = 0.0f;
+  float arc_clearance_m = 0.0f;
+  float goal_point_m = 0.0f;
+  float goal_point_rad = 0.0f;
 };
 
 struct RunResult {

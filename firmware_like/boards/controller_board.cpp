@@ -1,5 +1,6 @@
 #include "firmware_like/boards/controller_board.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -245,6 +246,13 @@ bool ControllerBoard::bind_nodes(std::string& error) {
                                      !store_.writer(name + ".negative", negative, e)))
       return false;
     sp1_[eye]->bind(pose, stereo, negative);
+    // Labelled points for SP2 (no SP2 node reads them yet): bound when the placement has them.
+    if (store_.spec(name + ".points") != nullptr) {
+      rcs::ChannelWriter<msg::LabelledPoints> points;
+      if (!store_.writer(name + ".points", points, e))
+        return false;
+      sp1_[eye]->bind_points(points);
+    }
     if (colour_stages_[eye]) {
       if (!store_.writer(name + ".colour", colour, e))
         return false;
@@ -374,6 +382,18 @@ ControllerSnapshot ControllerBoard::snapshot() const {
   s.follower = follower_->stop_reason() == planning::nodes::StopReason::kNone
                    ? "driving"
                    : planning::nodes::to_string(follower_->stop_reason());
+  const planning::follower::FollowerResult& arc = follower_->last_follower();
+  s.arc_speed_mps = static_cast<float>(arc.speed_mps);
+  s.speed_factor = static_cast<float>(arc.speed_factor);
+  s.arc_mean_cost = static_cast<float>(arc.score.mean_cost);
+  s.arc_clearance_m = static_cast<float>(arc.score.clearance_m);
+  if (const planning::follower::GoalPoint& goal = follower_->last_goal(); goal.valid) {
+    const msg::LocalPose& pose = pose_->last_local();
+    const double dx = goal.point.x - pose.x_m, dy = goal.point.y - pose.y_m;
+    s.goal_point_m = static_cast<float>(std::hypot(dx, dy));
+    s.goal_point_rad =
+        static_cast<float>(std::remainder(std::atan2(dy, dx) - pose.yaw_rad, 2.0 * M_PI));
+  }
   const rcs::Periodic* nodes[] = {comms_.get(),    pose_.get(),  spc_.get(),     wm1_.get(),
                                   follower_.get(), wm2_.get(),   planner_.get(), supervisor_.get(),
                                   sp1_[0].get(),   sp1_[1].get()};

@@ -95,6 +95,13 @@ struct ControllerSnapshot {
   std::uint64_t sp1_frames = 0;
   const char* plan = "";      // the planner's last outcome
   const char* follower = "";  // why the follower stops, or "driving"
+  // The follower's last choice: why the vehicle drives as fast as it does.
+  float arc_speed_mps = 0.0f;    // commanded, after the speed factor
+  float speed_factor = 1.0f;     // from the chosen arc's mean footprint cost
+  float arc_mean_cost = 0.0f;    // over the footprint, unknown priced
+  float arc_clearance_m = 0.0f;  // smallest side gap to an obstacle (capped)
+  float goal_point_m = 0.0f;     // the follower's goal point: distance from the vehicle...
+  float goal_point_rad = 0.0f;   // ...and bearing off its heading (0 when it has none)
 };
 
 class ControllerBoard {

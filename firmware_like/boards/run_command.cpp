@@ -35,14 +35,14 @@ bool wipe(const std::string& dir, std::string& error) {
   return true;
 }
 
-// N runs of one controller (learning or baseline) on one course.
+// `runs` runs of one controller (learning or baseline) on one course.
 bool run_series(const RunCommandOptions& options, const std::string& course, bool baseline,
-                const std::string& course_dir, int width, int height,
+                int runs, const std::string& course_dir, int width, int height,
                 std::vector<RunResult>& results, std::ostream& out, std::string& error) {
   const std::string state_dir = course_dir + (baseline ? "/baseline_state" : "/state");
   if ((options.fresh || baseline) && !wipe(state_dir, error))
     return false;
-  for (int run = 1; run <= options.runs; ++run) {
+  for (int run = 1; run <= runs; ++run) {
     // The baseline remembers nothing between runs.
     if (baseline && run > 1 && !wipe(state_dir, error))
       return false;
@@ -128,9 +128,11 @@ int run_run_command(const RunCommandOptions& options, std::ostream& out, std::os
     report.description = description.description;
     report.seed = options.seed;
     report.baseline = options.baseline && !options.suite;
-    if (!run_series(options, course, report.baseline, course_dir, width, height, report.runs, out,
-                    error) ||
-        (options.suite && !run_series(options, course, true, course_dir, width, height,
+    // In the suite the baseline runs once per course: it remembers nothing and the seed is
+    // fixed, so its runs repeat exactly (same time, same track) and more would only cost time.
+    if (!run_series(options, course, report.baseline, options.runs, course_dir, width, height,
+                    report.runs, out, error) ||
+        (options.suite && !run_series(options, course, true, 1, course_dir, width, height,
                                       report.baseline_runs, out, error))) {
       err << "error: " << error << "\n";
       return 1;

@@ -162,7 +162,8 @@ std::string summary_markdown(const std::vector<CourseReport>& reports) {
   if (courses_compared > 0 && base_total > 0.0)
     out += format(
         "\nOver the suite the learning controller's mean time is %.2fx the baseline's "
-        "(%d courses; LAGR's goal 0.5x, ours at most 0.7x).\n",
+        "(%d courses; LAGR's goal 0.5x, ours at most 0.7x). The baseline ran once per course: "
+        "it remembers nothing and the seed is fixed, so its runs repeat exactly.\n",
         ours_total / base_total, courses_compared);
   return out;
 }

@@ -84,4 +84,10 @@ Nanos steady_now() {
   return read_monotonic();
 }
 
+Nanos thread_cpu_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<Nanos>(ts.tv_sec) * kNanosPerSecond + ts.tv_nsec;
+}
+
 }  // namespace traverse::rcs

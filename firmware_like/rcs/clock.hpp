@@ -46,6 +46,10 @@ class VirtualClock final : public Clock {
 // only reader of the system clock.
 Nanos steady_now();
 
+// CPU nanoseconds the calling thread has used (CLOCK_THREAD_CPUTIME_ID). Lockstep measures compute
+// time with it: on a shared host, time the thread spent preempted is not the controller's compute.
+Nanos thread_cpu_now();
+
 // Nanos <-> timespec. With a 32-bit time_t (armhf) seconds beyond 2^31-1 (about 68 years) do not
 // fit: to_timespec then clamps to the largest (or smallest) representable time and reports it.
 // Monotonic time counts from boot, so a clamped sleep deadline is "forever", which is what the

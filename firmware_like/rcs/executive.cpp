@@ -141,15 +141,17 @@ void Executive::run_group_cycle(Group& group, std::uint64_t k, Nanos lateness, b
 
   // A member misses its deadline when it finishes more than a period after the release. In real
   // time that is read on the executive's clock; in lockstep the virtual clock stands still during
-  // a cycle, so the measured (monotonic) compute time since the cycle began counts instead.
-  const Nanos cycle_start = steady_now();
+  // a cycle, so the thread's measured CPU time since the cycle began counts instead (time spent
+  // preempted by other processes on a shared host is not compute time).
+  const auto measure = real_time ? steady_now : thread_cpu_now;
+  const Nanos cycle_start = measure();
   Nanos t = cycle_start;
   Nanos finish = lateness;  // since release
   for (std::size_t i = 0; i < group.member_count; ++i) {
     Periodic& member = *group.members[i];
     const Nanos before = t;
     member.run_cycle(context);
-    t = steady_now();
+    t = measure();
     finish = real_time ? clock_->now() - release : t - cycle_start;
     member.stats().record(t - before, finish > period);
   }

@@ -34,6 +34,7 @@ CostTable::CostTable(const CostTableConfig& config)
   }
   // Cost 0 is the cheapest entry; only the ahead cone can go below it.
   min_factor_ = table_[0] * std::min(1.0f, ahead_scale_);
+  escape_factor_ = static_cast<float>(1.0 + mapping::kCostMaxTraversable / config.cost_scale);
 }
 
 BuildStatus CostTable::build(const mapping::CostGridView& grid, std::span<float> out) const {

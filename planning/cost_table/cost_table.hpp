@@ -47,6 +47,10 @@ class CostTable {
   float multiplier(mapping::Cost c) const { return table_[c]; }
   // No passable cell of a built grid has a smaller multiplier: GridAStar's heuristic scale.
   float min_factor() const { return min_factor_; }
+  // The dearest traversable step (cost 250 as if nothing were blocked): what the planner charges
+  // for leaving the vehicle's own cell when that cell is blocked (a bumper hit marks it lethal,
+  // and with blocked_cost below 251 cost 250 itself is blocked, so multiplier(250) cannot serve).
+  float escape_factor() const { return escape_factor_; }
 
   // Fills `out` (row-major, grid.cols x grid.rows) with multipliers, without a bias.
   BuildStatus build(const mapping::CostGridView& grid, std::span<float> out) const;
@@ -58,6 +62,7 @@ class CostTable {
  private:
   std::array<float, 256> table_{};
   float min_factor_ = 1.0f;
+  float escape_factor_ = 1.0f;
   int radius_ = 0;
   float ahead_scale_ = 1.0f;
   float behind_scale_ = 1.0f;

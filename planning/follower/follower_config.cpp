@@ -14,7 +14,7 @@ constexpr std::string_view kScoringKeys[] = {
     "progress_weight",    "clearance_weight", "cost_weight",    "turn_weight", "speed_weight",
     "clearance_radius_m", "clearance_cost",   "reject_unknown", "unknown_cost"};
 constexpr std::string_view kSpeedKeys[] = {"slow_cost_start", "slow_cost_full", "min_speed_factor"};
-constexpr std::string_view kGoalKeys[] = {"lookahead_m", "turn_threshold_rad"};
+constexpr std::string_view kGoalKeys[] = {"lookahead_m", "turn_threshold_rad", "min_distance_m"};
 
 bool read_set(const rcs::ConfigTable& t, TrajectorySetConfig& c, rcs::ConfigError& error) {
   TrajectorySetConfig s = c;
@@ -101,7 +101,8 @@ bool read_config(const rcs::ConfigTable& root, FollowerConfig& out, rcs::ConfigE
   if (root.has("goal") &&
       (!root.required_table("goal", t, error) || !t.check_keys(kGoalKeys, error) ||
        !t.optional_number("lookahead_m", 0.5, 40.0, c.goal.lookahead_m, error) ||
-       !t.optional_number("turn_threshold_rad", 0.05, 3.2, c.goal.turn_threshold_rad, error))) {
+       !t.optional_number("turn_threshold_rad", 0.05, 3.2, c.goal.turn_threshold_rad, error) ||
+       !t.optional_number("min_distance_m", 0.0, 20.0, c.goal.min_distance_m, error))) {
     return false;
   }
   out = c;

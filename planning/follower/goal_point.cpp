@@ -27,12 +27,13 @@ GoalPoint select_goal(std::span<const mapping::Point2d> waypoints, mapping::Poin
   for (std::size_t i = start + 1; i < waypoints.size(); ++i) {
     const mapping::Point2d a = waypoints[i - 1];
     const mapping::Point2d b = waypoints[i];
-    if (std::hypot(b.x - vehicle.x, b.y - vehicle.y) > config.lookahead_m)
+    const double distance = std::hypot(b.x - vehicle.x, b.y - vehicle.y);
+    if (distance > config.lookahead_m)
       break;
     if (a.x == b.x && a.y == b.y)
       continue;
     const double heading = std::atan2(b.y - a.y, b.x - a.x);
-    if (have_heading) {
+    if (have_heading && distance >= config.min_distance_m) {
       accumulated += std::remainder(heading - previous_heading, 2.0 * M_PI);
       if (std::abs(accumulated) > config.turn_threshold_rad) {
         goal.turning_point = true;  // the turn happens at a, the start of this leg

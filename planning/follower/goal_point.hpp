@@ -13,6 +13,9 @@ namespace traverse::planning::follower {
 struct GoalConfig {
   double lookahead_m = 8.0;         // never further from the vehicle than this
   double turn_threshold_rad = 0.5;  // "major": A* turns are 0.8 or 1.6 rad (paper section 5)
+  // Turns nearer than this do not count: a goal point under the vehicle's nose sends it into
+  // sharp arcs that overshoot, and the footprint check keeps near corners safe anyway.
+  double min_distance_m = 2.5;
 };
 
 struct GoalPoint {
@@ -24,7 +27,8 @@ struct GoalPoint {
 
 // Starts from the waypoint nearest the vehicle and walks forward, adding up the heading changes
 // between successive legs; the first waypoint at which the sum exceeds the threshold is the goal.
-// Before that, the walk stops at the last waypoint within the lookahead.
+// Before that, the walk stops at the last waypoint within the lookahead. Legs ending nearer the
+// vehicle than min_distance_m only set the reference heading; their turns are not counted.
 GoalPoint select_goal(std::span<const mapping::Point2d> waypoints, mapping::Point2d vehicle,
                       const GoalConfig& config);
 

@@ -225,7 +225,7 @@ void PlannerNode::plan(rcs::Nanos now) {
   }
   // The vehicle is already in its cell: a lethal mark there (a bumper hit) must not stop the plan.
   if (!astar::is_passable(b.factors[index_of(start)]))
-    b.factors[index_of(start)] = table_.multiplier(mapping::kCostMaxTraversable);
+    b.factors[index_of(start)] = table_.escape_factor();
 
   std::size_t path_points = 0;
   search_result_ = astar::PlanResult{};

@@ -86,14 +86,14 @@ class ReleaseChecker final : public Periodic {
   std::int64_t divisor_;
 };
 
-// Spins on the monotonic clock: a member slower than its period.
+// Spins until it has used `spin` of CPU time: a member slower than its period.
 class Spinner final : public Periodic {
  public:
   explicit Spinner(Nanos spin) : spin_(spin) {}
   const char* name() const override { return "spinner"; }
   void run_cycle(const CycleContext&) override {
-    const Nanos until = steady_now() + spin_;
-    while (steady_now() < until) {
+    const Nanos until = thread_cpu_now() + spin_;
+    while (thread_cpu_now() < until) {
     }
   }
 

@@ -56,6 +56,16 @@ TEST(CostTable, CostsFromTheBlockedThresholdUpAreBlocked) {
   EXPECT_EQ(t.multiplier(mapping::kCostUnknown), 3.0f);  // unknown stays plannable
 }
 
+TEST(CostTable, EscapeFactorIsTheDearestTraversableStepEvenWhenThatIsBlocked) {
+  CostTableConfig c;
+  c.blocked_cost = 200;  // the shipped planner.toml: 250 itself is blocked
+  const CostTable t(c);
+  EXPECT_EQ(t.multiplier(mapping::kCostMaxTraversable), kBlocked);
+  EXPECT_FLOAT_EQ(t.escape_factor(), 1.0f + 250.0f / 50.0f);
+  EXPECT_FLOAT_EQ(CostTable(CostTableConfig{}).escape_factor(),
+                  CostTable(CostTableConfig{}).multiplier(mapping::kCostMaxTraversable));
+}
+
 TEST(CostTable, BuildWithoutBias) {
   const CostTable t(test_config());
   const std::array<mapping::Cost, 6> cells = {0, 25, 250, 254, 255, 100};

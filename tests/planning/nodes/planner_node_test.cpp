@@ -238,6 +238,25 @@ TEST_F(PlannerLockstep, NoPathPublishesAnEmptyListSoTheFollowerStops) {
   EXPECT_EQ(list.generation, 1u);
 }
 
+TEST_F(PlannerLockstep, ABlockedOwnCellDoesNotStopThePlan) {
+  // A bumper hit marks the vehicle's own cell lethal. With blocked_cost below 251 (as shipped)
+  // even cost 250 is blocked, so the planner must charge its own finite escape step there.
+  PlannerNodeConfig config;
+  config.cost_table.blocked_cost = 200;
+  make_node(config);
+  wall(0, kN - 1);                                          // no wall: every row open
+  grid_msg_->cells[100 * kN + 100] = mapping::kCostLethal;  // the vehicle's cell
+  grid_msg_->cells[100 * kN + 101] = 220;                   // and a blocked cell ahead of it
+  publish_grid();
+  start();
+  cycle();
+  msg::WaypointList list;
+  ASSERT_TRUE(read_list(list));
+  EXPECT_EQ(node_->last_search().status, astar::PlanStatus::kFound);
+  EXPECT_EQ(node_->last_outcome(), PlanOutcome::kPlanned);
+  EXPECT_GT(list.count, 0u);
+}
+
 TEST_F(PlannerLockstep, BlockedGoalCellIsReplacedByTheNearestPassableCell) {
   wall(0, kN - 1);
   grid_msg_->cells[100 * kN + 140] = mapping::kCostLethal;  // the goal's own cell
