@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include "firmware_like/boards/run_pictures.hpp"
 #include "firmware_like/rcs/allocation_counter.hpp"
@@ -239,13 +240,16 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
       }
       if (options.progress != nullptr && now >= next_progress) {
         next_progress += progress_every;
-        std::fprintf(options.progress,
-                     "  t %6.1f s  to goal %6.1f m  speed %4.2f m/s  %-18s bumps %u  plan %s, "
-                     "follower %s\n",
-                     static_cast<double>(now) * 1e-9, rig->distance_to_goal(), truth.speed_mps,
-                     planning::behaviours::to_string(
-                         static_cast<planning::behaviours::Behaviour>(snap.behaviour)),
-                     truth.bumper_hits, snap.plan, snap.follower);
+        const bool planned = std::strcmp(snap.search, "found") == 0;
+        std::fprintf(
+            options.progress,
+            "  t %6.1f s  to goal %6.1f m  speed %4.2f m/s  %-18s bumps %u  plan %s%s%s%s, "
+            "follower %s\n",
+            static_cast<double>(now) * 1e-9, rig->distance_to_goal(), truth.speed_mps,
+            planning::behaviours::to_string(
+                static_cast<planning::behaviours::Behaviour>(snap.behaviour)),
+            truth.bumper_hits, snap.plan, planned ? "" : " (A* ", planned ? "" : snap.search,
+            planned ? "" : ")", snap.follower);
         std::fflush(options.progress);
       }
     }

@@ -74,8 +74,8 @@ Cost fuse_cell(const MapCell& cell, const FusionParams& params) {
   const SourceEvidence& contact = cell.evidence(Source::kContact);
   if (contact.cost == kCostLethal && contact.confidence >= params.min_evidence)
     return kCostLethal;
-  float weighted = 0.0f;
-  float weights = 0.0f;
+  float weighted = 0.0f, weights = 0.0f;      // every source with evidence
+  float others = 0.0f, other_weights = 0.0f;  // those that are not raise-only
   for (int s = 0; s < kSourceCount; ++s) {
     const SourceEvidence& e = cell.sources[s];
     const float w = params.sources[s].weight;
@@ -83,10 +83,17 @@ Cost fuse_cell(const MapCell& cell, const FusionParams& params) {
       continue;
     weighted += w * static_cast<float>(e.cost);
     weights += w;
+    if (!params.sources[s].raise_only) {
+      others += w * static_cast<float>(e.cost);
+      other_weights += w;
+    }
   }
   if (weights <= 0.0f)
     return kCostUnknown;
-  const float mean = weighted / weights + 0.5f;
+  float mean = weighted / weights;
+  if (other_weights > 0.0f && others / other_weights > mean)
+    mean = others / other_weights;
+  mean += 0.5f;
   const float max = static_cast<float>(kCostMaxTraversable);
   return static_cast<Cost>(mean < max ? mean : max);
 }

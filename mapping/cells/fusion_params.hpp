@@ -14,6 +14,10 @@ struct SourceParams {
   float weight = 1.0f;         // W_s in the fused cost
   std::uint8_t vote = 40;      // confidence added by an agreeing observation
   std::uint8_t contrary = 20;  // confidence removed by a disagreeing one
+  // Appearance, not geometry: where another source has evidence this one may raise the fused
+  // cost but never lower it (a green hedge must not look like grass to the planner). Off for
+  // every source as shipped: see config/mapping.toml for what it costs on tall grass.
+  bool raise_only = false;
 };
 
 struct FusionParams {

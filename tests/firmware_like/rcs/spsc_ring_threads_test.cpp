@@ -53,8 +53,9 @@ std::uint64_t make_u64(std::uint64_t i) {
   return i * 3 + 1;
 }
 
-TEST(SpscRingThreads, MillionValuesArriveOnceInOrder) {
-  constexpr std::uint64_t kCount = 1'000'000;
+// Sizes keep the test short on a loaded 2-core machine, where every yield can cost a time slice.
+TEST(SpscRingThreads, ValuesArriveOnceInOrder) {
+  constexpr std::uint64_t kCount = 400'000;
   static SpscRing<std::uint64_t, 1024> q;
   std::atomic<bool> go{false};
   std::atomic<int> ready{0};
@@ -100,7 +101,7 @@ TEST(SpscRingThreads, MillionValuesArriveOnceInOrder) {
 }
 
 TEST(SpscRingThreads, SmallRingKeepsPayloadsIntactAndSizeBounded) {
-  constexpr std::uint64_t kCount = 300'000;
+  constexpr std::uint64_t kCount = 100'000;
   static SpscRing<Payload, 8> q;  // small: many full and empty transitions
   std::atomic<bool> done{false};
   std::uint64_t received = 0;

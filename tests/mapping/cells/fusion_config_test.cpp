@@ -24,6 +24,8 @@ TEST(FusionConfig, ShippedFileLoads) {
   EXPECT_FLOAT_EQ(p.of(Source::kStereo).weight, 1.0f);
   EXPECT_FLOAT_EQ(p.of(Source::kColour).weight, 0.5f);
   EXPECT_EQ(p.of(Source::kColour).vote, 20);
+  EXPECT_FALSE(p.of(Source::kColour).raise_only);
+  EXPECT_FALSE(p.of(Source::kStereo).raise_only);
   EXPECT_EQ(p.of(Source::kTerrainLearning).contrary, 15);
   EXPECT_FLOAT_EQ(p.of(Source::kContact).weight, 3.0f);
   EXPECT_EQ(p.of(Source::kContact).vote, 100);
@@ -65,8 +67,9 @@ TEST(FusionConfig, UnknownSource) {
 }
 
 TEST(FusionConfig, UnknownSourceKey) {
-  expect_error("[sources.stereo]\nweigth = 1\n",
-               "m.toml:2:1: key 'weigth': unknown key (allowed: weight, vote, contrary)");
+  expect_error(
+      "[sources.stereo]\nweigth = 1\n",
+      "m.toml:2:1: key 'weigth': unknown key (allowed: weight, vote, contrary, raise_only)");
 }
 
 TEST(FusionConfig, NegativeWeight) {

@@ -93,16 +93,18 @@ TEST(Fuse, NoEvidenceIsUnknown) {
 }
 
 TEST(Fuse, HandComputedWeightMixes) {
-  // Weights: stereo 1, negative obstacle 1, colour 0.5, terrain learning 1, contact 3.
-  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 100}}), kParams), 100);
+  // Weights: stereo 1, negative obstacle 1, colour 0.5, terrain learning 1, contact 3; every
+  // source a plain weighted one, as shipped (RaiseOnlyAppearance covers raise_only).
+  const FusionParams& mix = kParams;
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 100}}), mix), 100);
   // (100*1 + 40*0.5) / 1.5 = 80: colour alone would be 40, renormalising keeps the scale.
-  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 100}, {Source::kColour, 40}}), kParams), 80);
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 100}, {Source::kColour, 40}}), mix), 80);
   // (200 + 100 + 0.5*50 + 0) / 3.5 = 92.86 -> 93
   EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 200},
                                  {Source::kNegativeObstacle, 100},
                                  {Source::kColour, 50},
                                  {Source::kTerrainLearning, 0}}),
-                      kParams),
+                      mix),
             93);
   // The same with contact 0 (driven over): 325 / 6.5 = 50.
   EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 200},
@@ -110,11 +112,30 @@ TEST(Fuse, HandComputedWeightMixes) {
                                  {Source::kColour, 50},
                                  {Source::kTerrainLearning, 0},
                                  {Source::kContact, 0}}),
-                      kParams),
+                      mix),
             50);
   // (101 + 0.5*100) / 1.5 = 100.67 -> 101
-  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 101}, {Source::kColour, 100}}), kParams), 101);
-  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 250}, {Source::kContact, 250}}), kParams), 250);
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 101}, {Source::kColour, 100}}), mix), 101);
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 250}, {Source::kContact, 250}}), mix), 250);
+}
+
+TEST(Fuse, RaiseOnlyAppearance) {
+  FusionParams p;
+  p.sources[index_of(Source::kColour)].raise_only = true;
+  // Colour, raise-only, cannot pull a stereo obstacle down: a green hedge that looks
+  // like grass stays a hedge. Mixed in, it would be (250 + 0.5 * 20) / 1.5 = 173, below the
+  // planner's blocked_cost of 200.
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 250}, {Source::kColour, 20}}), p), 250);
+  // It still raises: (100 + 0.5 * 250) / 1.5 = 150.
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 100}, {Source::kColour, 250}}), p), 150);
+  // Alone (beyond stereo range) it is the cost.
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kColour, 20}}), p), 20);
+  // Geometry that lowers still does: driving over it (contact 0, weight 3): (250 + 0) / 4 = 62.5,
+  // with colour 20 as well (250 + 10 + 0) / 4.5 = 57.8, and the raise-only rule keeps 62.5 -> 63.
+  EXPECT_EQ(
+      fuse_cell(cell_with({{Source::kStereo, 250}, {Source::kColour, 20}, {Source::kContact, 0}}),
+                p),
+      63);
 }
 
 TEST(Fuse, EvidenceThresholdAndZeroWeights) {

@@ -119,13 +119,13 @@ TEST_F(Wm1Lockstep, ObstacleLandsAtItsCellWithHandFusedCost) {
   const std::uint64_t g1 = received_->generation;
   EXPECT_GE(g1, 1u);
 
-  // Agreeing stereo vote (|200 - 180| <= 25): (200*40 + 180*40 + 40) / 80 = 190. Colour 100 with
-  // weight 0.5: (1 * 190 + 0.5 * 100) / 1.5 = 160.
+  // Agreeing stereo vote (|200 - 180| <= 25): (200*40 + 180*40 + 40) / 80 = 190. Colour 250 with
+  // weight 0.5: (1 * 190 + 0.5 * 250) / 1.5 = 210.
   send(stereo_, msg::CostSource::kStereo, {{5.1f, 0.1f, 180}});
-  send(colour_, msg::CostSource::kColour, {{5.1f, 0.1f, 100}});
+  send(colour_, msg::CostSource::kColour, {{5.1f, 0.1f, 250}});
   cycle();
   v = view();
-  EXPECT_EQ(v.at(125, 100), 160);
+  EXPECT_EQ(v.at(125, 100), 210);
   EXPECT_GT(received_->generation, g1);
   EXPECT_EQ(node_->counters().batches, 3u);
   EXPECT_EQ(node_->counters().cells_inserted, 3u);

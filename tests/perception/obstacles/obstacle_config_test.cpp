@@ -19,9 +19,9 @@ TEST(ObstacleConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(config.labeler.max_ground_slope, 0.5);
   EXPECT_DOUBLE_EQ(config.labeler.short_obstacle_height_m, 0.05);
   EXPECT_DOUBLE_EQ(config.labeler.min_run_m, 0.01);
-  EXPECT_DOUBLE_EQ(config.labeler.disparity_sigma_px, 0.2);
+  EXPECT_DOUBLE_EQ(config.labeler.disparity_sigma_px, 0.0);
   EXPECT_DOUBLE_EQ(config.labeler.noise_sigmas, 2.5);
-  EXPECT_DOUBLE_EQ(config.labeler.tolerance_per_m, 0.0);
+  EXPECT_DOUBLE_EQ(config.labeler.tolerance_per_m, 0.01);
   // The camera comes from the calibration at start-up, never from this file.
   EXPECT_DOUBLE_EQ(config.labeler.camera.focal_px, 0.0);
   EXPECT_DOUBLE_EQ(config.labeler.cover_height_m, 1.5);

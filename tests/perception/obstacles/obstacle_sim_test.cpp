@@ -278,9 +278,9 @@ void expect_objects(const SceneResult& r, double rock_min, double trunk_min) {
   EXPECT_GE(r.trunk.obstacle_share(), trunk_min);
 }
 
-// Measured (true depth, no disparity error allowed for; 512 / 256 / 128): ground and slope 100 %
-// ground at all three; rocks at 4/7/10 m 100/100/100, 100/99/99, 99/100/100 % obstacle; trunk
-// 98 % at all three; tall grass 94, 96, 93 % obstacle.
+// Measured (true depth, 512 / 256 / 128): ground and slope 100 % ground at all three; rocks at
+// 4/7/10 m 99/99/94, 100/98/85, 99/90/86 % obstacle; trunk 97, 97, 95 %; tall grass 94, 96,
+// 93 % obstacle.
 TEST(ObstacleSim, TrueDepthEveryResolution) {
   const ObstacleParams params = shipped_params();
   for (int w : {512, 256, 128}) {
@@ -288,42 +288,38 @@ TEST(ObstacleSim, TrueDepthEveryResolution) {
     const Scenes s = run_scenes(w, Source::kTrueDepth, params);
     EXPECT_GE(s.objects.ground.ground_share(), 0.995);
     EXPECT_GE(s.slope.ground.ground_share(), 0.999);
-    expect_objects(s.objects, 0.9, 0.9);
+    expect_objects(s.objects, 0.75, 0.85);
     EXPECT_GE(s.grass.tall_grass.obstacle_share(), 0.85);
   }
 }
 
-// Measured (matcher, 512 x 384): ground 97.6 %, slope 97.0 % ground; rocks 98/80/85 %; trunk
-// 98 %; tall grass 91 %.
+// Measured (matcher, 512 x 384): ground 97.1 %, slope 97.4 % ground; rocks 99/81/88 %; trunk
+// 99 %; tall grass 90 %.
 TEST(ObstacleSim, Matcher512) {
   const Scenes s = run_scenes(512, Source::kMatcher, shipped_params());
-  EXPECT_GE(s.objects.ground.ground_share(), 0.95);
-  EXPECT_GE(s.slope.ground.ground_share(), 0.95);
-  expect_objects(s.objects, 0.7, 0.9);
+  EXPECT_GE(s.objects.ground.ground_share(), 0.94);
+  EXPECT_GE(s.slope.ground.ground_share(), 0.94);
+  expect_objects(s.objects, 0.7, 0.85);
   EXPECT_GE(s.grass.tall_grass.obstacle_share(), 0.8);
 }
 
-// Measured (matcher, 256 x 192): ground 96.2 %, slope 96.3 %; rocks 94/63/62 %; trunk 93 %; tall
-// grass 96 %. The 7 and 10 m rocks lose their lowest 0.2 to 0.3 m to the tolerance (2.5 sigma of
-// the rise is about 0.27 m at 10 m here).
+// Measured (matcher, 256 x 192): ground 90.9 %, slope 89.8 %; rocks 96/77/95 %; trunk 96 %; tall
+// grass 96 %.
 TEST(ObstacleSim, Matcher256) {
   const Scenes s = run_scenes(256, Source::kMatcher, shipped_params());
-  EXPECT_GE(s.objects.ground.ground_share(), 0.95);
-  EXPECT_GE(s.slope.ground.ground_share(), 0.95);
-  expect_objects(s.objects, 0.55, 0.85);
+  EXPECT_GE(s.objects.ground.ground_share(), 0.86);
+  EXPECT_GE(s.slope.ground.ground_share(), 0.85);
+  expect_objects(s.objects, 0.65, 0.85);
   EXPECT_GE(s.grass.tall_grass.obstacle_share(), 0.85);
 }
 
-// 128 x 96 through the matcher (measured: ground 92.7 %, slope 94.6 %, rocks 80/8/4 %, trunk
-// 79 %, tall grass 85 %): at 7 and 10 m the disparity is 1.6 and 1.1 px, and a 0.5 m rock is
-// within 2.5 sigma of the ground's height noise; the near rock, the trunk and tall grass are found
-// (docs/obstacles.md).
+// 128 x 96 through the matcher: the near rock and tall grass are found, but ground noise is large
+// (measured: ground 78 %, rocks 100/62/43 %, trunk 83 %, tall grass 91 %); the bounds only keep
+// it from getting worse (docs/obstacles.md).
 TEST(ObstacleSim, Matcher128) {
   const Scenes s = run_scenes(128, Source::kMatcher, shipped_params());
-  EXPECT_GE(s.objects.ground.ground_share(), 0.9);
-  EXPECT_GE(s.slope.ground.ground_share(), 0.9);
-  EXPECT_GE(s.objects.rock[0].obstacle_share(), 0.7);
-  EXPECT_GE(s.objects.trunk.obstacle_share(), 0.7);
+  EXPECT_GE(s.objects.ground.ground_share(), 0.72);
+  EXPECT_GE(s.objects.rock[0].obstacle_share(), 0.9);
   EXPECT_GE(s.grass.tall_grass.obstacle_share(), 0.8);
 }
 
@@ -341,12 +337,23 @@ TEST(ObstacleSim, OldDefaultsMissTheNearRock) {
   EXPECT_LT(r.rock[0].obstacle_share(), 0.1);
 }
 
-// The tolerance before the stereo noise model: 2 cm + 1 cm per metre of range, whatever the
-// camera.
+// The shipped tolerance: 2 cm + 1 cm per metre of range, whatever the camera.
 ObstacleParams range_model_params() {
   ObstacleParams p = shipped_params();
-  p.noise_sigmas = 0.0;
+  p.disparity_sigma_px = 0.0;
   p.tolerance_per_m = 0.01;
+  return p;
+}
+
+// The stereo noise model, which config/obstacles.toml leaves off (disparity_sigma_px = 0): 2.5
+// sigma of the height error of a 0.2 px disparity error, through the camera's f B. It halves the
+// ground noise but loses thin and low obstacles, and in closed loop the vehicle then ran into the
+// fence_gap course's fence and the lime_path course's bushes (docs/obstacles.md).
+ObstacleParams noise_model_params() {
+  ObstacleParams p = shipped_params();
+  p.disparity_sigma_px = 0.2;
+  p.noise_sigmas = 2.5;
+  p.tolerance_per_m = 0.0;
   return p;
 }
 
@@ -392,8 +399,8 @@ TEST(ObstacleSim, StereoNoiseModelAgainstTheRangeTerm) {
     const int w = b.width;
     SCOPED_TRACE(w);
     const Rates before = rates_of(run_scenes(w, Source::kMatcher, range_model_params()));
-    const Scenes shipped = run_scenes(w, Source::kMatcher, shipped_params());
-    const Rates after = rates_of(shipped);
+    const Scenes model = run_scenes(w, Source::kMatcher, noise_model_params());
+    const Rates after = rates_of(model);
     std::printf(
         "noise model %dx%d: ground false obstacle %.2f %% -> %.2f %%, slope %.2f %% -> %.2f %%; "
         "rocks detected %.1f %% -> %.1f %%, trunk %.1f %% -> %.1f %%\n",
@@ -407,8 +414,8 @@ TEST(ObstacleSim, StereoNoiseModelAgainstTheRangeTerm) {
     EXPECT_GE(after.rocks, b.rocks_min);
     EXPECT_GE(after.trunk, b.trunk_min);
     // Its tolerance disparity_sigma_px covers the matcher's measured noise.
-    EXPECT_GT(shipped.objects.disparity_sigma_px, 0.1);
-    EXPECT_LE(shipped.objects.disparity_sigma_px, shipped_params().disparity_sigma_px * 1.2);
+    EXPECT_GT(model.objects.disparity_sigma_px, 0.1);
+    EXPECT_LE(model.objects.disparity_sigma_px, noise_model_params().disparity_sigma_px * 1.2);
   }
 }
 
