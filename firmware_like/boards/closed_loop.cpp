@@ -275,6 +275,7 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   result.success = state == MissionState::kSucceeded &&
                    result.final_distance_to_goal_m <= course.goal_radius_m + 3.0 * gps_sigma;
   result.time_s = board->supervisor().elapsed_s();
+  result.time_limit_s = course.time_limit_s;
   result.distance_m = truth.distance_m;
   result.mean_speed_mps = result.time_s > 0.0 ? result.distance_m / result.time_s : 0.0;
   result.bumper_hits = truth.bumper_hits;

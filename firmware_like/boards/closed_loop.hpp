@@ -54,8 +54,9 @@ struct TraceSample {
 struct RunResult {
   int run = 0;
   bool success = false;
-  std::string end_reason;  // "goal", "time limit", "stuck", "fault", "no progress"
-  double time_s = 0.0;     // mission time (the supervisor's clock)
+  std::string end_reason;     // "goal", "time limit", "stuck", "fault", "no progress"
+  double time_s = 0.0;        // mission time (the supervisor's clock)
+  double time_limit_s = 0.0;  // the course's
   double distance_m = 0.0;
   double mean_speed_mps = 0.0;
   double final_distance_to_goal_m = 0.0;

@@ -1,5 +1,6 @@
 #include "firmware_like/boards/run_report.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -72,8 +73,9 @@ double mean_time_s(const std::vector<RunResult>& runs) {
   if (runs.empty())
     return 0.0;
   double total = 0.0;
+  // A run that did not reach the goal scores the time limit: stopping early must not look fast.
   for (const RunResult& r : runs)
-    total += r.time_s;
+    total += r.success ? r.time_s : std::max(r.time_s, r.time_limit_s);
   return total / static_cast<double>(runs.size());
 }
 

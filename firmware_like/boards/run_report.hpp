@@ -27,6 +27,7 @@ std::string report_markdown(const CourseReport& report);
 std::string summary_markdown(const std::vector<CourseReport>& reports);
 std::string summary_json(const std::vector<CourseReport>& reports);
 
+// Mean mission time; a run that failed counts as the course's time limit (or its time, if longer).
 double mean_time_s(const std::vector<RunResult>& runs);
 
 bool write_text_file(const std::string& path, const std::string& text, std::string& error);

@@ -57,3 +57,9 @@ if(NOT CMAKE_CROSSCOMPILING)
   traverse_add_program_test(traverse_sim_snapshot_help TARGET traverse EXIT 0
     ARGS sim snapshot --help OUTPUT "straight line from the start.*--eye")
 endif()
+
+# The report arithmetic of `traverse run` (host only, like the runner itself).
+if(NOT CMAKE_CROSSCOMPILING)
+  traverse_add_test(run_report_test SOURCES run_report_test.cpp LIBS traverse_closed_loop
+                    TIMEOUT 60)
+endif()
