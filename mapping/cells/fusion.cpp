@@ -74,13 +74,21 @@ Cost fuse_cell(const MapCell& cell, const FusionParams& params) {
   const SourceEvidence& contact = cell.evidence(Source::kContact);
   if (contact.cost == kCostLethal && contact.confidence >= params.min_evidence)
     return kCostLethal;
-  float weighted = 0.0f, weights = 0.0f;      // every source with evidence
+  const auto counts = [&](int s) {
+    const SourceEvidence& e = cell.sources[s];
+    return e.confidence >= params.min_evidence && params.sources[s].weight > 0.0f &&
+           e.cost <= kCostMaxTraversable;
+  };
+  bool firm_evidence = false;  // a source that is not fill-only knows the cell
+  for (int s = 0; s < kSourceCount; ++s)
+    firm_evidence = firm_evidence || (counts(s) && !params.sources[s].fill_only);
+  float weighted = 0.0f, weights = 0.0f;      // every source that counts
   float others = 0.0f, other_weights = 0.0f;  // those that are not raise-only
   for (int s = 0; s < kSourceCount; ++s) {
+    if (!counts(s) || (firm_evidence && params.sources[s].fill_only))
+      continue;
     const SourceEvidence& e = cell.sources[s];
     const float w = params.sources[s].weight;
-    if (e.confidence < params.min_evidence || w <= 0.0f || e.cost > kCostMaxTraversable)
-      continue;
     weighted += w * static_cast<float>(e.cost);
     weights += w;
     if (!params.sources[s].raise_only) {

@@ -11,7 +11,8 @@ constexpr std::string_view kTopKeys[] = {"confidence", "experience", "elevation"
 constexpr std::string_view kConfidenceKeys[] = {"max", "min_evidence", "agree_band"};
 constexpr std::string_view kExperienceKeys[] = {"drive_vote"};
 constexpr std::string_view kElevationKeys[] = {"vote"};
-constexpr std::string_view kSourceKeys[] = {"weight", "vote", "contrary", "raise_only"};
+constexpr std::string_view kSourceKeys[] = {"weight", "vote", "contrary", "raise_only",
+                                            "fill_only"};
 
 // A vote larger than the confidence ceiling would be clamped silently: say so instead.
 bool vote_within_max(const rcs::ConfigTable& t, std::string_view key, std::uint8_t vote,
@@ -40,6 +41,7 @@ bool read_source(const rcs::ConfigTable& t, SourceParams& s, std::uint8_t max,
       !t.optional_integer<std::uint8_t>("vote", 1, 255, s.vote, error) ||
       !t.optional_integer<std::uint8_t>("contrary", 0, 255, s.contrary, error) ||
       !t.optional_bool("raise_only", s.raise_only, error) ||
+      !t.optional_bool("fill_only", s.fill_only, error) ||
       !vote_within_max(t, "vote", s.vote, max, error)) {
     return false;
   }

@@ -15,9 +15,12 @@ struct SourceParams {
   std::uint8_t vote = 40;      // confidence added by an agreeing observation
   std::uint8_t contrary = 20;  // confidence removed by a disagreeing one
   // Appearance, not geometry: where another source has evidence this one may raise the fused
-  // cost but never lower it (a green hedge must not look like grass to the planner). Off for
-  // every source as shipped: see config/mapping.toml for what it costs on tall grass.
+  // cost but never lower it (a green hedge must not look like grass to the planner).
   bool raise_only = false;
+  // Counts only where no source without fill_only has evidence: colour extends the map beyond
+  // stereo range (paper section 3.1.2) and leaves the cells stereo, contact and the negative-
+  // obstacle detector know to them.
+  bool fill_only = false;
 };
 
 struct FusionParams {

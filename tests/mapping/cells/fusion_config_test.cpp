@@ -25,6 +25,8 @@ TEST(FusionConfig, ShippedFileLoads) {
   EXPECT_FLOAT_EQ(p.of(Source::kColour).weight, 0.5f);
   EXPECT_EQ(p.of(Source::kColour).vote, 20);
   EXPECT_FALSE(p.of(Source::kColour).raise_only);
+  EXPECT_FALSE(p.of(Source::kColour).fill_only);
+  EXPECT_FALSE(p.of(Source::kStereo).fill_only);
   EXPECT_FALSE(p.of(Source::kStereo).raise_only);
   EXPECT_EQ(p.of(Source::kTerrainLearning).contrary, 15);
   EXPECT_FLOAT_EQ(p.of(Source::kContact).weight, 3.0f);
@@ -67,9 +69,9 @@ TEST(FusionConfig, UnknownSource) {
 }
 
 TEST(FusionConfig, UnknownSourceKey) {
-  expect_error(
-      "[sources.stereo]\nweigth = 1\n",
-      "m.toml:2:1: key 'weigth': unknown key (allowed: weight, vote, contrary, raise_only)");
+  expect_error("[sources.stereo]\nweigth = 1\n",
+               "m.toml:2:1: key 'weigth': unknown key (allowed: weight, vote, contrary, "
+               "raise_only, fill_only)");
 }
 
 TEST(FusionConfig, NegativeWeight) {

@@ -138,6 +138,19 @@ TEST(Fuse, RaiseOnlyAppearance) {
       63);
 }
 
+TEST(Fuse, FillOnlyColourCountsOnlyWhereNothingElseKnowsTheCell) {
+  FusionParams p;
+  p.sources[index_of(Source::kColour)].fill_only = true;
+  // Beyond stereo range colour is the cost.
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kColour, 20}}), p), 20);
+  // Where stereo knows the cell colour is left out, whichever way it would pull: a ditch's floor
+  // that looks like ground stays the negative obstacle it is, tall grass stays stereo's.
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kNegativeObstacle, 250}, {Source::kColour, 0}}), p), 250);
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kStereo, 150}, {Source::kColour, 250}}), p), 150);
+  // Driving over a cell (contact 0) is firm evidence too.
+  EXPECT_EQ(fuse_cell(cell_with({{Source::kContact, 0}, {Source::kColour, 200}}), p), 0);
+}
+
 TEST(Fuse, EvidenceThresholdAndZeroWeights) {
   FusionParams p;
   p.min_evidence = 60;
