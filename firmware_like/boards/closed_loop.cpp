@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstring>
 
 #include "firmware_like/boards/run_pictures.hpp"
 #include "firmware_like/rcs/allocation_counter.hpp"
@@ -240,7 +239,7 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
       }
       if (options.progress != nullptr && now >= next_progress) {
         next_progress += progress_every;
-        const bool planned = std::strcmp(snap.search, "found") == 0;
+        const bool why = snap.no_path_why[0] != '\0';
         std::fprintf(
             options.progress,
             "  t %6.1f s  to goal %6.1f m  speed %4.2f m/s  %-18s bumps %u  plan %s%s%s%s, "
@@ -248,8 +247,8 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
             static_cast<double>(now) * 1e-9, rig->distance_to_goal(), truth.speed_mps,
             planning::behaviours::to_string(
                 static_cast<planning::behaviours::Behaviour>(snap.behaviour)),
-            truth.bumper_hits, snap.plan, planned ? "" : " (A* ", planned ? "" : snap.search,
-            planned ? "" : ")", snap.follower);
+            truth.bumper_hits, snap.plan, why ? " (A* " : "", snap.no_path_why, why ? ")" : "",
+            snap.follower);
         std::fflush(options.progress);
       }
     }

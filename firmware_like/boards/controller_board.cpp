@@ -379,7 +379,8 @@ ControllerSnapshot ControllerBoard::snapshot() const {
   s.mission_elapsed_s = supervisor_->elapsed_s();
   s.behaviour = static_cast<std::uint8_t>(follower_->behaviour_status().current);
   s.plan = planning::nodes::to_string(planner_->last_outcome());
-  s.search = planning::astar::to_string(planner_->last_search().status);
+  if (planner_->last_outcome() == planning::nodes::PlanOutcome::kNoPath)
+    s.no_path_why = planning::astar::to_string(planner_->last_search().status);
   s.follower = follower_->stop_reason() == planning::nodes::StopReason::kNone
                    ? "driving"
                    : planning::nodes::to_string(follower_->stop_reason());

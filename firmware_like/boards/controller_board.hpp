@@ -93,9 +93,9 @@ struct ControllerSnapshot {
   std::uint8_t behaviour = 0;         // behaviours::Behaviour
   std::uint32_t deadline_misses = 0;  // over every node so far
   std::uint64_t sp1_frames = 0;
-  const char* plan = "";      // the planner's last outcome
-  const char* search = "";    // and its A* search's status ("start blocked", "unreachable"...)
-  const char* follower = "";  // why the follower stops, or "driving"
+  const char* plan = "";         // the planner's last outcome
+  const char* no_path_why = "";  // with "no path": A*'s status ("start blocked", "unreachable")
+  const char* follower = "";     // why the follower stops, or "driving"
   // The follower's last choice: why the vehicle drives as fast as it does.
   float arc_speed_mps = 0.0f;    // commanded, after the speed factor
   float speed_factor = 1.0f;     // from the chosen arc's mean footprint cost
