@@ -256,6 +256,10 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
       finished_at = now;
     if (finished_at >= 0 && now - finished_at >= kAfterFinish)
       break;
+    if (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) {
+      result.interrupted = true;
+      break;
+    }
     if (static_cast<double>(now) * 1e-9 > limit_s ||
         (options.max_sim_s > 0.0 && static_cast<double>(now) * 1e-9 >= options.max_sim_s))
       break;
@@ -265,7 +269,9 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   const ControllerSnapshot snap = board->snapshot();
   const sim::VehicleState& truth = rig->truth();
   const auto state = static_cast<MissionState>(snap.mission_state);
-  result.end_reason = finished_at >= 0 ? end_reason_of(state) : "no verdict";
+  result.end_reason = result.interrupted ? "interrupted"
+                      : finished_at >= 0 ? end_reason_of(state)
+                                         : "no verdict";
   // Success is the supervisor's verdict, checked against the truth: the controller judges by its
   // GPS, which the course makes err by a wandering bias plus noise, so the truth may be that much
   // further off (three sigma of the simulated error), but no more.
@@ -286,8 +292,9 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   for (std::uint16_t i = 0; i < plan.count; ++i)
     result.last_plan.push_back({plan.points[i].x_m, plan.points[i].y_m});
 
+  // A run cut short keeps what the last whole run saved: the next run starts from that.
   std::string save_error;
-  if (!board->save_learned(save_error))
+  if (!result.interrupted && !board->save_learned(save_error))
     std::fprintf(stderr, "warning: %s", save_error.c_str());
   write_pictures(options, *board, *rig, result);
   result.wall_s =

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -33,6 +34,9 @@ struct ClosedLoopOptions {
   std::FILE* progress = nullptr;  // a line every progress_every_s of simulated time; null: none
   double progress_every_s = 10.0;
   double max_sim_s = 0.0;  // > 0: stop after this much simulated time (tests)
+  // Set (by Ctrl-C / SIGTERM) to end the run at the next physics step: end_reason
+  // "interrupted", and nothing is saved for the next run. Null: never.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 // One sample of the trace, taken every 100 ms of simulated time.
@@ -54,7 +58,8 @@ struct TraceSample {
 struct RunResult {
   int run = 0;
   bool success = false;
-  std::string end_reason;     // "goal", "time limit", "stuck", "fault", "no progress"
+  std::string end_reason;     // "goal", "time limit", "stuck", "fault", "no verdict", "interrupted"
+  bool interrupted = false;   // stopped by ClosedLoopOptions::stop
   double time_s = 0.0;        // mission time (the supervisor's clock)
   double time_limit_s = 0.0;  // the course's
   double distance_m = 0.0;

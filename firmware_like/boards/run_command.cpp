@@ -63,6 +63,7 @@ bool run_series(const RunCommandOptions& options, const std::string& course, boo
     loop.learning.colour = !baseline;
     loop.learning.state_dir = state_dir;
     loop.progress = options.quiet ? nullptr : stdout;
+    loop.stop = options.stop;
     RunResult result;
     if (!run_closed_loop(loop, result, error))
       return false;
@@ -75,9 +76,16 @@ bool run_series(const RunCommandOptions& options, const std::string& course, boo
     out.flush();
     result.trace.clear();
     result.trace.shrink_to_fit();
+    const bool interrupted = result.interrupted;
     results.push_back(std::move(result));
+    if (interrupted)
+      break;
   }
   return true;
+}
+
+bool interrupted(const std::vector<RunResult>& runs) {
+  return !runs.empty() && runs.back().interrupted;
 }
 
 bool all_succeeded(const std::vector<RunResult>& runs) {
@@ -132,8 +140,9 @@ int run_run_command(const RunCommandOptions& options, std::ostream& out, std::os
     // fixed, so its runs repeat exactly (same time, same track) and more would only cost time.
     if (!run_series(options, course, report.baseline, options.runs, course_dir, width, height,
                     report.runs, out, error) ||
-        (options.suite && !run_series(options, course, true, 1, course_dir, width, height,
-                                      report.baseline_runs, out, error))) {
+        (options.suite && !interrupted(report.runs) &&
+         !run_series(options, course, true, 1, course_dir, width, height, report.baseline_runs, out,
+                     error))) {
       err << "error: " << error << "\n";
       return 1;
     }
@@ -144,7 +153,13 @@ int run_run_command(const RunCommandOptions& options, std::ostream& out, std::os
       return 1;
     }
     out << "report: " << course_dir << "/report.md (and report.json, run pictures)\n";
+    const bool stopped = interrupted(report.runs) || interrupted(report.baseline_runs);
     reports.push_back(std::move(report));
+    if (stopped) {
+      out << "interrupted: the last run was cut short and saved nothing; the runs before it are "
+             "reported\n";
+      break;
+    }
   }
   if (options.suite) {
     if (!write_text_file(options.out + "/summary.md", summary_markdown(reports), error) ||
@@ -154,6 +169,9 @@ int run_run_command(const RunCommandOptions& options, std::ostream& out, std::os
     }
     out << summary_markdown(reports) << "summary: " << options.out << "/summary.md\n";
   }
+  if (!reports.empty() &&
+      (interrupted(reports.back().runs) || interrupted(reports.back().baseline_runs)))
+    return 130;
   return ok ? 0 : 3;
 }
 

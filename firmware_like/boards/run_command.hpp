@@ -5,6 +5,7 @@
 // controller and the baseline and writes one summary. Host builds only (the simulator).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <ostream>
 #include <string>
@@ -23,9 +24,11 @@ struct RunCommandOptions {
   std::string size = "256x192";  // rendered image size per camera
   std::uint32_t seed = 0;
   bool quiet = false;
+  const std::atomic<bool>* stop = nullptr;  // set: end the current run, report what ran, exit 130
 };
 
-// 0 when every run reached the goal, 3 when a run did not, 1 on a start-up error.
+// 0 when every run reached the goal, 3 when a run did not, 130 when stopped, 1 on a start-up
+// error.
 int run_run_command(const RunCommandOptions& options, std::ostream& out, std::ostream& err);
 
 }  // namespace traverse::boards

@@ -184,7 +184,8 @@ int main(int argc, char** argv) {
       "The main job: the controller and the simulator in lockstep on a course, --runs times, "
       "each run after the first starting from the WM2 map, route and colour models the run "
       "before saved; progress while it runs, then OUT/COURSE/report.json, report.md and "
-      "pictures. Exit 0 when every run reached the goal, 3 when one did not");
+      "pictures. Ctrl-C / SIGTERM ends the current run (it saves nothing) and reports the runs "
+      "so far. Exit 0 when every run reached the goal, 3 when one did not, 130 when stopped");
   run_cmd->add_option("--course", run.course, "Course NAME (config/courses/NAME.toml) or a file")
       ->capture_default_str();
   run_cmd->add_option("--runs", run.runs, "Runs of the course")->capture_default_str();
@@ -234,8 +235,10 @@ int main(int argc, char** argv) {
 #if TRAVERSE_SIM
   if (*snapshot_cmd)
     return traverse::boards::run_sim_snapshot_command(snapshot, std::cout, std::cerr);
-  if (*run_cmd)
+  if (*run_cmd) {
+    run.stop = &g_stop;
     return traverse::boards::run_run_command(run, std::cout, std::cerr);
+  }
 #endif
   if (*decode_cmd)
     return traverse::drivers::vehicle::run_can_decode(can_decode, std::cout, std::cerr);

@@ -4,9 +4,15 @@
 // the next run starts from, and repeats bit for bit with the same seed.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
 
 #include "firmware_like/boards/closed_loop.hpp"
+#include "firmware_like/boards/run_command.hpp"
 #include "firmware_like/boards/run_report.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -88,6 +94,51 @@ TEST(ClosedLoop, AMissingCourseIsAnErrorNamingTheFile) {
   std::string error;
   EXPECT_FALSE(run_closed_loop(options, result, error));
   EXPECT_NE(error.find("no_such_course.toml"), std::string::npos) << error;
+}
+
+TEST(ClosedLoop, AStopRequestEndsTheRunAtOnceAndSavesNothing) {
+  traverse::test::TempDir dir;
+  ClosedLoopOptions options = smoke_options(dir);
+  options.picture_dir.clear();
+  std::atomic<bool> stop{false};
+  options.stop = &stop;
+  // Ctrl-C arrives while the run drives (start-up alone takes longer than this).
+  std::thread ctrl_c([&stop] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    stop.store(true);
+  });
+  RunResult result;
+  std::string error;
+  const bool ran = run_closed_loop(options, result, error);
+  ctrl_c.join();
+  ASSERT_TRUE(ran) << error;
+  EXPECT_TRUE(result.interrupted);
+  EXPECT_FALSE(result.success);
+  EXPECT_EQ(result.end_reason, "interrupted");
+  EXPECT_LT(result.time_s, 30.0);
+  // Half a run is not what the next run should start from.
+  EXPECT_FALSE(fs::exists(dir.path() / "state" / "wm2_memory.trvs"));
+}
+
+TEST(ClosedLoop, TheMainJobStoppedReportsTheRunsSoFarAndExits130) {
+  traverse::test::TempDir dir;
+  std::atomic<bool> stop{true};  // already asked: run 1 ends at its first step
+  RunCommandOptions options;
+  options.course = "smoke";
+  options.runs = 3;
+  options.config = kConfig;
+  options.out = dir.path().string();
+  options.size = "128x96";
+  options.quiet = true;
+  options.stop = &stop;
+  std::ostringstream out, err;
+  EXPECT_EQ(run_run_command(options, out, err), 130) << out.str() << err.str();
+  EXPECT_NE(out.str().find("interrupted"), std::string::npos) << out.str();
+  std::ifstream json(dir.path() / "smoke" / "report.json");
+  std::stringstream text;
+  text << json.rdbuf();
+  EXPECT_NE(text.str().find("\"end\": \"interrupted\""), std::string::npos) << text.str();
+  EXPECT_EQ(text.str().find("\"run\": 2"), std::string::npos) << "runs 2 and 3 must not start";
 }
 
 }  // namespace
