@@ -164,6 +164,11 @@ PoseInputError LocalPoseEstimator::step(const LocalPoseInput& in) noexcept {
   }
   if (accel_seen_) {
     if (slipping_) {
+      // Wheels that slip push: the ground moves slower than they turn, the same way. The
+      // integrated accelerometer also carries gravity on a slope (g sin pitch: 4 m/s^2 on a
+      // ditch's bank with the wheels spinning), so it is held to that envelope.
+      if (in.has_wheels)
+        accel_speed_mps_ = std::clamp(accel_speed_mps_, std::min(0.0, v_enc), std::max(0.0, v_enc));
       update_scalar(3, accel_speed_mps_, square(config_.accel_speed_noise_mps));
     } else {
       // Clean wheels: the filter's speed is the better one; let the integrator follow it.

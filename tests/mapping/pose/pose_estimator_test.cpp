@@ -175,6 +175,33 @@ TEST(LocalPose, SlipIsFlaggedAndTheGyroKeepsTheHeading) {
             4.0 * distance(end_of_slip.local.pose, end_of_slip.truth_local));
 }
 
+TEST(LocalPose, WheelsSpinningOnABankNeverMakeItFasterThanTheWheels) {
+  // The vehicle has slid nose-up into a ditch and sits on its far bank, 25 degrees up: the wheels
+  // spin at 1.3 m/s, the ground does not move, and the accelerometer reads gravity's pull along
+  // the body, g sin(25 deg) = 4.1 m/s^2. Integrated, that was a speed of 40 m/s after 10 s (a
+  // local pose running away at 20 m/s in closed loop); slip only ever makes the ground slower than
+  // the wheels, so the estimate stays within them.
+  LocalPoseEstimator local(local_config());
+  LocalPoseInput in;
+  in.has_wheels = in.has_gyro = in.has_accel = true;
+  in.left_mps = in.right_mps = 1.0;
+  for (int i = 0; i < 250; ++i)  // 5 s of ordinary driving first
+    ASSERT_EQ(local.step(in), PoseInputError::kNone);
+  const Pose2d start = local.pose().pose;
+  in.left_mps = in.right_mps = 1.3;
+  in.accel_forward_mps2 = 9.81 * std::sin(25.0 * M_PI / 180.0);
+  double fastest = 0.0;
+  bool slipped = false;
+  for (int i = 0; i < 500; ++i) {
+    ASSERT_EQ(local.step(in), PoseInputError::kNone);
+    fastest = std::max(fastest, local.pose().speed_mps);
+    slipped = slipped || local.pose().slipping;
+  }
+  EXPECT_TRUE(slipped);
+  EXPECT_LE(fastest, 1.3 + 0.05);
+  EXPECT_LE(distance(local.pose().pose, start), 1.3 * 10.0 + 0.5);
+}
+
 TEST(LocalPose, BadInputIsRefusedAndChangesNothing) {
   LocalPoseEstimator local(local_config());
   LocalPoseInput in;
