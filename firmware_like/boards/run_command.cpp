@@ -1,7 +1,9 @@
 #include "firmware_like/boards/run_command.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "firmware_like/boards/closed_loop.hpp"
@@ -95,25 +97,10 @@ bool all_succeeded(const std::vector<RunResult>& runs) {
   return true;
 }
 
-}  // namespace
-
-int run_run_command(const RunCommandOptions& options, std::ostream& out, std::ostream& err) {
-  int width = 0, height = 0;
-  if (!parse_size(options.size, width, height)) {
-    err << "error: --size " << options.size << ": expected WxH, 64x48 to 2048x2048\n";
-    return 1;
-  }
-  if (options.runs < 1 || options.runs > 20) {
-    err << "error: --runs " << options.runs << ": 1 to 20\n";
-    return 1;
-  }
-  std::vector<std::string> courses;
-  if (options.suite)
-    courses.assign(std::begin(kSuite), std::end(kSuite));
-  else
-    courses.push_back(options.course);
-
-  std::vector<CourseReport> reports;
+// Every course for one seed (options.seed) into options.out: the command's exit status.
+int run_courses(const RunCommandOptions& options, const std::vector<std::string>& courses,
+                int width, int height, std::vector<CourseReport>& reports, std::ostream& out,
+                std::ostream& err) {
   bool ok = true;
   std::string error;
   for (const std::string& course : courses) {
@@ -173,6 +160,56 @@ int run_run_command(const RunCommandOptions& options, std::ostream& out, std::os
       (interrupted(reports.back().runs) || interrupted(reports.back().baseline_runs)))
     return 130;
   return ok ? 0 : 3;
+}
+
+}  // namespace
+
+int run_run_command(const RunCommandOptions& options, std::ostream& out, std::ostream& err) {
+  int width = 0, height = 0;
+  if (!parse_size(options.size, width, height)) {
+    err << "error: --size " << options.size << ": expected WxH, 64x48 to 2048x2048\n";
+    return 1;
+  }
+  if (options.runs < 1 || options.runs > 20) {
+    err << "error: --runs " << options.runs << ": 1 to 20\n";
+    return 1;
+  }
+  if (options.seeds < 1 || options.seeds > 20) {
+    err << "error: --seeds " << options.seeds << ": 1 to 20\n";
+    return 1;
+  }
+  std::vector<std::string> courses;
+  if (options.suite)
+    courses.assign(std::begin(kSuite), std::end(kSuite));
+  else
+    courses.push_back(options.course);
+  std::vector<CourseReport> reports;
+  if (options.seeds == 1)
+    return run_courses(options, courses, width, height, reports, out, err);
+
+  // One folder a seed, then what they say together.
+  std::vector<SeedReports> seeds;
+  int status = 0;
+  for (int s = 0; s < options.seeds; ++s) {
+    RunCommandOptions one = options;
+    one.seed = options.seed + static_cast<std::uint32_t>(s);
+    one.out = options.out + "/seed-" + std::to_string(one.seed);
+    SeedReports seed;
+    seed.seed = one.seed;
+    const int result = run_courses(one, courses, width, height, seed.courses, out, err);
+    if (result == 1 || result == 130)
+      return result;  // an error, or stopped: the seed's own reports are written
+    status = std::max(status, result);
+    seeds.push_back(std::move(seed));
+  }
+  std::string error;
+  if (!write_text_file(options.out + "/seeds.md", seeds_markdown(seeds), error) ||
+      !write_text_file(options.out + "/seeds.json", seeds_json(seeds), error)) {
+    err << "error: " << error << "\n";
+    return 1;
+  }
+  out << seeds_markdown(seeds) << "seeds: " << options.out << "/seeds.md\n";
+  return status;
 }
 
 }  // namespace traverse::boards

@@ -23,6 +23,7 @@ struct RunCommandOptions {
   std::string config = "config";
   std::string size = "256x192";  // rendered image size per camera
   std::uint32_t seed = 0;
+  int seeds = 1;  // > 1: seeds seed .. seed + seeds - 1, each into OUT/seed-S, then OUT/seeds.md
   bool quiet = false;
   const std::atomic<bool>* stop = nullptr;  // set: end the current run, report what ran, exit 130
 };

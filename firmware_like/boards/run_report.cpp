@@ -130,13 +130,37 @@ std::string report_markdown(const CourseReport& report) {
   return out;
 }
 
+namespace {
+
+// The suite's totals: the course means (ours and the baseline's) summed over the courses the
+// baseline ran.
+struct SuiteTotals {
+  double ours = 0.0;
+  double base = 0.0;
+  int courses = 0;
+  double ratio() const { return base > 0.0 ? ours / base : 0.0; }
+};
+
+SuiteTotals suite_totals(const std::vector<CourseReport>& reports) {
+  SuiteTotals t;
+  for (const CourseReport& c : reports) {
+    const double base = mean_time_s(c.baseline_runs);
+    if (base <= 0.0)
+      continue;
+    t.ours += mean_time_s(c.runs);
+    t.base += base;
+    ++t.courses;
+  }
+  return t;
+}
+
+}  // namespace
+
 std::string summary_markdown(const std::vector<CourseReport>& reports) {
   std::string out =
       "# Course suite\n\n| course | run 1 | run 2 | run 3 | all reached the goal | run 3 / run 1 | "
       "baseline mean (s) | ours mean (s) | ours / baseline "
       "|\n|---|---|---|---|---|---|---|---|---|\n";
-  double ours_total = 0.0, base_total = 0.0;
-  int courses_compared = 0;
   for (const CourseReport& c : reports) {
     std::string row = "| " + c.course + " |";
     bool all = !c.runs.empty();
@@ -151,38 +175,126 @@ std::string summary_markdown(const std::vector<CourseReport>& reports) {
                ? format(" %.2f |", c.runs[2].time_s / c.runs[0].time_s)
                : std::string(" - |");
     const double ours = mean_time_s(c.runs), base = mean_time_s(c.baseline_runs);
-    if (base > 0.0) {
-      row += format(" %.1f | %.1f | %.2fx |", base, ours, ours / base);
-      ours_total += ours;
-      base_total += base;
-      ++courses_compared;
-    } else {
-      row += " - | " + format("%.1f", ours) + " | - |";
-    }
+    row += base > 0.0 ? format(" %.1f | %.1f | %.2fx |", base, ours, ours / base)
+                      : " - | " + format("%.1f", ours) + " | - |";
     out += row + "\n";
   }
-  if (courses_compared > 0 && base_total > 0.0)
+  const SuiteTotals totals = suite_totals(reports);
+  if (totals.courses > 0 && totals.base > 0.0)
     out += format(
         "\nOver the suite the learning controller's mean time is %.2fx the baseline's "
         "(%d courses; LAGR's goal 0.5x, ours at most 0.7x). The baseline ran once per course: "
         "it remembers nothing and the seed is fixed, so its runs repeat exactly.\n",
-        ours_total / base_total, courses_compared);
+        totals.ratio(), totals.courses);
   return out;
 }
 
 std::string summary_json(const std::vector<CourseReport>& reports) {
   std::string out = "{\"courses\": [";
-  double ours_total = 0.0, base_total = 0.0;
   for (std::size_t i = 0; i < reports.size(); ++i) {
     const CourseReport& c = reports[i];
     const double ours = mean_time_s(c.runs), base = mean_time_s(c.baseline_runs);
-    ours_total += base > 0.0 ? ours : 0.0;
-    base_total += base;
     out += format("%s\n  {\"course\": %s, \"mean_time_s\": %.2f, \"baseline_mean_time_s\": %.2f}",
                   i == 0 ? "" : ",", json_string(c.course).c_str(), ours, base);
   }
-  out += format("\n], \"ratio_to_baseline\": %.3f}\n",
-                base_total > 0.0 ? ours_total / base_total : 0.0);
+  out += format("\n], \"ratio_to_baseline\": %.3f}\n", suite_totals(reports).ratio());
+  return out;
+}
+
+namespace {
+
+// One course over every seed: mean times per seed, and how often run 1 reached the goal.
+struct CourseOverSeeds {
+  double ours_sum = 0.0, ours_min = 0.0, ours_max = 0.0;
+  double base_sum = 0.0;
+  int base_seeds = 0;
+  int first_run_reached = 0;
+};
+
+CourseOverSeeds course_over_seeds(const std::vector<SeedReports>& seeds, std::size_t course) {
+  CourseOverSeeds o;
+  for (std::size_t s = 0; s < seeds.size(); ++s) {
+    const CourseReport& c = seeds[s].courses[course];
+    const double ours = mean_time_s(c.runs), base = mean_time_s(c.baseline_runs);
+    o.ours_sum += ours;
+    o.ours_min = s == 0 ? ours : std::min(o.ours_min, ours);
+    o.ours_max = s == 0 ? ours : std::max(o.ours_max, ours);
+    if (base > 0.0) {
+      o.base_sum += base;
+      ++o.base_seeds;
+    }
+    o.first_run_reached += !c.runs.empty() && c.runs[0].success ? 1 : 0;
+  }
+  return o;
+}
+
+// Over every seed and course the baseline ran: the sum of ours over the sum of the baseline's.
+SuiteTotals totals_over_seeds(const std::vector<SeedReports>& seeds) {
+  SuiteTotals all;
+  for (const SeedReports& s : seeds) {
+    const SuiteTotals t = suite_totals(s.courses);
+    all.ours += t.ours;
+    all.base += t.base;
+    all.courses += t.courses;
+  }
+  return all;
+}
+
+}  // namespace
+
+std::string seeds_markdown(const std::vector<SeedReports>& seeds) {
+  if (seeds.empty())
+    return "# Seeds\n\nNo seed ran.\n";
+  const double n = static_cast<double>(seeds.size());
+  std::string out = format(
+      "# Over %zu seeds\n\nThe same runs with the sensors' noise seeded %u to %u. One different "
+      "frame changes the whole track, so one seed's times say little about a change; compare "
+      "these.\n\n| course | run 1 reached the goal | ours mean (s) | per seed (s) | "
+      "baseline mean (s) | ours / baseline |\n|---|---|---|---|---|---|\n",
+      seeds.size(), seeds.front().seed, seeds.back().seed);
+  for (std::size_t c = 0; c < seeds.front().courses.size(); ++c) {
+    const CourseOverSeeds o = course_over_seeds(seeds, c);
+    const double ours = o.ours_sum / n;
+    std::string row =
+        format("| %s | %d of %zu | %.1f | %.1f .. %.1f |", seeds.front().courses[c].course.c_str(),
+               o.first_run_reached, seeds.size(), ours, o.ours_min, o.ours_max);
+    row += o.base_seeds > 0 ? format(" %.1f | %.2fx |", o.base_sum / o.base_seeds,
+                                     ours / (o.base_sum / o.base_seeds))
+                            : std::string(" - | - |");
+    out += row + "\n";
+  }
+  const SuiteTotals all = totals_over_seeds(seeds);
+  if (all.base > 0.0) {
+    out += format(
+        "\nOver the suite and every seed the learning controller's mean time is %.2fx "
+        "the baseline's; seed by seed:",
+        all.ratio());
+    for (const SeedReports& s : seeds)
+      out += format(" %u: %.2fx", s.seed, suite_totals(s.courses).ratio());
+    out += ".\n";
+  }
+  return out;
+}
+
+std::string seeds_json(const std::vector<SeedReports>& seeds) {
+  std::string out = "{\"seeds\": [";
+  for (std::size_t s = 0; s < seeds.size(); ++s)
+    out += format("%s%u", s == 0 ? "" : ", ", seeds[s].seed);
+  out += "], \"courses\": [";
+  const std::size_t courses = seeds.empty() ? 0 : seeds.front().courses.size();
+  for (std::size_t c = 0; c < courses; ++c) {
+    const CourseOverSeeds o = course_over_seeds(seeds, c);
+    out += format(
+        "%s\n  {\"course\": %s, \"mean_time_s\": %.2f, \"min_seed_mean_s\": %.2f, "
+        "\"max_seed_mean_s\": %.2f, \"baseline_mean_time_s\": %.2f, \"run1_reached\": %d}",
+        c == 0 ? "" : ",", json_string(seeds.front().courses[c].course).c_str(),
+        o.ours_sum / static_cast<double>(seeds.size()), o.ours_min, o.ours_max,
+        o.base_seeds > 0 ? o.base_sum / o.base_seeds : 0.0, o.first_run_reached);
+  }
+  out += "\n], \"ratio_to_baseline\": [";
+  for (std::size_t s = 0; s < seeds.size(); ++s)
+    out += format("%s%.3f", s == 0 ? "" : ", ", suite_totals(seeds[s].courses).ratio());
+  out += format("], \"ratio_over_seeds\": %.3f}\n", totals_over_seeds(seeds).ratio());
   return out;
 }
 

@@ -27,6 +27,19 @@ std::string report_markdown(const CourseReport& report);
 std::string summary_markdown(const std::vector<CourseReport>& reports);
 std::string summary_json(const std::vector<CourseReport>& reports);
 
+// One seed's reports; every seed has the same courses in the same order.
+struct SeedReports {
+  std::uint32_t seed = 0;
+  std::vector<CourseReport> courses;
+};
+
+// seeds.md / seeds.json for `traverse run --seeds N`: per course the mean time over seeds (with
+// the per-seed spread), how often run 1 reached the goal, the baseline's, and the suite ratio per
+// seed and over all of them. The closed loop is chaotic (one different frame changes the whole
+// track), so one seed's figures are no measure of a change; these are.
+std::string seeds_markdown(const std::vector<SeedReports>& seeds);
+std::string seeds_json(const std::vector<SeedReports>& seeds);
+
 // Mean mission time; a run that failed counts as the course's time limit (or its time, if longer).
 double mean_time_s(const std::vector<RunResult>& runs);
 

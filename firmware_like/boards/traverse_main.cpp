@@ -202,6 +202,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run_cmd->add_option("--seed", run.seed, "Added to the sensors' noise seeds")
       ->capture_default_str();
+  run_cmd
+      ->add_option("--seeds", run.seeds,
+                   "Repeat everything with seeds --seed .. --seed + N - 1 (OUT/seed-S each), "
+                   "then OUT/seeds.md: means over seeds, the figures to compare changes by")
+      ->capture_default_str();
   run_cmd->add_flag("--quiet", run.quiet, "No progress lines, only each run's result");
 #endif
 

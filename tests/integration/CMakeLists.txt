@@ -11,3 +11,6 @@ traverse_add_program_test(traverse_run_missing_course TARGET traverse EXIT 1
   OUTPUT "no_such_course.toml")
 traverse_add_program_test(traverse_run_help TARGET traverse EXIT 0 ARGS run --help
   OUTPUT "--baseline")
+traverse_add_program_test(traverse_run_bad_seeds TARGET traverse EXIT 1
+  ARGS run --course smoke --seeds 0 --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "--seeds 0: 1 to 20")

@@ -141,5 +141,28 @@ TEST(ClosedLoop, TheMainJobStoppedReportsTheRunsSoFarAndExits130) {
   EXPECT_EQ(text.str().find("\"run\": 2"), std::string::npos) << "runs 2 and 3 must not start";
 }
 
+TEST(ClosedLoop, TheMainJobOverTwoSeedsWritesEachSeedAndTheirMeans) {
+  traverse::test::TempDir dir;
+  RunCommandOptions options;
+  options.course = "smoke";
+  options.runs = 1;
+  options.seeds = 2;
+  options.seed = 4;
+  options.config = kConfig;
+  options.out = dir.path().string();
+  options.size = "128x96";
+  options.quiet = true;
+  std::ostringstream out, err;
+  EXPECT_EQ(run_run_command(options, out, err), 0) << out.str() << err.str();
+  for (const char* file :
+       {"seed-4/smoke/report.json", "seed-5/smoke/report.json", "seeds.md", "seeds.json"})
+    EXPECT_TRUE(fs::exists(dir.path() / file)) << file;
+  std::ifstream json(dir.path() / "seed-5" / "smoke" / "report.json");
+  std::stringstream text;
+  text << json.rdbuf();
+  EXPECT_NE(text.str().find("\"seed\": 5"), std::string::npos) << text.str();
+  EXPECT_NE(out.str().find("| smoke | 2 of 2 |"), std::string::npos) << out.str();
+}
+
 }  // namespace
 }  // namespace traverse::boards

@@ -44,5 +44,45 @@ TEST(RunReport, SummaryStatesTheSuiteRatioOverCourseMeans) {
   EXPECT_NE(md.find("| b | 60.0 (failed) | 100.0 | 100.0 | NO |"), std::string::npos) << md;
 }
 
+TEST(RunReport, SeedsAverageEachCourseAndStateTheRatioPerSeedAndOverAll) {
+  // Course a: seed 0 mean 100 (baseline 200), seed 1 mean 140 (run 1 failed: (240 + 90 + 90) / 3,
+  // baseline 200). Course b: 80 and 120 against 100 and 100.
+  auto course = [](const char* name, std::vector<RunResult> runs, double base) {
+    CourseReport c;
+    c.course = name;
+    c.runs = std::move(runs);
+    c.baseline_runs = {run(1, true, base)};
+    return c;
+  };
+  SeedReports s0, s1;
+  s0.seed = 0;
+  s0.courses = {course("a", {run(1, true, 120.0), run(2, true, 90.0), run(3, true, 90.0)}, 200.0),
+                course("b", {run(1, true, 80.0)}, 100.0)};
+  s1.seed = 1;
+  s1.courses = {course("a", {run(1, false, 50.0), run(2, true, 90.0), run(3, true, 90.0)}, 200.0),
+                course("b", {run(1, true, 120.0)}, 100.0)};
+  const std::string md = seeds_markdown({s0, s1});
+  EXPECT_NE(md.find("# Over 2 seeds"), std::string::npos) << md;
+  // a: (100 + 140) / 2 = 120 over 200; run 1 reached the goal on seed 0 only.
+  EXPECT_NE(md.find("| a | 1 of 2 | 120.0 | 100.0 .. 140.0 | 200.0 | 0.60x |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| b | 2 of 2 | 100.0 | 80.0 .. 120.0 | 100.0 | 1.00x |"), std::string::npos)
+      << md;
+  // Seed 0: 180 / 300 = 0.60; seed 1: 260 / 300 = 0.87; together 440 / 600 = 0.73.
+  EXPECT_NE(md.find("mean time is 0.73x the baseline's; seed by seed: 0: 0.60x 1: 0.87x."),
+            std::string::npos)
+      << md;
+  const std::string json = seeds_json({s0, s1});
+  EXPECT_NE(json.find("\"seeds\": [0, 1]"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"ratio_to_baseline\": [0.600, 0.867], \"ratio_over_seeds\": 0.733"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"course\": \"a\", \"mean_time_s\": 120.00, \"min_seed_mean_s\": 100.00, "
+                      "\"max_seed_mean_s\": 140.00, \"baseline_mean_time_s\": 200.00, "
+                      "\"run1_reached\": 1"),
+            std::string::npos)
+      << json;
+}
+
 }  // namespace
 }  // namespace traverse::boards
