@@ -10,6 +10,12 @@ namespace {
 constexpr double kTwoPi = 2.0 * M_PI;
 // Below this wheel speed a slip ratio means nothing (standing still, or reversing through zero).
 constexpr double kMinSlipSpeedMps = 0.1;
+// Wheels and filter both slower than this: standing still (an encoder tick per cycle is 0.025)...
+constexpr double kRestSpeedMps = 0.01;
+// ... for this many cycles in a row: at rest, where the gravity vector gives the pitch (level
+// until then), followed with this time constant.
+constexpr int kRestCycles = 25;
+constexpr double kRestPitchTimeConstant_s = 0.2;
 
 double square(double v) {
   return v * v;
@@ -43,6 +49,9 @@ void LocalPoseEstimator::reset(const Pose2d& start) noexcept {
   p_.diagonal() << 1e-6, 1e-6, 1e-6, 0.01, 0.01;
   accel_speed_mps_ = 0.0;
   accel_seen_ = false;
+  pitch_rad_ = 0.0;
+  rest_cycles_ = 0;
+  last_speed_mps_ = 0.0;
   slip_count_ = 0;
   slipping_cycles_ = 0;
   clean_count_ = 0;
@@ -130,12 +139,42 @@ void LocalPoseEstimator::update_slip(const LocalPoseInput& in, double v_enc,
   slip_ratio_ = std::fabs(ratio_left) > std::fabs(ratio_right) ? ratio_left : ratio_right;
 }
 
+double LocalPoseEstimator::forward_acceleration(const LocalPoseInput& in, double dt) noexcept {
+  constexpr double kGravity = 9.81;
+  const double speed_change = (x_(3) - last_speed_mps_) / dt;
+  last_speed_mps_ = x_(3);
+  if (!in.has_attitude)
+    return in.accel_forward_mps2;
+  // Specific force: forward a + g sin(pitch), up g cos(pitch) (cos roll ~ 1): with the motion's
+  // own acceleration taken out, the pitch is the angle of what is left.
+  const double gravity_pitch = std::atan2(in.accel_forward_mps2 - speed_change, in.accel_up_mps2);
+  // Standing still for a while, gravity is the only force: the pitch follows what it says
+  // quickly (a single still cycle may be the first of a drive-off, whose acceleration it holds).
+  const bool still = in.has_wheels && std::fabs(in.left_mps) < kRestSpeedMps &&
+                     std::fabs(in.right_mps) < kRestSpeedMps && std::fabs(x_(3)) < kRestSpeedMps;
+  rest_cycles_ = still ? rest_cycles_ + 1 : 0;
+  if (rest_cycles_ >= kRestCycles) {
+    pitch_rad_ += std::min(1.0, dt / kRestPitchTimeConstant_s) * (gravity_pitch - pitch_rad_);
+  } else {
+    pitch_rad_ -= in.pitch_gyro_rad_s * dt;
+    // Moving, the gravity vector only corrects the gyro's slow drift: slipping, or where the two
+    // differ by more than the gate (a bump, or the wheels speeding up while the body is
+    // stopped), the filter's acceleration is not the vehicle's and the gyro alone holds the pitch.
+    const double residual = gravity_pitch - pitch_rad_;
+    if (!slipping_ && std::fabs(residual) < config_.pitch_gate_rad)
+      pitch_rad_ += std::min(1.0, dt / config_.pitch_time_constant_s) * residual;
+  }
+  return in.accel_forward_mps2 - kGravity * std::sin(pitch_rad_);
+}
+
 PoseInputError LocalPoseEstimator::step(const LocalPoseInput& in) noexcept {
   if (!std::isfinite(in.dt_s) || in.dt_s <= 0.0 || in.dt_s > config_.max_dt_s)
     return PoseInputError::kBadDt;
   if ((in.has_wheels && (!std::isfinite(in.left_mps) || !std::isfinite(in.right_mps))) ||
       (in.has_gyro && !std::isfinite(in.yaw_rate_rad_s)) ||
-      (in.has_accel && !std::isfinite(in.accel_forward_mps2))) {
+      (in.has_accel && !std::isfinite(in.accel_forward_mps2)) ||
+      (in.has_attitude &&
+       (!std::isfinite(in.accel_up_mps2) || !std::isfinite(in.pitch_gyro_rad_s)))) {
     return PoseInputError::kNotFinite;
   }
   const double dt = in.dt_s;
@@ -145,7 +184,7 @@ PoseInputError LocalPoseEstimator::step(const LocalPoseInput& in) noexcept {
     if (!accel_seen_)
       accel_speed_mps_ = x_(3);
     accel_seen_ = true;
-    accel_speed_mps_ += in.accel_forward_mps2 * dt;
+    accel_speed_mps_ += forward_acceleration(in, dt) * dt;
   }
 
   double v_enc = 0.0, w_enc = 0.0;
@@ -188,6 +227,7 @@ LocalPose LocalPoseEstimator::pose() const noexcept {
   out.sigma_yaw_rad = std::sqrt(p_(2, 2));
   out.slipping = slipping_;
   out.slip_ratio = slip_ratio_;
+  out.pitch_rad = pitch_rad_;
   return out;
 }
 

@@ -2,7 +2,8 @@
 // extended Kalman filter on wheel encoders and the IMU gyro, run at the 50 Hz POSE rate. It drifts
 // but is smooth. Slip (wheels turning faster than the ground moves) is detected by comparing the
 // encoders with the gyro and an accelerometer-integrated speed; while slipping, yaw comes from the
-// gyro and the encoders are trusted much less. Cycle path: no allocation, no exceptions.
+// gyro and the encoders are trusted much less. The accelerometer's gravity (g sin pitch) is taken
+// out with a pitch from the gyro and the gravity vector. Cycle path: no allocation, no exceptions.
 #pragma once
 
 #include <Eigen/Core>
@@ -39,6 +40,11 @@ struct LocalPoseConfig {
   // The accelerometer speed follows the filter's speed with this time constant when not
   // slipping, so the accelerometer's bias cannot accumulate.
   double accel_speed_time_constant_s = 2.0;
+  // Pitch, to take gravity (g sin pitch) out of the forward accelerometer: the gyro's pitch rate
+  // integrated, pulled with this time constant towards the pitch the accelerometer's gravity
+  // vector gives (only while the wheels are clean, when the filter knows the acceleration).
+  double pitch_time_constant_s = 1.0;
+  double pitch_gate_rad = 0.15;  // a larger difference is not drift (9 degrees)
   SlipConfig slip;
 };
 
@@ -61,6 +67,10 @@ struct LocalPoseInput {
   double yaw_rate_rad_s = 0.0;
   bool has_accel = false;
   double accel_forward_mps2 = 0.0;
+  // The rest of the IMU, for the pitch: specific force up (z), rate about the left (y) axis.
+  bool has_attitude = false;
+  double accel_up_mps2 = 0.0;
+  double pitch_gyro_rad_s = 0.0;  // about +y (left): nose-up pitch is a negative rate
 };
 
 struct LocalPose {
@@ -71,6 +81,7 @@ struct LocalPose {
   double sigma_yaw_rad = 0.0;
   bool slipping = false;
   double slip_ratio = 0.0;  // worst wheel: (wheel speed - ground speed under it) / wheel speed
+  double pitch_rad = 0.0;   // nose up positive; 0 without attitude inputs
 };
 
 // Wheel speeds from encoder tick increments over dt; the driver's counts wrap, so pass the
@@ -102,6 +113,9 @@ class LocalPoseEstimator {
  private:
   void predict(double dt) noexcept;
   void update_slip(const LocalPoseInput& in, double v_enc, double w_enc) noexcept;
+  // Pitch from the gyro and the gravity the accelerometer sees; returns the forward
+  // acceleration with gravity taken out.
+  double forward_acceleration(const LocalPoseInput& in, double dt) noexcept;
   // Scalar update of state element `index` with measurement z and variance r.
   void update_scalar(int index, double z, double r) noexcept;
 
@@ -109,6 +123,9 @@ class LocalPoseEstimator {
   State x_;
   Covariance p_;
   double accel_speed_mps_ = 0.0;  // accelerometer-integrated speed
+  double pitch_rad_ = 0.0;
+  int rest_cycles_ = 0;          // still cycles in a row
+  double last_speed_mps_ = 0.0;  // the filter's speed a cycle ago, for its acceleration
   bool accel_seen_ = false;
   int slip_count_ = 0;
   int slipping_cycles_ = 0;

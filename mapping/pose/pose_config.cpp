@@ -14,7 +14,9 @@ constexpr std::string_view kLocalKeys[] = {"wheel_track_m",
                                            "encoder_yaw_rate_noise_rad_s",
                                            "gyro_yaw_rate_noise_rad_s",
                                            "accel_speed_noise_mps",
-                                           "accel_speed_time_constant_s"};
+                                           "accel_speed_time_constant_s",
+                                           "pitch_time_constant_s",
+                                           "pitch_gate_rad"};
 constexpr std::string_view kSlipKeys[] = {
     "yaw_rate_threshold_rad_s", "speed_threshold_mps",    "detect_cycles", "clear_cycles",
     "max_slip_cycles",          "encoder_noise_inflation"};
@@ -53,7 +55,9 @@ bool read_local(const rcs::ConfigTable& t, LocalPoseConfig& c, rcs::ConfigError&
                            error) &&
          t.optional_number("accel_speed_noise_mps", 1e-5, 10.0, c.accel_speed_noise_mps, error) &&
          t.optional_number("accel_speed_time_constant_s", 0.01, 100.0,
-                           c.accel_speed_time_constant_s, error);
+                           c.accel_speed_time_constant_s, error) &&
+         t.optional_number("pitch_time_constant_s", 0.01, 100.0, c.pitch_time_constant_s, error) &&
+         t.optional_number("pitch_gate_rad", 0.001, 1.0, c.pitch_gate_rad, error);
 }
 
 bool read_slip(const rcs::ConfigTable& t, SlipConfig& c, rcs::ConfigError& error) {

@@ -74,7 +74,7 @@ void PoseNode::read_wheels(LocalPoseInput& in) {
 // IMU axes: x forward, y left, z up (gyro z counter-clockwise positive), as docs/imu-frame.md.
 // Several frames in one cycle are averaged.
 void PoseNode::read_imu(LocalPoseInput& in) {
-  double gyro_z = 0.0, accel_x = 0.0, mag_x = 0.0, mag_y = 0.0;
+  double gyro_y = 0.0, gyro_z = 0.0, accel_x = 0.0, accel_z = 0.0, mag_x = 0.0, mag_y = 0.0;
   int samples = 0, mag_samples = 0;
   drain(imu_fd_, counters_.bytes_imu, [&](std::span<const std::uint8_t> bytes) {
     std::span<const std::byte> rest = std::as_bytes(bytes);
@@ -83,8 +83,10 @@ void PoseNode::read_imu(LocalPoseInput& in) {
       const drivers::imu::ImuFeedResult r = imu_.feed(rest, sample);
       rest = rest.subspan(r.consumed);
       if (r.frame) {
+        gyro_y += sample.gyro_rad_s[1];
         gyro_z += sample.gyro_rad_s[2];
         accel_x += sample.accel_m_s2[0];
+        accel_z += sample.accel_m_s2[2];
         ++samples;
         if (sample.has_magnetometer) {
           mag_x += sample.mag_ut[0];
@@ -103,6 +105,9 @@ void PoseNode::read_imu(LocalPoseInput& in) {
   in.yaw_rate_rad_s = gyro_z / samples;
   in.has_accel = true;
   in.accel_forward_mps2 = accel_x / samples;
+  in.has_attitude = true;
+  in.accel_up_mps2 = accel_z / samples;
+  in.pitch_gyro_rad_s = gyro_y / samples;
   // Body x forward, y left: the field's northward part reads H sin(yaw) on x and H cos(yaw) on y.
   if (mag_samples > 0 && (mag_x != 0.0 || mag_y != 0.0)) {
     have_compass_ = true;

@@ -202,6 +202,95 @@ TEST(LocalPose, WheelsSpinningOnABankNeverMakeItFasterThanTheWheels) {
   EXPECT_LE(distance(local.pose().pose, start), 1.3 * 10.0 + 0.5);
 }
 
+// A second at rest, then to `speed` on level ground at 1 m/s^2, wheels and accelerometer
+// agreeing, then a second at that speed: a clean start for the tests below.
+void drive_off(LocalPoseEstimator& local, LocalPoseInput& in, double speed) {
+  in.has_wheels = in.has_gyro = in.has_accel = in.has_attitude = true;
+  in.accel_up_mps2 = 9.81;
+  in.pitch_gyro_rad_s = 0.0;
+  in.left_mps = in.right_mps = in.accel_forward_mps2 = 0.0;
+  for (int i = 0; i < 50; ++i)
+    ASSERT_EQ(local.step(in), PoseInputError::kNone);
+  const int ramp = static_cast<int>(std::lround(speed / kDt));
+  for (int i = 1; i <= ramp + 50; ++i) {
+    in.left_mps = in.right_mps = std::min(speed, i * kDt);
+    in.accel_forward_mps2 = i <= ramp ? 1.0 : 0.0;
+    ASSERT_EQ(local.step(in), PoseInputError::kNone);
+    ASSERT_FALSE(local.pose().slipping) << i;
+  }
+}
+
+// Pitches the vehicle nose up to `pitch` over `seconds` at constant speed (gyro and gravity).
+void pitch_up(LocalPoseEstimator& local, LocalPoseInput& in, double pitch, double seconds) {
+  const int cycles = static_cast<int>(std::lround(seconds / kDt));
+  for (int i = 1; i <= cycles; ++i) {
+    const double p = pitch * i / cycles;
+    in.pitch_gyro_rad_s = -pitch / seconds;  // nose up is a negative rate about +y (left)
+    in.accel_forward_mps2 = 9.81 * std::sin(p);
+    in.accel_up_mps2 = 9.81 * std::cos(p);
+    ASSERT_EQ(local.step(in), PoseInputError::kNone);
+  }
+  in.pitch_gyro_rad_s = 0.0;
+}
+
+TEST(LocalPose, ClimbingAHillIsNotSlip) {
+  // 1 m/s onto and up a steady 10 degree slope: the accelerometer reads gravity's pull along the
+  // body, g sin(10 deg) = 1.7 m/s^2, which integrated (without the pitch) soon differs from the
+  // wheels by more than the slip threshold; the gyro and the gravity vector give the pitch.
+  const double slope = 10.0 * M_PI / 180.0;
+  bool slipped[2] = {false, false};
+  double pitch[2] = {0.0, 0.0};
+  for (int blind = 0; blind < 2; ++blind) {
+    LocalPoseEstimator local(local_config());
+    LocalPoseInput in;
+    drive_off(local, in, 1.0);
+    pitch_up(local, in, slope, 1.0);
+    in.has_attitude = blind == 0;     // blind: only the forward accelerometer, as before
+    for (int i = 0; i < 1000; ++i) {  // 20 s
+      ASSERT_EQ(local.step(in), PoseInputError::kNone);
+      slipped[blind] = slipped[blind] || local.pose().slipping;
+    }
+    pitch[blind] = local.pose().pitch_rad;
+    if (blind == 0) {
+      EXPECT_NEAR(local.pose().speed_mps, 1.0, 0.02);
+    }
+  }
+  EXPECT_FALSE(slipped[0]);
+  EXPECT_NEAR(pitch[0], slope, 0.01);
+  EXPECT_TRUE(slipped[1]);
+}
+
+TEST(LocalPose, StuckOnADitchBankTheGroundSpeedIsNearZero) {
+  // Driving at 1 m/s, the vehicle noses up 25 degrees into a ditch's far bank in 0.5 s and stops
+  // there while the wheels spin up to 1.3 m/s. With the pitch known the accelerometer says the
+  // vehicle stopped: slip is flagged and the estimate follows the ground, not the wheels.
+  LocalPoseEstimator local(local_config());
+  LocalPoseInput in;
+  drive_off(local, in, 1.0);
+  const double bank = 25.0 * M_PI / 180.0;
+  for (int i = 1; i <= 25; ++i) {  // 0.5 s: pitching up, slowing at 2 m/s^2, wheels speeding up
+    const double pitch = bank * i / 25.0;
+    in.pitch_gyro_rad_s = -bank / 0.5;
+    in.accel_forward_mps2 = -2.0 + 9.81 * std::sin(pitch);
+    in.accel_up_mps2 = 9.81 * std::cos(pitch);
+    in.left_mps = in.right_mps = 1.0 + 0.3 * i / 25.0;
+    ASSERT_EQ(local.step(in), PoseInputError::kNone);
+  }
+  in.pitch_gyro_rad_s = 0.0;
+  in.accel_forward_mps2 = 9.81 * std::sin(bank);
+  in.accel_up_mps2 = 9.81 * std::cos(bank);
+  const Pose2d stuck_at = local.pose().pose;
+  bool slipped = false;
+  for (int i = 0; i < 250; ++i) {  // 5 s stuck, within max_slip_cycles
+    ASSERT_EQ(local.step(in), PoseInputError::kNone);
+    slipped = slipped || local.pose().slipping;
+  }
+  EXPECT_TRUE(slipped);
+  EXPECT_NEAR(local.pose().pitch_rad, bank, 0.02);
+  EXPECT_LT(std::fabs(local.pose().speed_mps), 0.2);
+  EXPECT_LT(distance(local.pose().pose, stuck_at), 1.0);  // the wheels alone: 6.5 m
+}
+
 TEST(LocalPose, BadInputIsRefusedAndChangesNothing) {
   LocalPoseEstimator local(local_config());
   LocalPoseInput in;
