@@ -164,7 +164,8 @@ double LocalPoseEstimator::forward_acceleration(const LocalPoseInput& in, double
     if (!slipping_ && std::fabs(residual) < config_.pitch_gate_rad)
       pitch_rad_ += std::min(1.0, dt / config_.pitch_time_constant_s) * residual;
   }
-  return in.accel_forward_mps2 - kGravity * std::sin(pitch_rad_);
+  return config_.gravity_compensation ? in.accel_forward_mps2 - kGravity * std::sin(pitch_rad_)
+                                      : in.accel_forward_mps2;
 }
 
 PoseInputError LocalPoseEstimator::step(const LocalPoseInput& in) noexcept {
@@ -206,7 +207,7 @@ PoseInputError LocalPoseEstimator::step(const LocalPoseInput& in) noexcept {
       // Wheels that slip push: the ground moves slower than they turn, the same way. The
       // integrated accelerometer also carries gravity on a slope (g sin pitch: 4 m/s^2 on a
       // ditch's bank with the wheels spinning), so it is held to that envelope.
-      if (in.has_wheels)
+      if (in.has_wheels && config_.bound_slip_speed)
         accel_speed_mps_ = std::clamp(accel_speed_mps_, std::min(0.0, v_enc), std::max(0.0, v_enc));
       update_scalar(3, accel_speed_mps_, square(config_.accel_speed_noise_mps));
     } else {

@@ -43,6 +43,12 @@ struct LocalPoseConfig {
   // Pitch, to take gravity (g sin pitch) out of the forward accelerometer: the gyro's pitch rate
   // integrated, pulled with this time constant towards the pitch the accelerometer's gravity
   // vector gives (only while the wheels are clean, when the filter knows the acceleration).
+  // Off as shipped: each is right on its own (a hill is not slip, a stuck vehicle does not move),
+  // but in closed loop at seed 0 the suite ran 0.91x the baseline without them, 1.01x with the
+  // bound and 1.26x with both, while one seed's figures move that much with any change
+  // (docs/pose.md, docs/main-job.md): compare them over seeds (`traverse run --seeds`) first.
+  bool gravity_compensation = false;  // take g sin(pitch) out of the forward accelerometer
+  bool bound_slip_speed = false;      // while slipping, the ground speed lies within the wheels'
   double pitch_time_constant_s = 1.0;
   double pitch_gate_rad = 0.15;  // a larger difference is not drift (9 degrees)
   SlipConfig slip;

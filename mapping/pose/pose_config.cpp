@@ -15,6 +15,8 @@ constexpr std::string_view kLocalKeys[] = {"wheel_track_m",
                                            "gyro_yaw_rate_noise_rad_s",
                                            "accel_speed_noise_mps",
                                            "accel_speed_time_constant_s",
+                                           "gravity_compensation",
+                                           "bound_slip_speed",
                                            "pitch_time_constant_s",
                                            "pitch_gate_rad"};
 constexpr std::string_view kSlipKeys[] = {
@@ -56,6 +58,8 @@ bool read_local(const rcs::ConfigTable& t, LocalPoseConfig& c, rcs::ConfigError&
          t.optional_number("accel_speed_noise_mps", 1e-5, 10.0, c.accel_speed_noise_mps, error) &&
          t.optional_number("accel_speed_time_constant_s", 0.01, 100.0,
                            c.accel_speed_time_constant_s, error) &&
+         t.optional_bool("gravity_compensation", c.gravity_compensation, error) &&
+         t.optional_bool("bound_slip_speed", c.bound_slip_speed, error) &&
          t.optional_number("pitch_time_constant_s", 0.01, 100.0, c.pitch_time_constant_s, error) &&
          t.optional_number("pitch_gate_rad", 0.001, 1.0, c.pitch_gate_rad, error);
 }

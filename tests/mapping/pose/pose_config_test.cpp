@@ -20,6 +20,8 @@ TEST(PoseConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(config.local.wheel_track_m, 0.5);
   EXPECT_DOUBLE_EQ(config.local.ticks_per_metre, 2000.0);
   EXPECT_DOUBLE_EQ(config.local.gyro_yaw_rate_noise_rad_s, 0.01);
+  EXPECT_FALSE(config.local.gravity_compensation);
+  EXPECT_FALSE(config.local.bound_slip_speed);
   EXPECT_DOUBLE_EQ(config.local.pitch_time_constant_s, 1.0);
   EXPECT_DOUBLE_EQ(config.local.pitch_gate_rad, 0.15);
   EXPECT_DOUBLE_EQ(config.local.slip.yaw_rate_threshold_rad_s, 0.15);
@@ -93,7 +95,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "ticks_per_metre, max_dt_s, accel_noise_mps2, yaw_accel_noise_rad_s2, "
                 "encoder_speed_noise_mps, encoder_yaw_rate_noise_rad_s, "
                 "gyro_yaw_rate_noise_rad_s, accel_speed_noise_mps, accel_speed_time_constant_s, "
-                "pitch_time_constant_s, pitch_gate_rad)"},
+                "gravity_compensation, bound_slip_speed, pitch_time_constant_s, pitch_gate_rad)"},
         Mistake{"[local]\nwheel_track_m = 0.0\n",
                 "p.toml:2:17: key 'wheel_track_m': must be in 0.05..5 (got 0)"},
         Mistake{"[local]\ngyro_yaw_rate_noise_rad_s = \"low\"\n",

@@ -180,8 +180,10 @@ TEST(LocalPose, WheelsSpinningOnABankNeverMakeItFasterThanTheWheels) {
   // spin at 1.3 m/s, the ground does not move, and the accelerometer reads gravity's pull along
   // the body, g sin(25 deg) = 4.1 m/s^2. Integrated, that was a speed of 40 m/s after 10 s (a
   // local pose running away at 20 m/s in closed loop); slip only ever makes the ground slower than
-  // the wheels, so the estimate stays within them.
-  LocalPoseEstimator local(local_config());
+  // the wheels, so bound_slip_speed keeps the estimate within them.
+  LocalPoseConfig bounded = local_config();
+  bounded.bound_slip_speed = true;
+  LocalPoseEstimator local(bounded);
   LocalPoseInput in;
   in.has_wheels = in.has_gyro = in.has_accel = true;
   in.left_mps = in.right_mps = 1.0;
@@ -241,11 +243,12 @@ TEST(LocalPose, ClimbingAHillIsNotSlip) {
   bool slipped[2] = {false, false};
   double pitch[2] = {0.0, 0.0};
   for (int blind = 0; blind < 2; ++blind) {
-    LocalPoseEstimator local(local_config());
+    LocalPoseConfig config = local_config();
+    config.gravity_compensation = blind == 0;  // blind: the forward accelerometer as it reads
+    LocalPoseEstimator local(config);
     LocalPoseInput in;
     drive_off(local, in, 1.0);
     pitch_up(local, in, slope, 1.0);
-    in.has_attitude = blind == 0;     // blind: only the forward accelerometer, as before
     for (int i = 0; i < 1000; ++i) {  // 20 s
       ASSERT_EQ(local.step(in), PoseInputError::kNone);
       slipped[blind] = slipped[blind] || local.pose().slipping;
@@ -264,7 +267,9 @@ TEST(LocalPose, StuckOnADitchBankTheGroundSpeedIsNearZero) {
   // Driving at 1 m/s, the vehicle noses up 25 degrees into a ditch's far bank in 0.5 s and stops
   // there while the wheels spin up to 1.3 m/s. With the pitch known the accelerometer says the
   // vehicle stopped: slip is flagged and the estimate follows the ground, not the wheels.
-  LocalPoseEstimator local(local_config());
+  LocalPoseConfig config = local_config();
+  config.gravity_compensation = config.bound_slip_speed = true;
+  LocalPoseEstimator local(config);
   LocalPoseInput in;
   drive_off(local, in, 1.0);
   const double bank = 25.0 * M_PI / 180.0;
