@@ -78,9 +78,8 @@ bool run_series(const RunCommandOptions& options, const std::string& course, boo
     out.flush();
     result.trace.clear();
     result.trace.shrink_to_fit();
-    const bool interrupted = result.interrupted;
     results.push_back(std::move(result));
-    if (interrupted)
+    if (results.back().interrupted)
       break;
   }
   return true;
@@ -102,6 +101,7 @@ int run_courses(const RunCommandOptions& options, const std::vector<std::string>
                 int width, int height, std::vector<CourseReport>& reports, std::ostream& out,
                 std::ostream& err) {
   bool ok = true;
+  bool stopped = false;  // Ctrl-C: the last run was cut short
   std::string error;
   for (const std::string& course : courses) {
     sim::Course description;
@@ -140,7 +140,7 @@ int run_courses(const RunCommandOptions& options, const std::vector<std::string>
       return 1;
     }
     out << "report: " << course_dir << "/report.md (and report.json, run pictures)\n";
-    const bool stopped = interrupted(report.runs) || interrupted(report.baseline_runs);
+    stopped = interrupted(report.runs) || interrupted(report.baseline_runs);
     reports.push_back(std::move(report));
     if (stopped) {
       out << "interrupted: the last run was cut short and saved nothing; the runs before it are "
@@ -156,8 +156,7 @@ int run_courses(const RunCommandOptions& options, const std::vector<std::string>
     }
     out << summary_markdown(reports) << "summary: " << options.out << "/summary.md\n";
   }
-  if (!reports.empty() &&
-      (interrupted(reports.back().runs) || interrupted(reports.back().baseline_runs)))
+  if (stopped)
     return 130;
   return ok ? 0 : 3;
 }

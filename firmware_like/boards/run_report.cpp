@@ -206,9 +206,12 @@ namespace {
 // One course over every seed: mean times per seed, and how often run 1 reached the goal.
 struct CourseOverSeeds {
   double ours_sum = 0.0, ours_min = 0.0, ours_max = 0.0;
+  int seeds = 0;
   double base_sum = 0.0;
-  int base_seeds = 0;
+  int base_seeds = 0;  // seeds in which the baseline ran
   int first_run_reached = 0;
+  double ours_mean() const { return seeds > 0 ? ours_sum / seeds : 0.0; }
+  double base_mean() const { return base_seeds > 0 ? base_sum / base_seeds : 0.0; }
 };
 
 CourseOverSeeds course_over_seeds(const std::vector<SeedReports>& seeds, std::size_t course) {
@@ -219,6 +222,7 @@ CourseOverSeeds course_over_seeds(const std::vector<SeedReports>& seeds, std::si
     o.ours_sum += ours;
     o.ours_min = s == 0 ? ours : std::min(o.ours_min, ours);
     o.ours_max = s == 0 ? ours : std::max(o.ours_max, ours);
+    ++o.seeds;
     if (base > 0.0) {
       o.base_sum += base;
       ++o.base_seeds;
@@ -245,7 +249,6 @@ SuiteTotals totals_over_seeds(const std::vector<SeedReports>& seeds) {
 std::string seeds_markdown(const std::vector<SeedReports>& seeds) {
   if (seeds.empty())
     return "# Seeds\n\nNo seed ran.\n";
-  const double n = static_cast<double>(seeds.size());
   std::string out = format(
       "# Over %zu seeds\n\nThe same runs with the sensors' noise seeded %u to %u. One different "
       "frame changes the whole track, so one seed's times say little about a change; compare "
@@ -254,13 +257,12 @@ std::string seeds_markdown(const std::vector<SeedReports>& seeds) {
       seeds.size(), seeds.front().seed, seeds.back().seed);
   for (std::size_t c = 0; c < seeds.front().courses.size(); ++c) {
     const CourseOverSeeds o = course_over_seeds(seeds, c);
-    const double ours = o.ours_sum / n;
     std::string row =
         format("| %s | %d of %zu | %.1f | %.1f .. %.1f |", seeds.front().courses[c].course.c_str(),
-               o.first_run_reached, seeds.size(), ours, o.ours_min, o.ours_max);
-    row += o.base_seeds > 0 ? format(" %.1f | %.2fx |", o.base_sum / o.base_seeds,
-                                     ours / (o.base_sum / o.base_seeds))
-                            : std::string(" - | - |");
+               o.first_run_reached, seeds.size(), o.ours_mean(), o.ours_min, o.ours_max);
+    row += o.base_seeds > 0
+               ? format(" %.1f | %.2fx |", o.base_mean(), o.ours_mean() / o.base_mean())
+               : std::string(" - | - |");
     out += row + "\n";
   }
   const SuiteTotals all = totals_over_seeds(seeds);
@@ -287,9 +289,8 @@ std::string seeds_json(const std::vector<SeedReports>& seeds) {
     out += format(
         "%s\n  {\"course\": %s, \"mean_time_s\": %.2f, \"min_seed_mean_s\": %.2f, "
         "\"max_seed_mean_s\": %.2f, \"baseline_mean_time_s\": %.2f, \"run1_reached\": %d}",
-        c == 0 ? "" : ",", json_string(seeds.front().courses[c].course).c_str(),
-        o.ours_sum / static_cast<double>(seeds.size()), o.ours_min, o.ours_max,
-        o.base_seeds > 0 ? o.base_sum / o.base_seeds : 0.0, o.first_run_reached);
+        c == 0 ? "" : ",", json_string(seeds.front().courses[c].course).c_str(), o.ours_mean(),
+        o.ours_min, o.ours_max, o.base_mean(), o.first_run_reached);
   }
   out += "\n], \"ratio_to_baseline\": [";
   for (std::size_t s = 0; s < seeds.size(); ++s)

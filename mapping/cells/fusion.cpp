@@ -74,18 +74,18 @@ Cost fuse_cell(const MapCell& cell, const FusionParams& params) {
   const SourceEvidence& contact = cell.evidence(Source::kContact);
   if (contact.cost == kCostLethal && contact.confidence >= params.min_evidence)
     return kCostLethal;
-  const auto counts = [&](int s) {
-    const SourceEvidence& e = cell.sources[s];
-    return e.confidence >= params.min_evidence && params.sources[s].weight > 0.0f &&
-           e.cost <= kCostMaxTraversable;
-  };
+  bool counts[kSourceCount];   // the source has evidence of a cost
   bool firm_evidence = false;  // a source that is not fill-only knows the cell
-  for (int s = 0; s < kSourceCount; ++s)
-    firm_evidence = firm_evidence || (counts(s) && !params.sources[s].fill_only);
+  for (int s = 0; s < kSourceCount; ++s) {
+    const SourceEvidence& e = cell.sources[s];
+    counts[s] = e.confidence >= params.min_evidence && params.sources[s].weight > 0.0f &&
+                e.cost <= kCostMaxTraversable;
+    firm_evidence = firm_evidence || (counts[s] && !params.sources[s].fill_only);
+  }
   float weighted = 0.0f, weights = 0.0f;      // every source that counts
   float others = 0.0f, other_weights = 0.0f;  // those that are not raise-only
   for (int s = 0; s < kSourceCount; ++s) {
-    if (!counts(s) || (firm_evidence && params.sources[s].fill_only))
+    if (!counts[s] || (firm_evidence && params.sources[s].fill_only))
       continue;
     const SourceEvidence& e = cell.sources[s];
     const float w = params.sources[s].weight;
