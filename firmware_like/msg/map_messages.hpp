@@ -26,7 +26,10 @@ struct CostCell {
   float height_m = 0.0f;      // mean height of the points in the cell (0 when not measured)
   std::uint8_t cost = 0;      // 0..250, or mapping::kCostLethal
   std::uint8_t evidence = 0;  // points behind the value (saturating), 0 for a clearing vote
-  std::uint8_t reserved[2] = {};
+  // 1: the source looked and no longer sees what it reported here (the negative-obstacle
+  // detector's ground without a drop); takes back confidence instead of voting for `cost`.
+  std::uint8_t withdraw = 0;
+  std::uint8_t reserved = 0;
 };
 static_assert(sizeof(CostCell) == 16);
 

@@ -59,6 +59,19 @@ bool observe(MapCell& cell, Source source, Cost cost, const FusionParams& params
   return true;
 }
 
+bool withdraw(MapCell& cell, Source source, const FusionParams& params) {
+  const int s = index_of(source);
+  if (s < 0 || s >= kSourceCount)
+    return false;
+  SourceEvidence& e = cell.sources[s];
+  const std::uint8_t contrary = params.sources[s].contrary;
+  if (e.confidence > contrary)
+    e.confidence = static_cast<std::uint8_t>(e.confidence - contrary);
+  else
+    e = SourceEvidence{};
+  return true;
+}
+
 void driven_over(MapCell& cell, const FusionParams& params) {
   observe(cell.evidence(Source::kContact), kCostFree, params.drive_vote,
           params.of(Source::kContact).contrary, params);
@@ -101,6 +114,13 @@ Cost fuse_cell(const MapCell& cell, const FusionParams& params) {
   float mean = weighted / weights;
   if (other_weights > 0.0f && others / other_weights > mean)
     mean = others / other_weights;
+  for (int s = 0; s < kSourceCount; ++s) {
+    const std::uint8_t floor = params.sources[s].floor_confidence;
+    const SourceEvidence& e = cell.sources[s];
+    const bool counted = counts[s] && !(firm_evidence && params.sources[s].fill_only);
+    if (floor > 0 && counted && e.confidence >= floor && e.cost > mean)
+      mean = e.cost;
+  }
   mean += 0.5f;
   const float max = static_cast<float>(kCostMaxTraversable);
   return static_cast<Cost>(mean < max ? mean : max);

@@ -9,7 +9,9 @@
 //
 // The fused cost is the weighted mean of the sources that have evidence, with the weights W_s
 // renormalised over those sources, clamped to 0..250; no evidence leaves kCostUnknown, and a lethal
-// contact (bumper) vote makes the cell lethal.
+// contact (bumper) vote makes the cell lethal. A source with a floor_confidence that its evidence
+// reaches sets the least fused cost: its cost (a ditch seen again and again is not averaged away
+// by the ground at its edge).
 #pragma once
 
 #include <cstdint>
@@ -27,6 +29,12 @@ void observe(SourceEvidence& evidence, Cost cost, std::uint8_t vote, std::uint8_
 // 251..254 carry no evidence and are refused (false); only contact may say lethal, the others'
 // lethal is their worst traversable cost.
 bool observe(MapCell& cell, Source source, Cost cost, const FusionParams& params);
+
+// `source` looked at the cell and no longer sees what it reported: its confidence drops by its
+// `contrary`, and at 0 its evidence is gone (a detector of hazards, such as the negative-obstacle
+// one, takes back a false alarm this way without voting that the cell is free). False for an
+// unknown source.
+bool withdraw(MapCell& cell, Source source, const FusionParams& params);
 
 // The vehicle's footprint covered this cell: a free vote for contact (learning by experience).
 void driven_over(MapCell& cell, const FusionParams& params);

@@ -21,6 +21,9 @@ struct SourceParams {
   // stereo range (paper section 3.1.2) and leaves the cells stereo, contact and the negative-
   // obstacle detector know to them.
   bool fill_only = false;
+  // From this confidence on, the source's cost is the least the fused cost can be (0: never).
+  // For a detector whose single reports may be false but whose repeated ones are not.
+  std::uint8_t floor_confidence = 0;
 };
 
 struct FusionParams {

@@ -20,6 +20,7 @@ struct CostPoint {
   double y = 0.0;
   Cost cost = kCostUnknown;
   Source source = Source::kStereo;
+  bool withdraw = false;  // takes back the source's confidence instead of voting (cells::withdraw)
 };
 
 struct HeightPoint {
@@ -87,7 +88,8 @@ InsertStats insert_cost_points(CellGrid<kSize>& grid, std::span<const CostPoint>
     MapCell* cell = grid.world_cell_of(p.x, p.y, col, row) ? grid.cell(col, row) : nullptr;
     if (cell == nullptr) {
       ++stats.outside;
-    } else if (!observe(*cell, p.source, p.cost, params)) {
+    } else if (p.withdraw ? !withdraw(*cell, p.source, params)
+                          : !observe(*cell, p.source, p.cost, params)) {
       ++stats.rejected;
     } else {
       ++stats.inserted;

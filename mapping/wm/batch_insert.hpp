@@ -46,11 +46,12 @@ inline bool source_of(msg::CostSource s, cells::Source& out) {
   return true;
 }
 
-// Keeps, per map cell, the highest cost one batch gives it. In WM2's 0.6 m cells a 0.2 m
-// obstacle cell from SP1 would otherwise be out-voted by the ground cells beside it, and a wall
-// the cameras saw would be planned through (DESIGN.md section 6: WM2 is the coarse map). Used for
-// the obstacle sources only (stereo, negative obstacles, contact); colour and terrain costs are
-// fused as they come. Open addressing over more than twice the batch capacity; no allocation.
+// Keeps, per map cell, the highest cost one batch gives it (a withdrawal only when nothing else).
+// In WM2's 0.6 m cells a 0.2 m obstacle cell from SP1 would otherwise be out-voted by the ground
+// cells beside it, and a wall the cameras saw would be planned through (DESIGN.md section 6: WM2 is
+// the coarse map). Used for the obstacle sources only (stereo, negative obstacles, contact); colour
+// and terrain costs are fused as they come. Open addressing over more than twice the batch
+// capacity; no allocation.
 class CellMaxMerge {
  public:
   static constexpr std::size_t kSlots = 4096;
@@ -77,8 +78,10 @@ class CellMaxMerge {
       slot_point_[slot] = static_cast<std::uint16_t>(++count_);
       return;
     }
+    // A report beats a withdrawal (a border seen in one SP1 cell of a coarse WM2 cell is not
+    // taken back by the ground seen in the others), then the higher cost wins.
     cells::CostPoint& kept = points_[slot_point_[slot] - 1];
-    if (p.cost > kept.cost)
+    if ((kept.withdraw && !p.withdraw) || (kept.withdraw == p.withdraw && p.cost > kept.cost))
       kept = p;
   }
   std::span<const cells::CostPoint> points() const { return {points_.data(), count_}; }
@@ -128,7 +131,7 @@ BatchStats insert_batch(cells::CellGrid<kSize>& grid, const msg::CostCellBatch& 
     for (std::size_t i = 0; i < n; ++i) {
       const msg::CostCell& c = batch.cells[start + i];
       const Point2d p = to_map(Point2d{c.x_m, c.y_m});
-      costs[i] = cells::CostPoint{p.x, p.y, c.cost, source};
+      costs[i] = cells::CostPoint{p.x, p.y, c.cost, source, c.withdraw != 0};
       if (c.evidence > 0 && c.height_m != 0.0f) {
         const bool obstacle = c.cost >= height_obstacle_cost && c.cost != kCostUnknown;
         heights[h++] = cells::HeightPoint{p.x, p.y, c.height_m, obstacle};

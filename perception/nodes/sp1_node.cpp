@@ -146,8 +146,7 @@ Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, std::int64_t st
   r.cells = mapper_->build(points, labeler_->labels(), pose_, stamp_ns, *stereo_batch_);
   counters_.cells += static_cast<std::uint64_t>(r.cells);
   publish(stereo_out_, *stereo_batch_);
-  r.negative_cells =
-      mapper_->build_negative(negative_->borders(), pose_, stamp_ns, *negative_batch_);
+  r.negative_cells = mapper_->build_negative(*negative_, pose_, stamp_ns, *negative_batch_);
   counters_.negative_cells += static_cast<std::uint64_t>(r.negative_cells);
   if (r.negative_cells > 0 || negative_batch_->dropped > 0)
     publish(negative_out_, *negative_batch_);

@@ -68,7 +68,26 @@ ObstacleCostMapper::ObstacleCostMapper(const CostCellParams& params)
       ny_(std::max(cells_in(2.0 * params.half_width_m, params.cell_size_m), 1)),
       ground_(std::make_unique<std::uint16_t[]>(static_cast<std::size_t>(nx_) * ny_)),
       obstacle_(std::make_unique<std::uint16_t[]>(static_cast<std::size_t>(nx_) * ny_)),
-      sum_z_(std::make_unique<float[]>(static_cast<std::size_t>(nx_) * ny_)) {}
+      sum_z_(std::make_unique<float[]>(static_cast<std::size_t>(nx_) * ny_)),
+      negative_state_(std::make_unique<std::uint8_t[]>(static_cast<std::size_t>(nx_) * ny_)) {}
+
+msg::CostCell ObstacleCostMapper::cell_at(int ix, int iy, const VehicleToLocal& to_local) const {
+  const PlanarPoint centre = to_local(params_.min_x_m + (ix + 0.5) * params_.cell_size_m,
+                                      -params_.half_width_m + (iy + 0.5) * params_.cell_size_m);
+  msg::CostCell cell;
+  cell.x_m = static_cast<float>(centre.x_m);
+  cell.y_m = static_cast<float>(centre.y_m);
+  return cell;
+}
+
+bool ObstacleCostMapper::window_cell(double x_m, double y_m, std::size_t& index) const {
+  const double fx = (x_m - params_.min_x_m) / params_.cell_size_m;
+  const double fy = (y_m + params_.half_width_m) / params_.cell_size_m;
+  if (!(fx >= 0.0 && fx < nx_ && fy >= 0.0 && fy < ny_))
+    return false;
+  index = static_cast<std::size_t>(static_cast<int>(fy)) * nx_ + static_cast<std::size_t>(fx);
+  return true;
+}
 
 int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
                               std::span<const PointLabel> labels, const msg::LocalPose& pose,
@@ -85,12 +104,9 @@ int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
     if (!is_obstacle && label != PointLabel::kGround && label != PointLabel::kShortObstacle)
       continue;
     const VehiclePoint& p = points[i];
-    const double fx = (p.x - params_.min_x_m) / params_.cell_size_m;
-    const double fy = (p.y + params_.half_width_m) / params_.cell_size_m;
-    if (!(fx >= 0.0 && fx < nx_ && fy >= 0.0 && fy < ny_))
+    std::size_t c = 0;
+    if (!window_cell(p.x, p.y, c))
       continue;
-    const std::size_t c =
-        static_cast<std::size_t>(static_cast<int>(fy)) * nx_ + static_cast<std::size_t>(fx);
     if (is_obstacle)
       obstacle_[c] = saturating_increment(obstacle_[c]);
     else
@@ -106,11 +122,7 @@ int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
       const int total = ground_[c] + obstacle_[c];
       if (total < params_.min_points)
         continue;
-      const PlanarPoint centre = to_local(params_.min_x_m + (ix + 0.5) * params_.cell_size_m,
-                                          -params_.half_width_m + (iy + 0.5) * params_.cell_size_m);
-      msg::CostCell cell;
-      cell.x_m = static_cast<float>(centre.x_m);
-      cell.y_m = static_cast<float>(centre.y_m);
+      msg::CostCell cell = cell_at(ix, iy, to_local);
       cell.height_m = sum_z_[c] / static_cast<float>(total);
       cell.cost = obstacle_fraction_cost(obstacle_[c], ground_[c]);
       cell.evidence = static_cast<std::uint8_t>(std::min(total, 255));
@@ -120,12 +132,12 @@ int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
   return out.count;
 }
 
-int ObstacleCostMapper::build_negative(std::span<const NegativeBorderCell> borders,
+int ObstacleCostMapper::build_negative(const NegativeObstacleDetector& detector,
                                        const msg::LocalPose& pose, std::int64_t stamp_ns,
                                        msg::CostCellBatch& out) {
   start_batch(out, msg::CostSource::kNegativeObstacle, stamp_ns, negative_sequence_++);
   const VehicleToLocal to_local(pose);
-  for (const NegativeBorderCell& b : borders) {
+  for (const NegativeBorderCell& b : detector.borders()) {
     const PlanarPoint centre = to_local(b.x_m, b.y_m);
     msg::CostCell cell;
     cell.x_m = static_cast<float>(centre.x_m);
@@ -135,7 +147,43 @@ int ObstacleCostMapper::build_negative(std::span<const NegativeBorderCell> borde
     cell.evidence = 1;
     push_cell(out, cell);
   }
+  if (params_.withdraw_negative)
+    add_negative_withdrawals(detector, to_local, out);
   return out.count;
+}
+
+void ObstacleCostMapper::add_negative_withdrawals(const NegativeObstacleDetector& detector,
+                                                  const VehicleToLocal& to_local,
+                                                  msg::CostCellBatch& out) {
+  enum : std::uint8_t { kUnseen = 0, kGround = 1, kBorder = 2 };
+  const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
+  std::fill_n(negative_state_.get(), cells, kUnseen);
+  const NegativeObstacleParams& np = detector.params();
+  std::size_t c = 0;
+  for (int iy = 0; iy < detector.cells_y(); ++iy) {
+    const double y = -np.half_width_m + (iy + 0.5) * np.cell_size_m;
+    for (int ix = 0; ix < detector.cells_x(); ++ix) {
+      if (detector.points_in(ix, iy) >= np.min_points &&
+          window_cell(np.min_x_m + (ix + 0.5) * np.cell_size_m, y, c))
+        negative_state_[c] = kGround;
+    }
+  }
+  for (const NegativeBorderCell& b : detector.borders()) {
+    if (window_cell(b.x_m, b.y_m, c))
+      negative_state_[c] = kBorder;
+  }
+  for (int iy = 0; iy < ny_; ++iy) {
+    for (int ix = 0; ix < nx_; ++ix) {
+      if (negative_state_[static_cast<std::size_t>(iy) * nx_ + static_cast<std::size_t>(ix)] !=
+          kGround)
+        continue;
+      msg::CostCell cell = cell_at(ix, iy, to_local);
+      cell.cost = 0;
+      cell.evidence = 0;  // a clearing vote carries no height
+      cell.withdraw = 1;
+      push_cell(out, cell);
+    }
+  }
 }
 
 int fill_labelled_points(std::span<const VehiclePoint> points, std::span<const PointLabel> labels,

@@ -29,6 +29,10 @@ struct CostCellParams {
   double half_width_m = 10.0;
   int min_points = 2;  // ground + obstacle points a cell needs before it reports a cost
   std::uint8_t negative_cost = 250;  // cost of a negative-obstacle border cell
+  // Cells where the negative-obstacle detector saw ground and no border take back its earlier
+  // reports there (msg::CostCell::withdraw): a stereo mismatch's one-frame drop fades away while
+  // a real ditch edge, reported frame after frame, builds confidence.
+  bool withdraw_negative = false;
 };
 
 // Null when the parameters are usable, else what is wrong.
@@ -52,8 +56,10 @@ class ObstacleCostMapper {
             const msg::LocalPose& pose, std::int64_t stamp_ns, msg::CostCellBatch& out);
 
   // The negative-obstacle borders as their own batch (source kNegativeObstacle), each cell at
-  // negative_cost. Returns out.count. Allocation-free.
-  int build_negative(std::span<const NegativeBorderCell> borders, const msg::LocalPose& pose,
+  // negative_cost; then, with withdraw_negative, one withdrawal per window cell in which the
+  // detector saw ground (this frame's ground map) and found no border. Returns out.count.
+  // Allocation-free.
+  int build_negative(const NegativeObstacleDetector& detector, const msg::LocalPose& pose,
                      std::int64_t stamp_ns, msg::CostCellBatch& out);
 
   int cells_x() const { return nx_; }
@@ -61,12 +67,20 @@ class ObstacleCostMapper {
   const CostCellParams& params() const { return params_; }
 
  private:
+  // The window cell of a vehicle-frame point; false outside the window.
+  bool window_cell(double x_m, double y_m, std::size_t& index) const;
+  // A cell of the window at its centre, moved into the local frame; cost and evidence 0.
+  msg::CostCell cell_at(int ix, int iy, const VehicleToLocal& to_local) const;
+  void add_negative_withdrawals(const NegativeObstacleDetector& detector,
+                                const VehicleToLocal& to_local, msg::CostCellBatch& out);
+
   CostCellParams params_;
   int nx_ = 0;
   int ny_ = 0;
   std::unique_ptr<std::uint16_t[]> ground_;
   std::unique_ptr<std::uint16_t[]> obstacle_;
   std::unique_ptr<float[]> sum_z_;
+  std::unique_ptr<std::uint8_t[]> negative_state_;  // per window cell: unseen, ground, border
   std::uint64_t sequence_ = 0;
   std::uint64_t negative_sequence_ = 0;
 };

@@ -28,8 +28,8 @@ const char* check_negative_obstacle_params(const NegativeObstacleParams& p) {
     return "the window has too many cells (at most 4000 a side and 1000000 in all)";
   if (!(p.depth_m > 0.0))
     return "depth_m must be positive";
-  if (!(p.max_gap_m >= 0.0) || !(p.min_hole_m >= 0.0))
-    return "max_gap_m and min_hole_m must not be negative";
+  if (!(p.max_gap_m >= 0.0) || !(p.min_hole_m >= 0.0) || !(p.fill_m >= 0.0))
+    return "max_gap_m, min_hole_m and fill_m must not be negative";
   if (p.min_points < 1)
     return "min_points must be at least 1";
   return nullptr;
@@ -41,9 +41,12 @@ NegativeObstacleDetector::NegativeObstacleDetector(const NegativeObstacleParams&
       ny_(std::max(cells_in(2.0 * params.half_width_m, params.cell_size_m), 1)),
       max_gap_cells_(cells_in(params.max_gap_m, params.cell_size_m)),
       min_hole_cells_(cells_in(params.min_hole_m, params.cell_size_m)),
+      fill_cells_(cells_in(params.fill_m, params.cell_size_m)),
+      capacity_(static_cast<int>(static_cast<std::size_t>(nx_) * ny_)),
       count_(std::make_unique<std::uint16_t[]>(static_cast<std::size_t>(nx_) * ny_)),
       sum_z_(std::make_unique<float[]>(static_cast<std::size_t>(nx_) * ny_)),
-      // A cell is a border at most once (edge_marked), so one slot per cell always suffices.
+      // An edge is marked once (edge_marked) and the cells filled behind it lie before the next
+      // edge, so one slot per cell always suffices; add_border checks all the same.
       borders_(std::make_unique<NegativeBorderCell[]>(static_cast<std::size_t>(nx_) * ny_)) {}
 
 float NegativeObstacleDetector::mean_height(int ix, int iy) const {
@@ -83,6 +86,7 @@ void NegativeObstacleDetector::scan_strip(int iy) {
   float edge_z = 0.0f;
   bool edge_marked = false;
   float lowest = 0.0f;
+  int marked_at = 0;  // the border's index in borders_, for its depth
   for (int ix = 0; ix < nx_; ++ix) {
     const std::size_t c = index(ix, iy);
     if (count_[c] < params_.min_points)
@@ -101,23 +105,40 @@ void NegativeObstacleDetector::scan_strip(int iy) {
           (gap <= max_gap_cells_ || (min_hole_cells_ > 0 && gap >= min_hole_cells_))) {
         edge_marked = true;
         lowest = z;
+        marked_at = border_count_;
         add_border(edge, iy, edge_z - z, BorderKind::kDrop);
       } else if (edge_marked && z < lowest) {
         // Report the deepest point seen beyond the edge.
         lowest = z;
-        borders_[border_count_ - 1].depth_m = edge_z - z;
+        borders_[marked_at].depth_m = edge_z - z;
       }
       continue;
     }
-    if (!edge_marked && min_hole_cells_ > 0 && gap >= min_hole_cells_)
+    if (!edge_marked && min_hole_cells_ > 0 && gap >= min_hole_cells_) {
       add_border(edge, iy, 0.0f, BorderKind::kHole);
+      fill_behind(edge, ix, iy, borders_[border_count_ - 1]);
+    } else if (edge_marked) {
+      fill_behind(edge, ix, iy, borders_[marked_at]);
+    }
     edge = ix;
     edge_z = z;
     edge_marked = false;
   }
+  if (edge_marked)
+    fill_behind(edge, nx_, iy, borders_[marked_at]);
+}
+
+void NegativeObstacleDetector::fill_behind(int edge, int next_ground, int iy,
+                                           const NegativeBorderCell& border) {
+  const NegativeBorderCell b = border;  // add_border may not move it, but keep a copy
+  const int last = std::min(edge + fill_cells_, next_ground - 1);
+  for (int ix = edge + 1; ix <= last && border_count_ < capacity_; ++ix)
+    add_border(ix, iy, b.depth_m, b.kind);
 }
 
 void NegativeObstacleDetector::add_border(int ix, int iy, float depth, BorderKind kind) {
+  if (border_count_ >= capacity_)
+    return;
   NegativeBorderCell& b = borders_[border_count_++];
   b.x_m = static_cast<float>(params_.min_x_m + (ix + 0.5) * params_.cell_size_m);
   b.y_m = static_cast<float>(-params_.half_width_m + (iy + 0.5) * params_.cell_size_m);

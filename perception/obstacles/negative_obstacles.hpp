@@ -30,6 +30,10 @@ struct NegativeObstacleParams {
   // Ground seen, then missing for at least this long, then seen again at the same level: the
   // hole's bottom was hidden by its near edge. 0 turns the rule off.
   double min_hole_m = 0.5;
+  // Behind a border, the cells up to this far (and before the next ground seen at the edge's
+  // level) are borders too: the hole itself, so the planner's map holds a band the vehicle's
+  // width keeps clear of and not a line it drives along. 0: the edge cell alone.
+  double fill_m = 0.0;
   int min_points = 1;  // points a cell needs to count as seen
 };
 
@@ -41,7 +45,8 @@ enum class BorderKind : std::uint8_t {
   kHole = 1,  // ground beyond the edge is missing for at least min_hole_m
 };
 
-// The near edge of a negative obstacle: the centre of the last ground cell before it.
+// The near edge of a negative obstacle: the centre of the last ground cell before it (or, with
+// fill_m, of a cell of the hole behind it).
 struct NegativeBorderCell {
   float x_m = 0.0f;  // vehicle frame
   float y_m = 0.0f;
@@ -78,12 +83,16 @@ class NegativeObstacleDetector {
   }
   void scan_strip(int iy);
   void add_border(int ix, int iy, float depth, BorderKind kind);
+  // Border cells behind `edge` up to fill_m and before `next_ground`, like `border`.
+  void fill_behind(int edge, int next_ground, int iy, const NegativeBorderCell& border);
 
   NegativeObstacleParams params_;
   int nx_ = 0;
   int ny_ = 0;
   int max_gap_cells_ = 0;
   int min_hole_cells_ = 0;
+  int fill_cells_ = 0;
+  int capacity_ = 0;  // of borders_
   // Strip-major (one lateral position after another), so a strip's scan reads contiguous memory.
   std::unique_ptr<std::uint16_t[]> count_;
   std::unique_ptr<float[]> sum_z_;

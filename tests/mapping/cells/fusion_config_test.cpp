@@ -32,6 +32,11 @@ TEST(FusionConfig, ShippedFileLoads) {
   EXPECT_FLOAT_EQ(p.of(Source::kContact).weight, 3.0f);
   EXPECT_EQ(p.of(Source::kContact).vote, 100);
   EXPECT_EQ(p.of(Source::kNegativeObstacle).contrary, 20);
+  EXPECT_EQ(p.of(Source::kNegativeObstacle).floor_confidence, 0);
+  ASSERT_TRUE(parse_fusion_config("[sources.negative_obstacle]\nfloor_confidence = 120\n", "m.toml",
+                                  p, error))
+      << error.to_string();
+  EXPECT_EQ(p.of(Source::kNegativeObstacle).floor_confidence, 120);
 }
 
 TEST(FusionConfig, KeysLeftOutKeepTheDefaults) {
@@ -71,7 +76,7 @@ TEST(FusionConfig, UnknownSource) {
 TEST(FusionConfig, UnknownSourceKey) {
   expect_error("[sources.stereo]\nweigth = 1\n",
                "m.toml:2:1: key 'weigth': unknown key (allowed: weight, vote, contrary, "
-               "raise_only, fill_only)");
+               "raise_only, fill_only, floor_confidence)");
 }
 
 TEST(FusionConfig, NegativeWeight) {
@@ -100,6 +105,12 @@ TEST(FusionConfig, ConfidenceMaxOutOfRange) {
 TEST(FusionConfig, VoteAboveMax) {
   expect_error("[confidence]\nmax = 50\n[sources.stereo]\nvote = 60\n",
                "m.toml:4:8: key 'vote': must not exceed confidence.max (50)");
+}
+
+TEST(FusionConfig, FloorConfidenceAboveMax) {
+  // Confidences never pass max, so such a floor would never apply: say so.
+  expect_error("[sources.negative_obstacle]\nfloor_confidence = 201\n",
+               "m.toml:2:20: key 'floor_confidence': must not exceed confidence.max (200)");
 }
 
 TEST(FusionConfig, MinEvidenceAboveMax) {

@@ -189,6 +189,47 @@ TEST(Fuse, DrivingThroughWhatStereoCallsAnObstacleLowersItsCost) {
   EXPECT_EQ(cell.evidence(Source::kContact).confidence, 120);  // raised by experience
 }
 
+TEST(Fuse, ARepeatedNegativeBorderIsAFloorAndAWithdrawnOneFades) {
+  FusionParams p;
+  p.sources[index_of(Source::kNegativeObstacle)].floor_confidence = 120;  // 3 votes of 40
+  // A ditch's edge: stereo sees ground there (0).
+  MapCell edge = cell_with({{Source::kStereo, 0}});
+  ASSERT_TRUE(observe(edge, Source::kNegativeObstacle, 250, p));
+  EXPECT_EQ(fuse_cell(edge, p), 125);  // (0 + 250) / 2: one report is averaged
+  ASSERT_TRUE(observe(edge, Source::kNegativeObstacle, 250, p));
+  EXPECT_EQ(fuse_cell(edge, p), 125);  // confidence 80 < 120
+  ASSERT_TRUE(observe(edge, Source::kNegativeObstacle, 250, p));
+  EXPECT_EQ(edge.evidence(Source::kNegativeObstacle).confidence, 120);
+  EXPECT_EQ(fuse_cell(edge, p), 250);  // the floor: above the planner's blocked_cost of 200
+  // One look without the border takes back the contrary 20: 100 < 120, averaged again.
+  ASSERT_TRUE(withdraw(edge, Source::kNegativeObstacle, p));
+  EXPECT_EQ(edge.evidence(Source::kNegativeObstacle).confidence, 100);
+  EXPECT_EQ(edge.evidence(Source::kNegativeObstacle).cost, 250);
+  EXPECT_EQ(fuse_cell(edge, p), 125);
+
+  // A stereo mismatch's one-frame drop: 40, then two withdrawals (20, then gone). The cell is
+  // stereo's alone again; withdrawing what is not there changes nothing.
+  MapCell grass = cell_with({{Source::kStereo, 10}});
+  ASSERT_TRUE(observe(grass, Source::kNegativeObstacle, 250, p));
+  EXPECT_EQ(fuse_cell(grass, p), 130);
+  ASSERT_TRUE(withdraw(grass, Source::kNegativeObstacle, p));
+  EXPECT_EQ(grass.evidence(Source::kNegativeObstacle).confidence, 20);
+  ASSERT_TRUE(withdraw(grass, Source::kNegativeObstacle, p));
+  EXPECT_EQ(grass.evidence(Source::kNegativeObstacle).confidence, 0);
+  EXPECT_EQ(grass.evidence(Source::kNegativeObstacle).cost, kCostUnknown);
+  EXPECT_EQ(fuse_cell(grass, p), 10);
+  ASSERT_TRUE(withdraw(grass, Source::kNegativeObstacle, p));
+  EXPECT_EQ(fuse_cell(grass, p), 10);
+
+  // Without a floor (the default) the same three reports stay averaged; a bumper stays lethal.
+  MapCell plain = cell_with({{Source::kStereo, 0}, {Source::kNegativeObstacle, 250}});
+  plain.evidence(Source::kNegativeObstacle).confidence = 200;
+  EXPECT_EQ(fuse_cell(plain, kParams), 125);
+  EXPECT_EQ(fuse_cell(plain, p), 250);
+  ASSERT_TRUE(observe(plain, Source::kContact, kCostLethal, p));
+  EXPECT_EQ(fuse_cell(plain, p), kCostLethal);
+}
+
 TEST(HeightStats, SmallExactCase) {
   HeightStats h;
   for (float z : {1.0f, 2.0f, 3.0f, 4.0f})

@@ -34,6 +34,7 @@ struct Cell {
   float x;
   float y;
   Cost cost;
+  bool withdraw = false;
 };
 
 class Harness {
@@ -78,7 +79,8 @@ class Harness {
       out.x_m = c.x;
       out.y_m = c.y;
       out.cost = c.cost;
-      out.evidence = 5;
+      out.evidence = c.withdraw ? 0 : 5;
+      out.withdraw = c.withdraw ? 1 : 0;
     }
     batches_.writer().write(*batch);
   }
@@ -329,6 +331,28 @@ TEST(Wm2Node, ClearMapEmptiesMapAndMemory) {
   h.send({{6.0f, 0.0f, 120}});
   h.cycle();
   EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 120);
+}
+
+TEST(Wm2Node, ANegativeBorderOutweighsWithdrawalsBesideItAndFadesWhenTakenBack) {
+  Harness h;
+  h.set_pose(kEast, kNorth);
+  h.send({{6.0f, 0.0f, 0}});  // stereo: ground in the WM2 cell of local x 5.9..6.5
+  h.cycle();
+  ASSERT_EQ(h.view().at_point(kEast, kNorth + 6.0), 0);
+  // One SP1 cell of it holds a border, its neighbours were seen as ground without one: the
+  // border is what the batch says about the coarse cell ((0 + 250) / 2 = 125).
+  const auto negative = msg::CostSource::kNegativeObstacle;
+  h.send({{6.2f, 0.0f, 0, true}, {6.0f, 0.0f, 250}, {6.4f, 0.0f, 0, true}}, msg::MapFrame::kLocal,
+         negative);
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 125);
+  // Looked at again and no border: confidence 40 - 20 = 20, still there; then gone.
+  h.send({{6.0f, 0.0f, 0, true}, {6.2f, 0.0f, 0, true}}, msg::MapFrame::kLocal, negative);
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 125);
+  h.send({{6.0f, 0.0f, 0, true}}, msg::MapFrame::kLocal, negative);
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 0);
 }
 
 TEST(Wm2Node, SteadyStateCycleAllocatesNothing) {

@@ -1,7 +1,7 @@
 // Cost cells and labelled points with known answers: the obstacle fraction and its rounding
 // (3 obstacle + 1 ground -> 187.5 -> 188), which labels count, cell centres moved into the local
-// frame by a hand-computed transform, the negative-obstacle batch, overflow counting, colour and
-// decimation of the labelled points, and no allocation per frame.
+// frame by a hand-computed transform, the negative-obstacle batch (borders, then withdrawals),
+// overflow counting, colour and decimation of the labelled points, and no allocation per frame.
 #include "perception/obstacles/cost_cells.hpp"
 
 #include <gtest/gtest.h>
@@ -137,31 +137,63 @@ TEST(CostCells, CellsBeyondTheBatchCapacityAreCounted) {
   EXPECT_EQ(batch.dropped, 2400u - msg::kCostCellBatchCapacity);
 }
 
-TEST(CostCells, NegativeObstacleBatch) {
-  NegativeBorderCell borders[2];
-  borders[0].x_m = 2.95f;
-  borders[0].y_m = -0.45f;
-  borders[0].height_m = 0.1f;
-  borders[1].x_m = 1.0f;
-  borders[1].y_m = 0.0f;
+// One strip of the negative detector's fine ground map (shipped window: x 0.5..6, y -3..3, 0.1 m),
+// at y = 0.05: ground at z = 0 for x 0.55..2.95, a ditch's bottom at -0.4 for x 3.35..3.55. So one
+// border, at (2.95, 0.05) (negative_obstacles_test has the detector's rules).
+struct DitchEdge {
+  std::vector<VehiclePoint> points;
+  std::vector<PointLabel> labels;
+  NegativeObstacleDetector detector{NegativeObstacleParams{}};
+  DitchEdge() {
+    for (int ix = 0; ix <= 30; ++ix) {
+      if (ix > 24 && ix < 28)
+        continue;  // hidden by the edge
+      points.push_back(at(0.5 + (ix + 0.5) * 0.1, 0.05, ix <= 24 ? 0.0 : -0.4));
+      labels.push_back(PointLabel::kGround);
+    }
+    detector.detect(points, labels);
+  }
+};
+
+TEST(CostCells, NegativeObstacleBatchHasTheBordersThenTheWithdrawals) {
+  DitchEdge scene;
+  ASSERT_EQ(scene.detector.borders().size(), 1u);
   msg::LocalPose pose;
   pose.x_m = -3.0;
   pose.y_m = 4.0;
   pose.yaw_rad = std::numbers::pi;  // facing -x: (x, y) -> (-3 - x, 4 - y)
   CostCellParams p = test_params();
   p.negative_cost = 240;
+  p.withdraw_negative = true;
   ObstacleCostMapper mapper(p);
   msg::CostCellBatch batch;
-  ASSERT_EQ(mapper.build_negative(borders, pose, 77, batch), 2);
+  // The border, then one withdrawal per 0.2 m cell with ground and no border: x cells 2..13 (the
+  // ground up to x 2.8; cell 14, 2.8..3.0, holds the border) and 16, 17 (the ditch's bottom).
+  ASSERT_EQ(mapper.build_negative(scene.detector, pose, 77, batch), 1 + 12 + 2);
   EXPECT_EQ(batch.source, msg::CostSource::kNegativeObstacle);
   EXPECT_EQ(batch.frame, msg::MapFrame::kLocal);
   EXPECT_EQ(batch.stamp_ns, 77);
   EXPECT_NEAR(batch.cells[0].x_m, -5.95, 1e-5);
-  EXPECT_NEAR(batch.cells[0].y_m, 4.45, 1e-5);
-  EXPECT_FLOAT_EQ(batch.cells[0].height_m, 0.1f);
+  EXPECT_NEAR(batch.cells[0].y_m, 3.95, 1e-5);
+  EXPECT_FLOAT_EQ(batch.cells[0].height_m, 0.0f);
   EXPECT_EQ(batch.cells[0].cost, 240);
-  EXPECT_NEAR(batch.cells[1].x_m, -4.0, 1e-5);
-  EXPECT_NEAR(batch.cells[1].y_m, 4.0, 1e-5);
+  EXPECT_EQ(batch.cells[0].evidence, 1);
+  EXPECT_EQ(batch.cells[0].withdraw, 0);
+  const int withdrawn_x_cells[] = {2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 16, 17};
+  for (int k = 0; k < 14; ++k) {
+    const msg::CostCell& c = batch.cells[1 + k];
+    EXPECT_EQ(c.withdraw, 1) << k;
+    EXPECT_EQ(c.cost, 0) << k;
+    EXPECT_EQ(c.evidence, 0) << k;  // no height sample
+    EXPECT_NEAR(c.x_m, -3.0 - (withdrawn_x_cells[k] + 0.5) * 0.2, 1e-5) << k;
+    EXPECT_NEAR(c.y_m, 4.0 - 0.1, 1e-5) << k;  // the cell y 0..0.2
+  }
+
+  // Without withdraw_negative (the default) the batch is the borders alone.
+  p.withdraw_negative = false;
+  ObstacleCostMapper borders_only(p);
+  EXPECT_EQ(borders_only.build_negative(scene.detector, pose, 78, batch), 1);
+  EXPECT_EQ(batch.cells[0].cost, 240);
 }
 
 TEST(LabelledPoints, ColourPixelAndLabelGoWithEachPoint) {
@@ -249,8 +281,10 @@ TEST(CostCells, AFrameAllocatesNothing) {
     points.push_back(at(0.5 + 0.0007 * i, -5.0 + 0.0005 * i, 0.1));
     labels.push_back(i % 3 == 0 ? PointLabel::kObstacle : PointLabel::kGround);
   }
-  NegativeBorderCell borders[4];
-  ObstacleCostMapper mapper(test_params());
+  DitchEdge scene;
+  CostCellParams p = test_params();
+  p.withdraw_negative = true;
+  ObstacleCostMapper mapper(p);
   auto batch = std::make_unique<msg::CostCellBatch>();
   auto negative = std::make_unique<msg::CostCellBatch>();
   auto labelled = std::make_unique<LabelledPointBuffer>();
@@ -259,12 +293,12 @@ TEST(CostCells, AFrameAllocatesNothing) {
   int cells = 0;
   const auto allocations = test::allocations_in_steady_state(3, 20, [&] {
     cells = mapper.build(points, labels, pose, 1, *batch);
-    mapper.build_negative(borders, pose, 1, *negative);
+    mapper.build_negative(scene.detector, pose, 1, *negative);
     fill_labelled_points(points, labels, RgbView{}, pose, 1, *labelled);
   });
   EXPECT_EQ(allocations, 0u);
   EXPECT_GT(cells, 0);
-  EXPECT_EQ(negative->count, 4);
+  EXPECT_EQ(negative->count, 15);
   EXPECT_EQ(labelled->count, 10000u);  // 20000 labelled points, stride 2
 }
 

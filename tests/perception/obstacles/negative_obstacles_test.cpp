@@ -121,6 +121,42 @@ TEST(NegativeObstacles, GroundMissingOverAHoleLengthIsAHoleBorder) {
   EXPECT_EQ(off.detect(f.points, f.labels), 0);
 }
 
+TEST(NegativeObstacles, FillMarksTheHoleBehindTheEdgeUpToTheNextGround) {
+  // The ditch: edge at ix 24, hidden 25..27, bottom 28..30, hidden 31..34, ground from 35.
+  NegativeObstacleParams p = test_params();
+  p.fill_m = 0.5;  // 5 cells
+  NegativeObstacleDetector half(p);
+  const Frame f = ditch();
+  ASSERT_EQ(half.detect(f.points, f.labels), 10 * 6);
+  for (int strip = 0; strip < 10; ++strip) {
+    for (int k = 0; k < 6; ++k) {
+      const NegativeBorderCell& b = half.borders()[strip * 6 + k];
+      EXPECT_EQ(b.iy, 25 + strip);
+      EXPECT_EQ(b.ix, 24 + k);  // the edge, then 25..29
+      EXPECT_EQ(b.kind, BorderKind::kDrop);
+      EXPECT_NEAR(b.depth_m, 0.4, 1e-6);  // every cell of the band says how deep the hole is
+    }
+  }
+  // 2 m would reach past the far side: the band stops before the ground at 35.
+  p.fill_m = 2.0;
+  NegativeObstacleDetector wide(p);
+  ASSERT_EQ(wide.detect(f.points, f.labels), 10 * 11);
+  EXPECT_EQ(wide.borders()[10].ix, 34);
+  EXPECT_EQ(wide.borders()[11].ix, 24);  // the next strip's edge
+
+  // A hole's band covers the cells where the ground was missing (21..27 in the hole strip).
+  Frame h;
+  for (int ix = 0; ix <= 20; ++ix)
+    h.add(ix, 10, 0.0);
+  for (int ix = 28; ix <= 40; ++ix)
+    h.add(ix, 10, 0.0);
+  NegativeObstacleDetector hole(p);
+  ASSERT_EQ(hole.detect(h.points, h.labels), 8);
+  EXPECT_EQ(hole.borders()[0].ix, 20);
+  EXPECT_EQ(hole.borders()[7].ix, 27);
+  EXPECT_EQ(hole.borders()[7].kind, BorderKind::kHole);
+}
+
 TEST(NegativeObstacles, EndOfTheDataIsNotAHole) {
   Frame f;
   for (int ix = 0; ix <= 20; ++ix)
@@ -198,6 +234,10 @@ TEST(NegativeObstacles, ParameterChecks) {
   p.half_width_m = 30.0;
   EXPECT_STREQ(check_negative_obstacle_params(p),
                "the window has too many cells (at most 4000 a side and 1000000 in all)");
+  p = test_params();
+  p.fill_m = -0.1;
+  EXPECT_STREQ(check_negative_obstacle_params(p),
+               "max_gap_m, min_hole_m and fill_m must not be negative");
 }
 
 TEST(NegativeObstacles, DetectionAllocatesNothing) {

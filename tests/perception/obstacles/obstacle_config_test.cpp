@@ -26,11 +26,14 @@ TEST(ObstacleConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(config.labeler.camera.focal_px, 0.0);
   EXPECT_DOUBLE_EQ(config.labeler.cover_height_m, 1.5);
   EXPECT_DOUBLE_EQ(config.negative.cell_size_m, 0.1);
+  EXPECT_DOUBLE_EQ(config.negative.min_x_m, 0.5);
   EXPECT_DOUBLE_EQ(config.negative.max_x_m, 6.0);
+  EXPECT_DOUBLE_EQ(config.negative.fill_m, 0.0);
   EXPECT_DOUBLE_EQ(config.negative.depth_m, 0.15);
   EXPECT_DOUBLE_EQ(config.cells.cell_size_m, 0.2);
   EXPECT_EQ(config.cells.min_points, 2);
   EXPECT_EQ(config.cells.negative_cost, 250);
+  EXPECT_FALSE(config.cells.withdraw_negative);
   EXPECT_EQ(check_obstacle_params(config.labeler), nullptr);
   EXPECT_EQ(check_negative_obstacle_params(config.negative), nullptr);
   EXPECT_EQ(check_cost_cell_params(config.cells), nullptr);
