@@ -48,7 +48,7 @@ struct LocalPoseConfig {
   // bound and 1.26x with both, while one seed's figures move that much with any change
   // (docs/pose.md, docs/main-job.md): compare them over seeds (`traverse run --seeds`) first.
   bool gravity_compensation = false;  // take g sin(pitch) out of the forward accelerometer
-  bool bound_slip_speed = false;      // while slipping, the ground speed lies within the wheels'
+  bool bound_slip_speed = true;       // while slipping, the ground speed lies within the wheels'
   double pitch_time_constant_s = 1.0;
   double pitch_gate_rad = 0.15;  // a larger difference is not drift (9 degrees)
   SlipConfig slip;

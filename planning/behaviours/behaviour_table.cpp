@@ -11,6 +11,10 @@ rcs::Nanos seconds(double s) {
   return static_cast<rcs::Nanos>(std::llround(s * 1e9));
 }
 
+// Wheels slower than this are still: pressed against an obstacle the simulator's and a real
+// base's wheels stall.
+constexpr double kStillWheelMps = 0.05;
+
 }  // namespace
 
 const char* to_string(Behaviour b) {
@@ -224,6 +228,27 @@ void BehaviourTable::enter(Behaviour next, TransitionReason reason, const Behavi
   status_.reason = reason;
   ++status_.transitions;
   ++status_.entries[static_cast<std::size_t>(next)];
+  if (status_.previous == Behaviour::kReverseFromBumper) {
+    // Wedged (timed out), the next hit goes on with the next escape move; free, or hit again
+    // only much later, it starts from straight back.
+    escape_move_ = reason == TransitionReason::kReverseTimedOut && config_.reverse.wedged_s > 0.0
+                       ? (escape_move_ + 1) % kEscapeMoves
+                       : 0;
+    reverse_left_at_ = in.now;
+  }
+  if (next == Behaviour::kReverseFromBumper) {
+    if (in.now - reverse_left_at_ > seconds(config_.reverse.timeout_s))
+      escape_move_ = 0;
+    // Nose away from the hit: right after a left hit, left after a right one; a front hit
+    // turns towards the goal.
+    if ((in.bumper_bits & msg::kBumperLeft) != 0)
+      away_turn_ = -1.0;
+    else if ((in.bumper_bits & msg::kBumperRight) != 0)
+      away_turn_ = 1.0;
+    else
+      away_turn_ = in.goal_bearing_rad < 0.0 ? -1.0 : 1.0;
+    wheels_still_since_ = -1;
+  }
   reversed_m_ = 0.0;
   slip_step_ = -1;
   clear_since_ = -1;
@@ -247,8 +272,10 @@ BehaviourOutput BehaviourTable::step(const BehaviourInputs& in) {
   }
   const double dt = rcs::to_seconds(std::max<rcs::Nanos>(0, in.now - last_now_));
   last_now_ = in.now;
-  if (status_.current == Behaviour::kReverseFromBumper)
+  if (status_.current == Behaviour::kReverseFromBumper) {
     reversed_m_ += std::abs(in.ground_speed_mps) * dt;
+    track_wedge(in);
+  }
 
   const Conditions c = detect(in);
   TransitionReason reason = TransitionReason::kStart;
@@ -275,6 +302,20 @@ BehaviourOutput BehaviourTable::step(const BehaviourInputs& in) {
     enter(next, reason, in);
   }
   return drive(in);
+}
+
+void BehaviourTable::track_wedge(const BehaviourInputs& in) {
+  const double wedged_s = config_.reverse.wedged_s;
+  const bool still = std::abs(in.wheel_speed_left_mps) < kStillWheelMps &&
+                     std::abs(in.wheel_speed_right_mps) < kStillWheelMps;
+  if (wedged_s <= 0.0 || !still) {
+    wheels_still_since_ = -1;
+  } else if (wheels_still_since_ < 0) {
+    wheels_still_since_ = in.now;
+  } else if (in.now - wheels_still_since_ >= seconds(wedged_s)) {
+    escape_move_ = (escape_move_ + 1) % kEscapeMoves;
+    wheels_still_since_ = in.now;
+  }
 }
 
 BehaviourOutput BehaviourTable::drive(const BehaviourInputs& in) {
@@ -331,9 +372,15 @@ BehaviourOutput BehaviourTable::drive(const BehaviourInputs& in) {
       else
         command(random_speed_, random_turn_);
       break;
-    case Behaviour::kReverseFromBumper:
-      command(-config_.reverse.speed_mps, 0.0);
+    case Behaviour::kReverseFromBumper: {
+      // The escape moves of ReverseConfig, in order.
+      const double back = -config_.reverse.speed_mps;
+      const double away = away_turn_ * config_.reverse.escape_turn_rad_s;
+      const double moves[kEscapeMoves][2] = {
+          {back, 0.0}, {back, away}, {back, -away}, {0.0, away}, {0.0, -away}};
+      command(moves[escape_move_][0], moves[escape_move_][1]);
       break;
+    }
   }
   return out;
 }

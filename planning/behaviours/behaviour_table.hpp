@@ -49,7 +49,13 @@ struct ReverseConfig {
   double speed_mps = 0.4;   // backing up
   double distance_m = 0.6;  // far enough to turn away from what was hit
   double timeout_s = 3.0;   // give up backing when the ground speed says it is not moving
+  // Wedged (an obstacle behind or beside as well): the wheels still this long, the next escape
+  // move is tried: straight back, back with the nose swinging away from the hit side, back with
+  // it swinging the other way, turning on the spot away, then the other way. 0: straight only.
+  double wedged_s = 0.8;
+  double escape_turn_rad_s = 0.6;
 };
+inline constexpr int kEscapeMoves = 5;
 
 struct SlipConfig {
   double mismatch_mps = 0.3;   // |mean wheel speed| - |ground speed| above this is slip...
@@ -164,13 +170,22 @@ class BehaviourTable {
   bool entry(const Conditions& c, Behaviour above, Behaviour& next, TransitionReason& reason) const;
   void enter(Behaviour next, TransitionReason reason, const BehaviourInputs& in);
   BehaviourOutput drive(const BehaviourInputs& in);
+  // In REVERSE_FROM_BUMPER: wheels still for wedged_s moves on to the next escape move.
+  void track_wedge(const BehaviourInputs& in);
 
   BehaviourConfig config_;
   BehaviourStatus status_;
   FixedSeedRandom random_;
   bool started_ = false;
   rcs::Nanos last_now_ = 0;
-  rcs::Nanos slip_since_ = -1;   // slip condition true since (-1: not now)
+  rcs::Nanos slip_since_ = -1;  // slip condition true since (-1: not now)
+  // REVERSE_FROM_BUMPER: the escape move (kept over re-entries while wedged), the turn that
+  // swings the nose away from what was hit (+1 left), since when the wheels are still, and when
+  // the last reverse ended.
+  int escape_move_ = 0;
+  double away_turn_ = 1.0;
+  rcs::Nanos wheels_still_since_ = -1;
+  rcs::Nanos reverse_left_at_ = -(rcs::Nanos{1} << 62);
   rcs::Nanos clear_since_ = -1;  // in SLIPPING: no slip since
   double progress_anchor_m_ = 0.0;
   rcs::Nanos progress_anchor_at_ = 0;

@@ -8,7 +8,8 @@ namespace {
 
 constexpr std::string_view kTopKeys[] = {"reverse_from_bumper", "slipping", "hill_climb",
                                          "aggressive", "narrow_corridor"};
-constexpr std::string_view kReverseKeys[] = {"speed_mps", "distance_m", "timeout_s"};
+constexpr std::string_view kReverseKeys[] = {"speed_mps", "distance_m", "timeout_s", "wedged_s",
+                                             "escape_turn_rad_s"};
 constexpr std::string_view kSlipKeys[] = {"mismatch_mps",      "min_wheel_mps", "current_a",
                                           "detect_s",          "reverse_s",     "reverse_speed_mps",
                                           "random_steps",      "step_s",        "random_speed_mps",
@@ -24,7 +25,9 @@ bool read_reverse(const rcs::ConfigTable& t, ReverseConfig& r, rcs::ConfigError&
   return t.check_keys(kReverseKeys, error) &&
          t.optional_number("speed_mps", 0.05, 2.0, r.speed_mps, error) &&
          t.optional_number("distance_m", 0.05, 5.0, r.distance_m, error) &&
-         t.optional_number("timeout_s", 0.1, 30.0, r.timeout_s, error);
+         t.optional_number("timeout_s", 0.1, 30.0, r.timeout_s, error) &&
+         t.optional_number("wedged_s", 0.0, 30.0, r.wedged_s, error) &&
+         t.optional_number("escape_turn_rad_s", 0.0, 3.0, r.escape_turn_rad_s, error);
 }
 
 bool read_slip(const rcs::ConfigTable& t, SlipConfig& s, rcs::ConfigError& error) {

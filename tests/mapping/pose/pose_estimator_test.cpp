@@ -204,6 +204,36 @@ TEST(LocalPose, WheelsSpinningOnABankNeverMakeItFasterThanTheWheels) {
   EXPECT_LE(distance(local.pose().pose, start), 1.3 * 10.0 + 0.5);
 }
 
+TEST(LocalPose, StalledAgainstAHedgeThePoseStandsStill) {
+  // Closed loop, trap course: the vehicle pushes into a hedge (the body stops in 0.1 s, the wheels
+  // still turn: slip), then stalls against it, wheels at 0, for 4 s, while the accelerometer reads
+  // its bias and a degree of nose-down pitch, -0.15 m/s^2. Integrated, that sent the local pose
+  // backwards at 0.6 m/s (and the slip it caused never cleared): the bumps were then mapped
+  // metres from the hedge. Held within the wheels' speed, the estimate stands still.
+  const auto moved_while_stalled = [](bool bound) {
+    LocalPoseConfig config = local_config();
+    config.bound_slip_speed = bound;
+    LocalPoseEstimator local(config);
+    LocalPoseInput in;
+    in.has_wheels = in.has_gyro = in.has_accel = true;
+    in.left_mps = in.right_mps = 0.74;
+    for (int i = 0; i < 250; ++i)
+      EXPECT_EQ(local.step(in), PoseInputError::kNone);
+    in.accel_forward_mps2 = -7.4;  // the body stops in 0.1 s, the wheels do not
+    for (int i = 0; i < 5; ++i)
+      EXPECT_EQ(local.step(in), PoseInputError::kNone);
+    EXPECT_TRUE(local.pose().slipping);
+    in.left_mps = in.right_mps = 0.0;
+    in.accel_forward_mps2 = -0.15;
+    const Pose2d stalled = local.pose().pose;
+    for (int i = 0; i < 200; ++i)
+      EXPECT_EQ(local.step(in), PoseInputError::kNone);
+    return distance(local.pose().pose, stalled);
+  };
+  EXPECT_LT(moved_while_stalled(true), 0.05);
+  EXPECT_GT(moved_while_stalled(false), 0.5);  // what the bound prevents
+}
+
 // A second at rest, then to `speed` on level ground at 1 m/s^2, wheels and accelerometer
 // agreeing, then a second at that speed: a clean start for the tests below.
 void drive_off(LocalPoseEstimator& local, LocalPoseInput& in, double speed) {

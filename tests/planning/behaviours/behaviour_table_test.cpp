@@ -109,6 +109,82 @@ TEST_F(Lockstep, ReverseGivesUpWhenNotMoving) {
   EXPECT_EQ(table_.status().reason, TransitionReason::kReverseTimedOut);
 }
 
+TEST_F(Lockstep, WedgedTheReverseTriesTheEscapeMovesInTurn) {
+  // Hit on the left, then every move leaves the wheels still (an obstacle behind and beside):
+  // each move lasts wedged_s (0.8 s) of still wheels, in the order of ReverseConfig.
+  in_.bumper_bits = msg::kBumperLeft;
+  BehaviourOutput out = tick();  // t = 0: straight back
+  EXPECT_DOUBLE_EQ(out.speed_mps, -0.4);
+  EXPECT_DOUBLE_EQ(out.turn_rate_rad_s, 0.0);
+  set_wheels(0.0);
+  in_.ground_speed_mps = 0.0;
+  // Still from t = 0.1 s: the second move from 0.9 s (back, nose right: away from the left hit),
+  // the third from 1.7 s (nose left), the fourth, on the spot, from 2.5 s.
+  const struct {
+    rcs::Nanos at;
+    double speed;
+    double turn;
+  } expected[] = {{ms(800), -0.4, 0.0},
+                  {ms(900), -0.4, -0.6},
+                  {ms(1600), -0.4, -0.6},
+                  {ms(1700), -0.4, 0.6},
+                  {ms(2500), 0.0, -0.6}};
+  for (const auto& e : expected) {
+    run_until(e.at, Behaviour::kReverseFromBumper);
+    out = tick();
+    EXPECT_EQ(out.behaviour, Behaviour::kReverseFromBumper) << e.at;
+    EXPECT_DOUBLE_EQ(out.speed_mps, e.speed) << e.at;
+    EXPECT_DOUBLE_EQ(out.turn_rate_rad_s, e.turn) << e.at;
+  }
+  // Timed out at 3 s with the bumper still pressed: back the next cycle, going on with the
+  // last move (on the spot, nose left), not from straight back.
+  EXPECT_EQ(run_until(ms(3100), Behaviour::kReverseFromBumper), ms(3000));
+  EXPECT_EQ(table_.status().reason, TransitionReason::kReverseTimedOut);
+  out = tick();  // t = 3.1 s
+  EXPECT_EQ(out.behaviour, Behaviour::kReverseFromBumper);
+  EXPECT_DOUBLE_EQ(out.speed_mps, 0.0);
+  EXPECT_DOUBLE_EQ(out.turn_rate_rad_s, 0.6);
+
+  // The spin frees it: the wheels turn (no move change), it times out having turned, not
+  // backed; a hit on the right much later starts again from straight back.
+  in_.bumper_bits = 0;
+  in_.wheel_speed_left_mps = -0.3;
+  in_.wheel_speed_right_mps = 0.3;
+  EXPECT_EQ(run_until(ms(6200), Behaviour::kReverseFromBumper), ms(6100));
+  EXPECT_EQ(table_.status().reason, TransitionReason::kReverseTimedOut);
+  set_wheels(1.0);
+  in_.ground_speed_mps = 1.0;
+  run_until(ms(12000), Behaviour::kNormal);
+  in_.bumper_bits = msg::kBumperRight;
+  out = tick();
+  EXPECT_EQ(out.behaviour, Behaviour::kReverseFromBumper);
+  EXPECT_DOUBLE_EQ(out.speed_mps, -0.4);
+  EXPECT_DOUBLE_EQ(out.turn_rate_rad_s, 0.0);
+  in_.bumper_bits = 0;
+  set_wheels(0.0);
+  in_.ground_speed_mps = 0.0;
+  run_until(ms(12000) + ms(900), Behaviour::kReverseFromBumper);
+  out = tick();
+  EXPECT_DOUBLE_EQ(out.turn_rate_rad_s, 0.6);  // nose left, away from the right hit
+}
+
+TEST_F(Lockstep, WithoutWedgeDetectionTheReverseIsStraight) {
+  BehaviourConfig config;
+  config.reverse.wedged_s = 0.0;
+  table_ = BehaviourTable(config);
+  in_.bumper_bits = msg::kBumperLeft;
+  tick();
+  set_wheels(0.0);
+  in_.ground_speed_mps = 0.0;
+  for (int i = 0; i < 60; ++i) {  // 6 s: two timeouts and re-entries
+    const BehaviourOutput out = tick();
+    if (out.behaviour == Behaviour::kReverseFromBumper) {
+      EXPECT_DOUBLE_EQ(out.speed_mps, -0.4);
+      EXPECT_DOUBLE_EQ(out.turn_rate_rad_s, 0.0);
+    }
+  }
+}
+
 TEST_F(Lockstep, SlippingBacksUpThenARandomSeries) {
   run_until(ms(2000), Behaviour::kNormal);
   in_.ground_speed_mps = 0.0;  // wheels turn at 1 m/s, the vehicle does not move

@@ -16,6 +16,8 @@ TEST(BehavioursConfig, ShippedFileLoads) {
                                      c, error))
       << error.to_string();
   EXPECT_DOUBLE_EQ(c.reverse.distance_m, 0.6);
+  EXPECT_DOUBLE_EQ(c.reverse.wedged_s, 0.8);
+  EXPECT_DOUBLE_EQ(c.reverse.escape_turn_rad_s, 0.6);
   EXPECT_EQ(c.slip.random_steps, 4);
   EXPECT_EQ(c.slip.seed, 20070901u);
   EXPECT_DOUBLE_EQ(c.hill.pitch_rad, 0.15);
