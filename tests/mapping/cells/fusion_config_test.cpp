@@ -25,7 +25,7 @@ TEST(FusionConfig, ShippedFileLoads) {
   EXPECT_FLOAT_EQ(p.of(Source::kColour).weight, 0.5f);
   EXPECT_EQ(p.of(Source::kColour).vote, 20);
   EXPECT_FALSE(p.of(Source::kColour).raise_only);
-  EXPECT_FALSE(p.of(Source::kColour).fill_only);
+  EXPECT_TRUE(p.of(Source::kColour).fill_only);
   EXPECT_FALSE(p.of(Source::kStereo).fill_only);
   EXPECT_FALSE(p.of(Source::kStereo).raise_only);
   EXPECT_EQ(p.of(Source::kTerrainLearning).contrary, 15);
