@@ -41,6 +41,26 @@ const char* end_reason_of(MissionState s) {
   }
 }
 
+}  // namespace
+
+RunVerdict judge_run(bool interrupted, bool finished, MissionState state,
+                     double true_distance_to_goal_m, double goal_radius_m, double gps_sigma_m) {
+  RunVerdict v;
+  v.success = state == MissionState::kSucceeded &&
+              true_distance_to_goal_m <= goal_radius_m + 3.0 * gps_sigma_m;
+  if (interrupted)
+    v.end_reason = "interrupted";
+  else if (!finished)
+    v.end_reason = "no verdict";
+  else if (state == MissionState::kSucceeded && !v.success)
+    v.end_reason = "false goal";
+  else
+    v.end_reason = end_reason_of(state);
+  return v;
+}
+
+namespace {
+
 planning::supervisor::MissionGoal goal_of(const sim::Course& course) {
   planning::supervisor::MissionGoal g;
   g.utm_zone = course.goal.zone;
@@ -269,16 +289,12 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   const ControllerSnapshot snap = board->snapshot();
   const sim::VehicleState& truth = rig->truth();
   const auto state = static_cast<MissionState>(snap.mission_state);
-  result.end_reason = result.interrupted ? "interrupted"
-                      : finished_at >= 0 ? end_reason_of(state)
-                                         : "no verdict";
-  // Success is the supervisor's verdict, checked against the truth: the controller judges by its
-  // GPS, which the course makes err by a wandering bias plus noise, so the truth may be that much
-  // further off (three sigma of the simulated error), but no more.
   result.final_distance_to_goal_m = rig->distance_to_goal();
-  const double gps_sigma = std::hypot(course.gps.bias_m, course.gps.noise_m);
-  result.success = state == MissionState::kSucceeded &&
-                   result.final_distance_to_goal_m <= course.goal_radius_m + 3.0 * gps_sigma;
+  const RunVerdict verdict =
+      judge_run(result.interrupted, finished_at >= 0, state, result.final_distance_to_goal_m,
+                course.goal_radius_m, std::hypot(course.gps.bias_m, course.gps.noise_m));
+  result.success = verdict.success;
+  result.end_reason = verdict.end_reason;
   result.time_s = board->supervisor().elapsed_s();
   result.time_limit_s = course.time_limit_s;
   result.distance_m = truth.distance_m;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "firmware_like/boards/controller_board.hpp"
+#include "planning/supervisor/mission_supervisor.hpp"
 
 namespace traverse::sim {
 class SimRig;
@@ -58,7 +59,8 @@ struct TraceSample {
 struct RunResult {
   int run = 0;
   bool success = false;
-  std::string end_reason;     // "goal", "time limit", "stuck", "fault", "no verdict", "interrupted"
+  std::string end_reason;     // "goal", "false goal", "time limit", "stuck", "fault", "no verdict",
+                              // "interrupted"
   bool interrupted = false;   // stopped by ClosedLoopOptions::stop
   double time_s = 0.0;        // mission time (the supervisor's clock)
   double time_limit_s = 0.0;  // the course's
@@ -81,6 +83,17 @@ struct RunResult {
 // Runs one run; false with `error` for a start-up failure (a config file, a course), never for
 // a run that fails on the course.
 bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::string& error);
+
+// How a run ended. The supervisor judges by the controller's GPS, so its goal counts when the
+// true position is within the goal radius plus three sigma of the course's simulated GPS error;
+// a supervisor goal that the truth does not bear out ends as "false goal" (the pose or the GPS
+// was wrong), not as "goal".
+struct RunVerdict {
+  bool success = false;
+  const char* end_reason = "no verdict";
+};
+RunVerdict judge_run(bool interrupted, bool finished, planning::supervisor::MissionState state,
+                     double true_distance_to_goal_m, double goal_radius_m, double gps_sigma_m);
 
 // The eyes' geometry as the controller's calibration would give it, from the rig's config.
 std::array<EyeGeometry, kEyes> eye_geometry_of(const sim::SimRig& rig);
