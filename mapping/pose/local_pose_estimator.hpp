@@ -2,8 +2,10 @@
 // extended Kalman filter on wheel encoders and the IMU gyro, run at the 50 Hz POSE rate. It drifts
 // but is smooth. Slip (wheels turning faster than the ground moves) is detected by comparing the
 // encoders with the gyro and an accelerometer-integrated speed; while slipping, yaw comes from the
-// gyro and the encoders are trusted much less. The accelerometer's gravity (g sin pitch) is taken
-// out with a pitch from the gyro and the gravity vector. Cycle path: no allocation, no exceptions.
+// gyro and the encoders are trusted much less, and (bound_slip_speed) the ground speed is held
+// between 0 and the wheels'. A pitch is kept from the gyro and the gravity vector; with
+// gravity_compensation it takes g sin(pitch) out of the accelerometer. Cycle path: no allocation,
+// no exceptions.
 #pragma once
 
 #include <Eigen/Core>
@@ -43,10 +45,9 @@ struct LocalPoseConfig {
   // Pitch, to take gravity (g sin pitch) out of the forward accelerometer: the gyro's pitch rate
   // integrated, pulled with this time constant towards the pitch the accelerometer's gravity
   // vector gives (only while the wheels are clean, when the filter knows the acceleration).
-  // Off as shipped: each is right on its own (a hill is not slip, a stuck vehicle does not move),
-  // but in closed loop at seed 0 the suite ran 0.91x the baseline without them, 1.01x with the
-  // bound and 1.26x with both, while one seed's figures move that much with any change
-  // (docs/pose.md, docs/main-job.md): compare them over seeds (`traverse run --seeds`) first.
+  // The bound is on as shipped (stalled against a hedge, the integrated accelerometer bias moved
+  // the pose backwards); gravity compensation is off (the closed-loop suite did worse with it;
+  // docs/pose.md). Judge either over seeds (`traverse run --seeds`).
   bool gravity_compensation = false;  // take g sin(pitch) out of the forward accelerometer
   bool bound_slip_speed = true;       // while slipping, the ground speed lies within the wheels'
   double pitch_time_constant_s = 1.0;

@@ -86,7 +86,7 @@ void NegativeObstacleDetector::scan_strip(int iy) {
   float edge_z = 0.0f;
   bool edge_marked = false;
   float lowest = 0.0f;
-  int marked_at = 0;  // the border's index in borders_, for its depth
+  NegativeBorderCell* marked = nullptr;  // the edge's border, for its depth (null if full)
   for (int ix = 0; ix < nx_; ++ix) {
     const std::size_t c = index(ix, iy);
     if (count_[c] < params_.min_points)
@@ -105,40 +105,40 @@ void NegativeObstacleDetector::scan_strip(int iy) {
           (gap <= max_gap_cells_ || (min_hole_cells_ > 0 && gap >= min_hole_cells_))) {
         edge_marked = true;
         lowest = z;
-        marked_at = border_count_;
-        add_border(edge, iy, edge_z - z, BorderKind::kDrop);
+        marked = add_border(edge, iy, edge_z - z, BorderKind::kDrop);
       } else if (edge_marked && z < lowest) {
         // Report the deepest point seen beyond the edge.
         lowest = z;
-        borders_[marked_at].depth_m = edge_z - z;
+        if (marked != nullptr)
+          marked->depth_m = edge_z - z;
       }
       continue;
     }
     if (!edge_marked && min_hole_cells_ > 0 && gap >= min_hole_cells_) {
       add_border(edge, iy, 0.0f, BorderKind::kHole);
-      fill_behind(edge, ix, iy, borders_[border_count_ - 1]);
+      fill_behind(edge, ix, iy, 0.0f, BorderKind::kHole);
     } else if (edge_marked) {
-      fill_behind(edge, ix, iy, borders_[marked_at]);
+      fill_behind(edge, ix, iy, edge_z - lowest, BorderKind::kDrop);
     }
     edge = ix;
     edge_z = z;
     edge_marked = false;
   }
   if (edge_marked)
-    fill_behind(edge, nx_, iy, borders_[marked_at]);
+    fill_behind(edge, nx_, iy, edge_z - lowest, BorderKind::kDrop);
 }
 
-void NegativeObstacleDetector::fill_behind(int edge, int next_ground, int iy,
-                                           const NegativeBorderCell& border) {
-  const NegativeBorderCell b = border;  // add_border may not move it, but keep a copy
+void NegativeObstacleDetector::fill_behind(int edge, int next_ground, int iy, float depth,
+                                           BorderKind kind) {
   const int last = std::min(edge + fill_cells_, next_ground - 1);
-  for (int ix = edge + 1; ix <= last && border_count_ < capacity_; ++ix)
-    add_border(ix, iy, b.depth_m, b.kind);
+  for (int ix = edge + 1; ix <= last; ++ix)
+    add_border(ix, iy, depth, kind);
 }
 
-void NegativeObstacleDetector::add_border(int ix, int iy, float depth, BorderKind kind) {
+NegativeBorderCell* NegativeObstacleDetector::add_border(int ix, int iy, float depth,
+                                                         BorderKind kind) {
   if (border_count_ >= capacity_)
-    return;
+    return nullptr;
   NegativeBorderCell& b = borders_[border_count_++];
   b.x_m = static_cast<float>(params_.min_x_m + (ix + 0.5) * params_.cell_size_m);
   b.y_m = static_cast<float>(-params_.half_width_m + (iy + 0.5) * params_.cell_size_m);
@@ -147,6 +147,7 @@ void NegativeObstacleDetector::add_border(int ix, int iy, float depth, BorderKin
   b.ix = static_cast<std::int16_t>(ix);
   b.iy = static_cast<std::int16_t>(iy);
   b.kind = kind;
+  return &b;
 }
 
 }  // namespace traverse::perception

@@ -82,9 +82,10 @@ class NegativeObstacleDetector {
     return static_cast<std::size_t>(iy) * nx_ + static_cast<std::size_t>(ix);
   }
   void scan_strip(int iy);
-  void add_border(int ix, int iy, float depth, BorderKind kind);
-  // Border cells behind `edge` up to fill_m and before `next_ground`, like `border`.
-  void fill_behind(int edge, int next_ground, int iy, const NegativeBorderCell& border);
+  // The new border, or null when borders_ is full (it never is: see the constructor).
+  NegativeBorderCell* add_border(int ix, int iy, float depth, BorderKind kind);
+  // Border cells behind `edge` up to fill_m and before `next_ground`, of the edge's depth, kind.
+  void fill_behind(int edge, int next_ground, int iy, float depth, BorderKind kind);
 
   NegativeObstacleParams params_;
   int nx_ = 0;
