@@ -9,41 +9,22 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <numbers>
 #include <string>
 #include <vector>
 
-#include "drivers/camera/frame.hpp"
 #include "perception/obstacles/obstacle_config.hpp"
 #include "perception/obstacles/obstacle_labeler.hpp"
-#include "perception/stereo/disparity_matcher.hpp"
 #include "perception/stereo/reprojection.hpp"
-#include "sim/camera/camera_rig.hpp"
-#include "sim/camera/stereo_renderer.hpp"
 #include "sim/world/world.hpp"
+#include "tests/perception/obstacles/sim_scene.hpp"
 
 namespace traverse::perception {
 namespace {
 
-constexpr double kPitch = 12.0 * std::numbers::pi / 180.0;  // the sim rig's pitch
-
-enum class Source { kTrueDepth, kMatcher };
-
-// Flat short grass without vegetation, x from -10 to 70 m, y within 40 m; `slope` > 0 tilts the
-// ground up (rise over run) from x = 3 m on.
-std::unique_ptr<sim::World> flat_world(double slope = 0.0) {
-  auto w = std::make_unique<sim::World>();
-  w->reset(sim::GridGeometry{-10.0, -40.0, 0.1, 801, 801}, sim::Material::kShortGrass, 7);
-  if (slope > 0.0) {
-    const sim::GridGeometry& g = w->geometry();
-    for (std::size_t r = 0; r < g.rows; ++r)
-      for (std::size_t c = 0; c < g.cols; ++c) {
-        const double x = g.x_min + g.cell * static_cast<double>(c);
-        w->heights().at(c, r) = static_cast<float>(std::max(0.0, x - 3.0) * slope);
-      }
-  }
-  return w;
-}
+using testing::DisparityError;
+using testing::flat_world;
+using testing::SimScene;
+using testing::Source;
 
 // Rocks 0.5 m high at 4, 7 and 10 m and a trunk at 6 m, spread across the view.
 void add_objects(sim::World& w) {
@@ -89,158 +70,72 @@ struct SceneResult {
   double disparity_outliers = 0.0;
 };
 
-class SimScene {
- public:
-  SimScene(std::unique_ptr<sim::World> world, int width, int height) : world_(std::move(world)) {
-    world_->index_objects();
-    sim::CameraRigConfig c = sim::default_camera_rig();
-    c.width = width;
-    c.height = height;
-    c.eyes[0] = sim::EyeMount{"test", 0.35, 0.0, 1.0, 0.0, kPitch, 0.0, 0.12};
-    rig_ = std::make_unique<sim::CameraRig>(c);
-    std::string error;
-    EXPECT_TRUE(renderer_.open(*world_, *rig_, error)) << error;
-    EXPECT_TRUE(renderer_.render(sim::VehiclePose{}, 0.0, 0));
+// Labels the scene's points with `shipped` and counts them per true class. The camera model goes
+// into the labeler's params here, as the SP1 node does at start-up.
+SceneResult label(const SimScene& scene, Source source, const ObstacleParams& shipped, bool print,
+                  const char* name) {
+  ObstacleParams params = shipped;
+  params.camera = scene.camera();
+  params.mount = SimScene::mount();
+  if (source == Source::kTrueDepth)
+    params.disparity_sigma_px = 0.0;  // exact depth: no disparity error to allow for
+  SceneResult r;
+  const int w = scene.width(), h = scene.height();
+  DisparityError error;
+  const std::vector<VehiclePoint> points = scene.points(source, &error);
+  r.disparity_median_abs_px = error.median_abs_px;
+  r.disparity_sigma_px = error.sigma_px;
+  r.disparity_outliers = error.outliers;
+  ObstacleLabeler labeler(params, w, h);
+  labeler.label(points);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const VehiclePoint& p = points[i];
+    const sim::PixelLabel truth_label = scene.truth().label_at(p.u, p.v, w);
+    // Height of the true surface point (the matcher's own z is noisy).
+    Point3 true_p;
+    scene.true_point(p.u, p.v, true_p);
+    const double true_z = true_p.z;
+    ClassCount* c = nullptr;
+    if (truth_label == sim::PixelLabel::kShortGrass) {
+      c = &r.ground;
+      if (std::hypot(p.x, p.y) <= 10.0) {
+        ++r.near_ground.points;
+        r.near_ground.obstacle += labeler.labels()[i] == PointLabel::kObstacle;
+      }
+    } else if (truth_label == sim::PixelLabel::kTallGrass && true_z > 0.3) {
+      c = &r.tall_grass;
+    } else if (truth_label == sim::PixelLabel::kRock && true_z > 0.1) {
+      const double range = std::hypot(true_p.x, true_p.y);  // which rock, by its true position
+      c = &r.rock[range < 5.5 ? 0 : (range < 8.5 ? 1 : 2)];
+    } else if (truth_label == sim::PixelLabel::kTrunk && true_z > 0.1 && true_z < 1.4) {
+      c = &r.trunk;
+    }
+    if (c == nullptr)
+      continue;
+    ++c->points;
+    const PointLabel l = labeler.labels()[i];
+    c->obstacle += l == PointLabel::kObstacle;
+    c->ground += l == PointLabel::kGround || l == PointLabel::kShortObstacle;
   }
-
-  CameraModel camera() const { return CameraModel{rig_->focal_px(), rig_->cx(), rig_->cy(), 0.12}; }
-  static MountingPose mount() { return MountingPose{0.35, 0.0, 1.0, 0.0, kPitch, 0.0}; }
-
-  // Labels the frame's points with `params` and counts them per true class.
-  // The camera model goes into the labeler's params here, as the SP1 node does at start-up.
-  SceneResult label(Source source, const ObstacleParams& shipped, bool print,
-                    const char* name) const {
-    ObstacleParams params = shipped;
-    params.camera = camera();
-    params.mount = mount();
-    if (source == Source::kTrueDepth)
-      params.disparity_sigma_px = 0.0;  // exact depth: no disparity error to allow for
-    SceneResult r;
-    const int w = rig_->width(), h = rig_->height();
-    Reprojector reprojector(camera(), mount(), w, h, 20.0);
-    std::vector<VehiclePoint> points;
-    const sim::CameraTruth& truth = renderer_.truth(sim::kLeftCamera);
-    if (source == Source::kTrueDepth) {
-      for (int v = 0; v < h; ++v)
-        for (int u = 0; u < w; ++u) {
-          const double d = truth.depth_at(u, v, w);
-          if (d <= 0.0 || d > 20.0)
-            continue;
-          const Point3 p = reprojector.to_vehicle(Point3{
-              (u - rig_->cx()) / rig_->focal_px() * d, (v - rig_->cy()) / rig_->focal_px() * d, d});
-          points.push_back(VehiclePoint{static_cast<float>(p.x), static_cast<float>(p.y),
-                                        static_cast<float>(p.z), static_cast<std::uint16_t>(u),
-                                        static_cast<std::uint16_t>(v)});
-        }
-    } else {
-      std::vector<std::uint8_t> grey[2];
-      for (std::size_t side = 0; side < 2; ++side) {
-        const drivers::camera::Image& im = renderer_.image(side);
-        grey[side].resize(static_cast<std::size_t>(w) * h);
-        for (int v = 0; v < h; ++v)
-          for (int u = 0; u < w; ++u) {
-            const std::uint8_t* p = im.row(v) + 3 * u;  // BT.601 luma, as the SP1 node
-            grey[side][static_cast<std::size_t>(v) * w + u] =
-                static_cast<std::uint8_t>((p[0] * 1868 + p[1] * 9617 + p[2] * 4899 + 8192) >> 14);
-          }
-      }
-      MatcherParams mp;
-      mp.num_disparities = w >= 512 ? 64 : (w >= 256 ? 32 : 16);
-      mp.window_size = w >= 512 ? 9 : (w >= 256 ? 7 : 5);
-      DisparityMatcher matcher(w, h, mp);
-      EXPECT_TRUE(matcher.ready()) << matcher.why();
-      std::vector<std::int16_t> disparity(static_cast<std::size_t>(w) * h);
-      matcher.match(GreyView{grey[0].data(), w, h, w}, GreyView{grey[1].data(), w, h, w},
-                    DisparityView{disparity.data(), w, h, w});
-      const int n = reprojector.reproject(DisparityView{disparity.data(), w, h, w});
-      points.assign(reprojector.points().begin(), reprojector.points().begin() + n);
-      std::vector<double> errors;
-      for (int v = 0; v < h; ++v)
-        for (int u = 0; u < w; ++u) {
-          const std::int16_t d = disparity[static_cast<std::size_t>(v) * w + u];
-          const double depth = truth.depth_at(u, v, w);
-          if (d <= 0 || depth <= 0.0 || truth.label_at(u, v, w) != sim::PixelLabel::kShortGrass)
-            continue;
-          errors.push_back(static_cast<double>(d) / kDisparityScale -
-                           rig_->focal_px() * 0.12 / depth);
-        }
-      if (!errors.empty()) {
-        const auto median = [](std::vector<double> x) {
-          std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2),
-                           x.end());
-          return x[x.size() / 2];
-        };
-        const double m = median(errors);
-        std::vector<double> dev, abs_err;
-        int outliers = 0;
-        for (double e : errors) {
-          dev.push_back(std::abs(e - m));
-          abs_err.push_back(std::abs(e));
-          outliers += std::abs(e) > 1.0;
-        }
-        r.disparity_median_abs_px = median(abs_err);
-        r.disparity_sigma_px = 1.4826 * median(dev);
-        r.disparity_outliers = static_cast<double>(outliers) / static_cast<double>(errors.size());
-      }
-    }
-    ObstacleLabeler labeler(params, w, h);
-    labeler.label(points);
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      const VehiclePoint& p = points[i];
-      const sim::PixelLabel truth_label = truth.label_at(p.u, p.v, w);
-      // Height of the true surface point (the matcher's own z is noisy).
-      const double d = truth.depth_at(p.u, p.v, w);
-      const Point3 true_p = reprojector.to_vehicle(Point3{
-          (p.u - rig_->cx()) / rig_->focal_px() * d, (p.v - rig_->cy()) / rig_->focal_px() * d, d});
-      const double true_z = true_p.z;
-      ClassCount* c = nullptr;
-      if (truth_label == sim::PixelLabel::kShortGrass) {
-        c = &r.ground;
-        if (std::hypot(p.x, p.y) <= 10.0) {
-          ++r.near_ground.points;
-          r.near_ground.obstacle += labeler.labels()[i] == PointLabel::kObstacle;
-        }
-      } else if (truth_label == sim::PixelLabel::kTallGrass && true_z > 0.3) {
-        c = &r.tall_grass;
-      } else if (truth_label == sim::PixelLabel::kRock && true_z > 0.1) {
-        const double range = std::hypot(true_p.x, true_p.y);  // which rock, by its true position
-        c = &r.rock[range < 5.5 ? 0 : (range < 8.5 ? 1 : 2)];
-      } else if (truth_label == sim::PixelLabel::kTrunk && true_z > 0.1 && true_z < 1.4) {
-        c = &r.trunk;
-      }
-      if (c == nullptr)
-        continue;
-      ++c->points;
-      const PointLabel l = labeler.labels()[i];
-      c->obstacle += l == PointLabel::kObstacle;
-      c->ground += l == PointLabel::kGround || l == PointLabel::kShortObstacle;
-    }
-    if (print && source == Source::kMatcher)
-      std::printf(
-          "%s %dx%d disparity error on ground: median |e| %.3f px, sigma %.3f px, %.1f %% "
-          "beyond 1 px\n",
-          name, w, h, r.disparity_median_abs_px, r.disparity_sigma_px,
-          100.0 * r.disparity_outliers);
-    if (print) {
-      std::printf(
-          "%s %dx%d %s: ground %d pts %.1f %% ground %.2f %% obstacle (near %.2f %%); rocks 4/7/10 "
-          "m obstacle "
-          "%.0f/%.0f/%.0f %% of %d/%d/%d; trunk %.0f %% of %d; tall grass %.0f %% of %d\n",
-          name, w, h, source == Source::kTrueDepth ? "true depth" : "matcher", r.ground.points,
-          100.0 * r.ground.ground_share(), 100.0 * r.ground.obstacle_share(),
-          100.0 * r.near_ground.obstacle_share(), 100.0 * r.rock[0].obstacle_share(),
-          100.0 * r.rock[1].obstacle_share(), 100.0 * r.rock[2].obstacle_share(), r.rock[0].points,
-          r.rock[1].points, r.rock[2].points, 100.0 * r.trunk.obstacle_share(), r.trunk.points,
-          100.0 * r.tall_grass.obstacle_share(), r.tall_grass.points);
-    }
-    return r;
+  if (print && source == Source::kMatcher)
+    std::printf(
+        "%s %dx%d disparity error on ground: median |e| %.3f px, sigma %.3f px, %.1f %% "
+        "beyond 1 px\n",
+        name, w, h, r.disparity_median_abs_px, r.disparity_sigma_px, 100.0 * r.disparity_outliers);
+  if (print) {
+    std::printf(
+        "%s %dx%d %s: ground %d pts %.1f %% ground %.2f %% obstacle (near %.2f %%); rocks 4/7/10 "
+        "m obstacle "
+        "%.0f/%.0f/%.0f %% of %d/%d/%d; trunk %.0f %% of %d; tall grass %.0f %% of %d\n",
+        name, w, h, source == Source::kTrueDepth ? "true depth" : "matcher", r.ground.points,
+        100.0 * r.ground.ground_share(), 100.0 * r.ground.obstacle_share(),
+        100.0 * r.near_ground.obstacle_share(), 100.0 * r.rock[0].obstacle_share(),
+        100.0 * r.rock[1].obstacle_share(), 100.0 * r.rock[2].obstacle_share(), r.rock[0].points,
+        r.rock[1].points, r.rock[2].points, 100.0 * r.trunk.obstacle_share(), r.trunk.points,
+        100.0 * r.tall_grass.obstacle_share(), r.tall_grass.points);
   }
-
- private:
-  std::unique_ptr<sim::World> world_;
-  std::unique_ptr<sim::CameraRig> rig_;
-  sim::StereoRenderer renderer_;
-};
+  return r;
+}
 
 ObstacleParams shipped_params() {
   ObstacleConfig config;
@@ -259,11 +154,11 @@ Scenes run_scenes(int width, Source source, const ObstacleParams& params) {
   const int height = width * 3 / 4;
   auto world = flat_world();
   add_objects(*world);
-  r.objects = SimScene(std::move(world), width, height).label(source, params, true, "objects");
-  r.slope = SimScene(flat_world(0.15), width, height).label(source, params, true, "slope 0.15");
+  r.objects = label(SimScene(std::move(world), width, height), source, params, true, "objects");
+  r.slope = label(SimScene(flat_world(0.15), width, height), source, params, true, "slope 0.15");
   auto grass = flat_world();
   add_tall_grass(*grass);
-  r.grass = SimScene(std::move(grass), width, height).label(source, params, true, "tall grass");
+  r.grass = label(SimScene(std::move(grass), width, height), source, params, true, "tall grass");
   return r;
 }
 
@@ -333,7 +228,7 @@ TEST(ObstacleSim, OldDefaultsMissTheNearRock) {
   auto world = flat_world();
   add_objects(*world);
   const SceneResult r =
-      SimScene(std::move(world), 512, 384).label(Source::kTrueDepth, old, true, "old defaults");
+      label(SimScene(std::move(world), 512, 384), Source::kTrueDepth, old, true, "old defaults");
   EXPECT_LT(r.rock[0].obstacle_share(), 0.1);
 }
 
