@@ -78,15 +78,22 @@ class CellMaxMerge {
       slot_point_[slot] = static_cast<std::uint16_t>(++count_);
       return;
     }
-    // A report beats a withdrawal (a border seen in one SP1 cell of a coarse WM2 cell is not
-    // taken back by the ground seen in the others), then the higher cost wins.
+    // The strongest claim on the coarse cell wins, then the higher cost: an obstacle report
+    // (a border seen in one SP1 cell of a WM2 cell is not taken back by the ground seen in the
+    // others), then a withdrawal (stereo's ground left out over a hole in one SP1 cell is not
+    // voted back free by the ground beside it), then free ground.
     cells::CostPoint& kept = points_[slot_point_[slot] - 1];
-    if ((kept.withdraw && !p.withdraw) || (kept.withdraw == p.withdraw && p.cost > kept.cost))
+    if (rank(p) > rank(kept) || (rank(p) == rank(kept) && p.cost > kept.cost))
       kept = p;
   }
   std::span<const cells::CostPoint> points() const { return {points_.data(), count_}; }
 
  private:
+  // Reports from half the cost scale up count as obstacles.
+  static int rank(const cells::CostPoint& p) {
+    return p.withdraw ? 1 : (p.cost >= kCostMaxTraversable / 2 ? 2 : 0);
+  }
+
   std::array<std::uint16_t, kSlots> slot_point_{};  // 1 + index into points_, 0 when empty
   std::array<std::uint64_t, kSlots> keys_{};
   std::array<std::uint16_t, msg::kCostCellBatchCapacity> used_{};

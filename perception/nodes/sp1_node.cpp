@@ -143,7 +143,8 @@ Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, std::int64_t st
     ++counters_.no_pose;
     return Sp1FrameError::kNone;  // a good frame, with nowhere to put it yet
   }
-  r.cells = mapper_->build(points, labeler_->labels(), pose_, stamp_ns, *stereo_batch_);
+  r.cells =
+      mapper_->build(points, labeler_->labels(), pose_, stamp_ns, *stereo_batch_, negative_.get());
   counters_.cells += static_cast<std::uint64_t>(r.cells);
   publish(stereo_out_, *stereo_batch_);
   r.negative_cells = mapper_->build_negative(*negative_, pose_, stamp_ns, *negative_batch_);

@@ -91,11 +91,20 @@ bool ObstacleCostMapper::window_cell(double x_m, double y_m, std::size_t& index)
 
 int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
                               std::span<const PointLabel> labels, const msg::LocalPose& pose,
-                              std::int64_t stamp_ns, msg::CostCellBatch& out) {
+                              std::int64_t stamp_ns, msg::CostCellBatch& out,
+                              const NegativeObstacleDetector* holes) {
   const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
   std::fill_n(ground_.get(), cells, std::uint16_t{0});
   std::fill_n(obstacle_.get(), cells, std::uint16_t{0});
   std::fill_n(sum_z_.get(), cells, 0.0f);
+  // The scratch negative_state_ (also add_negative_withdrawals'): here 1 where a border lies.
+  std::fill_n(negative_state_.get(), cells, std::uint8_t{0});
+  if (params_.holes_override_stereo && holes != nullptr) {
+    std::size_t c = 0;
+    for (const NegativeBorderCell& b : holes->borders())
+      if (window_cell(b.x_m, b.y_m, c))
+        negative_state_[c] = 1;
+  }
 
   const std::size_t n = std::min(points.size(), labels.size());
   for (std::size_t i = 0; i < n; ++i) {
@@ -105,7 +114,7 @@ int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
       continue;
     const VehiclePoint& p = points[i];
     std::size_t c = 0;
-    if (!window_cell(p.x, p.y, c))
+    if (!window_cell(p.x, p.y, c) || (!is_obstacle && negative_state_[c] != 0))
       continue;
     if (is_obstacle)
       obstacle_[c] = saturating_increment(obstacle_[c]);
@@ -120,8 +129,14 @@ int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
     for (int ix = 0; ix < nx_; ++ix) {
       const std::size_t c = static_cast<std::size_t>(iy) * nx_ + static_cast<std::size_t>(ix);
       const int total = ground_[c] + obstacle_[c];
-      if (total < params_.min_points)
+      if (total < params_.min_points) {
+        if (negative_state_[c] != 0) {
+          msg::CostCell cell = cell_at(ix, iy, to_local);
+          cell.withdraw = 1;  // cost 0, evidence 0: takes back stereo's earlier free vote
+          push_cell(out, cell);
+        }
         continue;
+      }
       msg::CostCell cell = cell_at(ix, iy, to_local);
       cell.height_m = sum_z_[c] / static_cast<float>(total);
       cell.cost = obstacle_fraction_cost(obstacle_[c], ground_[c]);

@@ -33,6 +33,11 @@ struct CostCellParams {
   // reports there (msg::CostCell::withdraw): a stereo mismatch's one-frame drop fades away while
   // a real ditch edge, reported frame after frame, builds confidence.
   bool withdraw_negative = false;
+  // Stereo's ground points inside this frame's negative-obstacle borders (the edge and the hole
+  // filled behind it) are not counted, and such a cell without obstacle points withdraws stereo's
+  // earlier report there: the bottom of a ditch, seen over its edge, is ground to the labeler, and
+  // its free votes would otherwise halve the border's cost in the fused map.
+  bool holes_override_stereo = false;
 };
 
 // Null when the parameters are usable, else what is wrong.
@@ -52,8 +57,11 @@ class ObstacleCostMapper {
   // `pose`. kShortObstacle points count as ground (the vehicle drives over them); kCover and
   // kInvalid points are not counted. Cells beyond the batch capacity are counted in `dropped`.
   // Returns out.count. Allocation-free.
+  // With holes_override_stereo and `holes` (this frame's detector), ground points in its border
+  // cells are left out and those cells without obstacle points become withdrawals.
   int build(std::span<const VehiclePoint> points, std::span<const PointLabel> labels,
-            const msg::LocalPose& pose, std::int64_t stamp_ns, msg::CostCellBatch& out);
+            const msg::LocalPose& pose, std::int64_t stamp_ns, msg::CostCellBatch& out,
+            const NegativeObstacleDetector* holes = nullptr);
 
   // The negative-obstacle borders as their own batch (source kNegativeObstacle), each cell at
   // negative_cost; then, with withdraw_negative, one withdrawal per window cell in which the

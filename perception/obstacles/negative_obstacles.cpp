@@ -45,6 +45,7 @@ NegativeObstacleDetector::NegativeObstacleDetector(const NegativeObstacleParams&
       capacity_(static_cast<int>(static_cast<std::size_t>(nx_) * ny_)),
       count_(std::make_unique<std::uint16_t[]>(static_cast<std::size_t>(nx_) * ny_)),
       sum_z_(std::make_unique<float[]>(static_cast<std::size_t>(nx_) * ny_)),
+      obstacle_top_(std::make_unique<float[]>(static_cast<std::size_t>(nx_) * ny_)),
       // An edge is marked once (edge_marked) and the cells filled behind it lie before the next
       // edge, so one slot per cell always suffices; add_border checks all the same.
       borders_(std::make_unique<NegativeBorderCell[]>(static_cast<std::size_t>(nx_) * ny_)) {}
@@ -59,11 +60,13 @@ int NegativeObstacleDetector::detect(std::span<const VehiclePoint> points,
   const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
   std::fill_n(count_.get(), cells, std::uint16_t{0});
   std::fill_n(sum_z_.get(), cells, 0.0f);
+  std::fill_n(obstacle_top_.get(), cells, -std::numeric_limits<float>::infinity());
   border_count_ = 0;
 
   const std::size_t n = std::min(points.size(), labels.size());
   for (std::size_t i = 0; i < n; ++i) {
-    if (labels[i] != PointLabel::kGround)
+    const bool obstacle = labels[i] == PointLabel::kObstacle;
+    if (labels[i] != PointLabel::kGround && !obstacle)
       continue;
     const VehiclePoint& p = points[i];
     const double fx = (p.x - params_.min_x_m) / params_.cell_size_m;
@@ -71,6 +74,10 @@ int NegativeObstacleDetector::detect(std::span<const VehiclePoint> points,
     if (!(fx >= 0.0 && fx < nx_ && fy >= 0.0 && fy < ny_))
       continue;
     const std::size_t c = index(static_cast<int>(fx), static_cast<int>(fy));
+    if (obstacle) {
+      obstacle_top_[c] = std::max(obstacle_top_[c], p.z);
+      continue;
+    }
     if (count_[c] == std::numeric_limits<std::uint16_t>::max())
       continue;
     ++count_[c];
@@ -87,21 +94,30 @@ void NegativeObstacleDetector::scan_strip(int iy) {
   bool edge_marked = false;
   float lowest = 0.0f;
   NegativeBorderCell* marked = nullptr;  // the edge's border, for its depth (null if full)
+  float gap_top = -std::numeric_limits<float>::infinity();  // highest obstacle since the edge
   for (int ix = 0; ix < nx_; ++ix) {
     const std::size_t c = index(ix, iy);
-    if (count_[c] < params_.min_points)
+    if (count_[c] < params_.min_points) {
+      gap_top = std::max(gap_top, obstacle_top_[c]);
       continue;
+    }
     const float z = sum_z_[c] / static_cast<float>(count_[c]);
     if (edge < 0) {
       edge = ix;
       edge_z = z;
+      gap_top = obstacle_top_[c];
       continue;
     }
     const int gap = ix - edge - 1;
     const bool low = z < edge_z - static_cast<float>(params_.depth_m);
+    // Ground hidden behind something standing above the edge (a bush, a rock) is its shadow, not
+    // a hole; and low ground beyond it is stereo's mismatch on its texture, seen through it.
+    const bool shadowed = params_.shadow_height_m > 0.0 &&
+                          gap_top > edge_z + static_cast<float>(params_.shadow_height_m);
+    gap_top = std::max(gap_top, obstacle_top_[c]);
     if (low) {
       // Close behind the edge, or beyond a gap long enough to be a hole on its own.
-      if (!edge_marked &&
+      if (!edge_marked && !shadowed &&
           (gap <= max_gap_cells_ || (min_hole_cells_ > 0 && gap >= min_hole_cells_))) {
         edge_marked = true;
         lowest = z;
@@ -114,7 +130,7 @@ void NegativeObstacleDetector::scan_strip(int iy) {
       }
       continue;
     }
-    if (!edge_marked && min_hole_cells_ > 0 && gap >= min_hole_cells_) {
+    if (!edge_marked && min_hole_cells_ > 0 && gap >= min_hole_cells_ && !shadowed) {
       add_border(edge, iy, 0.0f, BorderKind::kHole);
       fill_behind(edge, ix, iy, 0.0f, BorderKind::kHole);
     } else if (edge_marked) {
@@ -123,6 +139,7 @@ void NegativeObstacleDetector::scan_strip(int iy) {
     edge = ix;
     edge_z = z;
     edge_marked = false;
+    gap_top = obstacle_top_[c];
   }
   if (edge_marked)
     fill_behind(edge, nx_, iy, edge_z - lowest, BorderKind::kDrop);

@@ -3,8 +3,9 @@
 // ... below the ground level and large enough ... detects only the borders"; DESIGN.md section 1).
 // Each frame, the ground points go into a fine grid over a fixed window ahead of the vehicle; each
 // lateral strip of the grid is then scanned outward, and the last ground cell before the ground
-// falls away (or goes missing over a hole's length) is a border cell. Sized at construction;
-// detect() allocates nothing and never throws.
+// falls away (or goes missing over a hole's length) is a border cell, unless an obstacle standing
+// between them hides that ground (its shadow). Sized at construction; detect() allocates nothing
+// and never throws.
 #pragma once
 
 #include <cstdint>
@@ -30,6 +31,10 @@ struct NegativeObstacleParams {
   // Ground seen, then missing for at least this long, then seen again at the same level: the
   // hole's bottom was hidden by its near edge. 0 turns the rule off.
   double min_hole_m = 0.5;
+  // An obstacle point this much above the edge, between it and the low or hidden ground, casts a
+  // shadow (a bush, a rock): the ground there is hidden by it, and low points seen past it are
+  // stereo's mismatches on its texture. No border then. 0 turns the check off.
+  double shadow_height_m = 0.0;
   // Behind a border, the cells up to this far (and before the next ground seen at the edge's
   // level) are borders too: the hole itself, so the planner's map holds a band the vehicle's
   // width keeps clear of and not a line it drives along. 0: the edge cell alone.
@@ -97,6 +102,7 @@ class NegativeObstacleDetector {
   // Strip-major (one lateral position after another), so a strip's scan reads contiguous memory.
   std::unique_ptr<std::uint16_t[]> count_;
   std::unique_ptr<float[]> sum_z_;
+  std::unique_ptr<float[]> obstacle_top_;  // highest obstacle point per cell (-inf: none)
   std::unique_ptr<NegativeBorderCell[]> borders_;
   int border_count_ = 0;
 };

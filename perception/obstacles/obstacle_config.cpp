@@ -10,12 +10,12 @@ constexpr std::string_view kLabelerKeys[] = {
     "min_run_m",     "ground_tolerance_m", "disparity_sigma_px",
     "noise_sigmas",  "tolerance_per_m",    "short_obstacle_height_m",
     "cover_height_m"};
-constexpr std::string_view kNegativeKeys[] = {"cell_size_m",  "min_x_m", "max_x_m",
-                                              "half_width_m", "depth_m", "max_gap_m",
-                                              "min_hole_m",   "fill_m",  "min_points"};
-constexpr std::string_view kCellKeys[] = {"cell_size_m",      "min_x_m",    "max_x_m",
-                                          "half_width_m",     "min_points", "negative_cost",
-                                          "withdraw_negative"};
+constexpr std::string_view kNegativeKeys[] = {
+    "cell_size_m", "min_x_m",    "max_x_m", "half_width_m",    "depth_m",
+    "max_gap_m",   "min_hole_m", "fill_m",  "shadow_height_m", "min_points"};
+constexpr std::string_view kCellKeys[] = {
+    "cell_size_m", "min_x_m",       "max_x_m",           "half_width_m",
+    "min_points",  "negative_cost", "withdraw_negative", "holes_override_stereo"};
 
 bool read_labeler(const rcs::ConfigTable& t, ObstacleParams& p, rcs::ConfigError& error) {
   if (!t.check_keys(kLabelerKeys, error) ||
@@ -53,6 +53,7 @@ bool read_negative(const rcs::ConfigTable& t, NegativeObstacleParams& p, rcs::Co
       !t.optional_number("max_gap_m", 0.0, 5.0, p.max_gap_m, error) ||
       !t.optional_number("min_hole_m", 0.0, 10.0, p.min_hole_m, error) ||
       !t.optional_number("fill_m", 0.0, 10.0, p.fill_m, error) ||
+      !t.optional_number("shadow_height_m", 0.0, 10.0, p.shadow_height_m, error) ||
       !t.optional_integer<int>("min_points", 1, 1000, p.min_points, error)) {
     return false;
   }
@@ -76,7 +77,8 @@ bool read_cells(const rcs::ConfigTable& t, CostCellParams& p, rcs::ConfigError& 
       !t.optional_number("half_width_m", 0.1, 100.0, p.half_width_m, error) ||
       !t.optional_integer<int>("min_points", 1, 10000, p.min_points, error) ||
       !t.optional_integer<int>("negative_cost", 0, 250, negative_cost, error) ||
-      !t.optional_bool("withdraw_negative", p.withdraw_negative, error)) {
+      !t.optional_bool("withdraw_negative", p.withdraw_negative, error) ||
+      !t.optional_bool("holes_override_stereo", p.holes_override_stereo, error)) {
     return false;
   }
   p.negative_cost = static_cast<std::uint8_t>(negative_cost);

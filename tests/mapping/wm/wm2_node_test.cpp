@@ -355,6 +355,28 @@ TEST(Wm2Node, ANegativeBorderOutweighsWithdrawalsBesideItAndFadesWhenTakenBack) 
   EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 0);
 }
 
+TEST(Wm2Node, StereosGroundLeftOutOverAHoleIsNotVotedBackByTheGroundBesideIt) {
+  Harness h;
+  h.set_pose(kEast, kNorth);
+  // Stereo saw ground in the WM2 cell of local x 5.9..6.5, and the negative detector a border.
+  h.send({{6.0f, 0.0f, 0}});
+  h.send({{6.2f, 0.0f, 250}}, msg::MapFrame::kLocal, msg::CostSource::kNegativeObstacle);
+  h.cycle();
+  ASSERT_EQ(h.view().at_point(kEast, kNorth + 6.0), 125);
+  // Then stereo's batch has ground in one SP1 cell of it and, over the hole, a withdrawal in
+  // another (holes_override_stereo): the withdrawal is what the batch says about the coarse
+  // cell, so stereo's free vote goes (confidence 40 - 20, then 0) and the border alone is left.
+  for (int i = 0; i < 2; ++i) {
+    h.send({{6.0f, 0.0f, 0}, {6.2f, 0.0f, 0, true}});
+    h.cycle();
+  }
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 250);
+  // An obstacle stereo reports in the coarse cell still outranks a withdrawal beside it.
+  h.send({{6.0f, 0.0f, 200}, {6.2f, 0.0f, 0, true}});
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 225);
+}
+
 TEST(Wm2Node, SteadyStateCycleAllocatesNothing) {
   ASSERT_TRUE(traverse::test::allocation_counting_active());  // so a zero below means something
   Harness h;

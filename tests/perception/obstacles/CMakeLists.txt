@@ -11,11 +11,16 @@ traverse_add_test(obstacle_config_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/obsta
                   LIBS traverse_obstacles LABELS perception TIMEOUT 60)
 target_compile_definitions(obstacle_config_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# Rendered simulator frames through the matcher, reprojection and labeler: the simulator is
-# host-only.
+# Rendered simulator frames through the matcher, reprojection and labeler (and, for negative
+# obstacles, the cost cells and WM1's fusion): the simulator is host-only.
 if(NOT CMAKE_CROSSCOMPILING)
   traverse_add_test(obstacle_sim_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/obstacle_sim_test.cpp
                     LIBS traverse_obstacles traverse_stereo_reprojection traverse_sim_camera
                     LABELS perception sim TIMEOUT 300)
   target_compile_definitions(obstacle_sim_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  traverse_add_test(negative_sim_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/negative_sim_test.cpp
+                    LIBS traverse_obstacles traverse_stereo_reprojection traverse_sim_camera
+                         traverse_sim_world traverse_map_cells
+                    LABELS perception sim TIMEOUT 300)
+  target_compile_definitions(negative_sim_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -196,6 +196,57 @@ TEST(CostCells, NegativeObstacleBatchHasTheBordersThenTheWithdrawals) {
   EXPECT_EQ(batch.cells[0].cost, 240);
 }
 
+TEST(CostCells, HolesOverrideStereosGroundAndWithdrawItsReports) {
+  // The ditch edge with the hole filled 1 m behind it: borders at x 2.95 (the edge) and every
+  // 0.1 m cell from 3.05 to 3.95. Two obstacle points (a far bank) in the 0.2 m cell 3.4..3.6.
+  DitchEdge scene;
+  scene.points.push_back(at(3.45, 0.05, -0.2));
+  scene.points.push_back(at(3.55, 0.05, -0.1));
+  scene.labels.insert(scene.labels.end(), 2, PointLabel::kObstacle);
+  NegativeObstacleParams np;
+  np.fill_m = 1.0;
+  NegativeObstacleDetector detector(np);
+  ASSERT_EQ(detector.detect(scene.points, scene.labels), 11);
+  const msg::LocalPose pose;  // vehicle frame = local frame
+  CostCellParams p = test_params();
+  msg::CostCellBatch batch;
+
+  // Off (the default): the ground cells of x 0.6..3.0 (cells 3..14, two points each) are free,
+  // the cell 3.4..3.6 has 2 ground and 2 obstacle points (125).
+  ObstacleCostMapper plain(p);
+  ASSERT_EQ(plain.build(scene.points, scene.labels, pose, 1, batch, &detector), 13);
+  EXPECT_NEAR(batch.cells[11].x_m, 2.9, 1e-5);
+  EXPECT_EQ(batch.cells[11].withdraw, 0);
+  EXPECT_EQ(batch.cells[12].cost, 125);
+
+  // On: cells 3..13 as before; the border cells 14 (2.8..3.0) to 19 (3.8..4.0) lose their ground
+  // points: cell 17 is its obstacle points alone (250), the others withdraw stereo's reports.
+  p.holes_override_stereo = true;
+  ObstacleCostMapper holes(p);
+  ASSERT_EQ(holes.build(scene.points, scene.labels, pose, 2, batch, &detector), 11 + 6);
+  for (int k = 0; k < 11; ++k) {
+    EXPECT_EQ(batch.cells[k].withdraw, 0) << k;
+    EXPECT_EQ(batch.cells[k].cost, 0) << k;
+    EXPECT_NEAR(batch.cells[k].x_m, (3 + k + 0.5) * 0.2, 1e-5) << k;
+  }
+  for (int k = 11; k < 17; ++k) {
+    const msg::CostCell& c = batch.cells[k];
+    EXPECT_NEAR(c.x_m, (14 + (k - 11) + 0.5) * 0.2, 1e-5) << k;
+    if (k == 14) {
+      EXPECT_EQ(c.withdraw, 0);
+      EXPECT_EQ(c.cost, 250);
+      EXPECT_EQ(c.evidence, 2);
+    } else {
+      EXPECT_EQ(c.withdraw, 1) << k;
+      EXPECT_EQ(c.cost, 0) << k;
+      EXPECT_EQ(c.evidence, 0) << k;
+    }
+  }
+  // Without the detector the switch changes nothing.
+  ASSERT_EQ(holes.build(scene.points, scene.labels, pose, 3, batch), 13);
+  EXPECT_EQ(batch.cells[12].cost, 125);
+}
+
 TEST(LabelledPoints, ColourPixelAndLabelGoWithEachPoint) {
   // A 4 x 2 RGB image with a 16-byte stride; pixel (u, v) = (10u + v, 100 + u, 200 + v).
   std::uint8_t image[2 * 16] = {};

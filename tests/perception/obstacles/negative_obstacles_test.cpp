@@ -121,6 +121,44 @@ TEST(NegativeObstacles, GroundMissingOverAHoleLengthIsAHoleBorder) {
   EXPECT_EQ(off.detect(f.points, f.labels), 0);
 }
 
+TEST(NegativeObstacles, AnObstacleInTheGapCastsAShadowNotAHole) {
+  // Every strip: ground at 0 for ix 0..20, nothing seen on the ground for 21..27, ground at 0
+  // from 28 (a hole's length, 0.7 m), and in strips 12..14 also ground at -0.5 at 24 (a drop).
+  // Strips 10 and 12 have a bush standing in the gap (obstacle points up to 0.6 m at ix 21);
+  // strips 11 and 13 a low one (0.2 m, under shadow_height_m 0.3); strip 14 none.
+  Frame f;
+  for (int iy = 10; iy <= 14; ++iy) {
+    for (int ix = 0; ix <= 20; ++ix)
+      f.add(ix, iy, 0.0);
+    for (int ix = 28; ix <= 40; ++ix)
+      f.add(ix, iy, 0.0);
+    if (iy >= 12)
+      f.add(24, iy, -0.5);
+  }
+  for (int iy : {10, 12})
+    for (double z : {0.1, 0.3, 0.6})
+      f.add(21, iy, z, PointLabel::kObstacle);
+  for (int iy : {11, 13})
+    f.add(21, iy, 0.2, PointLabel::kObstacle);
+  NegativeObstacleParams p = test_params();
+  p.shadow_height_m = 0.3;
+  NegativeObstacleDetector detector(p);
+  ASSERT_EQ(detector.detect(f.points, f.labels), 3);
+  const std::span<const NegativeBorderCell> b = detector.borders();
+  EXPECT_EQ(b[0].iy, 11);
+  EXPECT_EQ(b[0].kind, BorderKind::kHole);
+  EXPECT_EQ(b[1].iy, 13);
+  EXPECT_EQ(b[1].kind, BorderKind::kDrop);
+  EXPECT_EQ(b[2].iy, 14);
+  EXPECT_EQ(b[2].kind, BorderKind::kDrop);
+  for (const NegativeBorderCell& c : b)
+    EXPECT_EQ(c.ix, 20);
+
+  // With the check off (the default) the bushes' strips have their borders too.
+  NegativeObstacleDetector off(test_params());
+  EXPECT_EQ(off.detect(f.points, f.labels), 5);
+}
+
 TEST(NegativeObstacles, FillMarksTheHoleBehindTheEdgeUpToTheNextGround) {
   // The ditch: edge at ix 24, hidden 25..27, bottom 28..30, hidden 31..34, ground from 35.
   NegativeObstacleParams p = test_params();

@@ -28,12 +28,14 @@ TEST(ObstacleConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(config.negative.cell_size_m, 0.1);
   EXPECT_DOUBLE_EQ(config.negative.min_x_m, 0.5);
   EXPECT_DOUBLE_EQ(config.negative.max_x_m, 6.0);
-  EXPECT_DOUBLE_EQ(config.negative.fill_m, 0.0);
+  EXPECT_DOUBLE_EQ(config.negative.fill_m, 0.0);  // the ditch options ship off (docs/obstacles.md)
+  EXPECT_DOUBLE_EQ(config.negative.shadow_height_m, 0.0);
   EXPECT_DOUBLE_EQ(config.negative.depth_m, 0.15);
   EXPECT_DOUBLE_EQ(config.cells.cell_size_m, 0.2);
   EXPECT_EQ(config.cells.min_points, 2);
   EXPECT_EQ(config.cells.negative_cost, 250);
   EXPECT_FALSE(config.cells.withdraw_negative);
+  EXPECT_FALSE(config.cells.holes_override_stereo);
   EXPECT_EQ(check_obstacle_params(config.labeler), nullptr);
   EXPECT_EQ(check_negative_obstacle_params(config.negative), nullptr);
   EXPECT_EQ(check_cost_cell_params(config.cells), nullptr);
@@ -73,6 +75,10 @@ TEST(ObstacleConfig, MistakesNameFileLineAndKeyAndChangeNothing) {
       {"[negative]\nmin_x_m = 3.0\nmax_x_m = 2.0\n",
        "o.toml:3:11: key 'max_x_m': must be above min_x_m"},
       {"[negative]\nmin_points = 0\n", "o.toml:2:14: key 'min_points': must be in 1..1000 (got 0)"},
+      {"[negative]\nshadow_height_m = -1\n",
+       "o.toml:2:19: key 'shadow_height_m': must be in 0..10 (got -1)"},
+      {"[cells]\nholes_override_stereo = 1\n",
+       "o.toml:2:25: key 'holes_override_stereo': must be true or false (got integer)"},
       {"[negative]\ncell_size_m = 0.01\nhalf_width_m = 30\n",
        "o.toml:2:15: key 'cell_size_m': the window has too many cells (at most 4000 a side and "
        "1000000 in all)"},
