@@ -39,13 +39,14 @@ ObstacleConfig shipped_config() {
   return config;
 }
 
-// 80 x 80 m of short grass with the course's roughness and no hills, from x = -10 m.
+// 40 x 40 m of short grass with the course's roughness and no hills, x from -10 m (stereo sees
+// 20 m at most).
 sim::WorldSpec grass_spec(std::uint32_t seed) {
   sim::WorldSpec spec;
   spec.x_min = -10.0;
-  spec.y_min = -40.0;
-  spec.width = 80.0;
-  spec.depth = 80.0;
+  spec.y_min = -20.0;
+  spec.width = 40.0;
+  spec.depth = 40.0;
   spec.cell = 0.1;
   spec.seed = seed;
   spec.hill_amplitude_m = 0.0;
@@ -64,9 +65,9 @@ std::unique_ptr<sim::World> ditch_world() {
   sim::Feature ditch;
   ditch.kind = sim::FeatureKind::kDitch;
   ditch.x0 = kHalfWidth;
-  ditch.y0 = -30.0;
+  ditch.y0 = -20.0;
   ditch.x1 = kHalfWidth;
-  ditch.y1 = 30.0;
+  ditch.y1 = 20.0;
   ditch.width = 2.0 * kHalfWidth;
   ditch.depth = 0.8;
   spec.features.push_back(ditch);
@@ -125,8 +126,9 @@ std::unique_ptr<mapping::cells::CellGrid<200>> approach(const ObstacleConfig& co
   const mapping::cells::FusionParams fusion = shipped_fusion();
   auto grid = std::make_unique<mapping::cells::CellGrid<200>>(0.2, -from, 0.0);
   const auto identity = [](mapping::Point2d p) { return p; };
+  SimScene scene(ditch_world(), 256, 192, sim::VehiclePose{-from, 0.0});
   for (double d = from; d >= to - 1e-9; d -= step) {
-    const SimScene scene(ditch_world(), 256, 192, sim::VehiclePose{-d, 0.0});
+    scene.move_to(sim::VehiclePose{-d, 0.0});
     const Sp1Frame f = see(scene, config);
     ObstacleCostMapper mapper(config.cells);
     msg::LocalPose pose{};
@@ -176,9 +178,9 @@ ObstacleConfig ditch_options() {
   return config;
 }
 
-// Measured with the ditch options: the ditch's cells average 233, above the planner's
-// blocked_cost (200), while the flat ground in the 2 m before the edge averages 102. Without the
-// fill and the override 67: stereo's free votes on the bottom it sees over the edge halve the
+// Measured with the ditch options: the ditch's cells average 226, above the planner's
+// blocked_cost (200), while the flat ground in the 2 m before the edge averages 83. Without the
+// fill and the override 49: stereo's free votes on the bottom it sees over the edge halve the
 // borders' 250.
 TEST(NegativeSim, DrivingAtTheDitchMapsItBlockedBeforeTheEdge) {
   ObstacleConfig without = ditch_options();

@@ -69,6 +69,9 @@ class SimScene {
     reprojector_ = std::make_unique<Reprojector>(camera(), mount(), width, height, 20.0);
   }
 
+  // Renders the frame again with the vehicle at `pose`: one world, many frames.
+  void move_to(const sim::VehiclePose& pose) { EXPECT_TRUE(renderer_.render(pose, 0.0, 0)); }
+
   int width() const { return rig_->width(); }
   int height() const { return rig_->height(); }
   CameraModel camera() const { return CameraModel{rig_->focal_px(), rig_->cx(), rig_->cy(), 0.12}; }
