@@ -98,13 +98,16 @@ int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
   std::fill_n(obstacle_.get(), cells, std::uint16_t{0});
   std::fill_n(sum_z_.get(), cells, 0.0f);
   // The scratch negative_state_ (also add_negative_withdrawals'): here 1 where a border lies.
-  std::fill_n(negative_state_.get(), cells, std::uint8_t{0});
-  if (params_.holes_override_stereo && holes != nullptr) {
+  // Untouched (and unread) when holes do not override stereo, so that costs nothing per frame.
+  const bool holes_override = params_.holes_override_stereo && holes != nullptr;
+  if (holes_override) {
+    std::fill_n(negative_state_.get(), cells, std::uint8_t{0});
     std::size_t c = 0;
     for (const NegativeBorderCell& b : holes->borders())
       if (window_cell(b.x_m, b.y_m, c))
         negative_state_[c] = 1;
   }
+  const auto in_hole = [&](std::size_t c) { return holes_override && negative_state_[c] != 0; };
 
   const std::size_t n = std::min(points.size(), labels.size());
   for (std::size_t i = 0; i < n; ++i) {
@@ -114,7 +117,7 @@ int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
       continue;
     const VehiclePoint& p = points[i];
     std::size_t c = 0;
-    if (!window_cell(p.x, p.y, c) || (!is_obstacle && negative_state_[c] != 0))
+    if (!window_cell(p.x, p.y, c) || (!is_obstacle && in_hole(c)))
       continue;
     if (is_obstacle)
       obstacle_[c] = saturating_increment(obstacle_[c]);
@@ -130,7 +133,7 @@ int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
       const std::size_t c = static_cast<std::size_t>(iy) * nx_ + static_cast<std::size_t>(ix);
       const int total = ground_[c] + obstacle_[c];
       if (total < params_.min_points) {
-        if (negative_state_[c] != 0) {
+        if (in_hole(c)) {
           msg::CostCell cell = cell_at(ix, iy, to_local);
           cell.withdraw = 1;  // cost 0, evidence 0: takes back stereo's earlier free vote
           push_cell(out, cell);
