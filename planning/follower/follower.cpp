@@ -173,6 +173,10 @@ FollowerResult Follower::select(const mapping::CostGridView& grid, const mapping
     const double f = std::min(1.0, (result.score.mean_cost - sp.slow_cost_start) / span);
     factor = 1.0 - f * (1.0 - sp.min_speed_factor);
   }
+  if (result.score.clearance_m < sp.slow_clearance_m) {
+    const double near = 1.0 - result.score.clearance_m / sp.slow_clearance_m;
+    factor = std::min(factor, 1.0 - near * (1.0 - sp.min_speed_factor));
+  }
   result.blocked = false;
   result.speed_factor = factor;
   // Both scaled, so the vehicle still follows the arc it scored.

@@ -35,6 +35,10 @@ struct SpeedConfig {
   double slow_cost_start = 60.0;  // mean footprint cost where slowing starts
   double slow_cost_full = 200.0;  // and where it reaches min_speed_factor
   double min_speed_factor = 0.3;
+  // The arc's clearance (its footprint's least gap to an obstacle cell) below this slows the
+  // vehicle too, linearly to min_speed_factor at no gap: near a hedge or a ditch's edge it has
+  // room to turn away without sliding on (0: off; at most scoring.clearance_radius_m counts).
+  double slow_clearance_m = 0.0;
 };
 
 struct FollowerConfig {

@@ -13,7 +13,8 @@ constexpr std::string_view kSetKeys[] = {"curvature_count",    "max_curvature", 
 constexpr std::string_view kScoringKeys[] = {
     "progress_weight",    "clearance_weight", "cost_weight",    "turn_weight", "speed_weight",
     "clearance_radius_m", "clearance_cost",   "reject_unknown", "unknown_cost"};
-constexpr std::string_view kSpeedKeys[] = {"slow_cost_start", "slow_cost_full", "min_speed_factor"};
+constexpr std::string_view kSpeedKeys[] = {"slow_cost_start", "slow_cost_full", "min_speed_factor",
+                                           "slow_clearance_m"};
 constexpr std::string_view kGoalKeys[] = {"lookahead_m", "turn_threshold_rad", "min_distance_m"};
 
 bool read_set(const rcs::ConfigTable& t, TrajectorySetConfig& c, rcs::ConfigError& error) {
@@ -61,7 +62,8 @@ bool read_speed(const rcs::ConfigTable& t, SpeedConfig& s, rcs::ConfigError& err
   if (!t.check_keys(kSpeedKeys, error) ||
       !t.optional_number("slow_cost_start", 0.0, 250.0, s.slow_cost_start, error) ||
       !t.optional_number("slow_cost_full", 0.0, 250.0, s.slow_cost_full, error) ||
-      !t.optional_number("min_speed_factor", 0.0, 1.0, s.min_speed_factor, error)) {
+      !t.optional_number("min_speed_factor", 0.0, 1.0, s.min_speed_factor, error) ||
+      !t.optional_number("slow_clearance_m", 0.0, 5.0, s.slow_clearance_m, error)) {
     return false;
   }
   if (s.slow_cost_full <= s.slow_cost_start) {

@@ -22,6 +22,7 @@ TEST(FollowerConfig, ShippedFileLoads) {
   EXPECT_EQ(c.scoring.clearance_cost, 220);
   EXPECT_FALSE(c.scoring.reject_unknown);
   EXPECT_DOUBLE_EQ(c.speed.min_speed_factor, 0.5);  // tuned in closed loop (docs/main-job.md)
+  EXPECT_DOUBLE_EQ(c.speed.slow_clearance_m, 0.0);  // measured, not clearly better: off
   EXPECT_DOUBLE_EQ(c.scoring.speed_weight, 2.0);
   EXPECT_DOUBLE_EQ(c.goal.lookahead_m, 8.0);
   EXPECT_TRUE(Follower(c).ok());
@@ -49,6 +50,7 @@ TEST(FollowerConfig, MistakesNameFileLineAndKey) {
       {"[trajectories]\ncurvature_count = 41\nspeed_count = 3\n", 3, "speed_count"},
       {"[speed]\nslow_cost_start = 100\nslow_cost_full = 50\n", 3, "slow_cost_full"},
       {"[scoring]\nclearance_cost = 300\n", 2, "clearance_cost"},
+      {"[speed]\n\nslow_clearance_m = -0.5\n", 3, "slow_clearance_m"},
       {"[goal]\nlookahed_m = 3\n", 2, "lookahed_m"},
       {"[vehicle\n", 1, ""},
   };

@@ -1,6 +1,6 @@
 // The follower on crafted WM1 maps (200 x 200 cells of 0.2 m, vehicle at the centre): open field,
-// an obstacle ahead, a wall with a gap, no way out, poor ground, unknown ground, corridor mode,
-// side clearance, and no allocations in select().
+// an obstacle ahead, a wall with a gap, no way out, poor ground, slowing near obstacles, unknown
+// ground, corridor mode, side clearance, and no allocations in select().
 #include "planning/follower/follower.hpp"
 
 #include <gtest/gtest.h>
@@ -140,6 +140,32 @@ TEST_F(FollowerTest, PoorGroundSlowsDown) {
   EXPECT_NEAR(bad.speed_factor, 0.3, 1e-12);
   EXPECT_NEAR(bad.speed_mps, 0.36, 1e-12);
   EXPECT_DOUBLE_EQ(run(LocalGrid(60), {8, 0}).speed_mps, 1.2);
+}
+
+TEST_F(FollowerTest, NearObstaclesSlowsDownWhenAsked) {
+  // A corridor of obstacle cells (230: at or above clearance_cost, not lethal) on both sides of
+  // the straight arc: it stays the best, its footprint's gap is 0.2 m (the row of the arc's
+  // cells has its centre at y = 0.1, the nearest obstacle row at y = 0.7; half width 0.4 m).
+  LocalGrid corridor;
+  corridor.fill_rect(-20, 20, 0.65, 0.75, 230);
+  corridor.fill_rect(-20, 20, -0.75, -0.65, 230);
+  const FollowerResult off = run(corridor, {8, 0});
+  ASSERT_FALSE(off.blocked);
+  EXPECT_DOUBLE_EQ(chosen(off).curvature, 0.0);
+  EXPECT_NEAR(off.score.clearance_m, 0.2, 1e-9);
+  EXPECT_DOUBLE_EQ(off.speed_factor, 1.0);  // off as default: the gap alone does not slow
+  FollowerConfig config;
+  config.speed.slow_clearance_m = 0.5;
+  const Follower careful(config);
+  const FollowerResult on = careful.select(corridor.view(), {}, {8, 0}, FollowerMode::kNormal);
+  ASSERT_FALSE(on.blocked);
+  EXPECT_EQ(on.trajectory, off.trajectory);  // the same arc, only slower
+  // Factor = 1 - (1 - gap / 0.5) x (1 - 0.3) = 0.58.
+  EXPECT_NEAR(on.speed_factor, 0.58, 1e-9);
+  EXPECT_NEAR(on.speed_mps, 1.2 * 0.58, 1e-9);
+  // Open ground: no obstacle within the clearance radius, full speed.
+  EXPECT_DOUBLE_EQ(
+      careful.select(LocalGrid().view(), {}, {8, 0}, FollowerMode::kNormal).speed_factor, 1.0);
 }
 
 TEST_F(FollowerTest, UnknownGroundPricedOrRejected) {
