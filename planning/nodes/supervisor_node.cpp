@@ -131,6 +131,10 @@ void SupervisorNode::dispatch(const supervisor::SupervisorCommand& c) {
       command.verb = kSaveRoute;
       to_planners(command);
       break;
+    case CommandType::kSaveWorldMap:
+      command.verb = mapping::wm::kSaveMap;
+      send(ModuleId::kWm2, command);
+      break;
     case CommandType::kStopVehicle:
       command.verb = rcs::CommandVerb::kStop;
       send(ModuleId::kFollower, command);

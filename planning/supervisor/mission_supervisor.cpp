@@ -54,6 +54,8 @@ const char* to_string(CommandType c) {
       return "use_local_pose";
     case CommandType::kUseGlobalPose:
       return "use_global_pose";
+    case CommandType::kSaveWorldMap:
+      return "save_world_map";
   }
   return "?";
 }
@@ -76,10 +78,10 @@ void MissionSupervisor::emit(CommandType type, rcs::Nanos now, SupervisorOutput&
 void MissionSupervisor::finish(MissionState state, rcs::Nanos now, SupervisorOutput& out) {
   state_ = state;
   emit(CommandType::kStopVehicle, now, out);
-  if (state == MissionState::kSucceeded ||
-      (config_.save_maps_on_failure && state != MissionState::kFailedFault)) {
+  if (state == MissionState::kSucceeded)
     emit(CommandType::kSaveMaps, now, out);
-  }
+  else if (config_.save_maps_on_failure && state != MissionState::kFailedFault)
+    emit(CommandType::kSaveWorldMap, now, out);
 }
 
 SupervisorOutput MissionSupervisor::cycle(const SupervisorInputs& in) {

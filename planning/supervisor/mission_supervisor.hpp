@@ -68,6 +68,8 @@ enum class CommandType : std::uint8_t {
   kStopVehicle = 4,    // BG1 and BG0: stop driving
   kUseLocalPose = 5,   // waypoint generator: GPS is stale, hold the last transform
   kUseGlobalPose = 6,  // GPS is back
+  kSaveWorldMap = 7,   // WM2 map only: what a failed run saw is worth keeping, the way it
+                       // drove (to where it got stuck, or out of time) is no route to follow
 };
 const char* to_string(CommandType c);
 
@@ -86,7 +88,7 @@ struct SupervisorConfig {
   double gps_stale_s = 2.0;           // no GPS fix for longer: degrade to local pose
   double module_stale_s = 2.0;        // no module status for longer: stale
   bool clear_maps_at_start = false;   // false: start from the remembered maps
-  bool save_maps_on_failure = false;  // true: a failed run's WM2 map is also saved
+  bool save_maps_on_failure = false;  // true: a failed run's WM2 map is saved too (not its route)
 };
 
 struct SupervisorInputs {

@@ -71,8 +71,8 @@ supervisor::MissionGoal test_goal(double time_limit_s) {
 
 class SupervisorLockstep : public ::testing::Test {
  protected:
-  void build(double time_limit_s) {
-    node_ = std::make_unique<SupervisorNode>(test_goal(time_limit_s));
+  void build(double time_limit_s, const SupervisorNodeConfig& config = {}) {
+    node_ = std::make_unique<SupervisorNode>(test_goal(time_limit_s), config);
     for (std::size_t i = 0; i < kBound.size(); ++i) {
       modules_[i] = std::make_unique<FakeModule>(kBound[i].name);
       commands_[i] = std::make_unique<LocalChannel<rcs::NodeCommand>>(rcs::ChannelMode::kQueued, 8);
@@ -220,6 +220,22 @@ TEST_F(SupervisorLockstep, TimeLimitFailsAndStopsWithoutSaving) {
   EXPECT_EQ(node_->last_status().state, rcs::NodeState::kError);
   EXPECT_EQ(node_->last_status().error_code,
             static_cast<std::uint32_t>(MissionState::kFailedTimeout));
+}
+
+TEST_F(SupervisorLockstep, SavingFailuresSavesTheMapButNotTheRoute) {
+  SupervisorNodeConfig config;
+  config.supervisor.save_maps_on_failure = true;
+  build(5.0, config);
+  run_for(6 * rcs::kNanosPerSecond);
+  ASSERT_EQ(node_->mission_state(), MissionState::kFailedTimeout);
+  // stop_vehicle (serial 3), then the map alone (serial 4): the route the failed run drove is
+  // not one to follow, so the planner keeps the last good one.
+  const FakeModule& wm2 = module(ModuleId::kWm2);
+  ASSERT_EQ(wm2.count, 2u);
+  EXPECT_EQ(wm2.received[1].verb, mapping::wm::kSaveMap);
+  EXPECT_EQ(wm2.received[1].serial, 4u);
+  EXPECT_EQ(module(ModuleId::kWaypoints).count, 2u);  // start and goal: no save_route
+  EXPECT_EQ(module(ModuleId::kWm1).count, 1u);
 }
 
 TEST_F(SupervisorLockstep, ModuleInErrorFailsAtOnceAndStops) {

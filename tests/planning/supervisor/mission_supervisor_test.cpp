@@ -121,11 +121,11 @@ class MissionSavingFailures : public Mission {
   MissionSavingFailures() : Mission(config()) {}
 };
 
-TEST_F(MissionSavingFailures, TimeOutAlsoSavesWhenConfigured) {
+TEST_F(MissionSavingFailures, TimeOutSavesTheMapNotTheRouteWhenConfigured) {
   speed_ = 0.1;
   sup_.start(0);
   EXPECT_EQ(run_to_end(), 240 * kSecond);
-  EXPECT_EQ(types(last_), (std::vector{CommandType::kStopVehicle, CommandType::kSaveMaps}));
+  EXPECT_EQ(types(last_), (std::vector{CommandType::kStopVehicle, CommandType::kSaveWorldMap}));
 }
 
 TEST_F(Mission, StuckWhenNoProgressOverTheWindow) {
