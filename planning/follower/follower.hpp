@@ -37,7 +37,7 @@ struct SpeedConfig {
   double min_speed_factor = 0.3;
   // The arc's clearance (its footprint's least gap to an obstacle cell) below this slows the
   // vehicle too, linearly to min_speed_factor at no gap: near a hedge or a ditch's edge it has
-  // room to turn away without sliding on (0: off; at most scoring.clearance_radius_m counts).
+  // room to turn away without sliding on (0: off; at most scoring.clearance_radius_m).
   double slow_clearance_m = 0.0;
 };
 

@@ -58,7 +58,9 @@ bool read_scoring(const rcs::ConfigTable& t, ScoringConfig& s, rcs::ConfigError&
                            error);
 }
 
-bool read_speed(const rcs::ConfigTable& t, SpeedConfig& s, rcs::ConfigError& error) {
+// `clearance_radius_m` is [scoring]'s, read before: the clearance is measured no further.
+bool read_speed(const rcs::ConfigTable& t, SpeedConfig& s, double clearance_radius_m,
+                rcs::ConfigError& error) {
   if (!t.check_keys(kSpeedKeys, error) ||
       !t.optional_number("slow_cost_start", 0.0, 250.0, s.slow_cost_start, error) ||
       !t.optional_number("slow_cost_full", 0.0, 250.0, s.slow_cost_full, error) ||
@@ -68,6 +70,12 @@ bool read_speed(const rcs::ConfigTable& t, SpeedConfig& s, rcs::ConfigError& err
   }
   if (s.slow_cost_full <= s.slow_cost_start) {
     error = t.error_at("slow_cost_full", "must be above slow_cost_start");
+    return false;
+  }
+  if (s.slow_clearance_m > clearance_radius_m) {
+    error = t.error_at("slow_clearance_m",
+                       "must not be above [scoring] clearance_radius_m (gaps are measured no "
+                       "further, so every arc would be slowed)");
     return false;
   }
   return true;
@@ -96,8 +104,8 @@ bool read_config(const rcs::ConfigTable& root, FollowerConfig& out, rcs::ConfigE
       (!root.required_table("scoring", t, error) || !read_scoring(t, c.scoring, error))) {
     return false;
   }
-  if (root.has("speed") &&
-      (!root.required_table("speed", t, error) || !read_speed(t, c.speed, error))) {
+  if (root.has("speed") && (!root.required_table("speed", t, error) ||
+                            !read_speed(t, c.speed, c.scoring.clearance_radius_m, error))) {
     return false;
   }
   if (root.has("goal") &&

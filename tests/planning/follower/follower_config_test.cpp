@@ -51,6 +51,7 @@ TEST(FollowerConfig, MistakesNameFileLineAndKey) {
       {"[speed]\nslow_cost_start = 100\nslow_cost_full = 50\n", 3, "slow_cost_full"},
       {"[scoring]\nclearance_cost = 300\n", 2, "clearance_cost"},
       {"[speed]\n\nslow_clearance_m = -0.5\n", 3, "slow_clearance_m"},
+      {"[speed]\nslow_clearance_m = 1.5\n", 2, "slow_clearance_m"},  // above clearance_radius_m
       {"[goal]\nlookahed_m = 3\n", 2, "lookahed_m"},
       {"[vehicle\n", 1, ""},
   };
