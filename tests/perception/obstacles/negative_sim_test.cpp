@@ -198,8 +198,12 @@ TEST(NegativeSim, DrivingAtTheDitchMapsItBlockedBeforeTheEdge) {
 
 // Measured (bush scenes 1, 2, 3): 32 / 179 / 17 borders without the shadow check, 0 / 73 / 0
 // with it (shadow_height_m 0.3). Low "ground" past a bush is stereo's mismatch on its leaves.
+// At the sensitive thresholds it was measured with (0.15 m drops, 0.5 m holes), so that there
+// are borders to remove; the shipped 0.3 m and 1.0 m leave 104 without the check, 69 with it.
 TEST(NegativeSim, BushesCastShadowsNotHoles) {
   ObstacleConfig config = ditch_options();
+  config.negative.depth_m = 0.15;
+  config.negative.min_hole_m = 0.5;
   int with = 0, without = 0;
   for (std::uint32_t seed : {1u, 2u, 3u}) {
     config.negative.shadow_height_m = 0.3;

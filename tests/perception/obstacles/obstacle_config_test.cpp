@@ -26,16 +26,17 @@ TEST(ObstacleConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(config.labeler.camera.focal_px, 0.0);
   EXPECT_DOUBLE_EQ(config.labeler.cover_height_m, 1.5);
   EXPECT_DOUBLE_EQ(config.negative.cell_size_m, 0.1);
-  EXPECT_DOUBLE_EQ(config.negative.min_x_m, 0.5);
+  EXPECT_DOUBLE_EQ(config.negative.min_x_m, 1.5);  // measured in closed loop (docs/main-job.md)
   EXPECT_DOUBLE_EQ(config.negative.max_x_m, 6.0);
-  EXPECT_DOUBLE_EQ(config.negative.fill_m, 0.0);  // the ditch options ship off (docs/obstacles.md)
-  EXPECT_DOUBLE_EQ(config.negative.shadow_height_m, 0.0);
-  EXPECT_DOUBLE_EQ(config.negative.depth_m, 0.15);
+  EXPECT_DOUBLE_EQ(config.negative.fill_m, 0.0);  // its false borders persist (docs/main-job.md)
+  EXPECT_DOUBLE_EQ(config.negative.shadow_height_m, 0.3);
+  EXPECT_DOUBLE_EQ(config.negative.depth_m, 0.3);
+  EXPECT_DOUBLE_EQ(config.negative.min_hole_m, 1.0);
   EXPECT_DOUBLE_EQ(config.cells.cell_size_m, 0.2);
   EXPECT_EQ(config.cells.min_points, 2);
   EXPECT_EQ(config.cells.negative_cost, 250);
-  EXPECT_FALSE(config.cells.withdraw_negative);
-  EXPECT_FALSE(config.cells.holes_override_stereo);
+  EXPECT_TRUE(config.cells.withdraw_negative);
+  EXPECT_TRUE(config.cells.holes_override_stereo);
   EXPECT_EQ(check_obstacle_params(config.labeler), nullptr);
   EXPECT_EQ(check_negative_obstacle_params(config.negative), nullptr);
   EXPECT_EQ(check_cost_cell_params(config.cells), nullptr);
