@@ -167,16 +167,15 @@ FollowerResult Follower::select(const mapping::CostGridView& grid, const mapping
     return result;  // blocked: speed 0
   const Trajectory& t = set[static_cast<std::size_t>(result.trajectory)];
   const SpeedConfig& sp = config_.speed;
-  double factor = 1.0;
+  // 0 (full speed) .. 1 (min_speed_factor) of each reason to slow; the stronger one counts.
+  double slow = 0.0;
   if (result.score.mean_cost > sp.slow_cost_start) {
     const double span = std::max(1e-9, sp.slow_cost_full - sp.slow_cost_start);
-    const double f = std::min(1.0, (result.score.mean_cost - sp.slow_cost_start) / span);
-    factor = 1.0 - f * (1.0 - sp.min_speed_factor);
+    slow = std::min(1.0, (result.score.mean_cost - sp.slow_cost_start) / span);
   }
-  if (result.score.clearance_m < sp.slow_clearance_m) {
-    const double near = 1.0 - result.score.clearance_m / sp.slow_clearance_m;
-    factor = std::min(factor, 1.0 - near * (1.0 - sp.min_speed_factor));
-  }
+  if (result.score.clearance_m < sp.slow_clearance_m)
+    slow = std::max(slow, 1.0 - result.score.clearance_m / sp.slow_clearance_m);
+  const double factor = 1.0 - slow * (1.0 - sp.min_speed_factor);
   result.blocked = false;
   result.speed_factor = factor;
   // Both scaled, so the vehicle still follows the arc it scored.

@@ -126,14 +126,13 @@ void SupervisorNode::dispatch(const supervisor::SupervisorCommand& c) {
       send(ModuleId::kSp2, command);
       break;
     case CommandType::kSaveMaps:
-      command.verb = mapping::wm::kSaveMap;
-      send(ModuleId::kWm2, command);
-      command.verb = kSaveRoute;
-      to_planners(command);
-      break;
     case CommandType::kSaveWorldMap:
       command.verb = mapping::wm::kSaveMap;
       send(ModuleId::kWm2, command);
+      if (c.type == CommandType::kSaveMaps) {  // a failed run's way is no route to keep
+        command.verb = kSaveRoute;
+        to_planners(command);
+      }
       break;
     case CommandType::kStopVehicle:
       command.verb = rcs::CommandVerb::kStop;
