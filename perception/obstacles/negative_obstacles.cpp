@@ -46,8 +46,8 @@ NegativeObstacleDetector::NegativeObstacleDetector(const NegativeObstacleParams&
       count_(std::make_unique<std::uint16_t[]>(static_cast<std::size_t>(nx_) * ny_)),
       sum_z_(std::make_unique<float[]>(static_cast<std::size_t>(nx_) * ny_)),
       obstacle_top_(std::make_unique<float[]>(static_cast<std::size_t>(nx_) * ny_)),
-      // An edge is marked once (edge_marked) and the cells filled behind it lie before the next
-      // edge, so one slot per cell always suffices; add_border checks all the same.
+      // A cell is a border once (is_border_), so one slot per cell always suffices.
+      is_border_(std::make_unique<std::uint8_t[]>(static_cast<std::size_t>(nx_) * ny_)),
       borders_(std::make_unique<NegativeBorderCell[]>(static_cast<std::size_t>(nx_) * ny_)) {}
 
 float NegativeObstacleDetector::mean_height(int ix, int iy) const {
@@ -83,32 +83,42 @@ int NegativeObstacleDetector::detect(std::span<const VehiclePoint> points,
     ++count_[c];
     sum_z_[c] += p.z;
   }
+  std::fill_n(is_border_.get(), cells, std::uint8_t{0});
   for (int iy = 0; iy < ny_; ++iy)
-    scan_strip(iy);
+    scan_line({.ix0 = 0, .iy0 = iy, .dix = 1, .diy = 0, .length = nx_});
+  if (params_.lateral) {
+    // Each row outward from the centre line, to the left and to the right.
+    const int centre = ny_ / 2;
+    for (int ix = 0; ix < nx_; ++ix) {
+      scan_line({.ix0 = ix, .iy0 = centre, .dix = 0, .diy = 1, .length = ny_ - centre});
+      scan_line({.ix0 = ix, .iy0 = centre - 1, .dix = 0, .diy = -1, .length = centre});
+    }
+  }
   return border_count_;
 }
 
-void NegativeObstacleDetector::scan_strip(int iy) {
-  int edge = -1;  // the last cell at ground level
+void NegativeObstacleDetector::scan_line(const Line& line) {
+  int edge = -1;  // the last position at ground level
   float edge_z = 0.0f;
   bool edge_marked = false;
   float lowest = 0.0f;
+  int last_low = -1;                     // the furthest position seen below the marked edge
   NegativeBorderCell* marked = nullptr;  // the edge's border, for its depth (null if full)
   float gap_top = -std::numeric_limits<float>::infinity();  // highest obstacle since the edge
-  for (int ix = 0; ix < nx_; ++ix) {
-    const std::size_t c = index(ix, iy);
+  for (int k = 0; k < line.length; ++k) {
+    const std::size_t c = index(line.ix(k), line.iy(k));
     if (count_[c] < params_.min_points) {
       gap_top = std::max(gap_top, obstacle_top_[c]);
       continue;
     }
     const float z = sum_z_[c] / static_cast<float>(count_[c]);
     if (edge < 0) {
-      edge = ix;
+      edge = k;
       edge_z = z;
       gap_top = obstacle_top_[c];
       continue;
     }
-    const int gap = ix - edge - 1;
+    const int gap = k - edge - 1;
     const bool low = z < edge_z - static_cast<float>(params_.depth_m);
     // Ground hidden behind something standing above the edge (a bush, a rock) is its shadow, not
     // a hole; and low ground beyond it is stereo's mismatch on its texture, seen through it.
@@ -121,41 +131,51 @@ void NegativeObstacleDetector::scan_strip(int iy) {
           (gap <= max_gap_cells_ || (min_hole_cells_ > 0 && gap >= min_hole_cells_))) {
         edge_marked = true;
         lowest = z;
-        marked = add_border(edge, iy, edge_z - z, BorderKind::kDrop);
-      } else if (edge_marked && z < lowest) {
+        last_low = k;
+        marked = add_border(line.ix(edge), line.iy(edge), edge_z - z, BorderKind::kDrop);
+      } else if (edge_marked) {
+        // The bottom as one stretch: a low cell further than a gap from the last one is a
+        // mismatch (leaves, shadows), not more of the hole.
+        if (k - last_low - 1 <= max_gap_cells_)
+          last_low = k;
         // Report the deepest point seen beyond the edge.
-        lowest = z;
-        if (marked != nullptr)
-          marked->depth_m = edge_z - z;
+        if (z < lowest) {
+          lowest = z;
+          if (marked != nullptr)
+            marked->depth_m = edge_z - z;
+        }
       }
       continue;
     }
     if (!edge_marked && min_hole_cells_ > 0 && gap >= min_hole_cells_ && !shadowed) {
-      add_border(edge, iy, 0.0f, BorderKind::kHole);
-      fill_behind(edge, ix, iy, 0.0f, BorderKind::kHole);
+      add_border(line.ix(edge), line.iy(edge), 0.0f, BorderKind::kHole);
+      fill_behind(line, edge, -1, k, 0.0f, BorderKind::kHole);
     } else if (edge_marked) {
-      fill_behind(edge, ix, iy, edge_z - lowest, BorderKind::kDrop);
+      fill_behind(line, edge, last_low, k, edge_z - lowest, BorderKind::kDrop);
     }
-    edge = ix;
+    edge = k;
     edge_z = z;
     edge_marked = false;
     gap_top = obstacle_top_[c];
   }
   if (edge_marked)
-    fill_behind(edge, nx_, iy, edge_z - lowest, BorderKind::kDrop);
+    fill_behind(line, edge, last_low, line.length, edge_z - lowest, BorderKind::kDrop);
 }
 
-void NegativeObstacleDetector::fill_behind(int edge, int next_ground, int iy, float depth,
-                                           BorderKind kind) {
-  const int last = std::min(edge + fill_cells_, next_ground - 1);
-  for (int ix = edge + 1; ix <= last; ++ix)
-    add_border(ix, iy, depth, kind);
+void NegativeObstacleDetector::fill_behind(const Line& line, int edge, int last_low,
+                                           int next_ground, float depth, BorderKind kind) {
+  const int reach = params_.fill_low ? std::max(edge + fill_cells_, last_low) : edge + fill_cells_;
+  const int last = std::min(reach, next_ground - 1);
+  for (int k = edge + 1; k <= last; ++k)
+    add_border(line.ix(k), line.iy(k), depth, kind);
 }
 
 NegativeBorderCell* NegativeObstacleDetector::add_border(int ix, int iy, float depth,
                                                          BorderKind kind) {
-  if (border_count_ >= capacity_)
-    return nullptr;
+  std::uint8_t& taken = is_border_[index(ix, iy)];
+  if (taken != 0 || border_count_ >= capacity_)
+    return nullptr;  // found by the other scan already (or full: it never is)
+  taken = 1;
   NegativeBorderCell& b = borders_[border_count_++];
   b.x_m = static_cast<float>(params_.min_x_m + (ix + 0.5) * params_.cell_size_m);
   b.y_m = static_cast<float>(-params_.half_width_m + (iy + 0.5) * params_.cell_size_m);

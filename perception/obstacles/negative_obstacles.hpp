@@ -2,9 +2,9 @@
 // (paper section 3.1.1: "maintains its own high-resolution ground map ... identifies the pixels
 // ... below the ground level and large enough ... detects only the borders"; DESIGN.md section 1).
 // Each frame, the ground points go into a fine grid over a fixed window ahead of the vehicle; each
-// lateral strip of the grid is then scanned outward, and the last ground cell before the ground
-// falls away (or goes missing over a hole's length) is a border cell, unless an obstacle standing
-// between them hides that ground (its shadow). Sized at construction; detect() allocates nothing
+// lateral strip of the grid is then scanned outward (and, with `lateral`, each row sideways), and
+// the last ground cell before the ground falls away (or goes missing over a hole's length) is a
+// border cell, unless an obstacle standing between them hides that ground (its shadow). Sized at construction; detect() allocates nothing
 // and never throws.
 #pragma once
 
@@ -39,6 +39,15 @@ struct NegativeObstacleParams {
   // level) are borders too: the hole itself, so the planner's map holds a band the vehicle's
   // width keeps clear of and not a line it drives along. 0: the edge cell alone.
   double fill_m = 0.0;
+  // Behind a drop's edge, every cell up to the last one seen below it (and before the next ground
+  // at the edge's level) is a border too: the hole's bottom as far as it was seen, and the part
+  // its edge hides. Unlike fill_m it marks only where low ground was measured, so a hole that
+  // is only missing ground (stereo's gaps on grass) stays a line.
+  bool fill_low = false;
+  // Also scan each row sideways, outward from the vehicle's centre line to the left and to the
+  // right: a ditch alongside the vehicle has its edge across those rows, while every strip along
+  // x stays on one side of it (all ground, or all bottom) and finds nothing.
+  bool lateral = false;
   int min_points = 1;  // points a cell needs to count as seen
 };
 
@@ -86,11 +95,23 @@ class NegativeObstacleDetector {
   std::size_t index(int ix, int iy) const {
     return static_cast<std::size_t>(iy) * nx_ + static_cast<std::size_t>(ix);
   }
-  void scan_strip(int iy);
+  // A line of cells scanned outward: position k is cell (ix0 + k dix, iy0 + k diy).
+  struct Line {
+    int ix0 = 0;
+    int iy0 = 0;
+    int dix = 1;
+    int diy = 0;
+    int length = 0;
+    int ix(int k) const { return ix0 + k * dix; }
+    int iy(int k) const { return iy0 + k * diy; }
+  };
+  void scan_line(const Line& line);
   // The new border, or null when borders_ is full (it never is: see the constructor).
   NegativeBorderCell* add_border(int ix, int iy, float depth, BorderKind kind);
-  // Border cells behind `edge` up to fill_m and before `next_ground`, of the edge's depth, kind.
-  void fill_behind(int edge, int next_ground, int iy, float depth, BorderKind kind);
+  // Border cells of `line` behind `edge` up to fill_m (or to `last_low` with fill_low, whichever
+  // is further) and before `next_ground`, of the edge's depth and kind.
+  void fill_behind(const Line& line, int edge, int last_low, int next_ground, float depth,
+                   BorderKind kind);
 
   NegativeObstacleParams params_;
   int nx_ = 0;
@@ -103,6 +124,7 @@ class NegativeObstacleDetector {
   std::unique_ptr<std::uint16_t[]> count_;
   std::unique_ptr<float[]> sum_z_;
   std::unique_ptr<float[]> obstacle_top_;  // highest obstacle point per cell (-inf: none)
+  std::unique_ptr<std::uint8_t[]> is_border_;  // this frame's borders, so none is sent twice
   std::unique_ptr<NegativeBorderCell[]> borders_;
   int border_count_ = 0;
 };

@@ -11,8 +11,8 @@ constexpr std::string_view kLabelerKeys[] = {
     "noise_sigmas",  "tolerance_per_m",    "short_obstacle_height_m",
     "cover_height_m"};
 constexpr std::string_view kNegativeKeys[] = {
-    "cell_size_m", "min_x_m",    "max_x_m", "half_width_m",    "depth_m",
-    "max_gap_m",   "min_hole_m", "fill_m",  "shadow_height_m", "min_points"};
+    "cell_size_m", "min_x_m", "max_x_m",         "half_width_m", "depth_m",  "max_gap_m",
+    "min_hole_m",  "fill_m",  "shadow_height_m", "min_points",   "fill_low", "lateral"};
 constexpr std::string_view kCellKeys[] = {
     "cell_size_m", "min_x_m",       "max_x_m",           "half_width_m",
     "min_points",  "negative_cost", "withdraw_negative", "holes_override_stereo"};
@@ -53,6 +53,8 @@ bool read_negative(const rcs::ConfigTable& t, NegativeObstacleParams& p, rcs::Co
       !t.optional_number("max_gap_m", 0.0, 5.0, p.max_gap_m, error) ||
       !t.optional_number("min_hole_m", 0.0, 10.0, p.min_hole_m, error) ||
       !t.optional_number("fill_m", 0.0, 10.0, p.fill_m, error) ||
+      !t.optional_bool("fill_low", p.fill_low, error) ||
+      !t.optional_bool("lateral", p.lateral, error) ||
       !t.optional_number("shadow_height_m", 0.0, 10.0, p.shadow_height_m, error) ||
       !t.optional_integer<int>("min_points", 1, 1000, p.min_points, error)) {
     return false;

@@ -29,6 +29,11 @@ struct ScoringConfig {
   mapping::Cost clearance_cost = 220;  // cells at or above this count as obstacles for clearance
   bool reject_unknown = false;         // unknown under the footprint rejects an arc...
   double unknown_cost = 120.0;         // ...or is priced as this cost
+  // An arc's progress is counted only up to its last pose before one whose footprint covers a
+  // cell at or above this cost: it cannot get past an obstacle it runs into, so a thin line of
+  // obstacle cells (a ditch's edge, a fence) is not crossed for the progress beyond it.
+  // 0: off (progress to the arc's end, the obstacle only priced in the mean cost).
+  mapping::Cost progress_stop_cost = 0;
 };
 
 struct SpeedConfig {

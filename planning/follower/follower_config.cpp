@@ -11,8 +11,9 @@ constexpr std::string_view kSetKeys[] = {"curvature_count",    "max_curvature", 
                                          "max_speed_mps",      "horizon_s",     "min_length_m",
                                          "turn_in_place_rad_s"};
 constexpr std::string_view kScoringKeys[] = {
-    "progress_weight",    "clearance_weight", "cost_weight",    "turn_weight", "speed_weight",
-    "clearance_radius_m", "clearance_cost",   "reject_unknown", "unknown_cost"};
+    "progress_weight", "clearance_weight",   "cost_weight",    "turn_weight",
+    "speed_weight",    "clearance_radius_m", "clearance_cost", "reject_unknown",
+    "unknown_cost",    "progress_stop_cost"};
 constexpr std::string_view kSpeedKeys[] = {"slow_cost_start", "slow_cost_full", "min_speed_factor",
                                            "slow_clearance_m"};
 constexpr std::string_view kGoalKeys[] = {"lookahead_m", "turn_threshold_rad", "min_distance_m"};
@@ -55,7 +56,9 @@ bool read_scoring(const rcs::ConfigTable& t, ScoringConfig& s, rcs::ConfigError&
                                            s.clearance_cost, error) &&
          t.optional_bool("reject_unknown", s.reject_unknown, error) &&
          t.optional_number("unknown_cost", 0.0, mapping::kCostMaxTraversable, s.unknown_cost,
-                           error);
+                           error) &&
+         t.optional_integer<mapping::Cost>("progress_stop_cost", 0, mapping::kCostMaxTraversable,
+                                           s.progress_stop_cost, error);
 }
 
 // `clearance_radius_m` is [scoring]'s, read before: the clearance is measured no further.

@@ -60,6 +60,20 @@ Frame ditch() {
   return f;
 }
 
+// The ditch's borders, strip after strip: `per_strip` drop cells from the edge (ix 24) outward,
+// each of the hole's depth (every cell of a band says how deep the hole is).
+void expect_ditch_bands(const NegativeObstacleDetector& detector, int per_strip) {
+  for (int strip = 0; strip < 10; ++strip) {
+    for (int k = 0; k < per_strip; ++k) {
+      const NegativeBorderCell& b = detector.borders()[strip * per_strip + k];
+      EXPECT_EQ(b.iy, 25 + strip);
+      EXPECT_EQ(b.ix, 24 + k);
+      EXPECT_EQ(b.kind, BorderKind::kDrop);
+      EXPECT_NEAR(b.depth_m, 0.4, 1e-6);
+    }
+  }
+}
+
 TEST(NegativeObstacles, DitchBordersAreTheNearEdgeCells) {
   NegativeObstacleDetector detector(test_params());
   ASSERT_EQ(detector.cells_x(), 55);
@@ -166,15 +180,7 @@ TEST(NegativeObstacles, FillMarksTheHoleBehindTheEdgeUpToTheNextGround) {
   NegativeObstacleDetector half(p);
   const Frame f = ditch();
   ASSERT_EQ(half.detect(f.points, f.labels), 10 * 6);
-  for (int strip = 0; strip < 10; ++strip) {
-    for (int k = 0; k < 6; ++k) {
-      const NegativeBorderCell& b = half.borders()[strip * 6 + k];
-      EXPECT_EQ(b.iy, 25 + strip);
-      EXPECT_EQ(b.ix, 24 + k);  // the edge, then 25..29
-      EXPECT_EQ(b.kind, BorderKind::kDrop);
-      EXPECT_NEAR(b.depth_m, 0.4, 1e-6);  // every cell of the band says how deep the hole is
-    }
-  }
+  expect_ditch_bands(half, 6);  // the edge, then 25..29
   // 2 m would reach past the far side: the band stops before the ground at 35.
   p.fill_m = 2.0;
   NegativeObstacleDetector wide(p);
@@ -193,6 +199,79 @@ TEST(NegativeObstacles, FillMarksTheHoleBehindTheEdgeUpToTheNextGround) {
   EXPECT_EQ(hole.borders()[0].ix, 20);
   EXPECT_EQ(hole.borders()[7].ix, 27);
   EXPECT_EQ(hole.borders()[7].kind, BorderKind::kHole);
+}
+
+TEST(NegativeObstacles, FillLowMarksTheSeenBottomAndNotMissingGround) {
+  // The ditch: edge at ix 24, hidden 25..27, bottom at -0.4 for 28..30, hidden 31..34, ground
+  // from 35. Filling to the low ground marks 24..30 in each strip: the edge, the part it hides
+  // and the bottom seen, not the hidden far side 31..34 (no low ground measured there).
+  NegativeObstacleParams p = test_params();
+  p.fill_low = true;
+  NegativeObstacleDetector detector(p);
+  const Frame f = ditch();
+  ASSERT_EQ(detector.detect(f.points, f.labels), 10 * 7);
+  expect_ditch_bands(detector, 7);
+  // With fill_m as well, the longer of the two reaches: 1.0 m is ix 34, the low ground ix 30.
+  p.fill_m = 1.0;
+  NegativeObstacleDetector both(p);
+  EXPECT_EQ(both.detect(f.points, f.labels), 10 * 11);
+  p.fill_m = 0.2;
+  NegativeObstacleDetector low_wins(p);
+  EXPECT_EQ(low_wins.detect(f.points, f.labels), 10 * 7);
+
+  // Ground only missing (a hole, no low ground seen): the edge alone, as without fill_low.
+  Frame h;
+  for (int ix = 0; ix <= 20; ++ix)
+    h.add(ix, 10, 0.0);
+  for (int ix = 28; ix <= 40; ++ix)
+    h.add(ix, 10, 0.0);
+  p.fill_m = 0.0;
+  NegativeObstacleDetector hole(p);
+  ASSERT_EQ(hole.detect(h.points, h.labels), 1);
+  EXPECT_EQ(hole.borders()[0].ix, 20);
+  EXPECT_EQ(hole.borders()[0].kind, BorderKind::kHole);
+}
+
+TEST(NegativeObstacles, LateralScanFindsADitchAlongside) {
+  // A ditch alongside the vehicle, on its left: in every strip along x (iy) the ground is all at
+  // one level, so the strips find nothing. Across them: ground at 0 for iy 30..39 (y 0..1), the
+  // edge's lip hiding iy 40..42, the bottom at -0.4 for iy 43..45.
+  Frame f;
+  for (int ix = 0; ix < 55; ++ix) {
+    for (int iy = 30; iy <= 39; ++iy)
+      f.add(ix, iy, 0.0);
+    for (int iy = 43; iy <= 45; ++iy)
+      f.add(ix, iy, -0.4);
+  }
+  NegativeObstacleParams p = test_params();
+  NegativeObstacleDetector along_x(p);
+  EXPECT_EQ(along_x.detect(f.points, f.labels), 0);
+  p.lateral = true;
+  NegativeObstacleDetector sideways(p);
+  ASSERT_EQ(sideways.detect(f.points, f.labels), 55);
+  for (int ix = 0; ix < 55; ++ix) {
+    const NegativeBorderCell& b = sideways.borders()[ix];
+    EXPECT_EQ(b.ix, ix);
+    EXPECT_EQ(b.iy, 39);  // the last ground cell before the ditch, going left
+    EXPECT_NEAR(b.y_m, 0.95, 1e-6);
+    EXPECT_NEAR(b.depth_m, 0.4, 1e-6);
+  }
+  // With fill_low the band reaches the bottom seen: iy 39..45 in each row.
+  p.fill_low = true;
+  NegativeObstacleDetector band(p);
+  EXPECT_EQ(band.detect(f.points, f.labels), 55 * 7);
+  // A pit (ix 20..29, iy 35..44 at -0.4, ground all round) is found by both scans: the strips
+  // along x give its near edge (ix 19) and bottom, 10 x 11 cells; the rows sideways its edge on
+  // the centre line's side (iy 34) and the same bottom again. Each cell is sent once: 120.
+  Frame pit;
+  for (int ix = 0; ix < 55; ++ix)
+    for (int iy = 0; iy < 60; ++iy)
+      pit.add(ix, iy, ix >= 20 && ix <= 29 && iy >= 35 && iy <= 44 ? -0.4 : 0.0);
+  NegativeObstacleDetector both(p);
+  EXPECT_EQ(both.detect(pit.points, pit.labels), 120);
+  p.lateral = false;
+  NegativeObstacleDetector strips_only(p);
+  EXPECT_EQ(strips_only.detect(pit.points, pit.labels), 110);
 }
 
 TEST(NegativeObstacles, EndOfTheDataIsNotAHole) {

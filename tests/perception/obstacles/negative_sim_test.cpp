@@ -167,8 +167,9 @@ double ditch_mean(const mapping::cells::CellGrid<200>& grid, double x0, double x
   return sum / n;
 }
 
-// The ditch options (docs/obstacles.md), whatever config/obstacles.toml ships: the window from
-// 1.5 m, the hole filled 2.5 m behind its edge, the shadow check, stereo's ground left out there.
+// The ditch options of session 7 (docs/obstacles.md), whatever config/obstacles.toml ships: the
+// window from 1.5 m, the hole filled 2.5 m behind its edge, the shadow check, stereo's ground left
+// out there.
 ObstacleConfig ditch_options() {
   ObstacleConfig config = shipped_config();
   config.negative.min_x_m = 1.5;
@@ -178,22 +179,31 @@ ObstacleConfig ditch_options() {
   return config;
 }
 
-// Measured with the ditch options: the ditch's cells average 226, above the planner's
-// blocked_cost (200), while the flat ground in the 2 m before the edge averages 83. Without the
-// fill and the override 49: stereo's free votes on the bottom it sees over the edge halve the
-// borders' 250.
+// As shipped (fill_low, no fill_m): the ditch's cells are blocked from the edge to the bottom
+// seen (measured: they average 250 in the fused map, the flat ground in the 2 m before the edge
+// 26). With the edge alone 63: the bottom stereo sees over the edge stays free ground that the
+// planner routes along. Among bushes the fill adds few borders (48 cells against 5, 3 scenes).
 TEST(NegativeSim, DrivingAtTheDitchMapsItBlockedBeforeTheEdge) {
-  ObstacleConfig without = ditch_options();
-  without.negative.fill_m = 0.0;
-  without.cells.holes_override_stereo = false;
-  const auto before = approach(without, 8.0, 1.5, 0.13);
-  const auto after = approach(ditch_options(), 8.0, 1.5, 0.13);
-  std::printf(
-      "ditch cells with the options %.0f (without fill and override %.0f); ground before %.0f\n",
-      ditch_mean(*after, 0.0, 2.0), ditch_mean(*before, 0.0, 2.0), ditch_mean(*after, -2.0, 0.0));
-  EXPECT_LT(ditch_mean(*before, 0.0, 2.0), 150.0);
-  EXPECT_GE(ditch_mean(*after, 0.0, 2.0), 210.0);
-  EXPECT_LT(ditch_mean(*after, -2.0, 0.0), 150.0);
+  ObstacleConfig edge_only = shipped_config();
+  edge_only.negative.fill_low = false;
+  ObstacleConfig filled = shipped_config();
+  filled.negative.fill_low = true;
+  const auto line = approach(edge_only, 8.0, 1.5, 0.13);  // 1.3 m/s at 10 Hz
+  const auto band = approach(filled, 8.0, 1.5, 0.13);
+  std::printf("ditch cells filled to the low ground %.0f (edge only %.0f); ground before %.0f\n",
+              ditch_mean(*band, 0.0, 2.0), ditch_mean(*line, 0.0, 2.0),
+              ditch_mean(*band, -2.0, 0.0));
+  EXPECT_LT(ditch_mean(*line, 0.0, 2.0), 150.0);
+  EXPECT_GE(ditch_mean(*band, 0.0, 2.0), 210.0);
+  EXPECT_LT(ditch_mean(*band, -2.0, 0.0), 150.0);
+  int bushes_line = 0, bushes_band = 0;
+  for (std::uint32_t seed : {1u, 2u, 3u}) {
+    bushes_line += bush_borders(edge_only, seed);
+    bushes_band += bush_borders(filled, seed);
+  }
+  std::printf("borders among bushes: %d filled to the low ground, %d edge only\n", bushes_band,
+              bushes_line);
+  EXPECT_LT(bushes_band, 100);
 }
 
 // Measured (bush scenes 1, 2, 3): 32 / 179 / 17 borders without the shadow check, 0 / 73 / 0

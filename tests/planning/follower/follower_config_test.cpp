@@ -21,6 +21,7 @@ TEST(FollowerConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(c.corridor.max_speed_mps, 0.5);
   EXPECT_EQ(c.scoring.clearance_cost, 220);
   EXPECT_FALSE(c.scoring.reject_unknown);
+  EXPECT_EQ(c.scoring.progress_stop_cost, 220);     // measured in closed loop (docs/main-job.md)
   EXPECT_DOUBLE_EQ(c.speed.min_speed_factor, 0.5);  // tuned in closed loop (docs/main-job.md)
   EXPECT_DOUBLE_EQ(c.speed.slow_clearance_m, 0.0);  // measured, not clearly better: off
   EXPECT_DOUBLE_EQ(c.scoring.speed_weight, 2.0);
@@ -50,6 +51,7 @@ TEST(FollowerConfig, MistakesNameFileLineAndKey) {
       {"[trajectories]\ncurvature_count = 41\nspeed_count = 3\n", 3, "speed_count"},
       {"[speed]\nslow_cost_start = 100\nslow_cost_full = 50\n", 3, "slow_cost_full"},
       {"[scoring]\nclearance_cost = 300\n", 2, "clearance_cost"},
+      {"[scoring]\nprogress_stop_cost = 251\n", 2, "progress_stop_cost"},  // lethal rejects
       {"[speed]\n\nslow_clearance_m = -0.5\n", 3, "slow_clearance_m"},
       {"[speed]\nslow_clearance_m = 1.5\n", 2, "slow_clearance_m"},  // above clearance_radius_m
       {"[goal]\nlookahed_m = 3\n", 2, "lookahed_m"},

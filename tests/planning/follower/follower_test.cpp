@@ -168,6 +168,38 @@ TEST_F(FollowerTest, NearObstaclesSlowsDownWhenAsked) {
       careful.select(LocalGrid().view(), {}, {8, 0}, FollowerMode::kNormal).speed_factor, 1.0);
 }
 
+TEST_F(FollowerTest, ProgressStopsAtAnObstacleLineWhenAsked) {
+  // A ditch's edge as WM1 holds it: one row of 250 cells (blocked, not lethal) across the way at
+  // x = 1.8..2.0, with a gap on the left (y 0.4..4). Priced only in the mean cost, the line is
+  // cheap to cross: the straight arc at the goal wins. With progress stopping at cells of 250, the
+  // straight arc's progress ends before the line, and the follower turns for the gap.
+  LocalGrid edge;
+  edge.fill_rect(1.85, 1.95, -20, 20, 250);
+  edge.fill_rect(1.85, 1.95, 0.45, 4.0, 0);
+  const FollowerResult crossing = run(edge, {8, 0});
+  ASSERT_FALSE(crossing.blocked);
+  EXPECT_DOUBLE_EQ(chosen(crossing).curvature, 0.0);
+  EXPECT_NEAR(crossing.score.progress_m, 3.0, 1e-9);
+
+  FollowerConfig config;
+  config.scoring.progress_stop_cost = 250;
+  const Follower stopping(config);
+  const FollowerResult r = stopping.select(edge.view(), {}, {8, 0}, FollowerMode::kNormal);
+  ASSERT_FALSE(r.blocked);
+  EXPECT_GT(r.turn_rate_rad_s, 0.0);
+  // Through the gap it makes more progress than the straight arc is now allowed (1.2 m, below).
+  EXPECT_GT(r.score.progress_m, 1.3);
+  // The straight arc itself: its progress is what it makes before its footprint meets the line.
+  FollowerConfig straight_only = config;
+  straight_only.normal.curvature_count = 1;
+  straight_only.normal.speed_count = 1;
+  straight_only.normal.turn_in_place_rad_s = 0.0;
+  const Follower straight(straight_only);
+  const FollowerResult s = straight.select(edge.view(), {}, {8, 0}, FollowerMode::kNormal);
+  // Poses 0.2 m apart; the front is 0.5 m ahead: the pose at 1.4 m meets the line, 1.2 m counts.
+  EXPECT_NEAR(s.score.progress_m, 1.2, 1e-9);
+}
+
 TEST_F(FollowerTest, UnknownGroundPricedOrRejected) {
   LocalGrid g(mapping::kCostUnknown);
   const FollowerResult priced = run(g, {8, 0});
