@@ -4,8 +4,8 @@
 // Each frame, the ground points go into a fine grid over a fixed window ahead of the vehicle; each
 // lateral strip of the grid is then scanned outward (and, with `lateral`, each row sideways), and
 // the last ground cell before the ground falls away (or goes missing over a hole's length) is a
-// border cell, unless an obstacle standing between them hides that ground (its shadow). Sized at construction; detect() allocates nothing
-// and never throws.
+// border cell, unless an obstacle standing between them hides that ground (its shadow). Sized at
+// construction; detect() allocates nothing and never throws.
 #pragma once
 
 #include <cstdint>
@@ -123,7 +123,7 @@ class NegativeObstacleDetector {
   // Strip-major (one lateral position after another), so a strip's scan reads contiguous memory.
   std::unique_ptr<std::uint16_t[]> count_;
   std::unique_ptr<float[]> sum_z_;
-  std::unique_ptr<float[]> obstacle_top_;  // highest obstacle point per cell (-inf: none)
+  std::unique_ptr<float[]> obstacle_top_;      // highest obstacle point per cell (-inf: none)
   std::unique_ptr<std::uint8_t[]> is_border_;  // this frame's borders, so none is sent twice
   std::unique_ptr<NegativeBorderCell[]> borders_;
   int border_count_ = 0;

@@ -169,20 +169,22 @@ double ditch_mean(const mapping::cells::CellGrid<200>& grid, double x0, double x
 
 // The ditch options of session 7 (docs/obstacles.md), whatever config/obstacles.toml ships: the
 // window from 1.5 m, the hole filled 2.5 m behind its edge, the shadow check, stereo's ground left
-// out there.
+// out there; the strips along x only.
 ObstacleConfig ditch_options() {
   ObstacleConfig config = shipped_config();
   config.negative.min_x_m = 1.5;
   config.negative.fill_m = 2.5;
   config.negative.shadow_height_m = 0.3;
   config.cells.holes_override_stereo = true;
+  config.negative.lateral = false;
   return config;
 }
 
-// As shipped (fill_low, no fill_m): the ditch's cells are blocked from the edge to the bottom
-// seen (measured: they average 250 in the fused map, the flat ground in the 2 m before the edge
-// 26). With the edge alone 63: the bottom stereo sees over the edge stays free ground that the
-// planner routes along. Among bushes the fill adds few borders (48 cells against 5, 3 scenes).
+// As shipped (fill_low and the lateral scan, no fill_m): the ditch's cells are blocked from the
+// edge to the bottom seen (measured: they average 250 in the fused map, the flat ground in the 2 m
+// before the edge 26). With the edge alone 91: the bottom stereo sees over the edge stays free
+// ground that the planner routes along. The price among bushes (3 scenes): 155 border cells
+// against 11 with the edge alone (48 and 5 along x only): stereo's low mismatches beside bushes.
 TEST(NegativeSim, DrivingAtTheDitchMapsItBlockedBeforeTheEdge) {
   ObstacleConfig edge_only = shipped_config();
   edge_only.negative.fill_low = false;
@@ -203,7 +205,7 @@ TEST(NegativeSim, DrivingAtTheDitchMapsItBlockedBeforeTheEdge) {
   }
   std::printf("borders among bushes: %d filled to the low ground, %d edge only\n", bushes_band,
               bushes_line);
-  EXPECT_LT(bushes_band, 100);
+  EXPECT_LT(bushes_band, 250);
 }
 
 // Measured (bush scenes 1, 2, 3): 32 / 179 / 17 borders without the shadow check, 0 / 73 / 0

@@ -30,6 +30,7 @@ TEST(ObstacleConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(config.negative.max_x_m, 6.0);
   EXPECT_DOUBLE_EQ(config.negative.fill_m, 0.0);  // its false borders persist (docs/main-job.md)
   EXPECT_TRUE(config.negative.fill_low);          // the bottom seen instead (docs/obstacles.md)
+  EXPECT_TRUE(config.negative.lateral);           // ditches alongside (docs/obstacles.md)
   EXPECT_DOUBLE_EQ(config.negative.shadow_height_m, 0.3);
   EXPECT_DOUBLE_EQ(config.negative.depth_m, 0.3);
   EXPECT_DOUBLE_EQ(config.negative.min_hole_m, 1.0);
