@@ -2,7 +2,7 @@
 // labeler, negative-obstacle detector, cost cells and WM1's fusion at the closed loop's 256 x 192:
 // driving at the ditch course's ditch (2.5 m wide, 0.8 m deep) maps it blocked before the edge,
 // and bushes cast shadows, not holes. The thresholds are config/obstacles.toml's and
-// config/mapping.toml's, with the ditch options (below) set as named.
+// config/mapping.toml's, with what each test changes set as named.
 #include <gtest/gtest.h>
 
 #include <cmath>
