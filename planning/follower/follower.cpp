@@ -93,7 +93,7 @@ Follower::Evaluation Follower::evaluate(const Trajectory& t, const mapping::Cost
   int samples = 0;
   double min_clearance = 1e300;
   double end_x = vehicle.x, end_y = vehicle.y;
-  bool stopped = false;  // a pose ran into a cell at or above progress_stop_cost
+  bool stopped = false;  // this pose or an earlier one met a cell at or above progress_stop_cost
   // Pose 0 is where the vehicle already is: a lethal mark under it (a bumper hit) must not
   // block every way out.
   for (std::size_t k = 1; k < kPosesPerTrajectory; ++k) {
@@ -102,15 +102,15 @@ Follower::Evaluation Follower::evaluate(const Trajectory& t, const mapping::Cost
     const double py = vehicle.y + sv * p.x + cv * p.y;
     const double yaw = vehicle.yaw + p.yaw;
     const double c = std::cos(yaw), s = std::sin(yaw);
-    bool runs_into = false;
     for (const mapping::Point2d& f : footprint_) {
       const mapping::Cost cell = grid.at_point(px + c * f.x - s * f.y, py + s * f.x + c * f.y);
       if (cell == mapping::kCostLethal) {
         e.rejected_lethal = true;
         return e;
       }
-      runs_into = runs_into || (sc.progress_stop_cost > 0 && cell >= sc.progress_stop_cost &&
-                                mapping::is_traversable(cell));
+      if (sc.progress_stop_cost > 0 && cell >= sc.progress_stop_cost &&
+          mapping::is_traversable(cell))
+        stopped = true;
       if (cell == mapping::kCostUnknown || !mapping::is_traversable(cell)) {
         if (sc.reject_unknown) {
           e.rejected_unknown = true;
@@ -123,7 +123,6 @@ Follower::Evaluation Follower::evaluate(const Trajectory& t, const mapping::Cost
       ++samples;
     }
     min_clearance = std::min(min_clearance, clearance_at(grid, px, py) - half_width);
-    stopped = stopped || runs_into;
     if (!stopped) {
       end_x = px;
       end_y = py;
