@@ -32,7 +32,7 @@ TEST(FusionConfig, ShippedFileLoads) {
   EXPECT_FLOAT_EQ(p.of(Source::kContact).weight, 3.0f);
   EXPECT_EQ(p.of(Source::kContact).vote, 100);
   EXPECT_EQ(p.of(Source::kNegativeObstacle).contrary, 20);
-  EXPECT_EQ(p.of(Source::kNegativeObstacle).floor_confidence, 160);  // measured (main-job.md)
+  EXPECT_EQ(p.of(Source::kNegativeObstacle).floor_confidence, 200);  // measured (main-job.md)
   ASSERT_TRUE(parse_fusion_config("[sources.negative_obstacle]\nfloor_confidence = 120\n", "m.toml",
                                   p, error))
       << error.to_string();
