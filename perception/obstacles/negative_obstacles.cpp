@@ -44,7 +44,7 @@ NegativeObstacleDetector::NegativeObstacleDetector(const NegativeObstacleParams&
       fill_cells_(cells_in(params.fill_m, params.cell_size_m)),
       capacity_(static_cast<int>(static_cast<std::size_t>(nx_) * ny_)),
       count_(std::make_unique<std::uint16_t[]>(static_cast<std::size_t>(nx_) * ny_)),
-      sum_z_(std::make_unique<float[]>(static_cast<std::size_t>(nx_) * ny_)),
+      mean_z_(std::make_unique<float[]>(static_cast<std::size_t>(nx_) * ny_)),
       obstacle_top_(std::make_unique<float[]>(static_cast<std::size_t>(nx_) * ny_)),
       // A cell is a border once (is_border_), so one slot per cell always suffices.
       is_border_(std::make_unique<std::uint8_t[]>(static_cast<std::size_t>(nx_) * ny_)),
@@ -52,14 +52,14 @@ NegativeObstacleDetector::NegativeObstacleDetector(const NegativeObstacleParams&
 
 float NegativeObstacleDetector::mean_height(int ix, int iy) const {
   const std::size_t i = index(ix, iy);
-  return count_[i] == 0 ? 0.0f : sum_z_[i] / static_cast<float>(count_[i]);
+  return mean_z_[i];
 }
 
 int NegativeObstacleDetector::detect(std::span<const VehiclePoint> points,
                                      std::span<const PointLabel> labels) {
   const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
   std::fill_n(count_.get(), cells, std::uint16_t{0});
-  std::fill_n(sum_z_.get(), cells, 0.0f);
+  std::fill_n(mean_z_.get(), cells, 0.0f);
   std::fill_n(obstacle_top_.get(), cells, -std::numeric_limits<float>::infinity());
   border_count_ = 0;
 
@@ -81,8 +81,12 @@ int NegativeObstacleDetector::detect(std::span<const VehiclePoint> points,
     if (count_[c] == std::numeric_limits<std::uint16_t>::max())
       continue;
     ++count_[c];
-    sum_z_[c] += p.z;
+    mean_z_[c] += p.z;  // the sum for now
   }
+  // Once per frame, not once per scan that reads the cell.
+  for (std::size_t c = 0; c < cells; ++c)
+    if (count_[c] > 0)
+      mean_z_[c] /= static_cast<float>(count_[c]);
   std::fill_n(is_border_.get(), cells, std::uint8_t{0});
   for (int iy = 0; iy < ny_; ++iy)
     scan_line({.ix0 = 0, .iy0 = iy, .dix = 1, .diy = 0, .length = nx_});
@@ -102,8 +106,9 @@ void NegativeObstacleDetector::scan_line(const Line& line) {
   float edge_z = 0.0f;
   bool edge_marked = false;
   float lowest = 0.0f;
-  int last_low = -1;                     // the furthest position seen below the marked edge
-  NegativeBorderCell* marked = nullptr;  // the edge's border, for its depth (null if full)
+  int last_low = -1;  // the furthest position seen below the marked edge
+  // The edge's border, for its depth (null if full, or if the other scan found it first).
+  NegativeBorderCell* marked = nullptr;
   float gap_top = -std::numeric_limits<float>::infinity();  // highest obstacle since the edge
   for (int k = 0; k < line.length; ++k) {
     const std::size_t c = index(line.ix(k), line.iy(k));
@@ -111,7 +116,7 @@ void NegativeObstacleDetector::scan_line(const Line& line) {
       gap_top = std::max(gap_top, obstacle_top_[c]);
       continue;
     }
-    const float z = sum_z_[c] / static_cast<float>(count_[c]);
+    const float z = mean_z_[c];
     if (edge < 0) {
       edge = k;
       edge_z = z;

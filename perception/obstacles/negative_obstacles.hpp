@@ -122,7 +122,7 @@ class NegativeObstacleDetector {
   int capacity_ = 0;  // of borders_
   // Strip-major (one lateral position after another), so a strip's scan reads contiguous memory.
   std::unique_ptr<std::uint16_t[]> count_;
-  std::unique_ptr<float[]> sum_z_;
+  std::unique_ptr<float[]> mean_z_;            // mean ground height per cell (0: no ground point)
   std::unique_ptr<float[]> obstacle_top_;      // highest obstacle point per cell (-inf: none)
   std::unique_ptr<std::uint8_t[]> is_border_;  // this frame's borders, so none is sent twice
   std::unique_ptr<NegativeBorderCell[]> borders_;
