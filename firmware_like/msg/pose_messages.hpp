@@ -17,8 +17,8 @@ struct LocalPose {
   double yaw_rad = 0.0;  // counter-clockwise from x
   double speed_mps = 0.0;
   double yaw_rate_rad_s = 0.0;
-  double pitch_rad = 0.0;  // nose up positive
-  double roll_rad = 0.0;
+  double pitch_rad = 0.0;   // nose up positive
+  double roll_rad = 0.0;    // not estimated yet: 0
   double slip_ratio = 0.0;  // (wheel speed - ground speed) / wheel speed, 0 when not slipping
   float sigma_xy_m = 0.0f;  // one standard deviation
   float sigma_yaw_rad = 0.0f;

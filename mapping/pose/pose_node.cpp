@@ -197,6 +197,7 @@ void PoseNode::publish(const rcs::CycleContext& context) {
   l.yaw_rad = lp.pose.yaw;
   l.speed_mps = lp.speed_mps;
   l.yaw_rate_rad_s = lp.yaw_rate_rad_s;
+  l.pitch_rad = lp.pitch_rad;  // BG1's hill climb and slip tests need it (roll is not estimated)
   l.slip_ratio = lp.slip_ratio;
   l.sigma_xy_m = static_cast<float>(lp.sigma_xy_m);
   l.sigma_yaw_rad = static_cast<float>(lp.sigma_yaw_rad);

@@ -3,7 +3,8 @@
 // mapping/pose/utm) and the IMU's frames (drivers/imu's encoder) arriving over socketpairs and the
 // encoders in VehicleStatus on a channel. LocalPose and GlobalPose track the truth within stated
 // bounds; garbage between sentences and frames is counted and ignored; a GPS silence clears gps_ok
-// after the timeout while the global pose rides on odometry; a cycle allocates nothing.
+// after the timeout while the global pose rides on odometry; on a slope the published pitch is the
+// slope's; a cycle allocates nothing.
 #include "mapping/pose/pose_node.hpp"
 
 #include <fcntl.h>
@@ -107,7 +108,9 @@ class PoseLockstep : public ::testing::Test {
     sample.sequence = static_cast<std::uint16_t>(cycle_);
     sample.timestamp_us = static_cast<std::uint32_t>(cycle_ * 20000);
     const float forward = speed() < kSpeed ? static_cast<float>(kAccel) : 0.0f;
-    sample.accel_m_s2 = {forward, 0.0f, 9.81f};
+    // On a slope the accelerometer also reads gravity's pull along the body.
+    sample.accel_m_s2 = {forward + static_cast<float>(9.81 * std::sin(slope_rad_)), 0.0f,
+                         static_cast<float>(9.81 * std::cos(slope_rad_))};
     sample.temperature_c = 25.0f;
     std::array<std::byte, drivers::imu::kImuMaxFrameSize> frame{};
     const std::size_t n = drivers::imu::encode_imu_frame(sample, frame);
@@ -205,6 +208,7 @@ class PoseLockstep : public ::testing::Test {
   std::int32_t encoder_offset_ = 0;
   bool gps_on_ = true;
   bool garbage_ = false;
+  double slope_rad_ = 0.0;  // nose-up grade of the whole drive
 };
 
 TEST_F(PoseLockstep, StraightDriveTracksTruth) {
@@ -221,6 +225,15 @@ TEST_F(PoseLockstep, StraightDriveTracksTruth) {
   EXPECT_EQ(node_->imu_parser().rejected_total(), 0u);
   EXPECT_EQ(node_->counters().local_input_errors, 0u);
   EXPECT_GT(last_global_.fixes_used, 100u);
+}
+
+// BG1 tells a hill from a slip by the published pitch: without it every climb's motor current
+// read as slipping (the open_field hill raised SLIPPING in every run).
+TEST_F(PoseLockstep, PublishedPitchIsTheSlopes) {
+  slope_rad_ = 0.1;  // 5.7 degrees, inside the estimator's gravity gate
+  run_for(10.0);
+  expect_tracks(0.05, 0.5, 0.03);
+  EXPECT_NEAR(last_local_.pitch_rad, slope_rad_, 0.01);
 }
 
 TEST_F(PoseLockstep, EncoderWrapIsNotAJump) {
