@@ -20,7 +20,7 @@ TEST(PoseConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(config.local.wheel_track_m, 0.5);
   EXPECT_DOUBLE_EQ(config.local.ticks_per_metre, 2000.0);
   EXPECT_DOUBLE_EQ(config.local.gyro_yaw_rate_noise_rad_s, 0.01);
-  EXPECT_FALSE(config.local.gravity_compensation);
+  EXPECT_TRUE(config.local.gravity_compensation);
   EXPECT_TRUE(config.local.bound_slip_speed);
   EXPECT_DOUBLE_EQ(config.local.pitch_time_constant_s, 1.0);
   EXPECT_DOUBLE_EQ(config.local.pitch_gate_rad, 0.15);
