@@ -70,11 +70,13 @@ bool obstacles_in_trapezoid(const GroundCamera& camera, const RowSpans& trapezoi
 
 // --- GroundCellPlacer ---------------------------------------------------------------------------
 
-GroundCellPlacer::GroundCellPlacer(const GroundCamera& camera, double max_range_m)
+GroundCellPlacer::GroundCellPlacer(const GroundCamera& camera, double max_range_m,
+                                   int obstacle_cost)
     : points_(new GroundPoint[kReducedPixels]),
       valid_(new bool[kReducedPixels]),
       touched_(new std::uint32_t[kReducedPixels]),
-      max_range_m_(max_range_m) {
+      max_range_m_(max_range_m),
+      obstacle_cost_(obstacle_cost) {
   for (int v = 0; v < kReducedHeight; ++v) {
     for (int u = 0; u < kReducedWidth; ++u) {
       // Centre of the reduced pixel's block in full-image pixel coordinates.
@@ -113,13 +115,24 @@ void GroundCellPlacer::place(const std::array<std::uint8_t, kReducedPixels>& cos
   const auto base_y =
       static_cast<long>(std::floor((pose.y_m - max_range_m_) / kColourCellSizeM)) - 1;
   int touched = 0;
+  run_base_.fill(-1);
   // Bottom rows first: they are nearest, and keep their cells when the batch is full.
   for (int v = kReducedHeight - 1; v >= 0; --v) {
     for (int u = 0; u < kReducedWidth; ++u) {
       const int i = v * kReducedWidth + u;
-      if (!valid_[i])
+      int at = i;  // the pixel whose ground point this one's cost goes to
+      if (obstacle_cost_ > 0) {
+        int& base = run_base_[static_cast<std::size_t>(u)];
+        if (costs[i] < obstacle_cost_)
+          base = -1;
+        else if (base < 0 && valid_[i])
+          base = i;
+        if (base >= 0)
+          at = base;
+      }
+      if (!valid_[at])
         continue;
-      const GroundPoint& p = points_[i];
+      const GroundPoint& p = points_[at];
       const double lx = pose.x_m + c * p.x - s * p.y;
       const double ly = pose.y_m + s * p.x + c * p.y;
       const long ix = static_cast<long>(std::floor(lx / kColourCellSizeM)) - base_x;
@@ -156,7 +169,9 @@ void GroundCellPlacer::place(const std::array<std::uint8_t, kReducedPixels>& cos
 // --- ColourClassifier ---------------------------------------------------------------------------
 
 ColourClassifier::ColourClassifier(const ColourModelConfig& config)
-    : config_(config), random_(config.seed), placer_(config.camera, config.max_range_m) {
+    : config_(config),
+      random_(config.seed),
+      placer_(config.camera, config.max_range_m, config.obstacle_cost) {
   trapezoid_ok_ = ground_trapezoid(config_.camera, config_.area, corners_, spans_);
   reset_fusion();
 }

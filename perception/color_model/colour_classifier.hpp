@@ -78,7 +78,10 @@ bool obstacles_in_trapezoid(const GroundCamera& camera, const RowSpans& trapezoi
 // batch drops the far ones.
 class GroundCellPlacer {
  public:
-  GroundCellPlacer(const GroundCamera& camera, double max_range_m);  // allocates
+  // obstacle_cost > 0: a column's run of pixels costing at least this is placed at its lowest
+  // pixel's ground point (an upright obstacle), not each pixel at its own.
+  GroundCellPlacer(const GroundCamera& camera, double max_range_m,
+                   int obstacle_cost = 0);  // allocates
 
   // Vehicle-frame ground point of reduced pixel (u, v); false when its ray misses the ground.
   bool ground_point(int u, int v, GroundPoint& out) const;
@@ -97,6 +100,8 @@ class GroundCellPlacer {
   std::unique_ptr<std::uint32_t[]> touched_;
   int side_ = 0;  // grid cells per side around the vehicle
   double max_range_m_ = 0.0;
+  int obstacle_cost_ = 0;
+  std::array<int, kReducedWidth> run_base_{};  // per column: pixel index of the run's base, or -1
 };
 
 class ColourClassifier {

@@ -23,7 +23,7 @@ constexpr std::string_view kLearningKeys[] = {
 constexpr std::string_view kBackgroundKeys[] = {"samples", "horizon_margin_px", "threshold",
                                                 "seed"};
 constexpr std::string_view kFusionKeys[] = {"c", "w_max", "unknown_probability"};
-constexpr std::string_view kCellsKeys[] = {"max_range_m"};
+constexpr std::string_view kCellsKeys[] = {"max_range_m", "obstacle_cost"};
 constexpr std::string_view kModelsKeys[] = {"saved"};
 constexpr std::string_view kPriorKeys[] = {"file"};
 
@@ -113,7 +113,8 @@ bool read_config(const rcs::ConfigTable& root, const std::filesystem::path& base
   config.unknown_probability = static_cast<float>(unknown);
   if (root.has("cells") &&
       (!root.required_table("cells", t, error) || !t.check_keys(kCellsKeys, error) ||
-       !t.optional_number("max_range_m", 0.5, 40.0, config.max_range_m, error))) {
+       !t.optional_number("max_range_m", 0.5, 40.0, config.max_range_m, error) ||
+       !t.optional_integer<int>("obstacle_cost", 0, 250, config.obstacle_cost, error))) {
     return false;
   }
   if (root.has("models")) {

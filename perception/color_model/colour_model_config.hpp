@@ -42,6 +42,10 @@ struct ColourModelConfig {
 
   // Cost cells.
   double max_range_m = 10.0;  // the flat-world assumption holds near the vehicle only
+  // Pixels costing at least this are obstacle pixels (0: none). They stand upright (paper section
+  // 3.3): in each image column a run of them goes where its lowest pixel meets the ground, not
+  // smeared out behind it along the flat ground.
+  int obstacle_cost = 0;
 
   // Files, made absolute relative to the config file's folder by load_colour_model_config.
   std::vector<std::string> prior_files;

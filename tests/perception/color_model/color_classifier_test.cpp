@@ -367,7 +367,9 @@ TEST(Scene, ClassificationAccuracyOnKnownLabels) {
 
 TEST(Scene, NoAllocationPerFrame) {
   ASSERT_TRUE(test::allocation_counting_active());
-  auto classifier = std::make_unique<ColourClassifier>(scene_config());
+  ColourModelConfig config = scene_config();
+  config.obstacle_cost = 150;  // upright placement's per-column runs too
+  auto classifier = std::make_unique<ColourClassifier>(config);
   auto batch = std::make_unique<msg::CostCellBatch>();
   const Image images[3] = {labelled_scene(1), ground_scene(kGrass, kDirt, 6),
                            ground_scene(kGrass, kDirt, 10)};

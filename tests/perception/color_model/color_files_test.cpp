@@ -182,6 +182,8 @@ TEST(Config, TheShippedFileLoads) {
   EXPECT_NEAR(c.camera.pitch_rad, 15.0 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_NEAR(c.max_turn_rate_rad_s, 10.0 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_EQ(c.max_ground_models, 4);
+  EXPECT_DOUBLE_EQ(c.max_range_m, 10.0);
+  EXPECT_EQ(c.obstacle_cost, 0);  // upright placement off (docs/main-job.md, session 11)
   ASSERT_EQ(c.prior_files.size(), 3U);
   for (const std::string& f : c.prior_files) {
     PriorModel prior;
@@ -204,6 +206,7 @@ TEST(Config, MistakesNameTheLineAndKey) {
       {camera + "[fusion]\nw_max = -1\n", 9, "w_max"},
       {"[camera]\nwidth = 64\n", 2, "width"},
       {camera + "[learning]\nmodel_c = 5\nmodel_w_max = 2\n", 8, "learning"},
+      {camera + "[cells]\nobstacle_cost = 251\n", 9, "obstacle_cost"},
   };
   for (const Case& c : cases) {
     ColourModelConfig out;

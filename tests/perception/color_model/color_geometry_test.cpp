@@ -193,6 +193,67 @@ TEST(GroundCells, PlacedInTheLocalFrameAndAveraged) {
   }
 }
 
+// A hedge seen from afar: the column of obstacle-coloured pixels above its base. Each pixel on its
+// own flat-ground point smears the hedge out to the range limit behind it; standing upright, the
+// whole run lands where its lowest pixel meets the ground, and the ground above it starts anew.
+TEST(GroundCells, UprightObstaclesGoToTheirBase) {
+  GroundCamera c = camera_45();
+  c.cx = 322.0;  // centre of reduced column 64
+  constexpr int kColumn = 64, kBaseRow = 40, kTopRow = 5;
+  std::array<std::uint8_t, kReducedPixels> costs{};
+  for (int v = kTopRow; v <= kBaseRow; ++v)
+    costs[v * kReducedWidth + kColumn] = 250;
+  msg::LocalPose pose;  // at the origin, facing +x: vehicle and local frames are one
+  GroundPoint base, top;
+  GroundCellPlacer flat(c, 10.0), upright(c, 10.0, 150);
+  ASSERT_TRUE(upright.ground_point(kColumn, kBaseRow, base));
+  ASSERT_TRUE(upright.ground_point(kColumn, kTopRow, top));
+  ASSERT_GT(top.x, base.x + 1.0);
+  // The farthest cell with any cost, and the cost of the base's cell.
+  const auto place = [&](GroundCellPlacer& placer, double& farthest, int& base_cost) {
+    auto batch = std::make_unique<msg::CostCellBatch>();
+    placer.place(costs, pose, *batch);
+    farthest = 0.0;
+    base_cost = -1;
+    for (int i = 0; i < batch->count; ++i) {
+      const msg::CostCell& cell = batch->cells[i];
+      if (cell.cost > 0)
+        farthest = std::max(farthest, static_cast<double>(cell.x_m));
+      if (std::floor(cell.x_m / 0.2) == std::floor(base.x / 0.2) &&
+          std::floor(cell.y_m / 0.2) == std::floor(base.y / 0.2))
+        base_cost = cell.cost;  // cell centres lie inside their cell
+    }
+  };
+  double farthest = 0.0;
+  int base_cost = 0;
+  place(flat, farthest, base_cost);
+  EXPECT_GT(farthest, top.x - 0.2);  // smeared out to the top pixel's ground point
+  place(upright, farthest, base_cost);
+  EXPECT_LT(farthest, base.x + 0.2);  // nothing behind the base
+  // The base cell averages the run's 36 pixels of 250 with the ground pixels that fall there.
+  const auto same_cell = [&](const GroundPoint& g) {
+    return std::floor(g.x / 0.2) == std::floor(base.x / 0.2) &&
+           std::floor(g.y / 0.2) == std::floor(base.y / 0.2);
+  };
+  const int run = kBaseRow - kTopRow + 1;
+  int pixels = run;  // and the ground pixels outside the run whose own point is in the base cell
+  for (int v = 0; v < kReducedHeight; ++v) {
+    for (int u = 0; u < kReducedWidth; ++u) {
+      GroundPoint g;
+      const bool in_run = u == kColumn && v >= kTopRow && v <= kBaseRow;
+      pixels += !in_run && upright.ground_point(u, v, g) && same_cell(g) ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(base_cost, (run * 250 + pixels / 2) / pixels);
+  // The ground above the run is placed on its own again: a low-cost top row ends the run.
+  costs[(kTopRow - 1) * kReducedWidth + kColumn] = 0;
+  costs[(kTopRow - 2) * kReducedWidth + kColumn] = 250;
+  GroundPoint above;
+  ASSERT_TRUE(upright.ground_point(kColumn, kTopRow - 2, above));
+  place(upright, farthest, base_cost);
+  EXPECT_GT(farthest, above.x - 0.2);
+}
+
 TEST(GroundTrapezoid, WorldModelObstaclesProjectedIntoIt) {
   const GroundCamera c = camera_45();
   std::array<PixelPoint, 4> corners{};
