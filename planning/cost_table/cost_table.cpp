@@ -35,6 +35,8 @@ CostTable::CostTable(const CostTableConfig& config)
   // Cost 0 is the cheapest entry; only the ahead cone can go below it.
   min_factor_ = table_[0] * std::min(1.0f, ahead_scale_);
   escape_factor_ = static_cast<float>(1.0 + mapping::kCostMaxTraversable / config.cost_scale);
+  if (config.near_blocked_cost > 0)
+    near_blocked_factor_ = static_cast<float>(1.0 + config.near_blocked_cost / config.cost_scale);
 }
 
 BuildStatus CostTable::build(const mapping::CostGridView& grid, std::span<float> out) const {
@@ -45,7 +47,36 @@ BuildStatus CostTable::build(const mapping::CostGridView& grid, std::span<float>
     return BuildStatus::kOutputTooSmall;
   for (std::size_t i = 0; i < n; ++i)
     out[i] = table_[grid.cells[i]];
+  if (near_blocked_factor_ > 0.0f)
+    raise_near_blocked(grid, out);
   return BuildStatus::kOk;
+}
+
+void CostTable::raise_near_blocked(const mapping::CostGridView& grid, std::span<float> out) const {
+  // Blocked is read from the grid's costs, not from `out`, so raised cells do not spread.
+  const auto blocked = [&](int col, int row) {
+    return !astar::is_passable(
+        table_[grid.cells[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid.cols) +
+                          static_cast<std::size_t>(col)]]);
+  };
+  for (int row = 0; row < grid.rows; ++row) {
+    for (int col = 0; col < grid.cols; ++col) {
+      float& f = out[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid.cols) +
+                     static_cast<std::size_t>(col)];
+      if (!astar::is_passable(f) || f >= near_blocked_factor_)
+        continue;
+      bool near = false;
+      for (int dr = -1; dr <= 1 && !near; ++dr) {
+        for (int dc = -1; dc <= 1 && !near; ++dc) {
+          const int r = row + dr, cc = col + dc;
+          near = (dr != 0 || dc != 0) && r >= 0 && r < grid.rows && cc >= 0 && cc < grid.cols &&
+                 blocked(cc, r);
+        }
+      }
+      if (near)
+        f = near_blocked_factor_;
+    }
+  }
 }
 
 BuildStatus CostTable::build(const mapping::CostGridView& grid, const VehicleCell& vehicle,

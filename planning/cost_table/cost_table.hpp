@@ -1,6 +1,7 @@
 // The planner's cost table (paper section 5; DESIGN.md section 7): WM2's enumerated terrain grid
 // (0..250 traversable, unknown, lethal; mapping/cost/cost.hpp) becomes per-cell step multipliers
-// for GridAStar by a 256-entry lookup, then a heading bias in a window around the vehicle lowers
+// for GridAStar by a 256-entry lookup (optionally raising cells next to blocked ones, so plans
+// keep off one-cell gaps), then a heading bias in a window around the vehicle lowers
 // the cells ahead of it and raises those behind it, so the plan keeps the current direction
 // instead of flipping between two nearly equal paths. build() runs every plan: no allocation.
 #pragma once
@@ -20,6 +21,10 @@ struct CostTableConfig {
   // Traversable costs at or above this are blocked like lethal ones: without it a wall the
   // cameras saw costs only 6x free to cross, cheaper than any detour (251: nothing extra blocked).
   int blocked_cost = mapping::kCostMaxTraversable + 1;
+  // A passable cell next to a blocked one (8-neighbourhood) is planned as at least this cost: a
+  // plan through a one-cell gap squeezes the vehicle (0.7 m wide) past both sides, and keeps a
+  // cell away from walls where it can (0: off).
+  mapping::Cost near_blocked_cost = 0;
   int bias_radius_cells = 8;            // the window around the vehicle (0 turns the bias off)
   double ahead_half_angle_deg = 30.0;   // cone around the heading that is made cheaper
   double ahead_scale = 0.8;             // multiplier scale inside that cone (0 < s <= 1)
@@ -52,7 +57,8 @@ class CostTable {
   // and with blocked_cost below 251 cost 250 itself is blocked, so multiplier(250) cannot serve).
   float escape_factor() const { return escape_factor_; }
 
-  // Fills `out` (row-major, grid.cols x grid.rows) with multipliers, without a bias.
+  // Fills `out` (row-major, grid.cols x grid.rows) with multipliers, near-blocked cells raised,
+  // without a bias.
   BuildStatus build(const mapping::CostGridView& grid, std::span<float> out) const;
   // The same, then the heading bias around `vehicle` (the vehicle's own cell is not changed; the
   // window is clipped at the grid edges, and the vehicle may be outside the grid).
@@ -60,9 +66,12 @@ class CostTable {
                     std::span<float> out) const;
 
  private:
+  void raise_near_blocked(const mapping::CostGridView& grid, std::span<float> out) const;
+
   std::array<float, 256> table_{};
   float min_factor_ = 1.0f;
   float escape_factor_ = 1.0f;
+  float near_blocked_factor_ = 0.0f;  // 0: off
   int radius_ = 0;
   float ahead_scale_ = 1.0f;
   float behind_scale_ = 1.0f;

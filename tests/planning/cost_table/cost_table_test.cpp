@@ -1,4 +1,5 @@
-// The cost table: exact multipliers for every kind of cell value, the heading bias cell by cell
+// The cost table: exact multipliers for every kind of cell value, cells next to blocked ones
+// raised (by hand, and a plan that takes the gap the vehicle fits), the heading bias cell by cell
 // (worked by hand below), its effect on a plan with two equal routes, and zero allocations.
 #include "planning/cost_table/cost_table.hpp"
 
@@ -78,6 +79,62 @@ TEST(CostTable, BuildWithoutBias) {
   std::array<float, 5> small{};
   EXPECT_EQ(t.build(grid, small), BuildStatus::kOutputTooSmall);
   EXPECT_EQ(t.build(mapping::CostGridView{}, out), BuildStatus::kBadGrid);
+}
+
+// Every passable neighbour of the lethal cell (8-neighbourhood) is planned at least as cost 150
+// (4x); dearer cells keep their own; the raise does not spread from raised cells.
+TEST(CostTable, CellsNextToBlockedOnesAreRaised) {
+  CostTableConfig c = test_config();
+  c.near_blocked_cost = 150;
+  const CostTable t(c);
+  // 4 x 3, lethal at (1, 1); 250 (6x) at (2, 0); unknown (3x) at (0, 2).
+  const std::array<mapping::Cost, 12> cells = {0,   0,   250, 0,  //
+                                               0,   255, 0,   0,  //
+                                               254, 0,   25,  0};
+  const mapping::CostGridView grid{cells.data(), 4, 3};
+  std::array<float, 12> out{};
+  ASSERT_EQ(t.build(grid, out), BuildStatus::kOk);
+  const std::array<float, 12> expected = {4.0f, 4.0f,     6.0f, 1.0f,  //
+                                          4.0f, kBlocked, 4.0f, 1.0f,  //
+                                          4.0f, 4.0f,     4.0f, 1.0f};
+  EXPECT_EQ(out, expected);
+  c.near_blocked_cost = 0;  // off: the plain lookup
+  ASSERT_EQ(CostTable(c).build(grid, out), BuildStatus::kOk);
+  EXPECT_EQ(out[0], 1.0f);
+  EXPECT_EQ(out[8], 3.0f);
+}
+
+// A wall with a one-cell gap on the straight line and a three-cell gap a little way off: with the
+// raise the plan takes the wide gap, through its middle cell.
+TEST(CostTable, PlansPreferAGapTheVehicleFits) {
+  constexpr int kW = 21;
+  constexpr int kH = 21;
+  std::array<mapping::Cost, kW * kH> cells{};
+  for (int y = 0; y < kH; ++y) {
+    const bool gap = y == 10 || (y >= 13 && y <= 15);
+    if (!gap)
+      cells[static_cast<std::size_t>(y * kW + 10)] = mapping::kCostLethal;
+  }
+  const mapping::CostGridView grid{cells.data(), kW, kH};
+  std::vector<float> factors(kW * kH);
+  auto planner = std::make_unique<astar::GridAStar<kW, kH>>();
+  std::vector<astar::GridCell> path(kW * kH);
+  for (const int near_blocked : {0, 150}) {
+    CostTableConfig c = test_config();
+    c.bias_radius_cells = 0;
+    c.near_blocked_cost = static_cast<mapping::Cost>(near_blocked);
+    const CostTable t(c);
+    ASSERT_EQ(t.build(grid, factors), BuildStatus::kOk);
+    const astar::PlanResult r =
+        planner->search({factors.data(), kW, kH, t.min_factor()}, {4, 10}, {16, 10}, path);
+    ASSERT_EQ(r.status, astar::PlanStatus::kFound);
+    int crossing = -1;
+    for (std::size_t i = 0; i < r.path_cells; ++i) {
+      if (path[i].x == 10)
+        crossing = path[i].y;
+    }
+    EXPECT_EQ(crossing, near_blocked == 0 ? 10 : 14) << near_blocked;
+  }
 }
 
 TEST(CostTable, HeadingBiasCellByCell) {
@@ -171,7 +228,9 @@ TEST(CostTable, BiasKeepsThePlanOnTheCurrentSide) {
 }
 
 TEST(CostTable, BuildAllocatesNothing) {
-  const CostTable t(test_config());
+  CostTableConfig c = test_config();
+  c.near_blocked_cost = 150;  // the raise's pass too
+  const CostTable t(c);
   auto cells = std::make_unique<std::array<mapping::Cost, 201 * 201>>();
   for (std::size_t i = 0; i < cells->size(); ++i)
     (*cells)[i] = static_cast<mapping::Cost>(i % 256);

@@ -16,6 +16,7 @@ TEST(PlannerConfig, ShippedFileLoads) {
   EXPECT_EQ(c.cost_scale, 50.0);
   EXPECT_EQ(c.unknown_cost, 100);
   EXPECT_EQ(c.blocked_cost, 200);
+  EXPECT_EQ(c.near_blocked_cost, 0);  // off (docs/main-job.md, session 11)
   EXPECT_EQ(c.bias_radius_cells, 8);
   EXPECT_EQ(c.ahead_scale, 0.8);
   EXPECT_EQ(c.behind_scale, 1.5);
@@ -41,6 +42,10 @@ TEST(PlannerConfig, MistakesNameFileLineAndKey) {
   EXPECT_EQ(error.line, 3);
   EXPECT_EQ(error.key, "unknown_cost");
   EXPECT_EQ(c.cost_scale, 77.0);  // untouched on a mistake
+
+  EXPECT_FALSE(parse_planner_config("[cost_table]\nnear_blocked_cost = 251\n", "p.toml", c, error));
+  EXPECT_EQ(error.line, 2);
+  EXPECT_EQ(error.key, "near_blocked_cost");
 
   EXPECT_FALSE(parse_planner_config("[heading_bias]\n\nahead_scale = 1.5\n", "p.toml", c, error));
   EXPECT_EQ(error.line, 3);
