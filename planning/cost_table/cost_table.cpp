@@ -53,28 +53,25 @@ BuildStatus CostTable::build(const mapping::CostGridView& grid, std::span<float>
 }
 
 void CostTable::raise_near_blocked(const mapping::CostGridView& grid, std::span<float> out) const {
-  // Blocked is read from the grid's costs, not from `out`, so raised cells do not spread.
-  const auto blocked = [&](int col, int row) {
-    return !astar::is_passable(
-        table_[grid.cells[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid.cols) +
-                          static_cast<std::size_t>(col)]]);
+  // From each blocked cell to its passable neighbours: raised cells stay passable, so they never
+  // spread the raise further.
+  const auto at = [&](int col, int row) -> float& {
+    return out[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid.cols) +
+               static_cast<std::size_t>(col)];
   };
   for (int row = 0; row < grid.rows; ++row) {
     for (int col = 0; col < grid.cols; ++col) {
-      float& f = out[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid.cols) +
-                     static_cast<std::size_t>(col)];
-      if (!astar::is_passable(f) || f >= near_blocked_factor_)
+      if (astar::is_passable(at(col, row)))
         continue;
-      bool near = false;
-      for (int dr = -1; dr <= 1 && !near; ++dr) {
-        for (int dc = -1; dc <= 1 && !near; ++dc) {
-          const int r = row + dr, cc = col + dc;
-          near = (dr != 0 || dc != 0) && r >= 0 && r < grid.rows && cc >= 0 && cc < grid.cols &&
-                 blocked(cc, r);
+      for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          if (!grid.contains(col + dc, row + dr))
+            continue;
+          float& f = at(col + dc, row + dr);
+          if (astar::is_passable(f))
+            f = std::max(f, near_blocked_factor_);
         }
       }
-      if (near)
-        f = near_blocked_factor_;
     }
   }
 }
