@@ -25,6 +25,11 @@ struct CostTableConfig {
   // plan through a one-cell gap squeezes the vehicle (0.7 m wide) past both sides, and keeps a
   // cell away from walls where it can (0: off).
   mapping::Cost near_blocked_cost = 0;
+  // When no path avoids every blocked cell, the planner plans once more with only lethal cells
+  // (bumper hits) blocked, so that the vehicle tries the cheapest seen obstacle instead of
+  // stopping for good: a false wall (stereo on white lime reads drops) can close the last metres
+  // to the goal (planning/nodes/planner_node.hpp). The follower and the bumper still guard.
+  bool unblock_if_no_path = false;
   int bias_radius_cells = 8;            // the window around the vehicle (0 turns the bias off)
   double ahead_half_angle_deg = 30.0;   // cone around the heading that is made cheaper
   double ahead_scale = 0.8;             // multiplier scale inside that cone (0 < s <= 1)

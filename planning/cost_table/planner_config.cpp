@@ -6,7 +6,7 @@ namespace {
 
 constexpr std::string_view kTopKeys[] = {"cost_table", "heading_bias"};
 constexpr std::string_view kTableKeys[] = {"cost_scale", "unknown_cost", "blocked_cost",
-                                           "near_blocked_cost"};
+                                           "near_blocked_cost", "unblock_if_no_path"};
 constexpr std::string_view kBiasKeys[] = {"radius_cells", "ahead_half_angle_deg", "ahead_scale",
                                           "behind_half_angle_deg", "behind_scale"};
 
@@ -19,7 +19,8 @@ bool read_table(const rcs::ConfigTable& t, CostTableConfig& c, rcs::ConfigError&
          t.optional_integer<int>("blocked_cost", 1, mapping::kCostMaxTraversable + 1,
                                  c.blocked_cost, error) &&
          t.optional_integer<mapping::Cost>("near_blocked_cost", 0, mapping::kCostMaxTraversable,
-                                           c.near_blocked_cost, error);
+                                           c.near_blocked_cost, error) &&
+         t.optional_bool("unblock_if_no_path", c.unblock_if_no_path, error);
 }
 
 bool read_bias(const rcs::ConfigTable& t, CostTableConfig& c, rcs::ConfigError& error) {

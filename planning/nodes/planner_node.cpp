@@ -18,6 +18,12 @@ mapping::CostGridView view_of(const msg::PlannerGrid& grid) {
                                grid.cell_size_m, grid.origin_x_m, grid.origin_y_m};
 }
 
+// The cost table of the plan when no path avoids every blocked cell: only lethal cells blocked.
+cost_table::CostTableConfig unblocked(cost_table::CostTableConfig config) {
+  config.blocked_cost = mapping::kCostMaxTraversable + 1;
+  return config;
+}
+
 std::size_t index_of(astar::GridCell c) {
   return static_cast<std::size_t>(c.y) * kSize + static_cast<std::size_t>(c.x);
 }
@@ -48,6 +54,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& config)
     : Node("planner"),
       config_(config),
       table_(config.cost_table),
+      unblocked_table_(unblocked(config.cost_table)),
       generator_(config.waypoints),
       policy_(config.replan),
       search_(std::make_unique<PlannerSearch>()),
@@ -202,42 +209,16 @@ void PlannerNode::plan(rcs::Nanos now) {
     return;
   }
 
-  const std::span<float> factors(b.factors.data(), b.factors.size());
-  table_.build(view, cost_table::VehicleCell{start.x, start.y, pose_.yaw_rad}, factors);
-  float min_factor = table_.min_factor();
-  const route::RoutePoints& remembered = remembered_.points;
-  const double radius = config_.route_radius_m;
-  if (!remembered.empty() && config_.route_scale < 1.0f &&
-      route::rasterise_route(
-          std::span<const mapping::Point2d>(remembered.data(), remembered.size()),
-          route::RouteGridWindow{kSize, kSize, grid.cell_size_m, grid.origin_x_m, grid.origin_y_m},
-          radius, std::span<std::uint8_t>(b.route_distance.data(), b.route_distance.size()))) {
-    // Guidance, not a rail: only passable cells get cheaper, and never below route_scale.
-    const double scale = config_.route_scale;
-    for (std::size_t i = 0; i < b.factors.size(); ++i) {
-      const std::uint8_t d = b.route_distance[i];
-      if (d == route::kRouteFar || !astar::is_passable(b.factors[i]))
-        continue;
-      const double f = std::min(1.0, d * route::kRouteDistanceUnit / radius);
-      b.factors[i] = static_cast<float>(b.factors[i] * (scale + (1.0 - scale) * f));
-    }
-    min_factor *= config_.route_scale;
-  }
-  // The vehicle is already in its cell: a lethal mark there (a bumper hit) must not stop the plan.
-  if (!astar::is_passable(b.factors[index_of(start)]))
-    b.factors[index_of(start)] = table_.escape_factor();
-
   std::size_t path_points = 0;
-  search_result_ = astar::PlanResult{};
   const bool goal_in_grid =
       view.contains(view.col_of(goal_.easting_m), view.row_of(goal_.northing_m));
-  if (choose_goal_cell(view, start, goal_cell_)) {
-    search_result_ =
-        search_->search(astar::StepCosts{b.factors.data(), kSize, kSize, min_factor}, start,
-                        goal_cell_, std::span<astar::GridCell>(b.cells.data(), b.cells.size()));
-  } else {
-    search_result_.status = astar::PlanStatus::kGoalBlocked;
+  search(table_, view, start);
+  if (search_result_.status != astar::PlanStatus::kFound && config_.cost_table.unblock_if_no_path) {
+    search(unblocked_table_, view, start);
+    if (search_result_.status == astar::PlanStatus::kFound)
+      ++counters_.unblocked_plans;
   }
+  const route::RoutePoints& remembered = remembered_.points;
   if (search_result_.status == astar::PlanStatus::kFound) {
     path_points = search_result_.path_cells;
     for (std::size_t i = 0; i < path_points; ++i)
@@ -275,6 +256,45 @@ void PlannerNode::plan(rcs::Nanos now) {
     m.points[i] = {static_cast<float>(r.local[i].x), static_cast<float>(r.local[i].y)};
   waypoints_out_.write(m);
   ++counters_.plans;
+}
+
+void PlannerNode::search(const cost_table::CostTable& table, const mapping::CostGridView& view,
+                         astar::GridCell start) {
+  Buffers& b = *buffers_;
+  const msg::PlannerGrid& grid = b.grid;
+  const std::span<float> factors(b.factors.data(), b.factors.size());
+  table.build(view, cost_table::VehicleCell{start.x, start.y, pose_.yaw_rad}, factors);
+  float min_factor = table.min_factor();
+  const route::RoutePoints& remembered = remembered_.points;
+  const double radius = config_.route_radius_m;
+  if (!remembered.empty() && config_.route_scale < 1.0f &&
+      route::rasterise_route(
+          std::span<const mapping::Point2d>(remembered.data(), remembered.size()),
+          route::RouteGridWindow{kSize, kSize, grid.cell_size_m, grid.origin_x_m, grid.origin_y_m},
+          radius, std::span<std::uint8_t>(b.route_distance.data(), b.route_distance.size()))) {
+    // Guidance, not a rail: only passable cells get cheaper, and never below route_scale.
+    const double scale = config_.route_scale;
+    for (std::size_t i = 0; i < b.factors.size(); ++i) {
+      const std::uint8_t d = b.route_distance[i];
+      if (d == route::kRouteFar || !astar::is_passable(b.factors[i]))
+        continue;
+      const double f = std::min(1.0, d * route::kRouteDistanceUnit / radius);
+      b.factors[i] = static_cast<float>(b.factors[i] * (scale + (1.0 - scale) * f));
+    }
+    min_factor *= config_.route_scale;
+  }
+  // The vehicle is already in its cell: a lethal mark there (a bumper hit) must not stop the plan.
+  if (!astar::is_passable(b.factors[index_of(start)]))
+    b.factors[index_of(start)] = table.escape_factor();
+
+  search_result_ = astar::PlanResult{};
+  if (choose_goal_cell(view, start, goal_cell_)) {
+    search_result_ =
+        search_->search(astar::StepCosts{b.factors.data(), kSize, kSize, min_factor}, start,
+                        goal_cell_, std::span<astar::GridCell>(b.cells.data(), b.cells.size()));
+  } else {
+    search_result_.status = astar::PlanStatus::kGoalBlocked;
+  }
 }
 
 rcs::NodeState PlannerNode::save_route() {

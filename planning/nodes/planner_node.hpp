@@ -1,10 +1,11 @@
 // The BG2 waypoint generator and A* planner node (paper section 5; DESIGN.md sections 1 and 7: 5 Hz
 // or on map change): WM2's enumerated 201x201 grid becomes step multipliers through the cost table
 // (heading bias, and lower costs near the remembered route as guidance), A* plans from the vehicle
-// cell to the goal cell, the waypoint generator keeps the plan or the route, whichever is cheaper,
-// and publishes it in local coordinates. It also records the driven route and, on kSaveRoute,
-// cleans and saves it for the next run. See docs/bg-nodes.md.
-// Start-up (constructor, configure, load_route) may allocate; run_cycle does not.
+// cell to the goal cell (when no path avoids every blocked cell, and unblock_if_no_path is set,
+// once more with only lethal cells blocked), the waypoint generator keeps the plan or the route,
+// whichever is cheaper, and publishes it in local coordinates. It also records the driven route
+// and, on kSaveRoute, cleans and saves it for the next run. See docs/bg-nodes.md. Start-up
+// (constructor, configure, load_route) may allocate; run_cycle does not.
 #pragma once
 
 #include <array>
@@ -64,7 +65,8 @@ struct PlannerCounters {
   std::uint32_t goals_received = 0;
   std::uint32_t routes_saved = 0;
   std::uint32_t save_failures = 0;
-  std::uint32_t goal_clipped = 0;  // plans whose goal was outside the grid
+  std::uint32_t goal_clipped = 0;     // plans whose goal was outside the grid
+  std::uint32_t unblocked_plans = 0;  // paths found only with just the lethal cells blocked
 };
 
 class PlannerNode : public rcs::Node {
@@ -106,6 +108,10 @@ class PlannerNode : public rcs::Node {
 
  private:
   void plan(rcs::Nanos now);
+  // Step multipliers from `table` (with the route guidance) into the buffers, then A* from
+  // `start` to the goal cell: sets search_result_, goal_cell_ and the path cells.
+  void search(const cost_table::CostTable& table, const mapping::CostGridView& view,
+              astar::GridCell start);
   bool choose_goal_cell(const mapping::CostGridView& view, astar::GridCell vehicle,
                         astar::GridCell& out);
   rcs::NodeState save_route();
@@ -126,6 +132,7 @@ class PlannerNode : public rcs::Node {
 
   PlannerNodeConfig config_;
   cost_table::CostTable table_;
+  cost_table::CostTable unblocked_table_;
   waypoints::WaypointGenerator generator_;
   waypoints::ReplanPolicy policy_;
   std::unique_ptr<PlannerSearch> search_;

@@ -17,6 +17,7 @@ TEST(PlannerConfig, ShippedFileLoads) {
   EXPECT_EQ(c.unknown_cost, 100);
   EXPECT_EQ(c.blocked_cost, 200);
   EXPECT_EQ(c.near_blocked_cost, 0);  // off (docs/main-job.md, session 11)
+  EXPECT_TRUE(c.unblock_if_no_path);  // on (docs/main-job.md, session 12)
   EXPECT_EQ(c.bias_radius_cells, 8);
   EXPECT_EQ(c.ahead_scale, 0.8);
   EXPECT_EQ(c.behind_scale, 1.5);
@@ -30,6 +31,11 @@ TEST(PlannerConfig, MissingKeysKeepDefaults) {
   EXPECT_EQ(c.ahead_scale, 0.5);
   EXPECT_EQ(c.cost_scale, CostTableConfig{}.cost_scale);
   EXPECT_EQ(c.behind_half_angle_deg, CostTableConfig{}.behind_half_angle_deg);
+  EXPECT_FALSE(c.unblock_if_no_path);  // off unless the file asks
+
+  ASSERT_TRUE(parse_planner_config("[cost_table]\nunblock_if_no_path = true\n", "p.toml", c, error))
+      << error.to_string();
+  EXPECT_TRUE(c.unblock_if_no_path);
 }
 
 TEST(PlannerConfig, MistakesNameFileLineAndKey) {
@@ -46,6 +52,10 @@ TEST(PlannerConfig, MistakesNameFileLineAndKey) {
   EXPECT_FALSE(parse_planner_config("[cost_table]\nnear_blocked_cost = 251\n", "p.toml", c, error));
   EXPECT_EQ(error.line, 2);
   EXPECT_EQ(error.key, "near_blocked_cost");
+
+  EXPECT_FALSE(parse_planner_config("[cost_table]\nunblock_if_no_path = 1\n", "p.toml", c, error));
+  EXPECT_EQ(error.line, 2);
+  EXPECT_EQ(error.key, "unblock_if_no_path");
 
   EXPECT_FALSE(parse_planner_config("[heading_bias]\n\nahead_scale = 1.5\n", "p.toml", c, error));
   EXPECT_EQ(error.line, 3);

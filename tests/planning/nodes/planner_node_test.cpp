@@ -3,12 +3,15 @@
 // transform worked by hand; a map change replans, an unchanged map does not, a changing map at
 // most at 5 Hz; a goal beyond the grid is planned to the border cell on the straight line; a
 // remembered route is loaded and chosen when cheaper, refused when blocked, a damaged file is
-// reported and ignored; kSaveRoute cleans and saves the driven route; a cycle allocates nothing.
+// reported and ignored; kSaveRoute cleans and saves the driven route; with no path round a seen
+// wall the plan crosses it only when unblock_if_no_path is set, never a bumper hit; a cycle
+// allocates nothing.
 #include "planning/nodes/planner_node.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -95,6 +98,42 @@ class PlannerLockstep : public ::testing::Test {
     ++cycle_;
   }
   bool read_list(msg::WaypointList& out) { return waypoints_reader_.read(out).is_new(); }
+  // Allocations over 40 cycles after 5 warm-up ones, the vehicle creeping east and the grid
+  // republished every other cycle (so that each of those plans).
+  std::uint64_t steady_state_allocations() {
+    int i = 0;
+    return traverse::test::allocations_in_steady_state(5, 40, [&] {
+      if (++i % 2 == 0)
+        publish_grid();
+      east_ += 0.05;
+      cycle();
+    });
+  }
+  // A free grid with a wall the cameras saw (cost 250: blocked at 200, not lethal) at column 120,
+  // open at rows [gap_lo, gap_hi] (an empty range: no gap).
+  void seen_wall(int gap_lo, int gap_hi) {
+    std::fill(std::begin(grid_msg_->cells), std::end(grid_msg_->cells), std::uint8_t{0});
+    for (int row = 0; row < kN; ++row) {
+      if (row < gap_lo || row > gap_hi)
+        grid_msg_->cells[row * kN + kWallCol] = 250;
+    }
+    publish_grid();
+  }
+  // Starts the node and runs one cycle: the list it published.
+  msg::WaypointList plan_once() {
+    start();
+    cycle();
+    msg::WaypointList list;
+    EXPECT_TRUE(read_list(list));
+    return list;
+  }
+  // As shipped: seen walls (200 and up) blocked, and the unblocked retry on or off.
+  void make_node_blocking_at_200(bool unblock) {
+    PlannerNodeConfig config;
+    config.cost_table.blocked_cost = 200;
+    config.cost_table.unblock_if_no_path = unblock;
+    make_node(config);
+  }
 
   mapping::Point2d global_of(const msg::Waypoint& w) const {
     return transform_.to_global(mapping::Point2d{w.x_m, w.y_m});
@@ -236,6 +275,51 @@ TEST_F(PlannerLockstep, NoPathPublishesAnEmptyListSoTheFollowerStops) {
   EXPECT_EQ(list.count, 0u);
   EXPECT_EQ(list.source, msg::PathSource::kNone);
   EXPECT_EQ(list.generation, 1u);
+}
+
+// Session 12: white lime read as drops closed the last metres to lime_path's goal at seed 4, and
+// the vehicle stood 2.8 m short of it for a minute until the supervisor gave up.
+TEST_F(PlannerLockstep, NoPathRoundASeenWallCrossesItWhenUnblockingIsOn) {
+  make_node_blocking_at_200(true);
+  seen_wall(kN, kN);
+  const msg::WaypointList list = plan_once();
+  EXPECT_EQ(node_->last_outcome(), PlanOutcome::kPlanned);
+  EXPECT_EQ(node_->last_search().status, astar::PlanStatus::kFound);
+  EXPECT_EQ(node_->counters().unblocked_plans, 1u);
+  ASSERT_GT(list.count, 0u);
+  // Straight across, in line with the goal (row 100): every row of the wall costs the same.
+  const double y = crossing_y(list);
+  EXPECT_GE(y, cy(99) - kCell / 2);
+  EXPECT_LE(y, cy(101) + kCell / 2);
+}
+
+TEST_F(PlannerLockstep, NoPathRoundASeenWallStopsWhenUnblockingIsOff) {
+  make_node_blocking_at_200(false);
+  seen_wall(kN, kN);
+  const msg::WaypointList list = plan_once();
+  EXPECT_EQ(node_->last_outcome(), PlanOutcome::kNoPath);
+  EXPECT_EQ(node_->counters().unblocked_plans, 0u);
+  EXPECT_EQ(list.count, 0u);
+}
+
+TEST_F(PlannerLockstep, UnblockingNeverCrossesABumperHit) {
+  make_node_blocking_at_200(true);
+  wall(kN, kN);  // lethal from edge to edge
+  const msg::WaypointList list = plan_once();
+  EXPECT_EQ(node_->last_outcome(), PlanOutcome::kNoPath);
+  EXPECT_EQ(node_->last_search().status, astar::PlanStatus::kUnreachable);
+  EXPECT_EQ(node_->counters().unblocked_plans, 0u);
+  EXPECT_EQ(list.count, 0u);
+}
+
+TEST_F(PlannerLockstep, AWallWithAGapIsNotCrossedWhenUnblockingIsOn) {
+  make_node_blocking_at_200(true);
+  seen_wall(140, 142);
+  const msg::WaypointList list = plan_once();
+  EXPECT_EQ(node_->counters().unblocked_plans, 0u);
+  const double y = crossing_y(list);
+  EXPECT_GE(y, cy(140) - kCell / 2);
+  EXPECT_LE(y, cy(142) + kCell / 2);
 }
 
 TEST_F(PlannerLockstep, ABlockedOwnCellDoesNotStopThePlan) {
@@ -420,18 +504,18 @@ TEST_F(PlannerLockstep, GoalCommandSetsTheGoal) {
   EXPECT_NEAR(last.y, cy(150), 1e-3);
 }
 
+TEST_F(PlannerLockstep, NoAllocationsPerCycleWhenUnblocking) {
+  make_node_blocking_at_200(true);
+  seen_wall(kN, kN);
+  start();
+  EXPECT_EQ(steady_state_allocations(), 0u);
+  EXPECT_GT(node_->counters().unblocked_plans, 15u);
+}
+
 TEST_F(PlannerLockstep, NoAllocationsPerCycle) {
   wall(140, 142);
   start();
-  int i = 0;
-  EXPECT_EQ(traverse::test::allocations_in_steady_state(5, 40,
-                                                        [&] {
-                                                          if (++i % 2 == 0)
-                                                            publish_grid();
-                                                          east_ += 0.05;
-                                                          cycle();
-                                                        }),
-            0u);
+  EXPECT_EQ(steady_state_allocations(), 0u);
   EXPECT_GT(node_->counters().plans, 15u);
 }
 
