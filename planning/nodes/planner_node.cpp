@@ -212,13 +212,22 @@ void PlannerNode::plan(rcs::Nanos now) {
   std::size_t path_points = 0;
   const bool goal_in_grid =
       view.contains(view.col_of(goal_.easting_m), view.row_of(goal_.northing_m));
-  search(table_, view, start);
+  // The route's distance raster depends on the route and the grid only: made once per plan,
+  // also when the search runs a second time.
+  const route::RoutePoints& remembered = remembered_.points;
+  const bool guided =
+      !remembered.empty() && config_.route_scale < 1.0f &&
+      route::rasterise_route(
+          std::span<const mapping::Point2d>(remembered.data(), remembered.size()),
+          route::RouteGridWindow{kSize, kSize, grid.cell_size_m, grid.origin_x_m, grid.origin_y_m},
+          config_.route_radius_m,
+          std::span<std::uint8_t>(b.route_distance.data(), b.route_distance.size()));
+  search(table_, view, start, guided);
   if (search_result_.status != astar::PlanStatus::kFound && config_.cost_table.unblock_if_no_path) {
-    search(unblocked_table_, view, start);
+    search(unblocked_table_, view, start, guided);
     if (search_result_.status == astar::PlanStatus::kFound)
       ++counters_.unblocked_plans;
   }
-  const route::RoutePoints& remembered = remembered_.points;
   if (search_result_.status == astar::PlanStatus::kFound) {
     path_points = search_result_.path_cells;
     for (std::size_t i = 0; i < path_points; ++i)
@@ -259,20 +268,14 @@ void PlannerNode::plan(rcs::Nanos now) {
 }
 
 void PlannerNode::search(const cost_table::CostTable& table, const mapping::CostGridView& view,
-                         astar::GridCell start) {
+                         astar::GridCell start, bool guided) {
   Buffers& b = *buffers_;
-  const msg::PlannerGrid& grid = b.grid;
   const std::span<float> factors(b.factors.data(), b.factors.size());
   table.build(view, cost_table::VehicleCell{start.x, start.y, pose_.yaw_rad}, factors);
   float min_factor = table.min_factor();
-  const route::RoutePoints& remembered = remembered_.points;
-  const double radius = config_.route_radius_m;
-  if (!remembered.empty() && config_.route_scale < 1.0f &&
-      route::rasterise_route(
-          std::span<const mapping::Point2d>(remembered.data(), remembered.size()),
-          route::RouteGridWindow{kSize, kSize, grid.cell_size_m, grid.origin_x_m, grid.origin_y_m},
-          radius, std::span<std::uint8_t>(b.route_distance.data(), b.route_distance.size()))) {
+  if (guided) {
     // Guidance, not a rail: only passable cells get cheaper, and never below route_scale.
+    const double radius = config_.route_radius_m;
     const double scale = config_.route_scale;
     for (std::size_t i = 0; i < b.factors.size(); ++i) {
       const std::uint8_t d = b.route_distance[i];

@@ -108,10 +108,11 @@ class PlannerNode : public rcs::Node {
 
  private:
   void plan(rcs::Nanos now);
-  // Step multipliers from `table` (with the route guidance) into the buffers, then A* from
-  // `start` to the goal cell: sets search_result_, goal_cell_ and the path cells.
+  // Step multipliers from `table` into the buffers (with the route guidance when `guided`: the
+  // route's distance raster is already in them), then A* from `start` to the goal cell: sets
+  // search_result_, goal_cell_ and the path cells.
   void search(const cost_table::CostTable& table, const mapping::CostGridView& view,
-              astar::GridCell start);
+              astar::GridCell start, bool guided);
   bool choose_goal_cell(const mapping::CostGridView& view, astar::GridCell vehicle,
                         astar::GridCell& out);
   rcs::NodeState save_route();
