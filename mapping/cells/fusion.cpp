@@ -55,7 +55,12 @@ bool observe(MapCell& cell, Source source, Cost cost, const FusionParams& params
   if (cost == kCostLethal && source != Source::kContact)
     cost = kCostMaxTraversable;
   const SourceParams& p = params.sources[s];
-  observe(cell.sources[s], cost, p.vote, p.contrary, params);
+  const SourceEvidence& belief = cell.sources[s];
+  const bool against_obstacle = p.obstacle_contrary > 0 && belief.confidence > 0 &&
+                                belief.cost >= kObstacleClassCost && belief.cost != kCostLethal &&
+                                cost < kObstacleClassCost;
+  observe(cell.sources[s], cost, p.vote, against_obstacle ? p.obstacle_contrary : p.contrary,
+          params);
   return true;
 }
 

@@ -11,8 +11,9 @@ constexpr std::string_view kTopKeys[] = {"confidence", "experience", "elevation"
 constexpr std::string_view kConfidenceKeys[] = {"max", "min_evidence", "agree_band"};
 constexpr std::string_view kExperienceKeys[] = {"drive_vote"};
 constexpr std::string_view kElevationKeys[] = {"vote"};
-constexpr std::string_view kSourceKeys[] = {"weight",     "vote",      "contrary",
-                                            "raise_only", "fill_only", "floor_confidence"};
+constexpr std::string_view kSourceKeys[] = {
+    "weight",     "vote",      "contrary",        "obstacle_contrary",
+    "raise_only", "fill_only", "floor_confidence"};
 
 // A vote larger than the confidence ceiling would be clamped silently: say so instead.
 bool vote_within_max(const rcs::ConfigTable& t, std::string_view key, std::uint8_t vote,
@@ -40,6 +41,7 @@ bool read_source(const rcs::ConfigTable& t, SourceParams& s, std::uint8_t max,
       !t.optional_number("weight", 0.0, 100.0, weight, error) ||
       !t.optional_integer<std::uint8_t>("vote", 1, 255, s.vote, error) ||
       !t.optional_integer<std::uint8_t>("contrary", 0, 255, s.contrary, error) ||
+      !t.optional_integer<std::uint8_t>("obstacle_contrary", 0, 255, s.obstacle_contrary, error) ||
       !t.optional_bool("raise_only", s.raise_only, error) ||
       !t.optional_bool("fill_only", s.fill_only, error) ||
       !t.optional_integer<std::uint8_t>("floor_confidence", 0, 255, s.floor_confidence, error) ||

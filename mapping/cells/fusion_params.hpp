@@ -24,6 +24,11 @@ struct SourceParams {
   // From this confidence on, the source's cost is the least the fused cost can be (0: never).
   // For a detector whose single reports may be false but whose repeated ones are not.
   std::uint8_t floor_confidence = 0;
+  // Removed instead of `contrary` when the source believes in an obstacle (cost from
+  // kObstacleClassCost) and votes below it (0: `contrary`). A thin obstacle seen edge-on or from
+  // the side yields few obstacle points but the ground beside it in the same cell; such views must
+  // not wear away what the frontal views saw (fence_gap, docs/world-model.md).
+  std::uint8_t obstacle_contrary = 0;
 };
 
 struct FusionParams {

@@ -13,6 +13,8 @@ inline constexpr Cost kCostFree = 0;
 inline constexpr Cost kCostMaxTraversable = 250;
 inline constexpr Cost kCostUnknown = 254;
 inline constexpr Cost kCostLethal = 255;
+// From half the traversable scale up a sensor's cost says "obstacle" rather than "rough ground".
+inline constexpr Cost kObstacleClassCost = kCostMaxTraversable / 2;
 
 constexpr bool is_traversable(Cost c) {
   return c <= kCostMaxTraversable;

@@ -89,9 +89,8 @@ class CellMaxMerge {
   std::span<const cells::CostPoint> points() const { return {points_.data(), count_}; }
 
  private:
-  // Reports from half the cost scale up count as obstacles.
   static int rank(const cells::CostPoint& p) {
-    return p.withdraw ? 1 : (p.cost >= kCostMaxTraversable / 2 ? 2 : 0);
+    return p.withdraw ? 1 : (p.cost >= kObstacleClassCost ? 2 : 0);
   }
 
   std::array<std::uint16_t, kSlots> slot_point_{};  // 1 + index into points_, 0 when empty

@@ -28,6 +28,9 @@ TEST(FusionConfig, ShippedFileLoads) {
   EXPECT_TRUE(p.of(Source::kColour).fill_only);
   EXPECT_FALSE(p.of(Source::kStereo).fill_only);
   EXPECT_FALSE(p.of(Source::kStereo).raise_only);
+  EXPECT_EQ(p.of(Source::kStereo).contrary, 20);
+  EXPECT_EQ(p.of(Source::kStereo).obstacle_contrary, 0);  // measured, off (main-job.md, session 13)
+  EXPECT_EQ(p.of(Source::kNegativeObstacle).obstacle_contrary, 0);
   EXPECT_EQ(p.of(Source::kTerrainLearning).contrary, 15);
   EXPECT_FLOAT_EQ(p.of(Source::kContact).weight, 3.0f);
   EXPECT_EQ(p.of(Source::kContact).vote, 100);
@@ -76,7 +79,7 @@ TEST(FusionConfig, UnknownSource) {
 TEST(FusionConfig, UnknownSourceKey) {
   expect_error("[sources.stereo]\nweigth = 1\n",
                "m.toml:2:1: key 'weigth': unknown key (allowed: weight, vote, contrary, "
-               "raise_only, fill_only, floor_confidence)");
+               "obstacle_contrary, raise_only, fill_only, floor_confidence)");
 }
 
 TEST(FusionConfig, NegativeWeight) {
@@ -105,6 +108,11 @@ TEST(FusionConfig, ConfidenceMaxOutOfRange) {
 TEST(FusionConfig, VoteAboveMax) {
   expect_error("[confidence]\nmax = 50\n[sources.stereo]\nvote = 60\n",
                "m.toml:4:8: key 'vote': must not exceed confidence.max (50)");
+}
+
+TEST(FusionConfig, ObstacleContraryOutOfRange) {
+  expect_error("[sources.stereo]\nobstacle_contrary = 256\n",
+               "m.toml:2:21: key 'obstacle_contrary': must be in 0..255 (got 256)");
 }
 
 TEST(FusionConfig, FloorConfidenceAboveMax) {

@@ -81,6 +81,51 @@ TEST(Observe, RefusesCostsWithoutEvidenceAndKeepsLethalForContact) {
   EXPECT_EQ(cell.evidence(Source::kContact).confidence, 100);
 }
 
+TEST(Observe, ObstacleContraryGuardsAnObstacleBeliefAgainstGroundVotesOnly) {
+  FusionParams p;
+  p.sources[index_of(Source::kStereo)].obstacle_contrary = 10;
+  // A fence seen head-on five times: stereo believes 250 at the ceiling, 200.
+  MapCell fence;
+  for (int k = 0; k < 5; ++k)
+    ASSERT_TRUE(observe(fence, Source::kStereo, 250, p));
+  ASSERT_EQ(fence.evidence(Source::kStereo).confidence, 200);
+  // Seen edge-on, the same cell shows ground: each vote removes 10, not 20. Sixteen leave 40,
+  // which still holds; the seventeenth (30 < 40) lets ground take the cell. With contrary alone
+  // the ninth did (Confidence.ContraryVotesLowerItUntilTheNewClassWins).
+  for (int k = 1; k <= 16; ++k) {
+    ASSERT_TRUE(observe(fence, Source::kStereo, 0, p));
+    EXPECT_EQ(fence.evidence(Source::kStereo).cost, 250) << k;
+    EXPECT_EQ(fence.evidence(Source::kStereo).confidence, 200 - 10 * k) << k;
+    EXPECT_EQ(fuse_cell(fence, p), 250) << k;
+  }
+  ASSERT_TRUE(observe(fence, Source::kStereo, 0, p));
+  EXPECT_EQ(fence.evidence(Source::kStereo).cost, 0);
+  EXPECT_EQ(fence.evidence(Source::kStereo).confidence, 40);
+
+  // The other way round keeps `contrary`: ground believed at 200 gives way to an obstacle after
+  // nine votes, as before.
+  MapCell ground;
+  for (int k = 0; k < 5; ++k)
+    ASSERT_TRUE(observe(ground, Source::kStereo, 0, p));
+  for (int k = 1; k <= 8; ++k) {
+    ASSERT_TRUE(observe(ground, Source::kStereo, 250, p));
+    EXPECT_EQ(ground.evidence(Source::kStereo).confidence, 200 - 20 * k) << k;
+  }
+  ASSERT_TRUE(observe(ground, Source::kStereo, 250, p));
+  EXPECT_EQ(ground.evidence(Source::kStereo).cost, 250);
+
+  // Rough ground (below kObstacleClassCost) is not an obstacle belief: a free vote removes 20.
+  MapCell rough;
+  rough.evidence(Source::kStereo) = {100, 200};
+  ASSERT_TRUE(observe(rough, Source::kStereo, 0, p));
+  EXPECT_EQ(rough.evidence(Source::kStereo).confidence, 180);
+  // Nor does another source inherit it: colour's obstacle_contrary is 0, so its contrary (10).
+  MapCell coloured;
+  coloured.evidence(Source::kColour) = {250, 200};
+  ASSERT_TRUE(observe(coloured, Source::kColour, 0, p));
+  EXPECT_EQ(coloured.evidence(Source::kColour).confidence, 190);
+}
+
 MapCell cell_with(std::initializer_list<std::pair<Source, Cost>> evidence) {
   MapCell cell;
   for (auto [s, c] : evidence)
