@@ -21,9 +21,11 @@
 #include "perception/nodes/colour_stage.hpp"
 #include "perception/nodes/rectify_stage.hpp"
 #include "perception/nodes/sp1_node.hpp"
+#include "perception/nodes/sp2_node.hpp"
 #include "perception/nodes/spc_node.hpp"
 #include "perception/obstacles/obstacle_config.hpp"
 #include "perception/stereo/stereo_config.hpp"
+#include "perception/terrain_learning/terrain_config.hpp"
 #include "planning/behaviours/behaviours_config.hpp"
 #include "planning/comms/comms_config.hpp"
 #include "planning/comms/comms_node.hpp"
@@ -47,6 +49,9 @@ constexpr std::size_t kGroup1Hz = 4;
 constexpr int kLayersEveryNCycles = 5;
 
 constexpr const char* kEyeNames[kEyes] = {"sp1_left", "sp1_right"};
+static_assert(kEyes == perception::kSp2Eyes);
+static_assert(perception::kClearTerrainMap == mapping::wm::kClearMap,
+              "the supervisor's clear-maps verb must reach SP2 as the WM nodes know it");
 constexpr const char* kEyeSuffix[kEyes] = {"left", "right"};
 
 bool fail(std::string& error, const rcs::ConfigError& config_error) {
@@ -139,6 +144,21 @@ bool ControllerBoard::build_nodes(std::string& error) {
       classifiers_[eye] = std::make_unique<perception::ColourClassifier>(c);
       perception::load_configured_models(c, classifiers_[eye]->models());
       colour_stages_[eye] = std::make_unique<perception::ClassifierColourStage>(*classifiers_[eye]);
+    }
+  }
+
+  // SP2 terrain learning: its models come back from the last run like the colour models.
+  perception::TerrainConfig terrain;
+  if (!perception::load_terrain_config(dir + "/terrain_learning.toml", terrain, e))
+    return fail(error, e);
+  if (options_.learning.terrain && terrain.enabled) {
+    sp2_ = std::make_unique<perception::Sp2Node>(terrain.params);
+    terrain_model_file_ = saved_path(options_, "terrain_models.trvs");
+    if (std::filesystem::exists(terrain_model_file_)) {
+      const rcs::SavedResult loaded =
+          perception::load_terrain_models(terrain_model_file_, sp2_->learner().models());
+      if (!loaded.ok())
+        std::fprintf(stderr, "warning: %s (learning terrain from nothing)\n", loaded.what());
     }
   }
 
@@ -260,6 +280,23 @@ bool ControllerBoard::bind_nodes(std::string& error) {
     }
   }
 
+  if (sp2_) {
+    std::array<rcs::ChannelReader<msg::LabelledPoints>, kEyes> points;
+    for (std::size_t eye = 0; eye < kEyes; ++eye) {
+      const std::string channel = std::string(kEyeNames[eye]) + ".points";
+      if (sp1_[eye] && store_.spec(channel) != nullptr && !store_.reader(channel, points[eye], e))
+        return false;
+    }
+    rcs::ChannelReader<msg::LocalPose> pose;
+    rcs::ChannelReader<msg::CostCellBatch> bumps;
+    rcs::ChannelWriter<msg::CostCellBatch> terrain;
+    if (!bind_handshake(*sp2_, "sp2", true, ModuleId::kSp2) ||
+        !store_.reader("pose.local", pose, e) || !store_.reader("spc.contact", bumps, e) ||
+        !store_.writer("sp2.terrain", terrain, e))
+      return false;
+    sp2_->bind(points, pose, bumps, terrain);
+  }
+
   rcs::ChannelReader<msg::VehicleStatus> status_for_spc;
   rcs::ChannelReader<msg::LocalPose> pose_for_spc;
   rcs::ChannelWriter<msg::CostCellBatch> contact;
@@ -288,6 +325,8 @@ bool ControllerBoard::bind_nodes(std::string& error) {
       }
     }
     rcs::ChannelReader<msg::CostCellBatch> in;
+    if (sp2_ && (!store_.reader("sp2.terrain", in, e) || !wm.add_batch_input(in)))
+      return false;
     return store_.reader("spc.contact", in, e) && wm.add_batch_input(in);
   };
   rcs::ChannelReader<msg::LocalPose> pose_for_wm1;
@@ -357,6 +396,9 @@ bool ControllerBoard::add_to_executive(std::string& error) {
   for (auto& sp1 : sp1_)
     if (sp1)
       ok = ok && executive_.add(kGroup5Hz, *sp1);
+  // After SP1 (this cycle's points), before WM2 (this cycle's cells).
+  if (sp2_)
+    ok = ok && executive_.add(kGroup5Hz, *sp2_);
   ok = ok && executive_.add(kGroup5Hz, *wm2_) && executive_.add(kGroup5Hz, *planner_) &&
        executive_.add(kGroup1Hz, *supervisor_);
   if (!ok)
@@ -396,9 +438,9 @@ ControllerSnapshot ControllerBoard::snapshot() const {
     s.goal_point_rad =
         static_cast<float>(std::remainder(std::atan2(dy, dx) - pose.yaw_rad, 2.0 * M_PI));
   }
-  const rcs::Periodic* nodes[] = {comms_.get(),    pose_.get(),  spc_.get(),     wm1_.get(),
-                                  follower_.get(), wm2_.get(),   planner_.get(), supervisor_.get(),
-                                  sp1_[0].get(),   sp1_[1].get()};
+  const rcs::Periodic* nodes[] = {comms_.get(),    pose_.get(),   spc_.get(),     wm1_.get(),
+                                  follower_.get(), wm2_.get(),    planner_.get(), supervisor_.get(),
+                                  sp1_[0].get(),   sp1_[1].get(), sp2_.get()};
   for (const rcs::Periodic* node : nodes)
     if (node != nullptr)
       s.deadline_misses += node->stats().deadline_misses;
@@ -421,6 +463,14 @@ bool ControllerBoard::save_learned(std::string& error) {
       ok = false;
     }
   }
+  if (sp2_) {
+    const rcs::SavedResult saved =
+        perception::save_terrain_models(terrain_model_file_, sp2_->learner().models());
+    if (!saved.ok()) {
+      error += std::string(saved.what()) + "\n";
+      ok = false;
+    }
+  }
   return ok;
 }
 
@@ -430,9 +480,9 @@ std::size_t ControllerBoard::memory_bytes() const {
 
 std::string ControllerBoard::timing_summary() const {
   std::string out;
-  const rcs::Node* nodes[] = {comms_.get(),    pose_.get(),      spc_.get(),    wm1_.get(),
-                              follower_.get(), sp1_[0].get(),    sp1_[1].get(), wm2_.get(),
-                              planner_.get(),  supervisor_.get()};
+  const rcs::Node* nodes[] = {comms_.get(),    pose_.get(),    spc_.get(),       wm1_.get(),
+                              follower_.get(), sp1_[0].get(),  sp1_[1].get(),    sp2_.get(),
+                              wm2_.get(),      planner_.get(), supervisor_.get()};
   char line[160];
   std::snprintf(line, sizeof line, "%-12s %8s %10s %10s %8s\n", "node", "cycles", "mean_us",
                 "max_us", "misses");

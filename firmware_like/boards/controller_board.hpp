@@ -27,6 +27,7 @@ class SignalMap;
 }  // namespace traverse::drivers::vehicle
 namespace traverse::perception {
 class Sp1Node;
+class Sp2Node;
 class SpcNode;
 class ColourClassifier;
 class ClassifierColourStage;
@@ -75,8 +76,10 @@ struct VehicleLinks {
 struct LearningOptions {
   bool stereo = true;     // stereo obstacles (false: colour and contact only)
   bool colour = true;     // colour-model ground classification (section 3.1.2)
-  std::string state_dir;  // saved WM2 map, route and colour models: loaded at start-up when
-                          // present, saved at the goal ("": maps/ under the working directory)
+  bool terrain = true;    // SP2 terrain learning (section 3.2), when config/terrain_learning.toml
+                          // enables it
+  std::string state_dir;  // saved WM2 map, route, colour and terrain models: loaded at start-up
+                          // when present, saved at the goal ("": maps/ under the working directory)
 };
 
 struct ControllerOptions {
@@ -130,8 +133,9 @@ class ControllerBoard {
   void start_lockstep(rcs::Nanos start_time);
   void run_until(rcs::Nanos end_time) { executive_.run_lockstep_until(end_time); }
 
-  // After the mission: saves the colour models (the supervisor has already had WM2 save its map
-  // and the planner its route when the goal was reached). Start-up/shut-down code, may allocate.
+  // After the mission: saves the colour and terrain models (the supervisor has already had WM2 save
+  // its map and the planner its route when the goal was reached). Start-up/shut-down code, may
+  // allocate.
   bool save_learned(std::string& error);
 
   ControllerSnapshot snapshot() const;
@@ -149,6 +153,7 @@ class ControllerBoard {
   const planning::nodes::SupervisorNode& supervisor() const { return *supervisor_; }
   const mapping::PoseNode& pose() const { return *pose_; }
   const perception::Sp1Node* sp1(std::size_t eye) const { return sp1_[eye].get(); }
+  const perception::Sp2Node* sp2() const { return sp2_.get(); }  // null when SP2 is off
 
  private:
   bool build_nodes(std::string& error);
@@ -167,6 +172,8 @@ class ControllerBoard {
   std::array<std::unique_ptr<perception::ClassifierColourStage>, kEyes> colour_stages_;
   std::array<std::string, kEyes> colour_model_files_;
   std::array<std::unique_ptr<perception::Sp1Node>, kEyes> sp1_;
+  std::unique_ptr<perception::Sp2Node> sp2_;
+  std::string terrain_model_file_;
   std::unique_ptr<perception::SpcNode> spc_;
   std::unique_ptr<mapping::PoseNode> pose_;
   std::unique_ptr<mapping::wm::Wm1Node> wm1_;

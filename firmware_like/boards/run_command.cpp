@@ -63,6 +63,7 @@ bool run_series(const RunCommandOptions& options, const std::string& course, boo
     loop.seed = options.seed;
     loop.learning.stereo = !options.no_stereo;
     loop.learning.colour = !baseline;
+    loop.learning.terrain = !baseline;
     loop.learning.state_dir = state_dir;
     loop.progress = options.quiet ? nullptr : stdout;
     loop.stop = options.stop;

@@ -28,10 +28,16 @@ struct LabelledPoint {
   std::uint8_t g = 0;
   std::uint8_t b = 0;
   PointLabel label = PointLabel::kInvalid;
+  // SP2's texture measures of the pixel's 3x3 neighbourhood in intensity (R+G+B)/3 (paper section
+  // 3.2): the Local Binary Pattern (bit k set when neighbour k, clockwise from the top-left, is at
+  // least the centre) and the contrast (largest minus smallest). 0 without colour or at the border.
+  std::uint8_t texture = 0;
+  std::uint8_t contrast = 0;
+  std::uint8_t reserved[2] = {};
 };
-static_assert(sizeof(LabelledPoint) == 20);
+static_assert(sizeof(LabelledPoint) == 24);
 
-// 16384 points (320 KiB) hold every labelled point of a 128 x 96 frame and of most 256 x 192
+// 16384 points (384 KiB) hold every labelled point of a 128 x 96 frame and of most 256 x 192
 // frames; larger frames are decimated evenly (stride). Too large for one UDP datagram (like
 // MapLayers): the channel lives in process memory or shared memory.
 constexpr std::size_t kLabelledPointCapacity = 16384;
@@ -52,6 +58,6 @@ struct LabelledPoints {
   std::uint8_t reserved[3] = {};
   LabelledPoint points[kLabelledPointCapacity] = {};
 };
-static_assert(sizeof(LabelledPoints) == 56 + 20 * kLabelledPointCapacity);
+static_assert(sizeof(LabelledPoints) == 56 + 24 * kLabelledPointCapacity);
 
 }  // namespace traverse::msg

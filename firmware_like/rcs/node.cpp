@@ -30,6 +30,22 @@ NodeState Node::on_command(const NodeCommand& command) {
   }
 }
 
+bool running_verb(const NodeCommand& command, bool& running, NodeState& state) {
+  switch (command.verb) {
+    case CommandVerb::kStart:
+      running = true;
+      state = NodeState::kExec;
+      return true;
+    case CommandVerb::kStop:
+    case CommandVerb::kInit:
+      running = false;
+      state = NodeState::kDone;
+      return true;
+    default:
+      return false;
+  }
+}
+
 void Node::accept_new_command() {
   if (!command_in_.valid())
     return;

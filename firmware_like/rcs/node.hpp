@@ -54,4 +54,9 @@ class Node : public Periodic {
   NodeStatus status_;
 };
 
+// The kernel verbs of a node that keeps up its work (a map, a model) while idle between module
+// verbs, which complete at once: kStart sets `running` (EXEC), kStop and kInit clear it (DONE).
+// True, with the state to return, when `command` was one of them.
+bool running_verb(const NodeCommand& command, bool& running, NodeState& state);
+
 }  // namespace traverse::rcs

@@ -108,6 +108,13 @@ long long read_fully(int fd, std::byte* data, std::size_t length) {
 
 }  // namespace
 
+SavedResult bad_payload(std::string_view path, const char* what) {
+  SavedResult r;
+  r.fail(SavedError::kBadPayload, "%.*s: bad payload (%s)", static_cast<int>(path.size()),
+         path.data(), what);
+  return r;
+}
+
 const char* to_string(SavedKind kind) {
   switch (kind) {
     case SavedKind::kMapMemory:
@@ -118,6 +125,8 @@ const char* to_string(SavedKind kind) {
       return "colour models";
     case SavedKind::kColourPrior:
       return "a priori colour model";
+    case SavedKind::kTerrainModels:
+      return "terrain models";
   }
   return "unknown kind";
 }

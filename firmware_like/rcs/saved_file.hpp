@@ -37,8 +37,9 @@ constexpr std::size_t kSavedMaxParts = 8;
 enum class SavedKind : std::uint16_t {
   kMapMemory = 1,
   kRoute = 2,
-  kColourModels = 16,  // SP1's learned ground and background colour models
-  kColourPrior = 17,   // an a priori colour model (mulch, white lime, orange fence)
+  kColourModels = 16,   // SP1's learned ground and background colour models
+  kColourPrior = 17,    // an a priori colour model (mulch, white lime, orange fence)
+  kTerrainModels = 18,  // SP2's learned terrain models (appearance and traversability)
 };
 
 const char* to_string(SavedKind kind);
@@ -77,6 +78,10 @@ struct SavedResult {
   // Sets error and message (printf-style); returns *this so that callers can `return r.fail(...)`.
   SavedResult& fail(SavedError e, const char* format, ...) __attribute__((format(printf, 3, 4)));
 };
+
+// The error of a payload whose checksum is fine but whose content its reader refuses:
+// "PATH: bad payload (WHAT)".
+SavedResult bad_payload(std::string_view path, const char* what);
 
 // Writes header + payload to `path`.tmp, fsyncs it, renames it over `path` and fsyncs the
 // directory. A crash at any point leaves either the old file or the new one at `path`; on failure

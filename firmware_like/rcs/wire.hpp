@@ -73,6 +73,13 @@ constexpr std::uint32_t load_le32(const std::byte* p) {
     v |= static_cast<std::uint32_t>(p[i]) << (8 * i);
   return v;
 }
+// IEEE-754 single precision as its 32 bits, little-endian.
+inline void store_le_f32(std::byte* p, float v) {
+  store_le32(p, std::bit_cast<std::uint32_t>(v));
+}
+inline float load_le_f32(const std::byte* p) {
+  return std::bit_cast<float>(load_le32(p));
+}
 constexpr std::uint64_t load_le64(const std::byte* p) {
   std::uint64_t v = 0;
   for (int i = 0; i < 8; ++i)

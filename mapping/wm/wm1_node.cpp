@@ -35,17 +35,8 @@ bool Wm1Node::add_batch_input(rcs::ChannelReader<msg::CostCellBatch> batches) {
 }
 
 rcs::NodeState Wm1Node::on_command(const rcs::NodeCommand& command) {
-  switch (command.verb) {
-    case rcs::CommandVerb::kStart:
-      running_ = true;
-      return rcs::NodeState::kExec;
-    case rcs::CommandVerb::kStop:
-    case rcs::CommandVerb::kInit:
-      running_ = false;
-      return rcs::NodeState::kDone;
-    default:
-      break;
-  }
+  if (rcs::NodeState state; rcs::running_verb(command, running_, state))
+    return state;
   if (command.verb == kClearMap) {
     grid_->reset(have_pose_ ? pose_.x_m : 0.0, have_pose_ ? pose_.y_m : 0.0);
     first_publish_ = true;  // publish the cleared map at the next cycle

@@ -123,17 +123,8 @@ void Wm2Node::store_leaving(const CellRect& next) {
 }
 
 rcs::NodeState Wm2Node::on_command(const rcs::NodeCommand& command) {
-  switch (command.verb) {
-    case rcs::CommandVerb::kStart:
-      running_ = true;
-      return rcs::NodeState::kExec;
-    case rcs::CommandVerb::kStop:
-    case rcs::CommandVerb::kInit:
-      running_ = false;
-      return rcs::NodeState::kDone;
-    default:
-      break;
-  }
+  if (rcs::NodeState state; rcs::running_verb(command, running_, state))
+    return state;
   if (command.verb == kSaveMap)
     return save_map();
   if (command.verb == kClearMap) {

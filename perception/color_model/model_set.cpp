@@ -20,36 +20,22 @@ constexpr std::size_t kSetMaxBytes =
 constexpr std::size_t kPriorBytes =
     kModelNameLength + 8 + kHistogramBytes;  // name, class+pad, samples
 
-void put_f32(std::byte* p, float v) {
-  rcs::store_le32(p, std::bit_cast<std::uint32_t>(v));
-}
-float get_f32(const std::byte* p) {
-  return std::bit_cast<float>(rcs::load_le32(p));
-}
-
 void put_histogram(std::byte* p, const ColourHistogram& h) {
   for (int i = 0; i < kColourBinCount; ++i)
-    put_f32(p + 4 * i, h[i]);
+    rcs::store_le_f32(p + 4 * i, h[i]);
 }
 
 // Bins must be finite and non-negative, summing to 1 (or 0 when `may_be_empty`).
 bool get_histogram(const std::byte* p, bool may_be_empty, ColourHistogram& h) {
   double sum = 0.0;
   for (int i = 0; i < kColourBinCount; ++i) {
-    const float v = get_f32(p + 4 * i);
+    const float v = rcs::load_le_f32(p + 4 * i);
     if (!std::isfinite(v) || v < 0.0F)
       return false;
     h[i] = v;
     sum += v;
   }
   return std::fabs(sum - 1.0) < 1e-3 || (may_be_empty && sum == 0.0);
-}
-
-rcs::SavedResult bad_payload(std::string_view path, const char* what) {
-  rcs::SavedResult r;
-  r.fail(rcs::SavedError::kBadPayload, "%.*s: bad payload (%s)", static_cast<int>(path.size()),
-         path.data(), what);
-  return r;
 }
 
 }  // namespace
@@ -91,11 +77,11 @@ rcs::SavedResult save_model_set(std::string_view path, const ModelSet& models) {
   std::byte* p = buffer.data();
   rcs::store_le16(p, static_cast<std::uint16_t>(models.ground_count));
   rcs::store_le16(p + 2, 0);
-  put_f32(p + 4, models.background.weight);
+  rcs::store_le_f32(p + 4, models.background.weight);
   put_histogram(p + kSetHeaderBytes, models.background.histogram);
   p += kSetHeaderBytes + kHistogramBytes;
   for (int i = 0; i < models.ground_count; ++i, p += kModelBytes) {
-    put_f32(p, models.ground[i].weight);
+    rcs::store_le_f32(p, models.ground[i].weight);
     rcs::store_le32(p + 4, models.ground[i].uses);
     put_histogram(p + 8, models.ground[i].histogram);
   }
@@ -109,27 +95,27 @@ rcs::SavedResult load_model_set(std::string_view path, ModelSet& out) {
   if (!r.ok())
     return r;
   if (r.payload_length < kSetHeaderBytes + kHistogramBytes)
-    return bad_payload(path, "shorter than the background model");
+    return rcs::bad_payload(path, "shorter than the background model");
   const std::byte* p = buffer.data();
   const int count = rcs::load_le16(p);
   if (count > kMaxGroundModels)
-    return bad_payload(path, "more ground models than the pool holds");
+    return rcs::bad_payload(path, "more ground models than the pool holds");
   if (r.payload_length != kSetHeaderBytes + kHistogramBytes + count * kModelBytes)
-    return bad_payload(path, "length does not match the model count");
+    return rcs::bad_payload(path, "length does not match the model count");
   ModelSet loaded = out;
-  loaded.background.weight = get_f32(p + 4);
+  loaded.background.weight = rcs::load_le_f32(p + 4);
   loaded.background.uses = 0;
   if (!std::isfinite(loaded.background.weight) || loaded.background.weight < 0.0F ||
       !get_histogram(p + kSetHeaderBytes, true, loaded.background.histogram)) {
-    return bad_payload(path, "background histogram");
+    return rcs::bad_payload(path, "background histogram");
   }
   p += kSetHeaderBytes + kHistogramBytes;
   for (int i = 0; i < count; ++i, p += kModelBytes) {
     ColourModel& m = loaded.ground[i];
-    m.weight = get_f32(p);
+    m.weight = rcs::load_le_f32(p);
     m.uses = rcs::load_le32(p + 4);
     if (!std::isfinite(m.weight) || m.weight < 0.0F || !get_histogram(p + 8, false, m.histogram))
-      return bad_payload(path, "ground histogram");
+      return rcs::bad_payload(path, "ground histogram");
   }
   loaded.ground_count = count;
   out = loaded;
@@ -153,18 +139,18 @@ rcs::SavedResult load_prior_model(std::string_view path, PriorModel& out) {
   if (!r.ok())
     return r;
   if (r.payload_length != kPriorBytes)
-    return bad_payload(path, "wrong length for an a priori model");
+    return rcs::bad_payload(path, "wrong length for an a priori model");
   PriorModel loaded;
   std::memcpy(loaded.name.data(), buffer.data(), kModelNameLength);
   if (loaded.name[kModelNameLength - 1] != '\0' || loaded.name[0] == '\0')
-    return bad_payload(path, "name not terminated or empty");
+    return rcs::bad_payload(path, "name not terminated or empty");
   const auto cls = static_cast<std::uint8_t>(buffer[kModelNameLength]);
   if (cls > static_cast<std::uint8_t>(ModelClass::kObstacle))
-    return bad_payload(path, "unknown model class");
+    return rcs::bad_payload(path, "unknown model class");
   loaded.model_class = static_cast<ModelClass>(cls);
   loaded.samples = rcs::load_le32(&buffer[kModelNameLength + 4]);
   if (!get_histogram(&buffer[kModelNameLength + 8], false, loaded.histogram))
-    return bad_payload(path, "histogram");
+    return rcs::bad_payload(path, "histogram");
   out = loaded;
   return r;
 }

@@ -12,3 +12,6 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 # Header-only: the colour-model classifier behind ColourStage (colour_stage.hpp).
 traverse_add_library(traverse_sp1_colour LIBS traverse_sp1_node traverse_color_model)
+# SP2 terrain learning (paper section 3.2; docs/terrain-learning.md).
+traverse_add_library(traverse_sp2_node SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp2_node.cpp
+                     LIBS traverse_rcs_node traverse_msg traverse_terrain_learning traverse_contact)

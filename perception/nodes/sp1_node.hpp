@@ -156,7 +156,7 @@ class Sp1Node : public rcs::Node {
   std::unique_ptr<msg::CostCellBatch> stereo_batch_;
   std::unique_ptr<msg::CostCellBatch> negative_batch_;
   std::unique_ptr<msg::CostCellBatch> colour_batch_;
-  std::unique_ptr<msg::LabelledPoints> points_batch_;  // 320 KiB: taken at start-up
+  std::unique_ptr<msg::LabelledPoints> points_batch_;  // 384 KiB: taken at start-up
 
   rcs::ChannelReader<msg::LocalPose> pose_in_;
   rcs::ChannelWriter<msg::CostCellBatch> stereo_out_;

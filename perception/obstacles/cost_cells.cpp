@@ -33,7 +33,28 @@ void push_cell(msg::CostCellBatch& out, const msg::CostCell& cell) {
     ++out.dropped;
 }
 
+int intensity(const std::uint8_t* px) {
+  return (px[0] + px[1] + px[2]) / 3;
+}
+
 }  // namespace
+
+void texture_at(const std::uint8_t* centre, int stride_bytes, std::uint8_t& lbp,
+                std::uint8_t& contrast) {
+  // Clockwise from the top-left: bit 7 first.
+  const std::ptrdiff_t s = stride_bytes;
+  const std::ptrdiff_t offsets[8] = {-s - 3, -s, -s + 3, 3, s + 3, s, s - 3, -3};
+  const int c = intensity(centre);
+  int code = 0, lo = c, hi = c;
+  for (int k = 0; k < 8; ++k) {
+    const int n = intensity(centre + offsets[k]);
+    code = (code << 1) | (n >= c ? 1 : 0);
+    lo = n < lo ? n : lo;
+    hi = n > hi ? n : hi;
+  }
+  lbp = static_cast<std::uint8_t>(code);
+  contrast = static_cast<std::uint8_t>(hi - lo);
+}
 
 const char* check_cost_cell_params(const CostCellParams& p) {
   if (!(p.cell_size_m >= 0.05 && p.cell_size_m <= 2.0))
@@ -241,12 +262,15 @@ int fill_labelled_points(std::span<const VehiclePoint> points, std::span<const P
     q.v = p.v;
     q.label = labels[i];
     q.r = q.g = q.b = 0;
+    q.texture = q.contrast = 0;
     if (image.data != nullptr && p.u < image.width && p.v < image.height) {
       const std::uint8_t* px = image.data + static_cast<std::ptrdiff_t>(p.v) * image.stride_bytes +
                                static_cast<std::ptrdiff_t>(p.u) * 3;
       q.r = px[red];
       q.g = px[1];
       q.b = px[2 - red];
+      if (p.u > 0 && p.v > 0 && p.u + 1 < image.width && p.v + 1 < image.height)
+        texture_at(px, image.stride_bytes, q.texture, q.contrast);
     }
   }
   return static_cast<int>(out.count);

@@ -110,9 +110,16 @@ using LabelledPoint = msg::LabelledPoint;
 using LabelledPointBuffer = msg::LabelledPoints;
 using msg::kLabelledPointCapacity;
 
+// The texture measures of one pixel of a packed 3-byte image (either channel order: intensity is
+// the mean of the three) from its 3x3 neighbourhood, which must lie inside the image: the Local
+// Binary Pattern and the contrast, as msg::LabelledPoint documents them.
+void texture_at(const std::uint8_t* centre, int stride_bytes, std::uint8_t& lbp,
+                std::uint8_t& contrast);
+
 // Copies the labelled (not kInvalid) points into `out`, keeping every k-th one with the smallest k
 // that fits the capacity, and takes each point's colour from `image` at (u, v) (black when the
-// image is null or the pixel outside it; has_colour says whether an image was given). Leaves
+// image is null or the pixel outside it; has_colour says whether an image was given) and its
+// texture_at measures (0 on the image border). Leaves
 // out.sequence alone. Returns out.count. Allocation-free.
 int fill_labelled_points(std::span<const VehiclePoint> points, std::span<const PointLabel> labels,
                          const RgbView& image, const msg::LocalPose& pose, std::int64_t stamp_ns,

@@ -1,7 +1,7 @@
 # Whole-system tests (DESIGN.md section 10): the controller board against the simulator in
 # lockstep on a short course. Host only (the simulator).
 traverse_add_test(closed_loop_test SOURCES closed_loop_test.cpp LIBS traverse_closed_loop
-                  traverse_run_command
+                  traverse_run_command traverse_terrain_learning
                   LABELS integration TIMEOUT 1200)
 target_compile_definitions(closed_loop_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -14,6 +14,7 @@
 #include "firmware_like/boards/closed_loop.hpp"
 #include "firmware_like/boards/run_command.hpp"
 #include "firmware_like/boards/run_report.hpp"
+#include "perception/terrain_learning/terrain_learner.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace traverse::boards {
@@ -82,6 +83,35 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
   const std::string json = report_json(report);
   EXPECT_NE(json.find("\"success\": true"), std::string::npos) << json;
   EXPECT_NE(json.find("\"allocations_after_start\": 0"), std::string::npos) << json;
+}
+
+TEST(ClosedLoop, WithTerrainLearningOnTheSmokeCourseStillReachesTheGoalAndSavesTheModels) {
+  // SP2 is off as shipped (config/terrain_learning.toml): switch it on in a copy of config/.
+  traverse::test::TempDir dir;
+  const fs::path config = dir.path() / "config";
+  fs::copy(kConfig, config, fs::copy_options::recursive);
+  {
+    std::ifstream in(config / "terrain_learning.toml");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string toml = text.str();
+    const std::size_t at = toml.find("\nenabled = false");
+    ASSERT_NE(at, std::string::npos);
+    toml.replace(at, 16, "\nenabled = true");
+    std::ofstream(config / "terrain_learning.toml") << toml;
+  }
+  ClosedLoopOptions options = smoke_options(dir);
+  options.config_dir = config.string();
+  RunResult result;
+  std::string error;
+  ASSERT_TRUE(run_closed_loop(options, result, error)) << error;
+  EXPECT_TRUE(result.success) << result.end_reason;
+  EXPECT_EQ(result.allocations_after_start, 0u);
+  const std::string models = (dir.path() / "state" / "terrain_models.trvs").string();
+  perception::TerrainModelSet set;
+  const rcs::SavedResult loaded = perception::load_terrain_models(models, set);
+  ASSERT_TRUE(loaded.ok()) << loaded.what();
+  EXPECT_GE(set.count, 1) << "the smoke course's ground is a model at least";
 }
 
 TEST(ClosedLoop, TheSameSeedGivesTheSameRunAndAnotherSeedDoesNot) {

@@ -33,3 +33,5 @@ endif()
 
 traverse_add_test(sp1_colour_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp1_colour_test.cpp
                   LIBS traverse_sp1_colour LABELS perception TIMEOUT 300)
+traverse_add_test(sp2_node_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp2_node_test.cpp
+                  LIBS traverse_sp2_node LABELS perception TIMEOUT 120)

@@ -301,6 +301,41 @@ TEST(LabelledPoints, ColourPixelAndLabelGoWithEachPoint) {
   EXPECT_EQ(out->has_colour, 0);
 }
 
+TEST(LabelledPoints, TextureIsTheLocalBinaryPatternAndContrastOfThe3x3Intensity) {
+  // A 3 x 3 grey patch (R = G = B) with intensities, row by row:
+  //   10 50 90
+  //   20 40 60
+  //   30 40 70
+  // Clockwise from the top-left against the centre 40: 10 no, 50 yes, 90 yes, 60 yes, 70 yes,
+  // 40 yes (equal counts), 30 no, 20 no -> 0b01111100 = 124; contrast 90 - 10 = 80.
+  const int grey[3][3] = {{10, 50, 90}, {20, 40, 60}, {30, 40, 70}};
+  std::uint8_t image[3 * 12] = {};
+  for (int v = 0; v < 3; ++v)
+    for (int u = 0; u < 3; ++u)
+      for (int c = 0; c < 3; ++c)
+        image[v * 12 + u * 3 + c] = static_cast<std::uint8_t>(grey[v][u]);
+  std::uint8_t lbp = 0, contrast = 0;
+  texture_at(image + 12 + 3, 12, lbp, contrast);
+  EXPECT_EQ(lbp, 124);
+  EXPECT_EQ(contrast, 80);
+  // Intensity is the mean of the three channels: a centre of (30, 40, 50) is 40 too.
+  image[12 + 3] = 30;
+  image[12 + 5] = 50;
+  texture_at(image + 12 + 3, 12, lbp, contrast);
+  EXPECT_EQ(lbp, 124);
+
+  // fill_labelled_points measures it at the point's pixel, and gives 0 on the image border.
+  const VehiclePoint points[] = {{1.0f, 0.0f, 0.0f, 1, 1}, {1.0f, 0.0f, 0.0f, 0, 1}};
+  const PointLabel labels[] = {PointLabel::kGround, PointLabel::kGround};
+  auto out = std::make_unique<LabelledPointBuffer>();
+  ASSERT_EQ(
+      fill_labelled_points(points, labels, RgbView{image, 3, 3, 12}, msg::LocalPose{}, 0, *out), 2);
+  EXPECT_EQ(out->points[0].texture, 124);
+  EXPECT_EQ(out->points[0].contrast, 80);
+  EXPECT_EQ(out->points[1].texture, 0);
+  EXPECT_EQ(out->points[1].contrast, 0);
+}
+
 TEST(LabelledPoints, DecimatedToFitTheCapacity) {
   const std::size_t n = 40000;  // stride ceil(40000 / 16384) = 3
   std::vector<VehiclePoint> points(n);

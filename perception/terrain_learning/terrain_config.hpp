@@ -1,0 +1,24 @@
+// The SP2 terrain-learning config file, config/terrain_learning.toml (paper section 3.2;
+// docs/terrain-learning.md). Every key is optional. Start-up code only; mistakes come back as
+// file:line:column: key errors.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "firmware_like/rcs/channel_config.hpp"
+#include "perception/terrain_learning/terrain_learner.hpp"
+
+namespace traverse::perception {
+
+struct TerrainConfig {
+  bool enabled = true;  // false: the controller runs without SP2
+  TerrainLearnerParams params;
+};
+
+// Angles are in degrees in the file. On failure `out` is unchanged.
+bool load_terrain_config(const std::string& path, TerrainConfig& out, rcs::ConfigError& error);
+bool parse_terrain_config(std::string_view text, const std::string& source_name, TerrainConfig& out,
+                          rcs::ConfigError& error);
+
+}  // namespace traverse::perception
