@@ -179,8 +179,9 @@ bool ControllerBoard::build_nodes(std::string& error) {
       !mapping::cells::load_fusion_config(dir + "/mapping.toml", fusion, e))
     return fail(error, e);
   wm.memory.map_file = saved_path(options_, "wm2_memory.trvs");
-  wm1_ = std::make_unique<mapping::wm::Wm1Node>(wm.wm1, fusion);
-  wm2_ = std::make_unique<mapping::wm::Wm2Node>(wm.wm2, wm.memory, fusion);
+  wm1_ = std::make_unique<mapping::wm::Wm1Node>(wm.wm1, mapping::wm::fusion_for(wm.wm1, fusion));
+  wm2_ = std::make_unique<mapping::wm::Wm2Node>(wm.wm2, wm.memory,
+                                                mapping::wm::fusion_for(wm.wm2, fusion));
 
   planning::nodes::PlannerNodeConfig planner;
   if (!planning::cost_table::load_planner_config(dir + "/planner.toml", planner.cost_table, e))
@@ -266,7 +267,7 @@ bool ControllerBoard::bind_nodes(std::string& error) {
                                      !store_.writer(name + ".negative", negative, e)))
       return false;
     sp1_[eye]->bind(pose, stereo, negative);
-    // Labelled points for SP2 (no SP2 node reads them yet): bound when the placement has them.
+    // Labelled points for SP2 (read when SP2 runs): bound when the placement has them.
     if (store_.spec(name + ".points") != nullptr) {
       rcs::ChannelWriter<msg::LabelledPoints> points;
       if (!store_.writer(name + ".points", points, e))

@@ -6,7 +6,8 @@ namespace {
 
 constexpr std::string_view kTopKeys[] = {"footprint", "wm1", "wm2", "memory"};
 constexpr std::string_view kFootprintKeys[] = {"length_m", "width_m", "min_travel_m"};
-constexpr std::string_view kNodeKeys[] = {"max_batches_per_input", "height_obstacle_cost"};
+constexpr std::string_view kNodeKeys[] = {"max_batches_per_input", "height_obstacle_cost",
+                                          "stereo_obstacle_contrary"};
 constexpr std::string_view kMemoryKeys[] = {"map_file", "a_priori_map", "prior_confidence_scale"};
 
 bool read_node(const rcs::ConfigTable& root, std::string_view key, WmCommonConfig& c,
@@ -18,7 +19,9 @@ bool read_node(const rcs::ConfigTable& root, std::string_view key, WmCommonConfi
          t.optional_integer<int>("max_batches_per_input", 1, 1024, c.max_batches_per_input,
                                  error) &&
          t.optional_integer<Cost>("height_obstacle_cost", 0, kCostMaxTraversable,
-                                  c.height_obstacle_cost, error);
+                                  c.height_obstacle_cost, error) &&
+         t.optional_integer<std::uint8_t>("stereo_obstacle_contrary", 0, 255,
+                                          c.stereo_obstacle_contrary, error);
 }
 
 bool read_config(const rcs::ConfigTable& root, WorldModelConfig& out, rcs::ConfigError& error) {
@@ -66,6 +69,14 @@ bool read_config(const rcs::ConfigTable& root, WorldModelConfig& out, rcs::Confi
 }
 
 }  // namespace
+
+cells::FusionParams fusion_for(const WmCommonConfig& node, const cells::FusionParams& fusion) {
+  cells::FusionParams p = fusion;
+  if (node.stereo_obstacle_contrary > 0)
+    p.sources[cells::index_of(cells::Source::kStereo)].obstacle_contrary =
+        node.stereo_obstacle_contrary;
+  return p;
+}
 
 bool load_world_model_config(const std::string& path, WorldModelConfig& out,
                              rcs::ConfigError& error) {

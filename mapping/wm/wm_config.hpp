@@ -23,7 +23,14 @@ struct WmCommonConfig {
   // A measured height (height_m != 0, evidence > 0) of a cell whose cost is at least this is an
   // obstacle height; below it a ground height.
   Cost height_obstacle_cost = 128;
+  // Replaces config/mapping.toml's stereo obstacle_contrary for this node when above 0, so that
+  // WM2's coarse cells can keep an obstacle that edge-on views no longer show while WM1 follows
+  // stereo as it is (measured and off as shipped: docs/world-model.md).
+  std::uint8_t stereo_obstacle_contrary = 0;
 };
+
+// `fusion` with `node`'s override applied.
+cells::FusionParams fusion_for(const WmCommonConfig& node, const cells::FusionParams& fusion);
 
 struct Wm2Config {
   // Where the remembered map is loaded from at the first valid global pose and saved to on

@@ -39,8 +39,8 @@ struct Cell {
 
 class Harness {
  public:
-  explicit Harness(Wm2Config memory = {}) {
-    node_ = std::make_unique<Wm2Node>(WmCommonConfig{}, memory, cells::FusionParams{});
+  explicit Harness(Wm2Config memory = {}, const cells::FusionParams& fusion = {}) {
+    node_ = std::make_unique<Wm2Node>(WmCommonConfig{}, memory, fusion);
     node_->bind_command(commands_.reader());
     node_->bind(pose_.reader(), grid_.writer());
     EXPECT_TRUE(node_->add_batch_input(batches_.reader()));
@@ -158,6 +158,33 @@ TEST(Wm2Node, LocalBatchesLandAtRotatedUtmCells) {
   h.cycle();
   EXPECT_EQ(h.view().at_point(kEast + 3.0, kNorth - 3.0), 100);
   EXPECT_EQ(h.node().counters().batches, 2u);
+}
+
+TEST(Wm2Node, AWallSeenHeadOnOutlastsEdgeOnGroundViewsWithTheStereoOverride) {
+  // Five frames see a wall 6 m north (stereo 250, confidence 200), then frames that show only the
+  // ground in that cell. With mapping.toml's contrary 20 the ninth ground frame takes it
+  // (200 - 8 x 20 = 40 holds, 20 < 40 does not); with [wm2] stereo_obstacle_contrary = 10 the wall
+  // holds for sixteen and goes at the seventeenth.
+  WmCommonConfig override_config;
+  override_config.stereo_obstacle_contrary = 10;
+  for (const bool with_override : {false, true}) {
+    Harness h({}, with_override ? fusion_for(override_config, cells::FusionParams{})
+                                : cells::FusionParams{});
+    h.set_pose(kEast, kNorth);
+    for (int k = 0; k < 5; ++k) {
+      h.send({{6.0f, 0.0f, 250}});
+      h.cycle();
+    }
+    const int holds = with_override ? 16 : 8;
+    for (int k = 1; k <= holds; ++k) {
+      h.send({{6.0f, 0.0f, 0}});
+      h.cycle();
+      EXPECT_EQ(h.view().at(100, 110), 250) << with_override << " frame " << k;
+    }
+    h.send({{6.0f, 0.0f, 0}});
+    h.cycle();
+    EXPECT_EQ(h.view().at(100, 110), 0) << with_override;
+  }
 }
 
 TEST(Wm2Node, AThinObstacleIsNotAveragedAwayInACoarseCell) {

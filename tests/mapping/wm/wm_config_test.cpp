@@ -24,6 +24,21 @@ TEST(WmConfig, ShippedFileLoads) {
   EXPECT_EQ(c.memory.map_file, "maps/wm2_memory.trvs");
   EXPECT_TRUE(c.memory.a_priori_map.empty());
   EXPECT_DOUBLE_EQ(c.memory.prior_confidence_scale, 0.5);
+  EXPECT_EQ(c.wm1.stereo_obstacle_contrary, 0);  // WM1 follows stereo as it is
+  EXPECT_EQ(c.wm2.stereo_obstacle_contrary, 0);  // measured, off (docs/main-job.md, session 13)
+}
+
+TEST(WmConfig, TheStereoOverrideReplacesOnlyStereosObstacleContrary) {
+  cells::FusionParams fusion;
+  fusion.sources[cells::index_of(cells::Source::kColour)].obstacle_contrary = 3;
+  WmCommonConfig node;
+  const cells::FusionParams same = fusion_for(node, fusion);
+  EXPECT_EQ(same.of(cells::Source::kStereo).obstacle_contrary, 0);
+  node.stereo_obstacle_contrary = 10;
+  const cells::FusionParams p = fusion_for(node, fusion);
+  EXPECT_EQ(p.of(cells::Source::kStereo).obstacle_contrary, 10);
+  EXPECT_EQ(p.of(cells::Source::kStereo).contrary, fusion.of(cells::Source::kStereo).contrary);
+  EXPECT_EQ(p.of(cells::Source::kColour).obstacle_contrary, 3);
 }
 
 TEST(WmConfig, LeftOutKeysKeepDefaults) {
@@ -56,6 +71,7 @@ TEST(WmConfig, MistakesNameFileLineAndKey) {
       {"[footprint]\nwidth_m = \"wide\"\n", 2, "width_m", ""},
       {"[wm1]\nmax_batches_per_input = 0\n", 2, "max_batches_per_input", ""},
       {"[wm1]\nheight_obstacle_cost = 251\n", 2, "height_obstacle_cost", ""},
+      {"[wm2]\nstereo_obstacle_contrary = 256\n", 2, "stereo_obstacle_contrary", ""},
       {"[wm1]\n\nfootprint_m = 1\n", 3, "footprint_m", ""},
       {"[memory]\nprior_confidence_scale = 0.0\n", 2, "prior_confidence_scale", "above 0"},
       {"[memory]\nprior_confidence_scale = 1.5\n", 2, "prior_confidence_scale", ""},
