@@ -60,6 +60,7 @@ void Sp2Node::always(const rcs::CycleContext& context) {
   // Bumper hits: SPc's lethal cells. Every queued batch, so none is lost between cycles.
   while (contact_in_.valid()) {
     const rcs::ReadResult r = contact_in_.read(*contact_);
+    counters_.contact_missed += r.missed;
     if (!r.is_new())
       break;
     const std::size_t n = contact_->count < msg::kCostCellBatchCapacity

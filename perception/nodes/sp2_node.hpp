@@ -30,8 +30,9 @@ constexpr std::size_t kSp2Eyes = 2;
 struct Sp2Counters {
   std::uint64_t cycles = 0;  // cycles with a pose
   std::uint64_t frames = 0;  // labelled-point messages learned from (or skipped while turning)
-  std::uint64_t frames_missed = 0;  // overwritten before SP2 read them
-  std::uint64_t bumps = 0;          // lethal contact cells read
+  std::uint64_t frames_missed = 0;   // overwritten before SP2 read them
+  std::uint64_t bumps = 0;           // lethal contact cells read
+  std::uint64_t contact_missed = 0;  // contact batches overwritten before SP2 read them
   std::uint64_t batches = 0;
   std::uint64_t cells = 0;
 };

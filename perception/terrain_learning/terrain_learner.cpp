@@ -23,9 +23,12 @@ std::uint16_t saturating_increment(std::uint16_t v) {
   return v == 0xffff ? v : static_cast<std::uint16_t>(v + 1);
 }
 
-void add_label(float& counter, std::uint8_t example) {
-  if (example != 0)
-    counter += 1.0f;
+// Halves both counts together once they pass kModelLabelCap (the obstacle share stays).
+void cap_labels(TerrainModel& m) {
+  if (m.ground + m.obstacle > kModelLabelCap) {
+    m.ground *= 0.5f;
+    m.obstacle *= 0.5f;
+  }
 }
 
 }  // namespace
@@ -108,6 +111,7 @@ void TerrainLearner::consider_example(TerrainCell& cell, TerrainFrameReport& rep
   TerrainModel& m = models_.models[static_cast<std::size_t>(best)];
   m.ground += cell.ground;
   m.obstacle += cell.obstacle;
+  cap_labels(m);
   cell.model = static_cast<std::int8_t>(best);
   cell.example = 1;
   ++report.examples;
@@ -123,6 +127,10 @@ TerrainFrameReport TerrainLearner::learn(const msg::LabelledPoints& points, bool
   report.learned = true;
   const VehicleToLocal to_local(PlanarPose{points.pose_x_m, points.pose_y_m, points.pose_yaw_rad});
   const std::uint32_t n = std::min<std::uint32_t>(points.count, msg::kLabelledPointCapacity);
+  if (points.count > msg::kLabelledPointCapacity) {
+    report.truncated = true;
+    ++counters_.truncated;
+  }
   for (std::uint32_t i = 0; i < n; ++i) {
     const msg::LabelledPoint& p = points.points[i];
     const bool obstacle = p.label == msg::PointLabel::kObstacle;
@@ -140,9 +148,10 @@ TerrainFrameReport TerrainLearner::learn(const msg::LabelledPoints& points, bool
       cell->obstacle = saturating_increment(cell->obstacle);
     else
       cell->ground = saturating_increment(cell->ground);
-    if (cell->model >= 0) {
+    if (cell->model >= 0 && cell->example != 0) {
       TerrainModel& m = models_.models[static_cast<std::size_t>(cell->model)];
-      add_label(obstacle ? m.obstacle : m.ground, cell->example);
+      (obstacle ? m.obstacle : m.ground) += 1.0f;
+      cap_labels(m);
     }
     if (points.has_colour != 0)
       cell->samples.add(p.r, p.g, p.b, p.texture, p.contrast);
@@ -167,21 +176,18 @@ void TerrainLearner::drive(double x, double y, double yaw) {
   if (!gate_.should_vote(x, y, params_.footprint))
     return;
   std::array<int, kMaxTerrainModels> under{};
-  int modelled = 0;
-  mapping::for_each_cell_under(*map_, params_.footprint, x, y, yaw,
-                               [&](int, int, TerrainCell& cell) {
-                                 if (cell.model >= 0) {
-                                   ++under[static_cast<std::size_t>(cell.model)];
-                                   ++modelled;
-                                 }
-                               });
+  const int cells_under = mapping::for_each_cell_under(
+      *map_, params_.footprint, x, y, yaw, [&](int, int, TerrainCell& cell) {
+        if (cell.model >= 0)
+          ++under[static_cast<std::size_t>(cell.model)];
+      });
   // Each model under enough of the footprint gets its share of the pass: a vehicle in grass
   // teaches the grass models, one brushing past a bush does not teach the bush's.
   for (int m = 0; m < models_.count; ++m) {
     const int cells = under[static_cast<std::size_t>(m)];
-    if (cells > 0 && cells >= params_.min_footprint_share * modelled) {
+    if (cells > 0 && cells >= params_.min_footprint_share * cells_under) {
       models_.models[static_cast<std::size_t>(m)].driven +=
-          params_.drive_vote * static_cast<float>(cells) / static_cast<float>(modelled);
+          params_.drive_vote * static_cast<float>(cells) / static_cast<float>(cells_under);
       ++counters_.passes;
     }
   }
@@ -189,7 +195,7 @@ void TerrainLearner::drive(double x, double y, double yaw) {
 
 void TerrainLearner::bump(double x, double y) {
   const TerrainCell* cell = map_->cell_at(x, y);
-  if (cell == nullptr || cell->model < 0)
+  if (cell == nullptr || cell->model < 0 || !bump_gate_.should_vote(x, y, params_.footprint))
     return;
   models_.models[static_cast<std::size_t>(cell->model)].bumped += params_.bump_vote;
   ++counters_.bump_cells;
@@ -204,30 +210,29 @@ std::uint8_t TerrainLearner::cell_value(const TerrainCell& cell) const {
   return static_cast<std::uint8_t>((kMaxCost * cell.obstacle + labelled / 2) / labelled);
 }
 
-void TerrainLearner::publish_rect(mapping::CellRect rect, mapping::CellRect skip,
-                                  msg::CostCellBatch& out) {
-  map_->for_each_cell(rect, [&](int col, int row, TerrainCell& cell) {
-    if (col >= skip.col0 && col < skip.col1 && row >= skip.row0 && row < skip.row1)
-      return;
-    const std::uint8_t value = cell_value(cell);
-    if (value == TerrainCell::kNotSent)
-      return;
-    if (cell.sent != TerrainCell::kNotSent && std::abs(value - cell.sent) < params_.send_delta)
-      return;
-    if (out.count >= msg::kCostCellBatchCapacity) {
-      ++counters_.cells_deferred;
-      return;
-    }
-    msg::CostCell& c = out.cells[out.count++];
-    c = msg::CostCell{};
-    c.x_m = static_cast<float>(map_->cell_center_x(col));
-    c.y_m = static_cast<float>(map_->cell_center_y(row));
-    c.cost = value;
-    const int labelled = cell.ground + cell.obstacle;
-    c.evidence = static_cast<std::uint8_t>(std::min(labelled, 255));
-    cell.sent = value;
-    ++counters_.cells_sent;
-  });
+bool TerrainLearner::publish_cell(int col, int row, msg::CostCellBatch& out) {
+  TerrainCell* cell = map_->cell(col, row);
+  if (cell == nullptr)
+    return true;
+  const std::uint8_t value = cell_value(*cell);
+  if (value == TerrainCell::kNotSent)
+    return true;
+  if (cell->sent != TerrainCell::kNotSent && std::abs(value - cell->sent) < params_.send_delta)
+    return true;
+  if (out.count >= msg::kCostCellBatchCapacity) {
+    ++counters_.cells_deferred;
+    return false;
+  }
+  msg::CostCell& c = out.cells[out.count++];
+  c = msg::CostCell{};
+  c.x_m = static_cast<float>(map_->cell_center_x(col));
+  c.y_m = static_cast<float>(map_->cell_center_y(row));
+  c.cost = value;
+  const int labelled = cell->ground + cell->obstacle;
+  c.evidence = static_cast<std::uint8_t>(std::min(labelled, 255));
+  cell->sent = value;
+  ++counters_.cells_sent;
+  return true;
 }
 
 int TerrainLearner::publish(std::int64_t stamp_ns, msg::CostCellBatch& out) {
@@ -240,16 +245,22 @@ int TerrainLearner::publish(std::int64_t stamp_ns, msg::CostCellBatch& out) {
   for (int m = 0; m < models_.count; ++m)
     model_costs_[static_cast<std::size_t>(m)] =
         model_cost(models_.models[static_cast<std::size_t>(m)], params_);
-  // The 16 m round the vehicle first (what the follower drives on), then the rest of the map.
-  const mapping::CellRect whole = map_->window();
-  int col = 0, row = 0;
-  mapping::CellRect near{};
-  if (map_->world_cell_of(x_, y_, col, row)) {
-    constexpr int kNear = 40;
-    near = {col - kNear, row - kNear, col + kNear + 1, row + kNear + 1};
+  // Square rings outward from the vehicle's cell, so that what the follower drives on goes
+  // first; drive() keeps the vehicle in the map's centre cell, so half the side plus one ring
+  // reaches every cell. Once the batch is full the rest are only counted as deferred.
+  int vc = 0, vr = 0;
+  if (!map_->world_cell_of(x_, y_, vc, vr))
+    return 0;
+  bool room = publish_cell(vc, vr, out);
+  for (int r = 1; r <= kTerrainMapSide / 2 + 1; ++r) {
+    for (int i = -r; i < r; ++i) {  // four sides of 2r cells each, corners once
+      room = publish_cell(vc + i, vr - r, out) && room;
+      room = publish_cell(vc + r, vr + i, out) && room;
+      room = publish_cell(vc - i, vr + r, out) && room;
+      room = publish_cell(vc - r, vr - i, out) && room;
+    }
   }
-  publish_rect(near, mapping::CellRect{}, out);
-  publish_rect(whole, near, out);
+  (void)room;
   return out.count;
 }
 

@@ -35,21 +35,27 @@ namespace traverse::perception {
 inline constexpr int kTerrainMapSide = 200;
 inline constexpr double kTerrainCellM = 0.2;
 inline constexpr int kMaxTerrainModels = 32;
+static_assert(kMaxTerrainModels <= 127, "TerrainCell::model is an int8");
+// A model's label counts are halved together once their sum passes this: the share is kept and
+// a float still counts single points (it stops at 2^24).
+inline constexpr float kModelLabelCap = 1.0e6f;
 
 struct TerrainLearnerParams {
   int min_points = 32;              // labelled points (and colour samples) before a cell counts
   double purity = 0.95;             // share of one label for a cell to be an example
   float match_distance = 1.0f;      // an example nearer than this to a model joins it
-  float model_weight_max = 200.0f;  // a model follows its newest examples with at least 1/this
+  float model_weight_max = 200.0f;  // a model follows a new example with at least 1/(this + 1)
   FeatureWeights weights;
   // Learning by experience.
   mapping::Footprint footprint{0.9, 0.7, 0.3};  // passes counted every min_travel_m
   double min_footprint_share = 0.25;  // a model is driven over when it has this share of the
-                                      // footprint's modelled cells (not a corner clipped)
-  float drive_vote = 1.0f;            // per pass, shared out by the models' shares
-  float bump_vote = 10.0f;            // per bumper cell that lies on the model's terrain
-  float experience_scale = 20.0f;     // votes at which experience weighs as much as geometry
-  float max_trust = 0.8f;             // experience never outweighs geometry by more than this
+                                      // footprint's cells (not a corner clipped)
+  float drive_vote = 1.0f;            // per pass, times the model's share of the footprint
+  // Against the model of a bumper cell; one per footprint.min_travel_m of bumper cells, so a
+  // bumper held against one spot (SPc reports it every cycle) counts once.
+  float bump_vote = 10.0f;
+  float experience_scale = 20.0f;  // votes at which experience weighs as much as geometry
+  float max_trust = 0.8f;          // experience never outweighs geometry by more than this
   // Learning is off while turning faster than this or moving slower (paper, step 1).
   double max_turn_rate_rad_s = 0.1745;  // 10 degrees per second
   double min_speed_mps = 0.05;
@@ -97,7 +103,8 @@ struct TerrainFrameReport {
   int outside = 0;       // beyond the map or not finite
   int examples = 0;      // cells that became examples this frame
   int new_models = 0;
-  int pool_full = 0;  // examples that matched no model while the pool was full
+  int pool_full = 0;       // examples that matched no model while the pool was full (each attempt)
+  bool truncated = false;  // the message claimed more points than it holds
 };
 
 struct TerrainCounters {
@@ -105,6 +112,7 @@ struct TerrainCounters {
   std::uint64_t frames_not_learned = 0;
   std::uint64_t points = 0;
   std::uint64_t outside = 0;
+  std::uint64_t truncated = 0;  // messages claiming more points than they hold
   std::uint64_t examples = 0;
   std::uint64_t pool_full = 0;
   std::uint64_t passes = 0;      // footprint passes credited to a model
@@ -124,13 +132,15 @@ class TerrainLearner {
   // says whether the vehicle was moving straight enough for learning (speed and turn rate).
   TerrainFrameReport learn(const msg::LabelledPoints& points, bool moving);
   // The vehicle at (x, y, yaw) in the local frame: a footprint pass (when it has moved
-  // footprint.min_travel_m since the last) for the model under most of its footprint. Also keeps
-  // the map centred on it.
+  // footprint.min_travel_m since the last) for each model under at least min_footprint_share of
+  // its footprint. Also keeps the map centred on it.
   void drive(double x, double y, double yaw);
-  // A bumper hit reported at (x, y): counted against the model of that cell, if it has one.
+  // A bumper cell reported at (x, y): counted against the model of that cell, if it has one and
+  // the last counted bumper cell is footprint.min_travel_m away or more.
   void bump(double x, double y);
-  // The cells whose value moved by send_delta or more since they last went out, nearest the
-  // vehicle first, into `out` (source terrain learning, local frame); what does not fit waits.
+  // The cells whose value moved by send_delta or more since they last went out into `out`
+  // (source terrain learning, local frame), in square rings outward from the vehicle's cell; what
+  // does not fit waits for the next call.
   int publish(std::int64_t stamp_ns, msg::CostCellBatch& out);
   // Forgets the map (the models stay).
   void clear_map();
@@ -145,13 +155,15 @@ class TerrainLearner {
 
  private:
   void consider_example(TerrainCell& cell, TerrainFrameReport& report);
-  void publish_rect(mapping::CellRect rect, mapping::CellRect skip, msg::CostCellBatch& out);
+  // False once `out` is full.
+  bool publish_cell(int col, int row, msg::CostCellBatch& out);
 
   TerrainLearnerParams params_;
   std::unique_ptr<Map> map_;
   TerrainModelSet models_;
   std::array<std::uint8_t, kMaxTerrainModels> model_costs_{};  // this cycle's model_cost values
   mapping::FootprintGate gate_;
+  mapping::FootprintGate bump_gate_;
   double x_ = 0.0, y_ = 0.0;  // the vehicle, for publish's order
   TerrainCounters counters_;
 };

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -127,6 +128,36 @@ TEST(TerrainLearner, AMixedCellIsNoExampleAndSendsItsOwnShare) {
   EXPECT_EQ(learner.publish(1, *batch), 0);
 }
 
+TEST(TerrainLearner, AMixedCellIsLookedAtAgainAsItsPointsDouble) {
+  TerrainLearner learner{TerrainLearnerParams{}};
+  // At 32 points 24 / 32 are ground (75 %), at 64 56 / 64 (87.5 %), at 128 120 / 128 (93.8 %),
+  // at 256 248 / 256 (96.9 %): an example at last.
+  learner.learn(*frame({{5, 6, 0, 1, kGroundRgb, msg::PointLabel::kGround, 24},
+                        {5, 6, 0, 1, kGroundRgb, msg::PointLabel::kObstacle, 8}}),
+                true);
+  const int more[3] = {32, 64, 128};
+  const int want_model[3] = {-1, -1, 0};
+  for (int k = 0; k < 3; ++k) {
+    learner.learn(*frame({{5, 6, 0, 1, kGroundRgb, msg::PointLabel::kGround, more[k]}}), true);
+    EXPECT_EQ(cell_at(learner, 5, 0).model, want_model[k]) << k;
+  }
+  EXPECT_FLOAT_EQ(learner.models().models[0].ground, 248.0f);
+  EXPECT_FLOAT_EQ(learner.models().models[0].obstacle, 8.0f);
+}
+
+TEST(TerrainLearner, ModelCountsAreHalvedTogetherBeforeAFloatStopsCounting) {
+  TerrainLearner learner{TerrainLearnerParams{}};
+  learner.learn(*frame({{5, 6, 0, 1, kGroundRgb, msg::PointLabel::kGround}}), true);
+  TerrainModel& m = learner.models().models[0];
+  m.ground = kModelLabelCap - 31.0f;  // the 32 points below take it past the cap
+  m.obstacle = 20.0f;
+  const float share = m.obstacle / (m.ground + m.obstacle);
+  learner.learn(*frame({{5, 6, 0, 1, kGroundRgb, msg::PointLabel::kGround}}), true);
+  EXPECT_LT(m.ground + m.obstacle, kModelLabelCap);
+  EXPECT_FLOAT_EQ(m.obstacle, 10.0f);
+  EXPECT_NEAR(m.obstacle / (m.ground + m.obstacle), share, 1e-6);
+}
+
 TEST(TerrainLearner, AnObstacleThatLooksLikeTheGroundGetsAModelOfItsOwn) {
   TerrainLearner learner{TerrainLearnerParams{}};
   const auto points = frame({{5, 8, 0, 3, kGroundRgb, msg::PointLabel::kGround},
@@ -170,12 +201,19 @@ TEST(TerrainLearner, ABumpCountsAgainstTheModelOfItsCell) {
   for (int k = 0; k < 10; ++k)
     learner.drive(1.0 + 0.35 * k, 0.0, 0.0);
   learner.bump(4.1, 0.1);
-  learner.bump(4.1, 0.3);
+  learner.bump(4.1, 0.5);
   // driven 10, bumped 2 x 10 = 20: trust 30 / 50 = 0.6, found 20 / 30; geometry 0:
   // 250 * 0.6 * 2/3 = 100.
   EXPECT_FLOAT_EQ(learner.models().models[0].bumped, 20.0f);
   EXPECT_EQ(model_cost(learner.models().models[0], learner.params()), 100);
-  learner.bump(30.0, 0.0);  // no model there: nothing
+  // SPc repeats its bumper cells every cycle the bumper is pressed: within min_travel_m (0.3 m)
+  // of the last counted one they count once.
+  for (int k = 0; k < 20; ++k)
+    learner.bump(4.1, 0.6);
+  learner.bump(8.0, 0.0);   // in the map, no model there: nothing
+  learner.bump(30.0, 0.0);  // off the map: nothing
+  learner.bump(NAN, 0.0);   // not a position: nothing
+  EXPECT_FLOAT_EQ(learner.models().models[0].bumped, 20.0f);
   EXPECT_EQ(learner.counters().bump_cells, 2u);
 }
 
@@ -194,6 +232,13 @@ TEST(TerrainLearner, ACornerOfTheFootprintTeachesNothing) {
   learner.drive(1.0, 0.0, 0.0);
   EXPECT_FLOAT_EQ(learner.models().models[0].driven, 14.0f / 16.0f);
   EXPECT_FLOAT_EQ(learner.models().models[1].driven, 0.0f);
+  // The share is of all 16 cells under the footprint, modelled or not: the same two obstacle
+  // cells with nothing known round them still teach nothing.
+  TerrainLearner alone{TerrainLearnerParams{}};
+  alone.learn(*frame({{6, 7, 0, 2, kGrassRgb, msg::PointLabel::kObstacle}}), true);
+  ASSERT_EQ(alone.models().count, 1);
+  alone.drive(1.0, 0.0, 0.0);
+  EXPECT_FLOAT_EQ(alone.models().models[0].driven, 0.0f);
 }
 
 TEST(TerrainLearner, StandingStillOrTurningLearnsNothing) {
@@ -243,8 +288,14 @@ TEST(TerrainLearner, WhatDoesNotFitOneBatchFollowsNearestFirst) {
   EXPECT_EQ(learner.counters().cells_deferred, 2750u - msg::kCostCellBatchCapacity);
   for (int row = -25; row < 25; ++row)
     EXPECT_EQ(sent_value(*batch, 7, row), 0) << "every near cell in the first batch, row " << row;
+  // In square rings from the vehicle's cell (0, 0), ring r >= 50 holds the far cells of column r
+  // (50 of them): the 1798 places left take rings 50..85 but for two cells of column 85.
+  EXPECT_EQ(sent_value(*batch, 84, 24), 0);
+  EXPECT_EQ(sent_value(*batch, 86, 0), -1);
+  EXPECT_EQ(sent_value(*batch, 99, -25), -1);
   ASSERT_EQ(learner.publish(1, *batch), static_cast<int>(2750 - msg::kCostCellBatchCapacity));
   EXPECT_EQ(sent_value(*batch, 7, 0), -1);
+  EXPECT_EQ(sent_value(*batch, 99, -25), 0);
   EXPECT_EQ(learner.publish(2, *batch), 0);
 }
 
