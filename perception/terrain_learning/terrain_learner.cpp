@@ -194,8 +194,14 @@ void TerrainLearner::drive(double x, double y, double yaw) {
 }
 
 void TerrainLearner::bump(double x, double y) {
+  // Only against an obstacle-class model: the bumper cell lies just ahead of the bumper, most
+  // often on the ground at the obstacle's foot, and a bump there charged to the ground's model
+  // made every patch of that ground expensive (lime_path: 14 bumps took the grass between the
+  // bushes to cost 146). WM's contact source marks the cell itself.
   const TerrainCell* cell = map_->cell_at(x, y);
-  if (cell == nullptr || cell->model < 0 || !bump_gate_.should_vote(x, y, params_.footprint))
+  if (cell == nullptr || cell->model < 0 ||
+      !models_.models[static_cast<std::size_t>(cell->model)].obstacle_class ||
+      !bump_gate_.should_vote(x, y, params_.footprint))
     return;
   models_.models[static_cast<std::size_t>(cell->model)].bumped += params_.bump_vote;
   ++counters_.bump_cells;

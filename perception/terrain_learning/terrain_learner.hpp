@@ -51,8 +51,8 @@ struct TerrainLearnerParams {
   double min_footprint_share = 0.25;  // a model is driven over when it has this share of the
                                       // footprint's cells (not a corner clipped)
   float drive_vote = 1.0f;            // per pass, times the model's share of the footprint
-  // Against the model of a bumper cell; one per footprint.min_travel_m of bumper cells, so a
-  // bumper held against one spot (SPc reports it every cycle) counts once.
+  // Against the obstacle-class model of a bumper cell; one per footprint.min_travel_m of bumper
+  // cells, so a bumper held against one spot (SPc reports it every cycle) counts once.
   float bump_vote = 10.0f;
   float experience_scale = 20.0f;  // votes at which experience weighs as much as geometry
   float max_trust = 0.8f;          // experience never outweighs geometry by more than this
@@ -135,8 +135,8 @@ class TerrainLearner {
   // footprint.min_travel_m since the last) for each model under at least min_footprint_share of
   // its footprint. Also keeps the map centred on it.
   void drive(double x, double y, double yaw);
-  // A bumper cell reported at (x, y): counted against the model of that cell, if it has one and
-  // the last counted bumper cell is footprint.min_travel_m away or more.
+  // A bumper cell reported at (x, y): counted against the model of that cell when it is an
+  // obstacle-class model and the last counted bumper cell is footprint.min_travel_m away or more.
   void bump(double x, double y);
   // The cells whose value moved by send_delta or more since they last went out into `out`
   // (source terrain learning, local frame), in square rings outward from the vehicle's cell; what

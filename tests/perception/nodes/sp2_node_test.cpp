@@ -1,7 +1,8 @@
 // Sp2Node in lockstep (paper section 3.2; DESIGN.md section 1): labelled points from an eye and a
 // pose become one terrain-learning batch of the cells that changed; a bumper cell from SPc counts
-// against the model under it; nothing is learned while the vehicle stands still; "clear maps"
-// forgets the map and keeps the models; the status carries the counts; a cycle allocates nothing.
+// against the obstacle-class model under it (not the ground's); nothing is learned while the
+// vehicle stands still; "clear maps" forgets the map and keeps the models; the status carries the
+// counts; a cycle allocates nothing.
 #include "perception/nodes/sp2_node.hpp"
 
 #include <gtest/gtest.h>
@@ -98,19 +99,37 @@ TEST_F(Sp2Lockstep, PointsBecomeOneBatchOfTheCellsThatChanged) {
   EXPECT_EQ(words[5], 100u);  // cells sent
 }
 
-TEST_F(Sp2Lockstep, ABumperCellCountsAgainstTheModelUnderIt) {
+TEST_F(Sp2Lockstep, ABumperCellCountsAgainstTheObstacleModelUnderIt) {
+  // The cell at x 1.4..1.6 m, y 0..0.2 m is tall grass labelled obstacle: a model of its own.
+  for (std::uint32_t i = 0; i < points_->count; ++i) {
+    msg::LabelledPoint& p = points_->points[i];
+    if (p.x_m > 1.4f && p.x_m < 1.6f && p.y_m > 0.0f && p.y_m < 0.2f) {
+      p.label = msg::PointLabel::kObstacle;
+      p.r = 120;
+      p.g = 140;
+      p.b = 60;
+    }
+  }
   cycle(true);
+  ASSERT_EQ(node_.learner().models().count, 2);
   auto bump = std::make_unique<msg::CostCellBatch>();
   bump->source = msg::CostSource::kContact;
-  bump->count = 2;
-  bump->cells[0].x_m = 1.5f;  // on the ground model
+  bump->count = 3;
+  bump->cells[0].x_m = 1.5f;  // on the grass model
+  bump->cells[0].y_m = 0.1f;
   bump->cells[0].cost = kContactLethalCost;
   bump->cells[1].x_m = 1.7f;
   bump->cells[1].cost = 120;  // a slip cell, not a bump
+  bump->cells[2].x_m = 2.5f;  // on the ground model: not charged to it
+  bump->cells[2].cost = kContactLethalCost;
   contact_.writer().write(*bump);
   cycle(false);
-  EXPECT_EQ(node_.counters().bumps, 1u);
-  EXPECT_FLOAT_EQ(node_.learner().models().models[0].bumped, TerrainLearnerParams{}.bump_vote);
+  EXPECT_EQ(node_.counters().bumps, 2u);
+  const TerrainModelSet& set = node_.learner().models();
+  const int grass = set.models[0].obstacle_class ? 0 : 1;
+  EXPECT_FLOAT_EQ(set.models[static_cast<std::size_t>(grass)].bumped,
+                  TerrainLearnerParams{}.bump_vote);
+  EXPECT_FLOAT_EQ(set.models[static_cast<std::size_t>(1 - grass)].bumped, 0.0f);
 }
 
 TEST_F(Sp2Lockstep, StandingStillLearnsNothing) {

@@ -194,26 +194,33 @@ TEST(TerrainLearner, WhatTheVehicleLearnsInOnePlaceReachesEveryCellThatLooksAlik
   EXPECT_EQ(model_cost(learner.models().models[0], learner.params()), 50);
 }
 
-TEST(TerrainLearner, ABumpCountsAgainstTheModelOfItsCell) {
+TEST(TerrainLearner, ABumpCountsAgainstTheObstacleModelOfItsCell) {
   TerrainLearner learner{TerrainLearnerParams{}};
-  const auto points = frame({{0, 30, -6, 6, kGroundRgb, msg::PointLabel::kGround}});
+  // Grass the vehicle drives into (obstacle class), ground beyond it (x 6..8 m).
+  const auto points = frame({{0, 30, -6, 6, kGrassRgb, msg::PointLabel::kObstacle},
+                             {30, 40, -6, 6, kGroundRgb, msg::PointLabel::kGround}});
   learner.learn(*points, true);
+  ASSERT_EQ(learner.models().count, 2);
   for (int k = 0; k < 10; ++k)
     learner.drive(1.0 + 0.35 * k, 0.0, 0.0);
   learner.bump(4.1, 0.1);
   learner.bump(4.1, 0.5);
-  // driven 10, bumped 2 x 10 = 20: trust 30 / 50 = 0.6, found 20 / 30; geometry 0:
-  // 250 * 0.6 * 2/3 = 100.
+  // driven 10, bumped 2 x 10 = 20: trust 30 / 50 = 0.6, found 20 / 30; geometry 1:
+  // 250 * (0.4 * 1 + 0.6 * 2/3) = 200.
   EXPECT_FLOAT_EQ(learner.models().models[0].bumped, 20.0f);
-  EXPECT_EQ(model_cost(learner.models().models[0], learner.params()), 100);
+  EXPECT_EQ(model_cost(learner.models().models[0], learner.params()), 200);
   // SPc repeats its bumper cells every cycle the bumper is pressed: within min_travel_m (0.3 m)
   // of the last counted one they count once.
   for (int k = 0; k < 20; ++k)
     learner.bump(4.1, 0.6);
-  learner.bump(8.0, 0.0);   // in the map, no model there: nothing
+  EXPECT_FLOAT_EQ(learner.models().models[0].bumped, 20.0f);
+  // A bumper cell on the ground (the foot of what was hit) does not make all that ground
+  // expensive; WM's contact source marks the cell.
+  learner.bump(7.1, 0.1);
+  EXPECT_FLOAT_EQ(learner.models().models[1].bumped, 0.0f);
+  learner.bump(9.0, 0.0);   // in the map, no model there: nothing
   learner.bump(30.0, 0.0);  // off the map: nothing
   learner.bump(NAN, 0.0);   // not a position: nothing
-  EXPECT_FLOAT_EQ(learner.models().models[0].bumped, 20.0f);
   EXPECT_EQ(learner.counters().bump_cells, 2u);
 }
 
