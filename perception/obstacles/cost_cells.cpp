@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace traverse::perception {
 
@@ -10,10 +9,6 @@ namespace {
 
 int cells_in(double length_m, double cell_m) {
   return static_cast<int>(std::floor(length_m / cell_m + 1e-9));
-}
-
-std::uint16_t saturating_increment(std::uint16_t v) {
-  return v == std::numeric_limits<std::uint16_t>::max() ? v : static_cast<std::uint16_t>(v + 1);
 }
 
 void start_batch(msg::CostCellBatch& out, msg::CostSource source, std::int64_t stamp_ns,

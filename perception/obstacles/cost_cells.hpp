@@ -47,6 +47,11 @@ const char* check_cost_cell_params(const CostCellParams& params);
 // integers so every board computes the same value. 0 when there are no points.
 std::uint8_t obstacle_fraction_cost(int obstacle, int ground);
 
+// A point counter that stops at its largest value instead of wrapping (SP1's and SP2's cells).
+inline std::uint16_t saturating_increment(std::uint16_t v) {
+  return v == 0xffff ? v : static_cast<std::uint16_t>(v + 1);
+}
+
 class ObstacleCostMapper {
  public:
   // `params` must pass check_cost_cell_params.

@@ -7,5 +7,5 @@ traverse_add_library(
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/terrain_features.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/terrain_learner.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/terrain_config.cpp
-  LIBS traverse_scrolling_grid traverse_vehicle_frame traverse_msg traverse_rcs_saved_file
+  LIBS traverse_scrolling_grid traverse_vehicle_frame traverse_obstacles traverse_msg traverse_rcs_saved_file
        traverse_rcs_config traverse_rcs_wire)

@@ -1,12 +1,11 @@
 #include "perception/terrain_learning/terrain_learner.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
-#include <cstring>
 #include <vector>
 
 #include "firmware_like/rcs/wire.hpp"
+#include "perception/obstacles/cost_cells.hpp"
 #include "perception/obstacles/vehicle_frame.hpp"
 
 namespace traverse::perception {
@@ -17,10 +16,6 @@ constexpr std::uint8_t kMaxCost = 250;
 
 bool is_power_of_two(int v) {
   return v > 0 && (v & (v - 1)) == 0;
-}
-
-std::uint16_t saturating_increment(std::uint16_t v) {
-  return v == 0xffff ? v : static_cast<std::uint16_t>(v + 1);
 }
 
 // Halves both counts together once they pass kModelLabelCap (the obstacle share stays).
@@ -213,21 +208,21 @@ std::uint8_t TerrainLearner::cell_value(const TerrainCell& cell) const {
     return TerrainCell::kNotSent;
   if (cell.model >= 0)
     return model_costs_[static_cast<std::size_t>(cell.model)];
-  return static_cast<std::uint8_t>((kMaxCost * cell.obstacle + labelled / 2) / labelled);
+  return obstacle_fraction_cost(cell.obstacle, cell.ground);  // SP1's share, over every view
 }
 
-bool TerrainLearner::publish_cell(int col, int row, msg::CostCellBatch& out) {
+void TerrainLearner::publish_cell(int col, int row, msg::CostCellBatch& out) {
   TerrainCell* cell = map_->cell(col, row);
   if (cell == nullptr)
-    return true;
+    return;
   const std::uint8_t value = cell_value(*cell);
   if (value == TerrainCell::kNotSent)
-    return true;
+    return;
   if (cell->sent != TerrainCell::kNotSent && std::abs(value - cell->sent) < params_.send_delta)
-    return true;
+    return;
   if (out.count >= msg::kCostCellBatchCapacity) {
     ++counters_.cells_deferred;
-    return false;
+    return;
   }
   msg::CostCell& c = out.cells[out.count++];
   c = msg::CostCell{};
@@ -238,7 +233,6 @@ bool TerrainLearner::publish_cell(int col, int row, msg::CostCellBatch& out) {
   c.evidence = static_cast<std::uint8_t>(std::min(labelled, 255));
   cell->sent = value;
   ++counters_.cells_sent;
-  return true;
 }
 
 int TerrainLearner::publish(std::int64_t stamp_ns, msg::CostCellBatch& out) {
@@ -257,16 +251,15 @@ int TerrainLearner::publish(std::int64_t stamp_ns, msg::CostCellBatch& out) {
   int vc = 0, vr = 0;
   if (!map_->world_cell_of(x_, y_, vc, vr))
     return 0;
-  bool room = publish_cell(vc, vr, out);
+  publish_cell(vc, vr, out);
   for (int r = 1; r <= kTerrainMapSide / 2 + 1; ++r) {
     for (int i = -r; i < r; ++i) {  // four sides of 2r cells each, corners once
-      room = publish_cell(vc + i, vr - r, out) && room;
-      room = publish_cell(vc + r, vr + i, out) && room;
-      room = publish_cell(vc - i, vr + r, out) && room;
-      room = publish_cell(vc - r, vr - i, out) && room;
+      publish_cell(vc + i, vr - r, out);
+      publish_cell(vc + r, vr + i, out);
+      publish_cell(vc - i, vr + r, out);
+      publish_cell(vc - r, vr - i, out);
     }
   }
-  (void)room;
   return out.count;
 }
 

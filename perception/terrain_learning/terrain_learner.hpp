@@ -155,8 +155,8 @@ class TerrainLearner {
 
  private:
   void consider_example(TerrainCell& cell, TerrainFrameReport& report);
-  // False once `out` is full.
-  bool publish_cell(int col, int row, msg::CostCellBatch& out);
+  // Sends the cell when its value moved by send_delta (counted as deferred when `out` is full).
+  void publish_cell(int col, int row, msg::CostCellBatch& out);
 
   TerrainLearnerParams params_;
   std::unique_ptr<Map> map_;
