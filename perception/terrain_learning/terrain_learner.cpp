@@ -52,15 +52,30 @@ const char* check_terrain_params(const TerrainLearnerParams& p) {
   return nullptr;
 }
 
-std::uint8_t model_cost(const TerrainModel& m, const TerrainLearnerParams& p) {
+namespace {
+
+float geometry_share(const TerrainModel& m) {
   const float labelled = m.ground + m.obstacle;
-  const float geometry = labelled > 0.0f ? m.obstacle / labelled : 0.0f;
+  return labelled > 0.0f ? m.obstacle / labelled : 0.0f;
+}
+
+std::uint8_t share_cost(float share) {
+  return static_cast<std::uint8_t>(std::lround(kMaxCost * std::clamp(share, 0.0f, 1.0f)));
+}
+
+}  // namespace
+
+std::uint8_t geometry_cost(const TerrainModel& m) {
+  return share_cost(geometry_share(m));
+}
+
+std::uint8_t model_cost(const TerrainModel& m, const TerrainLearnerParams& p) {
+  const float geometry = geometry_share(m);
   const float experience = m.driven + m.bumped;
   float trust = experience / (experience + p.experience_scale);
   trust = trust < p.max_trust ? trust : p.max_trust;
   const float found = experience > 0.0f ? m.bumped / experience : 0.0f;
-  const float share = (1.0f - trust) * geometry + trust * found;
-  return static_cast<std::uint8_t>(std::lround(kMaxCost * std::clamp(share, 0.0f, 1.0f)));
+  return share_cost((1.0f - trust) * geometry + trust * found);
 }
 
 TerrainLearner::TerrainLearner(const TerrainLearnerParams& params)
@@ -204,11 +219,13 @@ void TerrainLearner::bump(double x, double y) {
 
 std::uint8_t TerrainLearner::cell_value(const TerrainCell& cell) const {
   const int labelled = cell.ground + cell.obstacle;
-  if (labelled < params_.min_points)
+  if (labelled < params_.min_points || cell.model < 0)
     return TerrainCell::kNotSent;
-  if (cell.model >= 0)
-    return model_costs_[static_cast<std::size_t>(cell.model)];
-  return obstacle_fraction_cost(cell.obstacle, cell.ground);  // SP1's share, over every view
+  const auto m = static_cast<std::size_t>(cell.model);
+  // What the points alone say, stereo has sent already; SP2 speaks where experience moved it.
+  if (cell.sent == TerrainCell::kNotSent && !experience_moved_[m])
+    return TerrainCell::kNotSent;
+  return model_costs_[m];
 }
 
 void TerrainLearner::publish_cell(int col, int row, msg::CostCellBatch& out) {
@@ -242,9 +259,13 @@ int TerrainLearner::publish(std::int64_t stamp_ns, msg::CostCellBatch& out) {
   out.frame = msg::MapFrame::kLocal;
   out.count = 0;
   out.dropped = 0;
-  for (int m = 0; m < models_.count; ++m)
-    model_costs_[static_cast<std::size_t>(m)] =
-        model_cost(models_.models[static_cast<std::size_t>(m)], params_);
+  for (int m = 0; m < models_.count; ++m) {
+    const TerrainModel& model = models_.models[static_cast<std::size_t>(m)];
+    const std::uint8_t cost = model_cost(model, params_);
+    model_costs_[static_cast<std::size_t>(m)] = cost;
+    experience_moved_[static_cast<std::size_t>(m)] =
+        std::abs(cost - geometry_cost(model)) >= params_.send_delta;
+  }
   // Square rings outward from the vehicle's cell, so that what the follower drives on goes
   // first; drive() keeps the vehicle in the map's centre cell, so half the side plus one ring
   // reaches every cell. Once the batch is full the rest are only counted as deferred.

@@ -10,8 +10,11 @@
 // traversability is its points' obstacle share, N_OBSTACLE / (N_GROUND + N_OBSTACLE), moved
 // towards what the vehicle itself found (learning by experience): passes of the footprint over
 // the model's terrain count for it, bumper hits against it count against it. Each cycle the cells
-// whose value changed go out: a cell with a model carries the model's traversability (so what was
-// learnt in one place reaches every region that looks alike), a cell without one its own share.
+// whose value changed go out, each carrying its model's traversability (so what was learnt in one
+// place reaches every region that looks alike), but only once experience has moved that model's
+// cost by send_delta from its points' share: what the points alone say, stereo reports already
+// (SP2 at a weight above stereo's, sending that too, made thin obstacles seen edge-on passable:
+// docs/terrain-learning.md). A cell without a model sends nothing.
 //
 // Models are kept between runs (save_terrain_models / load_terrain_models). The constructor
 // allocates the map; nothing after it allocates or throws.
@@ -77,8 +80,9 @@ struct TerrainModel {
   float bumped = 0.0f;    // and against (bumper hits)
 };
 
-// Traversability cost 0..250 of a model (see the header comment).
+// Traversability cost 0..250 of a model (see the header comment), and what its points alone say.
 std::uint8_t model_cost(const TerrainModel& m, const TerrainLearnerParams& p);
+std::uint8_t geometry_cost(const TerrainModel& m);
 
 struct TerrainModelSet {
   std::array<TerrainModel, kMaxTerrainModels> models{};
@@ -150,7 +154,9 @@ class TerrainLearner {
   const TerrainCounters& counters() const { return counters_; }
   const Map& map() const { return *map_; }
   const TerrainLearnerParams& params() const { return params_; }
-  // The value a cell sends (cost 0..250), or TerrainCell::kNotSent when it has too few points.
+  // The value a cell sends (cost 0..250, its model's), or TerrainCell::kNotSent: too few points,
+  // no model, or (never sent yet) a model whose cost experience had not moved by send_delta at
+  // the last publish().
   std::uint8_t cell_value(const TerrainCell& cell) const;
 
  private:
@@ -162,6 +168,8 @@ class TerrainLearner {
   std::unique_ptr<Map> map_;
   TerrainModelSet models_;
   std::array<std::uint8_t, kMaxTerrainModels> model_costs_{};  // this cycle's model_cost values
+  // This cycle: model_cost is send_delta or more from geometry_cost.
+  std::array<bool, kMaxTerrainModels> experience_moved_{};
   mapping::FootprintGate gate_;
   mapping::FootprintGate bump_gate_;
   double x_ = 0.0, y_ = 0.0;  // the vehicle, for publish's order

@@ -1,5 +1,6 @@
 // Sp2Node in lockstep (paper section 3.2; DESIGN.md section 1): labelled points from an eye and a
-// pose become one terrain-learning batch of the cells that changed; a bumper cell from SPc counts
+// pose become models, and once the vehicle drives through grass stereo calls an obstacle, one
+// terrain-learning batch of the cells that changed; a bumper cell from SPc counts
 // against the obstacle-class model under it (not the ground's); nothing is learned while the
 // vehicle stands still; "clear maps" forgets the map and keeps the models; the status carries the
 // counts; a cycle allocates nothing.
@@ -49,6 +50,17 @@ class Sp2Lockstep : public ::testing::Test {
     }
   }
 
+  // Every point tall grass, labelled an obstacle by stereo.
+  void make_grass() {
+    for (std::uint32_t i = 0; i < points_->count; ++i) {
+      msg::LabelledPoint& p = points_->points[i];
+      p.label = msg::PointLabel::kObstacle;
+      p.r = 120;
+      p.g = 140;
+      p.b = 60;
+    }
+  }
+
   void cycle(bool with_points) {
     pose_msg_.stamp_ns = now_;
     pose_.writer().write(pose_msg_);
@@ -76,25 +88,30 @@ class Sp2Lockstep : public ::testing::Test {
   std::uint64_t cycle_ = 0;
 };
 
-TEST_F(Sp2Lockstep, PointsBecomeOneBatchOfTheCellsThatChanged) {
+TEST_F(Sp2Lockstep, DrivingIntoTheGrassSendsItsCellsOnce) {
+  make_grass();
   cycle(true);
+  EXPECT_EQ(node_.learner().models().count, 1);
   auto batch = std::make_unique<msg::CostCellBatch>();
+  EXPECT_FALSE(terrain_reader_.read(*batch).is_new()) << "what stereo says, stereo has sent";
+  // The vehicle 1.5 m ahead: its whole footprint on the grass, one pass: 250 * 20 / 21 = 238.
+  pose_msg_.x_m = 1.5;
+  cycle(true);
   ASSERT_TRUE(terrain_reader_.read(*batch).is_new());
   EXPECT_EQ(batch->source, msg::CostSource::kTerrainLearning);
   EXPECT_EQ(batch->count, 100);
-  EXPECT_EQ(batch->cells[0].cost, 0);
-  EXPECT_EQ(node_.learner().models().count, 1);
-  // The same frame again changes nothing: no batch.
+  EXPECT_EQ(batch->cells[0].cost, 238);
+  // Standing there with the same frame changes nothing: no batch.
   cycle(true);
   EXPECT_FALSE(terrain_reader_.read(*batch).is_new());
-  EXPECT_EQ(node_.counters().frames, 2u);
+  EXPECT_EQ(node_.counters().frames, 3u);
 
   rcs::NodeStatus status;
   ASSERT_TRUE(status_reader_.read(status).is_new());
   std::uint32_t words[7];
   std::memcpy(words, status.module, sizeof words);
   EXPECT_EQ(words[0], 1u);    // models
-  EXPECT_EQ(words[1], 2u);    // frames
+  EXPECT_EQ(words[1], 3u);    // frames
   EXPECT_EQ(words[2], 100u);  // examples
   EXPECT_EQ(words[5], 100u);  // cells sent
 }
@@ -140,14 +157,18 @@ TEST_F(Sp2Lockstep, StandingStillLearnsNothing) {
 }
 
 TEST_F(Sp2Lockstep, ClearMapsForgetsTheMapAndKeepsTheModels) {
+  make_grass();
+  cycle(true);
+  pose_msg_.x_m = 1.5;  // one pass: the grass model's cells go out at 238
   cycle(true);
   ASSERT_EQ(node_.learner().models().count, 1);
   commands_.writer().write(rcs::NodeCommand{2, kClearTerrainMap, 0, {}});
   cycle(false);
   EXPECT_EQ(node_.state(), rcs::NodeState::kDone);
   EXPECT_EQ(node_.learner().models().count, 1);
-  EXPECT_EQ(node_.learner().map().cell(7, 0)->ground, 0);
-  // Still learning after the verb: the same frame fills the map again (and is sent again).
+  EXPECT_EQ(node_.learner().map().cell(7, 0)->obstacle, 0);
+  // Still learning after the verb: the same frame fills the map again, and the model it joins has
+  // its experience, so its cells are sent again.
   auto batch = std::make_unique<msg::CostCellBatch>();
   while (terrain_reader_.read(*batch).is_new()) {
   }

@@ -1,9 +1,10 @@
 // SP2's TerrainLearner (paper section 3.2) on synthetic labelled points: pure cells become
-// examples of models of their own label, mixed cells send their own share, learning by
-// experience moves a model's traversability (and with it every cell of that model, driven over
-// or not) by the documented formula, the output is sent once per change, nearest first and in
-// batches, the map scrolls and forgets, the pool is bounded, a cycle allocates nothing, and the
-// saved models file round-trips and refuses damage. Known answers are worked out in the comments.
+// examples of models of their own label, learning by experience moves a model's traversability
+// (and with it every cell of that model, driven over or not) by the documented formula, nothing
+// goes out until experience has moved a model (what the points alone say, stereo sends), the
+// output is sent once per change, nearest first and in batches, the map scrolls and forgets, the
+// pool is bounded, a cycle allocates nothing, and the saved models file round-trips and refuses
+// damage. Known answers are worked out in the comments.
 #include "perception/terrain_learning/terrain_learner.hpp"
 
 #include <gtest/gtest.h>
@@ -98,19 +99,13 @@ TEST(TerrainLearner, PureCellsFoundOneModelPerLabelAndAppearance) {
   EXPECT_EQ(cell_at(learner, 7, 0).model, 0);
   EXPECT_EQ(cell_at(learner, 22, 0).model, 1);
 
+  // No experience yet: the models say what the points say, and stereo has sent that.
   auto batch = std::make_unique<msg::CostCellBatch>();
-  ASSERT_EQ(learner.publish(42, *batch), 50);
-  EXPECT_EQ(batch->source, msg::CostSource::kTerrainLearning);
-  EXPECT_EQ(batch->frame, msg::MapFrame::kLocal);
+  EXPECT_EQ(learner.publish(42, *batch), 0);
   EXPECT_EQ(batch->stamp_ns, 42);
-  EXPECT_EQ(sent_value(*batch, 7, 0), 0);
-  EXPECT_EQ(sent_value(*batch, 22, 0), 250);
-  EXPECT_EQ(batch->cells[0].evidence, 32);
-  // Nothing changed: nothing goes out again.
-  EXPECT_EQ(learner.publish(43, *batch), 0);
 }
 
-TEST(TerrainLearner, AMixedCellIsNoExampleAndSendsItsOwnShare) {
+TEST(TerrainLearner, AMixedCellIsNoExampleAndSendsNothing) {
   TerrainLearner learner{TerrainLearnerParams{}};
   // 24 GROUND + 8 OBSTACLE points: 75 % < 95 %. Its value is round(250 * 8 / 32) = 63.
   const auto points = frame({{5, 6, 0, 1, kGroundRgb, msg::PointLabel::kGround, 24},
@@ -119,13 +114,9 @@ TEST(TerrainLearner, AMixedCellIsNoExampleAndSendsItsOwnShare) {
   EXPECT_EQ(r.examples, 0);
   EXPECT_EQ(learner.models().count, 0);
   EXPECT_EQ(cell_at(learner, 5, 0).model, -1);
+  EXPECT_EQ(learner.cell_value(cell_at(learner, 5, 0)), TerrainCell::kNotSent);
   auto batch = std::make_unique<msg::CostCellBatch>();
-  ASSERT_EQ(learner.publish(0, *batch), 1);
-  EXPECT_EQ(sent_value(*batch, 5, 0), 63);
-  // A cell with fewer than min_points (32) labelled points says nothing.
-  const auto few = frame({{8, 9, 0, 1, kGroundRgb, msg::PointLabel::kGround, 31}});
-  learner.learn(*few, true);
-  EXPECT_EQ(learner.publish(1, *batch), 0);
+  EXPECT_EQ(learner.publish(0, *batch), 0);
 }
 
 TEST(TerrainLearner, AMixedCellIsLookedAtAgainAsItsPointsDouble) {
@@ -178,8 +169,7 @@ TEST(TerrainLearner, WhatTheVehicleLearnsInOnePlaceReachesEveryCellThatLooksAlik
   learner.learn(*points, true);
   ASSERT_EQ(learner.models().count, 1);
   auto batch = std::make_unique<msg::CostCellBatch>();
-  learner.publish(0, *batch);
-  EXPECT_EQ(sent_value(*batch, 62, 2), 250);
+  EXPECT_EQ(learner.publish(0, *batch), 0);
   // Ten passes (0.35 m apart, past min_travel_m) with the whole footprint on it: driven = 10. Cost
   // = 250 * ((1 - t) * 1 + t * 0) with trust t = 10 / (10 + 20) = 1/3: 166.7 -> 167.
   for (int k = 0; k < 10; ++k)
@@ -187,8 +177,14 @@ TEST(TerrainLearner, WhatTheVehicleLearnsInOnePlaceReachesEveryCellThatLooksAlik
   EXPECT_FLOAT_EQ(learner.models().models[0].driven, 10.0f);
   EXPECT_EQ(learner.counters().passes, 10u);
   EXPECT_EQ(model_cost(learner.models().models[0], learner.params()), 167);
-  ASSERT_GT(learner.publish(1, *batch), 0);
+  // 167 is 83 below the points' 250: all 360 + 25 cells of the model go out.
+  ASSERT_EQ(learner.publish(1, *batch), 385);
+  EXPECT_EQ(batch->source, msg::CostSource::kTerrainLearning);
+  EXPECT_EQ(batch->frame, msg::MapFrame::kLocal);
+  EXPECT_EQ(batch->stamp_ns, 1);
+  EXPECT_EQ(batch->cells[0].evidence, 32);
   EXPECT_EQ(sent_value(*batch, 62, 2), 167) << "a cell never driven over hears it too";
+  EXPECT_EQ(learner.publish(2, *batch), 0) << "nothing changed: nothing goes out again";
   // Trust stops at max_trust (0.8): after 1000 passes the cost is 250 * 0.2 = 50.
   learner.models().models[0].driven = 1000.0f;
   EXPECT_EQ(model_cost(learner.models().models[0], learner.params()), 50);
@@ -270,8 +266,8 @@ TEST(TerrainLearner, AChangeGoesOutOnceItReachesSendDelta) {
   const auto points = frame({{0, 30, -6, 6, kGrassRgb, msg::PointLabel::kObstacle}});
   learner.learn(*points, true);
   auto batch = std::make_unique<msg::CostCellBatch>();
-  ASSERT_EQ(learner.publish(0, *batch), 360);  // 250 each
-  // Pass k: cost 250 * 20 / (20 + k): 238, 227, 217, 208.
+  ASSERT_EQ(learner.publish(0, *batch), 0);  // 250 each, as the points say
+  // Pass k: cost 250 * 20 / (20 + k): 238 (12 below the points' 250), 227, 217, 208.
   const int want_cost[4] = {238, 227, 217, 208};
   const int want_sent[4] = {360, 360, 0, 360};  // 217 is only 10 below the 227 last sent
   for (int k = 0; k < 4; ++k) {
@@ -284,25 +280,27 @@ TEST(TerrainLearner, AChangeGoesOutOnceItReachesSendDelta) {
 
 TEST(TerrainLearner, WhatDoesNotFitOneBatchFollowsNearestFirst) {
   TerrainLearner learner{TerrainLearnerParams{}};
-  // 250 cells 1..2 m ahead (inside the 8 m round the vehicle that goes first) and 2500 cells
-  // 10..20 m ahead: 2750 changed cells, 2048 a batch.
-  learner.learn(*frame({{5, 10, -25, 25, kGroundRgb, msg::PointLabel::kGround}}), true);
+  // Grass 250 cells 1..2 m ahead (inside the 8 m round the vehicle that goes first) and 2500 cells
+  // 10..20 m ahead, driven through elsewhere (cost 50): 2750 changed cells, 2048 a batch.
+  learner.learn(*frame({{5, 10, -25, 25, kGrassRgb, msg::PointLabel::kObstacle}}), true);
   for (int col = 50; col < 100; col += 10)  // 500 cells, 16000 points a frame
-    learner.learn(*frame({{col, col + 10, -25, 25, kGroundRgb, msg::PointLabel::kGround}}), true);
+    learner.learn(*frame({{col, col + 10, -25, 25, kGrassRgb, msg::PointLabel::kObstacle}}), true);
+  ASSERT_EQ(learner.models().count, 1);
+  learner.models().models[0].driven = 1000.0f;
   learner.drive(0.0, 0.0, 0.0);
   auto batch = std::make_unique<msg::CostCellBatch>();
   ASSERT_EQ(learner.publish(0, *batch), static_cast<int>(msg::kCostCellBatchCapacity));
   EXPECT_EQ(learner.counters().cells_deferred, 2750u - msg::kCostCellBatchCapacity);
   for (int row = -25; row < 25; ++row)
-    EXPECT_EQ(sent_value(*batch, 7, row), 0) << "every near cell in the first batch, row " << row;
+    EXPECT_EQ(sent_value(*batch, 7, row), 50) << "every near cell in the first batch, row " << row;
   // In square rings from the vehicle's cell (0, 0), ring r >= 50 holds the far cells of column r
   // (50 of them): the 1798 places left take rings 50..85 but for two cells of column 85.
-  EXPECT_EQ(sent_value(*batch, 84, 24), 0);
+  EXPECT_EQ(sent_value(*batch, 84, 24), 50);
   EXPECT_EQ(sent_value(*batch, 86, 0), -1);
   EXPECT_EQ(sent_value(*batch, 99, -25), -1);
   ASSERT_EQ(learner.publish(1, *batch), static_cast<int>(2750 - msg::kCostCellBatchCapacity));
   EXPECT_EQ(sent_value(*batch, 7, 0), -1);
-  EXPECT_EQ(sent_value(*batch, 99, -25), 0);
+  EXPECT_EQ(sent_value(*batch, 99, -25), 50);
   EXPECT_EQ(learner.publish(2, *batch), 0);
 }
 
