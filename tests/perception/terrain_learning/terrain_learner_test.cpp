@@ -177,6 +177,7 @@ TEST(TerrainLearner, WhatTheVehicleLearnsInOnePlaceReachesEveryCellThatLooksAlik
   EXPECT_FLOAT_EQ(learner.models().models[0].driven, 10.0f);
   EXPECT_EQ(learner.counters().passes, 10u);
   EXPECT_EQ(model_cost(learner.models().models[0], learner.params()), 167);
+  EXPECT_EQ(geometry_cost(learner.models().models[0]), 250) << "the points alone still say 250";
   // 167 is 83 below the points' 250: all 360 + 25 cells of the model go out.
   ASSERT_EQ(learner.publish(1, *batch), 385);
   EXPECT_EQ(batch->source, msg::CostSource::kTerrainLearning);
