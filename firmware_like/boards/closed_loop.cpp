@@ -191,9 +191,13 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   links.imu_fd = ::dup(rig->controller_links().imu_fd);
   links.cameras = {&rig->frame_source(0), &rig->frame_source(1)};
   links.eyes = eye_geometry_of(*rig);
+  const std::uint64_t heap_before_board = rcs::heap_bytes_in_use();
   auto board = std::make_unique<ControllerBoard>();
   if (!board->init(controller, links, error))
     return false;
+  const std::uint64_t heap_after_board = rcs::heap_bytes_in_use();
+  result.controller_memory_bytes =
+      heap_after_board > heap_before_board ? heap_after_board - heap_before_board : 0;
 
   const rcs::Nanos step = rig_options.physics_step;
   const double limit_s = course.time_limit_s + kPastTimeLimit_s;

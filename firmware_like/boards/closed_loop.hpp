@@ -72,6 +72,9 @@ struct RunResult {
   std::array<std::uint32_t, 6> behaviour_cycles{};  // 10 Hz samples spent in each behaviour
   std::uint32_t deadline_misses = 0;
   std::uint64_t allocations_after_start = 0;
+  // Heap the controller took at start-up (rcs::heap_bytes_in_use around ControllerBoard::init):
+  // its maps, pools, buffers and local channels.
+  std::uint64_t controller_memory_bytes = 0;
   std::uint64_t sim_hash = 0;  // SimRig::stream_hash: same seed and same controller, same value
   std::uint64_t sp1_frames = 0;
   double wall_s = 0.0;

@@ -475,10 +475,6 @@ bool ControllerBoard::save_learned(std::string& error) {
   return ok;
 }
 
-std::size_t ControllerBoard::memory_bytes() const {
-  return store_.memory_bytes() + sizeof(*this);
-}
-
 std::string ControllerBoard::timing_summary() const {
   std::string out;
   const rcs::Node* nodes[] = {comms_.get(),    pose_.get(),    spc_.get(),       wm1_.get(),

@@ -142,7 +142,6 @@ class ControllerBoard {
   bool mission_finished() const;
   const rcs::ChannelStore& store() const { return store_; }
   rcs::ChannelStore& store() { return store_; }
-  std::size_t memory_bytes() const;
   // One line per node: cycles, mean and max compute time, deadline misses.
   std::string timing_summary() const;
 

@@ -74,7 +74,8 @@ bool run_series(const RunCommandOptions& options, const std::string& course, boo
         << (result.success ? "reached the goal" : "did NOT reach the goal") << " ("
         << result.end_reason << ") in " << result.time_s << " s, " << result.distance_m << " m, "
         << result.bumper_hits << " bumps, " << result.deadline_misses << " deadline misses, "
-        << result.allocations_after_start << " allocations after start; wall "
+        << result.allocations_after_start << " allocations after start, controller start-up "
+        << "memory " << mebibytes(result.controller_memory_bytes) << " MiB; wall "
         << static_cast<int>(result.wall_s) << " s\n";
     out.flush();
     result.trace.clear();

@@ -42,8 +42,9 @@ std::string run_json(const RunResult& r) {
                   r.behaviour_cycles[b]);
   out += format(
       "}, \"deadline_misses\": %u, \"allocations_after_start\": %llu, "
-      "\"sim_hash\": \"%016llx\"}",
+      "\"controller_memory_bytes\": %llu, \"sim_hash\": \"%016llx\"}",
       r.deadline_misses, static_cast<unsigned long long>(r.allocations_after_start),
+      static_cast<unsigned long long>(r.controller_memory_bytes),
       static_cast<unsigned long long>(r.sim_hash));
   return out;
 }
@@ -58,16 +59,22 @@ std::string runs_json(const std::vector<RunResult>& runs) {
 std::string runs_table(const std::vector<RunResult>& runs) {
   std::string out =
       "| run | result | time (s) | distance (m) | mean speed (m/s) | bumps | stuck | deadline "
-      "misses | allocations | wall (s) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+      "misses | allocations | controller memory (MiB) | wall (s) |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const RunResult& r : runs)
-    out += format("| %d | %s (%s) | %.1f | %.1f | %.2f | %u | %u | %u | %llu | %.0f |\n", r.run,
-                  r.success ? "success" : "FAILED", r.end_reason.c_str(), r.time_s, r.distance_m,
-                  r.mean_speed_mps, r.bumper_hits, r.stuck_events, r.deadline_misses,
-                  static_cast<unsigned long long>(r.allocations_after_start), r.wall_s);
+    out += format("| %d | %s (%s) | %.1f | %.1f | %.2f | %u | %u | %u | %llu | %s | %.0f |\n",
+                  r.run, r.success ? "success" : "FAILED", r.end_reason.c_str(), r.time_s,
+                  r.distance_m, r.mean_speed_mps, r.bumper_hits, r.stuck_events, r.deadline_misses,
+                  static_cast<unsigned long long>(r.allocations_after_start),
+                  mebibytes(r.controller_memory_bytes).c_str(), r.wall_s);
   return out;
 }
 
 }  // namespace
+
+std::string mebibytes(std::uint64_t bytes) {
+  return format("%.1f", static_cast<double>(bytes) / (1024.0 * 1024.0));
+}
 
 double mean_time_s(const std::vector<RunResult>& runs) {
   if (runs.empty())

@@ -4,6 +4,7 @@
 // Start-up/shut-down code: allocates freely.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,8 @@ std::string seeds_json(const std::vector<SeedReports>& seeds);
 
 // Mean mission time; a run that failed counts as the course's time limit (or its time, if longer).
 double mean_time_s(const std::vector<RunResult>& runs);
+// Bytes as mebibytes with one decimal, for the reports and the progress lines: "12.3".
+std::string mebibytes(std::uint64_t bytes);
 
 bool write_text_file(const std::string& path, const std::string& text, std::string& error);
 

@@ -2,6 +2,8 @@
 // allocate or lock, and every thread's allocations count.
 #include "firmware_like/rcs/allocation_counter.hpp"
 
+#include <malloc.h>
+
 #include <atomic>
 #include <cerrno>
 #include <cstddef>
@@ -47,7 +49,22 @@ void on_free(const volatile void*) {}
 const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
 }  // namespace
 
+extern "C" std::size_t __sanitizer_get_current_allocated_bytes();
+
+namespace traverse::rcs {
+std::uint64_t heap_bytes_in_use() {
+  return __sanitizer_get_current_allocated_bytes();
+}
+}  // namespace traverse::rcs
+
 #else
+
+namespace traverse::rcs {
+std::uint64_t heap_bytes_in_use() {
+  const struct mallinfo2 info = mallinfo2();
+  return info.uordblks + info.hblkhd;
+}
+}  // namespace traverse::rcs
 
 // glibc's allocator under its internal names: the replacements forward here, so memory from
 // any of them can be freed by any other.

@@ -13,4 +13,10 @@ namespace traverse::rcs {
 // started, from all threads. Never allocates or locks.
 std::uint64_t allocation_count();
 
+// Bytes the heap holds for live allocations: glibc's mallinfo2 (in-use arena chunks plus mmapped
+// blocks) or, under a sanitizer, its allocator's own count. Measured before and after start-up it
+// gives what start-up took (`traverse run` prints the controller's). Takes the allocator's locks:
+// start-up and reports only, never a cycle.
+std::uint64_t heap_bytes_in_use();
+
 }  // namespace traverse::rcs

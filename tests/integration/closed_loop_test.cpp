@@ -68,6 +68,10 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
   EXPECT_GE(result.distance_m, 18.0);
   EXPECT_LT(result.distance_m, 60.0);
   EXPECT_EQ(result.allocations_after_start, 0u);
+  // What start-up took: WM1's and WM2's 200 x 200 maps alone are 2 x 2.1 MB; the whole
+  // controller about 19 MiB at this image size.
+  EXPECT_GT(result.controller_memory_bytes, 4u << 20);
+  EXPECT_LT(result.controller_memory_bytes, 256u << 20);
   EXPECT_GT(result.sp1_frames, 2u * 5u * 10u);  // both eyes at 5 Hz for over 10 s
   // What run 2 starts from: the supervisor had WM2 and the planner save at the goal, and the
   // board saved both eyes' colour models.
@@ -83,6 +87,10 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
   const std::string json = report_json(report);
   EXPECT_NE(json.find("\"success\": true"), std::string::npos) << json;
   EXPECT_NE(json.find("\"allocations_after_start\": 0"), std::string::npos) << json;
+  EXPECT_NE(
+      json.find("\"controller_memory_bytes\": " + std::to_string(result.controller_memory_bytes)),
+      std::string::npos)
+      << json;
 }
 
 TEST(ClosedLoop, WithTerrainLearningOnTheSmokeCourseStillReachesTheGoalAndSavesTheModels) {

@@ -6,10 +6,13 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "firmware_like/rcs/allocation_counter.hpp"
 
 namespace traverse::test {
 namespace {
@@ -24,6 +27,17 @@ TEST(AllocGuard, CountsOperatorNew) {
   auto p = std::make_unique<std::array<int, 64>>();
   escape(p.get());
   EXPECT_GE(guard.count(), 1u);
+}
+
+TEST(AllocGuard, HeapBytesInUseRiseAndFallWithALiveBlock) {
+  constexpr std::uint64_t kBlock = 4u << 20;
+  const std::uint64_t before = rcs::heap_bytes_in_use();
+  void* p = std::malloc(kBlock);
+  escape(p);
+  const std::uint64_t during = rcs::heap_bytes_in_use();
+  EXPECT_GE(during, before + kBlock);
+  std::free(p);
+  EXPECT_LT(rcs::heap_bytes_in_use(), during - kBlock / 2);
 }
 
 TEST(AllocGuard, CountsMallocFamily) {
