@@ -62,7 +62,7 @@ std::uint64_t heap_bytes_in_use() {
 namespace traverse::rcs {
 std::uint64_t heap_bytes_in_use() {
   const struct mallinfo2 info = mallinfo2();
-  return info.uordblks + info.hblkhd;
+  return static_cast<std::uint64_t>(info.uordblks) + static_cast<std::uint64_t>(info.hblkhd);
 }
 }  // namespace traverse::rcs
 

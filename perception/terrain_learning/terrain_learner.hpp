@@ -62,7 +62,9 @@ struct TerrainLearnerParams {
   // Learning is off while turning faster than this or moving slower (paper, step 1).
   double max_turn_rate_rad_s = 0.1745;  // 10 degrees per second
   double min_speed_mps = 0.05;
-  int send_delta = 8;  // a cell goes out again once its value moved this far (0..250)
+  // A cell goes out again once its value moved this far (0..250), and a model's cells go out at
+  // all once experience moved its cost this far from its points' share.
+  int send_delta = 8;
 };
 
 // Why a set of params is refused (nullptr: fine). The config loader names the key.

@@ -14,6 +14,7 @@
 #include "firmware_like/boards/closed_loop.hpp"
 #include "firmware_like/boards/run_command.hpp"
 #include "firmware_like/boards/run_report.hpp"
+#include "mapping/cells/map_cell.hpp"
 #include "perception/terrain_learning/terrain_learner.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -68,9 +69,9 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
   EXPECT_GE(result.distance_m, 18.0);
   EXPECT_LT(result.distance_m, 60.0);
   EXPECT_EQ(result.allocations_after_start, 0u);
-  // What start-up took: WM1's and WM2's 200 x 200 maps alone are 2 x 2.1 MB; the whole
-  // controller about 19 MiB at this image size.
-  EXPECT_GT(result.controller_memory_bytes, 4u << 20);
+  // What start-up took: at least WM1's and WM2's 200 x 200 maps; the whole controller about
+  // 19 MiB at this image size.
+  EXPECT_GT(result.controller_memory_bytes, 2u * 200u * 200u * sizeof(mapping::cells::MapCell));
   EXPECT_LT(result.controller_memory_bytes, 256u << 20);
   EXPECT_GT(result.sp1_frames, 2u * 5u * 10u);  // both eyes at 5 Hz for over 10 s
   // What run 2 starts from: the supervisor had WM2 and the planner save at the goal, and the

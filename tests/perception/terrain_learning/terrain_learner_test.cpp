@@ -107,7 +107,7 @@ TEST(TerrainLearner, PureCellsFoundOneModelPerLabelAndAppearance) {
 
 TEST(TerrainLearner, AMixedCellIsNoExampleAndSendsNothing) {
   TerrainLearner learner{TerrainLearnerParams{}};
-  // 24 GROUND + 8 OBSTACLE points: 75 % < 95 %. Its value is round(250 * 8 / 32) = 63.
+  // 24 GROUND + 8 OBSTACLE points: 75 % < 95 %: no example, no model.
   const auto points = frame({{5, 6, 0, 1, kGroundRgb, msg::PointLabel::kGround, 24},
                              {5, 6, 0, 1, kGroundRgb, msg::PointLabel::kObstacle, 8}});
   const TerrainFrameReport r = learner.learn(*points, true);
@@ -277,6 +277,13 @@ TEST(TerrainLearner, AChangeGoesOutOnceItReachesSendDelta) {
     EXPECT_EQ(learner.publish(k + 1, *batch), want_sent[k]) << k;
   }
   EXPECT_EQ(batch->cells[0].cost, 208);
+  // Once sent, a cell follows its model even back to within send_delta of the points' 250: 76
+  // bumps' worth (bumped 76, driven 4) give 250 (1 - 4 / (24 + 76)) = 240, 10 from 250, 32 from
+  // the 208 sent.
+  learner.models().models[0].bumped = 76.0f;
+  EXPECT_EQ(model_cost(learner.models().models[0], p), 240);
+  EXPECT_EQ(learner.publish(5, *batch), 360);
+  EXPECT_EQ(batch->cells[0].cost, 240);
 }
 
 TEST(TerrainLearner, WhatDoesNotFitOneBatchFollowsNearestFirst) {
@@ -331,18 +338,20 @@ TEST(TerrainLearner, ThePoolHoldsKMaxTerrainModels) {
   EXPECT_EQ(learner.models().count, kMaxTerrainModels);
   EXPECT_EQ(r.new_models, kMaxTerrainModels);
   EXPECT_EQ(r.pool_full, 36 - kMaxTerrainModels);
-  EXPECT_EQ(cell_at(learner, 35, 0).model, -1) << "no room: it sends its own share";
+  EXPECT_EQ(cell_at(learner, 35, 0).model, -1) << "no room: it has no model and sends nothing";
 }
 
 TEST(TerrainLearner, TheMapScrollsWithTheVehicleAndForgetsWhatItLeaves) {
   TerrainLearner learner{TerrainLearnerParams{}};
-  const auto points = frame({{5, 10, -2, 3, kGroundRgb, msg::PointLabel::kGround}});
+  // Grass the vehicle has learnt to drive (cost 50): its 25 cells would go out...
+  const auto points = frame({{5, 10, -2, 3, kGrassRgb, msg::PointLabel::kObstacle}});
   learner.learn(*points, true);
+  learner.models().models[0].driven = 1000.0f;
   EXPECT_NE(learner.map().cell(7, 0), nullptr);
   learner.drive(30.0, 0.0, 0.0);  // the map now spans x 10..50 m
   EXPECT_EQ(learner.map().cell(7, 0), nullptr);
   auto batch = std::make_unique<msg::CostCellBatch>();
-  EXPECT_EQ(learner.publish(0, *batch), 0);
+  EXPECT_EQ(learner.publish(0, *batch), 0) << "...but the map has forgotten them";
   EXPECT_EQ(learner.models().count, 1) << "the models stay";
   // Points beyond the map are counted and left out.
   const TerrainFrameReport r = learner.learn(*points, true);
