@@ -218,8 +218,8 @@ void TerrainLearner::bump(double x, double y) {
 }
 
 std::uint8_t TerrainLearner::cell_value(const TerrainCell& cell) const {
-  const int labelled = cell.ground + cell.obstacle;
-  if (labelled < params_.min_points || cell.model < 0)
+  // A model comes only from an example, which had min_points labels at least.
+  if (cell.model < 0)
     return TerrainCell::kNotSent;
   const auto m = static_cast<std::size_t>(cell.model);
   // What the points alone say, stereo has sent already; SP2 speaks where experience moved it.

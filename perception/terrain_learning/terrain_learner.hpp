@@ -156,9 +156,9 @@ class TerrainLearner {
   const TerrainCounters& counters() const { return counters_; }
   const Map& map() const { return *map_; }
   const TerrainLearnerParams& params() const { return params_; }
-  // The value a cell sends (cost 0..250, its model's), or TerrainCell::kNotSent: too few points,
-  // no model, or (never sent yet) a model whose cost experience had not moved by send_delta at
-  // the last publish().
+  // The value a cell sends (cost 0..250, its model's), or TerrainCell::kNotSent: no model, or
+  // (never sent yet) a model whose cost experience had not moved by send_delta at the last
+  // publish().
   std::uint8_t cell_value(const TerrainCell& cell) const;
 
  private:
