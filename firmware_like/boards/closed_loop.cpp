@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "firmware_like/boards/course_floor.hpp"
 #include "firmware_like/boards/run_pictures.hpp"
 #include "firmware_like/rcs/allocation_counter.hpp"
 #include "mapping/pose/pose_node.hpp"
@@ -80,7 +81,7 @@ CostPicture grid_picture(const Grid& grid, int size) {
 }
 
 void write_pictures(const ClosedLoopOptions& options, const ControllerBoard& board,
-                    const sim::SimRig& rig, RunResult& result) {
+                    const sim::SimRig& rig, const CourseFloor& floor, RunResult& result) {
   if (options.picture_dir.empty())
     return;
   const std::string prefix = options.picture_dir + "/run" + std::to_string(result.run) + "_";
@@ -139,7 +140,7 @@ void write_pictures(const ClosedLoopOptions& options, const ControllerBoard& boa
   const sim::GridGeometry& geometry = rig.world().geometry();
   const PictureMark truth_marks[] = {{course.goal_x, course.goal_y, kGoal},
                                      {course.start_x, course.start_y, kStart}};
-  const PicturePath truth_paths[] = {{truth, kDriven, 2}};
+  const PicturePath truth_paths[] = {{floor.path, kPlanned, 1}, {truth, kDriven, 2}};
   const CostPicture truth_map{
       raster.cells,   static_cast<int>(raster.cols),        static_cast<int>(raster.rows),
       geometry.x_min, geometry.y_max() + 0.5 * raster.cell, raster.cell,
@@ -316,7 +317,12 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   std::string save_error;
   if (!result.interrupted && !board->save_learned(save_error))
     std::fprintf(stderr, "warning: %s", save_error.c_str());
-  write_pictures(options, *board, *rig, result);
+  const sim::VehicleParams& vehicle = rig->vehicle_params();
+  const CourseFloor floor =
+      course_floor(rig->world(), course, vehicle.body_radius_m, vehicle.max_wheel_speed_mps);
+  result.floor_path_m = floor.path_m;
+  result.floor_time_s = floor.time_s;
+  write_pictures(options, *board, *rig, floor, result);
   result.wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return true;

@@ -75,6 +75,10 @@ struct RunResult {
   // Heap the controller took at start-up (rcs::heap_bytes_in_use around ControllerBoard::init):
   // its maps, pools, buffers and local channels.
   std::uint64_t controller_memory_bytes = 0;
+  // The course's floor (course_floor.hpp): the shortest clear path to the goal circle and its
+  // time at top speed; 0 when there is none.
+  double floor_path_m = 0.0;
+  double floor_time_s = 0.0;
   std::uint64_t sim_hash = 0;  // SimRig::stream_hash: same seed and same controller, same value
   std::uint64_t sp1_frames = 0;
   double wall_s = 0.0;

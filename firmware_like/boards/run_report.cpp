@@ -70,6 +70,11 @@ std::string runs_table(const std::vector<RunResult>& runs) {
   return out;
 }
 
+// Every run of a course has the same floor; the first run's serves the course.
+double floor_time_s(const CourseReport& report) {
+  return report.runs.empty() ? 0.0 : report.runs.front().floor_time_s;
+}
+
 }  // namespace
 
 std::string mebibytes(std::uint64_t bytes) {
@@ -87,10 +92,14 @@ double mean_time_s(const std::vector<RunResult>& runs) {
 }
 
 std::string report_json(const CourseReport& report) {
-  std::string out = "{\"course\": " + json_string(report.course) +
-                    format(", \"seed\": %u, \"baseline\": %s,\n  \"runs\": ", report.seed,
-                           report.baseline ? "true" : "false") +
-                    runs_json(report.runs);
+  std::string out =
+      "{\"course\": " + json_string(report.course) +
+      format(
+          ", \"seed\": %u, \"baseline\": %s, \"floor_path_m\": %.2f, "
+          "\"floor_time_s\": %.2f,\n  \"runs\": ",
+          report.seed, report.baseline ? "true" : "false",
+          report.runs.empty() ? 0.0 : report.runs.front().floor_path_m, floor_time_s(report)) +
+      runs_json(report.runs);
   if (!report.baseline_runs.empty())
     out += ",\n  \"baseline_runs\": " + runs_json(report.baseline_runs);
   return out + "}\n";
@@ -102,6 +111,14 @@ std::string report_markdown(const CourseReport& report) {
       report.description + "\n\n" +
       format("Seed %u. Times are mission times on the simulated clock.\n\n", report.seed) +
       runs_table(report.runs);
+  if (floor_time_s(report) > 0.0)
+    out += format(
+        "\nThe floor: the shortest path from the start to the goal circle that keeps the body "
+        "clear "
+        "of the true world's obstacles is %.1f m, %.1f s at top speed (magenta in the truth "
+        "pictures); no run can be faster. Run 1 took %.2fx that.\n",
+        report.runs.front().floor_path_m, floor_time_s(report),
+        report.runs.front().time_s / floor_time_s(report));
   if (report.runs.size() >= 3 && report.runs[0].time_s > 0.0)
     out += format("\nRun 3 took %.0f%% of run 1's time.\n",
                   100.0 * report.runs[2].time_s / report.runs[0].time_s);
@@ -128,7 +145,7 @@ std::string report_markdown(const CourseReport& report) {
     out += format(
         "\n## Run %d\n\nWM1 (local frame) and WM2 (global frame) at the end of the run, "
         "with the driven path (blue) and the last plan (magenta); the course's true "
-        "traversability with the driven path.\n\n",
+        "traversability with the driven path and the floor's path (magenta).\n\n",
         r.run);
     out += format("![WM1](run%d_wm1.png) ![WM2](run%d_wm2.png)\n\n![truth](run%d_truth.png)\n",
                   r.run, r.run, r.run);
@@ -144,8 +161,10 @@ namespace {
 struct SuiteTotals {
   double ours = 0.0;
   double base = 0.0;
+  double floor = 0.0;  // every run at the course's floor
   int courses = 0;
   double ratio() const { return base > 0.0 ? ours / base : 0.0; }
+  double floor_ratio() const { return base > 0.0 ? floor / base : 0.0; }
 };
 
 SuiteTotals suite_totals(const std::vector<CourseReport>& reports) {
@@ -156,6 +175,7 @@ SuiteTotals suite_totals(const std::vector<CourseReport>& reports) {
       continue;
     t.ours += mean_time_s(c.runs);
     t.base += base;
+    t.floor += floor_time_s(c);
     ++t.courses;
   }
   return t;
@@ -166,8 +186,8 @@ SuiteTotals suite_totals(const std::vector<CourseReport>& reports) {
 std::string summary_markdown(const std::vector<CourseReport>& reports) {
   std::string out =
       "# Course suite\n\n| course | run 1 | run 2 | run 3 | all reached the goal | run 3 / run 1 | "
-      "baseline mean (s) | ours mean (s) | ours / baseline "
-      "|\n|---|---|---|---|---|---|---|---|---|\n";
+      "baseline mean (s) | ours mean (s) | ours / baseline | floor (s) "
+      "|\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const CourseReport& c : reports) {
     std::string row = "| " + c.course + " |";
     bool all = !c.runs.empty();
@@ -184,6 +204,7 @@ std::string summary_markdown(const std::vector<CourseReport>& reports) {
     const double ours = mean_time_s(c.runs), base = mean_time_s(c.baseline_runs);
     row += base > 0.0 ? format(" %.1f | %.1f | %.2fx |", base, ours, ours / base)
                       : " - | " + format("%.1f", ours) + " | - |";
+    row += format(" %.1f |", floor_time_s(c));
     out += row + "\n";
   }
   const SuiteTotals totals = suite_totals(reports);
@@ -193,6 +214,12 @@ std::string summary_markdown(const std::vector<CourseReport>& reports) {
         "(%d courses; LAGR's goal 0.5x, ours at most 0.7x). The baseline ran once per course: "
         "it remembers nothing and the seed is fixed, so its runs repeat exactly.\n",
         totals.ratio(), totals.courses);
+  if (totals.courses > 0 && totals.floor_ratio() > 0.0)
+    out += format(
+        "\nThe floor (each course's shortest clear path at top speed, which no run can beat) is "
+        "%.2fx the baseline's mean: had every run of ours been at the floor, that would be the "
+        "speed-up.\n",
+        totals.floor_ratio());
   return out;
 }
 
@@ -201,10 +228,14 @@ std::string summary_json(const std::vector<CourseReport>& reports) {
   for (std::size_t i = 0; i < reports.size(); ++i) {
     const CourseReport& c = reports[i];
     const double ours = mean_time_s(c.runs), base = mean_time_s(c.baseline_runs);
-    out += format("%s\n  {\"course\": %s, \"mean_time_s\": %.2f, \"baseline_mean_time_s\": %.2f}",
-                  i == 0 ? "" : ",", json_string(c.course).c_str(), ours, base);
+    out += format(
+        "%s\n  {\"course\": %s, \"mean_time_s\": %.2f, \"baseline_mean_time_s\": %.2f, "
+        "\"floor_time_s\": %.2f}",
+        i == 0 ? "" : ",", json_string(c.course).c_str(), ours, base, floor_time_s(c));
   }
-  out += format("\n], \"ratio_to_baseline\": %.3f}\n", suite_totals(reports).ratio());
+  const SuiteTotals totals = suite_totals(reports);
+  out += format("\n], \"ratio_to_baseline\": %.3f, \"floor_ratio_to_baseline\": %.3f}\n",
+                totals.ratio(), totals.floor_ratio());
   return out;
 }
 
@@ -246,6 +277,7 @@ SuiteTotals totals_over_seeds(const std::vector<SeedReports>& seeds) {
     const SuiteTotals t = suite_totals(s.courses);
     all.ours += t.ours;
     all.base += t.base;
+    all.floor += t.floor;
     all.courses += t.courses;
   }
   return all;
@@ -280,6 +312,12 @@ std::string seeds_markdown(const std::vector<SeedReports>& seeds) {
         all.ratio());
     for (const SeedReports& s : seeds)
       out += format(" %u: %.2fx", s.seed, suite_totals(s.courses).ratio());
+    out += format(
+        ".\nThe floor (every run at its course's shortest clear path at top speed) would be "
+        "%.2fx; seed by seed:",
+        all.floor_ratio());
+    for (const SeedReports& s : seeds)
+      out += format(" %u: %.2fx", s.seed, suite_totals(s.courses).floor_ratio());
     out += ".\n";
   }
   return out;
@@ -302,7 +340,12 @@ std::string seeds_json(const std::vector<SeedReports>& seeds) {
   out += "\n], \"ratio_to_baseline\": [";
   for (std::size_t s = 0; s < seeds.size(); ++s)
     out += format("%s%.3f", s == 0 ? "" : ", ", suite_totals(seeds[s].courses).ratio());
-  out += format("], \"ratio_over_seeds\": %.3f}\n", totals_over_seeds(seeds).ratio());
+  out += "], \"floor_ratio_to_baseline\": [";
+  for (std::size_t s = 0; s < seeds.size(); ++s)
+    out += format("%s%.3f", s == 0 ? "" : ", ", suite_totals(seeds[s].courses).floor_ratio());
+  const SuiteTotals all = totals_over_seeds(seeds);
+  out += format("], \"ratio_over_seeds\": %.3f, \"floor_ratio_over_seeds\": %.3f}\n", all.ratio(),
+                all.floor_ratio());
   return out;
 }
 

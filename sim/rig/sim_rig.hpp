@@ -87,6 +87,7 @@ class SimRig {
 
   const Course& course() const { return course_; }
   const World& world() const { return *world_; }
+  const VehicleParams& vehicle_params() const { return vehicle_params_; }
   const GeoFrame& geo_frame() const { return geo_; }
   const VehicleState& truth() const { return vehicle_.state(); }
   const SimDriveBase& drive_base() const { return *drive_base_; }

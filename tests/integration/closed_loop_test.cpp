@@ -74,6 +74,11 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
   EXPECT_GT(result.controller_memory_bytes, 2u * 200u * 200u * sizeof(mapping::cells::MapCell));
   EXPECT_LT(result.controller_memory_bytes, 256u << 20);
   EXPECT_GT(result.sp1_frames, 2u * 5u * 10u);  // both eyes at 5 Hz for over 10 s
+  // The floor: the tree and the bush stand clear of the straight line by more than the body's
+  // radius, so it is the 20 m less the goal's 1.5 m radius, at 1.3 m/s; no run beats it.
+  EXPECT_NEAR(result.floor_path_m, 18.5, 0.01);
+  EXPECT_NEAR(result.floor_time_s, 18.5 / 1.3, 0.01);
+  EXPECT_GE(result.time_s, result.floor_time_s);
   // What run 2 starts from: the supervisor had WM2 and the planner save at the goal, and the
   // board saved both eyes' colour models.
   for (const char* file :
@@ -92,6 +97,7 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
       json.find("\"controller_memory_bytes\": " + std::to_string(result.controller_memory_bytes)),
       std::string::npos)
       << json;
+  EXPECT_NE(json.find("\"floor_path_m\": 18.50"), std::string::npos) << json;
 }
 
 TEST(ClosedLoop, WithTerrainLearningOnTheSmokeCourseStillReachesTheGoalAndSavesTheModels) {

@@ -62,4 +62,6 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING)
   traverse_add_test(run_report_test SOURCES run_report_test.cpp LIBS traverse_closed_loop
                     TIMEOUT 60)
+  traverse_add_test(course_floor_test SOURCES course_floor_test.cpp LIBS traverse_closed_loop
+                    TIMEOUT 120)
 endif()

@@ -35,13 +35,26 @@ TEST(RunReport, SummaryStatesTheSuiteRatioOverCourseMeans) {
   b.course = "b";
   b.runs = {run(1, false, 60.0), run(2, true, 100.0), run(3, true, 100.0)};  // (240 + 200) / 3
   b.baseline_runs = {run(1, true, 160.0)};
+  for (RunResult& r : a.runs)
+    r.floor_time_s = 80.0;
+  for (RunResult& r : b.runs)
+    r.floor_time_s = 70.0;
   const std::string md = summary_markdown({a, b});
   // (110 + 146.67) / (140 + 160) = 0.856
   EXPECT_NE(md.find("mean time is 0.86x the baseline's (2 courses"), std::string::npos) << md;
-  EXPECT_NE(md.find("| a | 150.0 | 90.0 | 90.0 | yes | 0.60 | 140.0 | 110.0 | 0.79x |"),
+  EXPECT_NE(md.find("| a | 150.0 | 90.0 | 90.0 | yes | 0.60 | 140.0 | 110.0 | 0.79x | 80.0 |"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| b | 60.0 (failed) | 100.0 | 100.0 | NO |"), std::string::npos) << md;
+  // Every run at the floor: (80 + 70) / 300.
+  EXPECT_NE(md.find("is 0.50x the baseline's mean"), std::string::npos) << md;
+  const std::string json = summary_json({a, b});
+  EXPECT_NE(json.find("\"baseline_mean_time_s\": 140.00, \"floor_time_s\": 80.00}"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"ratio_to_baseline\": 0.856, \"floor_ratio_to_baseline\": 0.500}"),
+            std::string::npos)
+      << json;
 }
 
 TEST(RunReport, SeedsAverageEachCourseAndStateTheRatioPerSeedAndOverAll) {
@@ -56,11 +69,16 @@ TEST(RunReport, SeedsAverageEachCourseAndStateTheRatioPerSeedAndOverAll) {
   };
   SeedReports s0, s1;
   s0.seed = 0;
+  // The floor: a 60 s, b 50 s, at both seeds: 110 / 300 per seed.
   s0.courses = {course("a", {run(1, true, 120.0), run(2, true, 90.0), run(3, true, 90.0)}, 200.0),
                 course("b", {run(1, true, 80.0)}, 100.0)};
   s1.seed = 1;
   s1.courses = {course("a", {run(1, false, 50.0), run(2, true, 90.0), run(3, true, 90.0)}, 200.0),
                 course("b", {run(1, true, 120.0)}, 100.0)};
+  for (SeedReports* s : {&s0, &s1})
+    for (CourseReport& c : s->courses)
+      for (RunResult& r : c.runs)
+        r.floor_time_s = c.course == "a" ? 60.0 : 50.0;
   const std::string md = seeds_markdown({s0, s1});
   EXPECT_NE(md.find("# Over 2 seeds"), std::string::npos) << md;
   // a: (100 + 140) / 2 = 120 over 200; run 1 reached the goal on seed 0 only.
@@ -72,9 +90,11 @@ TEST(RunReport, SeedsAverageEachCourseAndStateTheRatioPerSeedAndOverAll) {
   EXPECT_NE(md.find("mean time is 0.73x the baseline's; seed by seed: 0: 0.60x 1: 0.87x."),
             std::string::npos)
       << md;
+  EXPECT_NE(md.find("would be 0.37x; seed by seed: 0: 0.37x 1: 0.37x."), std::string::npos) << md;
   const std::string json = seeds_json({s0, s1});
   EXPECT_NE(json.find("\"seeds\": [0, 1]"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"ratio_to_baseline\": [0.600, 0.867], \"ratio_over_seeds\": 0.733"),
+  EXPECT_NE(json.find("\"ratio_to_baseline\": [0.600, 0.867], \"floor_ratio_to_baseline\": [0.367, "
+                      "0.367], \"ratio_over_seeds\": 0.733, \"floor_ratio_over_seeds\": 0.367}"),
             std::string::npos)
       << json;
   EXPECT_NE(json.find("\"course\": \"a\", \"mean_time_s\": 120.00, \"min_seed_mean_s\": 100.00, "
