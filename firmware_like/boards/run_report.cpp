@@ -116,7 +116,9 @@ std::string report_markdown(const CourseReport& report) {
         "\nThe floor: the shortest path from the start to the goal circle that keeps the body "
         "clear "
         "of the true world's obstacles is %.1f m, %.1f s at top speed (magenta in the truth "
-        "pictures); no run can be faster. Run 1 took %.2fx that.\n",
+        "pictures); no run is faster but by the GPS error the goal is judged with. Run 1 took "
+        "%.2fx "
+        "that.\n",
         report.runs.front().floor_path_m, floor_time_s(report),
         report.runs.front().time_s / floor_time_s(report));
   if (report.runs.size() >= 3 && report.runs[0].time_s > 0.0)
@@ -161,10 +163,11 @@ namespace {
 struct SuiteTotals {
   double ours = 0.0;
   double base = 0.0;
-  double floor = 0.0;  // every run at the course's floor
+  double floor = 0.0;       // every run at the course's floor, over the courses that have one
+  double floor_base = 0.0;  // the baseline's over the same courses
   int courses = 0;
   double ratio() const { return base > 0.0 ? ours / base : 0.0; }
-  double floor_ratio() const { return base > 0.0 ? floor / base : 0.0; }
+  double floor_ratio() const { return floor_base > 0.0 ? floor / floor_base : 0.0; }
 };
 
 SuiteTotals suite_totals(const std::vector<CourseReport>& reports) {
@@ -175,7 +178,10 @@ SuiteTotals suite_totals(const std::vector<CourseReport>& reports) {
       continue;
     t.ours += mean_time_s(c.runs);
     t.base += base;
-    t.floor += floor_time_s(c);
+    if (floor_time_s(c) > 0.0) {
+      t.floor += floor_time_s(c);
+      t.floor_base += base;
+    }
     ++t.courses;
   }
   return t;
@@ -204,7 +210,7 @@ std::string summary_markdown(const std::vector<CourseReport>& reports) {
     const double ours = mean_time_s(c.runs), base = mean_time_s(c.baseline_runs);
     row += base > 0.0 ? format(" %.1f | %.1f | %.2fx |", base, ours, ours / base)
                       : " - | " + format("%.1f", ours) + " | - |";
-    row += format(" %.1f |", floor_time_s(c));
+    row += floor_time_s(c) > 0.0 ? format(" %.1f |", floor_time_s(c)) : std::string(" - |");
     out += row + "\n";
   }
   const SuiteTotals totals = suite_totals(reports);
@@ -216,7 +222,9 @@ std::string summary_markdown(const std::vector<CourseReport>& reports) {
         totals.ratio(), totals.courses);
   if (totals.courses > 0 && totals.floor_ratio() > 0.0)
     out += format(
-        "\nThe floor (each course's shortest clear path at top speed, which no run can beat) is "
+        "\nThe floor (each course's shortest clear path at top speed, GPS error aside the fastest "
+        "a "
+        "run can be) is "
         "%.2fx the baseline's mean: had every run of ours been at the floor, that would be the "
         "speed-up.\n",
         totals.floor_ratio());
@@ -278,6 +286,7 @@ SuiteTotals totals_over_seeds(const std::vector<SeedReports>& seeds) {
     all.ours += t.ours;
     all.base += t.base;
     all.floor += t.floor;
+    all.floor_base += t.floor_base;
     all.courses += t.courses;
   }
   return all;

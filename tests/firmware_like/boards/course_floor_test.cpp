@@ -67,13 +67,34 @@ TEST(CourseFloor, AFenceIsPassedRoundItsEndWithTheBodyClear) {
   // at least 2 * hypot(15, 5.35) - 2 = 29.85 m; the grid and its pulling add little.
   EXPECT_GT(floor.path_m, 29.84);
   EXPECT_LT(floor.path_m, 29.85 * 1.01);
-  double lowest_at_fence = 0.0;
+  double y_at_fence = 0.0;  // where the path crosses the fence's line
   for (std::size_t i = 0; i + 1 < floor.path.size(); ++i)
     if (floor.path[i][0] <= 0.0 && floor.path[i + 1][0] >= 0.0) {
       const double t = -floor.path[i][0] / (floor.path[i + 1][0] - floor.path[i][0]);
-      lowest_at_fence = floor.path[i][1] + t * (floor.path[i + 1][1] - floor.path[i][1]);
+      y_at_fence = floor.path[i][1] + t * (floor.path[i + 1][1] - floor.path[i][1]);
     }
-  EXPECT_LT(lowest_at_fence, -5.0 - kClearance + 0.01);
+  EXPECT_LT(y_at_fence, -5.0 - kClearance + 0.01);
+}
+
+sim::Feature bush(double x, double y, double radius) {
+  sim::Feature f;
+  f.kind = sim::FeatureKind::kBush;
+  f.x = x;
+  f.y = y;
+  f.radius = radius;
+  f.height = 1.5;
+  return f;
+}
+
+TEST(CourseFloor, WhatStandsInTheGoalCircleOrTouchesTheStartDoesNotBlockIt) {
+  sim::Course course = flat_course();
+  // A bush on the goal: the run ends on entering the circle, 1.4 m before the bush.
+  course.world.features.push_back(bush(15.0, 0.0, 0.6));
+  // A bush just behind the start, closer to it than the body's clearance, not on the way.
+  course.world.features.push_back(bush(-15.5, 0.0, 0.2));
+  const CourseFloor floor = floor_of(course);
+  ASSERT_TRUE(floor.found) << planning::astar::to_string(floor.status);
+  EXPECT_NEAR(floor.path_m, 28.0, 0.05);
 }
 
 TEST(CourseFloor, AGoalWalledOffHasNoFloor) {
@@ -83,6 +104,7 @@ TEST(CourseFloor, AGoalWalledOffHasNoFloor) {
     course.world.features.push_back(side);
   const CourseFloor floor = floor_of(course);
   EXPECT_FALSE(floor.found);
+  EXPECT_EQ(floor.status, planning::astar::PlanStatus::kUnreachable);
   EXPECT_EQ(floor.time_s, 0.0);
 }
 

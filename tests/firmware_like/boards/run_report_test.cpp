@@ -57,6 +57,21 @@ TEST(RunReport, SummaryStatesTheSuiteRatioOverCourseMeans) {
       << json;
 }
 
+TEST(RunReport, ACourseWithoutAFloorIsLeftOutOfTheFloorRatio) {
+  CourseReport a;
+  a.course = "a";
+  a.runs = {run(1, true, 100.0)};
+  a.runs[0].floor_time_s = 50.0;
+  a.baseline_runs = {run(1, true, 200.0)};
+  CourseReport walled;  // its goal cannot be reached: floor 0
+  walled.course = "walled";
+  walled.runs = {run(1, false, 240.0)};
+  walled.baseline_runs = {run(1, false, 240.0)};
+  const std::string md = summary_markdown({a, walled});
+  EXPECT_NE(md.find("| 240.0 | 240.0 | 1.00x | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("is 0.25x the baseline's mean"), std::string::npos) << md;  // 50 / 200
+}
+
 TEST(RunReport, SeedsAverageEachCourseAndStateTheRatioPerSeedAndOverAll) {
   // Course a: seed 0 mean 100 (baseline 200), seed 1 mean 140 (run 1 failed: (240 + 90 + 90) / 3,
   // baseline 200). Course b: 80 and 120 against 100 and 100.
@@ -69,16 +84,19 @@ TEST(RunReport, SeedsAverageEachCourseAndStateTheRatioPerSeedAndOverAll) {
   };
   SeedReports s0, s1;
   s0.seed = 0;
-  // The floor: a 60 s, b 50 s, at both seeds: 110 / 300 per seed.
+  // The floor: at seed 0 a 60 s and b 50 s (110 / 300), at seed 1 a 90 s and b 60 s (150 / 300).
   s0.courses = {course("a", {run(1, true, 120.0), run(2, true, 90.0), run(3, true, 90.0)}, 200.0),
                 course("b", {run(1, true, 80.0)}, 100.0)};
   s1.seed = 1;
   s1.courses = {course("a", {run(1, false, 50.0), run(2, true, 90.0), run(3, true, 90.0)}, 200.0),
                 course("b", {run(1, true, 120.0)}, 100.0)};
-  for (SeedReports* s : {&s0, &s1})
-    for (CourseReport& c : s->courses)
+  const auto set_floors = [](SeedReports& seed, double a_floor, double b_floor) {
+    for (CourseReport& c : seed.courses)
       for (RunResult& r : c.runs)
-        r.floor_time_s = c.course == "a" ? 60.0 : 50.0;
+        r.floor_time_s = c.course == "a" ? a_floor : b_floor;
+  };
+  set_floors(s0, 60.0, 50.0);
+  set_floors(s1, 90.0, 60.0);
   const std::string md = seeds_markdown({s0, s1});
   EXPECT_NE(md.find("# Over 2 seeds"), std::string::npos) << md;
   // a: (100 + 140) / 2 = 120 over 200; run 1 reached the goal on seed 0 only.
@@ -90,11 +108,11 @@ TEST(RunReport, SeedsAverageEachCourseAndStateTheRatioPerSeedAndOverAll) {
   EXPECT_NE(md.find("mean time is 0.73x the baseline's; seed by seed: 0: 0.60x 1: 0.87x."),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("would be 0.37x; seed by seed: 0: 0.37x 1: 0.37x."), std::string::npos) << md;
+  EXPECT_NE(md.find("would be 0.43x; seed by seed: 0: 0.37x 1: 0.50x."), std::string::npos) << md;
   const std::string json = seeds_json({s0, s1});
   EXPECT_NE(json.find("\"seeds\": [0, 1]"), std::string::npos) << json;
   EXPECT_NE(json.find("\"ratio_to_baseline\": [0.600, 0.867], \"floor_ratio_to_baseline\": [0.367, "
-                      "0.367], \"ratio_over_seeds\": 0.733, \"floor_ratio_over_seeds\": 0.367}"),
+                      "0.500], \"ratio_over_seeds\": 0.733, \"floor_ratio_over_seeds\": 0.433}"),
             std::string::npos)
       << json;
   EXPECT_NE(json.find("\"course\": \"a\", \"mean_time_s\": 120.00, \"min_seed_mean_s\": 100.00, "
