@@ -1,6 +1,7 @@
 #include "firmware_like/boards/run_command.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -72,7 +73,8 @@ bool run_series(const RunCommandOptions& options, const std::string& course, boo
       return false;
     out << course << (baseline ? " baseline" : "") << " run " << run << ": "
         << (result.success ? "reached the goal" : "did NOT reach the goal") << " ("
-        << result.end_reason << ") in " << result.time_s << " s, " << result.distance_m << " m, "
+        << result.end_reason << ") in " << result.time_s << " s (the course's floor "
+        << std::round(result.floor_time_s * 10.0) / 10.0 << " s), " << result.distance_m << " m, "
         << result.bumper_hits << " bumps, " << result.deadline_misses << " deadline misses, "
         << result.allocations_after_start << " allocations after start, controller start-up "
         << "memory " << mebibytes(result.controller_memory_bytes) << " MiB; wall "
