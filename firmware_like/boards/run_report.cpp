@@ -292,6 +292,23 @@ SuiteTotals totals_over_seeds(const std::vector<SeedReports>& seeds) {
   return all;
 }
 
+// One of SuiteTotals' ratios seed by seed: "SEED: R.RRx" each for seeds.md, or a JSON list.
+using SuiteRatio = double (SuiteTotals::*)() const;
+
+std::string ratios_by_seed_markdown(const std::vector<SeedReports>& seeds, SuiteRatio ratio) {
+  std::string out;
+  for (const SeedReports& s : seeds)
+    out += format(" %u: %.2fx", s.seed, (suite_totals(s.courses).*ratio)());
+  return out;
+}
+
+std::string ratios_by_seed_json(const std::vector<SeedReports>& seeds, SuiteRatio ratio) {
+  std::string out = "[";
+  for (std::size_t s = 0; s < seeds.size(); ++s)
+    out += format("%s%.3f", s == 0 ? "" : ", ", (suite_totals(seeds[s].courses).*ratio)());
+  return out + "]";
+}
+
 }  // namespace
 
 std::string seeds_markdown(const std::vector<SeedReports>& seeds) {
@@ -319,15 +336,12 @@ std::string seeds_markdown(const std::vector<SeedReports>& seeds) {
         "\nOver the suite and every seed the learning controller's mean time is %.2fx "
         "the baseline's; seed by seed:",
         all.ratio());
-    for (const SeedReports& s : seeds)
-      out += format(" %u: %.2fx", s.seed, suite_totals(s.courses).ratio());
+    out += ratios_by_seed_markdown(seeds, &SuiteTotals::ratio);
     out += format(
         ".\nThe floor (every run at its course's shortest clear path at top speed) would be "
         "%.2fx; seed by seed:",
         all.floor_ratio());
-    for (const SeedReports& s : seeds)
-      out += format(" %u: %.2fx", s.seed, suite_totals(s.courses).floor_ratio());
-    out += ".\n";
+    out += ratios_by_seed_markdown(seeds, &SuiteTotals::floor_ratio) + ".\n";
   }
   return out;
 }
@@ -346,14 +360,10 @@ std::string seeds_json(const std::vector<SeedReports>& seeds) {
         c == 0 ? "" : ",", json_string(seeds.front().courses[c].course).c_str(), o.ours_mean(),
         o.ours_min, o.ours_max, o.base_mean(), o.first_run_reached);
   }
-  out += "\n], \"ratio_to_baseline\": [";
-  for (std::size_t s = 0; s < seeds.size(); ++s)
-    out += format("%s%.3f", s == 0 ? "" : ", ", suite_totals(seeds[s].courses).ratio());
-  out += "], \"floor_ratio_to_baseline\": [";
-  for (std::size_t s = 0; s < seeds.size(); ++s)
-    out += format("%s%.3f", s == 0 ? "" : ", ", suite_totals(seeds[s].courses).floor_ratio());
+  out += "\n], \"ratio_to_baseline\": " + ratios_by_seed_json(seeds, &SuiteTotals::ratio) +
+         ", \"floor_ratio_to_baseline\": " + ratios_by_seed_json(seeds, &SuiteTotals::floor_ratio);
   const SuiteTotals all = totals_over_seeds(seeds);
-  out += format("], \"ratio_over_seeds\": %.3f, \"floor_ratio_over_seeds\": %.3f}\n", all.ratio(),
+  out += format(", \"ratio_over_seeds\": %.3f, \"floor_ratio_over_seeds\": %.3f}\n", all.ratio(),
                 all.floor_ratio());
   return out;
 }
