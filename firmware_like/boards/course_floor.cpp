@@ -159,7 +159,6 @@ CourseFloor course_floor(const sim::World& world, const sim::Course& course, dou
     floor.path = std::move(backwards);
   cut_at_circle(floor.path, space.goal, course.goal_radius_m);
   floor.path_m = length_m(floor.path);
-  floor.found = true;
   floor.time_s = top_speed_mps > 0.0 ? floor.path_m / top_speed_mps : 0.0;
   return floor;
 }

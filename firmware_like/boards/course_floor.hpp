@@ -25,8 +25,9 @@
 namespace traverse::boards {
 
 struct CourseFloor {
-  bool found = false;  // false: no clear path to the goal circle (status says why)
+  // The search's outcome: kFound, or why there is no clear path to the goal circle.
   planning::astar::PlanStatus status = planning::astar::PlanStatus::kBadGrid;
+  bool found() const { return status == planning::astar::PlanStatus::kFound; }
   double path_m = 0.0;                      // from the start to the goal circle
   double time_s = 0.0;                      // path_m at top speed
   std::vector<std::array<double, 2>> path;  // course frame, start first, ends at the goal

@@ -50,7 +50,7 @@ CourseFloor floor_of(const sim::Course& course) {
 
 TEST(CourseFloor, OpenGroundIsTheStraightLineToTheGoalCircle) {
   const CourseFloor floor = floor_of(flat_course());
-  ASSERT_TRUE(floor.found);
+  ASSERT_TRUE(floor.found());
   // 30 m between start and goal, the last 2 m inside the goal circle.
   EXPECT_NEAR(floor.path_m, 28.0, 0.01);
   EXPECT_NEAR(floor.time_s, 28.0 / kTopSpeed, 0.01);
@@ -62,7 +62,7 @@ TEST(CourseFloor, AFenceIsPassedRoundItsEndWithTheBodyClear) {
   sim::Course course = flat_course();
   course.world.features.push_back(fence(0.0, -5.0, 0.0, 10.0));  // to the north edge
   const CourseFloor floor = floor_of(course);
-  ASSERT_TRUE(floor.found);
+  ASSERT_TRUE(floor.found());
   // Round the south end: the centre passes at least the clearance below (0, -5), so the path is
   // at least 2 * hypot(15, 5.35) - 2 = 29.85 m; the grid and its pulling add little.
   EXPECT_GT(floor.path_m, 29.84);
@@ -93,7 +93,7 @@ TEST(CourseFloor, WhatStandsInTheGoalCircleOrTouchesTheStartDoesNotBlockIt) {
   // A bush just behind the start, closer to it than the body's clearance, not on the way.
   course.world.features.push_back(bush(-15.5, 0.0, 0.2));
   const CourseFloor floor = floor_of(course);
-  ASSERT_TRUE(floor.found) << planning::astar::to_string(floor.status);
+  ASSERT_TRUE(floor.found()) << planning::astar::to_string(floor.status);
   EXPECT_NEAR(floor.path_m, 28.0, 0.05);
 }
 
@@ -103,7 +103,7 @@ TEST(CourseFloor, AGoalWalledOffHasNoFloor) {
                            fence(10.0, -5.0, 19.5, -5.0), fence(19.5, -5.0, 19.5, 5.0)})
     course.world.features.push_back(side);
   const CourseFloor floor = floor_of(course);
-  EXPECT_FALSE(floor.found);
+  EXPECT_FALSE(floor.found());
   EXPECT_EQ(floor.status, planning::astar::PlanStatus::kUnreachable);
   EXPECT_EQ(floor.time_s, 0.0);
 }
