@@ -26,8 +26,10 @@ add_subdirectory(drivers)
 add_subdirectory(perception)
 add_subdirectory(mapping)
 add_subdirectory(planning)
+# Host only: the simulator with its lockstep runner, and the tools.
 if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(sim)
+  add_subdirectory(tools)
 endif()
 
 if(TRAVERSE_BUILD_TESTS)

@@ -22,9 +22,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "perception/nodes/colour_stage.hpp"
-#include "perception/nodes/opencv_rectify_stage.hpp"
-#include "perception/nodes/sp1_node.hpp"
+#include "perception/sp1/colour_stage.hpp"
+#include "perception/sp1/opencv_rectify_stage.hpp"
+#include "perception/sp1/sp1_node.hpp"
 #include "tests/support/local_channel.hpp"
 
 namespace traverse::perception {

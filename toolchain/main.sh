@@ -9,5 +9,5 @@ cd "$(dirname "$0")/.."
 bash toolchain/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$(nproc)" --target traverse
-exec build/release/firmware_like/boards/traverse run --course open_field --runs 3 --fresh \
+exec build/release/tools/traverse run --course open_field --runs 3 --fresh \
   --out runs "$@"

@@ -1,7 +1,6 @@
 # Serial devices (DESIGN.md section 5): the termios port with reconnect (traverse_serial) and the
-# NMEA 0183 parser with the `traverse nmea` command (traverse_nmea).
+# NMEA 0183 parser and writer (traverse_nmea).
 traverse_add_library(traverse_serial SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/serial_port.cpp
                      LIBS traverse_rcs_containers)
 traverse_add_library(traverse_nmea SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/nmea.cpp
-                     ${CMAKE_CURRENT_SOURCE_DIR}/nmea_command.cpp
                      ${CMAKE_CURRENT_SOURCE_DIR}/nmea_writer.cpp)

@@ -1,8 +1,7 @@
 # The vehicle protocol as data (DESIGN.md section 5): DBC parser, signal codec, counter and
-# checksum, the logical signal mapping table, and the can decode command.
+# checksum and the logical signal mapping table.
 traverse_add_library(
   traverse_vehicle_protocol
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/dbc.cpp ${CMAKE_CURRENT_SOURCE_DIR}/signal_codec.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/frame_integrity.cpp ${CMAKE_CURRENT_SOURCE_DIR}/signal_map.cpp
-          ${CMAKE_CURRENT_SOURCE_DIR}/can_decode_command.cpp
   LIBS traverse_rcs_config traverse_can)

@@ -1,22 +1,14 @@
-# The executables: which nodes run in which process, composed from a config file.
-traverse_add_library(traverse_boards
-  SOURCES demo_nodes.cpp demo_board.cpp demo_command.cpp hierarchy_table.cpp
-  LIBS traverse_rcs traverse_msg)
+# The vehicle images (DESIGN.md section 2): which nodes run on which board, composed from config.
+# Only what runs on a vehicle board lives here: no simulator, no reports, no pictures.
+add_subdirectory(demo)
 
-include(${CMAKE_CURRENT_SOURCE_DIR}/plan_command.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/stereo_command.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/controller_board.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/run_command.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/sim_snapshot_command.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/classify_command.cmake)
-
-# `traverse`: the one program with subcommands (demo, watch, nmea, can decode, can dump).
-traverse_add_executable(traverse SOURCES traverse_main.cpp
-  LIBS traverse_boards traverse_nmea traverse_vehicle_protocol traverse_can traverse_plan_command
-  traverse_stereo_command traverse_classify_command)
-
-# `traverse sim ...`: host builds only (TRAVERSE_SIM guards the subcommands in traverse_main.cpp).
-if(NOT CMAKE_CROSSCOMPILING)
-  target_link_libraries(traverse PRIVATE traverse_sim_snapshot_command traverse_run_command)
-  target_compile_definitions(traverse PRIVATE TRAVERSE_SIM=1)
-endif()
+# The controller board (docs/architecture.md): the whole hierarchy composed from config/. Built
+# for the boards too: it needs no OpenCV and no simulator.
+traverse_add_library(traverse_controller_board
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/controller_board.cpp
+  LIBS traverse_sp1_node traverse_sp1_colour traverse_spc_node traverse_sp2_node
+       traverse_pose_node traverse_pose traverse_wm1_node traverse_wm2_node traverse_wm_config
+       traverse_map_cells traverse_planner_node traverse_follower_node traverse_supervisor_node
+       traverse_comms_node traverse_comms_interface traverse_stereo_config traverse_obstacles
+       traverse_color_model traverse_contact traverse_cost_table traverse_follower
+       traverse_behaviours traverse_supervisor traverse_vehicle_protocol traverse_rcs)

@@ -19,7 +19,7 @@
 #include "firmware_like/rcs/executive.hpp"
 #include "firmware_like/rcs/kernel_messages.hpp"
 #include "perception/stereo/reprojection.hpp"
-#include "planning/supervisor/goal_file.hpp"
+#include "planning/mission/goal_file.hpp"
 
 namespace traverse::drivers::vehicle {
 class Dbc;

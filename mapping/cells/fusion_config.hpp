@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "firmware_like/rcs/channel_config.hpp"
+#include "firmware_like/rcs/config_file.hpp"
 #include "mapping/cells/fusion_params.hpp"
 
 namespace traverse::mapping::cells {

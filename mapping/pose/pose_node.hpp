@@ -18,9 +18,9 @@
 #include "firmware_like/msg/vehicle_messages.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
-#include "mapping/pose/global_pose_estimator.hpp"
-#include "mapping/pose/local_pose_estimator.hpp"
-#include "mapping/pose/pose_config.hpp"
+#include "mapping/pose_estimation/global_pose_estimator.hpp"
+#include "mapping/pose_estimation/local_pose_estimator.hpp"
+#include "mapping/pose_estimation/pose_config.hpp"
 
 namespace traverse::mapping {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "firmware_like/rcs/channel_config.hpp"
+#include "firmware_like/rcs/config_file.hpp"
 #include "perception/obstacles/cost_cells.hpp"
 #include "perception/obstacles/negative_obstacles.hpp"
 #include "perception/obstacles/obstacle_labeler.hpp"

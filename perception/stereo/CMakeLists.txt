@@ -1,6 +1,6 @@
 # SP1 stereo (paper section 3.1.1; DESIGN.md sections 1 and 3; docs/stereo.md). The matcher, the
-# reprojection and the config loader are OpenCV-free and build for every board. Rectification and
-# the offline calibration tool need OpenCV, which only host builds have (drivers/camera's pattern).
+# reprojection and the config loader are OpenCV-free and build for every board. Rectification
+# needs OpenCV, which only host builds have (drivers/camera's pattern).
 traverse_add_library(traverse_stereo_matcher
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/disparity_matcher.cpp)
 traverse_add_library(traverse_stereo_reprojection
@@ -15,7 +15,4 @@ if(NOT CMAKE_CROSSCOMPILING)
                        SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_rectifier.cpp
                        LIBS traverse_stereo_matcher traverse_stereo_reprojection)
   target_link_libraries(traverse_stereo_rectifier PRIVATE opencv_core opencv_imgproc opencv_calib3d)
-  traverse_add_executable(traverse_stereo_calibrate
-                          SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_calibrate_main.cpp
-                          LIBS opencv_core opencv_imgproc opencv_calib3d opencv_imgcodecs)
 endif()

@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "firmware_like/rcs/channel_config.hpp"
+#include "firmware_like/rcs/config_file.hpp"
 #include "perception/stereo/disparity_matcher.hpp"
 #include "perception/stereo/reprojection.hpp"
 

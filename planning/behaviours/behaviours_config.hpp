@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "firmware_like/rcs/channel_config.hpp"
+#include "firmware_like/rcs/config_file.hpp"
 #include "planning/behaviours/behaviour_table.hpp"
 
 namespace traverse::planning::behaviours {

@@ -28,7 +28,7 @@ struct CostTableConfig {
   // When no path avoids every blocked cell, the planner plans once more with only lethal cells
   // (bumper hits) blocked, so that the vehicle tries the cheapest seen obstacle instead of
   // stopping for good: a false wall (stereo on white lime reads drops) can close the last metres
-  // to the goal (planning/nodes/planner_node.hpp). The follower and the bumper still guard.
+  // to the goal (planning/bg2_planner/planner_node.hpp). The follower and the bumper still guard.
   bool unblock_if_no_path = false;
   int bias_radius_cells = 8;            // the window around the vehicle (0 turns the bias off)
   double ahead_half_angle_deg = 30.0;   // cone around the heading that is made cheaper

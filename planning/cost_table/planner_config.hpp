@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "firmware_like/rcs/channel_config.hpp"
+#include "firmware_like/rcs/config_file.hpp"
 #include "planning/cost_table/cost_table.hpp"
 
 namespace traverse::planning::cost_table {

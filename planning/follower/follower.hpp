@@ -8,7 +8,7 @@
 
 #include "firmware_like/msg/vehicle_messages.hpp"
 #include "mapping/grid/grid_view.hpp"
-#include "mapping/pose/frame_transform.hpp"
+#include "mapping/pose_estimation/frame_transform.hpp"
 #include "planning/follower/goal_point.hpp"
 #include "planning/follower/trajectory_set.hpp"
 

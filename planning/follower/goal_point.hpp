@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <span>
 
-#include "mapping/pose/frame_transform.hpp"
+#include "mapping/pose_estimation/frame_transform.hpp"
 
 namespace traverse::planning::follower {
 

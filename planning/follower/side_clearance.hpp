@@ -3,7 +3,7 @@
 #pragma once
 
 #include "mapping/grid/grid_view.hpp"
-#include "mapping/pose/frame_transform.hpp"
+#include "mapping/pose_estimation/frame_transform.hpp"
 #include "planning/follower/follower.hpp"
 
 namespace traverse::planning::follower {

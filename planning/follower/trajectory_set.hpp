@@ -8,7 +8,7 @@
 #include <cstddef>
 
 #include "firmware_like/rcs/static_vector.hpp"
-#include "mapping/pose/frame_transform.hpp"
+#include "mapping/pose_estimation/frame_transform.hpp"
 
 namespace traverse::planning::follower {
 

@@ -6,7 +6,7 @@
 #include <span>
 
 #include "mapping/grid/grid_view.hpp"
-#include "mapping/pose/frame_transform.hpp"
+#include "mapping/pose_estimation/frame_transform.hpp"
 
 namespace traverse::planning::waypoints {
 

@@ -8,7 +8,7 @@
 #include <span>
 
 #include "firmware_like/rcs/time.hpp"
-#include "mapping/pose/frame_transform.hpp"
+#include "mapping/pose_estimation/frame_transform.hpp"
 
 namespace traverse::planning::waypoints {
 

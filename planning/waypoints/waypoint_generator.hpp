@@ -9,7 +9,7 @@
 
 #include "firmware_like/rcs/static_vector.hpp"
 #include "mapping/grid/grid_view.hpp"
-#include "mapping/pose/frame_transform.hpp"
+#include "mapping/pose_estimation/frame_transform.hpp"
 #include "planning/waypoints/path_cost.hpp"
 
 namespace traverse::planning::waypoints {

@@ -9,7 +9,7 @@
 #include <cstddef>
 #include <string>
 
-#include "firmware_like/rcs/channel_config.hpp"
+#include "firmware_like/rcs/config_file.hpp"
 
 namespace traverse::sim {
 

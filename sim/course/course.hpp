@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "firmware_like/rcs/channel_config.hpp"
+#include "firmware_like/rcs/config_file.hpp"
 #include "sim/course/geo_frame.hpp"
 #include "sim/world/world_spec.hpp"
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "firmware_like/rcs/channel_config.hpp"
+#include "firmware_like/rcs/config_file.hpp"
 
 namespace traverse::sim {
 

@@ -11,14 +11,14 @@
 #include <sstream>
 #include <thread>
 
-#include "firmware_like/boards/closed_loop.hpp"
-#include "firmware_like/boards/run_command.hpp"
-#include "firmware_like/boards/run_report.hpp"
 #include "mapping/cells/map_cell.hpp"
 #include "perception/terrain_learning/terrain_learner.hpp"
+#include "sim/runner/closed_loop.hpp"
+#include "sim/runner/run_command.hpp"
+#include "sim/runner/run_report.hpp"
 #include "tests/support/temp_dir.hpp"
 
-namespace traverse::boards {
+namespace traverse::runner {
 namespace {
 
 namespace fs = std::filesystem;
@@ -231,4 +231,4 @@ TEST(ClosedLoop, TheMainJobOverTwoSeedsWritesEachSeedAndTheirMeans) {
 }
 
 }  // namespace
-}  // namespace traverse::boards
+}  // namespace traverse::runner

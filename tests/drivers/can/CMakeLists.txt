@@ -6,5 +6,3 @@ traverse_add_test(can_socket_test SOURCES can_socket_test.cpp can_tx_queue_test.
                   LIBS traverse_can LABELS drivers TIMEOUT 60)
 traverse_add_test(candump_test SOURCES candump_test.cpp LIBS traverse_can LABELS drivers
                   TIMEOUT 60)
-traverse_add_test(can_dump_command_test SOURCES can_dump_command_test.cpp LIBS traverse_can
-                  LABELS drivers TIMEOUT 60)

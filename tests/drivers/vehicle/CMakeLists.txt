@@ -1,6 +1,6 @@
 # Tests of the vehicle protocol (DESIGN.md section 5): DBC parser and codec against the cantools
-# test files (tests/fixtures/dbc), the Traverse drive-base protocol, and the can decode command.
-foreach(test dbc_codec_test drive_base_protocol_test can_decode_command_test can_dump_decoded_test)
+# test files (tests/fixtures/dbc) and the Traverse drive-base protocol.
+foreach(test dbc_codec_test drive_base_protocol_test)
   traverse_add_test(${test} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${test}.cpp
                     LIBS traverse_vehicle_protocol LABELS drivers TIMEOUT 60)
   target_compile_definitions(${test} PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -22,7 +22,7 @@
 #include "drivers/serial/nmea.hpp"
 #include "drivers/serial/nmea_writer.hpp"
 #include "firmware_like/rcs/wire.hpp"
-#include "mapping/pose/utm.hpp"
+#include "mapping/pose_estimation/utm.hpp"
 #include "tests/support/alloc_guard.hpp"
 #include "tests/support/local_channel.hpp"
 

@@ -14,7 +14,7 @@
 #include "firmware_like/msg/pose_messages.hpp"
 #include "mapping/cells/fusion_config.hpp"
 #include "mapping/cells/map_update.hpp"
-#include "mapping/wm/batch_insert.hpp"
+#include "mapping/world_model/batch_insert.hpp"
 #include "perception/obstacles/cost_cells.hpp"
 #include "perception/obstacles/negative_obstacles.hpp"
 #include "perception/obstacles/obstacle_config.hpp"

@@ -1,14 +1,9 @@
-# Tests of the BG0 comms interface (DESIGN.md sections 1 and 5): the limiter and the safety rules
-# in virtual time, and the node in lockstep against a mock drive base over a socketpair.
+# Tests of the BG0 comms interface's rules (DESIGN.md sections 1 and 5): the limiter and the safety
+# rules in virtual time (the node's tests are in tests/planning/bg0_comms).
 traverse_add_test(drive_limiter_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/drive_limiter_test.cpp
                   LIBS traverse_comms_interface LABELS planning TIMEOUT 60)
 traverse_add_test(comms_interface_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/comms_interface_test.cpp
                   LIBS traverse_comms_interface LABELS planning TIMEOUT 60)
-traverse_add_test(comms_node_test
-                  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/comms_node_test.cpp
-                          ${CMAKE_CURRENT_SOURCE_DIR}/mock_drive_base.cpp
-                  LIBS traverse_comms_node LABELS planning TIMEOUT 120)
-target_compile_definitions(comms_node_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 traverse_add_test(comms_config_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/comms_config_test.cpp
                   LIBS traverse_comms_interface LABELS planning TIMEOUT 60)
 target_compile_definitions(comms_config_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

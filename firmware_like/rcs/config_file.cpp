@@ -1,0 +1,380 @@
+#include "firmware_like/rcs/config_file.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <utility>
+
+#include <toml++/toml.h>
+
+namespace traverse::rcs {
+namespace {
+
+const toml::table& empty_table() {
+  static const toml::table kEmpty;
+  return kEmpty;
+}
+
+const std::string& empty_string() {
+  static const std::string kEmpty;
+  return kEmpty;
+}
+
+int to_int(toml::source_index i) {
+  return static_cast<int>(i);
+}
+
+const char* type_name(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::table:
+      return "table";
+    case toml::node_type::array:
+      return "array";
+    case toml::node_type::string:
+      return "string";
+    case toml::node_type::integer:
+      return "integer";
+    case toml::node_type::floating_point:
+      return "floating-point number";
+    case toml::node_type::boolean:
+      return "boolean";
+    case toml::node_type::date:
+      return "date";
+    case toml::node_type::time:
+      return "time";
+    case toml::node_type::date_time:
+      return "date-time";
+    case toml::node_type::none:
+      break;
+  }
+  return "nothing";
+}
+
+std::string join(std::span<const std::string_view> items, bool quote) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i > 0)
+      out += ", ";
+    out += quote ? quoted(items[i]) : std::string(items[i]);
+  }
+  return out;
+}
+
+std::string format_number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%g", v);
+  return buffer;
+}
+
+}  // namespace
+
+std::string quoted(std::string_view s) {
+  std::string q = "\"";
+  q += s;
+  q += '"';
+  return q;
+}
+
+std::string ConfigError::to_string() const {
+  std::string out = file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": ";
+  if (!key.empty())
+    out += "key '" + key + "': ";
+  out += reason;
+  return out;
+}
+
+// ---- ConfigDocument ----
+
+struct ConfigDocument::Impl {
+  toml::table table;
+  std::string source_name;
+};
+
+ConfigDocument::ConfigDocument() = default;
+ConfigDocument::~ConfigDocument() = default;
+ConfigDocument::ConfigDocument(ConfigDocument&&) noexcept = default;
+ConfigDocument& ConfigDocument::operator=(ConfigDocument&&) noexcept = default;
+
+bool ConfigDocument::load_file(const std::string& path, ConfigError& error) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) {
+    error =
+        ConfigError{path, 0, 0, "", std::string("cannot open file (") + std::strerror(errno) + ")"};
+    return false;
+  }
+  std::string text;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof(buffer), file)) > 0)
+    text.append(buffer, n);
+  const bool failed = std::ferror(file) != 0;
+  const int read_errno = errno;
+  std::fclose(file);
+  if (failed) {
+    error = ConfigError{path, 0, 0, "",
+                        std::string("cannot read file (") + std::strerror(read_errno) + ")"};
+    return false;
+  }
+  return parse(text, path, error);
+}
+
+bool ConfigDocument::parse(std::string_view text, const std::string& source_name,
+                           ConfigError& error) {
+  toml::parse_result result = toml::parse(text, source_name);
+  if (!result) {
+    const toml::parse_error& e = result.error();
+    error = ConfigError{source_name, to_int(e.source().begin.line), to_int(e.source().begin.column),
+                        "", std::string(e.description())};
+    return false;
+  }
+  auto impl = std::make_unique<Impl>();
+  impl->table = std::move(result).table();
+  impl->source_name = source_name;
+  impl_ = std::move(impl);
+  return true;
+}
+
+ConfigTable ConfigDocument::root() const {
+  if (!impl_)
+    return ConfigTable{};
+  return ConfigTable(&impl_->table, &impl_->source_name);
+}
+
+const std::string& ConfigDocument::source_name() const {
+  return impl_ ? impl_->source_name : empty_string();
+}
+
+// ---- ConfigTable ----
+
+namespace {
+
+const toml::table& table_of(const void* p) {
+  return p != nullptr ? *static_cast<const toml::table*>(p) : empty_table();
+}
+
+// The value of `key`, or null when absent. An absent required key sets `error` and `ok` false;
+// an absent optional key leaves `ok` true, so callers end with `if (!node) return ok;`.
+const toml::node* find_value(const ConfigTable& table, const void* p, std::string_view key,
+                             bool required, bool& ok, ConfigError& error) {
+  const toml::node* node = table_of(p).get(key);
+  ok = node != nullptr || !required;
+  if (!ok)
+    error = table.error_at(key, "missing required key");
+  return node;
+}
+
+}  // namespace
+
+int ConfigTable::line() const {
+  return to_int(table_of(table_).source().begin.line);
+}
+int ConfigTable::column() const {
+  return to_int(table_of(table_).source().begin.column);
+}
+const std::string& ConfigTable::file() const {
+  return file_ != nullptr ? *file_ : empty_string();
+}
+
+bool ConfigTable::has(std::string_view key) const {
+  return table_of(table_).contains(key);
+}
+
+int ConfigTable::line_of(std::string_view key) const {
+  const toml::node* node = table_of(table_).get(key);
+  return node != nullptr ? to_int(node->source().begin.line) : line();
+}
+
+ConfigError ConfigTable::error_at(std::string_view key, std::string reason) const {
+  const toml::node* node = table_of(table_).get(key);
+  const toml::source_region& where = node != nullptr ? node->source() : table_of(table_).source();
+  return ConfigError{file(), to_int(where.begin.line), to_int(where.begin.column), std::string(key),
+                     std::move(reason)};
+}
+
+bool ConfigTable::check_keys(std::span<const std::string_view> allowed, ConfigError& error) const {
+  // toml::table iterates in key order; report the unknown key that comes first in the file.
+  const toml::key* first = nullptr;
+  for (auto&& [key, value] : table_of(table_)) {
+    bool known = false;
+    for (std::string_view a : allowed)
+      known = known || key.str() == a;
+    if (known)
+      continue;
+    const auto& at = key.source().begin;
+    if (first == nullptr || at.line < first->source().begin.line ||
+        (at.line == first->source().begin.line && at.column < first->source().begin.column)) {
+      first = &key;
+    }
+  }
+  if (first == nullptr)
+    return true;
+  error =
+      ConfigError{file(), to_int(first->source().begin.line), to_int(first->source().begin.column),
+                  std::string(first->str()), "unknown key (allowed: " + join(allowed, false) + ")"};
+  return false;
+}
+
+bool ConfigTable::string(std::string_view key, bool required, std::string& out,
+                         ConfigError& error) const {
+  bool ok = true;
+  const toml::node* node = find_value(*this, table_, key, required, ok, error);
+  if (node == nullptr)
+    return ok;
+  const auto* value = node->as_string();
+  if (value == nullptr) {
+    error = error_at(key, std::string("must be a string (got ") + type_name(*node) + ")");
+    return false;
+  }
+  out = value->get();
+  return true;
+}
+
+bool ConfigTable::required_string(std::string_view key, std::string& out,
+                                  ConfigError& error) const {
+  return string(key, true, out, error);
+}
+bool ConfigTable::optional_string(std::string_view key, std::string& out,
+                                  ConfigError& error) const {
+  return string(key, false, out, error);
+}
+
+bool ConfigTable::integer(std::string_view key, bool required, std::int64_t min, std::int64_t max,
+                          std::int64_t& out, ConfigError& error) const {
+  bool ok = true;
+  const toml::node* node = find_value(*this, table_, key, required, ok, error);
+  if (node == nullptr)
+    return ok;
+  const auto* value = node->as_integer();
+  if (value == nullptr) {
+    error = error_at(key, std::string("must be an integer (got ") + type_name(*node) + ")");
+    return false;
+  }
+  const std::int64_t v = value->get();
+  if (v < min || v > max) {
+    error = error_at(key, "must be in " + std::to_string(min) + ".." + std::to_string(max) +
+                              " (got " + std::to_string(v) + ")");
+    return false;
+  }
+  out = v;
+  return true;
+}
+
+bool ConfigTable::number(std::string_view key, bool required, double min, double max, double& out,
+                         ConfigError& error) const {
+  bool ok = true;
+  const toml::node* node = find_value(*this, table_, key, required, ok, error);
+  if (node == nullptr)
+    return ok;
+  double v = 0.0;
+  if (const auto* f = node->as_floating_point()) {
+    v = f->get();
+  } else if (const auto* i = node->as_integer()) {
+    v = static_cast<double>(i->get());
+  } else {
+    error = error_at(key, std::string("must be a number (got ") + type_name(*node) + ")");
+    return false;
+  }
+  // Written so that NaN fails the range check too.
+  if (!(v >= min && v <= max)) {
+    error = error_at(key, "must be in " + format_number(min) + ".." + format_number(max) +
+                              " (got " + format_number(v) + ")");
+    return false;
+  }
+  out = v;
+  return true;
+}
+
+bool ConfigTable::required_number(std::string_view key, double min, double max, double& out,
+                                  ConfigError& error) const {
+  return number(key, true, min, max, out, error);
+}
+bool ConfigTable::optional_number(std::string_view key, double min, double max, double& out,
+                                  ConfigError& error) const {
+  return number(key, false, min, max, out, error);
+}
+
+bool ConfigTable::boolean(std::string_view key, bool required, bool& out,
+                          ConfigError& error) const {
+  bool ok = true;
+  const toml::node* node = find_value(*this, table_, key, required, ok, error);
+  if (node == nullptr)
+    return ok;
+  const auto* value = node->as_boolean();
+  if (value == nullptr) {
+    error = error_at(key, std::string("must be true or false (got ") + type_name(*node) + ")");
+    return false;
+  }
+  out = value->get();
+  return true;
+}
+
+bool ConfigTable::required_bool(std::string_view key, bool& out, ConfigError& error) const {
+  return boolean(key, true, out, error);
+}
+bool ConfigTable::optional_bool(std::string_view key, bool& out, ConfigError& error) const {
+  return boolean(key, false, out, error);
+}
+
+bool ConfigTable::choice(std::string_view key, bool required,
+                         std::span<const std::string_view> choices, std::size_t& index,
+                         ConfigError& error) const {
+  std::string text;
+  if (!has(key) && !required)
+    return true;
+  if (!string(key, true, text, error))
+    return false;
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    if (choices[i] == text) {
+      index = i;
+      return true;
+    }
+  }
+  error = error_at(key, "must be one of " + join(choices, true) + " (got " + quoted(text) + ")");
+  return false;
+}
+
+bool ConfigTable::required_choice(std::string_view key, std::span<const std::string_view> choices,
+                                  std::size_t& index, ConfigError& error) const {
+  return choice(key, true, choices, index, error);
+}
+bool ConfigTable::optional_choice(std::string_view key, std::span<const std::string_view> choices,
+                                  std::size_t& index, ConfigError& error) const {
+  return choice(key, false, choices, index, error);
+}
+
+bool ConfigTable::table_array(std::string_view key, std::vector<ConfigTable>& out,
+                              ConfigError& error) const {
+  out.clear();
+  const toml::node* node = table_of(table_).get(key);
+  if (node == nullptr)
+    return true;
+  const toml::array* array = node->as_array();
+  if (array == nullptr || !array->is_array_of_tables()) {
+    // An empty inline array is harmless; anything else is a mistake.
+    if (array != nullptr && array->empty())
+      return true;
+    error = error_at(key, "must be an array of tables, written [[" + std::string(key) + "]] (got " +
+                              type_name(*node) + ")");
+    return false;
+  }
+  for (const toml::node& element : *array)
+    out.push_back(ConfigTable(element.as_table(), file_));
+  return true;
+}
+
+bool ConfigTable::required_table(std::string_view key, ConfigTable& out, ConfigError& error) const {
+  const toml::node* node = table_of(table_).get(key);
+  if (node == nullptr) {
+    error = error_at(key, "missing required table [" + std::string(key) + "]");
+    return false;
+  }
+  const toml::table* table = node->as_table();
+  if (table == nullptr) {
+    error = error_at(key, std::string("must be a table (got ") + type_name(*node) + ")");
+    return false;
+  }
+  out = ConfigTable(table, file_);
+  return true;
+}
+
+}  // namespace traverse::rcs

@@ -1,0 +1,216 @@
+#include "perception/sp1/sp1_node.hpp"
+
+#include <cstring>
+
+namespace traverse::perception {
+
+namespace camera = drivers::camera;
+
+const char* to_string(Sp1FrameError error) {
+  switch (error) {
+    case Sp1FrameError::kNone:
+      return "none";
+    case Sp1FrameError::kGrab:
+      return "grab";
+    case Sp1FrameError::kFormat:
+      return "format";
+    case Sp1FrameError::kRectify:
+      return "rectify";
+    case Sp1FrameError::kMatch:
+      return "match";
+  }
+  return "?";
+}
+
+namespace {
+
+// BT.601 luma in integers (the weights OpenCV's BGR2GRAY uses), so every board agrees.
+void bgr_to_grey(const camera::Image& in, std::uint8_t* out) {
+  for (int y = 0; y < in.height; ++y) {
+    const std::uint8_t* s = in.row(y);
+    std::uint8_t* d = out + static_cast<std::ptrdiff_t>(y) * in.width;
+    for (int x = 0; x < in.width; ++x, s += 3)
+      d[x] = static_cast<std::uint8_t>((s[0] * 1868 + s[1] * 9617 + s[2] * 4899 + 8192) >> 14);
+  }
+}
+
+}  // namespace
+
+Sp1Node::Sp1Node(const char* name, const Sp1Config& config, camera::FrameSource& source,
+                 RectifyStage& rectify)
+    : Node(name), config_(config), source_(&source), rectify_(&rectify) {
+  const camera::ImageFormat& format = source.format();
+  width_ = format.width;
+  height_ = format.height;
+  stereo_batch_ = std::make_unique<msg::CostCellBatch>();
+  negative_batch_ = std::make_unique<msg::CostCellBatch>();
+  colour_batch_ = std::make_unique<msg::CostCellBatch>();
+  points_batch_ = std::make_unique<msg::LabelledPoints>();
+  if (!format.valid()) {
+    why_ = "frame source format invalid (not open?)";
+    return;
+  }
+  if (config.camera.focal_px <= 0.0 || config.camera.baseline_m <= 0.0) {
+    why_ = "camera focal length and baseline must be positive";
+    return;
+  }
+  if ((why_ = check_obstacle_params(config.obstacles.labeler)) != nullptr ||
+      (why_ = check_negative_obstacle_params(config.obstacles.negative)) != nullptr ||
+      (why_ = check_cost_cell_params(config.obstacles.cells)) != nullptr)
+    return;
+  if (!ring_.allocate(format, config.ring_slots)) {
+    why_ = "frame ring: bad slot count";
+    return;
+  }
+  if (format.format == camera::PixelFormat::kBgr8)
+    grey_ = std::make_unique<std::uint8_t[]>(2 * static_cast<std::size_t>(width_) * height_);
+  matcher_ = std::make_unique<DisparityMatcher>(width_, height_, config.matcher);
+  if (!matcher_->ready()) {
+    why_ = matcher_->why();
+    return;
+  }
+  disparity_memory_ = std::make_unique<std::int16_t[]>(static_cast<std::size_t>(width_) * height_);
+  disparity_ = DisparityView{disparity_memory_.get(), width_, height_, width_};
+  for (int i = 0; i < width_ * height_; ++i)
+    disparity_memory_[static_cast<std::size_t>(i)] = kInvalidDisparity;
+  reprojector_ = std::make_unique<Reprojector>(config.camera, config.mount, width_, height_,
+                                               config.max_range_m);
+  // The labeler's tolerance is the disparity error through this camera's f B
+  // (obstacle_labeler.hpp).
+  ObstacleParams labeler_params = config.obstacles.labeler;
+  labeler_params.camera = config.camera;
+  labeler_params.mount = config.mount;
+  labeler_ = std::make_unique<ObstacleLabeler>(labeler_params, width_, height_);
+  negative_ = std::make_unique<NegativeObstacleDetector>(config.obstacles.negative);
+  mapper_ = std::make_unique<ObstacleCostMapper>(config.obstacles.cells);
+}
+
+Sp1Node::~Sp1Node() = default;
+
+void Sp1Node::always(const rcs::CycleContext&) {
+  // The pose is read even while idle, so the first frame after kStart is placed at once.
+  msg::LocalPose pose;
+  if (pose_in_.read(pose).is_new() && pose.valid != 0) {
+    pose_ = pose;
+    have_pose_ = true;
+  }
+}
+
+void Sp1Node::bad(Sp1FrameError error) {
+  ++counters_.bad_frames;
+  last_error_ = error;
+}
+
+void Sp1Node::publish(rcs::ChannelWriter<msg::CostCellBatch>& out,
+                      const msg::CostCellBatch& batch) {
+  counters_.dropped_cells += batch.dropped;
+  if (out.valid()) {
+    out.write(batch);
+    ++counters_.batches;
+  }
+}
+
+Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, std::int64_t stamp_ns) {
+  const camera::ImageFormat& format = ring_.format();
+  if (!frame.left.matches(format) || !frame.right.matches(format))
+    return Sp1FrameError::kFormat;
+  GreyView left{frame.left.data, width_, height_, frame.left.stride};
+  GreyView right{frame.right.data, width_, height_, frame.right.stride};
+  if (format.format == camera::PixelFormat::kBgr8) {
+    std::uint8_t* grey_left = grey_.get();
+    std::uint8_t* grey_right = grey_left + static_cast<std::ptrdiff_t>(width_) * height_;
+    bgr_to_grey(frame.left, grey_left);
+    bgr_to_grey(frame.right, grey_right);
+    left = GreyView{grey_left, width_, height_, width_};
+    right = GreyView{grey_right, width_, height_, width_};
+  }
+  if (!rectify_->rectify(left, right))
+    return Sp1FrameError::kRectify;
+  MatchStats stats;
+  if (matcher_->match(rectify_->left(), rectify_->right(), disparity_, &stats) != MatchStatus::kOk)
+    return Sp1FrameError::kMatch;
+
+  Sp1FrameReport& r = report_;
+  r = Sp1FrameReport{};
+  r.sequence = frame.sequence;
+  r.match = stats;
+  r.valid_fraction = static_cast<double>(stats.valid) / (static_cast<double>(width_) * height_);
+  r.points = reprojector_->reproject(disparity_);
+  r.labels = labeler_->label(reprojector_->points());
+  const auto points = reprojector_->points().first(labeler_->labels().size());
+  r.borders = negative_->detect(points, labeler_->labels());
+  if (!have_pose_) {
+    ++counters_.no_pose;
+    return Sp1FrameError::kNone;  // a good frame, with nowhere to put it yet
+  }
+  r.cells =
+      mapper_->build(points, labeler_->labels(), pose_, stamp_ns, *stereo_batch_, negative_.get());
+  counters_.cells += static_cast<std::uint64_t>(r.cells);
+  publish(stereo_out_, *stereo_batch_);
+  r.negative_cells = mapper_->build_negative(*negative_, pose_, stamp_ns, *negative_batch_);
+  counters_.negative_cells += static_cast<std::uint64_t>(r.negative_cells);
+  if (r.negative_cells > 0 || negative_batch_->dropped > 0)
+    publish(negative_out_, *negative_batch_);
+  if (points_out_.valid()) {
+    // Colour from the grabbed left image, which is the reference image when rectification keeps
+    // its geometry (pass-through); otherwise the points go without colour.
+    RgbView colour;
+    if (format.format == camera::PixelFormat::kBgr8 && rectify_->keeps_geometry())
+      colour = RgbView{frame.left.data, width_, height_, frame.left.stride, true};
+    r.labelled_points =
+        fill_labelled_points(points, labeler_->labels(), colour, pose_, stamp_ns, *points_batch_);
+    points_batch_->sequence = frame.sequence;
+    points_out_.write(*points_batch_);
+    ++counters_.point_batches;
+    counters_.labelled_points += static_cast<std::uint64_t>(r.labelled_points);
+  }
+  if (colour_ != nullptr && format.format == camera::PixelFormat::kBgr8 &&
+      colour_->process(frame.left, pose_, stamp_ns, *colour_batch_)) {
+    r.colour_cells = colour_batch_->count;
+    counters_.colour_cells += colour_batch_->count;
+    publish(colour_out_, *colour_batch_);
+  }
+  return Sp1FrameError::kNone;
+}
+
+rcs::NodeState Sp1Node::execute(const rcs::CycleContext& context) {
+  if (!ready()) {
+    set_error_code(1);
+    return rcs::NodeState::kError;
+  }
+  camera::StereoFrame& slot = ring_.next();
+  const camera::GrabResult grabbed = source_->grab(slot);
+  if (grabbed.status == camera::GrabStatus::kError) {
+    bad(Sp1FrameError::kGrab);
+  } else if (grabbed.status == camera::GrabStatus::kFrame) {
+    // Stamped on the executive's clock (the time base of LocalPose and the world model), not
+    // the source's, which for a recording is the time it was recorded.
+    const Sp1FrameError error = process(slot, context.now);
+    if (error != Sp1FrameError::kNone)
+      bad(error);
+    else
+      ++counters_.frames;
+  }
+  set_error_code(0);
+  return rcs::NodeState::kExec;
+}
+
+void Sp1Node::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {
+  // Layout (little-endian as in memory): u32 frames, u32 bad frames, u16 valid disparity fraction
+  // of the last good frame in 1/10000, u16 cells of the last frame, u32 dropped cells, u8 last
+  // error.
+  std::memset(bytes, 0, sizeof bytes);
+  const auto frames = static_cast<std::uint32_t>(counters_.frames);
+  const auto bad_frames = static_cast<std::uint32_t>(counters_.bad_frames);
+  const auto valid = static_cast<std::uint16_t>(report_.valid_fraction * 10000.0 + 0.5);
+  const auto cells = static_cast<std::uint16_t>(report_.cells);
+  const auto dropped = static_cast<std::uint32_t>(counters_.dropped_cells);
+  std::memcpy(bytes + 0, &frames, 4);
+  std::memcpy(bytes + 4, &bad_frames, 4);
+  std::memcpy(bytes + 8, &valid, 2);
+  std::memcpy(bytes + 10, &cells, 2);
+  std::memcpy(bytes + 12, &dropped, 4);
+  bytes[16] = static_cast<std::uint8_t>(last_error_);
+}
+
+}  // namespace traverse::perception

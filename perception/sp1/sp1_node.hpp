@@ -1,0 +1,174 @@
+// The SP1 node, one per eye (stereo pair), every frame at 5 Hz or faster (paper section 3.1.1;
+// DESIGN.md sections 1 and 3): grabs a pair from a FrameSource, rectifies it (RectifyStage),
+// matches it (DisparityMatcher), reprojects into the vehicle frame (Reprojector), labels obstacles
+// column by column (ObstacleLabeler), finds negative-obstacle borders, and publishes stereo and
+// negative-obstacle CostCellBatch messages in the local frame, placed with the latest LocalPose,
+// and, when bound, the labelled 3D points with colour and pixel for SP2 (msg::LabelledPoints,
+// paper sections 3.1.1 and 3.2). The labeler's stereo noise model gets the camera's focal length,
+// baseline and mount from this node's config.
+// Colour classification (paper section 3.1.2) plugs in through ColourStage. Everything is taken in
+// the constructor; a cycle allocates nothing and throws nothing.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "drivers/camera/frame.hpp"
+#include "drivers/camera/frame_source.hpp"
+#include "firmware_like/msg/map_messages.hpp"
+#include "firmware_like/msg/perception_messages.hpp"
+#include "firmware_like/msg/pose_messages.hpp"
+#include "firmware_like/rcs/channel.hpp"
+#include "firmware_like/rcs/node.hpp"
+#include "perception/obstacles/cost_cells.hpp"
+#include "perception/obstacles/negative_obstacles.hpp"
+#include "perception/obstacles/obstacle_config.hpp"
+#include "perception/obstacles/obstacle_labeler.hpp"
+#include "perception/sp1/rectify_stage.hpp"
+#include "perception/stereo/disparity_matcher.hpp"
+#include "perception/stereo/reprojection.hpp"
+
+namespace traverse::perception {
+
+// The colour-model classifier's place in the SP1 cycle: one BGR frame (the left image as grabbed)
+// to colour cost cells (source kColour) in the local frame. Allocation-free. Optional: an SP1
+// node without one publishes stereo and negative-obstacle cells only.
+class ColourStage {
+ public:
+  virtual ~ColourStage() = default;
+  // False when the image does not fit the stage (nothing written to `out`).
+  virtual bool process(const drivers::camera::Image& bgr, const msg::LocalPose& pose,
+                       std::int64_t stamp_ns, msg::CostCellBatch& out) = 0;
+};
+
+struct Sp1Config {
+  MatcherParams matcher;
+  CameraModel camera;  // the rectified left camera
+  MountingPose mount;
+  double max_range_m = 15.0;
+  ObstacleConfig obstacles;
+  std::size_t ring_slots = 2;  // frame ring; the node holds one slot while it works on it
+};
+
+// Why a frame was bad (the most recent one is kept).
+enum class Sp1FrameError : std::uint8_t {
+  kNone,
+  kGrab,     // the source dropped the pair (GrabStatus::kError)
+  kFormat,   // the pair is neither grey nor BGR of the configured size
+  kRectify,  // the rectification stage refused the pair
+  kMatch,    // the matcher refused the pair
+};
+const char* to_string(Sp1FrameError error);
+
+struct Sp1Counters {
+  std::uint64_t frames = 0;      // pairs processed into cells
+  std::uint64_t bad_frames = 0;  // pairs dropped on the way (see Sp1FrameError)
+  std::uint64_t no_pose = 0;     // good pairs not published: no valid LocalPose yet
+  std::uint64_t cells = 0;       // stereo cells published
+  std::uint64_t negative_cells = 0;
+  std::uint64_t colour_cells = 0;
+  std::uint64_t dropped_cells = 0;    // cells that did not fit a batch (all sources)
+  std::uint64_t batches = 0;          // CostCellBatch messages written (all sources)
+  std::uint64_t point_batches = 0;    // LabelledPoints messages written
+  std::uint64_t labelled_points = 0;  // points in them
+};
+
+// What the last good frame gave, for status and tests.
+struct Sp1FrameReport {
+  std::uint64_t sequence = 0;  // the source's pair sequence
+  MatchStats match;
+  int points = 0;
+  LabelCounts labels;
+  int borders = 0;
+  int cells = 0;
+  int negative_cells = 0;
+  int colour_cells = 0;
+  int labelled_points = 0;      // points sent to SP2 (0 when the output is not bound)
+  double valid_fraction = 0.0;  // valid disparities / pixels
+};
+
+class Sp1Node : public rcs::Node {
+ public:
+  // Start-up: `source` must be open (its format fixes every size); `rectify` gives images of
+  // the same size. Both must outlive the node. ready() is false when a size or parameter is
+  // unusable; why() says what.
+  Sp1Node(const char* name, const Sp1Config& config, drivers::camera::FrameSource& source,
+          RectifyStage& rectify);
+  ~Sp1Node() override;
+
+  bool ready() const { return why_ == nullptr; }
+  const char* why() const { return why_; }
+
+  void bind(rcs::ChannelReader<msg::LocalPose> pose, rcs::ChannelWriter<msg::CostCellBatch> stereo,
+            rcs::ChannelWriter<msg::CostCellBatch> negative) {
+    pose_in_ = pose;
+    stereo_out_ = stereo;
+    negative_out_ = negative;
+  }
+  // Optional: colour classification of the left image (BGR sources only).
+  void bind_colour(ColourStage* stage, rcs::ChannelWriter<msg::CostCellBatch> colour) {
+    colour_ = stage;
+    colour_out_ = colour;
+  }
+
+  const Sp1Counters& counters() const { return counters_; }
+  const Sp1FrameReport& last_report() const { return report_; }
+  Sp1FrameError last_error() const { return last_error_; }
+  // The last good frame's disparities (fixed point, kDisparityScale) and labelled points.
+  DisparityView disparity() const { return disparity_; }
+  const Reprojector& reprojector() const { return *reprojector_; }
+  // Optional: the labelled points of every placed frame, for SP2 (one message per frame).
+  void bind_points(rcs::ChannelWriter<msg::LabelledPoints> points) { points_out_ = points; }
+
+  const ObstacleLabeler& labeler() const { return *labeler_; }
+  const msg::CostCellBatch& last_stereo_batch() const { return *stereo_batch_; }
+  const msg::CostCellBatch& last_negative_batch() const { return *negative_batch_; }
+  const msg::LabelledPoints& last_points() const { return *points_batch_; }
+
+ protected:
+  void always(const rcs::CycleContext& context) override;
+  rcs::NodeState execute(const rcs::CycleContext& context) override;
+  void fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) override;
+
+ private:
+  // One grabbed pair through the whole pipeline; kNone when its cells were published.
+  Sp1FrameError process(const drivers::camera::StereoFrame& frame, std::int64_t stamp_ns);
+  void bad(Sp1FrameError error);
+  void publish(rcs::ChannelWriter<msg::CostCellBatch>& out, const msg::CostCellBatch& batch);
+
+  Sp1Config config_;
+  const char* why_ = nullptr;
+  drivers::camera::FrameSource* source_ = nullptr;
+  RectifyStage* rectify_ = nullptr;
+  ColourStage* colour_ = nullptr;
+  int width_ = 0;
+  int height_ = 0;
+
+  drivers::camera::FrameRing ring_;
+  std::unique_ptr<std::uint8_t[]> grey_;  // 2 x width x height: BGR frames converted
+  std::unique_ptr<DisparityMatcher> matcher_;
+  std::unique_ptr<std::int16_t[]> disparity_memory_;
+  DisparityView disparity_;
+  std::unique_ptr<Reprojector> reprojector_;
+  std::unique_ptr<ObstacleLabeler> labeler_;
+  std::unique_ptr<NegativeObstacleDetector> negative_;
+  std::unique_ptr<ObstacleCostMapper> mapper_;
+  std::unique_ptr<msg::CostCellBatch> stereo_batch_;
+  std::unique_ptr<msg::CostCellBatch> negative_batch_;
+  std::unique_ptr<msg::CostCellBatch> colour_batch_;
+  std::unique_ptr<msg::LabelledPoints> points_batch_;  // 384 KiB: taken at start-up
+
+  rcs::ChannelReader<msg::LocalPose> pose_in_;
+  rcs::ChannelWriter<msg::CostCellBatch> stereo_out_;
+  rcs::ChannelWriter<msg::CostCellBatch> negative_out_;
+  rcs::ChannelWriter<msg::CostCellBatch> colour_out_;
+  rcs::ChannelWriter<msg::LabelledPoints> points_out_;
+  msg::LocalPose pose_;
+  bool have_pose_ = false;
+
+  Sp1Counters counters_;
+  Sp1FrameReport report_;
+  Sp1FrameError last_error_ = Sp1FrameError::kNone;
+};
+
+}  // namespace traverse::perception

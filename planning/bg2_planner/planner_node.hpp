@@ -1,0 +1,166 @@
+// The BG2 waypoint generator and A* planner node (paper section 5; DESIGN.md sections 1 and 7: 5 Hz
+// or on map change): WM2's enumerated 201x201 grid becomes step multipliers through the cost table
+// (heading bias, and lower costs near the remembered route as guidance), A* plans from the vehicle
+// cell to the goal cell (when no path avoids every blocked cell, and unblock_if_no_path is set,
+// once more with only lethal cells blocked), the waypoint generator keeps the plan or the route,
+// whichever is cheaper, and publishes it in local coordinates. It also records the driven route
+// and, on kSaveRoute, cleans and saves it for the next run. See docs/bg-nodes.md. Start-up
+// (constructor, configure, load_route) may allocate; run_cycle does not.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "firmware_like/msg/bg_verbs.hpp"
+#include "firmware_like/msg/map_messages.hpp"
+#include "firmware_like/msg/plan_messages.hpp"
+#include "firmware_like/msg/pose_messages.hpp"
+#include "firmware_like/rcs/channel.hpp"
+#include "firmware_like/rcs/node.hpp"
+#include "firmware_like/rcs/saved_file.hpp"
+#include "planning/astar/grid_astar.hpp"
+#include "planning/cost_table/cost_table.hpp"
+#include "planning/route/route.hpp"
+#include "planning/route/route_clean.hpp"
+#include "planning/route/route_memory.hpp"
+#include "planning/waypoints/replan_policy.hpp"
+#include "planning/waypoints/waypoint_generator.hpp"
+
+namespace traverse::planning::nodes {
+
+constexpr int kPlannerCells = msg::kPlannerGridSize * msg::kPlannerGridSize;
+using PlannerSearch = astar::GridAStar<msg::kPlannerGridSize, msg::kPlannerGridSize>;
+
+struct PlannerNodeConfig {
+  cost_table::CostTableConfig cost_table;
+  waypoints::WaypointConfig waypoints;
+  waypoints::ReplanConfig replan;
+  // Route guidance: a passable cell within route_radius_m of the remembered route has its
+  // multiplier scaled by route_scale on the route, rising linearly to 1 at the radius.
+  double route_radius_m = 2.0;
+  float route_scale = 0.6f;  // (0, 1]; 1 turns guidance off
+  route::CleanParams clean;
+  std::string route_file;  // where kSaveRoute writes; empty: saving is refused
+  // A goal cell that is blocked is replaced by the nearest passable cell within this many cells.
+  int goal_search_radius_cells = 5;
+};
+
+// What the last plan did, for status and tests.
+enum class PlanOutcome : std::uint8_t {
+  kNone = 0,
+  kPlanned = 1,      // A* found a path (the generator may still have chosen the route)
+  kRouteOnly = 2,    // A* found none; the remembered route was used
+  kNoPath = 3,       // neither: an empty waypoint list was published (BG1 stops)
+  kOutsideGrid = 4,  // the vehicle is not on the planner grid: nothing published
+  kNoGoal = 5,
+  kZoneMismatch = 6,  // the grid or pose is in another UTM zone than the goal
+};
+const char* to_string(PlanOutcome outcome);
+
+struct PlannerCounters {
+  std::uint64_t plans = 0;  // waypoint lists published
+  std::uint32_t astar_failures = 0;
+  std::uint32_t goals_received = 0;
+  std::uint32_t routes_saved = 0;
+  std::uint32_t save_failures = 0;
+  std::uint32_t goal_clipped = 0;     // plans whose goal was outside the grid
+  std::uint32_t unblocked_plans = 0;  // paths found only with just the lethal cells blocked
+};
+
+class PlannerNode : public rcs::Node {
+ public:
+  explicit PlannerNode(const PlannerNodeConfig& config = {});
+  ~PlannerNode() override;  // out of line: the search and buffers are built and freed in one place
+
+  void bind(rcs::ChannelReader<msg::PlannerGrid> grid, rcs::ChannelReader<msg::GlobalPose> pose,
+            rcs::ChannelWriter<msg::WaypointList> waypoints) {
+    grid_in_ = grid;
+    pose_in_ = pose;
+    waypoints_out_ = waypoints;
+  }
+
+  // Start-up: the goal as the supervisor would command it (the command kSetGoal does the same).
+  bool set_goal(const GoalArgs& goal);
+  // Start-up: loads the remembered route of the goal's zone. A missing or damaged file is
+  // reported in the result and ignored (the run explores as on a first run).
+  rcs::SavedResult load_route(const std::string& path, int utm_zone, bool north);
+
+  const route::Route& remembered_route() const { return remembered_; }
+  const route::RouteRecorder& recorder() const { return recorder_; }
+  const waypoints::WaypointResult& last_result() const { return buffers_->result; }
+  const msg::WaypointList& last_published() const { return buffers_->message; }
+  PlanOutcome last_outcome() const { return outcome_; }
+  astar::PlanResult last_search() const { return search_result_; }
+  astar::GridCell last_goal_cell() const { return goal_cell_; }
+  waypoints::ReplanReason last_reason() const { return reason_; }
+  const PlannerCounters& counters() const { return counters_; }
+  const rcs::SavedResult& last_save() const { return buffers_->save; }
+  route::CleanStats last_clean() const { return clean_stats_; }
+  bool on_local_pose() const { return hold_transform_; }
+
+ protected:
+  rcs::NodeState on_command(const rcs::NodeCommand& command) override;
+  void always(const rcs::CycleContext& context) override;
+  rcs::NodeState execute(const rcs::CycleContext&) override { return rcs::NodeState::kExec; }
+  void fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) override;
+
+ private:
+  void plan(rcs::Nanos now);
+  // Step multipliers from `table` into the buffers (with the route guidance when `guided`: the
+  // route's distance raster is already in them), then A* from `start` to the goal cell: sets
+  // search_result_, goal_cell_ and the path cells.
+  void search(const cost_table::CostTable& table, const mapping::CostGridView& view,
+              astar::GridCell start, bool guided);
+  bool choose_goal_cell(const mapping::CostGridView& view, astar::GridCell vehicle,
+                        astar::GridCell& out);
+  rcs::NodeState save_route();
+
+  // Everything large, allocated once by the constructor.
+  struct Buffers {
+    msg::PlannerGrid grid;
+    std::array<float, kPlannerCells> factors{};
+    std::array<std::uint8_t, kPlannerCells> route_distance{};
+    std::array<astar::GridCell, kPlannerCells> cells{};
+    std::array<mapping::Point2d, kPlannerCells> path{};
+    waypoints::WaypointResult result;
+    msg::WaypointList message;
+    route::Route to_save;
+    route::RouteMemory memory;
+    rcs::SavedResult save;
+  };
+
+  PlannerNodeConfig config_;
+  cost_table::CostTable table_;
+  cost_table::CostTable unblocked_table_;
+  waypoints::WaypointGenerator generator_;
+  waypoints::ReplanPolicy policy_;
+  std::unique_ptr<PlannerSearch> search_;
+  std::unique_ptr<Buffers> buffers_;
+  std::array<char, rcs::kSavedMaxPath> route_file_{};
+  route::Route remembered_;
+  route::RouteRecorder recorder_;
+
+  rcs::ChannelReader<msg::PlannerGrid> grid_in_;
+  rcs::ChannelReader<msg::GlobalPose> pose_in_;
+  rcs::ChannelWriter<msg::WaypointList> waypoints_out_;
+
+  bool running_ = false;
+  bool have_grid_ = false;
+  bool have_pose_ = false;
+  bool have_goal_ = false;
+  bool hold_transform_ = false;
+  GoalArgs goal_;
+  msg::GlobalPose pose_;
+  mapping::FrameTransform transform_;
+  std::uint64_t generation_ = 0;
+  PlanOutcome outcome_ = PlanOutcome::kNone;
+  astar::PlanResult search_result_;
+  astar::GridCell goal_cell_;
+  waypoints::ReplanReason reason_ = waypoints::ReplanReason::kNone;
+  route::CleanStats clean_stats_;
+  PlannerCounters counters_;
+};
+
+}  // namespace traverse::planning::nodes

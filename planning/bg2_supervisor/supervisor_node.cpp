@@ -1,0 +1,214 @@
+#include "planning/bg2_supervisor/supervisor_node.hpp"
+
+#include <cstring>
+
+#include "firmware_like/msg/bg_verbs.hpp"
+#include "firmware_like/msg/wm_commands.hpp"
+#include "planning/mission/goal_file.hpp"
+
+namespace traverse::planning::nodes {
+
+using supervisor::CommandType;
+using supervisor::Health;
+using supervisor::ModuleId;
+
+namespace {
+
+constexpr std::size_t idx(ModuleId id) {
+  return static_cast<std::size_t>(id);
+}
+
+// ERROR is fatal; executing with an error code is the module's own "degraded" (e.g. BG0 without
+// vehicle status keeps executing and reports code 1).
+Health health_of(const rcs::NodeStatus& s) {
+  if (s.state == rcs::NodeState::kError)
+    return Health::kFatal;
+  if (s.state == rcs::NodeState::kExec && s.error_code != 0)
+    return Health::kDegraded;
+  return Health::kOk;
+}
+
+}  // namespace
+
+SupervisorNode::SupervisorNode(const supervisor::MissionGoal& goal,
+                               const SupervisorNodeConfig& config)
+    : Node("supervisor"), config_(config), mission_(goal, config.supervisor) {}
+
+bool SupervisorNode::load_goal(const std::string& path, rcs::ConfigError& error) {
+  supervisor::MissionGoal goal = mission_.goal();
+  if (!supervisor::load_goal_file(path, goal, error))
+    return false;
+  mission_ = supervisor::MissionSupervisor(goal, config_.supervisor);
+  return true;
+}
+
+void SupervisorNode::bind_module(ModuleId id, rcs::ChannelReader<rcs::NodeStatus> status,
+                                 rcs::ChannelWriter<rcs::NodeCommand> command) {
+  links_[idx(id)].bound = status.valid() || command.valid();
+  status_in_[idx(id)] = status;
+  command_out_[idx(id)] = command;
+}
+
+rcs::NodeState SupervisorNode::on_command(const rcs::NodeCommand& command) {
+  if (command.verb == rcs::CommandVerb::kStart) {
+    start_requested_ = true;
+    return rcs::NodeState::kExec;
+  }
+  return Node::on_command(command);
+}
+
+bool SupervisorNode::read_modules(rcs::Nanos now) {
+  bool changed = false;
+  for (std::size_t i = 0; i < supervisor::kModuleCount; ++i) {
+    ModuleLink& link = links_[i];
+    if (!status_in_[i].valid()) {
+      // Not part of this configuration: never stale, never a fault.
+      link.status = supervisor::ModuleStatus{Health::kOk, now};
+      continue;
+    }
+    rcs::NodeStatus s;
+    if (!status_in_[i].read(s).is_new())
+      continue;
+    // A status whose heartbeat has not moved is a republished copy, not a sign of life.
+    if (!link.seen || s.heartbeat != link.heartbeat)
+      link.status.updated_at = now;
+    const Health health = health_of(s);
+    if (!link.seen || health != link.status.health || s.state != link.state)
+      changed = true;
+    link.seen = true;
+    link.heartbeat = s.heartbeat;
+    link.state = s.state;
+    link.status.health = health;
+    link.echo_serial = s.echo_serial;
+  }
+  return changed;
+}
+
+void SupervisorNode::send(ModuleId id, const rcs::NodeCommand& command) {
+  rcs::ChannelWriter<rcs::NodeCommand>& out = command_out_[idx(id)];
+  if (!out.valid())
+    return;
+  out.write(command);
+  ModuleLink& link = links_[idx(id)];
+  link.sent_serial = command.serial;
+  link.sent_verb = command.verb;
+  ++link.commands_sent;
+  ++commands_sent_;
+}
+
+void SupervisorNode::dispatch(const supervisor::SupervisorCommand& c) {
+  rcs::NodeCommand command;
+  command.serial = c.serial;
+  // The combined planner node is bound as kWaypoints; a separate A* node as kPlanner would get
+  // the same commands, but never twice on one channel.
+  const auto to_planners = [&](const rcs::NodeCommand& cmd) {
+    send(ModuleId::kWaypoints, cmd);
+    if (command_out_[idx(ModuleId::kPlanner)].core() !=
+        command_out_[idx(ModuleId::kWaypoints)].core())
+      send(ModuleId::kPlanner, cmd);
+  };
+  switch (c.type) {
+    case CommandType::kStart:
+      command.verb = rcs::CommandVerb::kStart;
+      for (std::size_t i = 0; i < supervisor::kModuleCount; ++i)
+        send(static_cast<ModuleId>(i), command);
+      break;
+    case CommandType::kSendGoal: {
+      const supervisor::MissionGoal& g = mission_.goal();
+      to_planners(
+          make_goal_command(c.serial, GoalArgs{g.easting_m, g.northing_m, g.utm_zone, g.north}));
+      break;
+    }
+    case CommandType::kClearMaps:
+      command.verb = mapping::wm::kClearMap;
+      send(ModuleId::kWm1, command);
+      send(ModuleId::kWm2, command);
+      send(ModuleId::kSp2, command);
+      break;
+    case CommandType::kSaveMaps:
+    case CommandType::kSaveWorldMap:
+      command.verb = mapping::wm::kSaveMap;
+      send(ModuleId::kWm2, command);
+      if (c.type == CommandType::kSaveMaps) {  // a failed run's way is no route to keep
+        command.verb = kSaveRoute;
+        to_planners(command);
+      }
+      break;
+    case CommandType::kStopVehicle:
+      command.verb = rcs::CommandVerb::kStop;
+      send(ModuleId::kFollower, command);
+      send(ModuleId::kComms, command);
+      break;
+    case CommandType::kUseLocalPose:
+    case CommandType::kUseGlobalPose:
+      command.verb = c.type == CommandType::kUseLocalPose ? kUseLocalPose : kUseGlobalPose;
+      to_planners(command);
+      break;
+  }
+}
+
+void SupervisorNode::always(const rcs::CycleContext& context) {
+  const rcs::Nanos now = context.now;
+  const bool changed = read_modules(now);
+  msg::GlobalPose pose;
+  if (pose_in_.read(pose).is_new() && pose.valid != 0) {
+    inputs_.has_global_pose = true;
+    inputs_.global_position = {pose.easting_m, pose.northing_m};
+    inputs_.utm_zone = pose.utm_zone;
+    inputs_.north = pose.north != 0;
+    inputs_.gps_fix_at = pose.last_fix_ns > 0 ? pose.last_fix_ns : -1;
+  }
+  bool event = changed;
+  if (start_requested_) {
+    start_requested_ = false;
+    if (mission_.start(now)) {
+      started_at_ = now;
+      next_mission_cycle_ = now;
+      event = true;
+    }
+  }
+  if (mission_.state() == supervisor::MissionState::kIdle || finished())
+    return;
+  // The 1 Hz schedule is counted from the start; events add cycles without moving it.
+  const bool periodic = now >= next_mission_cycle_;
+  if (!event && !periodic)
+    return;
+  while (config_.period > 0 && next_mission_cycle_ <= now)
+    next_mission_cycle_ += config_.period;
+  ++mission_cycles_;
+  inputs_.now = now;
+  for (std::size_t i = 0; i < supervisor::kModuleCount; ++i)
+    inputs_.modules[i] = links_[i].status;
+  last_output_ = mission_.cycle(inputs_);
+  for (const supervisor::SupervisorCommand& c : last_output_.commands)
+    dispatch(c);
+  if (finished())
+    finished_at_ = now;
+}
+
+rcs::NodeState SupervisorNode::execute(const rcs::CycleContext&) {
+  const supervisor::MissionState s = mission_.state();
+  if (!supervisor::is_final(s))
+    return rcs::NodeState::kExec;
+  if (s == supervisor::MissionState::kSucceeded)
+    return rcs::NodeState::kDone;
+  set_error_code(static_cast<std::uint32_t>(s));
+  return rcs::NodeState::kError;
+}
+
+void SupervisorNode::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {
+  // Layout: mission state, fault reason, fault module, degraded bits, then little-endian as in
+  // memory: distance to goal (f32 at 4, -1 before a global pose), elapsed s (f32 at 8), commands
+  // sent (u32 at 12).
+  std::memset(bytes, 0, sizeof bytes);
+  bytes[0] = static_cast<std::uint8_t>(mission_.state());
+  bytes[1] = static_cast<std::uint8_t>(last_output_.fault);
+  bytes[2] = static_cast<std::uint8_t>(last_output_.fault_module);
+  bytes[3] = static_cast<std::uint8_t>(last_output_.degraded);
+  const float values[2] = {static_cast<float>(last_output_.distance_to_goal_m),
+                           static_cast<float>(last_output_.elapsed_s)};
+  std::memcpy(bytes + 4, values, sizeof values);
+  std::memcpy(bytes + 12, &commands_sent_, sizeof commands_sent_);
+}
+
+}  // namespace traverse::planning::nodes

@@ -1,0 +1,218 @@
+#include "sim/runner/run_command.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sim/course/course.hpp"
+#include "sim/rig/sim_rig.hpp"
+#include "sim/runner/closed_loop.hpp"
+#include "sim/runner/run_report.hpp"
+
+namespace traverse::runner {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The LAGR-like suite (docs/courses.md); `smoke` is the short CI course, not part of it.
+constexpr const char* kSuite[] = {"open_field", "trap",  "lime_path", "tall_grass",
+                                  "fence_gap",  "ditch", "no_stereo"};
+
+bool parse_size(const std::string& text, int& width, int& height) {
+  return std::sscanf(text.c_str(), "%dx%d", &width, &height) == 2 && width >= 64 && height >= 48 &&
+         width <= 2048 && height <= 2048;
+}
+
+bool wipe(const std::string& dir, std::string& error) {
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  if (!ec)
+    fs::create_directories(dir, ec);
+  if (ec) {
+    error = dir + ": " + ec.message();
+    return false;
+  }
+  return true;
+}
+
+// `runs` runs of one controller (learning or baseline) on one course.
+bool run_series(const RunCommandOptions& options, const std::string& course, bool baseline,
+                int runs, const std::string& course_dir, int width, int height,
+                std::vector<RunResult>& results, std::ostream& out, std::string& error) {
+  const std::string state_dir = course_dir + (baseline ? "/baseline_state" : "/state");
+  if ((options.fresh || baseline) && !wipe(state_dir, error))
+    return false;
+  for (int run = 1; run <= runs; ++run) {
+    // The baseline remembers nothing between runs.
+    if (baseline && run > 1 && !wipe(state_dir, error))
+      return false;
+    ClosedLoopOptions loop;
+    loop.config_dir = options.config;
+    loop.course = course;
+    loop.picture_dir = course_dir;
+    if (baseline) {
+      loop.picture_dir = course_dir + "/baseline";
+      std::error_code ec;
+      fs::create_directories(loop.picture_dir, ec);
+    }
+    loop.run_number = run;
+    loop.image_width = width;
+    loop.image_height = height;
+    loop.seed = options.seed;
+    loop.learning.stereo = !options.no_stereo;
+    loop.learning.colour = !baseline;
+    loop.learning.terrain = !baseline;
+    loop.learning.state_dir = state_dir;
+    loop.progress = options.quiet ? nullptr : stdout;
+    loop.stop = options.stop;
+    RunResult result;
+    if (!run_closed_loop(loop, result, error))
+      return false;
+    out << course << (baseline ? " baseline" : "") << " run " << run << ": "
+        << (result.success ? "reached the goal" : "did NOT reach the goal") << " ("
+        << result.end_reason << ") in " << result.time_s << " s (the course's floor "
+        << std::round(result.floor_time_s * 10.0) / 10.0 << " s), " << result.distance_m << " m, "
+        << result.bumper_hits << " bumps, " << result.deadline_misses << " deadline misses, "
+        << result.allocations_after_start << " allocations after start, controller start-up "
+        << "memory " << mebibytes(result.controller_memory_bytes) << " MiB; wall "
+        << static_cast<int>(result.wall_s) << " s\n";
+    out.flush();
+    result.trace.clear();
+    result.trace.shrink_to_fit();
+    results.push_back(std::move(result));
+    if (results.back().interrupted)
+      break;
+  }
+  return true;
+}
+
+bool interrupted(const std::vector<RunResult>& runs) {
+  return !runs.empty() && runs.back().interrupted;
+}
+
+bool all_succeeded(const std::vector<RunResult>& runs) {
+  for (const RunResult& r : runs)
+    if (!r.success)
+      return false;
+  return true;
+}
+
+// Every course for one seed (options.seed) into options.out: the command's exit status.
+int run_courses(const RunCommandOptions& options, const std::vector<std::string>& courses,
+                int width, int height, std::vector<CourseReport>& reports, std::ostream& out,
+                std::ostream& err) {
+  bool ok = true;
+  bool stopped = false;  // Ctrl-C: the last run was cut short
+  std::string error;
+  for (const std::string& course : courses) {
+    sim::Course description;
+    rcs::ConfigError config_error;
+    if (!sim::load_course(sim::resolve_course_path(options.config, course), description,
+                          config_error)) {
+      err << "error: " << config_error.to_string() << "\n";
+      return 1;
+    }
+    const std::string course_dir = options.out + "/" + course;
+    std::error_code ec;
+    fs::create_directories(course_dir, ec);
+    if (ec) {
+      err << "error: " << course_dir << ": " << ec.message() << "\n";
+      return 1;
+    }
+    CourseReport report;
+    report.course = course;
+    report.description = description.description;
+    report.seed = options.seed;
+    report.baseline = options.baseline && !options.suite;
+    // In the suite the baseline runs once per course: it remembers nothing and the seed is
+    // fixed, so its runs repeat exactly (same time, same track) and more would only cost time.
+    if (!run_series(options, course, report.baseline, options.runs, course_dir, width, height,
+                    report.runs, out, error) ||
+        (options.suite && !interrupted(report.runs) &&
+         !run_series(options, course, true, 1, course_dir, width, height, report.baseline_runs, out,
+                     error))) {
+      err << "error: " << error << "\n";
+      return 1;
+    }
+    ok = ok && all_succeeded(report.runs);
+    if (!write_text_file(course_dir + "/report.json", report_json(report), error) ||
+        !write_text_file(course_dir + "/report.md", report_markdown(report), error)) {
+      err << "error: " << error << "\n";
+      return 1;
+    }
+    out << "report: " << course_dir << "/report.md (and report.json, run pictures)\n";
+    stopped = interrupted(report.runs) || interrupted(report.baseline_runs);
+    reports.push_back(std::move(report));
+    if (stopped) {
+      out << "interrupted: the last run was cut short and saved nothing; the runs before it are "
+             "reported\n";
+      break;
+    }
+  }
+  if (options.suite) {
+    if (!write_text_file(options.out + "/summary.md", summary_markdown(reports), error) ||
+        !write_text_file(options.out + "/summary.json", summary_json(reports), error)) {
+      err << "error: " << error << "\n";
+      return 1;
+    }
+    out << summary_markdown(reports) << "summary: " << options.out << "/summary.md\n";
+  }
+  if (stopped)
+    return 130;
+  return ok ? 0 : 3;
+}
+
+}  // namespace
+
+int run_run_command(const RunCommandOptions& options, std::ostream& out, std::ostream& err) {
+  int width = 0, height = 0;
+  if (!parse_size(options.size, width, height)) {
+    err << "error: --size " << options.size << ": expected WxH, 64x48 to 2048x2048\n";
+    return 1;
+  }
+  if (options.runs < 1 || options.runs > 20) {
+    err << "error: --runs " << options.runs << ": 1 to 20\n";
+    return 1;
+  }
+  if (options.seeds < 1 || options.seeds > 20) {
+    err << "error: --seeds " << options.seeds << ": 1 to 20\n";
+    return 1;
+  }
+  std::vector<std::string> courses;
+  if (options.suite)
+    courses.assign(std::begin(kSuite), std::end(kSuite));
+  else
+    courses.push_back(options.course);
+  std::vector<CourseReport> reports;
+  if (options.seeds == 1)
+    return run_courses(options, courses, width, height, reports, out, err);
+
+  // One folder a seed, then what they say together.
+  std::vector<SeedReports> seeds;
+  int status = 0;
+  for (int s = 0; s < options.seeds; ++s) {
+    RunCommandOptions one = options;
+    one.seed = options.seed + static_cast<std::uint32_t>(s);
+    one.out = options.out + "/seed-" + std::to_string(one.seed);
+    SeedReports seed;
+    seed.seed = one.seed;
+    const int result = run_courses(one, courses, width, height, seed.courses, out, err);
+    if (result == 1 || result == 130)
+      return result;  // an error, or stopped: the seed's own reports are written
+    status = std::max(status, result);
+    seeds.push_back(std::move(seed));
+  }
+  std::string error;
+  if (!write_text_file(options.out + "/seeds.md", seeds_markdown(seeds), error) ||
+      !write_text_file(options.out + "/seeds.json", seeds_json(seeds), error)) {
+    err << "error: " << error << "\n";
+    return 1;
+  }
+  out << seeds_markdown(seeds) << "seeds: " << options.out << "/seeds.md\n";
+  return status;
+}
+
+}  // namespace traverse::runner

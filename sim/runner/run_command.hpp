@@ -1,0 +1,35 @@
+// `traverse run`: the main job (issue: closed loop; DESIGN.md section 8). Runs the controller and
+// the simulator in lockstep on a course N times, runs 2..N starting from what the run before
+// saved (WM2 map, route, colour models), with progress on the way, and writes report.json,
+// report.md and the pictures per course; --suite runs every LAGR-like course with the learning
+// controller and the baseline and writes one summary. Host builds only (the simulator).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+namespace traverse::runner {
+
+struct RunCommandOptions {
+  std::string course = "trap";
+  int runs = 3;
+  bool fresh = false;
+  bool no_stereo = false;
+  bool baseline = false;
+  bool suite = false;
+  std::string out = "runs";
+  std::string config = "config";
+  std::string size = "256x192";  // rendered image size per camera
+  std::uint32_t seed = 0;
+  int seeds = 1;  // > 1: seeds seed .. seed + seeds - 1, each into OUT/seed-S, then OUT/seeds.md
+  bool quiet = false;
+  const std::atomic<bool>* stop = nullptr;  // set: end the current run, report what ran, exit 130
+};
+
+// 0 when every run reached the goal, 3 when a run did not, 130 when stopped, 1 on a start-up
+// error.
+int run_run_command(const RunCommandOptions& options, std::ostream& out, std::ostream& err);
+
+}  // namespace traverse::runner

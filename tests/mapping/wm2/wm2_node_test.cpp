@@ -1,0 +1,439 @@
+// Wm2Node in lockstep (paper section 4; DESIGN.md sections 1, 3 and 6): local batches land at the
+// UTM cells a rotated local-to-global transform gives (computed by hand), the PlannerGrid is
+// centred on the vehicle's cell, cells leaving the window are remembered and come back when they
+// re-enter, a saved map is loaded by a fresh node and fills the strips entering its window, a
+// damaged or missing file is reported and the node runs on with an empty map, clear-map forgets,
+// and a cycle allocates nothing.
+#include "mapping/wm2/wm2_node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "mapping/grid/grid_view.hpp"
+#include "mapping/world_model/wm_status.hpp"
+#include "tests/support/alloc_guard.hpp"
+#include "tests/support/local_channel.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace traverse::mapping::wm {
+namespace {
+
+constexpr rcs::Nanos kStep = 200 * rcs::kNanosPerMilli;  // 5 Hz
+// The vehicle at the start: world cell (833333, 6666667) of 0.6 m.
+constexpr double kEast = 500000.3;
+constexpr double kNorth = 4000000.3;
+constexpr int kCol = 833333;
+constexpr int kRow = 6666667;
+constexpr double kPi = 3.14159265358979323846;
+
+struct Cell {
+  float x;
+  float y;
+  Cost cost;
+  bool withdraw = false;
+};
+
+class Harness {
+ public:
+  explicit Harness(Wm2Config memory = {}, const cells::FusionParams& fusion = {}) {
+    node_ = std::make_unique<Wm2Node>(WmCommonConfig{}, memory, fusion);
+    node_->bind_command(commands_.reader());
+    node_->bind(pose_.reader(), grid_.writer());
+    EXPECT_TRUE(node_->add_batch_input(batches_.reader()));
+    grid_reader_ = grid_.reader();
+    command(rcs::CommandVerb::kStart);
+  }
+
+  void command(rcs::CommandVerb verb) { commands_.writer().write({++serial_, verb, 0, {}}); }
+
+  // The vehicle at (east, north) heading north; the odometry frame's origin is where the vehicle
+  // stands and its x axis points north (transform yaw pi/2), unless given.
+  void set_pose(double east, double north, double tx = kEast, double ty = kNorth,
+                double tyaw = kPi / 2) {
+    msg::GlobalPose p;
+    p.stamp_ns = now_;
+    p.easting_m = east;
+    p.northing_m = north;
+    p.yaw_rad = kPi / 2;
+    p.transform_x_m = tx;
+    p.transform_y_m = ty;
+    p.transform_yaw_rad = tyaw;
+    p.utm_zone = 31;
+    p.north = 1;
+    p.valid = 1;
+    p.gps_ok = 1;
+    pose_.writer().write(p);
+  }
+
+  void send(std::initializer_list<Cell> cells, msg::MapFrame frame = msg::MapFrame::kLocal,
+            msg::CostSource source = msg::CostSource::kStereo) {
+    auto batch = std::make_unique<msg::CostCellBatch>();
+    batch->source = source;
+    batch->frame = frame;
+    for (const Cell& c : cells) {
+      msg::CostCell& out = batch->cells[batch->count++];
+      out.x_m = c.x;
+      out.y_m = c.y;
+      out.cost = c.cost;
+      out.evidence = c.withdraw ? 0 : 5;
+      out.withdraw = c.withdraw ? 1 : 0;
+    }
+    batches_.writer().write(*batch);
+  }
+
+  void send_batch(const msg::CostCellBatch& batch) { batches_.writer().write(batch); }
+
+  void cycle() {
+    node_->run_cycle(rcs::CycleContext{now_, kStep, now_ + kStep, cycle_++});
+    now_ += kStep;
+  }
+
+  const msg::PlannerGrid& grid() {
+    grid_reader_.read(*received_);
+    return *received_;
+  }
+  CostGridView view() {
+    const msg::PlannerGrid& g = grid();
+    return CostGridView{g.cells,       msg::kPlannerGridSize, msg::kPlannerGridSize,
+                        g.cell_size_m, g.origin_x_m,          g.origin_y_m};
+  }
+  Wm2Node& node() { return *node_; }
+
+ private:
+  std::unique_ptr<Wm2Node> node_;
+  test::LocalChannel<rcs::NodeCommand> commands_;
+  test::LocalChannel<msg::GlobalPose> pose_;
+  test::LocalChannel<msg::CostCellBatch> batches_{rcs::ChannelMode::kQueued, 8};
+  test::LocalChannel<msg::PlannerGrid> grid_;
+  rcs::ChannelReader<msg::PlannerGrid> grid_reader_;
+  std::unique_ptr<msg::PlannerGrid> received_ = std::make_unique<msg::PlannerGrid>();
+  rcs::Nanos now_ = rcs::kNanosPerSecond;
+  std::uint64_t cycle_ = 0;
+  std::uint32_t serial_ = 0;
+};
+
+TEST(Wm2Node, WaitsForGlobalPose) {
+  Harness h;
+  h.send({{6.0f, 0.0f, 200}});
+  h.cycle();
+  h.cycle();
+  EXPECT_EQ(h.node().counters().cycles_without_pose, 2u);
+  EXPECT_EQ(h.node().counters().batches_without_pose, 1u);
+  EXPECT_FALSE(h.node().placed());
+  EXPECT_EQ(h.node().counters().grids_published, 0u);
+  EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kExec);
+}
+
+TEST(Wm2Node, LocalBatchesLandAtRotatedUtmCells) {
+  Harness h;
+  h.set_pose(kEast, kNorth);
+  // Local x points north (yaw pi/2): (6, 0) -> (500000.3, 4000006.3), world cell (kCol, kRow+10);
+  // (0, 3) -> (499997.3, 4000000.3), cell (kCol-5, kRow).
+  h.send({{6.0f, 0.0f, 200}, {0.0f, 3.0f, 150}});
+  h.cycle();
+  const CostGridView v = h.view();
+  ASSERT_TRUE(h.node().placed());
+  // Centred on the vehicle's cell: column 0 is world column kCol - 100.
+  EXPECT_NEAR(v.origin_x, (kCol - 100) * 0.6, 1e-6);
+  EXPECT_NEAR(v.origin_y, (kRow - 100) * 0.6, 1e-6);
+  EXPECT_EQ(h.grid().utm_zone, 31);
+  EXPECT_EQ(v.at(100, 110), 200);
+  EXPECT_EQ(v.at(95, 100), 150);
+  EXPECT_EQ(v.at(110, 100), kCostUnknown);  // where an unrotated (6, 0) would have gone
+  EXPECT_EQ(v.at(100, 95), kCostUnknown);
+  EXPECT_EQ(v.at(100, 100), 0);  // the vehicle's own cell: driven over
+  EXPECT_EQ(v.at_point(kEast, kNorth), 0);
+  // The 201st row and column lie outside WM2.
+  for (int i = 0; i < msg::kPlannerGridSize; ++i) {
+    EXPECT_EQ(v.at(200, i), kCostUnknown);
+    EXPECT_EQ(v.at(i, 200), kCostUnknown);
+  }
+  // A global batch is taken as it is.
+  h.send({{static_cast<float>(kEast + 3.0), static_cast<float>(kNorth - 3.0), 100}},
+         msg::MapFrame::kGlobal);
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast + 3.0, kNorth - 3.0), 100);
+  EXPECT_EQ(h.node().counters().batches, 2u);
+}
+
+TEST(Wm2Node, AWallSeenHeadOnOutlastsEdgeOnGroundViewsWithTheStereoOverride) {
+  // Five frames see a wall 6 m north (stereo 250, confidence 200), then frames that show only the
+  // ground in that cell. With mapping.toml's contrary 20 the ninth ground frame takes it
+  // (200 - 8 x 20 = 40 holds, 20 < 40 does not); with [wm2] stereo_obstacle_contrary = 10 the wall
+  // holds for sixteen and goes at the seventeenth.
+  WmCommonConfig override_config;
+  override_config.stereo_obstacle_contrary = 10;
+  for (const bool with_override : {false, true}) {
+    Harness h({}, with_override ? fusion_for(override_config, cells::FusionParams{})
+                                : cells::FusionParams{});
+    h.set_pose(kEast, kNorth);
+    for (int k = 0; k < 5; ++k) {
+      h.send({{6.0f, 0.0f, 250}});
+      h.cycle();
+    }
+    const int holds = with_override ? 16 : 8;
+    for (int k = 1; k <= holds; ++k) {
+      h.send({{6.0f, 0.0f, 0}});
+      h.cycle();
+      EXPECT_EQ(h.view().at(100, 110), 250) << with_override << " frame " << k;
+    }
+    h.send({{6.0f, 0.0f, 0}});
+    h.cycle();
+    EXPECT_EQ(h.view().at(100, 110), 0) << with_override;
+  }
+}
+
+TEST(Wm2Node, AThinObstacleIsNotAveragedAwayInACoarseCell) {
+  // Three of SP1's 0.2 m cells in one 0.6 m WM2 cell (local x north: northings 4000006.3 to .5,
+  // row kRow + 10): a wall between two ground cells. Stereo keeps the wall; colour, which is not
+  // an obstacle source, is fused cell by cell as it comes (here the last one wins).
+  Harness h;
+  h.set_pose(kEast, kNorth);
+  h.send({{6.0f, 0.0f, 0}, {6.1f, 0.0f, 250}, {6.2f, 0.0f, 0}});
+  h.send({{6.0f, 3.0f, 0}, {6.1f, 3.0f, 250}, {6.2f, 3.0f, 0}}, msg::MapFrame::kLocal,
+         msg::CostSource::kColour);
+  h.cycle();
+  const CostGridView v = h.view();
+  EXPECT_EQ(v.at(100, 110), 250);
+  EXPECT_EQ(v.at(95, 110), 0);
+  EXPECT_EQ(h.node().counters().cells_inserted, 1u + 3u);  // one merged stereo cell, 3 colour
+}
+
+TEST(Wm2Node, LeavingCellsAreRememberedAndComeBack) {
+  Harness h;
+  h.set_pose(kEast, kNorth);
+  h.send({{6.0f, 0.0f, 200}});
+  h.cycle();
+  // 130 m south: the obstacle's row leaves the window and is stored.
+  h.set_pose(kEast, kNorth - 130.0);
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), kCostUnknown);
+  const memory::RememberedCell r = h.node().map_memory().lookup(kCol, kRow + 10);
+  EXPECT_EQ(r.cost, 200);
+  EXPECT_EQ(r.confidence, 40);  // one stereo vote
+  // Back: it re-enters from memory as terrain-learning evidence of confidence 40 * 0.5.
+  h.set_pose(kEast, kNorth);
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 200);
+  EXPECT_EQ(
+      h.node().grid().cell(kCol, kRow + 10)->evidence(cells::Source::kTerrainLearning).confidence,
+      20);
+  EXPECT_GT(h.node().counters().cells_filled, 0u);
+}
+
+TEST(Wm2Node, SavedMapIsLoadedByAFreshNodeAndFillsEnteringStrips) {
+  test::TempDir dir;
+  Wm2Config config;
+  config.map_file = (dir.path() / "wm2.trvs").string();
+  {
+    Harness a(config);
+    a.set_pose(kEast, kNorth);
+    a.send({{6.0f, 0.0f, 200}});
+    a.cycle();
+    EXPECT_EQ(a.node().last_load().error, rcs::SavedError::kMissing);  // first run
+    a.command(kSaveMap);
+    a.cycle();
+    EXPECT_EQ(a.node().last_status().state, rcs::NodeState::kDone) << a.node().last_save().what();
+    EXPECT_EQ(a.node().counters().saves, 1u);
+  }
+  ASSERT_TRUE(std::filesystem::exists(config.map_file));
+
+  Harness b(config);
+  b.set_pose(kEast, kNorth - 60.0);  // 100 rows south: the obstacle (row +10) is outside
+  b.cycle();
+  ASSERT_TRUE(b.node().last_load().ok()) << b.node().last_load().what();
+  EXPECT_EQ(b.node().counters().load_failures, 0u);
+  EXPECT_EQ(b.view().at_point(kEast, kNorth + 6.0), kCostUnknown);
+  EXPECT_EQ(b.node().map_memory().lookup(kCol, kRow + 10).cost, 200);
+  b.set_pose(kEast, kNorth - 48.0);  // 20 rows north: rows up to kRow + 19 enter
+  b.cycle();
+  EXPECT_EQ(b.view().at_point(kEast, kNorth + 6.0), 200);
+  EXPECT_EQ(b.view().at_point(kEast, kNorth), 0);  // A drove over its start cell
+}
+
+TEST(Wm2Node, APrioriMapIsUsedWhenTheRememberedOneIsMissing) {
+  test::TempDir dir;
+  Wm2Config config;
+  config.map_file = (dir.path() / "course.trvs").string();
+  {
+    Harness a(config);
+    a.set_pose(kEast, kNorth);
+    a.send({{6.0f, 0.0f, 200}});
+    a.cycle();
+    a.command(kSaveMap);
+    a.cycle();
+  }
+  Wm2Config c;
+  c.map_file = (dir.path() / "none.trvs").string();
+  c.a_priori_map = config.map_file;
+  Harness h(c);
+  h.set_pose(kEast, kNorth);
+  h.cycle();
+  EXPECT_EQ(h.node().remembered_load().error, rcs::SavedError::kMissing);
+  EXPECT_TRUE(h.node().last_load().ok()) << h.node().last_load().what();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 200);  // the whole first window is filled
+}
+
+TEST(Wm2Node, DamagedMapFileIsReportedAndTheRunGoesOn) {
+  test::TempDir dir;
+  Wm2Config config;
+  config.map_file = dir.write("wm2.trvs", std::string(3000, 'x'));
+  Harness h(config);
+  h.set_pose(kEast, kNorth);
+  h.cycle();
+  EXPECT_FALSE(h.node().last_load().ok());
+  EXPECT_EQ(h.node().last_load().error, rcs::SavedError::kBadMagic);
+  EXPECT_NE(std::string(h.node().last_load().what()).find("wm2.trvs"), std::string::npos)
+      << h.node().last_load().what();
+  EXPECT_EQ(h.node().counters().load_failures, 1u);
+  EXPECT_EQ(h.node().map_memory().known_cells(), 0u);
+  const rcs::NodeStatus& s = h.node().last_status();
+  EXPECT_EQ(rcs::load_le32(reinterpret_cast<const std::byte*>(s.module + kStatusMemoryError)),
+            static_cast<std::uint32_t>(rcs::SavedError::kBadMagic));
+  EXPECT_EQ(rcs::load_le32(reinterpret_cast<const std::byte*>(s.module + kStatusLoadFailures)), 1u);
+  // Still mapping.
+  h.send({{6.0f, 0.0f, 200}});
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 200);
+  EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kExec);
+  // And a save replaces the damaged file with a good one.
+  h.command(kSaveMap);
+  h.cycle();
+  EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kDone) << h.node().last_save().what();
+  memory::MapMemory check(memory::map_origin_centred_on(31, true, 0.6, kEast, kNorth));
+  EXPECT_TRUE(check.load(config.map_file).ok());
+  EXPECT_EQ(check.lookup(kCol, kRow + 10).cost, 200);
+}
+
+TEST(Wm2Node, SaveIsRefusedWithoutFileOrPose) {
+  Harness none;
+  none.command(kSaveMap);
+  none.cycle();
+  EXPECT_EQ(none.node().last_status().state, rcs::NodeState::kError);
+  EXPECT_EQ(none.node().last_status().error_code, static_cast<std::uint32_t>(WmError::kNoMapFile));
+
+  test::TempDir dir;
+  Wm2Config config;
+  config.map_file = (dir.path() / "wm2.trvs").string();
+  Harness early(config);
+  early.command(kSaveMap);
+  early.cycle();
+  EXPECT_EQ(early.node().last_status().error_code, static_cast<std::uint32_t>(WmError::kNoPoseYet));
+  EXPECT_FALSE(std::filesystem::exists(config.map_file));
+
+  Wm2Config bad;
+  bad.map_file = (dir.path() / "no_such_dir" / "wm2.trvs").string();
+  Harness h(bad);
+  h.set_pose(kEast, kNorth);
+  h.cycle();
+  h.command(kSaveMap);
+  h.cycle();
+  EXPECT_EQ(h.node().last_status().error_code, static_cast<std::uint32_t>(WmError::kSaveFailed));
+  EXPECT_EQ(h.node().counters().save_failures, 1u);
+  EXPECT_NE(std::string(h.node().last_save().what()).find("no_such_dir"), std::string::npos);
+}
+
+TEST(Wm2Node, ClearMapEmptiesMapAndMemory) {
+  Harness h;
+  h.set_pose(kEast, kNorth);
+  h.send({{6.0f, 0.0f, 200}});
+  h.cycle();
+  h.set_pose(kEast, kNorth - 130.0);  // stores the obstacle in memory
+  h.cycle();
+  ASSERT_GT(h.node().map_memory().known_cells(), 0u);
+  const std::uint64_t generation = h.grid().generation;
+  h.command(kClearMap);
+  h.cycle();
+  EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kDone);
+  EXPECT_GT(h.grid().generation, generation);
+  EXPECT_EQ(h.node().map_memory().known_cells(), 0u);
+  h.set_pose(kEast, kNorth);
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), kCostUnknown);
+  // Map upkeep goes on after the verb.
+  h.send({{6.0f, 0.0f, 120}});
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 120);
+}
+
+TEST(Wm2Node, ANegativeBorderOutweighsWithdrawalsBesideItAndFadesWhenTakenBack) {
+  Harness h;
+  h.set_pose(kEast, kNorth);
+  h.send({{6.0f, 0.0f, 0}});  // stereo: ground in the WM2 cell of local x 5.9..6.5
+  h.cycle();
+  ASSERT_EQ(h.view().at_point(kEast, kNorth + 6.0), 0);
+  // One SP1 cell of it holds a border, its neighbours were seen as ground without one: the
+  // border is what the batch says about the coarse cell ((0 + 250) / 2 = 125).
+  const auto negative = msg::CostSource::kNegativeObstacle;
+  h.send({{6.2f, 0.0f, 0, true}, {6.0f, 0.0f, 250}, {6.4f, 0.0f, 0, true}}, msg::MapFrame::kLocal,
+         negative);
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 125);
+  // Looked at again and no border: confidence 40 - 20 = 20, still there; then gone.
+  h.send({{6.0f, 0.0f, 0, true}, {6.2f, 0.0f, 0, true}}, msg::MapFrame::kLocal, negative);
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 125);
+  h.send({{6.0f, 0.0f, 0, true}}, msg::MapFrame::kLocal, negative);
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 0);
+}
+
+TEST(Wm2Node, StereosGroundLeftOutOverAHoleIsNotVotedBackByTheGroundBesideIt) {
+  Harness h;
+  h.set_pose(kEast, kNorth);
+  // Stereo saw ground in the WM2 cell of local x 5.9..6.5, and the negative detector a border.
+  h.send({{6.0f, 0.0f, 0}});
+  h.send({{6.2f, 0.0f, 250}}, msg::MapFrame::kLocal, msg::CostSource::kNegativeObstacle);
+  h.cycle();
+  ASSERT_EQ(h.view().at_point(kEast, kNorth + 6.0), 125);
+  // Then stereo's batch has ground in one SP1 cell of it and, over the hole, a withdrawal in
+  // another (holes_override_stereo): the withdrawal is what the batch says about the coarse
+  // cell, so stereo's free vote goes (confidence 40 - 20, then 0) and the border alone is left.
+  for (int i = 0; i < 2; ++i) {
+    h.send({{6.0f, 0.0f, 0}, {6.2f, 0.0f, 0, true}});
+    h.cycle();
+  }
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 250);
+  // An obstacle stereo reports in the coarse cell still outranks a withdrawal beside it.
+  h.send({{6.0f, 0.0f, 200}, {6.2f, 0.0f, 0, true}});
+  h.cycle();
+  EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 225);
+}
+
+TEST(Wm2Node, SteadyStateCycleAllocatesNothing) {
+  ASSERT_TRUE(traverse::test::allocation_counting_active());  // so a zero below means something
+  Harness h;
+  auto batch = std::make_unique<msg::CostCellBatch>();
+  batch->count = 500;
+  for (int i = 0; i < batch->count; ++i) {
+    batch->cells[i].x_m = 2.0f + 0.1f * static_cast<float>(i % 100);
+    batch->cells[i].y_m = -2.0f + 0.8f * static_cast<float>(i / 100);
+    batch->cells[i].cost = static_cast<Cost>((i * 7) % 251);
+    batch->cells[i].height_m = 0.2f;
+    batch->cells[i].evidence = 2;
+  }
+  double d = 0.0;
+  int i = 0;
+  const auto step = [&] {
+    // About one cell per cycle, 70 m out and back: every cycle scrolls, the cells seen first
+    // leave the window (and are stored) after 60 m, and on the way back they are filled again.
+    d += i++ < 100 ? 0.7 : -0.7;
+    h.set_pose(kEast + 0.6 * d, kNorth + d, kEast + 0.6 * d, kNorth + d, 0.4);
+    h.send_batch(*batch);
+    h.cycle();
+  };
+  EXPECT_EQ(traverse::test::allocations_in_steady_state(5, 200, step), 0u);
+  EXPECT_EQ(h.node().counters().batches, 205u);
+  // Stereo cells are merged to one per 0.6 m cell per batch (CellMaxMerge): the 500 points of
+  // 0.1 x 0.8 m spacing cover about 100 WM2 cells.
+  EXPECT_GT(h.node().counters().cells_inserted, 15000u);
+  EXPECT_GT(h.node().counters().cells_stored, 0u);
+  EXPECT_GT(h.node().counters().cells_filled, 0u);
+}
+
+}  // namespace
+}  // namespace traverse::mapping::wm

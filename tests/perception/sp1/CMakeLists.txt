@@ -1,0 +1,8 @@
+# Tests of the SP1 node (paper section 3.1; DESIGN.md sections 1 and 3), in lockstep on synthetic
+# stereo pairs: cost cells, labelled points and the colour stage.
+traverse_add_test(sp1_node_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp1_node_test.cpp
+                  LIBS traverse_sp1_node LABELS perception TIMEOUT 300)
+traverse_add_test(sp1_points_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp1_points_test.cpp
+                  LIBS traverse_sp1_node LABELS perception TIMEOUT 300)
+traverse_add_test(sp1_colour_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp1_colour_test.cpp
+                  LIBS traverse_sp1_colour LABELS perception TIMEOUT 300)

@@ -1,0 +1,199 @@
+// Sp1Node in lockstep on a synthetic rectified pair (paper section 3.1.1; DESIGN.md sections 1
+// and 3): both views of a flat textured ground with a box on it are ray-cast exactly (so every
+// disparity is known), passed through the pass-through rectification stage, and the node must put
+// the box into high-cost stereo cells at its position in the local frame (pose turned 90
+// degrees) and the ground into low-cost ones. A bad frame is counted and publishes nothing, a
+// frame before any pose publishes nothing, and a cycle allocates nothing.
+#include "perception/sp1/sp1_node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <numbers>
+#include <vector>
+
+#include "tests/perception/sp1/synthetic_pair.hpp"
+#include "tests/support/alloc_guard.hpp"
+#include "tests/support/local_channel.hpp"
+
+namespace traverse::perception {
+namespace {
+
+using namespace synthetic;
+
+// Local to vehicle frame for the test's pose (the inverse of VehicleToLocal).
+PlanarPoint to_vehicle(const msg::LocalPose& pose, double x, double y) {
+  const double c = std::cos(pose.yaw_rad), s = std::sin(pose.yaw_rad);
+  const double dx = x - pose.x_m, dy = y - pose.y_m;
+  return {c * dx + s * dy, -s * dx + c * dy};
+}
+
+class Sp1Lockstep : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(node_.ready()) << node_.why();
+    node_.bind_command(commands_.reader());
+    node_.bind(pose_.reader(), stereo_.writer(), negative_.writer());
+    stereo_reader_ = stereo_.reader();
+    commands_.writer().write(rcs::NodeCommand{1, rcs::CommandVerb::kStart, 0, {}});
+    pose_msg_.x_m = 10.0;
+    pose_msg_.y_m = 5.0;
+    pose_msg_.yaw_rad = std::numbers::pi / 2.0;  // facing local +y
+    pose_msg_.valid = 1;
+  }
+  void cycle(bool publish_pose = true) {
+    if (publish_pose) {
+      pose_msg_.stamp_ns = now_;
+      pose_.writer().write(pose_msg_);
+    }
+    node_.run_cycle(rcs::CycleContext{now_, kStep, now_ + kStep, cycle_});
+    now_ += kStep;
+    ++cycle_;
+  }
+
+  PairSource source_{render(false, true), render(true, true)};
+  PassThroughRectifyStage rectify_{kWidth, kHeight};
+  Sp1Node node_{"sp1_left", test_config(), source_, rectify_};
+  test::LocalChannel<rcs::NodeCommand> commands_;
+  test::LocalChannel<msg::LocalPose> pose_;
+  test::LocalChannel<msg::CostCellBatch> stereo_{rcs::ChannelMode::kQueued, 4};
+  test::LocalChannel<msg::CostCellBatch> negative_{rcs::ChannelMode::kQueued, 4};
+  rcs::ChannelReader<msg::CostCellBatch> stereo_reader_;
+  msg::LocalPose pose_msg_;
+  rcs::Nanos now_ = 1 * rcs::kNanosPerSecond;
+  std::uint64_t cycle_ = 0;
+};
+
+TEST_F(Sp1Lockstep, DisparitiesMatchTheRenderedGeometry) {
+  cycle();
+  ASSERT_EQ(node_.counters().frames, 1u);
+  // Ground straight ahead at image row v: the ray meets z = 0 at depth Z, d = f B / Z.
+  const Reprojector frame(kCamera, kMount, 1, 1, 100.0);
+  int checked = 0, close = 0;
+  for (int v = 150; v < 230; v += 10) {
+    const Point3 o = frame.to_vehicle({0, 0, 0});
+    const Point3 p = frame.to_vehicle({0.0, (v - kCamera.cy) / kCamera.focal_px, 1.0});
+    const double t = -o.z / (p.z - o.z);  // along the optical-frame ray with unit Z
+    const double want = kCamera.focal_px * kCamera.baseline_m / t;
+    for (int u = 60; u < 100; u += 5) {  // left of the box, right of the invalid border
+      const std::int16_t got = node_.disparity().row(v)[u];
+      if (got == kInvalidDisparity)
+        continue;
+      ++checked;
+      close += std::fabs(got / static_cast<double>(kDisparityScale) - want) < 0.5 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(checked, 50);
+  EXPECT_GE(close, checked * 95 / 100);
+  EXPECT_GT(node_.last_report().valid_fraction, 0.5);
+}
+
+TEST_F(Sp1Lockstep, BoxBecomesStereoCostCellsAtItsLocalPosition) {
+  cycle();
+  msg::CostCellBatch batch;
+  ASSERT_TRUE(stereo_reader_.read(batch).is_new());
+  EXPECT_EQ(batch.source, msg::CostSource::kStereo);
+  EXPECT_EQ(batch.frame, msg::MapFrame::kLocal);
+  EXPECT_EQ(batch.stamp_ns, now_ - kStep);
+  ASSERT_GT(batch.count, 100u);
+  int box_cells = 0, ground_cells = 0, high_outside_box = 0;
+  double best_x = 0.0, best_y = 0.0;
+  int best = -1;
+  for (std::uint16_t i = 0; i < batch.count; ++i) {
+    const msg::CostCell& c = batch.cells[i];
+    const PlanarPoint v = to_vehicle(pose_msg_, c.x_m, c.y_m);
+    const bool in_box =
+        v.x_m > kBoxX0 - 0.2 && v.x_m < kBoxX1 + 0.2 && std::fabs(v.y_m) < kBoxY + 0.2;
+    if (in_box && c.cost >= 200)
+      ++box_cells;
+    if (!in_box && c.cost >= 125)
+      ++high_outside_box;
+    if (v.x_m > 2.0 && v.x_m < 3.6 && std::fabs(v.y_m) < 1.5) {
+      EXPECT_LE(c.cost, 25) << "ground cell at vehicle (" << v.x_m << ", " << v.y_m << ")";
+      ++ground_cells;
+    }
+    if (c.cost > best) {
+      best = c.cost;
+      best_x = c.x_m;
+      best_y = c.y_m;
+    }
+  }
+  // The box's front is 0.8 m wide: four 0.2 m cells across, lethal-looking in at least three.
+  EXPECT_GE(box_cells, 3);
+  EXPECT_EQ(high_outside_box, 0);
+  EXPECT_GT(ground_cells, 20);
+  // In the local frame the box is ahead along +y: vehicle (4..4.6, -0.4..0.4) at pose (10, 5,
+  // 90 degrees) is local x in [9.6, 10.4], y in [9.0, 9.6].
+  EXPECT_GE(best, 200);
+  EXPECT_NEAR(best_x, 10.0, 0.6);
+  EXPECT_NEAR(best_y, 9.3, 0.6);
+  EXPECT_GT(node_.last_report().labels.obstacle, 500);
+  EXPECT_GT(node_.last_report().labels.ground, 5000);
+  EXPECT_EQ(node_.counters().cells, batch.count);
+}
+
+TEST_F(Sp1Lockstep, BadFrameIsCountedAndPublishesNothing) {
+  cycle();
+  const std::uint64_t generation = stereo_.writer().generation();
+  source_.fail_next();
+  cycle();
+  EXPECT_EQ(node_.counters().frames, 1u);
+  EXPECT_EQ(node_.counters().bad_frames, 1u);
+  EXPECT_EQ(node_.last_error(), Sp1FrameError::kGrab);
+  EXPECT_EQ(stereo_.writer().generation(), generation);
+  std::uint32_t bad = 0;
+  std::memcpy(&bad, node_.last_status().module + 4, 4);
+  EXPECT_EQ(bad, 1u);
+  cycle();
+  EXPECT_EQ(node_.counters().frames, 2u);
+  EXPECT_EQ(stereo_.writer().generation(), generation + 1);
+  std::uint32_t frames = 0;
+  std::uint16_t valid = 0;
+  std::memcpy(&frames, node_.last_status().module, 4);
+  std::memcpy(&valid, node_.last_status().module + 8, 2);
+  EXPECT_EQ(frames, 2u);
+  EXPECT_NEAR(valid / 10000.0, node_.last_report().valid_fraction, 1e-4);
+}
+
+TEST_F(Sp1Lockstep, RectificationRefusalIsABadFrame) {
+  PairSource small(std::vector<std::uint8_t>(kWidth * kHeight),
+                   std::vector<std::uint8_t>(kWidth * kHeight));
+  PassThroughRectifyStage wrong(kWidth / 2, kHeight / 2);  // a calibration of another size
+  Sp1Node node("sp1_right", test_config(), small, wrong);
+  test::LocalChannel<rcs::NodeCommand> commands;
+  test::LocalChannel<msg::CostCellBatch> out{rcs::ChannelMode::kQueued, 2};
+  node.bind_command(commands.reader());
+  node.bind(pose_.reader(), out.writer(), out.writer());
+  commands.writer().write(rcs::NodeCommand{1, rcs::CommandVerb::kStart, 0, {}});
+  pose_.writer().write(pose_msg_);
+  node.run_cycle(rcs::CycleContext{now_, kStep, now_ + kStep, 0});
+  EXPECT_EQ(node.counters().bad_frames, 1u);
+  EXPECT_EQ(node.last_error(), Sp1FrameError::kRectify);
+  EXPECT_EQ(out.writer().generation(), 0u);
+}
+
+TEST_F(Sp1Lockstep, NoPoseNoBatch) {
+  cycle(false);
+  EXPECT_EQ(node_.counters().no_pose, 1u);
+  EXPECT_EQ(stereo_.writer().generation(), 0u);
+  cycle();
+  EXPECT_EQ(stereo_.writer().generation(), 1u);
+}
+
+TEST_F(Sp1Lockstep, NoAllocationsPerFrame) {
+  int i = 0;
+  EXPECT_EQ(test::allocations_in_steady_state(3, 12,
+                                              [&] {
+                                                if (++i % 4 == 0)
+                                                  source_.fail_next();
+                                                cycle();
+                                              }),
+            0u);
+  EXPECT_EQ(node_.counters().frames + node_.counters().bad_frames, 15u);
+  EXPECT_GT(node_.counters().bad_frames, 2u);
+}
+
+}  // namespace
+}  // namespace traverse::perception

@@ -1,0 +1,105 @@
+# Tests of the host tools (tools/): each command's library with known answers, and the `traverse`
+# program as a user runs it (exit codes and what it prints).
+traverse_add_test(nmea_command_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/nmea_command_test.cpp
+                  LIBS traverse_nmea_command TIMEOUT 60)
+target_compile_definitions(nmea_command_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+traverse_add_test(can_dump_command_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/can_dump_command_test.cpp
+                  LIBS traverse_can_commands LABELS drivers TIMEOUT 60)
+foreach(test can_decode_command_test can_dump_decoded_test)
+  traverse_add_test(${test} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${test}.cpp
+                    LIBS traverse_can_commands LABELS drivers TIMEOUT 60)
+  target_compile_definitions(${test} PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
+
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+traverse_add_test(stereo_command_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_command_test.cpp
+                  LIBS traverse_stereo_command traverse_camera_pnm LABELS perception TIMEOUT 120)
+traverse_add_test(classify_command_test
+                  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/classify_command_test.cpp
+                  LIBS traverse_classify_command opencv_imgcodecs opencv_core LABELS perception
+                       TIMEOUT 120)
+target_compile_definitions(classify_command_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# `traverse sim snapshot`: the files and their sizes, depth against the calibration on flat ground,
+# the pose at T, errors naming the file.
+traverse_add_test(sim_snapshot_command_test
+                  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sim_snapshot_command_test.cpp
+                  LIBS traverse_sim_snapshot_command opencv_core opencv_imgcodecs LABELS sim
+                  TIMEOUT 300)
+target_compile_definitions(sim_snapshot_command_test
+                           PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The demo board through the real program: a bad config exits 1 and says where the mistake is; a
+# good one runs to the end with every sample accounted for and exits 0.
+traverse_add_program_test(traverse_demo_bad_config TARGET traverse EXIT 1
+  ARGS demo --config ${PROJECT_SOURCE_DIR}/tests/firmware_like/boards/demo/bad_unknown_key.toml --lockstep --seconds 1
+  OUTPUT "bad_unknown_key.toml:9:[0-9]+: key 'queu': unknown key")
+traverse_add_program_test(traverse_demo_missing_config TARGET traverse EXIT 1
+  ARGS demo --config ${CMAKE_CURRENT_SOURCE_DIR}/no_such_file.toml --lockstep --seconds 1
+  OUTPUT "no_such_file.toml:0:")
+traverse_add_program_test(traverse_demo_lockstep TARGET traverse EXIT 0
+  ARGS demo --config ${PROJECT_SOURCE_DIR}/config/demo/channels.toml --lockstep --seconds 3
+       --quiet --instance ctest_lockstep
+  OUTPUT "samples used 150, missed 0, bad 0")
+traverse_add_program_test(traverse_demo_real_time TARGET traverse EXIT 0
+  ARGS demo --config ${PROJECT_SOURCE_DIR}/config/demo/channels.toml --seconds 2 --no-rt
+       --instance ctest_real_time
+  OUTPUT "final hierarchy.*decider +DONE +ok.*timing summary \\(real time\\)")
+traverse_add_program_test(traverse_help TARGET traverse EXIT 0 ARGS demo --help
+  OUTPUT "--lockstep")
+
+# The driver tools, as a user runs them.
+traverse_add_program_test(traverse_nmea_json TARGET traverse EXIT 0
+  ARGS nmea --json ${PROJECT_SOURCE_DIR}/tests/fixtures/nmea/triton400.log
+  OUTPUT "\\{\"time\":\"2013-04-01T03:01:29.000Z\",\"lat\":26.636210000,\"lon\":-80.189820000,.*truncated 1")
+traverse_add_program_test(traverse_nmea_missing_file TARGET traverse EXIT 1
+  ARGS nmea ${CMAKE_CURRENT_SOURCE_DIR}/no_such.log OUTPUT "no_such.log: No such file")
+traverse_add_program_test(traverse_can_decode_json TARGET traverse EXIT 0
+  ARGS can decode --json --dbc ${PROJECT_SOURCE_DIR}/tests/fixtures/dbc/motohawk.dbc
+       ${PROJECT_SOURCE_DIR}/tests/fixtures/candump/motohawk_trace.log
+  OUTPUT "\"Temperature\":250.55,\"AverageRadius\":3.2,\"Enable\":1.*\"Temperature\":229.53.*unknown id 0x123: 1 frames")
+traverse_add_program_test(traverse_can_decode_bad_dbc TARGET traverse EXIT 1
+  ARGS can decode --dbc ${PROJECT_SOURCE_DIR}/tests/fixtures/dbc/bad_message_length.dbc
+       ${PROJECT_SOURCE_DIR}/tests/fixtures/candump/motohawk_trace.log
+  OUTPUT "bad_message_length.dbc:40:2: signal 'Signal1'.*lies outside message 'Message1'")
+traverse_add_program_test(traverse_can_dump_no_interface TARGET traverse EXIT 1
+  ARGS can dump nosuchcan0 --max-frames 1 OUTPUT "cannot open CAN interface 'nosuchcan0'")
+
+traverse_add_program_test(traverse_sim_snapshot_smoke TARGET traverse EXIT 0
+  ARGS sim snapshot --course smoke --width 128 --height 96
+       --out ${CMAKE_CURRENT_BINARY_DIR}/snapshot_smoke
+  OUTPUT "course smoke .*left_eye_left.png 128x96.*right_eye_right_depth.pfm.*right_eye_calib.yaml.*overhead.png")
+traverse_add_program_test(traverse_sim_snapshot_missing_course TARGET traverse EXIT 1
+  ARGS sim snapshot --course no_such_course --out ${CMAKE_CURRENT_BINARY_DIR}/snapshot_missing
+  OUTPUT "error: config/courses/no_such_course.toml:0:")
+traverse_add_program_test(traverse_sim_snapshot_help TARGET traverse EXIT 0
+  ARGS sim snapshot --help OUTPUT "straight line from the start.*--eye")
+
+# `traverse stereo` on the aloe pair: a PFM of the right size; a missing file is named.
+set(aloe ${PROJECT_SOURCE_DIR}/tests/fixtures/stereo)
+traverse_add_program_test(traverse_stereo_aloe_pfm TARGET traverse EXIT 0 TIMEOUT 300
+  ARGS stereo --left ${aloe}/aloeL.jpg --right ${aloe}/aloeR.jpg --num-disp 128 --block 9
+       --out ${CMAKE_CURRENT_BINARY_DIR}/aloe.pfm
+  OUTPUT "aloe\\.pfm: Pf 1282x1110, matcher ours, 128 disparities")
+set_tests_properties(traverse_stereo_aloe_pfm PROPERTIES FIXTURES_SETUP aloe_pfm)
+add_test(NAME traverse_stereo_aloe_pfm_file
+         COMMAND ${CMAKE_COMMAND} -DFILE=${CMAKE_CURRENT_BINARY_DIR}/aloe.pfm -DWIDTH=1282
+                 -DHEIGHT=1110 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pfm.cmake)
+set_tests_properties(traverse_stereo_aloe_pfm_file PROPERTIES FIXTURES_REQUIRED aloe_pfm)
+traverse_add_program_test(traverse_stereo_missing_file TARGET traverse EXIT 1
+  ARGS stereo --left ${aloe}/no_such_left.png --right ${aloe}/aloeR.jpg
+       --out ${CMAKE_CURRENT_BINARY_DIR}/none.pfm
+  OUTPUT "no_such_left\\.png")
+
+# `traverse classify`: lower half grass, upper half sky: the lower 48 reduced rows are ground.
+set(colour_fixtures ${PROJECT_SOURCE_DIR}/tests/fixtures/color)
+traverse_add_program_test(traverse_classify_half_grass TARGET traverse EXIT 0
+  ARGS classify --image ${colour_fixtures}/grass_lower_half.png
+       --config ${PROJECT_SOURCE_DIR}/config/color_model.toml
+       --out ${CMAKE_CURRENT_BINARY_DIR}/half_grass_overlay.png
+  OUTPUT "half_grass_overlay\\.png: 256x192 classified at 128x96: ground 6144, background 6144, undecided 0 of 12288 pixels; models: 1 learned, priors mulch\\(ground\\),white_lime\\(ground\\),orange_fence\\(obstacle\\)")
+traverse_add_program_test(traverse_classify_missing_file TARGET traverse EXIT 1
+  ARGS classify --image ${colour_fixtures}/no_such_image.png
+       --out ${CMAKE_CURRENT_BINARY_DIR}/none.png
+  OUTPUT "no_such_image\\.png: no such file")
+traverse_add_program_test(traverse_classify_help TARGET traverse EXIT 0 ARGS classify --help
+  OUTPUT "--image.*--models.*--out")

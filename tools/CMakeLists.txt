@@ -1,0 +1,59 @@
+# Host tools (DESIGN.md section 2): the `traverse` program with a subcommand per job, and the
+# calibration and colour-prior programs. Host builds only: they read and write images with OpenCV
+# and some drive the simulator; nothing here runs on a vehicle board.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
+find_package(ZLIB REQUIRED)
+
+# `traverse nmea` (docs/serial-nmea.md): a GPS log decoded, one fix per reporting cycle.
+traverse_add_library(traverse_nmea_command SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/nmea_command.cpp
+                     LIBS traverse_nmea)
+# `traverse can decode` and `traverse can dump` (docs/can.md): candump logs and live frames
+# through a DBC file.
+traverse_add_library(traverse_can_commands
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/can_decode_command.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/can_dump_command.cpp
+  LIBS traverse_vehicle_protocol traverse_can)
+# `traverse plan` (docs/planner.md): A* on Moving AI benchmarks and on cost images.
+traverse_add_library(traverse_plan_command SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/plan_command.cpp
+                     LIBS traverse_movingai traverse_cost_table)
+target_link_libraries(traverse_plan_command PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
+# `traverse stereo` (docs/sp1-nodes.md): the SP1 matcher, StereoBM or StereoSGBM on an image pair
+# to a PFM disparity.
+traverse_add_library(traverse_stereo_command SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_command.cpp
+                     LIBS traverse_stereo_matcher)
+target_link_libraries(traverse_stereo_command PRIVATE traverse_stereo_rectifier opencv_core
+                      opencv_imgproc opencv_calib3d opencv_imgcodecs)
+# `traverse classify` (docs/color-model.md): the SP1 colour classifier on one image, drawn as an
+# overlay PNG.
+traverse_add_library(traverse_classify_command
+                     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/classify_command.cpp
+                     LIBS traverse_color_model)
+target_link_libraries(traverse_classify_command PRIVATE opencv_core opencv_imgproc
+                      opencv_imgcodecs)
+# `traverse sim snapshot` (docs/simulator.md "Snapshots"): a course's camera images, ground truth,
+# calibrations and overhead true cost at one moment.
+traverse_add_library(traverse_sim_snapshot_command
+                     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sim_snapshot_command.cpp
+                     LIBS traverse_stereo_command)
+target_link_libraries(traverse_sim_snapshot_command PRIVATE traverse_sim_camera
+                      traverse_sim_course traverse_sim_vehicle traverse_sim_world opencv_core
+                      opencv_imgproc opencv_imgcodecs ZLIB::ZLIB)
+# So `--course smoke` finds config/courses/smoke.toml from a build folder too.
+target_compile_definitions(traverse_sim_snapshot_command
+                           PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# `traverse`: the host program, one subcommand per job (run, sim snapshot, demo, watch, nmea, can,
+# plan, stereo, classify).
+traverse_add_executable(traverse SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/traverse_main.cpp
+  LIBS traverse_demo_board traverse_nmea_command traverse_can_commands traverse_plan_command
+       traverse_stereo_command traverse_classify_command traverse_sim_snapshot_command
+       traverse_run_command)
+
+# Writes the a priori model files of config/color_models/ from synthetic colour samples
+# (docs/color-model.md has the command lines).
+traverse_add_executable(traverse_color_prior SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/make_prior_main.cpp
+                        LIBS traverse_color_model)
+# Stereo calibration from chessboard pairs into the one OpenCV YAML file (docs/stereo.md).
+traverse_add_executable(traverse_stereo_calibrate
+                        SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_calibrate_main.cpp
+                        LIBS opencv_core opencv_imgproc opencv_calib3d opencv_imgcodecs)

@@ -1,0 +1,259 @@
+// `traverse`: the host program, with a subcommand per job: `run` (the main job: the controller and
+// the simulator in closed loop, with reports), `demo` (the demo controller), `watch`
+// (another process attaching to its shared-memory channels), `nmea` (decode a GPS log),
+// `can decode` (a candump log through a DBC), `can dump` (live frames from an interface), `plan`
+// (the A* planner on a benchmark or a cost image), `stereo` (an image pair to a PFM disparity,
+// ours or OpenCV's matchers), `classify` (the colour classifier on an image) and `sim snapshot`
+// (what the simulated vehicle sees).
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "firmware_like/boards/demo/demo_command.hpp"
+#include "sim/runner/run_command.hpp"
+#include "tools/can_decode_command.hpp"
+#include "tools/can_dump_command.hpp"
+#include "tools/classify_command.hpp"
+#include "tools/nmea_command.hpp"
+#include "tools/plan_command.hpp"
+#include "tools/sim_snapshot_command.hpp"
+#include "tools/stereo_command.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
+
+extern "C" void on_stop_signal(int) {
+  g_stop.store(true);
+}
+
+void install_stop_handlers() {
+  struct sigaction action = {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using traverse::boards::DemoCommandOptions;
+  using traverse::boards::WatchCommandOptions;
+
+  CLI::App app{"Traverse: a 4D/RCS controller for small off-road robots"};
+  app.require_subcommand(1);
+
+  DemoCommandOptions demo;
+  CLI::App* demo_cmd = app.add_subcommand(
+      "demo",
+      "Run the demo controller: a supervisor and modules at 50, 10 and 5 Hz over local and "
+      "shared-memory channels; prints the live hierarchy and a timing summary. Stops on "
+      "Ctrl-C / SIGTERM.");
+  demo_cmd->add_option("--config", demo.config, "Channel placement file (TOML)")->required();
+  demo_cmd->add_option("--seconds", demo.seconds, "How long to run")->capture_default_str();
+  demo_cmd->add_flag("--lockstep", demo.lockstep,
+                     "Virtual clock, one thread, bit-for-bit repeatable");
+  demo_cmd->add_flag("--no-rt", demo.no_rt, "Do not try SCHED_FIFO and mlockall");
+  demo_cmd->add_flag("--quiet", demo.quiet, "Only the summary, no live hierarchy");
+  demo_cmd->add_option("--instance", demo.instance,
+                       "Suffix for shared-memory segment names, to run several side by side");
+
+  WatchCommandOptions watch;
+  CLI::App* watch_cmd = app.add_subcommand(
+      "watch", "Attach to a running demo's shared-memory hierarchy channel and print it");
+  watch_cmd->add_option("--config", watch.config, "The demo's channel placement file")->required();
+  watch_cmd->add_option("--seconds", watch.seconds, "How long to watch")->capture_default_str();
+  watch_cmd->add_option("--channel", watch.channel, "Name of the hierarchy channel")
+      ->capture_default_str();
+  watch_cmd->add_option("--instance", watch.instance, "The demo's --instance");
+
+  traverse::drivers::gps::NmeaCommandOptions nmea;
+  std::string nmea_file;
+  std::string nmea_date;
+  CLI::App* nmea_cmd = app.add_subcommand(
+      "nmea",
+      "Decode an NMEA 0183 log (a file or - for standard input): one fix per reporting cycle, "
+      "then counts of accepted and rejected sentences by reason on standard error");
+  nmea_cmd->add_option("FILE", nmea_file, "The log, or - for standard input")->required();
+  nmea_cmd->add_flag("--json", nmea.json, "One JSON object per fix instead of a table");
+  nmea_cmd->add_option("--date", nmea_date,
+                       "yyyy-mm-dd for logs whose sentences carry no date (no RMC or ZDA)");
+
+  CLI::App* can_cmd =
+      app.add_subcommand("can", "CAN tools: decode a candump log, dump live frames");
+  can_cmd->require_subcommand(1);
+  traverse::drivers::vehicle::CanDecodeOptions can_decode;
+  CLI::App* decode_cmd = can_cmd->add_subcommand(
+      "decode", "Decode a candump log with a DBC file; unknown ids are counted on standard error");
+  decode_cmd->add_option("--dbc", can_decode.dbc_path, "The DBC file (e.g. config/vehicle.dbc)")
+      ->required();
+  decode_cmd->add_option("LOG", can_decode.log_path, "The candump log (candump -l format)")
+      ->required();
+  decode_cmd->add_flag("--json", can_decode.json, "One JSON object per frame instead of a table");
+  traverse::drivers::can::CanDumpOptions can_dump;
+  CLI::App* dump_cmd = can_cmd->add_subcommand(
+      "dump", "Print live frames from a SocketCAN interface in candump log format");
+  dump_cmd->add_option("IFACE", can_dump.interface, "The interface, e.g. can0")->required();
+  dump_cmd->add_option("--max-frames", can_dump.max_frames, "Stop after this many (0: no limit)");
+  dump_cmd->add_option("--seconds", can_dump.seconds, "Stop after this long (0: no limit)");
+  std::string dump_dbc;
+  dump_cmd->add_option("--dbc", dump_dbc, "Decode each frame's signals with this DBC file");
+
+  traverse::tools::PlanCommandOptions plan;
+  CLI::App* plan_cmd = app.add_subcommand(
+      "plan",
+      "A* on a Moving AI benchmark (--map, --scen; CSV row per problem) or on a cost image "
+      "(--grid, grey level = cost) with the path drawn on a copy (--out)");
+  plan_cmd->add_option("--map", plan.map, "Moving AI .map file");
+  plan_cmd->add_option("--scen", plan.scen, "Moving AI .map.scen file of problems on --map");
+  plan_cmd->add_option("--grid", plan.grid,
+                       "Cost image, 8-bit grey: 0..250 cost, 254 unknown, 255 lethal");
+  plan_cmd->add_option("--start", plan.start, "Start cell X,Y (without --scen)");
+  plan_cmd->add_option("--goal", plan.goal, "Goal cell X,Y (without --scen)");
+  plan_cmd->add_option("--out", plan.out, "With --grid: PNG to write with the path in red");
+  plan_cmd->add_option("--config", plan.config, "Planner settings (e.g. config/planner.toml)");
+  plan_cmd->add_option("--heading", plan.heading_deg,
+                       "With --grid: vehicle heading at the start, degrees from +x, for the bias");
+
+  traverse::tools::StereoCommandOptions stereo;
+  CLI::App* stereo_cmd = app.add_subcommand(
+      "stereo",
+      "Disparity of a stereo pair (left is the reference) to a PFM file, with our matcher or "
+      "OpenCV's for comparison");
+  stereo_cmd->add_option("--left", stereo.left, "Left (reference) image")->required();
+  stereo_cmd->add_option("--right", stereo.right, "Right image")->required();
+  stereo_cmd->add_option("--calib", stereo.calib,
+                         "OpenCV stereo calibration (M1 D1 M2 D2 R T): rectify first");
+  stereo_cmd->add_option("--num-disp", stereo.num_disparities,
+                         "Disparities searched, a multiple of 16 up to 256");
+  stereo_cmd->add_option("--block", stereo.block, "Correlation window, odd");
+  stereo_cmd->add_option("--matcher", stereo.matcher, "ours, opencv-bm or opencv-sgbm");
+  stereo_cmd->add_option("--out", stereo.out, "PFM file to write")->required();
+
+  traverse::tools::ClassifyCommandOptions classify;
+  CLI::App* classify_cmd = app.add_subcommand(
+      "classify",
+      "SP1 colour classification of one image (ground models from the ground trapezoid) drawn "
+      "as a PNG: ground green, cost red");
+  classify_cmd->add_option("--image", classify.image, "Colour image of one eye")->required();
+  classify_cmd->add_option("--config", classify.config,
+                           "Colour settings (e.g. config/color_model.toml); default: its camera");
+  classify_cmd->add_option("--models", classify.models,
+                           "Folder of .trvs models (a priori, or a learned set) to use");
+  classify_cmd->add_option("--frames", classify.frames, "Classify the image this many times");
+  classify_cmd->add_option("--out", classify.out, "PNG overlay to write")->required();
+
+  CLI::App* sim_cmd = app.add_subcommand("sim", "Simulator tools");
+  sim_cmd->require_subcommand(1);
+  traverse::tools::SimSnapshotOptions snapshot;
+  CLI::App* snapshot_cmd = sim_cmd->add_subcommand(
+      "snapshot",
+      "What the vehicle sees on a course at time T: each eye's left and right PNG images, "
+      "ground-truth depth (PFM, sky = inf) and labels (palette PNG, legend in labels.txt), the "
+      "eye's calibration (OpenCV YAML), and overhead.png/overhead_cost.pgm of the true cost. With "
+      "no controller the vehicle is placed on the straight line from the start towards the goal "
+      "at 1.3 m/s (the start pose at T = 0, facing the goal after), stopping at the goal, "
+      "obstacles ignored");
+  snapshot_cmd
+      ->add_option("--course", snapshot.course,
+                   "Course NAME (config/courses/NAME.toml) or a course file path")
+      ->required();
+  snapshot_cmd->add_option("--time", snapshot.time_s, "Seconds since the start")
+      ->capture_default_str();
+  snapshot_cmd->add_option("--out", snapshot.out, "Directory to write (created if missing)")
+      ->required();
+  snapshot_cmd->add_option("--width", snapshot.width, "Image width")->capture_default_str();
+  snapshot_cmd->add_option("--height", snapshot.height, "Image height")->capture_default_str();
+  snapshot_cmd->add_option("--eye", snapshot.eye, "left, right or both")->capture_default_str();
+  snapshot_cmd->add_option("--cameras", snapshot.cameras,
+                           "Camera rig file (e.g. config/sim_cameras.toml); default: built in");
+
+  traverse::runner::RunCommandOptions run;
+  CLI::App* run_cmd = app.add_subcommand(
+      "run",
+      "The main job: the controller and the simulator in lockstep on a course, --runs times, "
+      "each run after the first starting from the WM2 map, route and colour models the run "
+      "before saved; progress while it runs, then OUT/COURSE/report.json, report.md and "
+      "pictures. Ctrl-C / SIGTERM ends the current run (it saves nothing) and reports the runs "
+      "so far. Exit 0 when every run reached the goal, 3 when one did not, 130 when stopped");
+  run_cmd->add_option("--course", run.course, "Course NAME (config/courses/NAME.toml) or a file")
+      ->capture_default_str();
+  run_cmd->add_option("--runs", run.runs, "Runs of the course")->capture_default_str();
+  run_cmd->add_flag("--fresh", run.fresh, "Forget what earlier runs saved before run 1");
+  run_cmd->add_flag("--no-stereo", run.no_stereo, "Drive without stereo obstacles");
+  run_cmd->add_flag(
+      "--baseline", run.baseline,
+      "Learning off: stereo obstacles only, no colour models, no memory between runs");
+  run_cmd->add_flag("--suite", run.suite,
+                    "Every LAGR-like course, learning and baseline, then OUT/summary.md");
+  run_cmd->add_option("--out", run.out, "Report folder")->capture_default_str();
+  run_cmd->add_option("--config", run.config, "Config folder")->capture_default_str();
+  run_cmd->add_option("--size", run.size, "Camera image size WxH (the rig's is 512x384)")
+      ->capture_default_str();
+  run_cmd->add_option("--seed", run.seed, "Added to the sensors' noise seeds")
+      ->capture_default_str();
+  run_cmd
+      ->add_option("--seeds", run.seeds,
+                   "Repeat everything with seeds --seed .. --seed + N - 1 (OUT/seed-S each), "
+                   "then OUT/seeds.md: means over seeds, the figures to compare changes by")
+      ->capture_default_str();
+  run_cmd->add_flag("--quiet", run.quiet, "No progress lines, only each run's result");
+
+  CLI11_PARSE(app, argc, argv);
+  install_stop_handlers();
+
+  if (*demo_cmd)
+    return traverse::boards::run_demo_command(demo, g_stop, std::cout, std::cerr);
+  if (*watch_cmd)
+    return traverse::boards::run_watch_command(watch, g_stop, std::cout, std::cerr);
+  if (*nmea_cmd) {
+    if (!nmea_date.empty())
+      nmea.date = nmea_date;
+    if (nmea_file == "-")
+      return traverse::drivers::gps::run_nmea(nmea, std::cin, std::cout, std::cerr);
+    std::ifstream in(nmea_file, std::ios::binary);
+    if (!in) {
+      std::cerr << "error: " << nmea_file << ": " << std::strerror(errno) << "\n";
+      return 1;
+    }
+    return traverse::drivers::gps::run_nmea(nmea, in, std::cout, std::cerr);
+  }
+  if (*plan_cmd) {
+    plan.heading_set = plan_cmd->count("--heading") > 0;
+    return traverse::tools::run_plan_command(plan, std::cout, std::cerr);
+  }
+  if (*stereo_cmd)
+    return traverse::tools::run_stereo_command(stereo, std::cout, std::cerr);
+  if (*classify_cmd)
+    return traverse::tools::run_classify_command(classify, std::cout, std::cerr);
+  if (*snapshot_cmd)
+    return traverse::tools::run_sim_snapshot_command(snapshot, std::cout, std::cerr);
+  if (*run_cmd) {
+    run.stop = &g_stop;
+    return traverse::runner::run_run_command(run, std::cout, std::cerr);
+  }
+  if (*decode_cmd)
+    return traverse::drivers::vehicle::run_can_decode(can_decode, std::cout, std::cerr);
+  if (*dump_cmd) {
+    auto dbc = std::make_unique<traverse::drivers::vehicle::Dbc>();
+    std::unique_ptr<traverse::drivers::vehicle::DbcFrameAnnotator> annotator;
+    if (!dump_dbc.empty()) {
+      traverse::rcs::ConfigError error;
+      if (!dbc->load_file(dump_dbc, error)) {
+        std::cerr << "error: " << error.to_string() << "\n";
+        return 1;
+      }
+      annotator = std::make_unique<traverse::drivers::vehicle::DbcFrameAnnotator>(*dbc);
+      can_dump.annotator = annotator.get();
+    }
+    return traverse::drivers::can::run_can_dump(can_dump, g_stop, std::cout, std::cerr);
+  }
+  return 2;
+}
