@@ -1,6 +1,8 @@
-# Start-up configuration (the TOML reader every loader shares, the channel placement file) and the wire encoding with
+# Start-up configuration (the TOML reader every loader shares, the parameter descriptor tables,
+# the channel placement file) and the wire encoding with
 # CRC-32C for channels that leave the board (DESIGN.md section 4).
 traverse_add_library(traverse_rcs_config SOURCES ${CMAKE_CURRENT_LIST_DIR}/config_file.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/config_params.cpp
                      ${CMAKE_CURRENT_LIST_DIR}/channel_config.cpp
                      LIBS traverse_rcs_base)
 # toml++ is header-only and heavy: only config_file.cpp includes it, and it reports parse

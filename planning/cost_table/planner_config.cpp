@@ -4,65 +4,54 @@ namespace traverse::planning::cost_table {
 
 namespace {
 
-constexpr std::string_view kTopKeys[] = {"cost_table", "heading_bias"};
-constexpr std::string_view kTableKeys[] = {"cost_scale", "unknown_cost", "blocked_cost",
-                                           "near_blocked_cost", "unblock_if_no_path"};
-constexpr std::string_view kBiasKeys[] = {"radius_cells", "ahead_half_angle_deg", "ahead_scale",
-                                          "behind_half_angle_deg", "behind_scale"};
+// Below 1 the whole traversable range would span more than 250x, drowning distance entirely.
+constexpr rcs::Param<CostTableConfig> kTableParams[] = {
+    rcs::param<&CostTableConfig::cost_scale>("cost_scale", "cost", 1.0, 10'000.0,
+                                             "step multiplier = 1 + cost / cost_scale"),
+    rcs::param<&CostTableConfig::unknown_cost>("unknown_cost", "cost", 0,
+                                               mapping::kCostMaxTraversable,
+                                               "unknown cells are planned as this cost"),
+    rcs::param<&CostTableConfig::blocked_cost>(
+        "blocked_cost", "cost", 1, mapping::kCostMaxTraversable + 1,
+        "costs at or above this are blocked like lethal ones; 251: none"),
+    rcs::param<&CostTableConfig::near_blocked_cost>(
+        "near_blocked_cost", "cost", 0, mapping::kCostMaxTraversable,
+        "a passable cell next to a blocked one costs at least this; 0: off"),
+    rcs::param<&CostTableConfig::unblock_if_no_path>(
+        "unblock_if_no_path", "no path: plan again with only lethal cells blocked"),
+};
 
-bool read_table(const rcs::ConfigTable& t, CostTableConfig& c, rcs::ConfigError& error) {
-  // Below 1 the whole traversable range would span more than 250x, drowning distance entirely.
-  return t.check_keys(kTableKeys, error) &&
-         t.optional_number("cost_scale", 1.0, 10'000.0, c.cost_scale, error) &&
-         t.optional_integer<mapping::Cost>("unknown_cost", 0, mapping::kCostMaxTraversable,
-                                           c.unknown_cost, error) &&
-         t.optional_integer<int>("blocked_cost", 1, mapping::kCostMaxTraversable + 1,
-                                 c.blocked_cost, error) &&
-         t.optional_integer<mapping::Cost>("near_blocked_cost", 0, mapping::kCostMaxTraversable,
-                                           c.near_blocked_cost, error) &&
-         t.optional_bool("unblock_if_no_path", c.unblock_if_no_path, error);
-}
+constexpr rcs::Param<CostTableConfig> kBiasParams[] = {
+    rcs::param<&CostTableConfig::bias_radius_cells>(
+        "radius_cells", "cells", 0, 100, "window around the vehicle; 0 turns the bias off"),
+    rcs::param<&CostTableConfig::ahead_half_angle_deg>("ahead_half_angle_deg", "deg", 0.0, 90.0,
+                                                       "cells within this angle of the heading..."),
+    rcs::param<&CostTableConfig::ahead_scale>("ahead_scale", "", 0.1, 1.0,
+                                              "...cost this much less"),
+    rcs::param<&CostTableConfig::behind_half_angle_deg>(
+        "behind_half_angle_deg", "deg", 0.0, 90.0, "cells within this angle of straight behind..."),
+    rcs::param<&CostTableConfig::behind_scale>("behind_scale", "", 1.0, 10.0,
+                                               "...cost this much more"),
+};
 
-bool read_bias(const rcs::ConfigTable& t, CostTableConfig& c, rcs::ConfigError& error) {
-  if (!t.check_keys(kBiasKeys, error) ||
-      !t.optional_integer<int>("radius_cells", 0, 100, c.bias_radius_cells, error) ||
-      !t.optional_number("ahead_half_angle_deg", 0.0, 90.0, c.ahead_half_angle_deg, error) ||
-      !t.optional_number("ahead_scale", 0.1, 1.0, c.ahead_scale, error) ||
-      !t.optional_number("behind_half_angle_deg", 0.0, 90.0, c.behind_half_angle_deg, error) ||
-      !t.optional_number("behind_scale", 1.0, 10.0, c.behind_scale, error)) {
-    return false;
-  }
-  return true;
-}
-
-bool read_config(const rcs::ConfigTable& root, CostTableConfig& out, rcs::ConfigError& error) {
-  CostTableConfig config = out;
-  rcs::ConfigTable table;
-  if (!root.check_keys(kTopKeys, error))
-    return false;
-  if (root.has("cost_table") &&
-      (!root.required_table("cost_table", table, error) || !read_table(table, config, error))) {
-    return false;
-  }
-  if (root.has("heading_bias") &&
-      (!root.required_table("heading_bias", table, error) || !read_bias(table, config, error))) {
-    return false;
-  }
-  out = config;
-  return true;
-}
+constexpr rcs::Section<CostTableConfig> kPlannerParams[] = {
+    rcs::section<CostTableConfig>("cost_table", kTableParams),
+    rcs::section<CostTableConfig>("heading_bias", kBiasParams),
+};
 
 }  // namespace
 
+std::span<const rcs::Section<CostTableConfig>> planner_params() {
+  return kPlannerParams;
+}
+
 bool load_planner_config(const std::string& path, CostTableConfig& out, rcs::ConfigError& error) {
-  rcs::ConfigDocument document;
-  return document.load_file(path, error) && read_config(document.root(), out, error);
+  return rcs::load_params(path, planner_params(), out, error);
 }
 
 bool parse_planner_config(std::string_view text, const std::string& source_name,
                           CostTableConfig& out, rcs::ConfigError& error) {
-  rcs::ConfigDocument document;
-  return document.parse(text, source_name, error) && read_config(document.root(), out, error);
+  return rcs::parse_params(text, source_name, planner_params(), out, error);
 }
 
 }  // namespace traverse::planning::cost_table

@@ -3,13 +3,17 @@
 // Start-up only.
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 
-#include "firmware_like/rcs/config_file.hpp"
+#include "firmware_like/rcs/config_params.hpp"
 #include "planning/follower/follower.hpp"
 
 namespace traverse::planning::follower {
+
+// The descriptor rows of config/follower.toml (docs/config.md shows them as a table).
+std::span<const rcs::Section<FollowerConfig>> follower_params();
 
 // Keys left out keep the values `out` already holds. On a mistake `out` is untouched and `error`
 // names the file, line and key. Trajectory sets that would not fit kMaxTrajectories are errors.
