@@ -23,7 +23,7 @@
 //       rcs::section<Config>("", kTopParams),          // keys at the top of the file
 //   };
 //   bool load_config(const std::string& path, Config& out, rcs::ConfigError& error) {
-//     return rcs::load_params(path, std::span(kConfigParams), out, error);
+//     return rcs::load_params(path, kConfigParams, out, error);
 //   }
 //
 // Reading keeps the rules every loader had: unknown keys are refused (listing the allowed ones),
@@ -164,12 +164,12 @@ std::string bool_value(const Param<StructOf<Member>>&, const StructOf<Member>& s
 }
 template <auto Member>
 std::string string_value(const Param<StructOf<Member>>&, const StructOf<Member>& s) {
-  return quoted(s.*Member);
+  return rcs::quoted(s.*Member);
 }
 template <auto Member>
 std::string choice_value(const Param<StructOf<Member>>& p, const StructOf<Member>& s) {
   const auto index = static_cast<std::size_t>(s.*Member);
-  return index < p.choices.size() ? quoted(p.choices[index]) : "(not a choice)";
+  return index < p.choices.size() ? rcs::quoted(p.choices[index]) : "(not a choice)";
 }
 
 template <class S>
@@ -366,8 +366,8 @@ constexpr Section<Top> section(std::string_view name, std::span<const Param<Top>
 // ---- The generic reader ----
 
 // The keys allowed at the top of the file: top-level rows and section names, in table order.
-template <class Top>
-std::vector<std::string_view> top_level_keys(std::span<const Section<Top>> sections) {
+template <class Top, std::size_t N>
+std::vector<std::string_view> top_level_keys(std::span<const Section<Top>, N> sections) {
   std::vector<std::string_view> keys;
   for (const Section<Top>& s : sections) {
     if (s.name.empty())
@@ -380,7 +380,8 @@ std::vector<std::string_view> top_level_keys(std::span<const Section<Top>> secti
 
 // Reads every section of `root` into `out` (see the top of this file for the rules).
 template <class Top>
-bool read_params(const ConfigTable& root, std::span<const Section<Top>> sections, Top& out,
+bool read_params(const ConfigTable& root,
+                 std::type_identity_t<std::span<const Section<Top>>> sections, Top& out,
                  ConfigError& error) {
   if (!root.check_keys(top_level_keys(sections), error))
     return false;
@@ -406,14 +407,16 @@ bool read_params(const ConfigTable& root, std::span<const Section<Top>> sections
 
 // The load/parse pair every loader's public functions forward to.
 template <class Top>
-bool load_params(const std::string& path, std::span<const Section<Top>> sections, Top& out,
+bool load_params(const std::string& path,
+                 std::type_identity_t<std::span<const Section<Top>>> sections, Top& out,
                  ConfigError& error) {
   ConfigDocument document;
   return document.load_file(path, error) && read_params(document.root(), sections, out, error);
 }
 template <class Top>
 bool parse_params(std::string_view text, const std::string& source_name,
-                  std::span<const Section<Top>> sections, Top& out, ConfigError& error) {
+                  std::type_identity_t<std::span<const Section<Top>>> sections, Top& out,
+                  ConfigError& error) {
   ConfigDocument document;
   return document.parse(text, source_name, error) &&
          read_params(document.root(), sections, out, error);
@@ -423,7 +426,8 @@ bool parse_params(std::string_view text, const std::string& source_name,
 
 // Every parameter with its value in `values` (a default-constructed struct gives the defaults).
 template <class Top>
-std::vector<ParamDoc> describe_params(std::span<const Section<Top>> sections, const Top& values) {
+std::vector<ParamDoc> describe_params(std::type_identity_t<std::span<const Section<Top>>> sections,
+                                      const Top& values) {
   std::vector<ParamDoc> docs;
   for (const Section<Top>& s : sections)
     s.describe(s, values, docs);
@@ -431,8 +435,8 @@ std::vector<ParamDoc> describe_params(std::span<const Section<Top>> sections, co
 }
 
 // "table.key" of every row, in table order: the keys a shipped TOML file must write.
-template <class Top>
-std::vector<std::string> param_keys(std::span<const Section<Top>> sections) {
+template <class Top, std::size_t N>
+std::vector<std::string> param_keys(std::span<const Section<Top>, N> sections) {
   std::vector<std::string> keys;
   for (const ParamDoc& d : describe_params(sections, Top{}))
     keys.push_back(d.key);
@@ -453,8 +457,8 @@ bool marked_block(std::string_view page, std::string_view name, std::string& out
 // Everything wrong between a struct's rows, a TOML file and a docs page, one problem a line; empty
 // when they agree: the file must load, write every row's key (unknown keys fail the load), and the
 // page's block NAME must be params_markdown() of the defaults and the file's values.
-template <class Top>
-std::string param_file_problems(std::span<const Section<Top>> sections, std::string_view toml,
+template <class Top, std::size_t N>
+std::string param_file_problems(std::span<const Section<Top>, N> sections, std::string_view toml,
                                 const std::string& toml_name, std::string_view docs_page,
                                 std::string_view block_name) {
   std::string problems;
@@ -470,12 +474,11 @@ std::string param_file_problems(std::span<const Section<Top>> sections, std::str
     problems += toml_name + ": no value for parameter '" + key + "'\n";
   const std::string table = params_markdown(defaults, describe_params(sections, shipped));
   std::string block;
-  if (!marked_block(docs_page, block_name, block)) {
-    problems += "docs: no <!-- params:" + std::string(block_name) + " begin/end --> block\n";
-  } else if (block != table) {
-    problems += "docs: block params:" + std::string(block_name) +
-                " is not the table the rows give; it should read:\n" + table;
-  }
+  const std::string markers = "<!-- params:" + std::string(block_name) + " begin/end -->";
+  if (!marked_block(docs_page, block_name, block))
+    problems += "docs: no " + markers + " block; it should hold:\n" + table;
+  else if (block != table)
+    problems += "docs: the " + markers + " block is not the rows' table; it should read:\n" + table;
   return problems;
 }
 

@@ -1,5 +1,7 @@
-# Tests for the channel placement loader, CRC-32C and the wire encoding.
+# Tests for the channel placement loader, the parameter descriptor rows, CRC-32C and the wire encoding.
 traverse_add_test(channel_config_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/channel_config_test.cpp
+                  LIBS traverse_rcs_config TIMEOUT 60)
+traverse_add_test(config_params_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/config_params_test.cpp
                   LIBS traverse_rcs_config TIMEOUT 60)
 traverse_add_test(crc32c_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/crc32c_test.cpp
                   LIBS traverse_rcs_wire TIMEOUT 60)
