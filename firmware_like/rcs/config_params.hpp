@@ -34,6 +34,7 @@
 #include <charconv>
 #include <concepts>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -98,6 +99,21 @@ using TypeOf = typename MemberOf<decltype(Member)>::Type;
 
 template <class T>
 concept Integer = std::is_integral_v<T> && !std::is_same_v<T, bool>;
+
+// Never defined: a row whose range is empty, or does not fit its member, calls it while the
+// constexpr row table is evaluated, so the mistake is a compile error, not a silent wrap.
+void row_range_is_empty_or_does_not_fit_the_member();
+
+template <class T>
+constexpr bool fits(std::int64_t v, std::int64_t scale) {
+  if (v < INT64_MIN / scale || v > INT64_MAX / scale)
+    return false;
+  const std::int64_t scaled = v * scale;
+  if constexpr (std::is_signed_v<T>)
+    return scaled >= std::numeric_limits<T>::min() && scaled <= std::numeric_limits<T>::max();
+  else
+    return scaled >= 0 && static_cast<std::uint64_t>(scaled) <= std::numeric_limits<T>::max();
+}
 
 std::string number_text(double v);        // shortest text that reads back as v
 std::string range_number_text(double v);  // as the range errors print it (%g)
@@ -248,6 +264,8 @@ constexpr Param<params_detail::StructOf<Member>> param(std::string_view key, std
                                                        double min, double max,
                                                        std::string_view meaning) {
   using S = params_detail::StructOf<Member>;
+  if (!(min <= max))
+    params_detail::row_range_is_empty_or_does_not_fit_the_member();
   Param<S> p{};
   p.key = key;
   p.unit = unit;
@@ -270,6 +288,11 @@ constexpr Param<params_detail::StructOf<Member>> param(std::string_view key, std
                                                        std::string_view meaning,
                                                        std::int64_t member_per_file_unit = 1) {
   using S = params_detail::StructOf<Member>;
+  using T = params_detail::TypeOf<Member>;
+  if (min > max || member_per_file_unit < 1 || !params_detail::fits<T>(min, member_per_file_unit) ||
+      !params_detail::fits<T>(max, member_per_file_unit)) {
+    params_detail::row_range_is_empty_or_does_not_fit_the_member();
+  }
   Param<S> p{};
   p.key = key;
   p.unit = unit;
