@@ -50,8 +50,6 @@ constexpr int kLayersEveryNCycles = 5;
 
 constexpr const char* kEyeNames[kEyes] = {"sp1_left", "sp1_right"};
 static_assert(kEyes == perception::kSp2Eyes);
-static_assert(perception::kClearTerrainMap == mapping::wm::kClearMap,
-              "the supervisor's clear-maps verb must reach SP2 as the WM nodes know it");
 constexpr const char* kEyeSuffix[kEyes] = {"left", "right"};
 
 bool fail(std::string& error, const rcs::ConfigError& config_error) {

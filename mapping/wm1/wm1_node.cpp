@@ -37,12 +37,12 @@ bool Wm1Node::add_batch_input(rcs::ChannelReader<msg::CostCellBatch> batches) {
 rcs::NodeState Wm1Node::on_command(const rcs::NodeCommand& command) {
   if (rcs::NodeState state; rcs::running_verb(command, running_, state))
     return state;
-  if (command.verb == kClearMap) {
+  if (command.verb == msg::kClearMap) {
     grid_->reset(have_pose_ ? pose_.x_m : 0.0, have_pose_ ? pose_.y_m : 0.0);
     first_publish_ = true;  // publish the cleared map at the next cycle
     return rcs::NodeState::kDone;
   }
-  set_error_code(static_cast<std::uint32_t>(WmError::kNotSupported));
+  set_error_code(static_cast<std::uint32_t>(msg::WmError::kNotSupported));
   return rcs::NodeState::kError;
 }
 

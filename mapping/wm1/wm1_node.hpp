@@ -4,16 +4,16 @@
 // local frame), marks the vehicle's footprint as driven over (learning by experience), fuses the
 // touched cells and publishes the north-up LocalCostGrid for the follower. Start-up may allocate;
 // run_cycle does not. Commands: kStart begins the upkeep, kStop ends it, kClearMap
-// (wm_commands.hpp) forgets the map without stopping it.
+// (firmware_like/msg/command_verbs.hpp) forgets the map without stopping it.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <memory>
 
+#include "firmware_like/msg/command_verbs.hpp"
 #include "firmware_like/msg/map_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
-#include "firmware_like/msg/wm_commands.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
 #include "mapping/cells/fusion_params.hpp"

@@ -125,26 +125,26 @@ void Wm2Node::store_leaving(const CellRect& next) {
 rcs::NodeState Wm2Node::on_command(const rcs::NodeCommand& command) {
   if (rcs::NodeState state; rcs::running_verb(command, running_, state))
     return state;
-  if (command.verb == kSaveMap)
+  if (command.verb == msg::kSaveMap)
     return save_map();
-  if (command.verb == kClearMap) {
+  if (command.verb == msg::kClearMap) {
     memory_->clear();
     if (placed_)
       grid_->reset(pose_.easting_m, pose_.northing_m);
     dirty_ = true;
     return rcs::NodeState::kDone;
   }
-  set_error_code(static_cast<std::uint32_t>(WmError::kNotSupported));
+  set_error_code(static_cast<std::uint32_t>(msg::WmError::kNotSupported));
   return rcs::NodeState::kError;
 }
 
 rcs::NodeState Wm2Node::save_map() {
   if (memory_config_.map_file.empty()) {
-    set_error_code(static_cast<std::uint32_t>(WmError::kNoMapFile));
+    set_error_code(static_cast<std::uint32_t>(msg::WmError::kNoMapFile));
     return rcs::NodeState::kError;
   }
   if (!placed_) {
-    set_error_code(static_cast<std::uint32_t>(WmError::kNoPoseYet));
+    set_error_code(static_cast<std::uint32_t>(msg::WmError::kNoPoseYet));
     return rcs::NodeState::kError;
   }
   grid_->for_each_cell(grid_->window(),
@@ -152,7 +152,7 @@ rcs::NodeState Wm2Node::save_map() {
   *save_ = memory_->save(memory_config_.map_file);
   if (!save_->ok()) {
     ++counters_.save_failures;
-    set_error_code(static_cast<std::uint32_t>(WmError::kSaveFailed));
+    set_error_code(static_cast<std::uint32_t>(msg::WmError::kSaveFailed));
     return rcs::NodeState::kError;
   }
   ++counters_.saves;

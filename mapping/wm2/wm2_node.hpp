@@ -12,9 +12,9 @@
 #include <cstdint>
 #include <memory>
 
+#include "firmware_like/msg/command_verbs.hpp"
 #include "firmware_like/msg/map_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
-#include "firmware_like/msg/wm_commands.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
 #include "firmware_like/rcs/saved_file.hpp"

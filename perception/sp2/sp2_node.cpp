@@ -27,7 +27,7 @@ void Sp2Node::bind(std::array<rcs::ChannelReader<msg::LabelledPoints>, kSp2Eyes>
 rcs::NodeState Sp2Node::on_command(const rcs::NodeCommand& command) {
   if (rcs::NodeState state; rcs::running_verb(command, running_, state))
     return state;
-  if (command.verb == kClearTerrainMap) {
+  if (command.verb == msg::kClearMap) {  // the supervisor's "clear maps": keep the models
     learner_.clear_map();
     return rcs::NodeState::kDone;
   }

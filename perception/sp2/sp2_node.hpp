@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "firmware_like/msg/command_verbs.hpp"
 #include "firmware_like/msg/map_messages.hpp"
 #include "firmware_like/msg/perception_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
@@ -18,12 +19,6 @@
 #include "perception/terrain_learning/terrain_learner.hpp"
 
 namespace traverse::perception {
-
-// The supervisor's "clear maps" verb, the same number as the WM nodes'
-// (firmware_like/msg/wm_commands.hpp, which perception does not include; the controller board
-// checks they agree): forget the map, keep the models.
-constexpr rcs::CommandVerb kClearTerrainMap = static_cast<rcs::CommandVerb>(
-    static_cast<std::uint16_t>(rcs::CommandVerb::kFirstModuleVerb) + 1);
 
 constexpr std::size_t kSp2Eyes = 2;
 

@@ -66,7 +66,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& config)
 
 PlannerNode::~PlannerNode() = default;
 
-bool PlannerNode::set_goal(const GoalArgs& goal) {
+bool PlannerNode::set_goal(const msg::GoalArgs& goal) {
   if (goal.utm_zone < 1 || goal.utm_zone > 60 || !std::isfinite(goal.easting_m) ||
       !std::isfinite(goal.northing_m))
     return false;
@@ -95,19 +95,19 @@ rcs::NodeState PlannerNode::on_command(const rcs::NodeCommand& command) {
       break;
   }
   // Module verbs complete at once and leave planning running (as the WM verbs do).
-  if (command.verb == kSetGoal) {
-    if (set_goal(goal_of(command)))
+  if (command.verb == msg::kSetGoal) {
+    if (set_goal(msg::goal_of(command)))
       return rcs::NodeState::kDone;
-    set_error_code(static_cast<std::uint32_t>(PlannerError::kBadGoal));
+    set_error_code(static_cast<std::uint32_t>(msg::PlannerError::kBadGoal));
     return rcs::NodeState::kError;
   }
-  if (command.verb == kSaveRoute)
+  if (command.verb == msg::kSaveRoute)
     return save_route();
-  if (command.verb == kUseLocalPose || command.verb == kUseGlobalPose) {
-    hold_transform_ = command.verb == kUseLocalPose;
+  if (command.verb == msg::kUseLocalPose || command.verb == msg::kUseGlobalPose) {
+    hold_transform_ = command.verb == msg::kUseLocalPose;
     return rcs::NodeState::kDone;
   }
-  set_error_code(static_cast<std::uint32_t>(PlannerError::kNotSupported));
+  set_error_code(static_cast<std::uint32_t>(msg::PlannerError::kNotSupported));
   return rcs::NodeState::kError;
 }
 
@@ -301,28 +301,28 @@ void PlannerNode::search(const cost_table::CostTable& table, const mapping::Cost
 }
 
 rcs::NodeState PlannerNode::save_route() {
-  const auto fail = [this](PlannerError e) {
+  const auto fail = [this](msg::PlannerError e) {
     set_error_code(static_cast<std::uint32_t>(e));
     ++counters_.save_failures;
     return rcs::NodeState::kError;
   };
   if (route_file_[0] == '\0')
-    return fail(PlannerError::kNoRouteFile);
+    return fail(msg::PlannerError::kNoRouteFile);
   if (recorder_.full())
-    return fail(PlannerError::kRouteFull);
+    return fail(msg::PlannerError::kRouteFull);
   if (have_pose_ && !recorder_.route().points.empty()) {
     const mapping::Point2d last = recorder_.route().points.back();
     if (std::hypot(pose_.easting_m - last.x, pose_.northing_m - last.y) > 0.05)
       recorder_.record_final({pose_.easting_m, pose_.northing_m});
   }
   if (recorder_.route().points.size() < 2)
-    return fail(PlannerError::kNothingToSave);
+    return fail(msg::PlannerError::kNothingToSave);
   Buffers& b = *buffers_;
   b.to_save = recorder_.route();
   clean_stats_ = route::clean_route(b.to_save.points, config_.clean);
   b.save = b.memory.save(route_file_.data(), b.to_save);
   if (!b.save.ok())
-    return fail(PlannerError::kSaveFailed);
+    return fail(msg::PlannerError::kSaveFailed);
   ++counters_.routes_saved;
   return rcs::NodeState::kDone;
 }

@@ -13,7 +13,7 @@
 #include <memory>
 #include <string>
 
-#include "firmware_like/msg/bg_verbs.hpp"
+#include "firmware_like/msg/command_verbs.hpp"
 #include "firmware_like/msg/map_messages.hpp"
 #include "firmware_like/msg/plan_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
@@ -82,7 +82,7 @@ class PlannerNode : public rcs::Node {
   }
 
   // Start-up: the goal as the supervisor would command it (the command kSetGoal does the same).
-  bool set_goal(const GoalArgs& goal);
+  bool set_goal(const msg::GoalArgs& goal);
   // Start-up: loads the remembered route of the goal's zone. A missing or damaged file is
   // reported in the result and ignored (the run explores as on a first run).
   rcs::SavedResult load_route(const std::string& path, int utm_zone, bool north);
@@ -151,7 +151,7 @@ class PlannerNode : public rcs::Node {
   bool have_pose_ = false;
   bool have_goal_ = false;
   bool hold_transform_ = false;
-  GoalArgs goal_;
+  msg::GoalArgs goal_;
   msg::GlobalPose pose_;
   mapping::FrameTransform transform_;
   std::uint64_t generation_ = 0;

@@ -2,8 +2,7 @@
 
 #include <cstring>
 
-#include "firmware_like/msg/bg_verbs.hpp"
-#include "firmware_like/msg/wm_commands.hpp"
+#include "firmware_like/msg/command_verbs.hpp"
 #include "planning/mission/goal_file.hpp"
 
 namespace traverse::planning::nodes {
@@ -115,22 +114,22 @@ void SupervisorNode::dispatch(const supervisor::SupervisorCommand& c) {
       break;
     case CommandType::kSendGoal: {
       const supervisor::MissionGoal& g = mission_.goal();
-      to_planners(
-          make_goal_command(c.serial, GoalArgs{g.easting_m, g.northing_m, g.utm_zone, g.north}));
+      to_planners(msg::make_goal_command(
+          c.serial, msg::GoalArgs{g.easting_m, g.northing_m, g.utm_zone, g.north}));
       break;
     }
     case CommandType::kClearMaps:
-      command.verb = mapping::wm::kClearMap;
+      command.verb = msg::kClearMap;
       send(ModuleId::kWm1, command);
       send(ModuleId::kWm2, command);
       send(ModuleId::kSp2, command);
       break;
     case CommandType::kSaveMaps:
     case CommandType::kSaveWorldMap:
-      command.verb = mapping::wm::kSaveMap;
+      command.verb = msg::kSaveMap;
       send(ModuleId::kWm2, command);
       if (c.type == CommandType::kSaveMaps) {  // a failed run's way is no route to keep
-        command.verb = kSaveRoute;
+        command.verb = msg::kSaveRoute;
         to_planners(command);
       }
       break;
@@ -141,7 +140,8 @@ void SupervisorNode::dispatch(const supervisor::SupervisorCommand& c) {
       break;
     case CommandType::kUseLocalPose:
     case CommandType::kUseGlobalPose:
-      command.verb = c.type == CommandType::kUseLocalPose ? kUseLocalPose : kUseGlobalPose;
+      command.verb =
+          c.type == CommandType::kUseLocalPose ? msg::kUseLocalPose : msg::kUseGlobalPose;
       to_planners(command);
       break;
   }

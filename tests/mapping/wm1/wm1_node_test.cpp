@@ -220,17 +220,18 @@ TEST_F(Wm1Lockstep, ClearMapForgetsButKeepsRunning) {
   set_pose(0.1, 0.1, 0.0);
   send(stereo_, msg::CostSource::kStereo, {{5.1f, 0.1f, 200}});
   cycle();
-  command(kClearMap);
+  command(msg::kClearMap);
   cycle();
   EXPECT_EQ(node_->last_status().state, rcs::NodeState::kDone);
   EXPECT_EQ(view().at_point(5.1, 0.1), kCostUnknown);
   send(stereo_, msg::CostSource::kStereo, {{5.1f, 0.1f, 200}});
   cycle();
   EXPECT_EQ(view().at_point(5.1, 0.1), 200);
-  command(kSaveMap);  // WM1 keeps no memory
+  command(msg::kSaveMap);  // WM1 keeps no memory
   cycle();
   EXPECT_EQ(node_->last_status().state, rcs::NodeState::kError);
-  EXPECT_EQ(node_->last_status().error_code, static_cast<std::uint32_t>(WmError::kNotSupported));
+  EXPECT_EQ(node_->last_status().error_code,
+            static_cast<std::uint32_t>(msg::WmError::kNotSupported));
 }
 
 TEST_F(Wm1Lockstep, SteadyStateCycleAllocatesNothing) {

@@ -235,7 +235,7 @@ TEST(Wm2Node, SavedMapIsLoadedByAFreshNodeAndFillsEnteringStrips) {
     a.send({{6.0f, 0.0f, 200}});
     a.cycle();
     EXPECT_EQ(a.node().last_load().error, rcs::SavedError::kMissing);  // first run
-    a.command(kSaveMap);
+    a.command(msg::kSaveMap);
     a.cycle();
     EXPECT_EQ(a.node().last_status().state, rcs::NodeState::kDone) << a.node().last_save().what();
     EXPECT_EQ(a.node().counters().saves, 1u);
@@ -264,7 +264,7 @@ TEST(Wm2Node, APrioriMapIsUsedWhenTheRememberedOneIsMissing) {
     a.set_pose(kEast, kNorth);
     a.send({{6.0f, 0.0f, 200}});
     a.cycle();
-    a.command(kSaveMap);
+    a.command(msg::kSaveMap);
     a.cycle();
   }
   Wm2Config c;
@@ -301,7 +301,7 @@ TEST(Wm2Node, DamagedMapFileIsReportedAndTheRunGoesOn) {
   EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 200);
   EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kExec);
   // And a save replaces the damaged file with a good one.
-  h.command(kSaveMap);
+  h.command(msg::kSaveMap);
   h.cycle();
   EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kDone) << h.node().last_save().what();
   memory::MapMemory check(memory::map_origin_centred_on(31, true, 0.6, kEast, kNorth));
@@ -311,18 +311,20 @@ TEST(Wm2Node, DamagedMapFileIsReportedAndTheRunGoesOn) {
 
 TEST(Wm2Node, SaveIsRefusedWithoutFileOrPose) {
   Harness none;
-  none.command(kSaveMap);
+  none.command(msg::kSaveMap);
   none.cycle();
   EXPECT_EQ(none.node().last_status().state, rcs::NodeState::kError);
-  EXPECT_EQ(none.node().last_status().error_code, static_cast<std::uint32_t>(WmError::kNoMapFile));
+  EXPECT_EQ(none.node().last_status().error_code,
+            static_cast<std::uint32_t>(msg::WmError::kNoMapFile));
 
   test::TempDir dir;
   Wm2Config config;
   config.map_file = (dir.path() / "wm2.trvs").string();
   Harness early(config);
-  early.command(kSaveMap);
+  early.command(msg::kSaveMap);
   early.cycle();
-  EXPECT_EQ(early.node().last_status().error_code, static_cast<std::uint32_t>(WmError::kNoPoseYet));
+  EXPECT_EQ(early.node().last_status().error_code,
+            static_cast<std::uint32_t>(msg::WmError::kNoPoseYet));
   EXPECT_FALSE(std::filesystem::exists(config.map_file));
 
   Wm2Config bad;
@@ -330,9 +332,10 @@ TEST(Wm2Node, SaveIsRefusedWithoutFileOrPose) {
   Harness h(bad);
   h.set_pose(kEast, kNorth);
   h.cycle();
-  h.command(kSaveMap);
+  h.command(msg::kSaveMap);
   h.cycle();
-  EXPECT_EQ(h.node().last_status().error_code, static_cast<std::uint32_t>(WmError::kSaveFailed));
+  EXPECT_EQ(h.node().last_status().error_code,
+            static_cast<std::uint32_t>(msg::WmError::kSaveFailed));
   EXPECT_EQ(h.node().counters().save_failures, 1u);
   EXPECT_NE(std::string(h.node().last_save().what()).find("no_such_dir"), std::string::npos);
 }
@@ -346,7 +349,7 @@ TEST(Wm2Node, ClearMapEmptiesMapAndMemory) {
   h.cycle();
   ASSERT_GT(h.node().map_memory().known_cells(), 0u);
   const std::uint64_t generation = h.grid().generation;
-  h.command(kClearMap);
+  h.command(msg::kClearMap);
   h.cycle();
   EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kDone);
   EXPECT_GT(h.grid().generation, generation);

@@ -162,7 +162,7 @@ TEST_F(Sp2Lockstep, ClearMapsForgetsTheMapAndKeepsTheModels) {
   pose_msg_.x_m = 1.5;  // one pass: the grass model's cells go out at 238
   cycle(true);
   ASSERT_EQ(node_.learner().models().count, 1);
-  commands_.writer().write(rcs::NodeCommand{2, kClearTerrainMap, 0, {}});
+  commands_.writer().write(rcs::NodeCommand{2, msg::kClearMap, 0, {}});
   cycle(false);
   EXPECT_EQ(node_.state(), rcs::NodeState::kDone);
   EXPECT_EQ(node_.learner().models().count, 1);

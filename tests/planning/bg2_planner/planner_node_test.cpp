@@ -48,7 +48,7 @@ class PlannerLockstep : public ::testing::Test {
     node_->bind_command(command_.reader());
     node_->bind(grid_.reader(), pose_.reader(), waypoints_.writer());
     waypoints_reader_ = waypoints_.reader();
-    ASSERT_TRUE(node_->set_goal(GoalArgs{cx(140), cy(100), 17, true}));
+    ASSERT_TRUE(node_->set_goal(msg::GoalArgs{cx(140), cy(100), 17, true}));
   }
   void start() { command(rcs::CommandVerb::kStart); }
   void command(rcs::CommandVerb verb) {
@@ -249,7 +249,7 @@ TEST_F(PlannerLockstep, GoalBeyondTheGridIsPlannedToTheBorderOnTheStraightLine) 
   wall(0, kN - 1);  // no wall
   // From the vehicle's cell centre, 300 m east and 90 m north: the line leaves the east edge
   // (x = 120.6 m from the origin) at t = 60.3 / 300, y = 60.3 + 90 t = 78.39 m, row 130.
-  ASSERT_TRUE(node_->set_goal(GoalArgs{cx(100) + 300.0, cy(100) + 90.0, 17, true}));
+  ASSERT_TRUE(node_->set_goal(msg::GoalArgs{cx(100) + 300.0, cy(100) + 90.0, 17, true}));
   start();
   cycle();
   msg::WaypointList list;
@@ -444,9 +444,9 @@ TEST_F(PlannerLockstep, SaveRouteCleansAndSavesTheDrivenRoute) {
   drive_to(x0 + 10, y0 + 0.2);
   drive_to(x0 + 20, y0);
   ASSERT_GT(node_->recorder().route().points.size(), 40u);
-  command(kSaveRoute);
+  command(msg::kSaveRoute);
   cycle();
-  EXPECT_EQ(node_->last_status().echo_verb, kSaveRoute);
+  EXPECT_EQ(node_->last_status().echo_verb, msg::kSaveRoute);
   EXPECT_EQ(node_->last_status().echo_serial, serial_);
   ASSERT_EQ(node_->last_status().state, rcs::NodeState::kDone) << node_->last_save().what();
   EXPECT_EQ(node_->counters().routes_saved, 1u);
@@ -479,10 +479,11 @@ TEST_F(PlannerLockstep, SaveRouteWithoutAFileIsAnError) {
   PlannerNode bare(config);
   LocalChannel<rcs::NodeCommand> commands;
   bare.bind_command(commands.reader());
-  commands.writer().write(rcs::NodeCommand{5, kSaveRoute, 0, {}});
+  commands.writer().write(rcs::NodeCommand{5, msg::kSaveRoute, 0, {}});
   bare.run_cycle(rcs::CycleContext{now_, kStep, now_ + kStep, 0});
   EXPECT_EQ(bare.last_status().state, rcs::NodeState::kError);
-  EXPECT_EQ(bare.last_status().error_code, static_cast<std::uint32_t>(PlannerError::kNoRouteFile));
+  EXPECT_EQ(bare.last_status().error_code,
+            static_cast<std::uint32_t>(msg::PlannerError::kNoRouteFile));
   EXPECT_EQ(bare.last_status().echo_serial, 5u);
 }
 
@@ -490,10 +491,10 @@ TEST_F(PlannerLockstep, GoalCommandSetsTheGoal) {
   wall(0, kN - 1);
   start();
   cycle();
-  command(kSetGoal);  // a command without a zone is refused
+  command(msg::kSetGoal);  // a command without a zone is refused
   cycle();
   EXPECT_EQ(node_->last_status().state, rcs::NodeState::kError);
-  rcs::NodeCommand c = make_goal_command(++serial_, GoalArgs{cx(100), cy(150), 17, true});
+  rcs::NodeCommand c = msg::make_goal_command(++serial_, msg::GoalArgs{cx(100), cy(150), 17, true});
   command_.writer().write(c);
   cycle();
   EXPECT_EQ(node_->last_status().state, rcs::NodeState::kDone);

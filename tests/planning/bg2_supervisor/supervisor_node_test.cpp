@@ -10,8 +10,7 @@
 #include <array>
 #include <memory>
 
-#include "firmware_like/msg/bg_verbs.hpp"
-#include "firmware_like/msg/wm_commands.hpp"
+#include "firmware_like/msg/command_verbs.hpp"
 #include "tests/support/alloc_guard.hpp"
 #include "tests/support/local_channel.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -146,9 +145,9 @@ TEST_F(SupervisorLockstep, StartSendsStartToAllAndTheGoalToThePlanner) {
   }
   const FakeModule& planner = module(ModuleId::kWaypoints);
   ASSERT_EQ(planner.count, 2u);
-  EXPECT_EQ(planner.received[1].verb, kSetGoal);
+  EXPECT_EQ(planner.received[1].verb, msg::kSetGoal);
   EXPECT_EQ(planner.received[1].serial, 2u);
-  const GoalArgs g = goal_of(planner.received[1]);
+  const msg::GoalArgs g = msg::goal_of(planner.received[1]);
   EXPECT_DOUBLE_EQ(g.easting_m, 585000.25);
   EXPECT_DOUBLE_EQ(g.northing_m, 4500000.75);
   EXPECT_EQ(g.utm_zone, 17);
@@ -184,18 +183,18 @@ TEST_F(SupervisorLockstep, ReachingTheGoalSucceedsAndSavesMapsWithSerials) {
   EXPECT_EQ(comms.received[1].verb, rcs::CommandVerb::kStop);
   const FakeModule& wm2 = module(ModuleId::kWm2);
   ASSERT_EQ(wm2.count, 2u);
-  EXPECT_EQ(wm2.received[1].verb, mapping::wm::kSaveMap);
+  EXPECT_EQ(wm2.received[1].verb, msg::kSaveMap);
   EXPECT_EQ(wm2.received[1].serial, 4u);
   const FakeModule& planner = module(ModuleId::kWaypoints);
   ASSERT_EQ(planner.count, 3u);
-  EXPECT_EQ(planner.received[2].verb, kSaveRoute);
+  EXPECT_EQ(planner.received[2].verb, msg::kSaveRoute);
   EXPECT_EQ(planner.received[2].serial, 4u);
   EXPECT_EQ(module(ModuleId::kWm1).count, 1u);  // WM1 is never saved
   EXPECT_EQ(module(ModuleId::kPose).count, 1u);
   run_for(300 * rcs::kNanosPerMilli);
   EXPECT_TRUE(node_->link(ModuleId::kWm2).acknowledged());
   EXPECT_TRUE(node_->link(ModuleId::kFollower).acknowledged());
-  EXPECT_EQ(node_->link(ModuleId::kWm2).sent_verb, mapping::wm::kSaveMap);
+  EXPECT_EQ(node_->link(ModuleId::kWm2).sent_verb, msg::kSaveMap);
   EXPECT_EQ(node_->last_status().state, rcs::NodeState::kDone);
   EXPECT_EQ(node_->last_status().module[0], static_cast<std::uint8_t>(MissionState::kSucceeded));
   // Nothing more is sent once the mission is over.
@@ -232,7 +231,7 @@ TEST_F(SupervisorLockstep, SavingFailuresSavesTheMapButNotTheRoute) {
   // not one to follow, so the planner keeps the last good one.
   const FakeModule& wm2 = module(ModuleId::kWm2);
   ASSERT_EQ(wm2.count, 2u);
-  EXPECT_EQ(wm2.received[1].verb, mapping::wm::kSaveMap);
+  EXPECT_EQ(wm2.received[1].verb, msg::kSaveMap);
   EXPECT_EQ(wm2.received[1].serial, 4u);
   EXPECT_EQ(module(ModuleId::kWaypoints).count, 2u);  // start and goal: no save_route
   EXPECT_EQ(module(ModuleId::kWm1).count, 1u);
