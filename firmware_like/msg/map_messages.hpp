@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware_like/msg/field_info.hpp"
+
 namespace traverse::msg {
 
 // The source of evidence in a cost cell; the same order as mapping's per-source layers.
@@ -33,6 +35,24 @@ struct CostCell {
 };
 static_assert(sizeof(CostCell) == 16);
 
+template <>
+struct MessageFields<CostCell> {
+  static constexpr const char* kName = "CostCell";
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(CostCell, x_m, "m", "cell centre in the batch frame"),
+      TRAVERSE_MSG_FIELD(CostCell, y_m, "m", "cell centre in the batch frame"),
+      TRAVERSE_MSG_FIELD(CostCell, height_m, "m",
+                         "mean height of the points in the cell, 0 when not measured"),
+      TRAVERSE_MSG_FIELD(CostCell, cost, "", "0 free .. 250 least traversable, or lethal"),
+      TRAVERSE_MSG_FIELD(CostCell, evidence, "count",
+                         "points behind the value (saturating), 0 for a clearing vote"),
+      TRAVERSE_MSG_FIELD(CostCell, withdraw, "",
+                         "1: take back confidence instead of voting for cost"),
+      TRAVERSE_MSG_FIELD(CostCell, reserved, "", "zero"),
+  };
+};
+static_assert(layout_complete<CostCell>());
+
 constexpr std::size_t kCostCellBatchCapacity = 2048;
 
 // One module's cells of one cycle (SP1 stereo writes 0.2 m cells; SPc writes contact cells).
@@ -49,6 +69,23 @@ struct CostCellBatch {
 };
 static_assert(sizeof(CostCellBatch) == 24 + 16 * kCostCellBatchCapacity);
 
+template <>
+struct MessageFields<CostCellBatch> {
+  static constexpr const char* kName = CostCellBatch::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(CostCellBatch, stamp_ns, "ns", "cycle of the module that wrote it"),
+      TRAVERSE_MSG_FIELD(CostCellBatch, sequence, "", "increments with every batch"),
+      TRAVERSE_MSG_FIELD(
+          CostCellBatch, source, "",
+          "CostSource: 0 stereo, 1 negative obstacle, 2 colour, 3 terrain learning, 4 contact"),
+      TRAVERSE_MSG_FIELD(CostCellBatch, frame, "", "MapFrame: 0 local, 1 global"),
+      TRAVERSE_MSG_FIELD(CostCellBatch, count, "count", "cells in use at the front of cells"),
+      TRAVERSE_MSG_FIELD(CostCellBatch, dropped, "count", "cells that did not fit this batch"),
+      TRAVERSE_MSG_FIELD(CostCellBatch, cells, "", "the cost cells"),
+  };
+};
+static_assert(layout_complete<CostCellBatch>());
+
 constexpr int kLocalGridSize = 200;    // WM1: 200 x 200 cells of 0.2 m
 constexpr int kPlannerGridSize = 201;  // WM2's enumerated grid for A*: 201 x 201 cells of 0.6 m
 
@@ -64,6 +101,20 @@ struct LocalCostGrid {
   std::uint8_t cells[kLocalGridSize * kLocalGridSize] = {};
 };
 
+template <>
+struct MessageFields<LocalCostGrid> {
+  static constexpr const char* kName = LocalCostGrid::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(LocalCostGrid, stamp_ns, "ns", "cycle of WM1 that wrote it"),
+      TRAVERSE_MSG_FIELD(LocalCostGrid, generation, "", "increments when the content changes"),
+      TRAVERSE_MSG_FIELD(LocalCostGrid, origin_x_m, "m", "western edge of column 0, local frame"),
+      TRAVERSE_MSG_FIELD(LocalCostGrid, origin_y_m, "m", "southern edge of row 0, local frame"),
+      TRAVERSE_MSG_FIELD(LocalCostGrid, cell_size_m, "m", "cell side"),
+      TRAVERSE_MSG_FIELD(LocalCostGrid, cells, "", "fused cost, 200 x 200 row-major, row 0 south"),
+  };
+};
+static_assert(layout_complete<LocalCostGrid>());
+
 // WM2's enumerated terrain grid for the planner, in the global (UTM) frame, centred on the vehicle.
 struct PlannerGrid {
   static constexpr std::uint16_t kTypeId = 132;
@@ -78,6 +129,24 @@ struct PlannerGrid {
   std::uint8_t reserved[6] = {};
   std::uint8_t cells[kPlannerGridSize * kPlannerGridSize] = {};
 };
+
+template <>
+struct MessageFields<PlannerGrid> {
+  static constexpr const char* kName = PlannerGrid::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(PlannerGrid, stamp_ns, "ns", "cycle of WM2 that wrote it"),
+      TRAVERSE_MSG_FIELD(PlannerGrid, generation, "", "increments when the content changes"),
+      TRAVERSE_MSG_FIELD(PlannerGrid, origin_x_m, "m", "easting of the western edge of column 0"),
+      TRAVERSE_MSG_FIELD(PlannerGrid, origin_y_m, "m", "northing of the southern edge of row 0"),
+      TRAVERSE_MSG_FIELD(PlannerGrid, cell_size_m, "m", "cell side"),
+      TRAVERSE_MSG_FIELD(PlannerGrid, utm_zone, "", "UTM zone 1..60"),
+      TRAVERSE_MSG_FIELD(PlannerGrid, north, "", "1 northern hemisphere, 0 southern"),
+      TRAVERSE_MSG_FIELD(PlannerGrid, reserved, "", "zero"),
+      TRAVERSE_MSG_FIELD(PlannerGrid, cells, "",
+                         "enumerated terrain, 201 x 201 row-major, row 0 south"),
+  };
+};
+static_assert(layout_complete<PlannerGrid>());
 
 // Which world model a MapLayers message comes from.
 enum class MapLevel : std::uint8_t { kWm1 = 1, kWm2 = 2 };
@@ -107,5 +176,25 @@ struct MapLayers {
   std::uint8_t reserved[4] = {};
   std::uint8_t cells[kMapLayerCount][kLocalGridSize * kLocalGridSize] = {};
 };
+
+template <>
+struct MessageFields<MapLayers> {
+  static constexpr const char* kName = MapLayers::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(MapLayers, stamp_ns, "ns", "cycle of the world model that wrote it"),
+      TRAVERSE_MSG_FIELD(MapLayers, generation, "", "increments with every message"),
+      TRAVERSE_MSG_FIELD(MapLayers, origin_x_m, "m", "western edge of column 0 (easting for WM2)"),
+      TRAVERSE_MSG_FIELD(MapLayers, origin_y_m, "m", "southern edge of row 0 (northing for WM2)"),
+      TRAVERSE_MSG_FIELD(MapLayers, cell_size_m, "m", "cell side"),
+      TRAVERSE_MSG_FIELD(MapLayers, level, "", "MapLevel: 1 WM1, 2 WM2"),
+      TRAVERSE_MSG_FIELD(MapLayers, frame, "", "MapFrame: 0 local, 1 global"),
+      TRAVERSE_MSG_FIELD(MapLayers, utm_zone, "", "UTM zone 1..60, WM2 only"),
+      TRAVERSE_MSG_FIELD(MapLayers, north, "", "1 northern hemisphere, 0 southern"),
+      TRAVERSE_MSG_FIELD(MapLayers, reserved, "", "zero"),
+      TRAVERSE_MSG_FIELD(MapLayers, cells, "",
+                         "6 layers (fused, then one per CostSource) of 200 x 200 row-major cells"),
+  };
+};
+static_assert(layout_complete<MapLayers>());
 
 }  // namespace traverse::msg

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware_like/msg/field_info.hpp"
+
 namespace traverse::msg {
 
 // The obstacle labeler's pixel classes (paper section 3.1.1); perception::PointLabel is this type.
@@ -37,6 +39,29 @@ struct LabelledPoint {
 };
 static_assert(sizeof(LabelledPoint) == 24);
 
+template <>
+struct MessageFields<LabelledPoint> {
+  static constexpr const char* kName = "LabelledPoint";
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(LabelledPoint, x_m, "m", "vehicle frame (x forward) at the batch pose"),
+      TRAVERSE_MSG_FIELD(LabelledPoint, y_m, "m", "vehicle frame (y left) at the batch pose"),
+      TRAVERSE_MSG_FIELD(LabelledPoint, z_m, "m", "vehicle frame (z up) at the batch pose"),
+      TRAVERSE_MSG_FIELD(LabelledPoint, u, "px", "reference-image (rectified left) column"),
+      TRAVERSE_MSG_FIELD(LabelledPoint, v, "px", "reference-image (rectified left) row"),
+      TRAVERSE_MSG_FIELD(LabelledPoint, r, "", "red of the pixel"),
+      TRAVERSE_MSG_FIELD(LabelledPoint, g, "", "green of the pixel"),
+      TRAVERSE_MSG_FIELD(LabelledPoint, b, "", "blue of the pixel"),
+      TRAVERSE_MSG_FIELD(LabelledPoint, label, "",
+                         "PointLabel: 0 invalid, 1 ground, 2 obstacle, 3 short obstacle, 4 cover"),
+      TRAVERSE_MSG_FIELD(LabelledPoint, texture, "",
+                         "Local Binary Pattern of the 3x3 intensity neighbourhood"),
+      TRAVERSE_MSG_FIELD(LabelledPoint, contrast, "",
+                         "largest minus smallest intensity of the 3x3 neighbourhood"),
+      TRAVERSE_MSG_FIELD(LabelledPoint, reserved, "", "zero"),
+  };
+};
+static_assert(layout_complete<LabelledPoint>());
+
 // 16384 points (384 KiB) hold every labelled point of a 128 x 96 frame and of most 256 x 192
 // frames; larger frames are decimated evenly (stride). Too large for one UDP datagram (like
 // MapLayers): the channel lives in process memory or shared memory.
@@ -59,5 +84,27 @@ struct LabelledPoints {
   LabelledPoint points[kLabelledPointCapacity] = {};
 };
 static_assert(sizeof(LabelledPoints) == 56 + 24 * kLabelledPointCapacity);
+
+template <>
+struct MessageFields<LabelledPoints> {
+  static constexpr const char* kName = LabelledPoints::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(LabelledPoints, stamp_ns, "ns", "time of the frame"),
+      TRAVERSE_MSG_FIELD(LabelledPoints, pose_x_m, "m", "LocalPose x the points were placed with"),
+      TRAVERSE_MSG_FIELD(LabelledPoints, pose_y_m, "m", "LocalPose y the points were placed with"),
+      TRAVERSE_MSG_FIELD(LabelledPoints, pose_yaw_rad, "rad",
+                         "LocalPose heading the points were placed with"),
+      TRAVERSE_MSG_FIELD(LabelledPoints, sequence, "", "the camera pair sequence number"),
+      TRAVERSE_MSG_FIELD(LabelledPoints, count, "count", "points in use at the front of points"),
+      TRAVERSE_MSG_FIELD(LabelledPoints, skipped, "count",
+                         "labelled points left out by the decimation"),
+      TRAVERSE_MSG_FIELD(LabelledPoints, stride, "", "every stride-th labelled point is kept"),
+      TRAVERSE_MSG_FIELD(LabelledPoints, has_colour, "",
+                         "0: r, g, b are 0 (grey camera or colour not registered)"),
+      TRAVERSE_MSG_FIELD(LabelledPoints, reserved, "", "zero"),
+      TRAVERSE_MSG_FIELD(LabelledPoints, points, "", "the labelled points"),
+  };
+};
+static_assert(layout_complete<LabelledPoints>());
 
 }  // namespace traverse::msg

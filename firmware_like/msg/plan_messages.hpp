@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware_like/msg/field_info.hpp"
+
 namespace traverse::msg {
 
 constexpr std::size_t kWaypointCapacity = 512;  // 0.6 m apart: about 300 m of path
@@ -13,6 +15,16 @@ struct Waypoint {
   float x_m = 0.0f;  // local (odometry) frame
   float y_m = 0.0f;
 };
+
+template <>
+struct MessageFields<Waypoint> {
+  static constexpr const char* kName = "Waypoint";
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(Waypoint, x_m, "m", "local (odometry) frame"),
+      TRAVERSE_MSG_FIELD(Waypoint, y_m, "m", "local (odometry) frame"),
+  };
+};
+static_assert(layout_complete<Waypoint>());
 
 enum class PathSource : std::uint8_t { kNone = 0, kPlanner = 1, kRoute = 2 };
 
@@ -30,5 +42,23 @@ struct WaypointList {
   Waypoint points[kWaypointCapacity] = {};
 };
 static_assert(sizeof(WaypointList) == 32 + 8 * kWaypointCapacity);
+
+template <>
+struct MessageFields<WaypointList> {
+  static constexpr const char* kName = WaypointList::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(WaypointList, stamp_ns, "ns", "when the plan was made"),
+      TRAVERSE_MSG_FIELD(WaypointList, generation, "", "increments with every new plan"),
+      TRAVERSE_MSG_FIELD(WaypointList, goal_x_m, "m", "mission goal in the local frame"),
+      TRAVERSE_MSG_FIELD(WaypointList, goal_y_m, "m", "mission goal in the local frame"),
+      TRAVERSE_MSG_FIELD(WaypointList, path_cost, "", "cost of the chosen path"),
+      TRAVERSE_MSG_FIELD(WaypointList, count, "count", "waypoints in use at the front of points"),
+      TRAVERSE_MSG_FIELD(WaypointList, source, "",
+                         "PathSource: 0 none, 1 planner, 2 remembered route"),
+      TRAVERSE_MSG_FIELD(WaypointList, reserved, "", "zero"),
+      TRAVERSE_MSG_FIELD(WaypointList, points, "", "waypoints about 0.6 m apart, nearest first"),
+  };
+};
+static_assert(layout_complete<WaypointList>());
 
 }  // namespace traverse::msg

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include "firmware_like/msg/field_info.hpp"
+
 namespace traverse::msg {
 
 struct LocalPose {
@@ -27,6 +29,31 @@ struct LocalPose {
   std::uint8_t reserved[6] = {};
 };
 static_assert(sizeof(LocalPose) == 96);
+
+template <>
+struct MessageFields<LocalPose> {
+  static constexpr const char* kName = LocalPose::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(LocalPose, stamp_ns, "ns", "time of the estimate"),
+      TRAVERSE_MSG_FIELD(LocalPose, sequence, "", "increments with every estimate"),
+      TRAVERSE_MSG_FIELD(LocalPose, x_m, "m", "position in the odometry frame"),
+      TRAVERSE_MSG_FIELD(LocalPose, y_m, "m", "position in the odometry frame"),
+      TRAVERSE_MSG_FIELD(LocalPose, yaw_rad, "rad", "heading, counter-clockwise from x"),
+      TRAVERSE_MSG_FIELD(LocalPose, speed_mps, "m/s", "forward speed"),
+      TRAVERSE_MSG_FIELD(LocalPose, yaw_rate_rad_s, "rad/s",
+                         "turn rate, counter-clockwise positive"),
+      TRAVERSE_MSG_FIELD(LocalPose, pitch_rad, "rad", "pitch, nose up positive"),
+      TRAVERSE_MSG_FIELD(LocalPose, roll_rad, "rad", "roll, not estimated yet: 0"),
+      TRAVERSE_MSG_FIELD(LocalPose, slip_ratio, "",
+                         "(wheel speed - ground speed) / wheel speed, 0 when not slipping"),
+      TRAVERSE_MSG_FIELD(LocalPose, sigma_xy_m, "m", "one standard deviation of the position"),
+      TRAVERSE_MSG_FIELD(LocalPose, sigma_yaw_rad, "rad", "one standard deviation of the heading"),
+      TRAVERSE_MSG_FIELD(LocalPose, slipping, "", "1 while the wheels slip"),
+      TRAVERSE_MSG_FIELD(LocalPose, valid, "", "1 once the estimate is usable"),
+      TRAVERSE_MSG_FIELD(LocalPose, reserved, "", "zero"),
+  };
+};
+static_assert(layout_complete<LocalPose>());
 
 struct GlobalPose {
   static constexpr std::uint16_t kTypeId = 121;
@@ -52,5 +79,35 @@ struct GlobalPose {
   std::uint8_t reserved[4] = {};
 };
 static_assert(sizeof(GlobalPose) == 96);
+
+template <>
+struct MessageFields<GlobalPose> {
+  static constexpr const char* kName = GlobalPose::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(GlobalPose, stamp_ns, "ns", "time of the estimate"),
+      TRAVERSE_MSG_FIELD(GlobalPose, sequence, "", "increments with every estimate"),
+      TRAVERSE_MSG_FIELD(GlobalPose, easting_m, "m", "UTM easting"),
+      TRAVERSE_MSG_FIELD(GlobalPose, northing_m, "m", "UTM northing"),
+      TRAVERSE_MSG_FIELD(GlobalPose, yaw_rad, "rad", "heading, counter-clockwise from east"),
+      TRAVERSE_MSG_FIELD(GlobalPose, transform_x_m, "m",
+                         "local-to-global translation x: global = R(yaw) * local + (x, y)"),
+      TRAVERSE_MSG_FIELD(GlobalPose, transform_y_m, "m", "local-to-global translation y"),
+      TRAVERSE_MSG_FIELD(GlobalPose, transform_yaw_rad, "rad", "local-to-global rotation"),
+      TRAVERSE_MSG_FIELD(GlobalPose, last_fix_ns, "ns",
+                         "stamp of the last GPS fix used, 0 before the first"),
+      TRAVERSE_MSG_FIELD(GlobalPose, sigma_xy_m, "m", "one standard deviation of the position"),
+      TRAVERSE_MSG_FIELD(GlobalPose, sigma_yaw_rad, "rad", "one standard deviation of the heading"),
+      TRAVERSE_MSG_FIELD(GlobalPose, fixes_used, "count", "GPS fixes accepted"),
+      TRAVERSE_MSG_FIELD(GlobalPose, fixes_rejected, "count",
+                         "GPS fixes refused by the innovation gate"),
+      TRAVERSE_MSG_FIELD(GlobalPose, utm_zone, "", "UTM zone 1..60, 0 before the first fix"),
+      TRAVERSE_MSG_FIELD(GlobalPose, north, "", "1 northern hemisphere, 0 southern"),
+      TRAVERSE_MSG_FIELD(GlobalPose, valid, "", "1 once the estimate is usable"),
+      TRAVERSE_MSG_FIELD(GlobalPose, gps_ok, "",
+                         "1 while a fix arrived within the dropout timeout"),
+      TRAVERSE_MSG_FIELD(GlobalPose, reserved, "", "zero"),
+  };
+};
+static_assert(layout_complete<GlobalPose>());
 
 }  // namespace traverse::msg

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include "firmware_like/msg/field_info.hpp"
+
 namespace traverse::msg {
 
 // What BG1 asks for. kStop ramps to zero with the normal limits (a planned stop, not a fault).
@@ -21,6 +23,21 @@ struct DriveCommand {
   std::uint8_t reserved[7] = {};
 };
 static_assert(sizeof(DriveCommand) == 40);
+
+template <>
+struct MessageFields<DriveCommand> {
+  static constexpr const char* kName = DriveCommand::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(DriveCommand, stamp_ns, "ns", "cycle of BG1 that wrote it"),
+      TRAVERSE_MSG_FIELD(DriveCommand, sequence, "", "increments with every command"),
+      TRAVERSE_MSG_FIELD(DriveCommand, speed_mps, "m/s", "forward speed, forward positive"),
+      TRAVERSE_MSG_FIELD(DriveCommand, turn_rate_rad_s, "rad/s",
+                         "turn rate, counter-clockwise (left turn) positive"),
+      TRAVERSE_MSG_FIELD(DriveCommand, mode, "", "DriveMode: 0 stop (ramp to zero), 1 velocity"),
+      TRAVERSE_MSG_FIELD(DriveCommand, reserved, "", "zero"),
+  };
+};
+static_assert(layout_complete<DriveCommand>());
 
 // The comms interface's state, as published in VehicleStatus::comms_state.
 enum class CommsState : std::uint8_t {
@@ -77,5 +94,54 @@ struct VehicleStatus {
   std::uint32_t reserved2 = 0;
 };
 static_assert(sizeof(VehicleStatus) == 160);
+
+template <>
+struct MessageFields<VehicleStatus> {
+  static constexpr const char* kName = VehicleStatus::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(VehicleStatus, stamp_ns, "ns",
+                         "cycle of the comms interface that published it"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, received_ns, "ns",
+                         "last frame from the drive base, 0 before the first"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, status_age_ns, "ns",
+                         "stamp minus received, -1 before the first frame"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, wheel_speed_left_mps, "m/s", "measured left wheel speed"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, wheel_speed_right_mps, "m/s", "measured right wheel speed"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, commanded_left_mps, "m/s",
+                         "left wheel speed sent this cycle"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, commanded_right_mps, "m/s",
+                         "right wheel speed sent this cycle"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, motor_current_left_a, "A", "left motor current"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, motor_current_right_a, "A", "right motor current"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, range_left_m, "m", "left infrared range"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, range_right_m, "m", "right infrared range"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, battery_voltage_v, "V", "battery voltage"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, battery_current_a, "A", "battery current"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, battery_soc_pct, "%", "battery state of charge"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, battery_temperature_c, "degC", "battery temperature"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, motor_temperature_c, "degC", "motor temperature"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, encoder_left, "count",
+                         "left encoder counts since power-up, wrapping"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, encoder_right, "count",
+                         "right encoder counts since power-up, wrapping"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, fault_flags, "",
+                         "kFault* bits: 1 no status, 2 no command, 4 e-stop, 8 bad frames, 16 CAN "
+                         "closed, 32 tx dropped"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, bad_frames, "count",
+                         "frames dropped since start-up (checksum, counter, length, unknown id)"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, bumper_bits, "", "kBumper* bits: 1 left, 2 right, 4 front"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, estop_state, "",
+                         "as the DBC: 0 released, 1 engaged, 2 fault"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, estop_source, "", "as the DBC"),
+      TRAVERSE_MSG_FIELD(
+          VehicleStatus, comms_state, "",
+          "CommsState: 0 driving, 1 watchdog stop, 2 supervisor stop, 3 no status, 4 e-stop"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, base_state, "", "drive-base heartbeat BaseState"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, reserved, "", "zero"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, base_fault_code, "", "drive-base fault code"),
+      TRAVERSE_MSG_FIELD(VehicleStatus, reserved2, "", "zero"),
+  };
+};
+static_assert(layout_complete<VehicleStatus>());
 
 }  // namespace traverse::msg

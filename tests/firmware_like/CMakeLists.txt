@@ -1,2 +1,3 @@
 add_subdirectory(rcs)
+add_subdirectory(msg)
 add_subdirectory(boards)
