@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware_like/msg/capacities.hpp"
 #include "firmware_like/msg/field_info.hpp"
 
 namespace traverse::msg {
@@ -53,8 +54,6 @@ struct MessageFields<CostCell> {
 };
 static_assert(layout_complete<CostCell>());
 
-constexpr std::size_t kCostCellBatchCapacity = 2048;
-
 // One module's cells of one cycle (SP1 stereo writes 0.2 m cells; SPc writes contact cells).
 struct CostCellBatch {
   static constexpr std::uint16_t kTypeId = 130;
@@ -85,9 +84,6 @@ struct MessageFields<CostCellBatch> {
   };
 };
 static_assert(layout_complete<CostCellBatch>());
-
-constexpr int kLocalGridSize = 200;    // WM1: 200 x 200 cells of 0.2 m
-constexpr int kPlannerGridSize = 201;  // WM2's enumerated grid for A*: 201 x 201 cells of 0.6 m
 
 // WM1's fused costs for the follower, in the local (odometry) frame.
 struct LocalCostGrid {
@@ -152,8 +148,7 @@ static_assert(layout_complete<PlannerGrid>());
 enum class MapLevel : std::uint8_t { kWm1 = 1, kWm2 = 2 };
 
 // Layers of MapLayers::cells: the fused cost, then one per source in CostSource order (a source's
-// layer is unknown where that source has given no evidence).
-constexpr int kMapLayerCount = 6;
+// layer is unknown where that source has given no evidence); kMapLayerCount is in capacities.hpp.
 constexpr int kMapLayerFused = 0;
 constexpr int map_layer_of(CostSource source) {
   return 1 + static_cast<int>(source);

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware_like/msg/capacities.hpp"
 #include "firmware_like/msg/field_info.hpp"
 
 namespace traverse::msg {
@@ -62,12 +63,9 @@ struct MessageFields<LabelledPoint> {
 };
 static_assert(layout_complete<LabelledPoint>());
 
-// 16384 points (384 KiB) hold every labelled point of a 128 x 96 frame and of most 256 x 192
-// frames; larger frames are decimated evenly (stride). Too large for one UDP datagram (like
-// MapLayers): the channel lives in process memory or shared memory.
-constexpr std::size_t kLabelledPointCapacity = 16384;
-
-// One eye's labelled points of one frame (SP1 to SP2).
+// One eye's labelled points of one frame (SP1 to SP2), at most kLabelledPointCapacity
+// (capacities.hpp). Too large for one UDP datagram (like MapLayers): the channel lives in process
+// memory or shared memory.
 struct LabelledPoints {
   static constexpr std::uint16_t kTypeId = 150;
   static constexpr const char* kTypeName = "LabelledPoints";

@@ -5,11 +5,10 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware_like/msg/capacities.hpp"
 #include "firmware_like/msg/field_info.hpp"
 
 namespace traverse::msg {
-
-constexpr std::size_t kWaypointCapacity = 512;  // 0.6 m apart: about 300 m of path
 
 struct Waypoint {
   float x_m = 0.0f;  // local (odometry) frame

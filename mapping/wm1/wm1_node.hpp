@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "firmware_like/msg/capacities.hpp"
 #include "firmware_like/msg/command_verbs.hpp"
 #include "firmware_like/msg/map_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
@@ -26,7 +27,7 @@ namespace traverse::mapping::wm {
 constexpr int kWm1Size = msg::kLocalGridSize;  // 200
 constexpr double kWm1CellSize = 0.2;
 // Bound CostCellBatch inputs at most (SP1 left, SP1 right, SP2, SPc and room to spare).
-constexpr int kMaxBatchInputs = 8;
+constexpr int kMaxBatchInputs = msg::kMaxBatchInputs;
 
 using Wm1Grid = cells::CellGrid<kWm1Size>;
 

@@ -7,4 +7,4 @@ traverse_add_library(
           ${CMAKE_CURRENT_SOURCE_DIR}/image_reduce.cpp ${CMAKE_CURRENT_SOURCE_DIR}/model_set.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/colour_model_config.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/colour_classifier.cpp
-  LIBS traverse_rcs_saved_file traverse_rcs_config traverse_rcs_wire)
+  LIBS traverse_msg traverse_rcs_saved_file traverse_rcs_config traverse_rcs_wire)

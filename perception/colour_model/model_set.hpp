@@ -12,13 +12,14 @@
 #include <cstdint>
 #include <string_view>
 
+#include "firmware_like/msg/capacities.hpp"
 #include "firmware_like/rcs/saved_file.hpp"
 #include "perception/colour_model/colour_histogram.hpp"
 
 namespace traverse::perception {
 
-constexpr int kMaxGroundModels = 8;  // learned pool; config's max_ground_models is at most this
-constexpr int kMaxPriorModels = 4;
+constexpr int kMaxGroundModels = msg::kMaxGroundModels;  // learned pool
+constexpr int kMaxPriorModels = msg::kMaxPriorModels;
 constexpr std::size_t kModelNameLength = 24;  // with its terminating NUL
 
 // Saved-file kinds and payload versions of the colour model files (firmware_like/rcs/saved_file).

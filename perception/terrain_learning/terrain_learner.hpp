@@ -26,6 +26,7 @@
 #include <span>
 #include <string_view>
 
+#include "firmware_like/msg/capacities.hpp"
 #include "firmware_like/msg/map_messages.hpp"
 #include "firmware_like/msg/perception_messages.hpp"
 #include "firmware_like/rcs/saved_file.hpp"
@@ -37,7 +38,7 @@ namespace traverse::perception {
 
 inline constexpr int kTerrainMapSide = 200;
 inline constexpr double kTerrainCellM = 0.2;
-inline constexpr int kMaxTerrainModels = 32;
+inline constexpr int kMaxTerrainModels = msg::kMaxTerrainModels;
 static_assert(kMaxTerrainModels <= 127, "TerrainCell::model is an int8");
 // A model's label counts are halved together once their sum passes this: the share is kept and
 // a float still counts single points (it stops at 2^24).

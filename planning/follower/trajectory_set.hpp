@@ -7,15 +7,16 @@
 #include <array>
 #include <cstddef>
 
+#include "firmware_like/msg/capacities.hpp"
 #include "firmware_like/rcs/static_vector.hpp"
 #include "mapping/pose_estimation/frame_transform.hpp"
 
 namespace traverse::planning::follower {
 
-// Pool sizes, all in one place (DESIGN.md section 3).
-constexpr std::size_t kMaxTrajectories = 96;  // per set; normal and corridor sets each
-constexpr std::size_t kPosesPerTrajectory = 16;
-constexpr std::size_t kMaxFootprintSamples = 128;
+// Pool sizes, from the one place they are kept (DESIGN.md section 3).
+constexpr std::size_t kMaxTrajectories = msg::kMaxTrajectories;  // per set: normal and corridor
+constexpr std::size_t kPosesPerTrajectory = msg::kPosesPerTrajectory;
+constexpr std::size_t kMaxFootprintSamples = msg::kMaxFootprintSamples;
 
 struct TrajectorySetConfig {
   int curvature_count = 15;    // odd, over [-max, max], quadratically: max * (i/half) * |i/half|

@@ -5,4 +5,4 @@ traverse_add_library(traverse_route
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/route.cpp ${CMAKE_CURRENT_SOURCE_DIR}/route_clean.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/route_memory.cpp ${CMAKE_CURRENT_SOURCE_DIR}/route_raster.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/map_shortcut_check.cpp
-  LIBS traverse_rcs_saved_file traverse_map_memory traverse_rcs_containers)
+  LIBS traverse_msg traverse_rcs_saved_file traverse_map_memory traverse_rcs_containers)

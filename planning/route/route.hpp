@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware_like/msg/capacities.hpp"
 #include "firmware_like/rcs/static_vector.hpp"
 #include "mapping/pose_estimation/frame_transform.hpp"
 
@@ -15,7 +16,7 @@ namespace traverse::planning::route {
 using mapping::Point2d;
 
 // 4096 points at 0.6 m is about 2.4 km of driving: ten times a LAGR course, loops included.
-constexpr std::size_t kRouteCapacity = 4096;
+constexpr std::size_t kRouteCapacity = msg::kRouteCapacity;
 constexpr double kRouteSpacing = 0.6;
 
 using RoutePoints = rcs::StaticVector<Point2d, kRouteCapacity>;

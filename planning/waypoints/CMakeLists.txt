@@ -3,4 +3,4 @@
 traverse_add_library(traverse_waypoints
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/path_cost.cpp ${CMAKE_CURRENT_SOURCE_DIR}/waypoint_generator.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/replan_policy.cpp
-  LIBS traverse_rcs_base)
+  LIBS traverse_msg traverse_rcs_base)

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <span>
 
+#include "firmware_like/msg/capacities.hpp"
 #include "firmware_like/rcs/static_vector.hpp"
 #include "mapping/grid/grid_view.hpp"
 #include "mapping/pose_estimation/frame_transform.hpp"
@@ -15,7 +16,7 @@
 namespace traverse::planning::waypoints {
 
 // 512 x 0.6 m is 307 m: more than any path across the 120 m WM2 map.
-constexpr std::size_t kMaxWaypoints = 512;
+constexpr std::size_t kMaxWaypoints = msg::kMaxWaypoints;
 
 using WaypointList = rcs::StaticVector<mapping::Point2d, kMaxWaypoints>;
 
