@@ -1,6 +1,8 @@
-# Courses (DESIGN.md section 8; docs/courses.md): the course file loader with file:line:key errors
-# and the local frame's place on Earth (GeographicLib). Host only.
+# Courses (DESIGN.md section 8; docs/courses.md): the course file loader with file:line:key errors,
+# the local frame's place on Earth (GeographicLib), and the generated course families
+# (docs/courses.md "Generated families"). Host only.
 traverse_add_library(
   traverse_sim_course
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/course_loader.cpp ${CMAKE_CURRENT_SOURCE_DIR}/geo_frame.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/course_generator.cpp
   LIBS traverse_sim_world traverse_rcs_config traverse::geographiclib)

@@ -3,3 +3,10 @@
 traverse_add_test(sim_course_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/course_test.cpp
                   LIBS traverse_sim_course LABELS sim TIMEOUT 300)
 target_compile_definitions(sim_course_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The generated course families: they load, write back to the same text, vary with the seed, and
+# have what each family is named for (cheap: no world is built).
+traverse_add_test(sim_course_generator_test
+                  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/course_generator_test.cpp
+                  LIBS traverse_sim_course LABELS sim TIMEOUT 120)
+target_compile_definitions(sim_course_generator_test
+                           PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
