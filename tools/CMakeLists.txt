@@ -42,12 +42,12 @@ target_link_libraries(traverse_sim_snapshot_command PRIVATE traverse_sim_camera
 target_compile_definitions(traverse_sim_snapshot_command
                            PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# `traverse`: the host program, one subcommand per job (run, sim snapshot, demo, watch, nmea, can,
-# plan, stereo, classify).
+# `traverse`: the host program, one subcommand per job (run, course generate, sim snapshot, demo,
+# watch, nmea, can, plan, stereo, classify).
 traverse_add_executable(traverse SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/traverse_main.cpp
   LIBS traverse_demo_board traverse_nmea_command traverse_can_commands traverse_plan_command
        traverse_stereo_command traverse_classify_command traverse_sim_snapshot_command
-       traverse_run_command)
+       traverse_run_command traverse_course_generate)
 
 # Writes the a priori model files of config/color_models/ from synthetic colour samples
 # (docs/color-model.md has the command lines).

@@ -1,5 +1,6 @@
 // `traverse`: the host program, with a subcommand per job: `run` (the main job: the controller and
-// the simulator in closed loop, with reports), `demo` (the demo controller), `watch`
+// the simulator in closed loop, with reports), `course generate` (a course of a generated
+// family, its floor checked), `demo` (the demo controller), `watch`
 // (another process attaching to its shared-memory channels), `nmea` (decode a GPS log),
 // `can decode` (a candump log through a DBC), `can dump` (live frames from an interface), `plan`
 // (the A* planner on a benchmark or a cost image), `stereo` (an image pair to a PFM disparity,
@@ -15,6 +16,7 @@
 #include <memory>
 
 #include "firmware_like/boards/demo/demo_command.hpp"
+#include "sim/runner/course_generate.hpp"
 #include "sim/runner/run_command.hpp"
 #include "tools/can_decode_command.hpp"
 #include "tools/can_dump_command.hpp"
@@ -206,6 +208,27 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run_cmd->add_flag("--quiet", run.quiet, "No progress lines, only each run's result");
 
+  traverse::runner::CourseGenerateOptions generate;
+  CLI::App* course_cmd = app.add_subcommand("course", "Course tools");
+  course_cmd->require_subcommand(1);
+  std::string family_names;
+  for (std::string_view name : traverse::sim::course_family_names())
+    family_names += (family_names.empty() ? "" : ", ") + std::string(name);
+  CLI::App* generate_cmd = course_cmd->add_subcommand(
+      "generate",
+      "Write an ordinary course file of a generated family (docs/courses.md \"Generated "
+      "families\"): the same file for the same family and seed; goal 80-150 m away at any "
+      "bearing; the floor (the shortest clear path) checked, up to 8 draws, and the time limit "
+      "set to 3x its time (at least 180 s). Prints the file, family, seed, goal distance and "
+      "bearing, floor length and time. Families: " +
+          family_names);
+  generate_cmd->add_option("--family", generate.family, "One of: " + family_names)->required();
+  generate_cmd->add_option("--seed", generate.seed, "The draw: any unsigned 64-bit number")
+      ->required();
+  generate_cmd->add_option("--out", generate.out, "The course file to write")->required();
+  generate_cmd->add_option("--config", generate.config, "Config folder (comms.toml: body, speed)")
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   install_stop_handlers();
 
@@ -235,6 +258,8 @@ int main(int argc, char** argv) {
     return traverse::tools::run_classify_command(classify, std::cout, std::cerr);
   if (*snapshot_cmd)
     return traverse::tools::run_sim_snapshot_command(snapshot, std::cout, std::cerr);
+  if (*generate_cmd)
+    return traverse::runner::run_course_generate_command(generate, std::cout, std::cerr);
   if (*run_cmd) {
     run.stop = &g_stop;
     return traverse::runner::run_run_command(run, std::cout, std::cerr);

@@ -9,3 +9,8 @@ traverse_add_library(traverse_closed_loop
 target_link_libraries(traverse_closed_loop PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 traverse_add_library(traverse_run_command SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/run_command.cpp
                      LIBS traverse_closed_loop)
+# `traverse course generate` (docs/courses.md "Generated families"): a generated course, its floor
+# checked before it is written.
+traverse_add_library(traverse_course_generate
+                     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/course_generate.cpp
+                     LIBS traverse_closed_loop)

@@ -103,3 +103,21 @@ traverse_add_program_test(traverse_classify_missing_file TARGET traverse EXIT 1
   OUTPUT "no_such_image\\.png: no such file")
 traverse_add_program_test(traverse_classify_help TARGET traverse EXIT 0 ARGS classify --help
   OUTPUT "--image.*--models.*--out")
+
+# `traverse course generate`: the one line (file, family, seed, goal, floor, time limit); an
+# unknown family and an unwritable file are named and exit 1; --help names the families.
+traverse_add_program_test(traverse_course_generate_pocket TARGET traverse EXIT 0 TIMEOUT 300
+  ARGS course generate --family pocket --seed 5 --out ${CMAKE_CURRENT_BINARY_DIR}/pocket_5.toml
+       --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "pocket_5\\.toml: family pocket seed 5, goal [0-9.]+ m at bearing -?[0-9.]+ deg \\(counter-clockwise from east\\), floor [0-9.]+ m in [0-9.]+ s, time limit [0-9]+ s")
+traverse_add_program_test(traverse_course_generate_unknown_family TARGET traverse EXIT 1
+  ARGS course generate --family swamp --seed 1 --out ${CMAKE_CURRENT_BINARY_DIR}/swamp.toml
+       --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "error: --family swamp: unknown family \\(one of pocket path grass forest fence ditch slope dusk mixed\\)")
+traverse_add_program_test(traverse_course_generate_unwritable TARGET traverse EXIT 1 TIMEOUT 300
+  ARGS course generate --family fence --seed 1 --out ${CMAKE_CURRENT_BINARY_DIR}/no_such_dir/f.toml
+       --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "error: .*no_such_dir/f\\.toml: cannot create")
+traverse_add_program_test(traverse_course_generate_help TARGET traverse EXIT 0
+  ARGS course generate --help
+  OUTPUT "Families: pocket, path, grass, forest, fence, ditch, slope, dusk, mixed")

@@ -10,3 +10,8 @@ traverse_add_test(sim_course_generator_test
                   LIBS traverse_sim_course LABELS sim TIMEOUT 120)
 target_compile_definitions(sim_course_generator_test
                            PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Each family's courses have a floor (two seeds a family: the worlds are built, so it is slow
+# under the sanitizers).
+traverse_add_test(sim_course_generate_floor_test
+                  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/course_generate_floor_test.cpp
+                  LIBS traverse_course_generate LABELS sim TIMEOUT 1500)
