@@ -182,9 +182,10 @@ int main(int argc, char** argv) {
       "run",
       "The main job: the controller and the simulator in lockstep on a course, --runs times, "
       "each run after the first starting from the WM2 map, route and colour models the run "
-      "before saved; progress while it runs, then OUT/COURSE/report.json, report.md and "
-      "pictures. Ctrl-C / SIGTERM ends the current run (it saves nothing) and reports the runs "
-      "so far. Exit 0 when every run reached the goal, 3 when one did not, 130 when stopped");
+      "before saved; progress while it runs, then OUT/NAME/report.json, report.md and "
+      "pictures (NAME: the course file's name key). Ctrl-C / SIGTERM ends the current run (it "
+      "saves nothing) and reports the runs so far. Exit 0 when every run reached the goal, 3 "
+      "when one did not, 130 when stopped");
   run_cmd->add_option("--course", run.course, "Course NAME (config/courses/NAME.toml) or a file")
       ->capture_default_str();
   run_cmd->add_option("--runs", run.runs, "Runs of the course")->capture_default_str();
@@ -199,8 +200,14 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--config", run.config, "Config folder")->capture_default_str();
   run_cmd->add_option("--size", run.size, "Camera image size WxH (the rig's is 512x384)")
       ->capture_default_str();
-  run_cmd->add_option("--seed", run.seed, "Added to the sensors' noise seeds")
+  run_cmd
+      ->add_option("--seed", run.seed,
+                   "Added to the sensors' noise seeds (GPS, IMU, cameras); the world stays the "
+                   "course's")
       ->capture_default_str();
+  run_cmd->add_option("--world-seed", run.world_seed,
+                      "Replace the course's [world] seed (terrain, patches, scatter, texture); "
+                      "the course as run goes to OUT/NAME/course.toml");
   run_cmd
       ->add_option("--seeds", run.seeds,
                    "Repeat everything with seeds --seed .. --seed + N - 1 (OUT/seed-S each), "
@@ -262,6 +269,7 @@ int main(int argc, char** argv) {
     return traverse::runner::run_course_generate_command(generate, std::cout, std::cerr);
   if (*run_cmd) {
     run.stop = &g_stop;
+    run.world_seed_set = run_cmd->count("--world-seed") > 0;
     return traverse::runner::run_run_command(run, std::cout, std::cerr);
   }
   if (*decode_cmd)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sim/course/course.hpp"
+#include "sim/course/course_generator.hpp"
 #include "sim/rig/sim_rig.hpp"
 #include "sim/runner/closed_loop.hpp"
 #include "sim/runner/run_report.hpp"
@@ -26,6 +27,17 @@ bool parse_size(const std::string& text, int& width, int& height) {
          width <= 2048 && height <= 2048;
 }
 
+// The report folder is named by the course's `name` key: a file given by path must not write
+// outside OUT (`..`, an absolute path) or into a folder named like the path.
+bool valid_folder_name(const std::string& name) {
+  if (name.empty() || name == "-")
+    return false;
+  for (const char ch : name)
+    if (!((ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-'))
+      return false;
+  return true;
+}
+
 bool wipe(const std::string& dir, std::string& error) {
   std::error_code ec;
   fs::remove_all(dir, ec);
@@ -39,8 +51,10 @@ bool wipe(const std::string& dir, std::string& error) {
 }
 
 // `runs` runs of one controller (learning or baseline) on one course.
-bool run_series(const RunCommandOptions& options, const std::string& course, bool baseline,
-                int runs, const std::string& course_dir, int width, int height,
+// `course` names the course in the output; `course_file` is what the rig loads.
+bool run_series(const RunCommandOptions& options, const std::string& course,
+                const std::string& course_file, bool baseline, int runs,
+                const std::string& course_dir, int width, int height,
                 std::vector<RunResult>& results, std::ostream& out, std::string& error) {
   const std::string state_dir = course_dir + (baseline ? "/baseline_state" : "/state");
   if ((options.fresh || baseline) && !wipe(state_dir, error))
@@ -51,7 +65,7 @@ bool run_series(const RunCommandOptions& options, const std::string& course, boo
       return false;
     ClosedLoopOptions loop;
     loop.config_dir = options.config;
-    loop.course = course;
+    loop.course = course_file;
     loop.picture_dir = course_dir;
     if (baseline) {
       loop.picture_dir = course_dir + "/baseline";
@@ -110,30 +124,47 @@ int run_courses(const RunCommandOptions& options, const std::vector<std::string>
   for (const std::string& course : courses) {
     sim::Course description;
     rcs::ConfigError config_error;
-    if (!sim::load_course(sim::resolve_course_path(options.config, course), description,
-                          config_error)) {
+    const std::string course_path = sim::resolve_course_path(options.config, course);
+    if (!sim::load_course(course_path, description, config_error)) {
       err << "error: " << config_error.to_string() << "\n";
       return 1;
     }
-    const std::string course_dir = options.out + "/" + course;
+    if (!valid_folder_name(description.name)) {
+      err << "error: " << course_path << ": course name '" << description.name
+          << "' cannot name its report folder: use lower-case letters, digits, '_' and '-'\n";
+      return 1;
+    }
+    const std::string course_dir = options.out + "/" + description.name;
     std::error_code ec;
     fs::create_directories(course_dir, ec);
     if (ec) {
       err << "error: " << course_dir << ": " << ec.message() << "\n";
       return 1;
     }
+    std::string course_file = course;
+    if (options.world_seed_set) {
+      // The course as run, with the other world: the rig reads it like any course file.
+      description.world.seed = options.world_seed;
+      course_file = course_dir + "/course.toml";
+      if (!write_text_file(course_file, sim::course_toml(description), error)) {
+        err << "error: " << error << "\n";
+        return 1;
+      }
+      out << description.name << ": world seed " << options.world_seed << ", the course as run in "
+          << course_file << "\n";
+    }
     CourseReport report;
-    report.course = course;
+    report.course = description.name;
     report.description = description.description;
     report.seed = options.seed;
     report.baseline = options.baseline && !options.suite;
     // In the suite the baseline runs once per course: it remembers nothing and the seed is
     // fixed, so its runs repeat exactly (same time, same track) and more would only cost time.
-    if (!run_series(options, course, report.baseline, options.runs, course_dir, width, height,
-                    report.runs, out, error) ||
+    if (!run_series(options, description.name, course_file, report.baseline, options.runs,
+                    course_dir, width, height, report.runs, out, error) ||
         (options.suite && !interrupted(report.runs) &&
-         !run_series(options, course, true, 1, course_dir, width, height, report.baseline_runs, out,
-                     error))) {
+         !run_series(options, description.name, course_file, true, 1, course_dir, width, height,
+                     report.baseline_runs, out, error))) {
       err << "error: " << error << "\n";
       return 1;
     }

@@ -1,7 +1,8 @@
 // `traverse run`: the main job (issue: closed loop; DESIGN.md section 8). Runs the controller and
 // the simulator in lockstep on a course N times, runs 2..N starting from what the run before
 // saved (WM2 map, route, colour models), with progress on the way, and writes report.json,
-// report.md and the pictures per course; --suite runs every LAGR-like course with the learning
+// report.md and the pictures per course into OUT/<the course's name>/ (never a path taken from
+// the command line); --suite runs every LAGR-like course with the learning
 // controller and the baseline and writes one summary. Host builds only (the simulator).
 #pragma once
 
@@ -22,7 +23,11 @@ struct RunCommandOptions {
   std::string out = "runs";
   std::string config = "config";
   std::string size = "256x192";  // rendered image size per camera
-  std::uint32_t seed = 0;
+  std::uint32_t seed = 0;  // added to the sensors' noise seeds only; the world stays the course's
+  // Set: replaces the course's [world] seed (terrain, patches, scatter, texture): the course as
+  // run is written to OUT/<name>/course.toml and driven from there.
+  bool world_seed_set = false;
+  std::uint32_t world_seed = 0;
   int seeds = 1;  // > 1: seeds seed .. seed + seeds - 1, each into OUT/seed-S, then OUT/seeds.md
   bool quiet = false;
   const std::atomic<bool>* stop = nullptr;  // set: end the current run, report what ran, exit 130

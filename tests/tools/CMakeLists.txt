@@ -121,3 +121,18 @@ traverse_add_program_test(traverse_course_generate_unwritable TARGET traverse EX
 traverse_add_program_test(traverse_course_generate_help TARGET traverse EXIT 0
   ARGS course generate --help
   OUTPUT "Families: pocket, path, grass, forest, fence, ditch, slope, dusk, mixed")
+
+# `traverse run --course PATH`: the report goes to OUT/<the course's name>/, never to OUT + the
+# path; --world-seed writes the course as run there. A name that would leave OUT is refused.
+traverse_add_program_test(traverse_run_course_by_path TARGET traverse EXIT 0 TIMEOUT 900
+  ARGS run --course ${PROJECT_SOURCE_DIR}/config/courses/smoke.toml --runs 1 --quiet
+       --world-seed 99 --out ${CMAKE_CURRENT_BINARY_DIR}/run_by_path
+       --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "smoke: world seed 99, the course as run in [^\n]*/run_by_path/smoke/course\\.toml.*smoke run 1: .*report: [^\n]*/run_by_path/smoke/report\\.md")
+file(READ ${PROJECT_SOURCE_DIR}/config/courses/smoke.toml smoke_course)
+string(REPLACE "name = \"smoke\"" "name = \"../escape\"" escape_course "${smoke_course}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/escape.toml "${escape_course}")
+traverse_add_program_test(traverse_run_refuses_a_path_as_name TARGET traverse EXIT 1
+  ARGS run --course ${CMAKE_CURRENT_BINARY_DIR}/escape.toml --runs 1 --quiet
+       --out ${CMAKE_CURRENT_BINARY_DIR}/run_escape --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "escape\\.toml: course name '\\.\\./escape' cannot name its report folder: use lower-case letters, digits, '_' and '-'")
