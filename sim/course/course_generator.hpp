@@ -44,7 +44,7 @@ struct Range {
 // The ranges every generated course is drawn from, uniformly unless a comment says otherwise.
 // Lengths in metres, angles in degrees, "u" a fraction of the start-goal distance along the
 // line. docs/courses.md lists them; changing any of them changes the courses of every seed and
-// so resets the held-out evaluation table (docs/learning-eval.md).
+// so resets the held-out evaluation table (issue 30: tune on seeds 0-999, report on 10000-10049).
 namespace generated {
 // Every family.
 inline constexpr Range kGoalDistance_m{80.0, 150.0};
@@ -57,7 +57,7 @@ inline constexpr Range kRoughness_m{0.02, 0.04};
 inline constexpr Range kHillAmplitude_m{0.1, 0.4};
 inline constexpr Range kSunAzimuth_deg{0.0, 360.0};
 inline constexpr Range kSunElevation_deg{30.0, 70.0};
-inline constexpr Range kBackgroundTrees{5.0, 25.0};  // scattered over the world
+inline constexpr Range kBackgroundTrees{5.0, 25.0};  // over the world (not path, dusk)
 // pocket: a cul-de-sac of touching hedges, U, V or arc (one in three each), closed end on the
 // line, open toward the start, its axis turned off the line by up to kPocketAxis_deg but never
 // past kPocketMouthFraction of the turn at which the straight line would miss the mouth.
