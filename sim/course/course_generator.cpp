@@ -86,11 +86,15 @@ struct LineFrame {
   }
 };
 
+// What the path family's cover is (drawn with the path, scattered once the world is sized).
+enum class PathCover : std::uint8_t { kNone, kBushes, kGrassAndBushes, kTrees };
+
 struct Builder {
   Course& course;
   LineFrame line;
   double distance;
   std::string summary;  // what was drawn, for the description
+  PathCover cover = PathCover::kNone;
 
   Feature& add(FeatureKind kind) {
     Feature f;
@@ -228,15 +232,18 @@ void path(Builder& b, Draw& d) {
     path_leg(b, turn, {turn[0] + du / norm * length, turn[1] + dv / norm * length}, width,
              material);
   }
-  static constexpr const char* kCover[] = {"dense bushes", "tall grass and bushes", "trees"};
-  b.summary = std::string(material_names()[static_cast<std::size_t>(material)]) + " in ";
-  append(b.summary, "%.0f legs", legs);
-  append(b.summary, " with %.0f dead ends through ", dead_ends);
-  b.summary += kCover[d.below(3)];
+  static constexpr PathCover kCovers[] = {PathCover::kBushes, PathCover::kGrassAndBushes,
+                                          PathCover::kTrees};
+  static constexpr const char* kCoverNames[] = {"dense bushes", "tall grass and bushes", "trees"};
+  const int cover = d.below(3);
+  b.cover = kCovers[cover];
+  b.summary = std::string(material_names()[static_cast<std::size_t>(material)]) + " in " +
+              std::to_string(legs) + " legs with " + std::to_string(dead_ends) +
+              " dead ends through " + kCoverNames[cover];
 }
 
 // The cover of the path family, over the whole world once its extent is known.
-void path_cover(Course& c, std::string_view summary, Draw& d) {
+void path_cover(Course& c, PathCover cover, Draw& d) {
   const WorldSpec& w = c.world;
   const double area = w.width * w.depth;
   auto scatter = [&](ObjectKind object, double density) {
@@ -250,9 +257,9 @@ void path_cover(Course& c, std::string_view summary, Draw& d) {
     f.y1 = w.y_min + w.depth;
     c.world.features.push_back(f);
   };
-  if (summary.ends_with("trees")) {
+  if (cover == PathCover::kTrees) {
     scatter(ObjectKind::kTree, d.within(g::kPathTreeDensity_per_m2));
-  } else if (summary.ends_with("tall grass and bushes")) {
+  } else if (cover == PathCover::kGrassAndBushes) {
     c.world.base_material = Material::kTallGrass;  // the path paints over it
     scatter(ObjectKind::kBush, 0.5 * d.within(g::kBrushDensity_per_m2));
   } else {
@@ -522,7 +529,7 @@ void draw_family(CourseFamily family, Draw& d, Course& c) {
   }
   size_world(c);
   if (family == CourseFamily::kPath)
-    path_cover(c, b.summary, d);
+    path_cover(c, b.cover, d);
   if (family == CourseFamily::kDusk) {
     scatter_everywhere(c, ObjectKind::kTree, d.count(g::kDuskTrees));
     scatter_everywhere(c, ObjectKind::kBush, d.count(g::kDuskBushes));
