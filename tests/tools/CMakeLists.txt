@@ -137,3 +137,36 @@ traverse_add_program_test(traverse_plan_grid TARGET traverse EXIT 0
 traverse_add_program_test(traverse_plan_grid_not_image TARGET traverse EXIT 1
   ARGS plan --grid ${CMAKE_CURRENT_SOURCE_DIR}/not_an_image.png --start 0,0 --goal 1,1
   OUTPUT "not_an_image.png: cannot read the image")
+
+# `traverse course generate`: the one line (file, family, seed, goal, floor, time limit); an
+# unknown family and an unwritable file are named and exit 1; --help names the families.
+traverse_add_program_test(traverse_course_generate_pocket TARGET traverse EXIT 0 TIMEOUT 300
+  ARGS course generate --family pocket --seed 5 --out ${CMAKE_CURRENT_BINARY_DIR}/pocket_5.toml
+       --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "pocket_5\\.toml: family pocket seed 5, goal [0-9.]+ m at bearing -?[0-9.]+ deg \\(counter-clockwise from east\\), floor [0-9.]+ m in [0-9.]+ s, time limit [0-9]+ s")
+traverse_add_program_test(traverse_course_generate_unknown_family TARGET traverse EXIT 1
+  ARGS course generate --family swamp --seed 1 --out ${CMAKE_CURRENT_BINARY_DIR}/swamp.toml
+       --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "error: --family swamp: unknown family \\(one of pocket path grass forest fence ditch slope dusk mixed\\)")
+traverse_add_program_test(traverse_course_generate_unwritable TARGET traverse EXIT 1 TIMEOUT 300
+  ARGS course generate --family fence --seed 1 --out ${CMAKE_CURRENT_BINARY_DIR}/no_such_dir/f.toml
+       --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "error: .*no_such_dir/f\\.toml: cannot create")
+traverse_add_program_test(traverse_course_generate_help TARGET traverse EXIT 0
+  ARGS course generate --help
+  OUTPUT "Families: pocket, path, grass, forest, fence, ditch, slope, dusk, mixed")
+
+# `traverse run --course PATH`: the report goes to OUT/<the course's name>/, never to OUT + the
+# path; --world-seed writes the course as run there. A name that would leave OUT is refused.
+traverse_add_program_test(traverse_run_course_by_path TARGET traverse EXIT 0 TIMEOUT 900
+  ARGS run --course ${PROJECT_SOURCE_DIR}/config/courses/smoke.toml --runs 1 --quiet
+       --world-seed 99 --out ${CMAKE_CURRENT_BINARY_DIR}/run_by_path
+       --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "smoke: world seed 99, the course as run in [^\n]*/run_by_path/smoke/course\\.toml.*smoke run 1: .*report: [^\n]*/run_by_path/smoke/report\\.md")
+file(READ ${PROJECT_SOURCE_DIR}/config/courses/smoke.toml smoke_course)
+string(REPLACE "name = \"smoke\"" "name = \"../escape\"" escape_course "${smoke_course}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/escape.toml "${escape_course}")
+traverse_add_program_test(traverse_run_refuses_a_path_as_name TARGET traverse EXIT 1
+  ARGS run --course ${CMAKE_CURRENT_BINARY_DIR}/escape.toml --runs 1 --quiet
+       --out ${CMAKE_CURRENT_BINARY_DIR}/run_escape --config ${PROJECT_SOURCE_DIR}/config
+  OUTPUT "escape\\.toml: course name '\\.\\./escape' cannot name its report folder: use lower-case letters, digits, '_' and '-'")
