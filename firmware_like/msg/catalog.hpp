@@ -3,7 +3,6 @@
 // firmware_like/rcs/kernel_messages.hpp. Add a type here when a module gains one.
 #pragma once
 
-#include "firmware_like/msg/demo_messages.hpp"
 #include "firmware_like/msg/map_messages.hpp"
 #include "firmware_like/msg/perception_messages.hpp"
 #include "firmware_like/msg/plan_messages.hpp"
@@ -13,8 +12,7 @@
 
 namespace traverse::msg {
 
-using CatalogTypes = TypeList<DemoSample, DemoEstimate, DemoDecision, DriveCommand, VehicleStatus,
-                              LocalPose, GlobalPose, CostCellBatch, LocalCostGrid, PlannerGrid,
-                              MapLayers, WaypointList, LabelledPoints>;
+using CatalogTypes = TypeList<DriveCommand, VehicleStatus, LocalPose, GlobalPose, CostCellBatch,
+                              LocalCostGrid, PlannerGrid, MapLayers, WaypointList, LabelledPoints>;
 
 }  // namespace traverse::msg

@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <ostream>
 
+#include "firmware_like/boards/demo/demo_types.hpp"
 #include "firmware_like/boards/demo/hierarchy_table.hpp"
-#include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/rcs/channel_config.hpp"
 
 namespace traverse::boards {
@@ -35,7 +35,7 @@ DemoBoard::DemoBoard()
 bool DemoBoard::init(const std::string& config_path, const std::string& shm_suffix,
                      std::string* error) {
   rcs::ConfigError config_error;
-  if (!rcs::load_channel_placement(config_path, known_message_types(), placement_, config_error)) {
+  if (!rcs::load_channel_placement(config_path, demo_message_types(), placement_, config_error)) {
     *error = config_error.to_string();
     return false;
   }
@@ -75,11 +75,11 @@ bool DemoBoard::bind_all(std::string* error) {
   rcs::ChannelReader<rcs::NodeCommand> supervisor_command;
   rcs::ChannelWriter<rcs::NodeStatus> supervisor_status;
   rcs::ChannelWriter<rcs::HierarchyStatus> hierarchy_out;
-  rcs::ChannelWriter<msg::DemoSample> samples_out;
-  rcs::ChannelReader<msg::DemoSample> samples_in;
-  rcs::ChannelWriter<msg::DemoEstimate> estimate_out;
-  rcs::ChannelReader<msg::DemoEstimate> estimate_in;
-  rcs::ChannelWriter<msg::DemoDecision> decision_out;
+  rcs::ChannelWriter<DemoSample> samples_out;
+  rcs::ChannelReader<DemoSample> samples_in;
+  rcs::ChannelWriter<DemoEstimate> estimate_out;
+  rcs::ChannelReader<DemoEstimate> estimate_in;
+  rcs::ChannelWriter<DemoDecision> decision_out;
   if (!store_.reader("supervisor.command", supervisor_command, error) ||
       !store_.writer("supervisor.command", operator_command_, error) ||
       !store_.writer("supervisor.status", supervisor_status, error) ||
@@ -131,7 +131,7 @@ rcs::HierarchyStatus DemoBoard::read_hierarchy() {
   return hierarchy_;
 }
 
-msg::DemoDecision DemoBoard::read_decision() {
+DemoDecision DemoBoard::read_decision() {
   decision_in_.read(decision_);
   return decision_;
 }
@@ -217,10 +217,10 @@ void DemoBoard::print_hierarchy(rcs::Nanos t, std::ostream& out) {
     out << "\nfinal hierarchy\n";
   }
   print_hierarchy_table(h, out);
-  const msg::DemoDecision d = read_decision();
+  const DemoDecision d = read_decision();
   // Through the channel, not from the filter: in real time the filter runs on another thread.
   estimate_watch_.read(estimate_seen_);
-  const msg::DemoEstimate& est = estimate_seen_;
+  const DemoEstimate& est = estimate_seen_;
   print(out, "  data: samples used %llu, missed %llu, bad %llu; estimate %+.3f; decisions %llu\n",
         static_cast<unsigned long long>(est.samples_used),
         static_cast<unsigned long long>(est.samples_missed),

@@ -9,8 +9,8 @@
 #include <iosfwd>
 #include <string>
 
+#include "firmware_like/boards/demo/demo_messages.hpp"
 #include "firmware_like/boards/demo/demo_nodes.hpp"
-#include "firmware_like/msg/demo_messages.hpp"
 #include "firmware_like/rcs/channel_spec.hpp"
 #include "firmware_like/rcs/channel_store.hpp"
 #include "firmware_like/rcs/clock.hpp"
@@ -55,9 +55,9 @@ class DemoBoard {
 
   // What an outside observer sees, read from the channels.
   rcs::HierarchyStatus read_hierarchy();
-  msg::DemoDecision read_decision();
+  DemoDecision read_decision();
   // The filter's state itself: lockstep only (in real time the filter runs on another thread).
-  msg::DemoEstimate estimate() const { return filter_.estimate(); }
+  DemoEstimate estimate() const { return filter_.estimate(); }
   const rcs::Supervisor& supervisor() const { return supervisor_; }
   const rcs::ChannelStore& store() const { return store_; }
   // Channels plus the board itself (nodes, executive, supervisor tables).
@@ -87,11 +87,11 @@ class DemoBoard {
   // The operator's side: commands in, hierarchy and results out.
   rcs::ChannelWriter<rcs::NodeCommand> operator_command_;
   rcs::ChannelReader<rcs::HierarchyStatus> hierarchy_in_;
-  rcs::ChannelReader<msg::DemoDecision> decision_in_;
-  rcs::ChannelReader<msg::DemoEstimate> estimate_watch_;
+  rcs::ChannelReader<DemoDecision> decision_in_;
+  rcs::ChannelReader<DemoEstimate> estimate_watch_;
   rcs::HierarchyStatus hierarchy_;
-  msg::DemoDecision decision_;
-  msg::DemoEstimate estimate_seen_;
+  DemoDecision decision_;
+  DemoEstimate estimate_seen_;
   std::uint32_t operator_serial_ = 0;
 };
 

@@ -4,8 +4,8 @@
 #include <ostream>
 
 #include "firmware_like/boards/demo/demo_board.hpp"
+#include "firmware_like/boards/demo/demo_types.hpp"
 #include "firmware_like/boards/demo/hierarchy_table.hpp"
-#include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/rcs/channel_config.hpp"
 #include "firmware_like/rcs/channel_store.hpp"
 #include "firmware_like/rcs/clock.hpp"
@@ -43,8 +43,7 @@ int run_watch_command(const WatchCommandOptions& options, const std::atomic<bool
                       std::ostream& out, std::ostream& err) {
   rcs::ChannelPlacement placement;
   rcs::ConfigError config_error;
-  if (!rcs::load_channel_placement(options.config, known_message_types(), placement,
-                                   config_error)) {
+  if (!rcs::load_channel_placement(options.config, demo_message_types(), placement, config_error)) {
     err << "error: " << config_error.to_string() << "\n";
     return 1;
   }

@@ -31,17 +31,17 @@ void WindowStatistics::reset() {
 }
 
 rcs::NodeState SourceNode::execute(const rcs::CycleContext& context) {
-  msg::DemoSample sample;
+  DemoSample sample;
   sample.sequence = sequence_++;
   sample.stamp_ns = context.now;
   sample.value = generator_.sample(context.now);
-  sample.checksum = msg::demo_sample_checksum(sample.sequence, sample.value);
+  sample.checksum = demo_sample_checksum(sample.sequence, sample.value);
   samples_out_.write(sample);
   return rcs::NodeState::kExec;
 }
 
 rcs::NodeState FilterNode::execute(const rcs::CycleContext& context) {
-  msg::DemoSample sample;
+  DemoSample sample;
   for (;;) {
     const rcs::ReadResult result = samples_in_.read(sample);
     if (result.status == rcs::ReadStatus::kNoNew)
@@ -49,7 +49,7 @@ rcs::NodeState FilterNode::execute(const rcs::CycleContext& context) {
     if (result.status == rcs::ReadStatus::kBusy)
       break;  // try again next cycle
     estimate_.samples_missed += result.missed;
-    if (sample.checksum != msg::demo_sample_checksum(sample.sequence, sample.value)) {
+    if (sample.checksum != demo_sample_checksum(sample.sequence, sample.value)) {
       ++estimate_.bad_samples;
       continue;
     }
@@ -75,7 +75,7 @@ void FilterNode::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusByte
 }
 
 rcs::NodeState DeciderNode::execute(const rcs::CycleContext& context) {
-  msg::DemoEstimate estimate;
+  DemoEstimate estimate;
   if (estimate_in_.read(estimate).is_new()) {
     const double change = estimate.mean - previous_mean_;
     decision_.direction = change > 0.01 ? 1 : (change < -0.01 ? -1 : 0);

@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-#include "firmware_like/msg/demo_messages.hpp"
+#include "firmware_like/boards/demo/demo_messages.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
 
@@ -41,41 +41,41 @@ class WindowStatistics {
 class SourceNode : public rcs::Node {
  public:
   SourceNode() : Node("source") {}
-  void bind_samples(rcs::ChannelWriter<msg::DemoSample> out) { samples_out_ = out; }
+  void bind_samples(rcs::ChannelWriter<DemoSample> out) { samples_out_ = out; }
 
  protected:
   rcs::NodeState execute(const rcs::CycleContext& context) override;
 
  private:
   SignalGenerator generator_;
-  rcs::ChannelWriter<msg::DemoSample> samples_out_;
+  rcs::ChannelWriter<DemoSample> samples_out_;
   std::uint64_t sequence_ = 0;
 };
 
 class FilterNode : public rcs::Node {
  public:
   FilterNode() : Node("filter") {}
-  void bind(rcs::ChannelReader<msg::DemoSample> in, rcs::ChannelWriter<msg::DemoEstimate> out) {
+  void bind(rcs::ChannelReader<DemoSample> in, rcs::ChannelWriter<DemoEstimate> out) {
     samples_in_ = in;
     estimate_out_ = out;
   }
-  const msg::DemoEstimate& estimate() const { return estimate_; }
+  const DemoEstimate& estimate() const { return estimate_; }
 
  protected:
   rcs::NodeState execute(const rcs::CycleContext& context) override;
   void fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) override;
 
  private:
-  rcs::ChannelReader<msg::DemoSample> samples_in_;
-  rcs::ChannelWriter<msg::DemoEstimate> estimate_out_;
+  rcs::ChannelReader<DemoSample> samples_in_;
+  rcs::ChannelWriter<DemoEstimate> estimate_out_;
   WindowStatistics window_;
-  msg::DemoEstimate estimate_;
+  DemoEstimate estimate_;
 };
 
 class DeciderNode : public rcs::Node {
  public:
   DeciderNode() : Node("decider") {}
-  void bind(rcs::ChannelReader<msg::DemoEstimate> in, rcs::ChannelWriter<msg::DemoDecision> out) {
+  void bind(rcs::ChannelReader<DemoEstimate> in, rcs::ChannelWriter<DemoDecision> out) {
     estimate_in_ = in;
     decision_out_ = out;
   }
@@ -84,9 +84,9 @@ class DeciderNode : public rcs::Node {
   rcs::NodeState execute(const rcs::CycleContext& context) override;
 
  private:
-  rcs::ChannelReader<msg::DemoEstimate> estimate_in_;
-  rcs::ChannelWriter<msg::DemoDecision> decision_out_;
-  msg::DemoDecision decision_;
+  rcs::ChannelReader<DemoEstimate> estimate_in_;
+  rcs::ChannelWriter<DemoDecision> decision_out_;
+  DemoDecision decision_;
   double previous_mean_ = 0.0;
 };
 

@@ -14,6 +14,8 @@
 #include <string>
 
 #include "firmware_like/boards/demo/demo_command.hpp"
+#include "firmware_like/boards/demo/demo_types.hpp"
+#include "firmware_like/rcs/channel_config.hpp"
 #include "tests/support/alloc_guard.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -35,8 +37,8 @@ std::unique_ptr<DemoBoard> make_board() {
 struct Trace {
   static constexpr std::size_t kSteps = 400;
   std::array<rcs::Nanos, kSteps> times{};
-  std::array<msg::DemoDecision, kSteps> decisions{};
-  std::array<msg::DemoEstimate, kSteps> estimates{};
+  std::array<DemoDecision, kSteps> decisions{};
+  std::array<DemoEstimate, kSteps> estimates{};
   std::array<rcs::HierarchyStatus, kSteps> hierarchies{};
 };
 
@@ -79,7 +81,7 @@ TEST(DemoBoard, DataFlowsWithoutLossInLockstep) {
   // 50 + 10 + 5 Hz with distinct offsets: 65 steps a second.
   for (int i = 0; i < 65 * 10; ++i)
     board->step();
-  const msg::DemoEstimate estimate = board->estimate();
+  const DemoEstimate estimate = board->estimate();
   // Samples from the first 10 s, less the ones after the filter's last cycle.
   EXPECT_GE(estimate.samples_used, 490u);
   EXPECT_LE(estimate.samples_used, 500u);
@@ -241,6 +243,31 @@ TEST_F(DemoConfigMistakes, ChannelWithTheWrongType) {
   EXPECT_NE(err.find(path() + ":57: channel 'demo.samples'"), std::string::npos) << err;
   EXPECT_NE(err.find("DemoEstimate"), std::string::npos) << err;
   EXPECT_NE(err.find("DemoSample"), std::string::npos) << err;
+}
+
+// The demo's types are its own: the vehicle's table (every board image reads its placement
+// against it) does not know them, and the demo's table is the vehicle's plus its three.
+TEST(DemoTypes, AreTheDemosOwnAndNotInTheVehiclesCatalog) {
+  const std::span<const rcs::MessageTypeInfo> vehicle = known_message_types();
+  const std::span<const rcs::MessageTypeInfo> demo = demo_message_types();
+  ASSERT_EQ(demo.size(), vehicle.size() + 3);
+  for (std::size_t i = 0; i < vehicle.size(); ++i) {
+    EXPECT_EQ(std::string(vehicle[i].name).rfind("Demo", 0), std::string::npos) << vehicle[i].name;
+    EXPECT_STREQ(demo[i].name, vehicle[i].name);
+    EXPECT_EQ(demo[i].id, vehicle[i].id);
+  }
+  EXPECT_STREQ(demo[vehicle.size()].name, "DemoSample");
+  EXPECT_EQ(demo[vehicle.size()].id, 100);
+  EXPECT_EQ(demo[vehicle.size()].size, sizeof(DemoSample));
+  EXPECT_STREQ(demo[vehicle.size() + 2].name, "DemoDecision");
+
+  // The demo's own placement file does not load against the vehicle's table.
+  rcs::ChannelPlacement placement;
+  rcs::ConfigError error;
+  EXPECT_FALSE(rcs::load_channel_placement(kConfig, known_message_types(), placement, error));
+  EXPECT_NE(error.to_string().find("unknown message type"), std::string::npos) << error.to_string();
+  EXPECT_TRUE(rcs::load_channel_placement(kConfig, demo_message_types(), placement, error))
+      << error.to_string();
 }
 
 }  // namespace

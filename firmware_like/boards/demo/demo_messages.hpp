@@ -1,12 +1,14 @@
-// Messages of the demo controller (firmware_like/boards/demo_board): a 50 Hz source, a 10 Hz
-// filter and a 5 Hz decider, standing in for the real SP/WM/BG chain until it exists.
+// Messages of the demo board (docs/demo.md): a 50 Hz source, a 10 Hz filter and a 5 Hz decider,
+// an example of the kernel alone (DESIGN.md sections 3 and 4). They belong to the demo, not to
+// the vehicle's message catalog (firmware_like/msg/catalog.hpp): demo_types.hpp adds them to the
+// catalog's types for the demo's own placement file. Ids 100..102 are kept free in the catalog.
 // Fixed layout: sizes are asserted so that every board and the wire agree.
 #pragma once
 
 #include <cstdint>
 #include <initializer_list>
 
-namespace traverse::msg {
+namespace traverse::boards {
 
 struct DemoSample {
   static constexpr std::uint16_t kTypeId = 100;
@@ -56,4 +58,4 @@ inline std::uint32_t demo_sample_checksum(std::uint64_t sequence, double value) 
   return hash;
 }
 
-}  // namespace traverse::msg
+}  // namespace traverse::boards
