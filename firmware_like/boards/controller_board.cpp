@@ -96,6 +96,22 @@ bool ControllerBoard::build_nodes(std::string& error) {
   const std::string& dir = options_.config_dir;
   rcs::ConfigError e;
 
+  // BG2 supervisor first: it reads the mission's goal file, whose UTM zone the planner's
+  // remembered route is checked against below.
+  planning::nodes::SupervisorNodeConfig supervisor;
+  if (!planning::supervisor::load_supervisor_config(dir + "/supervisor.toml", supervisor.supervisor,
+                                                    e))
+    return fail(error, e);
+  supervisor_ = std::make_unique<planning::nodes::SupervisorNode>(
+      planning::supervisor::MissionGoal{}, supervisor);
+  if (options_.goal_file.empty()) {
+    error = "controller board: no goal file given";
+    return false;
+  }
+  if (!supervisor_->load_goal(options_.goal_file, e))
+    return fail(error, e);
+  const planning::supervisor::MissionGoal& goal = supervisor_->goal();
+
   // SP1, one node per eye, with the colour stage when colour learning is on.
   perception::StereoConfig stereo;
   perception::ObstacleConfig obstacles;
@@ -190,7 +206,7 @@ bool ControllerBoard::build_nodes(std::string& error) {
   planner_ = std::make_unique<planning::nodes::PlannerNode>(planner);
   if (std::filesystem::exists(planner.route_file)) {
     const rcs::SavedResult loaded =
-        planner_->load_route(planner.route_file, options_.goal.utm_zone, options_.goal.north);
+        planner_->load_route(planner.route_file, goal.utm_zone, goal.north);
     if (!loaded.ok())
       std::fprintf(stderr, "warning: %s: %s (planning without the remembered route)\n",
                    planner.route_file.c_str(), loaded.what());
@@ -202,12 +218,6 @@ bool ControllerBoard::build_nodes(std::string& error) {
                                                     e))
     return fail(error, e);
   follower_ = std::make_unique<planning::nodes::FollowerNode>(follower);
-
-  planning::nodes::SupervisorNodeConfig supervisor;
-  if (!planning::supervisor::load_supervisor_config(dir + "/supervisor.toml", supervisor.supervisor,
-                                                    e))
-    return fail(error, e);
-  supervisor_ = std::make_unique<planning::nodes::SupervisorNode>(options_.goal, supervisor);
 
   planning::comms::CommsConfig comms;
   if (!planning::comms::load_comms_config(dir + "/comms.toml", comms, e))

@@ -19,7 +19,6 @@
 #include "firmware_like/rcs/executive.hpp"
 #include "firmware_like/rcs/kernel_messages.hpp"
 #include "perception/stereo/reprojection.hpp"
-#include "planning/mission/goal_file.hpp"
 
 namespace traverse::drivers::vehicle {
 class Dbc;
@@ -85,7 +84,9 @@ struct LearningOptions {
 struct ControllerOptions {
   std::string config_dir = "config";
   std::string channels;  // "": config_dir/controller/channels.toml
-  planning::supervisor::MissionGoal goal;
+  // The mission's goal file (docs/supervisor.md), read at start-up by the BG2 supervisor as on
+  // the vehicle; the lockstep runner writes the course's goal as one. Required.
+  std::string goal_file;
   LearningOptions learning;
 };
 

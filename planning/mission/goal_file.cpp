@@ -1,5 +1,9 @@
 #include "planning/mission/goal_file.hpp"
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
 namespace traverse::planning::supervisor {
 
 namespace {
@@ -40,6 +44,27 @@ bool parse_goal_file(std::string_view text, const std::string& source_name, Miss
                      rcs::ConfigError& error) {
   rcs::ConfigDocument document;
   return document.parse(text, source_name, error) && read_goal(document.root(), out, error);
+}
+
+bool save_goal_file(const MissionGoal& goal, const std::string& comment, const std::string& path,
+                    std::string& error) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) {
+    error = path + ": cannot write the goal file: " + std::strerror(errno);
+    return false;
+  }
+  // %.17g: 17 significant digits always read back as the same double.
+  std::fprintf(f,
+               "# %s\n[goal]\nutm_zone = %d\nhemisphere = \"%s\"\neasting = %.17g\n"
+               "northing = %.17g\ntolerance_m = %.17g\ntime_limit_s = %.17g\n",
+               comment.c_str(), goal.utm_zone, goal.north ? "north" : "south", goal.easting_m,
+               goal.northing_m, goal.tolerance_m, goal.time_limit_s);
+  const bool written = std::ferror(f) == 0;
+  if (std::fclose(f) != 0 || !written) {
+    error = path + ": cannot write the goal file: " + std::strerror(errno);
+    return false;
+  }
+  return true;
 }
 
 }  // namespace traverse::planning::supervisor

@@ -26,4 +26,11 @@ bool load_goal_file(const std::string& path, MissionGoal& out, rcs::ConfigError&
 bool parse_goal_file(std::string_view text, const std::string& source_name, MissionGoal& out,
                      rcs::ConfigError& error);
 
+// Writes `goal` in the same format, each number with 17 significant digits so that reading it
+// back gives the same doubles bit for bit (the lockstep runner hands the simulated course's goal
+// to the board this way). `comment` becomes the file's first line. False, with the path and the
+// reason in `error`, when the file cannot be written.
+bool save_goal_file(const MissionGoal& goal, const std::string& comment, const std::string& path,
+                    std::string& error);
+
 }  // namespace traverse::planning::supervisor

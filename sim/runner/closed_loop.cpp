@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 
 #include "firmware_like/rcs/allocation_counter.hpp"
 #include "mapping/pose/pose_node.hpp"
@@ -71,6 +72,13 @@ planning::supervisor::MissionGoal goal_of(const sim::Course& course) {
   g.tolerance_m = course.goal_radius_m;
   g.time_limit_s = course.time_limit_s;
   return g;
+}
+
+// The run's own folder: the pictures' when there are any, else the state folder's.
+std::string run_folder(const ClosedLoopOptions& options) {
+  if (!options.picture_dir.empty())
+    return options.picture_dir;
+  return options.learning.state_dir.empty() ? std::string(".") : options.learning.state_dir;
 }
 
 // WM1's and WM2's grids share the layout: row 0 at the southern edge.
@@ -183,7 +191,18 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
 
   ControllerOptions controller;
   controller.config_dir = options.config_dir;
-  controller.goal = goal_of(course);
+  const std::string folder = run_folder(options);
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  controller.goal_file = folder + "/run" + std::to_string(options.run_number) + "_goal.toml";
+  // The board reads its goal from a file, as on the vehicle; the file holds the course's numbers
+  // exactly (save_goal_file), so the run is the same as with the numbers handed in.
+  if (!planning::supervisor::save_goal_file(
+          goal_of(course),
+          "The goal of course '" + course.name + "', written by the lockstep runner",
+          controller.goal_file, error))
+    return false;
+  result.goal_file = controller.goal_file;
   controller.learning = options.learning;
   controller.learning.stereo = options.learning.stereo && course.stereo;
   VehicleLinks links;
@@ -197,6 +216,7 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   if (!board->init(controller, links, error))
     return false;
   const std::uint64_t heap_after_board = rcs::heap_bytes_in_use();
+  result.goal = board->supervisor().goal();
   result.controller_memory_bytes =
       heap_after_board > heap_before_board ? heap_after_board - heap_before_board : 0;
 

@@ -36,6 +36,8 @@ struct ClosedLoopOptions {
   std::string config_dir = "config";
   std::string course;       // NAME (config/courses/NAME.toml) or a path
   std::string picture_dir;  // "": no pictures; else run<N>_{wm1,wm2,truth}.png go here
+  // The course's goal is written as run<N>_goal.toml into picture_dir (or, without pictures,
+  // learning.state_dir) and the board reads it from there, as it reads a goal file on the vehicle.
   int run_number = 1;
   int image_width = 256;
   int image_height = 192;
@@ -94,6 +96,9 @@ struct RunResult {
   std::string timing;  // the board's per-node timing table
   std::vector<TraceSample> trace;
   std::vector<std::array<float, 2>> last_plan;  // the last waypoint list, local frame
+  // The goal file the runner wrote, and the goal as the board's supervisor read it from there.
+  std::string goal_file;
+  planning::supervisor::MissionGoal goal;
 };
 
 // Runs one run; false with `error` for a start-up failure (a config file, a course), never for

@@ -13,6 +13,7 @@
 
 #include "mapping/cells/map_cell.hpp"
 #include "perception/terrain_learning/terrain_learner.hpp"
+#include "sim/course/course.hpp"
 #include "sim/runner/closed_loop.hpp"
 #include "sim/runner/run_command.hpp"
 #include "sim/runner/run_report.hpp"
@@ -64,6 +65,9 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
   EXPECT_TRUE(result.success) << result.end_reason << ", " << result.final_distance_to_goal_m
                               << " m from the goal";
   EXPECT_EQ(result.end_reason, "goal");
+  // The same run, to the bit, as before the board read its goal from a goal file (the value
+  // recorded on the tree where the runner handed the course's goal in as numbers).
+  EXPECT_EQ(result.sim_hash, 0xeb0e4a9bce4e03caull);
   EXPECT_LT(result.time_s, 60.0);
   // 20 m as the crow flies: the driven distance is at least that and not absurdly more.
   EXPECT_GE(result.distance_m, 18.0);
@@ -150,6 +154,53 @@ TEST(ClosedLoop, TheSameSeedGivesTheSameRunAndAnotherSeedDoesNot) {
   EXPECT_EQ(first.distance_m, second.distance_m);
   EXPECT_GT(first.distance_m, 2.0);  // it did drive
   EXPECT_NE(first.sim_hash, other.sim_hash);
+}
+
+TEST(ClosedLoop, TheBoardReadsTheCoursesGoalFromTheGoalFileTheRunnerWrote) {
+  traverse::test::TempDir dir;
+  ClosedLoopOptions options = smoke_options(dir);
+  options.max_sim_s = 1.0;
+  RunResult result;
+  std::string error;
+  ASSERT_TRUE(run_closed_loop(options, result, error)) << error;
+  EXPECT_EQ(result.goal_file, (dir.path() / "run1_goal.toml").string());
+  ASSERT_TRUE(fs::exists(result.goal_file));
+  sim::Course course;
+  rcs::ConfigError config_error;
+  ASSERT_TRUE(sim::load_course(kConfig + "/courses/smoke.toml", course, config_error))
+      << config_error.to_string();
+  // Bit for bit what the course holds: the planner gets the same numbers as without the file.
+  EXPECT_EQ(result.goal.utm_zone, course.goal.zone);
+  EXPECT_EQ(result.goal.north, course.goal.north);
+  EXPECT_EQ(result.goal.easting_m, course.goal.easting);
+  EXPECT_EQ(result.goal.northing_m, course.goal.northing);
+  EXPECT_EQ(result.goal.tolerance_m, course.goal_radius_m);
+  EXPECT_EQ(result.goal.time_limit_s, course.time_limit_s);
+}
+
+TEST(ClosedLoop, ABadGoalFileStopsTheBoardsStartUpNamingFileAndLine) {
+  traverse::test::TempDir dir;
+  const std::string goal = (dir.path() / "goal.toml").string();
+  std::ofstream(goal) << "[goal]\nutm_zone = 17\nhemisphere = \"north\"\neasting = 12.5\n"
+                         "northing = 4000000.0\n";
+  ControllerOptions options;
+  options.config_dir = kConfig;
+  options.goal_file = goal;
+  options.learning.state_dir = (dir.path() / "state").string();
+  ControllerBoard board;
+  std::string error;
+  EXPECT_FALSE(board.init(options, VehicleLinks{}, error));
+  EXPECT_NE(error.find(goal + ":4:"), std::string::npos) << error;
+  EXPECT_NE(error.find("easting"), std::string::npos) << error;
+
+  options.goal_file = (dir.path() / "absent.toml").string();
+  ControllerBoard again;
+  EXPECT_FALSE(again.init(options, VehicleLinks{}, error));
+  EXPECT_NE(error.find("absent.toml"), std::string::npos) << error;
+  options.goal_file.clear();
+  ControllerBoard none;
+  EXPECT_FALSE(none.init(options, VehicleLinks{}, error));
+  EXPECT_NE(error.find("no goal file"), std::string::npos) << error;
 }
 
 TEST(ClosedLoop, AMissingCourseIsAnErrorNamingTheFile) {

@@ -35,6 +35,34 @@ TEST(GoalFile, LoadsFromDisk) {
   EXPECT_DOUBLE_EQ(g.time_limit_s, 180.0);
 }
 
+// What the lockstep runner relies on: a saved goal reads back as the same doubles, bit for bit,
+// even those with no short decimal form.
+TEST(GoalFile, SavedGoalReadsBackBitForBit) {
+  test::TempDir dir;
+  const std::string path = (dir.path() / "saved.toml").string();
+  MissionGoal goal;
+  goal.utm_zone = 33;
+  goal.north = false;
+  goal.easting_m = 308020.0 + 0.1 + 1.0 / 3.0;
+  goal.northing_m = 4333500.000000001;
+  goal.tolerance_m = 0.1 * 3.0;  // 0.30000000000000004
+  goal.time_limit_s = 240.0;
+  std::string error;
+  ASSERT_TRUE(save_goal_file(goal, "test goal", path, error)) << error;
+  MissionGoal back;
+  rcs::ConfigError config_error;
+  ASSERT_TRUE(load_goal_file(path, back, config_error)) << config_error.to_string();
+  EXPECT_EQ(back.utm_zone, 33);
+  EXPECT_FALSE(back.north);
+  EXPECT_EQ(back.easting_m, goal.easting_m);
+  EXPECT_EQ(back.northing_m, goal.northing_m);
+  EXPECT_EQ(back.tolerance_m, goal.tolerance_m);
+  EXPECT_EQ(back.time_limit_s, goal.time_limit_s);
+
+  EXPECT_FALSE(save_goal_file(goal, "", (dir.path() / "no" / "such.toml").string(), error));
+  EXPECT_NE(error.find("such.toml: cannot write"), std::string::npos) << error;
+}
+
 TEST(GoalFile, OptionalKeysDefault) {
   MissionGoal g;
   rcs::ConfigError error;
