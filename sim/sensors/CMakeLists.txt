@@ -5,5 +5,5 @@ traverse_add_library(
   traverse_sim_sensors
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/drive_base_sim.cpp ${CMAKE_CURRENT_SOURCE_DIR}/gps_sensor.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/imu_sensor.cpp
-  LIBS traverse_sim_vehicle traverse_sim_course traverse_vehicle_protocol traverse_can
-       traverse_nmea traverse_imu)
+  LIBS traverse_sim_vehicle traverse_sim_course traverse_drive_base_peer traverse_vehicle_protocol
+       traverse_can traverse_nmea traverse_imu)

@@ -1,7 +1,7 @@
-// CommsNode in lockstep against the mock drive base over a socketpair (DESIGN.md sections 1, 3
-// and 5): wheel speeds at the base follow the limits, the watchdog stops within its deadline, a
-// silent base faults, an e-stop frame zeroes the next command, bad frames are dropped, and a
-// cycle allocates nothing.
+// CommsNode in lockstep against the drive-base peer with ideal wheels over a socketpair (DESIGN.md
+// sections 1, 3 and 5): wheel speeds at the base follow the limits, the watchdog stops within its
+// deadline, a silent base faults, an e-stop frame zeroes the next command, bad frames are dropped,
+// and a cycle allocates nothing.
 #include "planning/bg0_comms/comms_node.hpp"
 
 #include <gtest/gtest.h>
@@ -33,7 +33,7 @@ class CommsLockstep : public ::testing::Test {
     ASSERT_TRUE(node_.configure(*dbc_, map_, error)) << error.to_string();
     const drivers::can::test::SocketPair pair = drivers::can::test::make_socket_pair();
     ASSERT_EQ(node_.socket().adopt(pair.ours), 0);
-    ASSERT_TRUE(base_.configure(*dbc_, pair.peer));
+    ASSERT_TRUE(base_.configure(*dbc_, map_, pair.peer));
     node_.bind_command(node_commands_.reader());
     node_.bind(drive_.reader(), status_.writer());
     status_reader_ = status_.reader();
@@ -173,9 +173,8 @@ TEST_F(CommsLockstep, SilentBaseFaultsAndStops) {
 TEST_F(CommsLockstep, EstopFrameZeroesTheNextCommand) {
   speed_ = 1.0;
   run_for(3 * rcs::kNanosPerSecond);
-  base_.set_estop(true);
-  base_.step(now_ - kStep, 0.0);  // the e-stop frame goes out now
-  cycle();                        // the node's next cycle
+  base_.set_estop(true);  // the e-stop frame goes out now
+  cycle();                // the node's next cycle
   EXPECT_EQ(node_.interface().state(), CommsState::kEstop);
   EXPECT_EQ(base_.commanded_left(), 0.0);
   EXPECT_EQ(base_.commanded_right(), 0.0);
