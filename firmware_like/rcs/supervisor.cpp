@@ -11,17 +11,20 @@ void copy_name(char (&to)[kNodeNameLength], const char* from) {
 }
 }  // namespace
 
-Supervisor::Supervisor(const char* name, HeartbeatLimits limits) : Node(name), limits_(limits) {
+SubordinateTable::SubordinateTable(const char* supervisor_name, HeartbeatLimits limits)
+    : limits_(limits) {
   hierarchy_.count = 1;
-  copy_name(hierarchy_.entries[0].name, name);
+  copy_name(hierarchy_.entries[0].name, supervisor_name);
   hierarchy_.entries[0].health = NodeHealth::kOk;
 }
 
-bool Supervisor::add_subordinate(const char* name, ChannelWriter<NodeCommand> command_out,
-                                 ChannelReader<NodeStatus> status_in) {
-  if (count_ == kMaxSubordinates)
+bool SubordinateTable::add(const char* name, ChannelWriter<NodeCommand> command_out,
+                           ChannelReader<NodeStatus> status_in) {
+  if (count_ == kCapacity)
     return false;
-  subordinates_[count_] = Subordinate{command_out, status_in, NodeStatus{}, false, false, 0};
+  subordinates_[count_] = Subordinate{};
+  subordinates_[count_].command_out = command_out;
+  subordinates_[count_].status_in = status_in;
   HierarchyEntry& entry = hierarchy_.entries[count_ + 1];
   entry = HierarchyEntry{};
   copy_name(entry.name, name);
@@ -30,100 +33,107 @@ bool Supervisor::add_subordinate(const char* name, ChannelWriter<NodeCommand> co
   return true;
 }
 
-void Supervisor::command(std::size_t subordinate, CommandVerb verb) {
-  if (subordinate >= count_)
+void SubordinateTable::bind(std::size_t i, ChannelWriter<NodeCommand> command_out,
+                            ChannelReader<NodeStatus> status_in) {
+  if (i >= count_)
+    return;
+  subordinates_[i].command_out = command_out;
+  subordinates_[i].status_in = status_in;
+}
+
+bool SubordinateTable::send(std::size_t i, const NodeCommand& command) {
+  if (i >= count_ || !subordinates_[i].command_out.valid())
+    return false;
+  Subordinate& sub = subordinates_[i];
+  sub.command_out.write(command);
+  sub.sent_serial = command.serial;
+  sub.sent_verb = command.verb;
+  ++sub.commands_sent;
+  hierarchy_.entries[i + 1].sent_serial = command.serial;
+  return true;
+}
+
+void SubordinateTable::command(std::size_t i, CommandVerb verb) {
+  if (i >= count_)
     return;
   NodeCommand command;
   command.serial = next_serial_++;
   if (next_serial_ == 0)
     next_serial_ = 1;  // 0 means "no command": never send it
   command.verb = verb;
-  subordinates_[subordinate].command_out.write(command);
-  hierarchy_.entries[subordinate + 1].sent_serial = command.serial;
+  send(i, command);
 }
 
-void Supervisor::command_all(CommandVerb verb) {
+void SubordinateTable::command_all(CommandVerb verb) {
   for (std::size_t i = 0; i < count_; ++i)
     command(i, verb);
 }
 
-NodeState Supervisor::on_command(const NodeCommand& command) {
-  switch (command.verb) {
-    case CommandVerb::kInit:
-    case CommandVerb::kStop:
-      command_all(command.verb);
-      return NodeState::kDone;
-    case CommandVerb::kStart:
-      command_all(CommandVerb::kStart);
-      return NodeState::kExec;
-    default:
-      return NodeState::kError;
-  }
+bool SubordinateTable::poll(std::size_t i, Nanos now) {
+  Subordinate& sub = subordinates_[i];
+  if (sub.polled_from < 0)
+    sub.polled_from = now;
+  NodeStatus status;
+  if (!sub.status_in.valid() || !sub.status_in.read(status).is_new())
+    return false;
+  // A status whose heartbeat has not moved is a republished copy, not a sign of life.
+  if (!sub.seen || status.heartbeat != sub.last.heartbeat)
+    sub.heartbeat_at = now;
+  sub.seen = true;
+  sub.last = status;
+  return true;
 }
 
-NodeState Supervisor::execute(const CycleContext&) {
-  return NodeState::kExec;
+void SubordinateTable::poll_all(Nanos now) {
+  for (std::size_t i = 0; i < count_; ++i)
+    poll(i, now);
 }
 
-void Supervisor::always(const CycleContext& context) {
+NodeHealth SubordinateTable::judge(const Subordinate& sub, Nanos now) const {
+  const Nanos silent = now - (sub.seen ? sub.heartbeat_at : sub.polled_from);
+  if (sub.seen && sub.last.state == NodeState::kError)
+    return NodeHealth::kError;
+  if (silent >= limits_.fatal_after)
+    return NodeHealth::kDead;
+  if (silent >= limits_.warn_after)
+    return NodeHealth::kLate;
+  if (!sub.seen)
+    return NodeHealth::kNotConnected;
+  return NodeHealth::kOk;
+}
+
+void SubordinateTable::publish(const Node& self, Nanos now) {
   for (std::size_t i = 0; i < count_; ++i) {
-    watch(subordinates_[i], hierarchy_.entries[i + 1], context.now);
+    const Subordinate& sub = subordinates_[i];
+    HierarchyEntry& entry = hierarchy_.entries[i + 1];
+    const NodeHealth health = sub.polled_from < 0 ? NodeHealth::kNotConnected : judge(sub, now);
+    if (health != entry.health) {
+      if (health == NodeHealth::kLate)
+        ++entry.warn_count;
+      if (health == NodeHealth::kDead)
+        ++entry.fatal_count;
+    }
+    if (health == NodeHealth::kDead || health == NodeHealth::kError)
+      fatal_fault_ = true;
+    entry.health = health;
+    entry.state = sub.last.state;
+    entry.echo_serial = sub.last.echo_serial;
+    entry.echo_verb = sub.last.echo_verb;
+    entry.heartbeat = sub.last.heartbeat;
+    entry.cycle_mean_ns = sub.last.cycle_mean_ns;
+    entry.cycle_max_ns = sub.last.cycle_max_ns;
+    entry.deadline_misses = sub.last.deadline_misses;
   }
-  HierarchyEntry& self = hierarchy_.entries[0];
-  self.state = state();
-  self.heartbeat = last_status().heartbeat + 1;  // the status about to be posted
-  self.echo_serial = last_status().echo_serial;
-  self.echo_verb = last_status().echo_verb;
-  self.cycle_mean_ns = stats().mean();
-  self.cycle_max_ns = stats().max;
-  self.deadline_misses = stats().deadline_misses;
+  HierarchyEntry& entry = hierarchy_.entries[0];
+  entry.state = self.state();
+  entry.heartbeat = self.last_status().heartbeat + 1;  // the status about to be posted
+  entry.echo_serial = self.last_status().echo_serial;
+  entry.echo_verb = self.last_status().echo_verb;
+  entry.cycle_mean_ns = self.stats().mean();
+  entry.cycle_max_ns = self.stats().max;
+  entry.deadline_misses = self.stats().deadline_misses;
   if (hierarchy_out_.valid())
     hierarchy_out_.write(hierarchy_);
-}
-
-void Supervisor::watch(Subordinate& sub, HierarchyEntry& entry, Nanos now) {
-  // Silence counts from the first look, so a node that never posts status is reported dead too.
-  if (!sub.watched) {
-    sub.watched = true;
-    sub.last_progress = now;
-  }
-  NodeStatus status;
-  if (sub.status_in.valid() && sub.status_in.read(status).is_new()) {
-    if (!sub.seen || status.heartbeat != sub.last.heartbeat)
-      sub.last_progress = now;
-    sub.seen = true;
-    sub.last = status;
-  }
-
-  const Nanos silent = now - sub.last_progress;
-  NodeHealth health = NodeHealth::kOk;
-  if (sub.seen && sub.last.state == NodeState::kError) {
-    health = NodeHealth::kError;
-  } else if (silent >= limits_.fatal_after) {
-    health = NodeHealth::kDead;
-  } else if (silent >= limits_.warn_after) {
-    health = NodeHealth::kLate;
-  } else if (!sub.seen) {
-    health = NodeHealth::kNotConnected;
-  }
-
-  if (health != entry.health) {
-    if (health == NodeHealth::kLate)
-      ++entry.warn_count;
-    if (health == NodeHealth::kDead)
-      ++entry.fatal_count;
-  }
-  if (health == NodeHealth::kDead || health == NodeHealth::kError)
-    fatal_fault_ = true;
-
-  entry.health = health;
-  entry.state = sub.last.state;
-  entry.echo_serial = sub.last.echo_serial;
-  entry.echo_verb = sub.last.echo_verb;
-  entry.heartbeat = sub.last.heartbeat;
-  entry.cycle_mean_ns = sub.last.cycle_mean_ns;
-  entry.cycle_max_ns = sub.last.cycle_max_ns;
-  entry.deadline_misses = sub.last.deadline_misses;
 }
 
 }  // namespace traverse::rcs

@@ -32,7 +32,28 @@ Health health_of(const rcs::NodeStatus& s) {
 
 SupervisorNode::SupervisorNode(const supervisor::MissionGoal& goal,
                                const SupervisorNodeConfig& config)
-    : Node("supervisor"), config_(config), mission_(goal, config.supervisor) {}
+    : Node("supervisor"),
+      config_(config),
+      mission_(goal, config.supervisor),
+      modules_("supervisor", rcs::HeartbeatLimits{}) {
+  for (std::size_t i = 0; i < supervisor::kModuleCount; ++i)
+    modules_.add(supervisor::to_string(static_cast<ModuleId>(i)));
+}
+
+ModuleLink SupervisorNode::link(ModuleId id) const {
+  const std::size_t i = idx(id);
+  ModuleLink link;
+  link.bound = modules_.status_bound(i) || modules_.command_bound(i);
+  link.status = module_status_[i];
+  link.state = modules_.status(i).state;
+  link.heartbeat = modules_.status(i).heartbeat;
+  link.seen = modules_.seen(i);
+  link.sent_serial = modules_.sent_serial(i);
+  link.sent_verb = modules_.sent_verb(i);
+  link.echo_serial = modules_.status(i).echo_serial;
+  link.commands_sent = modules_.commands_sent(i);
+  return link;
+}
 
 bool SupervisorNode::load_goal(const std::string& path, rcs::ConfigError& error) {
   supervisor::MissionGoal goal = mission_.goal();
@@ -44,9 +65,7 @@ bool SupervisorNode::load_goal(const std::string& path, rcs::ConfigError& error)
 
 void SupervisorNode::bind_module(ModuleId id, rcs::ChannelReader<rcs::NodeStatus> status,
                                  rcs::ChannelWriter<rcs::NodeCommand> command) {
-  links_[idx(id)].bound = status.valid() || command.valid();
-  status_in_[idx(id)] = status;
-  command_out_[idx(id)] = command;
+  modules_.bind(idx(id), command, status);
 }
 
 rcs::NodeState SupervisorNode::on_command(const rcs::NodeCommand& command) {
@@ -60,40 +79,29 @@ rcs::NodeState SupervisorNode::on_command(const rcs::NodeCommand& command) {
 bool SupervisorNode::read_modules(rcs::Nanos now) {
   bool changed = false;
   for (std::size_t i = 0; i < supervisor::kModuleCount; ++i) {
-    ModuleLink& link = links_[i];
-    if (!status_in_[i].valid()) {
+    supervisor::ModuleStatus& status = module_status_[i];
+    if (!modules_.status_bound(i)) {
       // Not part of this configuration: never stale, never a fault.
-      link.status = supervisor::ModuleStatus{Health::kOk, now};
+      status = supervisor::ModuleStatus{Health::kOk, now};
       continue;
     }
-    rcs::NodeStatus s;
-    if (!status_in_[i].read(s).is_new())
+    const bool was_seen = modules_.seen(i);
+    const rcs::NodeState was_state = modules_.status(i).state;
+    if (!modules_.poll(i, now))
       continue;
-    // A status whose heartbeat has not moved is a republished copy, not a sign of life.
-    if (!link.seen || s.heartbeat != link.heartbeat)
-      link.status.updated_at = now;
+    const rcs::NodeStatus& s = modules_.status(i);
+    status.updated_at = modules_.heartbeat_at(i);
     const Health health = health_of(s);
-    if (!link.seen || health != link.status.health || s.state != link.state)
+    if (!was_seen || health != status.health || s.state != was_state)
       changed = true;
-    link.seen = true;
-    link.heartbeat = s.heartbeat;
-    link.state = s.state;
-    link.status.health = health;
-    link.echo_serial = s.echo_serial;
+    status.health = health;
   }
   return changed;
 }
 
 void SupervisorNode::send(ModuleId id, const rcs::NodeCommand& command) {
-  rcs::ChannelWriter<rcs::NodeCommand>& out = command_out_[idx(id)];
-  if (!out.valid())
-    return;
-  out.write(command);
-  ModuleLink& link = links_[idx(id)];
-  link.sent_serial = command.serial;
-  link.sent_verb = command.verb;
-  ++link.commands_sent;
-  ++commands_sent_;
+  if (modules_.send(idx(id), command))
+    ++commands_sent_;
 }
 
 void SupervisorNode::dispatch(const supervisor::SupervisorCommand& c) {
@@ -103,8 +111,8 @@ void SupervisorNode::dispatch(const supervisor::SupervisorCommand& c) {
   // the same commands, but never twice on one channel.
   const auto to_planners = [&](const rcs::NodeCommand& cmd) {
     send(ModuleId::kWaypoints, cmd);
-    if (command_out_[idx(ModuleId::kPlanner)].core() !=
-        command_out_[idx(ModuleId::kWaypoints)].core())
+    if (modules_.command_out(idx(ModuleId::kPlanner)).core() !=
+        modules_.command_out(idx(ModuleId::kWaypoints)).core())
       send(ModuleId::kPlanner, cmd);
   };
   switch (c.type) {
@@ -150,6 +158,8 @@ void SupervisorNode::dispatch(const supervisor::SupervisorCommand& c) {
 void SupervisorNode::always(const rcs::CycleContext& context) {
   const rcs::Nanos now = context.now;
   const bool changed = read_modules(now);
+  if (modules_.hierarchy_bound())
+    modules_.publish(*this, now);
   msg::GlobalPose pose;
   if (pose_in_.read(pose).is_new() && pose.valid != 0) {
     inputs_.has_global_pose = true;
@@ -178,7 +188,7 @@ void SupervisorNode::always(const rcs::CycleContext& context) {
   ++mission_cycles_;
   inputs_.now = now;
   for (std::size_t i = 0; i < supervisor::kModuleCount; ++i)
-    inputs_.modules[i] = links_[i].status;
+    inputs_.modules[i] = module_status_[i];
   last_output_ = mission_.cycle(inputs_);
   for (const supervisor::SupervisorCommand& c : last_output_.commands)
     dispatch(c);

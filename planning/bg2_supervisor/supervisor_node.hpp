@@ -1,8 +1,9 @@
 // The BG2 supervisor node (paper section 5: the LAGR Supervisor starts and shuts down the system,
 // reads the final goal and sends it to the waypoint generator, and tells SP and WM when to save
 // and clear their maps; DESIGN.md section 1: 1 Hz and on events). It reads the other modules'
-// NodeStatus from a fixed table of bound readers and POSE's global pose, runs MissionSupervisor,
-// and sends its commands as rcs::NodeCommand with serials on the bound command writers. The
+// NodeStatus and sends its commands (rcs::NodeCommand with the mission's serials) through the
+// kernel's subordinate table (firmware_like/rcs/supervisor.hpp: serials, heartbeats, the
+// hierarchy), one entry per module, reads POSE's global pose and runs MissionSupervisor. The
 // mission's outcome and times are exposed for the caller (the closed-loop runner).
 // See docs/bg-nodes.md. Start-up may allocate; run_cycle does not.
 #pragma once
@@ -15,6 +16,7 @@
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/config_file.hpp"
 #include "firmware_like/rcs/node.hpp"
+#include "firmware_like/rcs/supervisor.hpp"
 #include "planning/mission/mission_supervisor.hpp"
 
 namespace traverse::planning::nodes {
@@ -26,7 +28,7 @@ struct SupervisorNodeConfig {
   rcs::Nanos period = rcs::kNanosPerSecond;
 };
 
-// One subordinate as the supervisor sees it.
+// One subordinate as the supervisor sees it (a view of its subordinate table entry).
 struct ModuleLink {
   bool bound = false;
   supervisor::ModuleStatus status;  // as given to MissionSupervisor
@@ -55,6 +57,10 @@ class SupervisorNode : public rcs::Node {
   void bind_module(supervisor::ModuleId id, rcs::ChannelReader<rcs::NodeStatus> status,
                    rcs::ChannelWriter<rcs::NodeCommand> command);
   void bind_pose(rcs::ChannelReader<msg::GlobalPose> pose) { pose_in_ = pose; }
+  // Optional: the hierarchy (every module's state and heartbeat health) for the operator.
+  void bind_hierarchy(rcs::ChannelWriter<rcs::HierarchyStatus> out) {
+    modules_.bind_hierarchy(out);
+  }
 
   supervisor::MissionState mission_state() const { return mission_.state(); }
   bool finished() const { return supervisor::is_final(mission_.state()); }
@@ -63,9 +69,8 @@ class SupervisorNode : public rcs::Node {
   double elapsed_s() const { return last_output_.elapsed_s; }
   const supervisor::SupervisorOutput& last_output() const { return last_output_; }
   const supervisor::MissionGoal& goal() const { return mission_.goal(); }
-  const ModuleLink& link(supervisor::ModuleId id) const {
-    return links_[static_cast<std::size_t>(id)];
-  }
+  ModuleLink link(supervisor::ModuleId id) const;
+  const rcs::SubordinateTable& modules() const { return modules_; }
   std::uint32_t commands_sent() const { return commands_sent_; }
   std::uint64_t mission_cycles() const { return mission_cycles_; }
 
@@ -82,9 +87,8 @@ class SupervisorNode : public rcs::Node {
 
   SupervisorNodeConfig config_;
   supervisor::MissionSupervisor mission_;
-  std::array<ModuleLink, supervisor::kModuleCount> links_{};
-  std::array<rcs::ChannelReader<rcs::NodeStatus>, supervisor::kModuleCount> status_in_{};
-  std::array<rcs::ChannelWriter<rcs::NodeCommand>, supervisor::kModuleCount> command_out_{};
+  rcs::SubordinateTable modules_;  // entry i is ModuleId i
+  std::array<supervisor::ModuleStatus, supervisor::kModuleCount> module_status_{};
   rcs::ChannelReader<msg::GlobalPose> pose_in_;
 
   bool start_requested_ = false;

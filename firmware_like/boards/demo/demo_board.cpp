@@ -29,8 +29,7 @@ double to_micros(rcs::Nanos t) {
 }
 }  // namespace
 
-DemoBoard::DemoBoard()
-    : supervisor_("supervisor", rcs::HeartbeatLimits{}), executive_(kRateGroups) {}
+DemoBoard::DemoBoard() : executive_(kRateGroups) {}
 
 bool DemoBoard::init(const std::string& config_path, const std::string& shm_suffix,
                      std::string* error) {
@@ -69,7 +68,7 @@ bool DemoBoard::bind_all(std::string* error) {
     }
     module.node->bind_command(command_in);
     module.node->bind_status(status_out);
-    supervisor_.add_subordinate(module.name, command_out, status_in);
+    supervisor_.subordinates().add(module.name, command_out, status_in);
   }
 
   rcs::ChannelReader<rcs::NodeCommand> supervisor_command;
@@ -96,7 +95,7 @@ bool DemoBoard::bind_all(std::string* error) {
   }
   supervisor_.bind_command(supervisor_command);
   supervisor_.bind_status(supervisor_status);
-  supervisor_.bind_hierarchy(hierarchy_out);
+  supervisor_.subordinates().bind_hierarchy(hierarchy_out);
   source_.bind_samples(samples_out);
   filter_.bind(samples_in, estimate_out);
   decider_.bind(estimate_in, decision_out);

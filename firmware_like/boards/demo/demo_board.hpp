@@ -15,7 +15,6 @@
 #include "firmware_like/rcs/channel_store.hpp"
 #include "firmware_like/rcs/clock.hpp"
 #include "firmware_like/rcs/executive.hpp"
-#include "firmware_like/rcs/supervisor.hpp"
 
 namespace traverse::boards {
 
@@ -58,7 +57,7 @@ class DemoBoard {
   DemoDecision read_decision();
   // The filter's state itself: lockstep only (in real time the filter runs on another thread).
   DemoEstimate estimate() const { return filter_.estimate(); }
-  const rcs::Supervisor& supervisor() const { return supervisor_; }
+  const DemoSupervisor& supervisor() const { return supervisor_; }
   const rcs::ChannelStore& store() const { return store_; }
   // Channels plus the board itself (nodes, executive, supervisor tables).
   std::size_t memory_bytes() const { return store_.memory_bytes() + sizeof(*this); }
@@ -78,7 +77,7 @@ class DemoBoard {
   SourceNode source_;
   FilterNode filter_;
   DeciderNode decider_;
-  rcs::Supervisor supervisor_;
+  DemoSupervisor supervisor_;
   // Declared before the executive, so they outlive its threads.
   rcs::VirtualClock virtual_clock_;
   rcs::MonotonicClock monotonic_clock_;

@@ -88,4 +88,23 @@ rcs::NodeState DeciderNode::execute(const rcs::CycleContext& context) {
   return rcs::NodeState::kExec;
 }
 
+rcs::NodeState DemoSupervisor::on_command(const rcs::NodeCommand& command) {
+  switch (command.verb) {
+    case rcs::CommandVerb::kInit:
+    case rcs::CommandVerb::kStop:
+      subordinates_.command_all(command.verb);
+      return rcs::NodeState::kDone;
+    case rcs::CommandVerb::kStart:
+      subordinates_.command_all(rcs::CommandVerb::kStart);
+      return rcs::NodeState::kExec;
+    default:
+      return rcs::NodeState::kError;
+  }
+}
+
+void DemoSupervisor::always(const rcs::CycleContext& context) {
+  subordinates_.poll_all(context.now);
+  subordinates_.publish(*this, context.now);
+}
+
 }  // namespace traverse::boards

@@ -1,6 +1,8 @@
 // The demo controller's three modules, standing in for the SP -> WM -> BG chain until the real
 // modules exist (issue: foundation). Each algorithm is a plain class; each node only binds it to
-// channels. Rates: source 50 Hz, filter 10 Hz, decider 5 Hz.
+// channels. Rates: source 50 Hz, filter 10 Hz, decider 5 Hz. The demo's supervisor passes the
+// operator's start and stop down; its serials, heartbeat watching and hierarchy are the kernel's
+// (rcs::SubordinateTable, the mechanism the BG2 supervisor is built on too).
 #pragma once
 
 #include <cstdint>
@@ -8,6 +10,7 @@
 #include "firmware_like/boards/demo/demo_messages.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
+#include "firmware_like/rcs/supervisor.hpp"
 
 namespace traverse::boards {
 
@@ -88,6 +91,26 @@ class DeciderNode : public rcs::Node {
   rcs::ChannelWriter<DemoDecision> decision_out_;
   DemoDecision decision_;
   double previous_mean_ = 0.0;
+};
+
+// Starts and stops the three modules when the operator starts and stops it, and publishes the
+// hierarchy. It runs last in its rate group, so it sees this cycle's heartbeats.
+class DemoSupervisor : public rcs::Node {
+ public:
+  explicit DemoSupervisor(rcs::HeartbeatLimits limits = {})
+      : Node("supervisor"), subordinates_("supervisor", limits) {}
+  rcs::SubordinateTable& subordinates() { return subordinates_; }
+  const rcs::SubordinateTable& subordinates() const { return subordinates_; }
+  // True once any module has been dead or in error.
+  bool fatal_fault() const { return subordinates_.fatal_fault(); }
+
+ protected:
+  rcs::NodeState on_command(const rcs::NodeCommand& command) override;
+  rcs::NodeState execute(const rcs::CycleContext&) override { return rcs::NodeState::kExec; }
+  void always(const rcs::CycleContext& context) override;
+
+ private:
+  rcs::SubordinateTable subordinates_;
 };
 
 }  // namespace traverse::boards

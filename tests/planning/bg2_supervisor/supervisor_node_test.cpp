@@ -272,6 +272,31 @@ TEST_F(SupervisorLockstep, LoadsTheGoalFile) {
   EXPECT_EQ(node_->goal().utm_zone, 18);  // unchanged
 }
 
+// The kernel's hierarchy (rcs::SubordinateTable) comes with the BG2 supervisor: every module by
+// name, the bound ones healthy and echoing the serials sent, the unbound ones never heard of.
+TEST_F(SupervisorLockstep, PublishesTheHierarchyOfItsModules) {
+  build(240.0);
+  LocalChannel<rcs::HierarchyStatus> hierarchy;
+  node_->bind_hierarchy(hierarchy.writer());
+  run_for(1 * rcs::kNanosPerSecond);
+  rcs::HierarchyStatus h;
+  ASSERT_TRUE(hierarchy.reader().read(h).is_new());
+  ASSERT_EQ(h.count, 1u + supervisor::kModuleCount);
+  EXPECT_STREQ(h.entries[0].name, "supervisor");
+  EXPECT_EQ(h.entries[0].state, rcs::NodeState::kExec);
+  for (const Bound& b : kBound) {
+    const rcs::HierarchyEntry& e = h.entries[1 + static_cast<std::size_t>(b.id)];
+    EXPECT_STREQ(e.name, supervisor::to_string(b.id));
+    EXPECT_EQ(e.health, rcs::NodeHealth::kOk) << e.name;
+    EXPECT_EQ(e.sent_serial, node_->link(b.id).sent_serial) << e.name;
+    EXPECT_EQ(e.echo_serial, e.sent_serial) << e.name;
+  }
+  const rcs::HierarchyEntry& sp2 = h.entries[1 + static_cast<std::size_t>(ModuleId::kSp2)];
+  EXPECT_EQ(sp2.sent_serial, 0u);
+  EXPECT_EQ(sp2.heartbeat, 0u);
+  EXPECT_FALSE(node_->link(ModuleId::kSp2).bound);
+}
+
 TEST_F(SupervisorLockstep, NoAllocationsPerCycle) {
   build(10000.0);
   EXPECT_EQ(traverse::test::allocations_in_steady_state(20, 300, [&] { cycle(); }), 0u);
