@@ -1,6 +1,7 @@
 // The message catalog: every application message type, by name and id, as config files and the
-// wire know them. Ids start at 100; the kernel's own messages (1..99) are in
-// firmware_like/rcs/kernel_messages.hpp. Add a type here when a module gains one.
+// wire know them. Ids from 103 (100..102 are the example demo board's, firmware_like/boards/demo);
+// the kernel's own messages (1..99) are in firmware_like/rcs/kernel_messages.hpp. Add a type here
+// when a module gains one.
 #pragma once
 
 #include "firmware_like/msg/map_messages.hpp"

@@ -51,14 +51,11 @@ void expect_layout_matches(std::set<std::string>& checked) {
   EXPECT_EQ(check_layout<T>().error, LayoutError::kNone) << "row " << check_layout<T>().field;
 }
 
-// The catalog's demo types are being moved out of CatalogTypes; until then they carry no rows.
+// Every catalog type must carry rows: one without them fails to compile here.
 template <class T>
 void expect_catalog_type_described(std::set<std::string>& checked) {
-  if constexpr (Described<T>) {
-    expect_layout_matches<T>(checked);
-  } else {
-    EXPECT_EQ(std::string_view(T::kTypeName).substr(0, 4), "Demo") << T::kTypeName;
-  }
+  static_assert(Described<T>, "a catalog message without field rows (firmware_like/msg)");
+  expect_layout_matches<T>(checked);
 }
 
 template <class... T>
