@@ -50,7 +50,7 @@ if [ "$quick" = 0 ]; then
   run_preset tsan concurrency
   run_preset aarch64
   run_preset armhf
-  run_preset fuzz
+  run_preset fuzz fuzz  # only the fuzz targets: the rest of the tree is built and tested above
 fi
 
 step "formatting (clang-format)"
