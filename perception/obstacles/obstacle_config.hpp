@@ -3,10 +3,11 @@
 // Start-up code only; mistakes come back as file:line:column: key errors (docs/obstacles.md).
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 
-#include "firmware_like/rcs/config_file.hpp"
+#include "firmware_like/rcs/config_params.hpp"
 #include "perception/obstacles/cost_cells.hpp"
 #include "perception/obstacles/negative_obstacles.hpp"
 #include "perception/obstacles/obstacle_labeler.hpp"
@@ -18,6 +19,9 @@ struct ObstacleConfig {
   NegativeObstacleParams negative;
   CostCellParams cells;
 };
+
+// The descriptor rows of config/obstacles.toml (docs/config.md).
+std::span<const rcs::Section<ObstacleConfig>> obstacle_params();
 
 // On failure `out` is unchanged.
 bool load_obstacle_config(const std::string& path, ObstacleConfig& out, rcs::ConfigError& error);

@@ -1,40 +1,45 @@
 #include "perception/stereo/stereo_config.hpp"
 
-#include <cstddef>
-#include <numbers>
+#include "perception/config_rows.hpp"
 
 namespace traverse::perception {
 
 namespace {
 
-constexpr std::string_view kTopKeys[] = {"matcher", "mount", "range", "calibration"};
-constexpr std::string_view kMatcherKeys[] = {
-    "min_disparity",    "num_disparities", "window_size", "prefilter_cap", "texture_threshold",
-    "uniqueness_ratio", "lr_max_diff",     "subpixel",    "kernel"};
-constexpr std::string_view kMountKeys[] = {"x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg"};
-constexpr std::string_view kRangeKeys[] = {"max_m"};
-constexpr std::string_view kCalibrationKeys[] = {"file"};
+namespace rows = config_rows;
+
+// In MatcherKernel and SubpixelFit order.
 constexpr std::string_view kKernels[] = {"scalar", "vector"};
 constexpr std::string_view kFits[] = {"none", "parabola", "equiangular"};
 
-bool read_matcher(const rcs::ConfigTable& t, MatcherParams& m, rcs::ConfigError& error) {
-  std::size_t kernel = m.kernel == MatcherKernel::kScalar ? 0 : 1;
-  std::size_t fit = static_cast<std::size_t>(m.subpixel);
-  if (!t.check_keys(kMatcherKeys, error) ||
-      !t.optional_integer<int>("min_disparity", 0, 1024, m.min_disparity, error) ||
-      !t.optional_integer<int>("num_disparities", 16, 256, m.num_disparities, error) ||
-      !t.optional_integer<int>("window_size", 5, 21, m.window_size, error) ||
-      !t.optional_integer<int>("prefilter_cap", 1, 63, m.prefilter_cap, error) ||
-      !t.optional_integer<int>("texture_threshold", 0, 1'000'000, m.texture_threshold, error) ||
-      !t.optional_integer<int>("uniqueness_ratio", 0, 100, m.uniqueness_ratio, error) ||
-      !t.optional_integer<int>("lr_max_diff", -1, 256, m.lr_max_diff, error) ||
-      !t.optional_choice("subpixel", kFits, fit, error) ||
-      !t.optional_choice("kernel", kKernels, kernel, error)) {
-    return false;
-  }
-  m.kernel = kernel == 0 ? MatcherKernel::kScalar : MatcherKernel::kVector;
-  m.subpixel = static_cast<SubpixelFit>(fit);
-  // Rules between fields, reported at the field a reader would change.
+// 2 * cap * window^2 <= 2 * 63 * 21^2 = 55566: these ranges keep the SAD costs in 16 bits.
+constexpr rcs::Param<MatcherParams> kMatcherParams[] = {
+    rcs::param<&MatcherParams::min_disparity>("min_disparity", "px", 0, 1024,
+                                              "smallest disparity searched"),
+    rcs::param<&MatcherParams::num_disparities>("num_disparities", "px", 16, 256,
+                                                "disparities searched from min_disparity; "
+                                                "multiple of 16"),
+    rcs::param<&MatcherParams::window_size>("window_size", "px", 5, 21, "SAD window, odd"),
+    rcs::param<&MatcherParams::prefilter_cap>("prefilter_cap", "", 1, 63,
+                                              "x-Sobel response clipped to +-cap"),
+    rcs::param<&MatcherParams::texture_threshold>("texture_threshold", "", 0, 1'000'000,
+                                                  "window sum of |x-Sobel| below which the "
+                                                  "pixel has no disparity"),
+    rcs::param<&MatcherParams::uniqueness_ratio>("uniqueness_ratio", "%", 0, 100,
+                                                 "by which the best cost must beat any "
+                                                 "non-neighbouring one"),
+    rcs::param<&MatcherParams::lr_max_diff>("lr_max_diff", "px", -1, 256,
+                                            "between left and right disparities; -1: no check"),
+    rcs::param<&MatcherParams::subpixel>("subpixel", kFits,
+                                         "fit through the best cost and its neighbours"),
+    rcs::param<&MatcherParams::kernel>("kernel", kKernels,
+                                       "vector: 16 disparities per operation; scalar: the "
+                                       "reference"),
+};
+
+// Rules between fields, reported at the field a reader would change.
+bool check_matcher(const MatcherParams& m, const StereoConfig&, const rcs::ConfigTable& t,
+                   rcs::ConfigError& error) {
   if (m.num_disparities % 16 != 0) {
     error = t.error_at("num_disparities", "must be a multiple of 16");
     return false;
@@ -43,65 +48,50 @@ bool read_matcher(const rcs::ConfigTable& t, MatcherParams& m, rcs::ConfigError&
     error = t.error_at("window_size", "must be odd");
     return false;
   }
-  // 2 * cap * window^2 <= 2 * 63 * 21^2 = 55566: the ranges above keep costs in 16 bits.
   return true;
 }
 
-bool read_mount(const rcs::ConfigTable& t, MountingPose& p, rcs::ConfigError& error) {
-  constexpr double kDeg = std::numbers::pi / 180.0;
-  double roll = p.roll_rad / kDeg, pitch = p.pitch_rad / kDeg, yaw = p.yaw_rad / kDeg;
-  if (!t.check_keys(kMountKeys, error) || !t.required_number("x_m", -5.0, 5.0, p.x_m, error) ||
-      !t.required_number("y_m", -5.0, 5.0, p.y_m, error) ||
-      !t.required_number("z_m", -5.0, 5.0, p.z_m, error) ||
-      !t.optional_number("roll_deg", -180.0, 180.0, roll, error) ||
-      !t.optional_number("pitch_deg", -90.0, 90.0, pitch, error) ||
-      !t.optional_number("yaw_deg", -180.0, 180.0, yaw, error)) {
-    return false;
-  }
-  p.roll_rad = roll * kDeg;
-  p.pitch_rad = pitch * kDeg;
-  p.yaw_rad = yaw * kDeg;
-  return true;
-}
+constexpr rcs::Param<MountingPose> kMountParams[] = {
+    rows::required<&MountingPose::x_m>("x_m", "m", -5.0, 5.0,
+                                       "the left camera in the vehicle frame: forward..."),
+    rows::required<&MountingPose::y_m>("y_m", "m", -5.0, 5.0, "...left..."),
+    rows::required<&MountingPose::z_m>("z_m", "m", -5.0, 5.0, "...up"),
+    rows::degrees<&MountingPose::roll_rad>("roll_deg", -180.0, 180.0, "roll"),
+    rows::degrees<&MountingPose::pitch_rad>("pitch_deg", -90.0, 90.0,
+                                            "positive tilts the camera down"),
+    rows::degrees<&MountingPose::yaw_rad>("yaw_deg", -180.0, 180.0, "yaw"),
+};
 
-bool read_config(const rcs::ConfigTable& root, StereoConfig& out, rcs::ConfigError& error) {
-  StereoConfig config = out;
-  rcs::ConfigTable table;
-  if (!root.check_keys(kTopKeys, error))
-    return false;
-  if (root.has("matcher") && (!root.required_table("matcher", table, error) ||
-                              !read_matcher(table, config.matcher, error))) {
-    return false;
-  }
-  if (root.has("mount") &&
-      (!root.required_table("mount", table, error) || !read_mount(table, config.mount, error))) {
-    return false;
-  }
-  if (root.has("range") &&
-      (!root.required_table("range", table, error) || !table.check_keys(kRangeKeys, error) ||
-       !table.optional_number("max_m", 0.5, 200.0, config.max_range_m, error))) {
-    return false;
-  }
-  if (root.has("calibration") && (!root.required_table("calibration", table, error) ||
-                                  !table.check_keys(kCalibrationKeys, error) ||
-                                  !table.required_string("file", config.calibration, error))) {
-    return false;
-  }
-  out = config;
-  return true;
-}
+constexpr rcs::Param<StereoConfig> kRangeParams[] = {
+    rcs::param<&StereoConfig::max_range_m>("max_m", "m", 0.5, 200.0,
+                                           "points farther than this are dropped"),
+};
+
+constexpr rcs::Param<StereoConfig> kCalibrationParams[] = {
+    rows::required_text<&StereoConfig::calibration>(
+        "file", "OpenCV FileStorage file, relative to the config file"),
+};
+
+constexpr rcs::Section<StereoConfig> kStereoParams[] = {
+    rcs::section<&StereoConfig::matcher, check_matcher>("matcher", kMatcherParams),
+    rcs::section<&StereoConfig::mount>("mount", kMountParams),
+    rcs::section<StereoConfig>("range", kRangeParams),
+    rcs::section<StereoConfig>("calibration", kCalibrationParams),
+};
 
 }  // namespace
 
+std::span<const rcs::Section<StereoConfig>> stereo_params() {
+  return kStereoParams;
+}
+
 bool load_stereo_config(const std::string& path, StereoConfig& out, rcs::ConfigError& error) {
-  rcs::ConfigDocument document;
-  return document.load_file(path, error) && read_config(document.root(), out, error);
+  return rcs::load_params(path, stereo_params(), out, error);
 }
 
 bool parse_stereo_config(std::string_view text, const std::string& source_name, StereoConfig& out,
                          rcs::ConfigError& error) {
-  rcs::ConfigDocument document;
-  return document.parse(text, source_name, error) && read_config(document.root(), out, error);
+  return rcs::parse_params(text, source_name, stereo_params(), out, error);
 }
 
 }  // namespace traverse::perception

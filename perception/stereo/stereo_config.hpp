@@ -3,10 +3,11 @@
 // Start-up code only; mistakes come back as file:line:column: key errors (docs/stereo.md).
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 
-#include "firmware_like/rcs/config_file.hpp"
+#include "firmware_like/rcs/config_params.hpp"
 #include "perception/stereo/disparity_matcher.hpp"
 #include "perception/stereo/reprojection.hpp"
 
@@ -18,6 +19,9 @@ struct StereoConfig {
   double max_range_m = 15.0;
   std::string calibration;  // OpenCV FileStorage file (docs/stereo.md); relative to the config
 };
+
+// The descriptor rows of config/stereo.toml (docs/config.md).
+std::span<const rcs::Section<StereoConfig>> stereo_params();
 
 // On failure `out` is unchanged.
 bool load_stereo_config(const std::string& path, StereoConfig& out, rcs::ConfigError& error);

@@ -3,10 +3,11 @@
 // file:line:column: key errors.
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 
-#include "firmware_like/rcs/config_file.hpp"
+#include "firmware_like/rcs/config_params.hpp"
 #include "perception/terrain_learning/terrain_learner.hpp"
 
 namespace traverse::perception {
@@ -15,6 +16,9 @@ struct TerrainConfig {
   bool enabled = true;  // false: the controller runs without SP2
   TerrainLearnerParams params;
 };
+
+// The descriptor rows of config/terrain_learning.toml (docs/config.md).
+std::span<const rcs::Section<TerrainConfig>> terrain_params();
 
 // Angles are in degrees in the file. On failure `out` is unchanged.
 bool load_terrain_config(const std::string& path, TerrainConfig& out, rcs::ConfigError& error);
