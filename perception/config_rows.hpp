@@ -6,6 +6,8 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <span>
 #include <string>
@@ -56,9 +58,18 @@ bool read_number(const rcs::Param<StructOf<Path...>>& p, const rcs::ConfigTable&
   return true;
 }
 
+// A scaled value is shown to 12 digits: 15 degrees read into radians and back is
+// 14.999999999999998, which is not what the file says.
 template <double Scale, auto... Path>
 std::string number_value(const rcs::Param<StructOf<Path...>>&, const StructOf<Path...>& s) {
-  return rcs::params_detail::number_text(static_cast<double>(member_at<Path...>(s)) / Scale);
+  const double v = static_cast<double>(member_at<Path...>(s)) / Scale;
+  if constexpr (Scale == 1.0) {
+    return rcs::params_detail::number_text(v);
+  } else {
+    char buffer[32];
+    std::snprintf(buffer, sizeof(buffer), "%.12g", v);
+    return rcs::params_detail::number_text(std::strtod(buffer, nullptr));
+  }
 }
 
 template <auto Member>

@@ -1,162 +1,195 @@
 #include "perception/colour_model/colour_model_config.hpp"
 
 #include <filesystem>
-#include <numbers>
 
 #include "perception/colour_model/image_reduce.hpp"
 #include "perception/colour_model/model_set.hpp"
+#include "perception/config_rows.hpp"
 
 namespace traverse::perception {
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+namespace rows = config_rows;
+using Config = ColourModelConfig;
 
-constexpr std::string_view kTopKeys[] = {"camera", "ground_area", "learning", "background",
-                                         "fusion", "cells",       "models",   "prior"};
-constexpr std::string_view kCameraKeys[] = {"width", "height", "focal_px", "cx",        "cy",
-                                            "x_m",   "y_m",    "z_m",      "pitch_deg", "yaw_deg"};
-constexpr std::string_view kAreaKeys[] = {"near_m", "length_m", "width_m"};
-constexpr std::string_view kLearningKeys[] = {
-    "max_ground_models", "match_distance", "learning_frames",     "replace_when_full",
-    "model_c",           "model_w_max",    "max_turn_rate_deg_s", "min_speed_mps"};
-constexpr std::string_view kBackgroundKeys[] = {"samples", "horizon_margin_px", "threshold",
-                                                "seed"};
-constexpr std::string_view kFusionKeys[] = {"c", "w_max", "unknown_probability"};
-constexpr std::string_view kCellsKeys[] = {"max_range_m", "obstacle_cost"};
-constexpr std::string_view kModelsKeys[] = {"saved"};
-constexpr std::string_view kPriorKeys[] = {"file"};
-
-bool read_camera(const rcs::ConfigTable& t, GroundCamera& c, rcs::ConfigError& error) {
-  double pitch = c.pitch_rad / kDeg, yaw = c.yaw_rad / kDeg;
-  if (!t.check_keys(kCameraKeys, error) ||
-      !t.required_integer<int>("width", kReducedWidth, kColourMaxImageWidth, c.width, error) ||
-      !t.required_integer<int>("height", kReducedHeight, kColourMaxImageHeight, c.height, error) ||
-      !t.required_number("focal_px", 1.0, 1e5, c.focal_px, error) ||
-      !t.required_number("cx", -1e4, 1e4, c.cx, error) ||
-      !t.required_number("cy", -1e4, 1e4, c.cy, error) ||
-      !t.optional_number("x_m", -5.0, 5.0, c.x_m, error) ||
-      !t.optional_number("y_m", -5.0, 5.0, c.y_m, error) ||
-      !t.required_number("z_m", 0.05, 5.0, c.z_m, error) ||
-      !t.optional_number("pitch_deg", -89.0, 89.0, pitch, error) ||
-      !t.optional_number("yaw_deg", -180.0, 180.0, yaw, error)) {
-    return false;
-  }
-  c.pitch_rad = pitch * kDeg;
-  c.yaw_rad = yaw * kDeg;
-  return true;
+// [camera] is the one table the file must have.
+bool require_camera(const Config&, const Config&, const rcs::ConfigTable& root,
+                    rcs::ConfigError& error) {
+  rcs::ConfigTable camera;
+  return root.required_table("camera", camera, error);
 }
 
-bool read_learning(const rcs::ConfigTable& t, ColourModelConfig& c, rcs::ConfigError& error) {
-  double turn = c.max_turn_rate_rad_s / kDeg;
-  double model_c = c.model_c, model_w_max = c.model_w_max;
-  if (!t.check_keys(kLearningKeys, error) ||
-      !t.optional_integer<int>("max_ground_models", 1, kMaxGroundModels, c.max_ground_models,
-                               error) ||
-      !t.optional_number("match_distance", 0.0, 1.0, c.match_distance, error) ||
-      !t.optional_integer<int>("learning_frames", 1, 1000, c.learning_frames, error) ||
-      !t.optional_bool("replace_when_full", c.replace_when_full, error) ||
-      !t.optional_number("model_c", 1e-3, 1e3, model_c, error) ||
-      !t.optional_number("model_w_max", 1e-3, 1e6, model_w_max, error) ||
-      !t.optional_number("max_turn_rate_deg_s", 0.0, 360.0, turn, error) ||
-      !t.optional_number("min_speed_mps", 0.0, 5.0, c.min_speed_mps, error)) {
-    return false;
-  }
-  c.max_turn_rate_rad_s = turn * kDeg;
-  c.model_c = static_cast<float>(model_c);
-  c.model_w_max = static_cast<float>(model_w_max);
-  return true;
-}
+constexpr rcs::Param<GroundCamera> kCameraParams[] = {
+    rows::required_integer<&GroundCamera::width>("width", "px", kReducedWidth, kColourMaxImageWidth,
+                                                 "the full-resolution colour image of one eye"),
+    rows::required_integer<&GroundCamera::height>("height", "px", kReducedHeight,
+                                                  kColourMaxImageHeight, "its height"),
+    rows::required<&GroundCamera::focal_px>("focal_px", "px", 1.0, 1e5, "pinhole focal length"),
+    rows::required<&GroundCamera::cx>("cx", "px", -1e4, 1e4,
+                                      "principal point; pixel centres at integers"),
+    rows::required<&GroundCamera::cy>("cy", "px", -1e4, 1e4, "principal point, row"),
+    rcs::param<&GroundCamera::x_m>("x_m", "m", -5.0, 5.0, "optical centre, vehicle frame: forward"),
+    rcs::param<&GroundCamera::y_m>("y_m", "m", -5.0, 5.0, "left"),
+    rows::required<&GroundCamera::z_m>("z_m", "m", 0.05, 5.0, "up"),
+    rows::degrees<&GroundCamera::pitch_rad>("pitch_deg", -89.0, 89.0,
+                                            "positive tilts the camera down"),
+    rows::degrees<&GroundCamera::yaw_rad>("yaw_deg", -180.0, 180.0,
+                                          "positive turns it to the left"),
+};
 
-bool read_config(const rcs::ConfigTable& root, const std::filesystem::path& base,
-                 ColourModelConfig& out, rcs::ConfigError& error) {
-  ColourModelConfig config = out;
-  rcs::ConfigTable t;
-  if (!root.check_keys(kTopKeys, error))
-    return false;
-  if (!root.required_table("camera", t, error) || !read_camera(t, config.camera, error))
-    return false;
-  if (root.has("ground_area") &&
-      (!root.required_table("ground_area", t, error) || !t.check_keys(kAreaKeys, error) ||
-       !t.optional_number("near_m", 0.0, 20.0, config.area.near_m, error) ||
-       !t.optional_number("length_m", 0.1, 20.0, config.area.length_m, error) ||
-       !t.optional_number("width_m", 0.1, 10.0, config.area.width_m, error))) {
-    return false;
-  }
-  if (root.has("learning") &&
-      (!root.required_table("learning", t, error) || !read_learning(t, config, error))) {
-    return false;
-  }
-  double threshold = config.background_threshold;
-  std::int64_t seed = static_cast<std::int64_t>(config.seed);
-  if (root.has("background") &&
-      (!root.required_table("background", t, error) || !t.check_keys(kBackgroundKeys, error) ||
-       !t.optional_integer<int>("samples", 0, 100000, config.background_samples, error) ||
-       !t.optional_integer<int>("horizon_margin_px", 0, kColourMaxImageHeight,
-                                config.horizon_margin_px, error) ||
-       !t.optional_number("threshold", 0.0, 1.0, threshold, error) ||
-       !t.optional_integer<std::int64_t>("seed", 0, INT64_MAX, seed, error))) {
-    return false;
-  }
-  config.background_threshold = static_cast<float>(threshold);
-  config.seed = static_cast<std::uint64_t>(seed);
-  double fc = config.fusion_c, fw = config.fusion_w_max, unknown = config.unknown_probability;
-  if (root.has("fusion") &&
-      (!root.required_table("fusion", t, error) || !t.check_keys(kFusionKeys, error) ||
-       !t.optional_number("c", 1e-3, 1e3, fc, error) ||
-       !t.optional_number("w_max", 0.0, 1e6, fw, error) ||
-       !t.optional_number("unknown_probability", 0.0, 1.0, unknown, error))) {
-    return false;
-  }
-  config.fusion_c = static_cast<float>(fc);
-  config.fusion_w_max = static_cast<float>(fw);
-  config.unknown_probability = static_cast<float>(unknown);
-  if (root.has("cells") &&
-      (!root.required_table("cells", t, error) || !t.check_keys(kCellsKeys, error) ||
-       !t.optional_number("max_range_m", 0.5, 40.0, config.max_range_m, error) ||
-       !t.optional_integer<int>("obstacle_cost", 0, 250, config.obstacle_cost, error))) {
-    return false;
-  }
-  if (root.has("models")) {
-    if (!root.required_table("models", t, error) || !t.check_keys(kModelsKeys, error) ||
-        !t.optional_string("saved", config.saved_models, error)) {
-      return false;
-    }
-    if (!config.saved_models.empty() && !base.empty())
-      config.saved_models = (base / config.saved_models).lexically_normal().string();
-  }
+constexpr rcs::Param<GroundArea> kAreaParams[] = {
+    rcs::param<&GroundArea::near_m>("near_m", "m", 0.0, 20.0,
+                                    "from the vehicle origin to the assumed ground's near edge"),
+    rcs::param<&GroundArea::length_m>("length_m", "m", 0.1, 20.0, "its length"),
+    rcs::param<&GroundArea::width_m>("width_m", "m", 0.1, 10.0, "its width"),
+};
+
+constexpr rcs::Param<Config> kLearningParams[] = {
+    rcs::param<&Config::max_ground_models>("max_ground_models", "", 1, kMaxGroundModels,
+                                           "learned ground models; a priori ones are extra"),
+    rcs::param<&Config::match_distance>("match_distance", "", 0.0, 1.0,
+                                        "Hellinger distance below which a histogram updates a "
+                                        "model"),
+    rcs::param<&Config::learning_frames>("learning_frames", "frames", 1, 1000,
+                                         "learning mode lasts this long after its last "
+                                         "extension"),
+    rcs::param<&Config::replace_when_full>("replace_when_full",
+                                           "a full pool replaces its least-used model"),
+    rcs::param<&Config::model_c>("model_c", "", 1e-3, 1e3,
+                                 "model fusion: weight of a new "
+                                 "histogram"),
+    rcs::param<&Config::model_w_max>("model_w_max", "", 1e-3, 1e6,
+                                     "the most a model's own weight grows to"),
+    rows::scaled<rows::kRadPerDeg, &Config::max_turn_rate_rad_s>(
+        "max_turn_rate_deg_s", "deg/s", 0.0, 360.0, "no learning while turning faster"),
+    rcs::param<&Config::min_speed_mps>("min_speed_mps", "m/s", 0.0, 5.0,
+                                       "nor while slower (stationary)"),
+};
+
+constexpr rcs::Param<Config> kBackgroundParams[] = {
+    rcs::param<&Config::background_samples>("samples", "px", 0, 100000,
+                                            "pixels sampled per frame; 0: no background updates"),
+    rcs::param<&Config::horizon_margin_px>("horizon_margin_px", "px", 0, kColourMaxImageHeight,
+                                           "start-up samples reach this far below the horizon"),
+    rcs::param<&Config::background_threshold>("threshold", "", 0.0, 1.0,
+                                              "P_t below this labels a pixel background"),
+    rcs::param<&Config::seed>("seed", "", 0, INT64_MAX, "the sampler's seed"),
+};
+
+constexpr rcs::Param<Config> kFusionParams[] = {
+    rcs::param<&Config::fusion_c>("c", "", 1e-3, 1e3, "P_t = (w P_{t-1} + c P) / (w + c)"),
+    rcs::param<&Config::fusion_w_max>("w_max", "", 0.0, 1e6, "w = min(w + c, w_max)"),
+    rcs::param<&Config::unknown_probability>("unknown_probability", "", 0.0, 1.0,
+                                             "P_ground of a colour no model has seen"),
+};
+
+constexpr rcs::Param<Config> kCellsParams[] = {
+    rcs::param<&Config::max_range_m>("max_range_m", "m", 0.5, 40.0,
+                                     "farther ground points are not sent (flat world)"),
+    rcs::param<&Config::obstacle_cost>("obstacle_cost", "cost", 0, 250,
+                                       "pixels costing at least this stand upright; 0: off"),
+};
+
+// load_colour_model_config makes the file name absolute afterwards.
+constexpr rcs::Param<Config> kModelsParams[] = {
+    rcs::param<&Config::saved_models>("saved",
+                                      "learned models, saved at the end of a run and "
+                                      "loaded at start; empty: none"),
+};
+
+// Not a parameter row: [[prior]] is an array of tables, read here by hand. It replaces the list
+// whether or not the file has any.
+bool read_priors(const rcs::Param<Config>& p, const rcs::ConfigTable& root, Config& c,
+                 rcs::ConfigError& error) {
+  constexpr std::string_view kPriorKeys[] = {"file"};
   std::vector<rcs::ConfigTable> priors;
-  if (!root.table_array("prior", priors, error))
+  if (!root.table_array(p.key, priors, error))
     return false;
   if (priors.size() > static_cast<std::size_t>(kMaxPriorModels)) {
     error = priors[kMaxPriorModels].error_at("file", "more a priori models than the pool holds (" +
                                                          std::to_string(kMaxPriorModels) + ")");
     return false;
   }
-  config.prior_files.clear();
-  for (const rcs::ConfigTable& p : priors) {
+  c.prior_files.clear();
+  for (const rcs::ConfigTable& prior : priors) {
     std::string file;
-    if (!p.check_keys(kPriorKeys, error) || !p.required_string("file", file, error))
+    if (!prior.check_keys(kPriorKeys, error) || !prior.required_string("file", file, error))
       return false;
-    config.prior_files.push_back(base.empty() ? file : (base / file).lexically_normal().string());
+    c.prior_files.push_back(file);
   }
-  // Rules between fields, reported where a reader would change them.
-  if (config.model_w_max < config.model_c) {
-    error = root.error_at("learning", "model_w_max must be at least model_c");
-    return false;
-  }
-  out = std::move(config);
   return true;
 }
 
+std::string priors_value(const rcs::Param<Config>&, const Config& c) {
+  std::string text = "[";
+  for (const std::string& file : c.prior_files)
+    text += (text.size() > 1 ? ", " : "") + rcs::quoted(file);
+  return text + "]";
+}
+
+std::string priors_range(const rcs::Param<Config>&) {
+  return "[[prior]] file = text, at most " + std::to_string(kMaxPriorModels);
+}
+
+constexpr rcs::Param<Config> priors_row() {
+  rcs::Param<Config> p{};
+  p.key = "prior";
+  p.meaning = "a priori model files (config/color_models/)";
+  p.read = &read_priors;
+  p.value_text = &priors_value;
+  p.range_text = &priors_range;
+  return p;
+}
+
+constexpr rcs::Param<Config> kPriorParams[] = {priors_row()};
+
+// Rules between fields, reported where a reader would change them.
+bool check_config(const Config& c, const Config&, const rcs::ConfigTable& root,
+                  rcs::ConfigError& error) {
+  if (c.model_w_max < c.model_c) {
+    error = root.error_at("learning", "model_w_max must be at least model_c");
+    return false;
+  }
+  return true;
+}
+
+constexpr rcs::Section<Config> kColourModelParams[] = {
+    rcs::section<Config, require_camera>("", {}),  // no rows: the check only
+    rcs::section<&Config::camera>("camera", kCameraParams),
+    rcs::section<&Config::area>("ground_area", kAreaParams),
+    rcs::section<Config>("learning", kLearningParams),
+    rcs::section<Config>("background", kBackgroundParams),
+    rcs::section<Config>("fusion", kFusionParams),
+    rcs::section<Config>("cells", kCellsParams),
+    rcs::section<Config>("models", kModelsParams),
+    rcs::section<Config, check_config>("", kPriorParams),
+};
+
 }  // namespace
+
+std::span<const rcs::Section<ColourModelConfig>> colour_model_params() {
+  return kColourModelParams;
+}
 
 bool load_colour_model_config(const std::string& path, ColourModelConfig& out,
                               rcs::ConfigError& error) {
   rcs::ConfigDocument document;
-  const std::filesystem::path base = std::filesystem::path(path).parent_path();
-  return document.load_file(path, error) &&
-         read_config(document.root(), base.empty() ? std::filesystem::path(".") : base, out, error);
+  ColourModelConfig config = out;
+  if (!document.load_file(path, error) ||
+      !rcs::read_params(document.root(), colour_model_params(), config, error)) {
+    return false;
+  }
+  // The file names this file wrote are relative to its folder.
+  std::filesystem::path base = std::filesystem::path(path).parent_path();
+  if (base.empty())
+    base = ".";
+  if (document.root().has("models") && !config.saved_models.empty())
+    config.saved_models = (base / config.saved_models).lexically_normal().string();
+  for (std::string& file : config.prior_files)
+    file = (base / file).lexically_normal().string();
+  out = std::move(config);
+  return true;
 }
 
 ModelLoadReport load_configured_models(const ColourModelConfig& config, ModelSet& models) {
@@ -195,8 +228,7 @@ ModelLoadReport load_configured_models(const ColourModelConfig& config, ModelSet
 
 bool parse_colour_model_config(std::string_view text, const std::string& source_name,
                                ColourModelConfig& out, rcs::ConfigError& error) {
-  rcs::ConfigDocument document;
-  return document.parse(text, source_name, error) && read_config(document.root(), {}, out, error);
+  return rcs::parse_params(text, source_name, colour_model_params(), out, error);
 }
 
 }  // namespace traverse::perception

@@ -5,11 +5,12 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "firmware_like/rcs/config_file.hpp"
+#include "firmware_like/rcs/config_params.hpp"
 #include "perception/colour_model/ground_projection.hpp"
 #include "perception/colour_model/model_set.hpp"
 
@@ -51,6 +52,9 @@ struct ColourModelConfig {
   std::vector<std::string> prior_files;
   std::string saved_models;  // empty: models are not remembered between runs
 };
+
+// The descriptor rows of config/color_model.toml (docs/config.md).
+std::span<const rcs::Section<ColourModelConfig>> colour_model_params();
 
 // On failure `out` is unchanged.
 bool load_colour_model_config(const std::string& path, ColourModelConfig& out,
