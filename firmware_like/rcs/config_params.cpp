@@ -5,14 +5,27 @@
 namespace traverse::rcs {
 namespace params_detail {
 
-std::string number_text(double v) {
+namespace {
+
+// Written as TOML writes a float, so 2 reads as 2.0 and not as an integer.
+template <class F>
+std::string shortest_float_text(F v) {
   char buffer[32];
   const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
   std::string text(buffer, result.ptr);
-  // Written as TOML writes a float, so 2 reads as 2.0 and not as an integer.
   if (text.find_first_of(".eni") == std::string::npos)
     text += ".0";
   return text;
+}
+
+}  // namespace
+
+std::string number_text(double v) {
+  return shortest_float_text(v);
+}
+
+std::string number_text(float v) {
+  return shortest_float_text(v);
 }
 
 std::string range_number_text(double v) {

@@ -116,6 +116,7 @@ constexpr bool fits(std::int64_t v, std::int64_t scale) {
 }
 
 std::string number_text(double v);        // shortest text that reads back as v
+std::string number_text(float v);         // the same for a float member (0.8, not 0.800000011...)
 std::string range_number_text(double v);  // as the range errors print it (%g)
 std::string integer_range(std::int64_t min, std::int64_t max);
 std::string choices_text(std::span<const std::string_view> choices);
@@ -168,7 +169,7 @@ bool read_choice(const Param<StructOf<Member>>& p, const ConfigTable& t, StructO
 
 template <auto Member>
 std::string number_value(const Param<StructOf<Member>>&, const StructOf<Member>& s) {
-  return number_text(static_cast<double>(s.*Member));
+  return number_text(s.*Member);
 }
 template <auto Member>
 std::string integer_value(const Param<StructOf<Member>>& p, const StructOf<Member>& s) {
