@@ -72,18 +72,20 @@ std::string params_markdown(std::span<const ParamDoc> defaults, std::span<const 
 std::vector<std::string> absent_keys(const ConfigTable& root, std::span<const ParamDoc> rows) {
   std::vector<std::string> absent;
   for (const ParamDoc& row : rows) {
-    const std::size_t dot = row.key.find('.');
+    // "table.key", or "table.sub.key" for a section of sub-tables ([sources.stereo]).
     ConfigTable table = root;
     ConfigError ignored;
-    bool present = false;
-    if (dot == std::string::npos) {
-      present = root.has(row.key);
-    } else {
-      const std::string section = row.key.substr(0, dot);
-      present = root.has(section) && root.required_table(section, table, ignored) &&
-                table.has(std::string_view(row.key).substr(dot + 1));
+    std::string_view key = row.key;
+    bool present = true;
+    for (std::size_t dot = key.find('.'); present && dot != std::string_view::npos;
+         dot = key.find('.')) {
+      const std::string_view section = key.substr(0, dot);
+      ConfigTable inner;
+      present = table.has(section) && table.required_table(section, inner, ignored);
+      table = inner;
+      key = key.substr(dot + 1);
     }
-    if (!present)
+    if (!present || !table.has(key))
       absent.push_back(row.key);
   }
   return absent;

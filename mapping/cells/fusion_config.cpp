@@ -2,18 +2,11 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace traverse::mapping::cells {
 
 namespace {
-
-constexpr std::string_view kTopKeys[] = {"confidence", "experience", "elevation", "sources"};
-constexpr std::string_view kConfidenceKeys[] = {"max", "min_evidence", "agree_band"};
-constexpr std::string_view kExperienceKeys[] = {"drive_vote"};
-constexpr std::string_view kElevationKeys[] = {"vote"};
-constexpr std::string_view kSourceKeys[] = {
-    "weight",     "vote",      "contrary",        "obstacle_contrary",
-    "raise_only", "fill_only", "floor_confidence"};
 
 // A vote larger than the confidence ceiling would be clamped silently: say so instead.
 bool vote_within_max(const rcs::ConfigTable& t, std::string_view key, std::uint8_t vote,
@@ -24,42 +17,79 @@ bool vote_within_max(const rcs::ConfigTable& t, std::string_view key, std::uint8
   return false;
 }
 
-bool read_confidence(const rcs::ConfigTable& t, FusionParams& p, rcs::ConfigError& error) {
-  if (!t.check_keys(kConfidenceKeys, error) ||
-      !t.optional_integer<std::uint8_t>("max", 1, 255, p.max_confidence, error) ||
-      !t.optional_integer<std::uint8_t>("min_evidence", 1, 255, p.min_evidence, error) ||
-      !t.optional_integer<std::uint8_t>("agree_band", 0, 250, p.agree_band, error)) {
-    return false;
-  }
+// [confidence] comes first: the votes of the later tables are checked against its max.
+constexpr rcs::Param<FusionParams> kConfidenceParams[] = {
+    rcs::param<&FusionParams::max_confidence>(
+        "max", "conf", 1, 255, "ceiling of every confidence (per source, elevation)"),
+    rcs::param<&FusionParams::min_evidence>("min_evidence", "conf", 1, 255,
+                                            "a source takes part in the fused cost from this on"),
+    rcs::param<&FusionParams::agree_band>("agree_band", "cost", 0, 250,
+                                          "two costs this close are votes for the same class"),
+};
+bool check_confidence(const FusionParams& p, const FusionParams&, const rcs::ConfigTable& t,
+                      rcs::ConfigError& error) {
   return vote_within_max(t, "min_evidence", p.min_evidence, p.max_confidence, error);
 }
 
-bool read_source(const rcs::ConfigTable& t, SourceParams& s, std::uint8_t max,
-                 rcs::ConfigError& error) {
-  double weight = s.weight;
-  if (!t.check_keys(kSourceKeys, error) ||
-      !t.optional_number("weight", 0.0, 100.0, weight, error) ||
-      !t.optional_integer<std::uint8_t>("vote", 1, 255, s.vote, error) ||
-      !t.optional_integer<std::uint8_t>("contrary", 0, 255, s.contrary, error) ||
-      !t.optional_integer<std::uint8_t>("obstacle_contrary", 0, 255, s.obstacle_contrary, error) ||
-      !t.optional_bool("raise_only", s.raise_only, error) ||
-      !t.optional_bool("fill_only", s.fill_only, error) ||
-      !t.optional_integer<std::uint8_t>("floor_confidence", 0, 255, s.floor_confidence, error) ||
-      !vote_within_max(t, "vote", s.vote, max, error) ||
-      !vote_within_max(t, "floor_confidence", s.floor_confidence, max, error)) {
-    return false;
-  }
-  s.weight = static_cast<float>(weight);
-  return true;
+constexpr rcs::Param<FusionParams> kExperienceParams[] = {
+    rcs::param<&FusionParams::drive_vote>("drive_vote", "conf", 1, 255,
+                                          "free confidence per footprint pass (contact source)"),
+};
+bool check_experience(const FusionParams& p, const FusionParams&, const rcs::ConfigTable& t,
+                      rcs::ConfigError& error) {
+  return vote_within_max(t, "drive_vote", p.drive_vote, p.max_confidence, error);
 }
 
-bool read_sources(const rcs::ConfigTable& t, FusionParams& p, rcs::ConfigError& error) {
-  if (!t.check_keys(kSourceNames, error))
-    return false;
+constexpr rcs::Param<FusionParams> kElevationParams[] = {
+    rcs::param<&FusionParams::elevation_vote>("vote", "conf", 1, 255,
+                                              "elevation confidence per height sample"),
+};
+bool check_elevation(const FusionParams& p, const FusionParams&, const rcs::ConfigTable& t,
+                     rcs::ConfigError& error) {
+  return vote_within_max(t, "vote", p.elevation_vote, p.max_confidence, error);
+}
+
+// The rows of one [sources.<name>] table.
+constexpr rcs::Param<SourceParams> kSourceParams[] = {
+    rcs::param<&SourceParams::weight>(
+        "weight", "", 0.0, 100.0, "W_s in the fused cost, renormalised over sources with evidence"),
+    rcs::param<&SourceParams::vote>("vote", "conf", 1, 255,
+                                    "confidence added by an agreeing observation"),
+    rcs::param<&SourceParams::contrary>("contrary", "conf", 0, 255,
+                                        "confidence removed by a disagreeing one"),
+    rcs::param<&SourceParams::obstacle_contrary>(
+        "obstacle_contrary", "conf", 0, 255,
+        "removed instead of contrary when the source believes in an obstacle; 0: contrary"),
+    rcs::param<&SourceParams::raise_only>("raise_only", "may raise the fused cost, never lower it"),
+    rcs::param<&SourceParams::fill_only>("fill_only",
+                                         "counts only where no other kind of source has evidence"),
+    rcs::param<&SourceParams::floor_confidence>(
+        "floor_confidence", "conf", 0, 255,
+        "from this confidence on its cost is the least the fused cost can be; 0: never"),
+};
+
+// [sources] holds one table per source, [sources.<name>] (kSourceNames), each read by
+// kSourceParams. The generic sections are one level deep, so this section's three functions
+// (read, describe, keys) are written here over the same rows.
+bool read_sources(const rcs::Section<FusionParams>&, const rcs::ConfigTable& t, FusionParams& p,
+                  rcs::ConfigError& error) {
+  std::vector<std::string_view> keys;
+  for (const rcs::Param<SourceParams>& row : kSourceParams)
+    keys.push_back(row.key);
   rcs::ConfigTable table;
   for (int s = 0; s < kSourceCount; ++s) {
-    if (t.has(kSourceNames[s]) && (!t.required_table(kSourceNames[s], table, error) ||
-                                   !read_source(table, p.sources[s], p.max_confidence, error))) {
+    if (!t.has(kSourceNames[s]))
+      continue;
+    SourceParams& source = p.sources[s];
+    if (!t.required_table(kSourceNames[s], table, error) || !table.check_keys(keys, error))
+      return false;
+    for (const rcs::Param<SourceParams>& row : kSourceParams) {
+      if (!row.read(row, table, source, error))
+        return false;
+    }
+    if (!vote_within_max(table, "vote", source.vote, p.max_confidence, error) ||
+        !vote_within_max(table, "floor_confidence", source.floor_confidence, p.max_confidence,
+                         error)) {
       return false;
     }
   }
@@ -74,35 +104,26 @@ bool read_sources(const rcs::ConfigTable& t, FusionParams& p, rcs::ConfigError& 
   return true;
 }
 
-bool read_config(const rcs::ConfigTable& root, FusionParams& out, rcs::ConfigError& error) {
-  FusionParams p = out;
-  rcs::ConfigTable table;
-  if (!root.check_keys(kTopKeys, error))
-    return false;
-  // [confidence] first: the votes elsewhere are checked against its max.
-  if (root.has("confidence") &&
-      (!root.required_table("confidence", table, error) || !read_confidence(table, p, error))) {
-    return false;
+void describe_sources(const rcs::Section<FusionParams>& section, const FusionParams& p,
+                      std::vector<rcs::ParamDoc>& out) {
+  for (int s = 0; s < kSourceCount; ++s) {
+    const std::string table = std::string(section.name) + "." + std::string(kSourceNames[s]);
+    for (const rcs::Param<SourceParams>& row : kSourceParams) {
+      out.push_back(rcs::ParamDoc{table + "." + std::string(row.key), std::string(row.unit),
+                                  row.range_text(row), row.value_text(row, p.sources[s]),
+                                  std::string(row.meaning)});
+    }
   }
-  if (root.has("experience") &&
-      (!root.required_table("experience", table, error) ||
-       !table.check_keys(kExperienceKeys, error) ||
-       !table.optional_integer<std::uint8_t>("drive_vote", 1, 255, p.drive_vote, error) ||
-       !vote_within_max(table, "drive_vote", p.drive_vote, p.max_confidence, error))) {
-    return false;
-  }
-  if (root.has("elevation") &&
-      (!root.required_table("elevation", table, error) ||
-       !table.check_keys(kElevationKeys, error) ||
-       !table.optional_integer<std::uint8_t>("vote", 1, 255, p.elevation_vote, error) ||
-       !vote_within_max(table, "vote", p.elevation_vote, p.max_confidence, error))) {
-    return false;
-  }
-  if (root.has("sources") &&
-      (!root.required_table("sources", table, error) || !read_sources(table, p, error))) {
-    return false;
-  }
-  // Votes left at their defaults must fit a lowered max too; the mistake is then the max.
+}
+
+void source_table_names(const rcs::Section<FusionParams>&, std::vector<std::string_view>& out) {
+  out.insert(out.end(), std::begin(kSourceNames), std::end(kSourceNames));
+}
+
+// Votes left at their defaults must fit a lowered max too; the mistake is then the max. Run after
+// every table (a section with no rows at the top level), as a vote set later may fit it.
+bool check_default_votes(const FusionParams& p, const FusionParams&, const rcs::ConfigTable& root,
+                         rcs::ConfigError& error) {
   const std::uint8_t votes[] = {p.drive_vote,      p.elevation_vote,  p.sources[0].vote,
                                 p.sources[1].vote, p.sources[2].vote, p.sources[3].vote,
                                 p.sources[4].vote};
@@ -115,21 +136,32 @@ bool read_config(const rcs::ConfigTable& root, FusionParams& out, rcs::ConfigErr
       return false;
     }
   }
-  out = p;
   return true;
 }
 
+constexpr rcs::Section<FusionParams> kFusionParams[] = {
+    rcs::section<FusionParams, check_confidence>("confidence", kConfidenceParams),
+    rcs::section<FusionParams, check_experience>("experience", kExperienceParams),
+    rcs::section<FusionParams, check_elevation>("elevation", kElevationParams),
+    rcs::Section<FusionParams>{"sources", kSourceParams, std::size(kSourceParams), &read_sources,
+                               &describe_sources, &source_table_names},
+    rcs::section<FusionParams, check_default_votes>("",
+                                                    std::span<const rcs::Param<FusionParams>>{}),
+};
+
 }  // namespace
 
+std::span<const rcs::Section<FusionParams>> fusion_params() {
+  return kFusionParams;
+}
+
 bool load_fusion_config(const std::string& path, FusionParams& out, rcs::ConfigError& error) {
-  rcs::ConfigDocument document;
-  return document.load_file(path, error) && read_config(document.root(), out, error);
+  return rcs::load_params(path, fusion_params(), out, error);
 }
 
 bool parse_fusion_config(std::string_view text, const std::string& source_name, FusionParams& out,
                          rcs::ConfigError& error) {
-  rcs::ConfigDocument document;
-  return document.parse(text, source_name, error) && read_config(document.root(), out, error);
+  return rcs::parse_params(text, source_name, fusion_params(), out, error);
 }
 
 }  // namespace traverse::mapping::cells

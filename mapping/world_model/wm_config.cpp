@@ -1,74 +1,103 @@
 #include "mapping/world_model/wm_config.hpp"
 
+#include <string>
+#include <vector>
+
 namespace traverse::mapping::wm {
 
 namespace {
 
-constexpr std::string_view kTopKeys[] = {"footprint", "wm1", "wm2", "memory"};
-constexpr std::string_view kFootprintKeys[] = {"length_m", "width_m", "min_travel_m"};
-constexpr std::string_view kNodeKeys[] = {"max_batches_per_input", "height_obstacle_cost",
-                                          "stereo_obstacle_contrary"};
-constexpr std::string_view kMemoryKeys[] = {"map_file", "a_priori_map", "prior_confidence_scale"};
+// One footprint for both nodes: [footprint] fills wm1's and wm2's (the vehicle has one body).
+constexpr rcs::Param<cells::Footprint> kFootprintParams[] = {
+    rcs::param<&cells::Footprint::length_m>(
+        "length_m", "m", 0.05, 10.0, "the vehicle's body along its heading, centred on the pose"),
+    rcs::param<&cells::Footprint::width_m>("width_m", "m", 0.05, 10.0, "and across it"),
+    rcs::param<&cells::Footprint::min_travel_m>(
+        "min_travel_m", "m", 0.0, 10.0, "vote again only after moving this far; 0: every cycle"),
+};
 
-bool read_node(const rcs::ConfigTable& root, std::string_view key, WmCommonConfig& c,
-               rcs::ConfigError& error) {
-  if (!root.has(key))
-    return true;
-  rcs::ConfigTable t;
-  return root.required_table(key, t, error) && t.check_keys(kNodeKeys, error) &&
-         t.optional_integer<int>("max_batches_per_input", 1, 1024, c.max_batches_per_input,
-                                 error) &&
-         t.optional_integer<Cost>("height_obstacle_cost", 0, kCostMaxTraversable,
-                                  c.height_obstacle_cost, error) &&
-         t.optional_integer<std::uint8_t>("stereo_obstacle_contrary", 0, 255,
-                                          c.stereo_obstacle_contrary, error);
-}
-
-bool read_config(const rcs::ConfigTable& root, WorldModelConfig& out, rcs::ConfigError& error) {
-  WorldModelConfig c = out;
-  if (!root.check_keys(kTopKeys, error))
-    return false;
-  rcs::ConfigTable t;
-  if (root.has("footprint")) {
-    cells::Footprint f = c.wm1.footprint;
-    if (!root.required_table("footprint", t, error) || !t.check_keys(kFootprintKeys, error) ||
-        !t.optional_number("length_m", 0.05, 10.0, f.length_m, error) ||
-        !t.optional_number("width_m", 0.05, 10.0, f.width_m, error) ||
-        !t.optional_number("min_travel_m", 0.0, 10.0, f.min_travel_m, error)) {
+// The generic sections fill one member; this one reads a copy of wm1's footprint and gives it to
+// both nodes, so its read, describe and keys functions are written here over the rows.
+bool read_footprint(const rcs::Section<WorldModelConfig>&, const rcs::ConfigTable& t,
+                    WorldModelConfig& c, rcs::ConfigError& error) {
+  cells::Footprint f = c.wm1.footprint;
+  for (const rcs::Param<cells::Footprint>& row : kFootprintParams) {
+    if (!row.read(row, t, f, error))
       return false;
-    }
-    c.wm1.footprint = f;
-    c.wm2.footprint = f;
   }
-  if (!read_node(root, "wm1", c.wm1, error) || !read_node(root, "wm2", c.wm2, error))
-    return false;
-  if (root.has("memory")) {
-    if (!root.required_table("memory", t, error) || !t.check_keys(kMemoryKeys, error) ||
-        !t.optional_string("map_file", c.memory.map_file, error) ||
-        !t.optional_string("a_priori_map", c.memory.a_priori_map, error) ||
-        !t.optional_number("prior_confidence_scale", 0.0, 1.0, c.memory.prior_confidence_scale,
-                           error)) {
-      return false;
-    }
-    if (c.memory.prior_confidence_scale <= 0.0) {
-      error = t.error_at("prior_confidence_scale", "must be above 0 (a prior of no weight)");
-      return false;
-    }
-    // Saved-file paths are bounded (rcs::kSavedMaxPath): refuse now, not at the first save.
-    if (c.memory.map_file.size() > 400) {
-      error = t.error_at("map_file", "path longer than 400 characters");
-      return false;
-    }
-    if (c.memory.a_priori_map.size() > 400) {
-      error = t.error_at("a_priori_map", "path longer than 400 characters");
-      return false;
-    }
-  }
-  out = c;
+  c.wm1.footprint = f;
+  c.wm2.footprint = f;
   return true;
 }
 
+void describe_footprint(const rcs::Section<WorldModelConfig>& section, const WorldModelConfig& c,
+                        std::vector<rcs::ParamDoc>& out) {
+  for (const rcs::Param<cells::Footprint>& row : kFootprintParams) {
+    out.push_back(rcs::ParamDoc{std::string(section.name) + "." + std::string(row.key),
+                                std::string(row.unit), row.range_text(row),
+                                row.value_text(row, c.wm1.footprint), std::string(row.meaning)});
+  }
+}
+
+void footprint_keys(const rcs::Section<WorldModelConfig>&, std::vector<std::string_view>& out) {
+  for (const rcs::Param<cells::Footprint>& row : kFootprintParams)
+    out.push_back(row.key);
+}
+
+// [wm1] and [wm2].
+constexpr rcs::Param<WmCommonConfig> kNodeParams[] = {
+    rcs::param<&WmCommonConfig::max_batches_per_input>(
+        "max_batches_per_input", "", 1, 1024,
+        "batches taken from each input per cycle; the rest wait"),
+    rcs::param<&WmCommonConfig::height_obstacle_cost>(
+        "height_obstacle_cost", "cost", 0, kCostMaxTraversable,
+        "a measured height of a cell this costly is an obstacle height, else a ground height"),
+    rcs::param<&WmCommonConfig::stereo_obstacle_contrary>(
+        "stereo_obstacle_contrary", "conf", 0, 255,
+        "replaces mapping.toml's stereo obstacle_contrary in this node; 0: keep it"),
+};
+
+constexpr rcs::Param<Wm2Config> kMemoryParams[] = {
+    rcs::param<&Wm2Config::map_file>("map_file",
+                                     "the remembered WM2 map, loaded and saved; empty: none"),
+    rcs::param<&Wm2Config::a_priori_map>("a_priori_map",
+                                         "loaded instead when map_file cannot be; empty: none"),
+    rcs::param<&Wm2Config::prior_confidence_scale>(
+        "prior_confidence_scale", "", 0.0, 1.0,
+        "a remembered confidence enters the cell times this; above 0"),
+};
+
+bool check_memory(const Wm2Config& memory, const WorldModelConfig&, const rcs::ConfigTable& t,
+                  rcs::ConfigError& error) {
+  if (memory.prior_confidence_scale <= 0.0) {
+    error = t.error_at("prior_confidence_scale", "must be above 0 (a prior of no weight)");
+    return false;
+  }
+  // Saved-file paths are bounded (rcs::kSavedMaxPath): refuse now, not at the first save.
+  if (memory.map_file.size() > 400) {
+    error = t.error_at("map_file", "path longer than 400 characters");
+    return false;
+  }
+  if (memory.a_priori_map.size() > 400) {
+    error = t.error_at("a_priori_map", "path longer than 400 characters");
+    return false;
+  }
+  return true;
+}
+
+constexpr rcs::Section<WorldModelConfig> kWorldModelParams[] = {
+    rcs::Section<WorldModelConfig>{"footprint", kFootprintParams, std::size(kFootprintParams),
+                                   &read_footprint, &describe_footprint, &footprint_keys},
+    rcs::section<&WorldModelConfig::wm1>("wm1", kNodeParams),
+    rcs::section<&WorldModelConfig::wm2>("wm2", kNodeParams),
+    rcs::section<&WorldModelConfig::memory, check_memory>("memory", kMemoryParams),
+};
+
 }  // namespace
+
+std::span<const rcs::Section<WorldModelConfig>> world_model_params() {
+  return kWorldModelParams;
+}
 
 cells::FusionParams fusion_for(const WmCommonConfig& node, const cells::FusionParams& fusion) {
   cells::FusionParams p = fusion;
@@ -80,14 +109,12 @@ cells::FusionParams fusion_for(const WmCommonConfig& node, const cells::FusionPa
 
 bool load_world_model_config(const std::string& path, WorldModelConfig& out,
                              rcs::ConfigError& error) {
-  rcs::ConfigDocument document;
-  return document.load_file(path, error) && read_config(document.root(), out, error);
+  return rcs::load_params(path, world_model_params(), out, error);
 }
 
 bool parse_world_model_config(std::string_view text, const std::string& source_name,
                               WorldModelConfig& out, rcs::ConfigError& error) {
-  rcs::ConfigDocument document;
-  return document.parse(text, source_name, error) && read_config(document.root(), out, error);
+  return rcs::parse_params(text, source_name, world_model_params(), out, error);
 }
 
 }  // namespace traverse::mapping::wm

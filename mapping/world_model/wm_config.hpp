@@ -2,13 +2,14 @@
 // footprint for learning by experience, how many batches a node takes per input per cycle, which
 // heights count as obstacle heights, and WM2's remembered-map files and how strongly a remembered
 // cell is believed (paper section 4; DESIGN.md sections 1 and 6). Start-up only. Keys:
-// docs/world-model.md, "WM1 and WM2 nodes".
+// docs/config.md; their use: docs/world-model.md, "WM1 and WM2 nodes".
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 
-#include "firmware_like/rcs/config_file.hpp"
+#include "firmware_like/rcs/config_params.hpp"
 #include "mapping/cells/map_update.hpp"
 #include "mapping/cost/cost.hpp"
 
@@ -48,6 +49,9 @@ struct WorldModelConfig {
   WmCommonConfig wm2;
   Wm2Config memory;
 };
+
+// The descriptor rows of config/world_model.toml (docs/config.md shows them as a table).
+std::span<const rcs::Section<WorldModelConfig>> world_model_params();
 
 // Keys left out keep the values `out` already holds. On a mistake `out` is untouched and `error`
 // names the file, line and key. Relative map paths are kept as written (relative to the working
