@@ -1,99 +1,146 @@
 #include "sim/camera/camera_rig.hpp"
 
 #include <cmath>
-#include <numbers>
+#include <string>
+#include <vector>
 
 namespace traverse::sim {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kDeg = kRadiansPerDegree;
 
-bool load_eye(const rcs::ConfigTable& root, std::string_view key, EyeMount& eye,
-              rcs::ConfigError& error) {
-  if (!root.has(key))
-    return true;
-  rcs::ConfigTable t;
-  if (!root.required_table(key, t, error))
+constexpr rcs::Param<CameraRigConfig> kImageParams[] = {
+    rcs::param<&CameraRigConfig::width>("width", "px", 16, 4096, "image width"),
+    rcs::param<&CameraRigConfig::height>("height", "px", 16, 4096, "image height"),
+    rcs::param<&CameraRigConfig::horizontal_fov_deg>(
+        "horizontal_fov_deg", "deg", 10.0, 150.0,
+        "of the undistorted pinhole; focal = width/2 / tan(fov/2)"),
+};
+
+constexpr rcs::Param<CameraRigConfig> kLensParams[] = {
+    rcs::param<&CameraRigConfig::k1>("k1", "", -1.0, 1.0,
+                                     "radial distortion (OpenCV model), applied when rendering"),
+    rcs::param<&CameraRigConfig::k2>("k2", "", -1.0, 1.0, "its r^4 term"),
+};
+
+constexpr rcs::Param<CameraRigConfig> kRenderParams[] = {
+    rcs::param<&CameraRigConfig::max_range_m>("max_range_m", "m", 1.0, 500.0,
+                                              "rays that meet nothing this close see the sky"),
+};
+
+// The file writes an eye's angles in degrees, EyeMount holds radians: these rows have their own
+// read and text functions. The member is always rewritten from degrees, as the loader always did.
+template <double EyeMount::*Member>
+bool read_degrees(const rcs::Param<EyeMount>& row, const rcs::ConfigTable& t, EyeMount& eye,
+                  rcs::ConfigError& error) {
+  double degrees = eye.*Member / kDeg;
+  if (!t.optional_number(row.key, row.min_number, row.max_number, degrees, error))
     return false;
-  static constexpr std::string_view kKeys[] = {"x_m",       "y_m",     "z_m",       "roll_deg",
-                                               "pitch_deg", "yaw_deg", "baseline_m"};
-  double roll = eye.roll_rad / kDeg;
-  double pitch = eye.pitch_rad / kDeg;
-  double yaw = eye.yaw_rad / kDeg;
-  if (!t.check_keys(kKeys, error) || !t.optional_number("x_m", -5.0, 5.0, eye.x_m, error) ||
-      !t.optional_number("y_m", -5.0, 5.0, eye.y_m, error) ||
-      !t.optional_number("z_m", 0.05, 5.0, eye.z_m, error) ||
-      !t.optional_number("roll_deg", -90.0, 90.0, roll, error) ||
-      !t.optional_number("pitch_deg", -60.0, 80.0, pitch, error) ||
-      !t.optional_number("yaw_deg", -180.0, 180.0, yaw, error) ||
-      !t.optional_number("baseline_m", 0.01, 2.0, eye.baseline_m, error)) {
-    return false;
-  }
-  eye.roll_rad = roll * kDeg;
-  eye.pitch_rad = pitch * kDeg;
-  eye.yaw_rad = yaw * kDeg;
+  eye.*Member = degrees * kDeg;
   return true;
 }
+
+template <double EyeMount::*Member>
+std::string degrees_value(const rcs::Param<EyeMount>&, const EyeMount& eye) {
+  // Rounded for the docs only: radians and back need not give the degrees exactly.
+  return rcs::params_detail::number_text(std::round(eye.*Member / kDeg * 1e9) / 1e9);
+}
+
+template <double EyeMount::*Member>
+constexpr rcs::Param<EyeMount> degrees_param(std::string_view key, double min, double max,
+                                             std::string_view meaning) {
+  rcs::Param<EyeMount> p{};
+  p.key = key;
+  p.unit = "deg";
+  p.meaning = meaning;
+  p.min_number = min;
+  p.max_number = max;
+  p.read = &read_degrees<Member>;
+  p.value_text = &degrees_value<Member>;
+  p.range_text = &rcs::params_detail::number_range<EyeMount>;
+  return p;
+}
+
+// An eye's left camera in the vehicle frame: x forward, y left, z up, from the body origin at
+// ground level; R = Rz(yaw) Ry(pitch) Rx(roll).
+constexpr rcs::Param<EyeMount> kEyeParams[] = {
+    rcs::param<&EyeMount::x_m>("x_m", "m", -5.0, 5.0,
+                               "the eye's left camera, forward of the body origin"),
+    rcs::param<&EyeMount::y_m>("y_m", "m", -5.0, 5.0, "to the left"),
+    rcs::param<&EyeMount::z_m>("z_m", "m", 0.05, 5.0, "above the ground"),
+    degrees_param<&EyeMount::roll_rad>("roll_deg", -90.0, 90.0, "roll"),
+    degrees_param<&EyeMount::pitch_rad>("pitch_deg", -60.0, 80.0, "pitch; positive tilts down"),
+    degrees_param<&EyeMount::yaw_rad>("yaw_deg", -180.0, 180.0, "yaw; positive looks left"),
+    rcs::param<&EyeMount::baseline_m>("baseline_m", "m", 0.01, 2.0,
+                                      "the right camera, along the left one's own -y"),
+};
+
+// [left_eye] and [right_eye] fill elements of `eyes`, which rcs::section cannot name: their read,
+// describe and keys functions are written here over the rows.
+template <std::size_t Eye>
+bool read_eye(const rcs::Section<CameraRigConfig>&, const rcs::ConfigTable& t, CameraRigConfig& c,
+              rcs::ConfigError& error) {
+  for (const rcs::Param<EyeMount>& row : kEyeParams) {
+    if (!row.read(row, t, c.eyes[Eye], error))
+      return false;
+  }
+  return true;
+}
+
+template <std::size_t Eye>
+void describe_eye(const rcs::Section<CameraRigConfig>& section, const CameraRigConfig& c,
+                  std::vector<rcs::ParamDoc>& out) {
+  for (const rcs::Param<EyeMount>& row : kEyeParams) {
+    out.push_back(rcs::ParamDoc{std::string(section.name) + "." + std::string(row.key),
+                                std::string(row.unit), row.range_text(row),
+                                row.value_text(row, c.eyes[Eye]), std::string(row.meaning)});
+  }
+}
+
+void eye_keys(const rcs::Section<CameraRigConfig>&, std::vector<std::string_view>& out) {
+  for (const rcs::Param<EyeMount>& row : kEyeParams)
+    out.push_back(row.key);
+}
+
+template <std::size_t Eye>
+constexpr rcs::Section<CameraRigConfig> eye_section(std::string_view name) {
+  return rcs::Section<CameraRigConfig>{name,           kEyeParams,         std::size(kEyeParams),
+                                       &read_eye<Eye>, &describe_eye<Eye>, &eye_keys};
+}
+
+constexpr rcs::Section<CameraRigConfig> kCameraRigParams[] = {
+    rcs::section<CameraRigConfig>("image", kImageParams),
+    rcs::section<CameraRigConfig>("lens", kLensParams),
+    rcs::section<CameraRigConfig>("render", kRenderParams),
+    eye_section<0>("left_eye"),
+    eye_section<1>("right_eye"),
+};
 
 }  // namespace
 
 CameraRigConfig default_camera_rig() {
-  CameraRigConfig c;
-  c.eyes[0] = EyeMount{"left", 0.35, 0.10, 1.0, 0.0, 12.0 * kDeg, -35.0 * kDeg, 0.12};
-  c.eyes[1] = EyeMount{"right", 0.35, -0.10, 1.0, 0.0, 12.0 * kDeg, 35.0 * kDeg, 0.12};
-  return c;
+  return CameraRigConfig{};
 }
 
-static bool read_rig(const rcs::ConfigTable& root, CameraRigConfig& out, rcs::ConfigError& error) {
-  static constexpr std::string_view kRootKeys[] = {"image", "lens", "render", "left_eye",
-                                                   "right_eye"};
-  if (!root.check_keys(kRootKeys, error))
-    return false;
-  CameraRigConfig c = default_camera_rig();
-  if (root.has("image")) {
-    rcs::ConfigTable t;
-    static constexpr std::string_view kKeys[] = {"width", "height", "horizontal_fov_deg"};
-    if (!root.required_table("image", t, error) || !t.check_keys(kKeys, error) ||
-        !t.optional_integer("width", 16, 4096, c.width, error) ||
-        !t.optional_integer("height", 16, 4096, c.height, error) ||
-        !t.optional_number("horizontal_fov_deg", 10.0, 150.0, c.horizontal_fov_deg, error)) {
-      return false;
-    }
-  }
-  if (root.has("lens")) {
-    rcs::ConfigTable t;
-    static constexpr std::string_view kKeys[] = {"k1", "k2"};
-    if (!root.required_table("lens", t, error) || !t.check_keys(kKeys, error) ||
-        !t.optional_number("k1", -1.0, 1.0, c.k1, error) ||
-        !t.optional_number("k2", -1.0, 1.0, c.k2, error)) {
-      return false;
-    }
-  }
-  if (root.has("render")) {
-    rcs::ConfigTable t;
-    static constexpr std::string_view kKeys[] = {"max_range_m"};
-    if (!root.required_table("render", t, error) || !t.check_keys(kKeys, error) ||
-        !t.optional_number("max_range_m", 1.0, 500.0, c.max_range_m, error)) {
-      return false;
-    }
-  }
-  if (!load_eye(root, "left_eye", c.eyes[0], error) ||
-      !load_eye(root, "right_eye", c.eyes[1], error)) {
-    return false;
-  }
-  out = c;
-  return true;
+std::span<const rcs::Section<CameraRigConfig>> camera_rig_params() {
+  return kCameraRigParams;
 }
 
 bool parse_camera_rig(std::string_view text, const std::string& source_name, CameraRigConfig& out,
                       rcs::ConfigError& error) {
-  rcs::ConfigDocument document;
-  return document.parse(text, source_name, error) && read_rig(document.root(), out, error);
+  CameraRigConfig c = default_camera_rig();
+  if (!rcs::parse_params(text, source_name, camera_rig_params(), c, error))
+    return false;
+  out = c;
+  return true;
 }
 
 bool load_camera_rig(const std::string& path, CameraRigConfig& out, rcs::ConfigError& error) {
-  rcs::ConfigDocument document;
-  return document.load_file(path, error) && read_rig(document.root(), out, error);
+  CameraRigConfig c = default_camera_rig();
+  if (!rcs::load_params(path, camera_rig_params(), c, error))
+    return false;
+  out = c;
+  return true;
 }
 
 CameraRig::CameraRig(const CameraRigConfig& config) : config_(config) {

@@ -7,9 +7,12 @@
 
 #include <array>
 #include <cstddef>
+#include <numbers>
+#include <span>
 #include <string>
+#include <string_view>
 
-#include "firmware_like/rcs/config_file.hpp"
+#include "firmware_like/rcs/config_params.hpp"
 
 namespace traverse::sim {
 
@@ -32,6 +35,9 @@ constexpr std::size_t kEyeCount = 2;
 constexpr std::size_t kLeftCamera = 0;
 constexpr std::size_t kRightCamera = 1;
 
+inline constexpr double kRadiansPerDegree = std::numbers::pi / 180.0;
+
+// The defaults are the LAGR-like rig (default_camera_rig() below).
 struct CameraRigConfig {
   int width = 512;
   int height = 384;
@@ -39,15 +45,23 @@ struct CameraRigConfig {
   double k1 = 0.0;                   // radial distortion (OpenCV model), applied when rendering
   double k2 = 0.0;
   double max_range_m = 60.0;  // rays that meet nothing this close see the sky
-  std::array<EyeMount, kEyeCount> eyes;
+  std::array<EyeMount, kEyeCount> eyes = {{
+      {"left", 0.35, 0.10, 1.0, 0.0, 12.0 * kRadiansPerDegree, -35.0 * kRadiansPerDegree, 0.12},
+      {"right", 0.35, -0.10, 1.0, 0.0, 12.0 * kRadiansPerDegree, 35.0 * kRadiansPerDegree, 0.12},
+  }};
 };
 
 // The LAGR-like default: two eyes at the front, about 1 m high, 0.12 m baselines, each yawed
 // 35 degrees outward across the other (the left eye looks right, paper section 3.1.2), so the
-// pair of 70-degree cameras covers about 140 degrees; pitched down 12 degrees.
+// pair of 70-degree cameras covers about 140 degrees; pitched down 12 degrees. The same as
+// CameraRigConfig{}.
 CameraRigConfig default_camera_rig();
 
-// Reads config/sim_cameras.toml; keys left out keep the default_camera_rig() values.
+// The descriptor rows of config/sim_cameras.toml (docs/config.md shows them as a table).
+std::span<const rcs::Section<CameraRigConfig>> camera_rig_params();
+
+// Reads config/sim_cameras.toml; keys left out keep the default_camera_rig() values (not those
+// in `out`). On a mistake `out` is untouched and `error` names the file, line and key.
 bool load_camera_rig(const std::string& path, CameraRigConfig& out, rcs::ConfigError& error);
 bool parse_camera_rig(std::string_view text, const std::string& source_name, CameraRigConfig& out,
                       rcs::ConfigError& error);

@@ -1,3 +1,4 @@
+// A course is a data file (arrays of feature tables), not a parameter set: ConfigTable getters.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

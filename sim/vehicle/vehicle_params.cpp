@@ -2,6 +2,10 @@
 
 namespace traverse::sim {
 
+// Not descriptor rows: these two keys are comms.toml's parameters, defined (and shown in
+// docs/config.md) by the comms interface's rows; the simulator only borrows them, ignoring the
+// file's other keys, so that the simulated vehicle and the controller agree on them.
+
 bool load_vehicle_limits(const std::string& comms_path, VehicleParams& params,
                          rcs::ConfigError& error) {
   rcs::ConfigDocument document;
