@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -27,8 +28,13 @@ void write_time(std::ostream& out, rcs::Nanos t) {
   out << text;
 }
 
-// Shortest text that reads back as the same double.
+// Shortest text that reads back as the same double. The DBC parser keeps every physical value
+// finite; should one not be, JSON has no nan or inf, so it is written as null.
 void write_number(std::ostream& out, double value) {
+  if (!std::isfinite(value)) {
+    out << "null";
+    return;
+  }
   std::array<char, 32> text{};
   const auto result = std::to_chars(text.data(), text.data() + text.size(), value);
   out.write(text.data(), result.ptr - text.data());

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -119,12 +120,28 @@ bool parse_integer(std::string_view text, T& out) {
   return result.ec == std::errc() && result.ptr == end;
 }
 
-bool parse_double(std::string_view text, double& out) {
+enum class NumberText : std::uint8_t { kFinite, kNotFinite, kNotANumber };
+
+// from_chars reads "nan", "inf" and "infinity" (any case) and reports 1e400 as out of range; a
+// DBC number is a finite double or it is refused, so no NaN reaches the codec's integer casts.
+NumberText parse_double(std::string_view text, double& out) {
   if (!text.empty() && text.front() == '+')
     text.remove_prefix(1);
   const char* end = text.data() + text.size();
   const auto result = std::from_chars(text.data(), end, out);
-  return result.ec == std::errc() && result.ptr == end;
+  if (result.ptr != end ||
+      (result.ec != std::errc() && result.ec != std::errc::result_out_of_range))
+    return NumberText::kNotANumber;
+  if (result.ec == std::errc::result_out_of_range || !std::isfinite(out))
+    return NumberText::kNotFinite;
+  return NumberText::kFinite;
+}
+
+// Shortest text of a double for messages.
+std::string number_text(double value) {
+  std::array<char, 32> text{};
+  const auto result = std::to_chars(text.data(), text.data() + text.size(), value);
+  return std::string(text.data(), result.ptr);
 }
 
 constexpr std::string_view kIndependentSignalsId = "3221225472";
@@ -192,12 +209,38 @@ class DbcParser {
     return true;
   }
 
-  bool number(double& out, const char* what) {
+  bool number(double& out, const char* what, std::string_view signal_name) {
     Token t;
     if (!word(t, what))
       return false;
-    if (!parse_double(t.text, out))
-      return fail_at(t, std::string("expected ") + what + ", got " + quoted(t.text));
+    switch (parse_double(t.text, out)) {
+      case NumberText::kFinite:
+        return true;
+      case NumberText::kNotFinite:
+        return fail_at(t, "signal " + quoted(signal_name) + ": " + what +
+                              " must be a finite number, got " + quoted(t.text));
+      case NumberText::kNotANumber:
+        break;
+    }
+    return fail_at(t, std::string("expected ") + what + ", got " + quoted(t.text));
+  }
+
+  // The physical values of the signal's smallest and largest raw values must be finite doubles,
+  // or decode gives inf and encode divides into values no integer holds.
+  bool encodable_range(const Token& sg, const DbcSignal& s) {
+    const double low = s.is_signed ? -std::ldexp(1.0, s.length - 1) : 0.0;  // exact powers of two
+    const double high =
+        s.is_signed ? std::ldexp(1.0, s.length - 1) - 1.0 : std::ldexp(1.0, s.length) - 1.0;
+    const double a = low * s.factor + s.offset;
+    const double b = high * s.factor + s.offset;
+    if (!std::isfinite(a) || !std::isfinite(b))
+      return fail_at(sg, "signal " + quoted(s.name.view()) + ": the physical range of its " +
+                             std::to_string(s.length) + "-bit raw values with factor " +
+                             number_text(s.factor) + " and offset " + number_text(s.offset) +
+                             " does not fit a double");
+    if (s.has_limits() && s.minimum > s.maximum)
+      return fail_at(sg, "signal " + quoted(s.name.view()) + ": minimum " + number_text(s.minimum) +
+                             " is above its maximum " + number_text(s.maximum));
     return true;
   }
 
@@ -400,11 +443,12 @@ class DbcParser {
                                 quoted(order.text));
     s.byte_order = order.text[0] == '1' ? ByteOrder::kIntel : ByteOrder::kMotorola;
     s.is_signed = order.text[1] == '-';
-    if (!expect("(", "before factor") || !number(s.factor, "the factor") ||
-        !expect(",", "between factor and offset") || !number(s.offset, "the offset") ||
+    if (!expect("(", "before factor") || !number(s.factor, "the factor", name.text) ||
+        !expect(",", "between factor and offset") || !number(s.offset, "the offset", name.text) ||
         !expect(")", "after the offset") || !expect("[", "before minimum") ||
-        !number(s.minimum, "the minimum") || !expect("|", "between minimum and maximum") ||
-        !number(s.maximum, "the maximum") || !expect("]", "after the maximum"))
+        !number(s.minimum, "the minimum", name.text) ||
+        !expect("|", "between minimum and maximum") ||
+        !number(s.maximum, "the maximum", name.text) || !expect("]", "after the maximum"))
       return false;
     const Token unit = lex_.next();
     if (unit.kind != TokenKind::kString)
@@ -436,6 +480,8 @@ class DbcParser {
     s.start_bit = static_cast<std::uint8_t>(start);
     s.length = static_cast<std::uint8_t>(length);
     s.line = sg.line;
+    if (!encodable_range(sg, s))
+      return false;
     DbcMessage& m = dbc_.messages_[dbc_.messages_.size() - 1];
     s.message = static_cast<std::uint16_t>(dbc_.messages_.size() - 1);
     const bool intel = s.byte_order == ByteOrder::kIntel;

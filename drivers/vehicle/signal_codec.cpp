@@ -56,6 +56,12 @@ std::uint64_t physical_to_raw(const DbcSignal& s, double physical, EncodeReport&
     physical = physical < s.minimum ? s.minimum : s.maximum;
   }
   const double raw = std::round((physical - s.offset) / s.factor);
+  // The parser keeps factor and offset finite, so raw is NaN only if they were not; casting NaN
+  // to an integer is undefined, so it is clamped to raw 0 and counted like any other clamp.
+  if (std::isnan(raw)) {
+    ++report.clamped_to_raw;
+    return 0;
+  }
   if (s.is_signed) {
     const double limit = std::ldexp(1.0, s.length - 1);  // 2^(n-1), exact in a double
     const std::int64_t max =

@@ -63,6 +63,22 @@ TEST(CanDecode, ReadableTableWithUnitsAndValueNames) {
             "m  Enable=0 - (Disabled)\n");
 }
 
+TEST(CanDecode, ANonFiniteFactorIsRefusedNotPrintedAsNan) {
+  // Before: the DBC was accepted and --json printed "Temperature":nan, which no JSON reader takes.
+  traverse::test::TempDir dir;
+  const std::string dbc =
+      dir.write("nan.dbc",
+                "BO_ 496 ExampleMessage: 8 PCM1\n SG_ Temperature : 0|12@0- (nan,250) [0|0] "
+                "\"degK\" PCM1\n");
+  CanDecodeOptions options{dbc, dir.write("trace.log", kLog), true};
+  std::ostringstream out;
+  std::ostringstream err;
+  EXPECT_EQ(run_can_decode(options, out, err), 1);
+  EXPECT_EQ(out.str().find("nan"), std::string::npos) << out.str();
+  EXPECT_NE(err.str().find("nan.dbc:2:"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find("'Temperature'"), std::string::npos) << err.str();
+}
+
 TEST(CanDecode, MissingFilesAndBadArguments) {
   std::ostringstream out;
   std::ostringstream err;

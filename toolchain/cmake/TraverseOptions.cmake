@@ -7,7 +7,13 @@ if(TRAVERSE_CCACHE)
 endif()
 
 if(TRAVERSE_SANITIZE)
-  list(JOIN TRAVERSE_SANITIZE "," _traverse_sanitizers)
+  set(_traverse_sanitize_list ${TRAVERSE_SANITIZE})
+  # -fsanitize=undefined leaves out float-cast-overflow (a NaN or out-of-range double cast to an
+  # integer, e.g. a NaN DBC factor in the codec): undefined behaviour that must fail a test too.
+  if("undefined" IN_LIST _traverse_sanitize_list)
+    list(APPEND _traverse_sanitize_list float-cast-overflow)
+  endif()
+  list(JOIN _traverse_sanitize_list "," _traverse_sanitizers)
   # Sanitizers apply to everything (GoogleTest included) so that instrumented and plain code mix
   # only at the C library boundary. Any UB report fails the test instead of scrolling by.
   add_compile_options(-fsanitize=${_traverse_sanitizers} -fno-omit-frame-pointer

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -339,6 +341,71 @@ TEST(Dbc, SyntaxErrorsCarryLineAndColumn) {
   auto dbc = std::make_unique<Dbc>();
   EXPECT_FALSE(dbc->load_file(fixture("no_such.dbc"), e));
   EXPECT_EQ(e.line, 0);
+}
+
+TEST(Dbc, RefusesNonFiniteNumbersNamingTheSignal) {
+  // from_chars reads "nan" and "inf"; a factor or offset like that makes every value NaN.
+  const char* const kCases[][2] = {
+      {"(nan,0) [0|0]", "factor"},   {"(inf,0) [0|0]", "factor"},
+      {"(-inf,0) [0|0]", "factor"},  {"(1,nan) [0|0]", "offset"},
+      {"(1,0) [-inf|0]", "minimum"}, {"(1,0) [0|+inf]", "maximum"},
+      {"(1,0) [NAN|0]", "minimum"},  {"(1,0) [0|infinity]", "maximum"},
+  };
+  for (const auto& c : kCases) {
+    const std::string text =
+        std::string("BO_ 1 A: 8 X\n SG_ Speed : 0|16@1+ ") + c[0] + " \"\" X\n";
+    const rcs::ConfigError e = parse_error(text);
+    EXPECT_EQ(e.line, 2) << c[0];
+    EXPECT_GT(e.column, 20) << c[0];  // the number's own column, not the SG_
+    EXPECT_NE(e.reason.find("'Speed'"), std::string::npos) << e.reason;
+    EXPECT_NE(e.reason.find(c[1]), std::string::npos) << e.reason;
+    EXPECT_NE(e.reason.find("finite"), std::string::npos) << e.reason;
+  }
+}
+
+TEST(Dbc, RefusesAPhysicalRangeADoubleCannotHold) {
+  // 65535 * 1e308 is infinite: decode would give inf, encode would divide into garbage.
+  rcs::ConfigError e = parse_error("BO_ 1 A: 8 X\n SG_ Speed : 0|16@1+ (1e308,0) [0|0] \"\" X\n");
+  EXPECT_EQ(e.line, 2);
+  EXPECT_NE(e.reason.find("'Speed'"), std::string::npos) << e.reason;
+  EXPECT_NE(e.reason.find("physical range"), std::string::npos) << e.reason;
+  // Signed: -2^15 * factor + offset overflows towards -inf.
+  e = parse_error("BO_ 1 A: 8 X\n SG_ T : 0|16@1- (1e305,-1.7e308) [0|0] \"\" X\n");
+  EXPECT_NE(e.reason.find("physical range"), std::string::npos) << e.reason;
+  // A limit pair the wrong way round can never be met.
+  e = parse_error("BO_ 1 A: 8 X\n SG_ T : 0|16@1+ (1,0) [10|5] \"\" X\n");
+  EXPECT_NE(e.reason.find("minimum 10 is above its maximum 5"), std::string::npos) << e.reason;
+  // Large but finite everywhere: accepted, and decode stays finite.
+  auto dbc = parse_ok("BO_ 1 A: 8 X\n SG_ S : 0|64@1+ (1e280,-1e300) [0|0] \"\" X\n");
+  Values v{};
+  ASSERT_EQ(
+      decode(*dbc, dbc->messages()[0], Frame{0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF}, 8, v),
+      CodecError::kNone);
+  EXPECT_TRUE(std::isfinite(v[0].physical));
+}
+
+TEST(Codec, EncodeOfNonFiniteValuesClampsAndCounts) {
+  auto dbc = parse_ok(
+      "BO_ 1 A: 8 X\n SG_ U : 0|8@1+ (1,0) [0|0] \"\" X\n SG_ S : 8|8@1- (1,0) [0|0] \"\" X\n"
+      " SG_ B : 16|8@1+ (1e-300,0) [0|0] \"\" X\n");
+  const DbcMessage& m = dbc->messages()[0];
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Frame data{};
+  EncodeReport report;
+  std::array<double, 3> values{inf, -inf, nan};
+  ASSERT_EQ(encode(*dbc, m, values, data, report), CodecError::kNone);
+  EXPECT_EQ(data[0], 0xFF);  // +inf: the largest raw value
+  EXPECT_EQ(data[1], 0x80);  // -inf: the most negative
+  EXPECT_EQ(data[2], 0x00);  // NaN: the offset, raw 0
+  EXPECT_EQ(report.clamped_to_raw, 2);
+  EXPECT_EQ(report.clamped_to_limits, 1);
+  // 1e300 / 1e-300 is +inf in a double: clamped, never cast.
+  report = {};
+  values = {0.0, 0.0, 1e300};
+  ASSERT_EQ(encode(*dbc, m, values, data, report), CodecError::kNone);
+  EXPECT_EQ(data[2], 0xFF);
+  EXPECT_EQ(report.clamped_to_raw, 1);
 }
 
 TEST(Dbc, ExceedingACapacityNamesIt) {
