@@ -294,7 +294,7 @@ class DbcParser {
   }
 
   DbcMessage* message_by_id(std::uint32_t id, bool extended) {
-    for (DbcMessage& m : dbc_.messages_)
+    for (DbcMessage& m : messages_)
       if (m.id == id && m.extended == extended)
         return &m;
     return nullptr;
@@ -302,8 +302,8 @@ class DbcParser {
 
   DbcSignal* signal_by_name(const DbcMessage& m, std::string_view name) {
     for (std::size_t i = 0; i < m.signal_count; ++i)
-      if (dbc_.signals_[m.first_signal + i].name.view() == name)
-        return &dbc_.signals_[m.first_signal + i];
+      if (signals_[m.first_signal + i].name.view() == name)
+        return &signals_[m.first_signal + i];
     return nullptr;
   }
 
@@ -393,11 +393,12 @@ class DbcParser {
       return fail_at(id_token, "message id " + std::to_string(m.id) + " defined twice");
     m.dlc = static_cast<std::uint8_t>(dlc);
     m.line = bo.line;
-    m.first_signal = static_cast<std::uint16_t>(dbc_.signals_.size());
+    m.first_signal = static_cast<std::uint16_t>(signals_.size());
     if (!node(sender, m.sender))
       return false;
-    if (!dbc_.messages_.push_back(m))
+    if (messages_.size() >= kMaxMessages)
       return fail_at(bo, "more messages than kMaxMessages (" + std::to_string(kMaxMessages) + ")");
+    messages_.push_back(m);
     in_message_ = true;
     skip_message_ = false;
     message_token_ = bo;
@@ -482,8 +483,8 @@ class DbcParser {
     s.line = sg.line;
     if (!encodable_range(sg, s))
       return false;
-    DbcMessage& m = dbc_.messages_[dbc_.messages_.size() - 1];
-    s.message = static_cast<std::uint16_t>(dbc_.messages_.size() - 1);
+    DbcMessage& m = messages_[messages_.size() - 1];
+    s.message = static_cast<std::uint16_t>(messages_.size() - 1);
     const bool intel = s.byte_order == ByteOrder::kIntel;
     const std::size_t msb = (start / 8u) * 8u + (7u - start % 8u);
     if ((intel && start + length > 64) || (!intel && msb + length > 64) || bytes_needed(s) > m.dlc)
@@ -503,8 +504,9 @@ class DbcParser {
         return fail_at(sg, "message " + quoted(m.name.view()) + " has two multiplexors");
       m.multiplexor = m.signal_count;
     }
-    if (!dbc_.signals_.push_back(s))
+    if (signals_.size() >= kMaxSignals)
       return fail_at(sg, "more signals than kMaxSignals (" + std::to_string(kMaxSignals) + ")");
+    signals_.push_back(s);
     ++m.signal_count;
     return true;
   }
@@ -516,10 +518,9 @@ class DbcParser {
     in_message_ = false;
     if (skip_message_)
       return true;
-    const DbcMessage& m = dbc_.messages_[dbc_.messages_.size() - 1];
+    const DbcMessage& m = messages_[messages_.size() - 1];
     for (std::size_t i = 0; i < m.signal_count; ++i) {
-      if (dbc_.signals_[m.first_signal + i].mux == MuxRole::kMultiplexed &&
-          m.multiplexor == kNoIndex)
+      if (signals_[m.first_signal + i].mux == MuxRole::kMultiplexed && m.multiplexor == kNoIndex)
         return fail_at(message_token_, "message " + quoted(m.name.view()) +
                                            " has multiplexed signals but no multiplexor (M)");
     }
@@ -556,7 +557,7 @@ class DbcParser {
     if (!lookup_signal(id_token, name, s))
       return false;
     // A repeated VAL_ replaces the earlier one.
-    s->first_value = static_cast<std::uint16_t>(dbc_.values_.size());
+    s->first_value = static_cast<std::uint16_t>(values_.size());
     s->value_count = 0;
     while (true) {
       const Token t = lex_.next();
@@ -571,9 +572,10 @@ class DbcParser {
       if (!v.text.assign(text.text))
         return fail_at(text, "value text longer than kMaxValueTextLength (" +
                                  std::to_string(kMaxValueTextLength) + ")");
-      if (!dbc_.values_.push_back(v))
+      if (values_.size() >= kMaxValueDescriptions)
         return fail_at(t, "more value descriptions than kMaxValueDescriptions (" +
                               std::to_string(kMaxValueDescriptions) + ")");
+      values_.push_back(v);
       ++s->value_count;
     }
   }
@@ -589,9 +591,9 @@ class DbcParser {
     DbcSignal* s = nullptr;
     if (!lookup_signal(id_token, name, s))
       return false;
-    const DbcMessage& m = dbc_.messages_[s->message];
+    const DbcMessage& m = messages_[s->message];
     if (s->mux != MuxRole::kMultiplexed || m.multiplexor == kNoIndex ||
-        dbc_.signals_[m.first_signal + m.multiplexor].name.view() != mux_name.text)
+        signals_[m.first_signal + m.multiplexor].name.view() != mux_name.text)
       return fail_at(start, "SG_MUL_VAL_ for " + quoted(name.text) +
                                 " does not match its message's multiplexor");
     s->mux_range_count = 0;
@@ -632,16 +634,22 @@ class DbcParser {
     return expect(";", "after SIG_VALTYPE_");
   }
 
+  // Moves what was parsed into the Dbc's tables, each allocated once at its final size.
   bool finish() {
-    const std::size_t n = dbc_.messages_.size();
+    const std::size_t n = messages_.size();
+    std::vector<std::uint16_t> by_id(n);
     for (std::size_t i = 0; i < n; ++i)
-      dbc_.by_id_[i] = static_cast<std::uint16_t>(i);
+      by_id[i] = static_cast<std::uint16_t>(i);
     auto key = [this](std::uint16_t i) {
-      const DbcMessage& m = dbc_.messages_[i];
+      const DbcMessage& m = messages_[i];
       return (m.extended ? (1ull << 32) : 0ull) | m.id;
     };
-    std::sort(dbc_.by_id_.begin(), dbc_.by_id_.begin() + static_cast<std::ptrdiff_t>(n),
+    std::sort(by_id.begin(), by_id.end(),
               [&](std::uint16_t a, std::uint16_t b) { return key(a) < key(b); });
+    dbc_.messages_.assign(messages_);
+    dbc_.signals_.assign(signals_);
+    dbc_.values_.assign(values_);
+    dbc_.by_id_.assign(by_id);
     return true;
   }
 
@@ -652,6 +660,10 @@ class DbcParser {
   bool in_message_ = false;
   bool skip_message_ = false;
   Token message_token_;
+  // Grown while parsing (start-up), then copied into the Dbc by finish().
+  std::vector<DbcMessage> messages_;
+  std::vector<DbcSignal> signals_;
+  std::vector<ValueDescription> values_;
 };
 
 void Dbc::clear() {
@@ -659,7 +671,7 @@ void Dbc::clear() {
   signals_.clear();
   values_.clear();
   nodes_.clear();
-  by_id_ = {};
+  by_id_.clear();
 }
 
 bool Dbc::parse(std::string_view text, const std::string& source_name, rcs::ConfigError& error) {

@@ -410,8 +410,9 @@ TEST(Codec, EncodeOfNonFiniteValuesClampsAndCounts) {
 
 TEST(Dbc, ExceedingACapacityNamesIt) {
   std::string text;
-  for (std::size_t i = 0; i <= kMaxMessages; ++i)
-    text += "BO_ " + std::to_string(i + 1) + " M" + std::to_string(i) + ": 8 X\n";
+  for (std::size_t i = 0; i <= kMaxMessages; ++i)  // 29-bit ids: more than 11 bits can number
+    text +=
+        "BO_ " + std::to_string(kDbcExtendedFlag + i + 1) + " M" + std::to_string(i) + ": 8 X\n";
   EXPECT_NE(parse_error(text).reason.find("kMaxMessages"), std::string::npos);
   text = "BO_ 1 M: 8 X\n";
   for (std::size_t i = 0; i <= kMaxSignalsPerMessage; ++i)
@@ -428,6 +429,60 @@ TEST(Dbc, ExceedingACapacityNamesIt) {
   text = "BO_ 1 M: 8 X\n SG_ " + std::string(kMaxNameLength + 1, 'a') +
          " : 0|1@1+ (1,0) [0|0] \"\" X\n";
   EXPECT_NE(parse_error(text).reason.find("kMaxNameLength"), std::string::npos);
+}
+
+// A radar DBC like the Delphi ESR's (over 600 signals in over 64 messages) was refused by fixed
+// capacities of 64 messages and 512 signals. The tables are now sized from the file at start-up;
+// this one has 150 messages of 24 signals (3600) and 1500 value descriptions.
+std::string generated_dbc(std::size_t messages, std::size_t signals_per_message) {
+  std::string text = "VERSION \"\"\n\nBU_: RADAR HOST\n\n";
+  for (std::size_t m = 0; m < messages; ++m) {
+    text += "BO_ " + std::to_string(0x500 + m) + " Track_" + std::to_string(m) + ": 8 RADAR\n";
+    // 24 signals of 2 bits (Intel, signed every other), factor 0.5, offset m.
+    for (std::size_t i = 0; i < signals_per_message; ++i)
+      text += " SG_ T" + std::to_string(m) + "_S" + std::to_string(i) + " : " +
+              std::to_string(2 * i) + "|2@1" + (i % 2 == 0 ? "+" : "-") + " (0.5," +
+              std::to_string(m) + ") [0|0] \"m\" HOST\n";
+  }
+  for (std::size_t m = 0; m < messages; ++m)
+    text += "VAL_ " + std::to_string(0x500 + m) + " T" + std::to_string(m) +
+            "_S0 0 \"zero\" 1 \"one\" 2 \"two\" 3 \"three\" 4 \"four\" 5 \"five\" 6 \"six\" "
+            "7 \"seven\" 8 \"eight\" 9 \"nine\" ;\n";
+  return text;
+}
+
+TEST(Dbc, ARadarSizedFileIsSizedFromTheFileAndCodesWithoutAllocating) {
+  auto dbc = parse_ok(generated_dbc(150, 24));
+  ASSERT_EQ(dbc->messages().size(), 150u);
+  ASSERT_EQ(dbc->signals().size(), 3600u);
+  const DbcMessage* last = dbc->find_message(0x500 + 149, false);
+  ASSERT_NE(last, nullptr);
+  EXPECT_EQ(last->name.view(), "Track_149");
+  EXPECT_EQ(dbc->value_text(dbc->signals_of(*last)[0], 9), "nine");
+  // Known answers: raw 3 (unsigned) = 1.5 + 149; raw 0b11 signed = -1 -> -0.5 + 149.
+  Values v{};
+  ASSERT_EQ(decode(*dbc, *last, Frame{0xFF, 0, 0, 0, 0, 0, 0, 0}, 8, v), CodecError::kNone);
+  EXPECT_DOUBLE_EQ(v[0].physical, 150.5);
+  EXPECT_DOUBLE_EQ(v[1].physical, 148.5);
+  EXPECT_DOUBLE_EQ(v[2].physical, 150.5);
+  EXPECT_DOUBLE_EQ(v[4].physical, 149.0);
+  std::array<double, kMaxSignalsPerMessage> values{};
+  values.fill(1.0);
+  Frame data{};
+  std::uint64_t sink = 0;
+  const std::uint64_t count = traverse::test::allocations_in_steady_state(5, 50, [&] {
+    for (const DbcMessage& m : dbc->messages()) {
+      EncodeReport report;
+      encode(*dbc, m, values, data, report);
+      const DbcMessage* found = nullptr;
+      decode_frame(*dbc, m.id, m.extended, data, m.dlc, v, found);
+      sink += static_cast<std::uint64_t>(v[0].raw) + report.clamped_to_raw;
+    }
+  });
+  EXPECT_EQ(count, 0u);
+  EXPECT_NE(sink, 0u);
+  // The limits against absurd input leave room for files several times this size.
+  EXPECT_GT(kMaxSignals, 16000u);
 }
 
 TEST(Codec, EncodeAndDecodeDoNotAllocate) {
