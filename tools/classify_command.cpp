@@ -61,9 +61,14 @@ bool load_model_folder(const std::string& dir, p::ModelSet& models, std::string&
     return false;
   }
   std::vector<std::string> files;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec))
-    if (e.path().extension() == ".trvs")
-      files.push_back(e.path().string());
+  // increment(ec), not ++: the range-for's ++ throws on a read error mid-listing.
+  for (fs::directory_iterator it(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec))
+    if (it->path().extension() == ".trvs")
+      files.push_back(it->path().string());
+  if (ec) {
+    err << "error: " << dir << ": cannot list: " << ec.message() << "\n";
+    return false;
+  }
   std::sort(files.begin(), files.end());
   models.prior_count = 0;
   for (const std::string& f : files) {

@@ -62,6 +62,18 @@ std::string saved_path(const ControllerOptions& options, const char* file) {
   return dir.empty() ? std::string("maps/") + file : dir + "/" + file;
 }
 
+// Whether a saved file is there to load. The throwing std::filesystem::exists would end the
+// program (std::terminate) on a symlink loop or a folder it may not search; such a file is
+// reported in one line and treated as absent, like a damaged one.
+bool saved_file_present(const std::string& path, const char* without) {
+  std::error_code ec;
+  const bool present = std::filesystem::exists(path, ec);
+  if (ec)
+    std::fprintf(stderr, "warning: %s: cannot check: %s (%s)\n", path.c_str(), ec.message().c_str(),
+                 without);
+  return present && !ec;
+}
+
 }  // namespace
 
 ControllerBoard::ControllerBoard() : executive_(kRateGroups) {}
@@ -152,7 +164,7 @@ bool ControllerBoard::build_nodes(std::string& error) {
   if (options_.learning.terrain && terrain.enabled) {
     sp2_ = std::make_unique<perception::Sp2Node>(terrain.params);
     terrain_model_file_ = saved_path(options_, "terrain_models.trvs");
-    if (std::filesystem::exists(terrain_model_file_)) {
+    if (saved_file_present(terrain_model_file_, "learning terrain from nothing")) {
       const rcs::SavedResult loaded =
           perception::load_terrain_models(terrain_model_file_, sp2_->learner().models());
       if (!loaded.ok())
@@ -186,7 +198,7 @@ bool ControllerBoard::build_nodes(std::string& error) {
     return fail(error, e);
   planner.route_file = saved_path(options_, "route.trvs");
   planner_ = std::make_unique<planning::nodes::PlannerNode>(planner);
-  if (std::filesystem::exists(planner.route_file)) {
+  if (saved_file_present(planner.route_file, "planning without the remembered route")) {
     const rcs::SavedResult loaded =
         planner_->load_route(planner.route_file, options_.goal.utm_zone, options_.goal.north);
     if (!loaded.ok())

@@ -190,7 +190,8 @@ void print_status(std::ostream& out, const SimRig& rig, rcs::Nanos now, bool cli
 }
 
 std::string default_config_dir() {
-  if (std::filesystem::exists("config/vehicle.dbc"))
+  std::error_code ec;  // an unreadable ./config falls back like a missing one
+  if (std::filesystem::exists("config/vehicle.dbc", ec))
     return "config";
   return std::string(TRAVERSE_SOURCE_DIR) + "/config";
 }

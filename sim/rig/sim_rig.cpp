@@ -109,7 +109,13 @@ bool SimRig::open(const SimRigOptions& options, std::string& error) {
 
   CameraRigConfig rig_config = default_camera_rig();
   const std::string rig_path = options.config_dir + "/sim_cameras.toml";
-  if (std::filesystem::exists(rig_path) && !load_camera_rig(rig_path, rig_config, config_error)) {
+  std::error_code ec;  // not the throwing exists: a symlink loop would end the program
+  const bool has_rig = std::filesystem::exists(rig_path, ec);
+  if (ec) {
+    error = rig_path + ": cannot check: " + ec.message();
+    return false;
+  }
+  if (has_rig && !load_camera_rig(rig_path, rig_config, config_error)) {
     error = config_error.to_string();
     return false;
   }

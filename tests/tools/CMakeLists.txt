@@ -170,3 +170,12 @@ traverse_add_program_test(traverse_run_refuses_a_path_as_name TARGET traverse EX
   ARGS run --course ${CMAKE_CURRENT_BINARY_DIR}/escape.toml --runs 1 --quiet
        --out ${CMAKE_CURRENT_BINARY_DIR}/run_escape --config ${PROJECT_SOURCE_DIR}/config
   OUTPUT "escape\\.toml: course name '\\.\\./escape' cannot name its report folder: use lower-case letters, digits, '_' and '-'")
+
+# Filesystem errors at start-up (symlink loops as the camera file, the state folder and a saved
+# file): a line naming the path and the reason, never an abort (tests/tools/filesystem_errors.cmake).
+add_test(NAME traverse_run_filesystem_errors
+         COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:traverse>
+                 -DCONFIG=${PROJECT_SOURCE_DIR}/config
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/filesystem_errors
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/filesystem_errors.cmake)
+set_tests_properties(traverse_run_filesystem_errors PROPERTIES TIMEOUT 900 LABELS sim)
