@@ -1,5 +1,9 @@
 #include "firmware_like/rcs/config_file.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -68,17 +72,33 @@ std::string format_number(double v) {
 
 }  // namespace
 
-std::string quoted(std::string_view s) {
-  std::string q = "\"";
-  q += s;
-  q += '"';
+namespace {
+
+// At most kMaxQuotedLength characters of `s`; a longer text ends in "..." and, after the closing
+// quote, its length, so a 1 MB key does not become a 1 MB message.
+std::string bounded_quote(std::string_view s, char quote) {
+  std::string q(1, quote);
+  q += s.substr(0, kMaxQuotedLength);
+  if (s.size() > kMaxQuotedLength) {
+    q += "...";
+    q += quote;
+    q += " (" + std::to_string(s.size()) + " characters)";
+    return q;
+  }
+  q += quote;
   return q;
+}
+
+}  // namespace
+
+std::string quoted(std::string_view s) {
+  return bounded_quote(s, '"');
 }
 
 std::string ConfigError::to_string() const {
   std::string out = file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": ";
   if (!key.empty())
-    out += "key '" + key + "': ";
+    out += "key " + bounded_quote(key, '\'') + ": ";
   out += reason;
   return out;
 }
@@ -96,25 +116,56 @@ ConfigDocument::ConfigDocument(ConfigDocument&&) noexcept = default;
 ConfigDocument& ConfigDocument::operator=(ConfigDocument&&) noexcept = default;
 
 bool ConfigDocument::load_file(const std::string& path, ConfigError& error) {
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) {
-    error =
-        ConfigError{path, 0, 0, "", std::string("cannot open file (") + std::strerror(errno) + ")"};
+  auto fail = [&](std::string reason) {
+    error = ConfigError{path, 0, 0, "", std::move(reason)};
     return false;
+  };
+  // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer forever. What is not
+  // a regular file, or is too large for a config file, is refused before anything is read.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0)
+    return fail(std::string("cannot open file (") + std::strerror(errno) + ")");
+  struct stat info {};
+  if (::fstat(fd, &info) != 0) {
+    const int stat_errno = errno;
+    ::close(fd);
+    return fail(std::string("cannot read file (") + std::strerror(stat_errno) + ")");
+  }
+  if (!S_ISREG(info.st_mode)) {
+    ::close(fd);
+    const char* what = S_ISDIR(info.st_mode)    ? "a directory"
+                       : S_ISFIFO(info.st_mode) ? "a FIFO"
+                       : S_ISCHR(info.st_mode)  ? "a character device"
+                       : S_ISBLK(info.st_mode)  ? "a block device"
+                       : S_ISSOCK(info.st_mode) ? "a socket"
+                                                : "not a file";
+    return fail(std::string("not a regular file (") + what + ")");
+  }
+  if (static_cast<std::uint64_t>(info.st_size) > kMaxConfigFileBytes) {
+    ::close(fd);
+    return fail("file of " + std::to_string(info.st_size) + " bytes is larger than the " +
+                std::to_string(kMaxConfigFileBytes) + "-byte limit for a config file");
   }
   std::string text;
+  text.reserve(static_cast<std::size_t>(info.st_size));
   char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), file)) > 0)
-    text.append(buffer, n);
-  const bool failed = std::ferror(file) != 0;
-  const int read_errno = errno;
-  std::fclose(file);
-  if (failed) {
-    error = ConfigError{path, 0, 0, "",
-                        std::string("cannot read file (") + std::strerror(read_errno) + ")"};
-    return false;
+  while (text.size() <= kMaxConfigFileBytes) {
+    const ssize_t n = ::read(fd, buffer, sizeof(buffer));
+    if (n == 0)
+      break;
+    if (n < 0) {
+      if (errno == EINTR)
+        continue;
+      const int read_errno = errno;
+      ::close(fd);
+      return fail(std::string("cannot read file (") + std::strerror(read_errno) + ")");
+    }
+    text.append(buffer, static_cast<std::size_t>(n));
   }
+  ::close(fd);
+  if (text.size() > kMaxConfigFileBytes)  // it grew while being read
+    return fail("file is larger than the " + std::to_string(kMaxConfigFileBytes) +
+                "-byte limit for a config file");
   return parse(text, path, error);
 }
 

@@ -3,6 +3,7 @@
 // line, the column and the key. toml++ stays inside config_file.cpp. Start-up code only.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -12,6 +13,11 @@
 #include <vector>
 
 namespace traverse::rcs {
+
+// A config file is a small text file: anything larger is refused before it is read.
+constexpr std::size_t kMaxConfigFileBytes = 4u << 20;
+// Error messages quote at most this many characters of a key or value, then "...".
+constexpr std::size_t kMaxQuotedLength = 64;
 
 // Why start-up stopped: the place in the file and the key, so the operator can fix it at once.
 struct ConfigError {
@@ -35,7 +41,8 @@ class ConfigDocument {
   ConfigDocument(ConfigDocument&&) noexcept;
   ConfigDocument& operator=(ConfigDocument&&) noexcept;
 
-  // A missing or unreadable file is an error at line 0.
+  // A missing or unreadable file is an error at line 0, and so is anything but a regular file
+  // (opened without blocking, so a FIFO cannot hang start-up) or one over kMaxConfigFileBytes.
   bool load_file(const std::string& path, ConfigError& error);
   // Syntax errors carry toml++'s line and column.
   bool parse(std::string_view text, const std::string& source_name, ConfigError& error);
@@ -141,7 +148,8 @@ class ConfigTable {
   const std::string* file_ = nullptr;
 };
 
-// The text in double quotes, for error messages.
+// The text in double quotes, for error messages; past kMaxQuotedLength characters, that prefix,
+// "..." and the full length.
 std::string quoted(std::string_view s);
 
 }  // namespace traverse::rcs

@@ -4,7 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <array>
+#include <chrono>
+#include <future>
 #include <string>
 
 #include "firmware_like/rcs/endpoint.hpp"
@@ -495,4 +501,60 @@ TEST(ConfigError, ToStringWithoutKey) {
 }
 
 }  // namespace
+// The config reader against files that are not config files (issue 29 item 6).
+TEST(ConfigDocument, AFifoIsRefusedWithoutBlocking) {
+  test::TempDir dir;
+  const std::string fifo = (dir.path() / "config.toml").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto load = std::async(std::launch::async, [&] {
+    ConfigDocument doc;
+    ConfigError error;
+    const bool ok = doc.load_file(fifo, error);
+    return std::make_pair(ok, error.to_string());
+  });
+  if (load.wait_for(std::chrono::seconds(5)) != std::future_status::ready) {
+    // It waits for a writer: give it one, so the test fails instead of hanging.
+    const int writer = ::open(fifo.c_str(), O_WRONLY);
+    ::close(writer);
+    load.wait();
+    FAIL() << "load_file blocked on a FIFO";
+  }
+  const auto [ok, text] = load.get();
+  EXPECT_FALSE(ok);
+  EXPECT_NE(text.find(fifo + ":0:0: not a regular file (a FIFO)"), std::string::npos) << text;
+}
+
+TEST(ConfigDocument, ADirectoryAndAHugeFileAreRefusedBeforeReading) {
+  test::TempDir dir;
+  ConfigDocument doc;
+  ConfigError error;
+  EXPECT_FALSE(doc.load_file(dir.path().string(), error));
+  EXPECT_NE(error.reason.find("not a regular file (a directory)"), std::string::npos)
+      << error.to_string();
+  const std::string big = dir.write("big.toml", "# " + std::string(kMaxConfigFileBytes, 'x'));
+  EXPECT_FALSE(doc.load_file(big, error));
+  EXPECT_NE(
+      error.reason.find("larger than the " + std::to_string(kMaxConfigFileBytes) + "-byte limit"),
+      std::string::npos)
+      << error.to_string();
+}
+
+TEST(ConfigDocument, AHugeKeyIsQuotedOnlyInPart) {
+  const std::string key(1 << 20, 'k');
+  ConfigDocument doc;
+  ConfigError error;
+  ASSERT_TRUE(doc.parse(key + " = 1\n", "big_key.toml", error)) << error.to_string();
+  constexpr std::string_view kAllowed[] = {"speed"};
+  ASSERT_FALSE(doc.root().check_keys(kAllowed, error));
+  const std::string text = error.to_string();
+  EXPECT_LT(text.size(), 300u) << text.size();
+  EXPECT_NE(text.find("key '" + std::string(kMaxQuotedLength, 'k') + "...' (1048576 characters)"),
+            std::string::npos)
+      << text.substr(0, 200);
+  // A short key is quoted in full, as before.
+  EXPECT_EQ(traverse::rcs::quoted("speed"), "\"speed\"");
+  EXPECT_EQ(traverse::rcs::quoted(key),
+            "\"" + std::string(kMaxQuotedLength, 'k') + "...\" (1048576 characters)");
+}
+
 }  // namespace traverse::rcs
