@@ -89,6 +89,20 @@ bool start_and_goal(const PlanCommandOptions& o, std::vector<Problem>& problems,
   return true;
 }
 
+// --start and --goal must name cells of the map: A* would otherwise report "no path" (length -1)
+// and the command exit 0 for a request that could never be met.
+bool inside_map(const PlanCommandOptions& o, const Problem& p, int width, int height,
+                std::ostream& err) {
+  auto check = [&](const astar::GridCell& c, const char* what, const std::string& text) {
+    if (c.x >= 0 && c.y >= 0 && c.x < width && c.y < height)
+      return true;
+    err << "error: " << what << ' ' << text << " is outside the map (" << width << 'x' << height
+        << ": x 0.." << width - 1 << ", y 0.." << height - 1 << ")\n";
+    return false;
+  };
+  return check(p.start, "--start", o.start) && check(p.goal, "--goal", o.goal);
+}
+
 int run_movingai(const PlanCommandOptions& o, std::ostream& out, std::ostream& err) {
   astar::MovingAiMap map;
   astar::LoadError error;
@@ -105,7 +119,8 @@ int run_movingai(const PlanCommandOptions& o, std::ostream& out, std::ostream& e
     }
     for (const auto& p : scen)
       problems.push_back({{p.start_x, p.start_y}, {p.goal_x, p.goal_y}});
-  } else if (!start_and_goal(o, problems, err)) {
+  } else if (!start_and_goal(o, problems, err) ||
+             !inside_map(o, problems[0], map.width, map.height, err)) {
     return 1;
   }
   auto planner = std::make_unique<ToolPlanner>();
@@ -137,6 +152,8 @@ int run_grid(const PlanCommandOptions& o, std::ostream& out, std::ostream& err) 
         << " is larger than the planner's " << astar::kMaxMovingAiSide << " square\n";
     return 1;
   }
+  if (!inside_map(o, problems[0], image.cols, image.rows, err))
+    return 1;
   // Pixel (x, y) is cell (x, y): the image is planned as drawn, row 0 at the top.
   const cv::Mat grey = image.isContinuous() ? image : image.clone();
   const mapping::CostGridView view{grey.ptr<mapping::Cost>(0), grey.cols, grey.rows};

@@ -53,6 +53,10 @@ traverse_add_program_test(traverse_nmea_json TARGET traverse EXIT 0
   OUTPUT "\\{\"time\":\"2013-04-01T03:01:29.000Z\",\"lat\":26.636210000,\"lon\":-80.189820000,.*truncated 1")
 traverse_add_program_test(traverse_nmea_missing_file TARGET traverse EXIT 1
   ARGS nmea ${CMAKE_CURRENT_SOURCE_DIR}/no_such.log OUTPUT "no_such.log: No such file")
+# A directory read as a log printed nothing and exited 0; now refused, exit 1.
+traverse_add_program_test(traverse_nmea_directory TARGET traverse EXIT 1
+  ARGS nmea ${CMAKE_CURRENT_SOURCE_DIR}
+  OUTPUT "tools: not a regular file, FIFO or terminal \\(a directory\\)")
 traverse_add_program_test(traverse_can_decode_json TARGET traverse EXIT 0
   ARGS can decode --json --dbc ${PROJECT_SOURCE_DIR}/tests/fixtures/dbc/motohawk.dbc
        ${PROJECT_SOURCE_DIR}/tests/fixtures/candump/motohawk_trace.log
@@ -128,6 +132,13 @@ traverse_add_program_test(traverse_plan_missing_map TARGET traverse EXIT 1
 traverse_add_program_test(traverse_plan_bad_cell TARGET traverse EXIT 1
   ARGS plan --map ${movingai}/arena.map --start 1x11 --goal 1,12
   OUTPUT "--start .1x11.: expected X,Y")
+# A cell outside the map was planned (length -1, exit 0); now refused, exit 1.
+traverse_add_program_test(traverse_plan_start_outside_map TARGET traverse EXIT 1
+  ARGS plan --map ${movingai}/den312d.map --start -1,-1 --goal 61,78
+  OUTPUT "error: --start -1,-1 is outside the map \\(65x81: x 0..64, y 0..80\\)")
+traverse_add_program_test(traverse_plan_goal_outside_grid TARGET traverse EXIT 1
+  ARGS plan --grid ${CMAKE_CURRENT_SOURCE_DIR}/wall_16.png --start 1,1 --goal 16,3
+  OUTPUT "error: --goal 16,3 is outside the map \\(16x16: x 0..15, y 0..15\\)")
 # Cost image: a lethal wall (255) down column 8 with a gap in the last row; by hand the path is
 # 7 diagonals and 8 straight steps to (7,15), then 8 straight: 16 + 7*sqrt(2) = 25.8995.
 traverse_add_program_test(traverse_plan_grid TARGET traverse EXIT 0
