@@ -1,7 +1,12 @@
 #include "tools/nmea_command.hpp"
 
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <cinttypes>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <istream>
 #include <ostream>
 
@@ -145,6 +150,32 @@ int run_nmea(const NmeaCommandOptions& options, std::istream& in, std::ostream& 
     err << ", " << to_string(static_cast<NmeaReject>(i)) << ' ' << c.rejected[i];
   err << ", fixes " << c.fixes << ", garbage bytes " << c.garbage_bytes << '\n';
   return 0;
+}
+
+int run_nmea_file(const NmeaCommandOptions& options, const std::string& path,
+                  std::istream& standard_input, std::ostream& out, std::ostream& err) {
+  if (path == "-")
+    return run_nmea(options, standard_input, out, err);
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0) {
+    err << "error: " << path << ": " << std::strerror(errno) << "\n";
+    return 1;
+  }
+  // A directory opens as an ifstream and reads as empty: it used to print nothing and exit 0.
+  if (!S_ISREG(info.st_mode) && !S_ISFIFO(info.st_mode) && !S_ISCHR(info.st_mode)) {
+    const char* what = S_ISDIR(info.st_mode)    ? "a directory"
+                       : S_ISBLK(info.st_mode)  ? "a block device"
+                       : S_ISSOCK(info.st_mode) ? "a socket"
+                                                : "not a file";
+    err << "error: " << path << ": not a regular file, FIFO or terminal (" << what << ")\n";
+    return 1;
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    err << "error: " << path << ": " << std::strerror(errno) << "\n";
+    return 1;
+  }
+  return run_nmea(options, in, out, err);
 }
 
 }  // namespace traverse::drivers::gps

@@ -20,6 +20,12 @@ struct NmeaCommandOptions {
 int run_nmea(const NmeaCommandOptions& options, std::istream& in, std::ostream& out,
              std::ostream& err);
 
+// Opens `path` ("-" is standard input) and runs run_nmea on it. Regular files, FIFOs and
+// character devices (a terminal or a serial port with a live receiver) are read; anything else,
+// such as a directory, is refused with exit 1 and one line naming the path and what it is.
+int run_nmea_file(const NmeaCommandOptions& options, const std::string& path,
+                  std::istream& standard_input, std::ostream& out, std::ostream& err);
+
 // 2004-03-05T18:22:00.000Z
 std::string format_iso8601_ms(std::int64_t utc_ms);
 

@@ -246,14 +246,7 @@ int main(int argc, char** argv) {
   if (*nmea_cmd) {
     if (!nmea_date.empty())
       nmea.date = nmea_date;
-    if (nmea_file == "-")
-      return traverse::drivers::gps::run_nmea(nmea, std::cin, std::cout, std::cerr);
-    std::ifstream in(nmea_file, std::ios::binary);
-    if (!in) {
-      std::cerr << "error: " << nmea_file << ": " << std::strerror(errno) << "\n";
-      return 1;
-    }
-    return traverse::drivers::gps::run_nmea(nmea, in, std::cout, std::cerr);
+    return traverse::drivers::gps::run_nmea_file(nmea, nmea_file, std::cin, std::cout, std::cerr);
   }
   if (*plan_cmd) {
     plan.heading_set = plan_cmd->count("--heading") > 0;
