@@ -145,6 +145,38 @@ bool parse_position(const Fields& f, std::size_t i, double& lat, double& lon) {
          lat <= 90.0 && lon <= 180.0 && lat >= -90.0 && lon >= -180.0;
 }
 
+// A decimal field that is either empty (no value) or inside [low, high].
+bool empty_or_within(std::string_view field, double low, double high) {
+  double v = 0.0;
+  if (field.empty() || !parse_decimal(field, v))
+    return true;  // empty or not a number: decode leaves it absent, as before
+  return v >= low && v <= high;
+}
+
+// The values of the sentence types decode() reads, against the physical bounds of nmea.hpp.
+bool values_plausible(const Fields& f) {
+  const std::string_view address = f[0];
+  if (address.size() != 5 || address[0] == 'P')
+    return true;
+  const std::string_view type = address.substr(2);
+  const double max_kmh = kNmeaMaxSpeedKnots * kKnotsToMps * 3.6;
+  if (type == "GGA")
+    return empty_or_within(f[8], 0.0, kNmeaMaxHdop) &&
+           empty_or_within(f[9], kNmeaMinAltitudeM, kNmeaMaxAltitudeM);
+  if (type == "RMC")
+    return empty_or_within(f[7], 0.0, kNmeaMaxSpeedKnots) && empty_or_within(f[8], 0.0, 360.0);
+  if (type == "VTG")
+    return empty_or_within(f[1], 0.0, 360.0) && empty_or_within(f[3], 0.0, 360.0) &&
+           empty_or_within(f[5], 0.0, kNmeaMaxSpeedKnots) && empty_or_within(f[7], 0.0, max_kmh);
+  if (type == "GSA")
+    return empty_or_within(f[15], 0.0, kNmeaMaxHdop) && empty_or_within(f[16], 0.0, kNmeaMaxHdop) &&
+           empty_or_within(f[17], 0.0, kNmeaMaxHdop);
+  if (type == "GST")
+    return empty_or_within(f[6], 0.0, kNmeaMaxSigmaM) &&
+           empty_or_within(f[7], 0.0, kNmeaMaxSigmaM) && empty_or_within(f[8], 0.0, kNmeaMaxSigmaM);
+  return true;
+}
+
 }  // namespace
 
 const char* to_string(NmeaReject reason) {
@@ -159,6 +191,8 @@ const char* to_string(NmeaReject reason) {
       return "truncated";
     case NmeaReject::kMalformed:
       return "malformed";
+    case NmeaReject::kOutOfRange:
+      return "out_of_range";
     case NmeaReject::kCount:
       break;
   }
@@ -316,6 +350,10 @@ NmeaEvent NmeaParser::end_of_line() {
     if (!((a >= 'A' && a <= 'Z') || is_digit(a)))
       return reject(NmeaReject::kMalformed);
   }
+  // A good checksum proves only that the bytes arrived as sent, not that the receiver (or
+  // whoever wrote them) reported something possible.
+  if (!values_plausible(split(std::string_view(s.data() + 1, star - 1))))
+    return reject(NmeaReject::kOutOfRange);
   ++counters_.accepted;
   decode();
   return NmeaEvent::kAccepted;

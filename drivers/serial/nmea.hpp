@@ -22,9 +22,19 @@ enum class NmeaReject : std::uint8_t {
   kTooLong,      // more than kNmeaMaxSentence characters before the line end
   kTruncated,    // interrupted by a new '$', a non-text byte or the end of the stream
   kMalformed,    // bad address field or checksum syntax
+  kOutOfRange,   // checksum good, but a value no receiver reports (see kNmeaMaxSpeedKnots, ...)
   kCount
 };
 constexpr std::size_t kNmeaRejectCount = static_cast<std::size_t>(NmeaReject::kCount);
+
+// Bounds of physically possible values; a sentence with a value outside them is refused whole
+// (kOutOfRange) although its checksum is good. Receivers stop reporting above 1000 knots (the
+// COCOM export limit); a course is 0..360 degrees; HDOP is 0..100 (99.99 is the usual "none").
+constexpr double kNmeaMaxSpeedKnots = 1000.0;
+constexpr double kNmeaMaxHdop = 100.0;
+constexpr double kNmeaMinAltitudeM = -1000.0;  // below the Dead Sea shore
+constexpr double kNmeaMaxAltitudeM = 50000.0;  // above any ground vehicle's receiver
+constexpr double kNmeaMaxSigmaM = 100000.0;    // GST error estimates
 const char* to_string(NmeaReject reason);
 
 enum class NmeaEvent : std::uint8_t { kNone, kAccepted, kRejected };

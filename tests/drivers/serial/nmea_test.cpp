@@ -308,6 +308,49 @@ TEST(Nmea, RejectionReasons) {
   EXPECT_STREQ(to_string(NmeaReject::kTooLong), "too_long");
 }
 
+// "$" + body + "*hh\r\n" with the right checksum, so only the values can be wrong.
+std::string sentence(const std::string& body) {
+  unsigned sum = 0;
+  for (const char ch : body)
+    sum ^= static_cast<unsigned char>(ch);
+  char star[8];
+  std::snprintf(star, sizeof star, "*%02X\r\n", sum);
+  return "$" + body + star;
+}
+
+TEST(Nmea, ValidChecksumsWithAbsurdValuesAreRefusedAndCounted) {
+  const std::size_t out_of_range = static_cast<std::size_t>(NmeaReject::kOutOfRange);
+  // 100000 knots is 51,444 m/s; course 999.9 degrees; each refused whole, by its own reason.
+  const char* const kAbsurd[] = {
+      "GPRMC,123519,A,4807.038,N,01131.000,E,100000.0,084.4,230394,003.1,W",  // speed
+      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,999.9,230394,003.1,W",     // course
+      "GPRMC,123519,A,4807.038,N,01131.000,E,022.4,-0.5,230394,003.1,W",      // course < 0
+      "GPVTG,054.7,T,034.4,M,005.5,N,95000.0,K",                              // km/h
+      "GPVTG,361.0,T,034.4,M,005.5,N,010.2,K",                                // course
+      "GPGGA,123519,4807.038,N,01131.000,E,1,08,250.0,545.4,M,46.9,M,,",      // HDOP
+      "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,99999.0,M,46.9,M,,",      // altitude
+      "GPGSA,A,3,04,05,,09,12,,,24,,,,,2.5,-1.3,2.1",                         // HDOP < 0
+      "GPGST,172814.0,0.006,0.023,0.020,273.6,-0.023,0.020,0.031",            // sigma < 0
+  };
+  for (const char* body : kAbsurd) {
+    std::vector<GpsFix> fixes;
+    NmeaParser p = parse_text(sentence(body), &fixes);
+    EXPECT_EQ(p.counters().accepted, 0u) << body;
+    EXPECT_EQ(p.counters().rejected[out_of_range], 1u) << body;
+    EXPECT_EQ(p.counters().rejected_total(), 1u) << body;
+    for (const GpsFix& f : fixes)
+      EXPECT_FALSE(f.has_speed || f.has_course || f.has_position) << body;
+  }
+  EXPECT_STREQ(to_string(NmeaReject::kOutOfRange), "out_of_range");
+  // The bounds themselves pass: 1000 knots (the COCOM limit), course 0 and 360, HDOP 99.99.
+  NmeaParser p =
+      parse_text(sentence("GPRMC,123519,A,4807.038,N,01131.000,E,1000.0,360.0,230394,003.1,W") +
+                 sentence("GPVTG,0.0,T,034.4,M,005.5,N,010.2,K") +
+                 sentence("GPGGA,123520,4807.038,N,01131.000,E,1,08,99.99,545.4,M,46.9,M,,"));
+  EXPECT_EQ(p.counters().accepted, 3u);
+  EXPECT_EQ(p.counters().rejected_total(), 0u);
+}
+
 TEST(Nmea, DecodesEveryTalkerAndTheFields) {
   std::vector<GpsFix> fixes;
   // Galileo GGA, BeiDou RMC and GSA, a GNSS GST, then a GLONASS ZDA: all one cycle, 08:00:01.
