@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -341,10 +343,76 @@ TEST(Dbc, SyntaxErrorsCarryLineAndColumn) {
   EXPECT_EQ(e.line, 0);
 }
 
+TEST(Dbc, RefusesNonFiniteNumbersNamingTheSignal) {
+  // from_chars reads "nan" and "inf"; a factor or offset like that makes every value NaN.
+  const char* const kCases[][2] = {
+      {"(nan,0) [0|0]", "factor"},   {"(inf,0) [0|0]", "factor"},
+      {"(-inf,0) [0|0]", "factor"},  {"(1,nan) [0|0]", "offset"},
+      {"(1,0) [-inf|0]", "minimum"}, {"(1,0) [0|+inf]", "maximum"},
+      {"(1,0) [NAN|0]", "minimum"},  {"(1,0) [0|infinity]", "maximum"},
+  };
+  for (const auto& c : kCases) {
+    const std::string text =
+        std::string("BO_ 1 A: 8 X\n SG_ Speed : 0|16@1+ ") + c[0] + " \"\" X\n";
+    const rcs::ConfigError e = parse_error(text);
+    EXPECT_EQ(e.line, 2) << c[0];
+    EXPECT_GT(e.column, 20) << c[0];  // the number's own column, not the SG_
+    EXPECT_NE(e.reason.find("'Speed'"), std::string::npos) << e.reason;
+    EXPECT_NE(e.reason.find(c[1]), std::string::npos) << e.reason;
+    EXPECT_NE(e.reason.find("finite"), std::string::npos) << e.reason;
+  }
+}
+
+TEST(Dbc, RefusesAPhysicalRangeADoubleCannotHold) {
+  // 65535 * 1e308 is infinite: decode would give inf, encode would divide into garbage.
+  rcs::ConfigError e = parse_error("BO_ 1 A: 8 X\n SG_ Speed : 0|16@1+ (1e308,0) [0|0] \"\" X\n");
+  EXPECT_EQ(e.line, 2);
+  EXPECT_NE(e.reason.find("'Speed'"), std::string::npos) << e.reason;
+  EXPECT_NE(e.reason.find("physical range"), std::string::npos) << e.reason;
+  // Signed: -2^15 * factor + offset overflows towards -inf.
+  e = parse_error("BO_ 1 A: 8 X\n SG_ T : 0|16@1- (1e305,-1.7e308) [0|0] \"\" X\n");
+  EXPECT_NE(e.reason.find("physical range"), std::string::npos) << e.reason;
+  // A limit pair the wrong way round can never be met.
+  e = parse_error("BO_ 1 A: 8 X\n SG_ T : 0|16@1+ (1,0) [10|5] \"\" X\n");
+  EXPECT_NE(e.reason.find("minimum 10 is above its maximum 5"), std::string::npos) << e.reason;
+  // Large but finite everywhere: accepted, and decode stays finite.
+  auto dbc = parse_ok("BO_ 1 A: 8 X\n SG_ S : 0|64@1+ (1e280,-1e300) [0|0] \"\" X\n");
+  Values v{};
+  ASSERT_EQ(
+      decode(*dbc, dbc->messages()[0], Frame{0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF}, 8, v),
+      CodecError::kNone);
+  EXPECT_TRUE(std::isfinite(v[0].physical));
+}
+
+TEST(Codec, EncodeOfNonFiniteValuesClampsAndCounts) {
+  auto dbc = parse_ok(
+      "BO_ 1 A: 8 X\n SG_ U : 0|8@1+ (1,0) [0|0] \"\" X\n SG_ S : 8|8@1- (1,0) [0|0] \"\" X\n"
+      " SG_ B : 16|8@1+ (1e-300,0) [0|0] \"\" X\n");
+  const DbcMessage& m = dbc->messages()[0];
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Frame data{};
+  EncodeReport report;
+  std::array<double, 3> values{inf, -inf, nan};
+  ASSERT_EQ(encode(*dbc, m, values, data, report), CodecError::kNone);
+  EXPECT_EQ(data[0], 0xFF);  // +inf: the largest raw value
+  EXPECT_EQ(data[1], 0x80);  // -inf: the most negative
+  EXPECT_EQ(data[2], 0x00);  // NaN: the offset, raw 0
+  EXPECT_EQ(report.clamped_to_raw, 2);
+  EXPECT_EQ(report.clamped_to_limits, 1);
+  // 1e300 / 1e-300 is +inf in a double: clamped, never cast.
+  report = {};
+  values = {0.0, 0.0, 1e300};
+  ASSERT_EQ(encode(*dbc, m, values, data, report), CodecError::kNone);
+  EXPECT_EQ(data[2], 0xFF);
+  EXPECT_EQ(report.clamped_to_raw, 1);
+}
+
 TEST(Dbc, ExceedingACapacityNamesIt) {
   std::string text;
-  for (std::size_t i = 0; i <= kMaxMessages; ++i)
-    text += "BO_ " + std::to_string(i + 1) + " M" + std::to_string(i) + ": 8 X\n";
+  for (std::size_t i = 0; i <= kMaxMessages; ++i)  // 29-bit ids: more than 11 bits can number
+    text +=
+        "BO_ " + std::to_string(kDbcExtendedFlag + i + 1) + " M" + std::to_string(i) + ": 8 X\n";
   EXPECT_NE(parse_error(text).reason.find("kMaxMessages"), std::string::npos);
   text = "BO_ 1 M: 8 X\n";
   for (std::size_t i = 0; i <= kMaxSignalsPerMessage; ++i)
@@ -361,6 +429,60 @@ TEST(Dbc, ExceedingACapacityNamesIt) {
   text = "BO_ 1 M: 8 X\n SG_ " + std::string(kMaxNameLength + 1, 'a') +
          " : 0|1@1+ (1,0) [0|0] \"\" X\n";
   EXPECT_NE(parse_error(text).reason.find("kMaxNameLength"), std::string::npos);
+}
+
+// A radar DBC like the Delphi ESR's (over 600 signals in over 64 messages) was refused by fixed
+// capacities of 64 messages and 512 signals. The tables are now sized from the file at start-up;
+// this one has 150 messages of 24 signals (3600) and 1500 value descriptions.
+std::string generated_dbc(std::size_t messages, std::size_t signals_per_message) {
+  std::string text = "VERSION \"\"\n\nBU_: RADAR HOST\n\n";
+  for (std::size_t m = 0; m < messages; ++m) {
+    text += "BO_ " + std::to_string(0x500 + m) + " Track_" + std::to_string(m) + ": 8 RADAR\n";
+    // 24 signals of 2 bits (Intel, signed every other), factor 0.5, offset m.
+    for (std::size_t i = 0; i < signals_per_message; ++i)
+      text += " SG_ T" + std::to_string(m) + "_S" + std::to_string(i) + " : " +
+              std::to_string(2 * i) + "|2@1" + (i % 2 == 0 ? "+" : "-") + " (0.5," +
+              std::to_string(m) + ") [0|0] \"m\" HOST\n";
+  }
+  for (std::size_t m = 0; m < messages; ++m)
+    text += "VAL_ " + std::to_string(0x500 + m) + " T" + std::to_string(m) +
+            "_S0 0 \"zero\" 1 \"one\" 2 \"two\" 3 \"three\" 4 \"four\" 5 \"five\" 6 \"six\" "
+            "7 \"seven\" 8 \"eight\" 9 \"nine\" ;\n";
+  return text;
+}
+
+TEST(Dbc, ARadarSizedFileIsSizedFromTheFileAndCodesWithoutAllocating) {
+  auto dbc = parse_ok(generated_dbc(150, 24));
+  ASSERT_EQ(dbc->messages().size(), 150u);
+  ASSERT_EQ(dbc->signals().size(), 3600u);
+  const DbcMessage* last = dbc->find_message(0x500 + 149, false);
+  ASSERT_NE(last, nullptr);
+  EXPECT_EQ(last->name.view(), "Track_149");
+  EXPECT_EQ(dbc->value_text(dbc->signals_of(*last)[0], 9), "nine");
+  // Known answers: raw 3 (unsigned) = 1.5 + 149; raw 0b11 signed = -1 -> -0.5 + 149.
+  Values v{};
+  ASSERT_EQ(decode(*dbc, *last, Frame{0xFF, 0, 0, 0, 0, 0, 0, 0}, 8, v), CodecError::kNone);
+  EXPECT_DOUBLE_EQ(v[0].physical, 150.5);
+  EXPECT_DOUBLE_EQ(v[1].physical, 148.5);
+  EXPECT_DOUBLE_EQ(v[2].physical, 150.5);
+  EXPECT_DOUBLE_EQ(v[4].physical, 149.0);
+  std::array<double, kMaxSignalsPerMessage> values{};
+  values.fill(1.0);
+  Frame data{};
+  std::uint64_t sink = 0;
+  const std::uint64_t count = traverse::test::allocations_in_steady_state(5, 50, [&] {
+    for (const DbcMessage& m : dbc->messages()) {
+      EncodeReport report;
+      encode(*dbc, m, values, data, report);
+      const DbcMessage* found = nullptr;
+      decode_frame(*dbc, m.id, m.extended, data, m.dlc, v, found);
+      sink += static_cast<std::uint64_t>(v[0].raw) + report.clamped_to_raw;
+    }
+  });
+  EXPECT_EQ(count, 0u);
+  EXPECT_NE(sink, 0u);
+  // The limits against absurd input leave room for files several times this size.
+  EXPECT_GT(kMaxSignals, 16000u);
 }
 
 TEST(Codec, EncodeAndDecodeDoNotAllocate) {
