@@ -4,7 +4,6 @@
 // values). A parameter missing from the file or the docs, or a changed default, fails here.
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -13,32 +12,10 @@
 #include "mapping/pose_estimation/pose_config.hpp"
 #include "mapping/world_model/wm_config.hpp"
 
+#include "tests/support/shipped_params.hpp"
+
 namespace traverse::mapping {
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::string text;
-  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
-    char buffer[4096];
-    std::size_t n = 0;
-    while ((n = std::fread(buffer, 1, sizeof(buffer), f)) > 0)
-      text.append(buffer, n);
-    std::fclose(f);
-  }
-  return text;
-}
-
-std::string toml_path(const std::string& file) {
-  return std::string(TRAVERSE_SOURCE_DIR) + "/config/" + file + ".toml";
-}
-
-// The docs block is named after the file's stem: config/pose.toml is params:pose.
-template <class Config>
-std::string problems(std::span<const rcs::Section<Config>> sections, const std::string& stem) {
-  const std::string docs = read_text(std::string(TRAVERSE_SOURCE_DIR) + "/docs/config.md");
-  return rcs::param_file_problems(sections, read_text(toml_path(stem)), toml_path(stem), docs,
-                                  stem);
-}
 
 struct Case {
   const char* stem;
@@ -50,7 +27,7 @@ struct Case {
 
 const Case kCases[] = {
     {"mapping",
-     [] { return problems(cells::fusion_params(), "mapping"); },
+     [] { return test::shipped_file_problems(cells::fusion_params(), "mapping"); },
      {"sources.stereo.raise_only", "sources.stereo.fill_only", "sources.stereo.floor_confidence",
       "sources.negative_obstacle.obstacle_contrary", "sources.negative_obstacle.raise_only",
       "sources.negative_obstacle.fill_only", "sources.colour.obstacle_contrary",
@@ -61,10 +38,12 @@ const Case kCases[] = {
       "sources.contact.floor_confidence"}},
     // WM1 follows stereo as it is; a map given with a course is shown commented out.
     {"world_model",
-     [] { return problems(wm::world_model_params(), "world_model"); },
+     [] { return test::shipped_file_problems(wm::world_model_params(), "world_model"); },
      {"wm1.stereo_obstacle_contrary", "memory.a_priori_map"}},
     // The hemisphere may only be written with a fixed utm_zone; the file takes the first fix's.
-    {"pose", [] { return problems(pose_params(), "pose"); }, {"global.hemisphere"}},
+    {"pose",
+     [] { return test::shipped_file_problems(pose_params(), "pose"); },
+     {"global.hemisphere"}},
 };
 
 void PrintTo(const Case& c, std::ostream* os) {
@@ -76,7 +55,8 @@ class MappingParams : public ::testing::TestWithParam<Case> {};
 TEST_P(MappingParams, ShippedFileAndDocsMatchTheRows) {
   std::string expected;
   for (const std::string& key : GetParam().left_out)
-    expected += toml_path(GetParam().stem) + ": no value for parameter '" + key + "'\n";
+    expected +=
+        test::shipped_config_path(GetParam().stem) + ": no value for parameter '" + key + "'\n";
   EXPECT_EQ(GetParam().problems(), expected);
 }
 

@@ -4,7 +4,6 @@
 // A parameter missing from the file or the docs, or a changed default, fails here.
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <ostream>
 #include <string>
 
@@ -14,28 +13,10 @@
 #include "perception/stereo/stereo_config.hpp"
 #include "perception/terrain_learning/terrain_config.hpp"
 
+#include "tests/support/shipped_params.hpp"
+
 namespace traverse::perception {
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::string text;
-  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
-    char buffer[4096];
-    std::size_t n = 0;
-    while ((n = std::fread(buffer, 1, sizeof(buffer), f)) > 0)
-      text.append(buffer, n);
-    std::fclose(f);
-  }
-  return text;
-}
-
-// The block name in docs/config.md is the file's stem: config/stereo.toml is params:stereo.
-template <class Config>
-std::string problems(std::span<const rcs::Section<Config>> sections, const std::string& stem) {
-  const std::string toml_path = std::string(TRAVERSE_SOURCE_DIR) + "/config/" + stem + ".toml";
-  const std::string docs = read_text(std::string(TRAVERSE_SOURCE_DIR) + "/docs/config.md");
-  return rcs::param_file_problems(sections, read_text(toml_path), toml_path, docs, stem);
-}
 
 struct Case {
   const char* stem;
@@ -43,11 +24,13 @@ struct Case {
 };
 
 const Case kCases[] = {
-    {"obstacles", [] { return problems(obstacle_params(), "obstacles"); }},
-    {"contact", [] { return problems(contact_params(), "contact"); }},
-    {"stereo", [] { return problems(stereo_params(), "stereo"); }},
-    {"terrain_learning", [] { return problems(terrain_params(), "terrain_learning"); }},
-    {"color_model", [] { return problems(colour_model_params(), "color_model"); }},
+    {"obstacles", [] { return test::shipped_file_problems(obstacle_params(), "obstacles"); }},
+    {"contact", [] { return test::shipped_file_problems(contact_params(), "contact"); }},
+    {"stereo", [] { return test::shipped_file_problems(stereo_params(), "stereo"); }},
+    {"terrain_learning",
+     [] { return test::shipped_file_problems(terrain_params(), "terrain_learning"); }},
+    {"color_model",
+     [] { return test::shipped_file_problems(colour_model_params(), "color_model"); }},
 };
 
 void PrintTo(const Case& c, std::ostream* os) {

@@ -4,7 +4,6 @@
 // A parameter missing from the file or the docs, or a changed default, fails here.
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <ostream>
 #include <string>
 
@@ -14,28 +13,10 @@
 #include "planning/follower/follower_config.hpp"
 #include "planning/mission/supervisor_config.hpp"
 
+#include "tests/support/shipped_params.hpp"
+
 namespace traverse::planning {
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::string text;
-  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
-    char buffer[4096];
-    std::size_t n = 0;
-    while ((n = std::fread(buffer, 1, sizeof(buffer), f)) > 0)
-      text.append(buffer, n);
-    std::fclose(f);
-  }
-  return text;
-}
-
-// The block name in docs/config.md is the file's stem: config/follower.toml is params:follower.
-template <class Config>
-std::string problems(std::span<const rcs::Section<Config>> sections, const std::string& stem) {
-  const std::string toml_path = std::string(TRAVERSE_SOURCE_DIR) + "/config/" + stem + ".toml";
-  const std::string docs = read_text(std::string(TRAVERSE_SOURCE_DIR) + "/docs/config.md");
-  return rcs::param_file_problems(sections, read_text(toml_path), toml_path, docs, stem);
-}
 
 struct Case {
   const char* stem;
@@ -43,11 +24,15 @@ struct Case {
 };
 
 const Case kCases[] = {
-    {"follower", [] { return problems(follower::follower_params(), "follower"); }},
-    {"behaviours", [] { return problems(behaviours::behaviours_params(), "behaviours"); }},
-    {"comms", [] { return problems(comms::comms_params(), "comms"); }},
-    {"planner", [] { return problems(cost_table::planner_params(), "planner"); }},
-    {"supervisor", [] { return problems(supervisor::supervisor_params(), "supervisor"); }},
+    {"follower",
+     [] { return test::shipped_file_problems(follower::follower_params(), "follower"); }},
+    {"behaviours",
+     [] { return test::shipped_file_problems(behaviours::behaviours_params(), "behaviours"); }},
+    {"comms", [] { return test::shipped_file_problems(comms::comms_params(), "comms"); }},
+    {"planner",
+     [] { return test::shipped_file_problems(cost_table::planner_params(), "planner"); }},
+    {"supervisor",
+     [] { return test::shipped_file_problems(supervisor::supervisor_params(), "supervisor"); }},
 };
 
 void PrintTo(const Case& c, std::ostream* os) {

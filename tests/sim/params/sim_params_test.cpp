@@ -4,32 +4,18 @@
 // parameters have no file of their own (sim/vehicle/vehicle_params.cpp reads two of comms.toml's).
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <string>
 #include <vector>
 
 #include "sim/camera/camera_rig.hpp"
 
+#include "tests/support/shipped_params.hpp"
+
 namespace traverse::sim {
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::string text;
-  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
-    char buffer[4096];
-    std::size_t n = 0;
-    while ((n = std::fread(buffer, 1, sizeof(buffer), f)) > 0)
-      text.append(buffer, n);
-    std::fclose(f);
-  }
-  return text;
-}
-
 TEST(SimParams, CameraRigFileAndDocsMatchTheRows) {
-  const std::string toml_path = std::string(TRAVERSE_SOURCE_DIR) + "/config/sim_cameras.toml";
-  const std::string docs = read_text(std::string(TRAVERSE_SOURCE_DIR) + "/docs/config.md");
-  const std::string found = rcs::param_file_problems(camera_rig_params(), read_text(toml_path),
-                                                     toml_path, docs, "sim_cameras");
+  const std::string found = test::shipped_file_problems(camera_rig_params(), "sim_cameras");
   EXPECT_TRUE(found.empty()) << found;
 }
 
