@@ -85,9 +85,9 @@ class DriveBasePeer {
   bool command_sealed_ = false;
   IntegrityLayout command_layout_;
   CounterTracker command_tracker_;
-  rcs::StaticVector<Outgoing, kMaxMessages> outgoing_;
-  std::uint16_t heartbeat_ = kNoIndex;   // position in outgoing_
-  std::uint16_t base_state_ = kNoIndex;  // signal positions in the heartbeat
+  rcs::StaticVector<Outgoing, kLogicalSignalCount> outgoing_;  // one per mapped message at most
+  std::uint16_t heartbeat_ = kNoIndex;                         // position in outgoing_
+  std::uint16_t base_state_ = kNoIndex;                        // signal positions in the heartbeat
   std::uint16_t fault_code_ = kNoIndex;
   std::uint16_t timeouts_signal_ = kNoIndex;
 
