@@ -6,9 +6,11 @@ add_subdirectory(demo)
 # for the boards too: it needs no OpenCV and no simulator.
 traverse_add_library(traverse_controller_board
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/controller_board.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/rate_group_table.cpp
   LIBS traverse_sp1_node traverse_sp1_colour traverse_spc_node traverse_sp2_node
        traverse_pose_node traverse_pose traverse_wm1_node traverse_wm2_node traverse_wm_config
        traverse_map_cells traverse_planner_node traverse_follower_node traverse_supervisor_node
        traverse_comms_node traverse_comms_interface traverse_stereo_config traverse_obstacles
        traverse_color_model traverse_contact traverse_cost_table traverse_follower
        traverse_behaviours traverse_supervisor traverse_vehicle_protocol traverse_rcs)
+add_subdirectory(vehicle)

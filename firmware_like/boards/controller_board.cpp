@@ -1,5 +1,6 @@
 #include "firmware_like/boards/controller_board.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -41,11 +42,6 @@ namespace {
 
 using planning::supervisor::ModuleId;
 
-constexpr std::size_t kGroup50Hz = 0;
-constexpr std::size_t kGroup20Hz = 1;
-constexpr std::size_t kGroup10Hz = 2;
-constexpr std::size_t kGroup5Hz = 3;
-constexpr std::size_t kGroup1Hz = 4;
 constexpr int kLayersEveryNCycles = 5;
 
 constexpr const char* kEyeNames[kEyes] = {"sp1_left", "sp1_right"};
@@ -76,7 +72,7 @@ bool saved_file_present(const std::string& path, const char* without) {
 
 }  // namespace
 
-ControllerBoard::ControllerBoard() : executive_(kRateGroups) {}
+ControllerBoard::ControllerBoard() = default;
 ControllerBoard::~ControllerBoard() = default;
 
 bool ControllerBoard::init(const ControllerOptions& options, const VehicleLinks& links,
@@ -146,8 +142,12 @@ bool ControllerBoard::build_nodes(std::string& error) {
     sp1.mount = g.mount;
     sp1.max_range_m = stereo.max_range_m;
     sp1.obstacles = obstacles;
-    rectify_[eye] = std::make_unique<perception::PassThroughRectifyStage>(g.width, g.height);
-    sp1_[eye] = std::make_unique<perception::Sp1Node>(kEyeNames[eye], sp1, *source, *rectify_[eye]);
+    perception::RectifyStage* rectify = links_.rectify[eye];
+    if (rectify == nullptr) {
+      rectify_[eye] = std::make_unique<perception::PassThroughRectifyStage>(g.width, g.height);
+      rectify = rectify_[eye].get();
+    }
+    sp1_[eye] = std::make_unique<perception::Sp1Node>(kEyeNames[eye], sp1, *source, *rectify);
     if (!sp1_[eye]->ready()) {
       error = std::string(kEyeNames[eye]) + ": " + sp1_[eye]->why();
       return false;
@@ -411,25 +411,58 @@ bool ControllerBoard::bind_nodes(std::string& error) {
 }
 
 bool ControllerBoard::add_to_executive(std::string& error) {
-  bool ok = executive_.add(kGroup50Hz, *comms_) && executive_.add(kGroup50Hz, *pose_) &&
-            executive_.add(kGroup20Hz, *spc_) && executive_.add(kGroup10Hz, *wm1_) &&
-            executive_.add(kGroup10Hz, *follower_);
-  for (auto& sp1 : sp1_)
-    if (sp1)
-      ok = ok && executive_.add(kGroup5Hz, *sp1);
-  // After SP1 (this cycle's points), before WM2 (this cycle's cells).
-  if (sp2_)
-    ok = ok && executive_.add(kGroup5Hz, *sp2_);
-  ok = ok && executive_.add(kGroup5Hz, *wm2_) && executive_.add(kGroup5Hz, *planner_) &&
-       executive_.add(kGroup1Hz, *supervisor_);
-  if (!ok)
-    error = "controller: the executive refused a node (rate group full?)";
-  return ok;
+  const std::string path = options_.rate_groups.empty()
+                               ? options_.config_dir + "/controller/rate_groups.toml"
+                               : options_.rate_groups;
+  rcs::ConfigError e;
+  if (!rate_groups_.load(path, e))
+    return fail(error, e);
+  executive_ = std::make_unique<rcs::Executive>(rate_groups_.specs());
+  if (!executive_->valid()) {
+    error = path + ": the executive refused the rate-group table";
+    return false;
+  }
+  // By the names of rate_group_table.hpp; a node this configuration leaves out is not run.
+  rcs::Periodic* const nodes[] = {comms_.get(),    pose_.get(),    spc_.get(),       wm1_.get(),
+                                  follower_.get(), sp1_[0].get(),  sp1_[1].get(),    sp2_.get(),
+                                  wm2_.get(),      planner_.get(), supervisor_.get()};
+  static_assert(std::size(nodes) == std::size(kBoardNodeNames));
+  const std::vector<RateGroupRow>& rows = rate_groups_.rows();
+  for (std::size_t g = 0; g < rows.size(); ++g) {
+    for (const std::string& name : rows[g].nodes) {
+      const std::size_t i = static_cast<std::size_t>(
+          std::find(std::begin(kBoardNodeNames), std::end(kBoardNodeNames), name) -
+          std::begin(kBoardNodeNames));
+      if (nodes[i] != nullptr && !executive_->add(g, *nodes[i])) {
+        error = path + ": rate group " + rows[g].name + " refused node " + name;
+        return false;
+      }
+    }
+  }
+  return true;
 }
 
 void ControllerBoard::start_lockstep(rcs::Nanos start_time) {
-  executive_.start_lockstep(clock_, start_time);
-  operator_command_.write(rcs::NodeCommand{1, rcs::CommandVerb::kStart, 0, {}});
+  executive_->start_lockstep(clock_, start_time);
+  command_start();
+}
+
+bool ControllerBoard::start_real_time(rcs::Clock& clock,
+                                      const rcs::Executive::RealTimeOptions& options,
+                                      std::string* warnings) {
+  return executive_->start_real_time(clock, options, warnings);
+}
+
+void ControllerBoard::command_start() {
+  operator_command_.write(rcs::NodeCommand{++operator_serial_, rcs::CommandVerb::kStart, 0, {}});
+}
+
+void ControllerBoard::command_stop() {
+  operator_command_.write(rcs::NodeCommand{++operator_serial_, rcs::CommandVerb::kStop, 0, {}});
+}
+
+drivers::can::CanSocket& ControllerBoard::can_socket() {
+  return comms_->socket();
 }
 
 bool ControllerBoard::mission_finished() const {

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "drivers/camera/frame_source.hpp"
+#include "firmware_like/boards/rate_group_table.hpp"
 #include "firmware_like/rcs/channel_config.hpp"
 #include "firmware_like/rcs/channel_store.hpp"
 #include "firmware_like/rcs/clock.hpp"
@@ -20,6 +21,9 @@
 #include "firmware_like/rcs/kernel_messages.hpp"
 #include "perception/stereo/reprojection.hpp"
 
+namespace traverse::drivers::can {
+class CanSocket;
+}
 namespace traverse::drivers::vehicle {
 class Dbc;
 class SignalMap;
@@ -31,6 +35,7 @@ class SpcNode;
 class ColourClassifier;
 class ClassifierColourStage;
 class PassThroughRectifyStage;
+class RectifyStage;
 }  // namespace traverse::perception
 namespace traverse::mapping {
 class PoseNode;
@@ -61,12 +66,14 @@ struct EyeGeometry {
 };
 
 // The vehicle as the board sees it. The board adopts the fds (closes them); the frame sources
-// must outlive it. A null camera leaves that eye out.
+// and rectification stages must outlive it. A null camera leaves that eye out; a null stage
+// means the eye's frames come rectified (the simulator's pinhole cameras in lockstep).
 struct VehicleLinks {
   int can_fd = -1;
   int gps_fd = -1;
   int imu_fd = -1;
   std::array<drivers::camera::FrameSource*, kEyes> cameras{};
+  std::array<perception::RectifyStage*, kEyes> rectify{};
   std::array<EyeGeometry, kEyes> eyes;
 };
 
@@ -84,6 +91,8 @@ struct LearningOptions {
 struct ControllerOptions {
   std::string config_dir = "config";
   std::string channels;  // "": config_dir/controller/channels.toml
+  // Which node runs in which rate group, at what priority and on which CPU (rate_group_table.hpp).
+  std::string rate_groups;  // "": config_dir/controller/rate_groups.toml
   // The mission's goal file (docs/supervisor.md), read at start-up by the BG2 supervisor as on
   // the vehicle; the lockstep runner writes the course's goal as one. Required.
   std::string goal_file;
@@ -111,15 +120,6 @@ struct ControllerSnapshot {
 
 class ControllerBoard {
  public:
-  // Rate groups (DESIGN.md section 1): offsets spread them inside the 20 ms base period.
-  static constexpr rcs::RateGroupSpec kRateGroups[] = {
-      rcs::rate_group_hz("50Hz", 50, 0, 40),                        // comms, POSE
-      rcs::rate_group_hz("20Hz", 20, 1 * rcs::kNanosPerMilli, 35),  // SPc
-      rcs::rate_group_hz("10Hz", 10, 2 * rcs::kNanosPerMilli, 30),  // WM1, follower
-      rcs::rate_group_hz("5Hz", 5, 3 * rcs::kNanosPerMilli, 20),    // SP1 x2, WM2, planner
-      rcs::rate_group_hz("1Hz", 1, 4 * rcs::kNanosPerMilli, 10),    // supervisor
-  };
-
   ControllerBoard();
   ~ControllerBoard();
   ControllerBoard(const ControllerBoard&) = delete;
@@ -132,7 +132,22 @@ class ControllerBoard {
   // Lockstep: the runner's clock drives the executive; start() also sends the operator's start
   // command to the supervisor.
   void start_lockstep(rcs::Nanos start_time);
-  void run_until(rcs::Nanos end_time) { executive_.run_lockstep_until(end_time); }
+  void run_until(rcs::Nanos end_time) { executive_->run_lockstep_until(end_time); }
+
+  // Real time (the vehicle image): one thread per rate group on `clock`. The board starts idle
+  // (the supervisor waits, BG0 holds the wheels at zero) until command_start().
+  bool start_real_time(rcs::Clock& clock, const rcs::Executive::RealTimeOptions& options,
+                       std::string* warnings);
+  // The operator's commands to the BG2 supervisor (one writer: the caller's thread). Start begins
+  // the mission; stop ends it with the vehicle stopped (supervisor "stopped").
+  void command_start();
+  void command_stop();
+  // Async-signal-safe; then join() waits for the group threads.
+  void request_stop() { executive_->request_stop(); }
+  void join() { executive_->join(); }
+  const rcs::Executive& executive() const { return *executive_; }
+  // BG0's CAN socket, for the vehicle image's reopen hook (start-up only: the comms node owns it).
+  drivers::can::CanSocket& can_socket();
 
   // After the mission: saves the colour and terrain models (the supervisor has already had WM2 save
   // its map and the planner its route when the goal was reached). Start-up/shut-down code, may
@@ -184,8 +199,10 @@ class ControllerBoard {
   std::unique_ptr<planning::comms::CommsNode> comms_;
 
   rcs::ChannelWriter<rcs::NodeCommand> operator_command_;
+  std::uint32_t operator_serial_ = 0;
   rcs::VirtualClock clock_;
-  rcs::Executive executive_;
+  RateGroupTable rate_groups_;
+  std::unique_ptr<rcs::Executive> executive_;  // built from rate_groups_ by init()
 };
 
 }  // namespace traverse::boards

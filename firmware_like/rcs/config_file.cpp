@@ -413,6 +413,31 @@ bool ConfigTable::table_array(std::string_view key, std::vector<ConfigTable>& ou
   return true;
 }
 
+bool ConfigTable::string_array(std::string_view key, bool required, std::vector<std::string>& out,
+                               ConfigError& error) const {
+  out.clear();
+  bool ok = true;
+  const toml::node* node = find_value(*this, table_, key, required, ok, error);
+  if (node == nullptr)
+    return ok;
+  const toml::array* array = node->as_array();
+  if (array == nullptr) {
+    error =
+        error_at(key, std::string("must be an array of strings (got ") + type_name(*node) + ")");
+    return false;
+  }
+  for (const toml::node& element : *array) {
+    const auto* value = element.as_string();
+    if (value == nullptr) {
+      error = error_at(key, std::string("must be an array of strings (an element is ") +
+                                type_name(element) + ")");
+      return false;
+    }
+    out.push_back(value->get());
+  }
+  return true;
+}
+
 bool ConfigTable::required_table(std::string_view key, ConfigTable& out, ConfigError& error) const {
   const toml::node* node = table_of(table_).get(key);
   if (node == nullptr) {

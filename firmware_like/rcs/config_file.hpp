@@ -105,6 +105,9 @@ class ConfigTable {
 
   // An array of tables ([[key]] sections); absent means none.
   bool table_array(std::string_view key, std::vector<ConfigTable>& out, ConfigError& error) const;
+  // An array of strings (["a", "b"]); absent: empty when not required.
+  bool string_array(std::string_view key, bool required, std::vector<std::string>& out,
+                    ConfigError& error) const;
   // A sub-table ([key] section).
   bool required_table(std::string_view key, ConfigTable& out, ConfigError& error) const;
 

@@ -68,7 +68,8 @@ Executive::Executive(std::span<const RateGroupSpec> groups) {
     const RateGroupSpec& spec = groups[i];
     // period * divisor must fit, so that release arithmetic on a remainder cannot overflow.
     if (spec.period <= 0 || spec.period_divisor < 1 || spec.offset < 0 ||
-        spec.period > std::numeric_limits<Nanos>::max() / spec.period_divisor) {
+        spec.period > std::numeric_limits<Nanos>::max() / spec.period_divisor || spec.cpu < -1 ||
+        spec.cpu >= CPU_SETSIZE) {
       valid_ = false;
     }
     groups_[i].spec = spec;
@@ -92,8 +93,19 @@ bool Executive::add(std::size_t group_index, Periodic& member) {
   Group& group = groups_[group_index];
   if (group.member_count >= kMaxMembersPerGroup)
     return false;
+  group.timing[group.member_count] = std::make_unique<MemberTiming>();
   group.members[group.member_count++] = &member;
   return true;
+}
+
+const Periodic* Executive::member(std::size_t group, std::size_t i) const {
+  return group < group_count_ && i < groups_[group].member_count ? groups_[group].members[i]
+                                                                 : nullptr;
+}
+
+const Executive::MemberTiming* Executive::member_timing(std::size_t group, std::size_t i) const {
+  return group < group_count_ && i < groups_[group].member_count ? groups_[group].timing[i].get()
+                                                                 : nullptr;
 }
 
 Nanos Executive::release_of(const Group& group, std::uint64_t k) {
@@ -154,6 +166,11 @@ void Executive::run_group_cycle(Group& group, std::uint64_t k, Nanos lateness, b
     t = measure();
     finish = real_time ? clock_->now() - release : t - cycle_start;
     member.stats().record(t - before, finish > period);
+    MemberTiming& timing = *group.timing[i];
+    timing.compute.record(t - before);
+    if (finish > period)
+      timing.deadline_misses.store(timing.deadline_misses.load(std::memory_order_relaxed) + 1,
+                                   std::memory_order_relaxed);
   }
 
   group.lateness.record(lateness);
@@ -295,6 +312,12 @@ int Executive::create_thread(Group& group, bool sched_fifo, std::size_t stack_by
       rc = pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
     if (rc == 0)
       rc = pthread_attr_setschedparam(&attr, &param);
+  }
+  if (rc == 0 && group.spec.cpu >= 0) {
+    cpu_set_t cpus;
+    CPU_ZERO(&cpus);
+    CPU_SET(static_cast<unsigned>(group.spec.cpu), &cpus);
+    rc = pthread_attr_setaffinity_np(&attr, sizeof cpus, &cpus);
   }
   group.owner = this;
   if (rc == 0)

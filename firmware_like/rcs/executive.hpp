@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <span>
 #include <string>
@@ -33,6 +34,7 @@ struct RateGroupSpec {
   Nanos offset;  // >= 0: first release at start + offset (spreads groups within a period)
   int priority;  // SCHED_FIFO priority when permitted (clamped to 1..99; higher preempts)
   std::int64_t period_divisor = 1;
+  int cpu = -1;  // real time: the group's thread runs only on this CPU; -1: any
 };
 
 // A group running at exactly hz cycles per second (period 1e9 / hz ns).
@@ -67,6 +69,13 @@ class Executive {
     std::size_t thread_stack_bytes = kThreadStackBytes;  // raised to PTHREAD_STACK_MIN if less
   };
 
+  // A member's figures as any thread may read them while running (relaxed atomics; the member's
+  // own CycleStats are its group thread's alone): compute time per cycle and deadline misses.
+  struct MemberTiming {
+    LatencyHistogram compute;
+    std::atomic<std::uint32_t> deadline_misses{0};
+  };
+
   struct GroupStats {
     std::uint64_t cycles = 0;    // cycles run
     std::uint64_t slips = 0;     // releases skipped because a cycle (or its wake-up) ran past them
@@ -75,7 +84,8 @@ class Executive {
     Nanos last_release = kNoCycle;  // release time of the latest cycle
   };
 
-  // Start-up. Rows beyond kMaxGroups, a period <= 0, a divisor < 1 or a negative offset make the
+  // Start-up. Rows beyond kMaxGroups, a period <= 0, a divisor < 1, a negative offset or a cpu
+  // outside -1..CPU_SETSIZE-1 make the
   // executive invalid (valid() false; it then never starts).
   explicit Executive(std::span<const RateGroupSpec> groups);
   ~Executive();  // requests stop and joins
@@ -123,11 +133,16 @@ class Executive {
   // thread without synchronisation: read those after join().
   GroupStats group_stats(std::size_t group) const;
   const LatencyHistogram& lateness(std::size_t group) const { return groups_[group].lateness; }
+  // Member i of a group (add order) and its live timing; null past the end.
+  const Periodic* member(std::size_t group, std::size_t i) const;
+  const MemberTiming* member_timing(std::size_t group, std::size_t i) const;
 
  private:
   struct alignas(64) Group {
     RateGroupSpec spec{};
     std::array<Periodic*, kMaxMembersPerGroup> members{};
+    // Taken by add() (start-up): 128 histograms in place would make the executive ~600 KB.
+    std::array<std::unique_ptr<MemberTiming>, kMaxMembersPerGroup> timing{};
     std::size_t member_count = 0;
     Nanos base = 0;            // start + offset
     std::uint64_t next_k = 0;  // lockstep: index of the pending release

@@ -72,11 +72,22 @@ rcs::NodeState SupervisorNode::on_command(const rcs::NodeCommand& command) {
     start_requested_ = true;
     return rcs::NodeState::kExec;
   }
+  if (command.verb == rcs::CommandVerb::kStop) {
+    stop_requested_ = true;
+    return rcs::NodeState::kDone;
+  }
   return Node::on_command(command);
 }
 
 bool SupervisorNode::read_modules(rcs::Nanos now) {
   bool changed = false;
+  if (!clock_seen_) {
+    // A module not heard from yet has been silent only since this node first ran: on the
+    // vehicle's monotonic clock "since 0" would be hours, and every module stale at once.
+    clock_seen_ = true;
+    for (supervisor::ModuleStatus& status : module_status_)
+      status.updated_at = now;
+  }
   for (std::size_t i = 0; i < supervisor::kModuleCount; ++i) {
     supervisor::ModuleStatus& status = module_status_[i];
     if (!modules_.status_bound(i)) {
@@ -176,6 +187,10 @@ void SupervisorNode::always(const rcs::CycleContext& context) {
       next_mission_cycle_ = now;
       event = true;
     }
+  }
+  if (stop_requested_) {
+    stop_requested_ = false;
+    event = mission_.request_stop() || event;
   }
   if (mission_.state() == supervisor::MissionState::kIdle || finished())
     return;

@@ -92,6 +92,8 @@ class SupervisorNode : public rcs::Node {
   rcs::ChannelReader<msg::GlobalPose> pose_in_;
 
   bool start_requested_ = false;
+  bool stop_requested_ = false;  // the operator's kStop
+  bool clock_seen_ = false;      // read_modules has run once
   supervisor::SupervisorInputs inputs_;
   supervisor::SupervisorOutput last_output_;
   rcs::Nanos next_mission_cycle_ = 0;

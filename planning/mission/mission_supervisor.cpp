@@ -26,6 +26,8 @@ const char* to_string(MissionState s) {
       return "FAILED_STUCK";
     case MissionState::kFailedFault:
       return "FAILED_FAULT";
+    case MissionState::kStopped:
+      return "STOPPED";
   }
   return "?";
 }
@@ -70,6 +72,13 @@ bool MissionSupervisor::start(rcs::Nanos now) {
   return true;
 }
 
+bool MissionSupervisor::request_stop() {
+  if (state_ != MissionState::kRunning)
+    return false;
+  stop_pending_ = true;
+  return true;
+}
+
 void MissionSupervisor::emit(CommandType type, rcs::Nanos now, SupervisorOutput& out) {
   // Eight slots; a cycle emits at most six (clear, start, goal, pose mode, stop, save).
   out.commands.push_back({type, next_serial_++, now});
@@ -80,7 +89,8 @@ void MissionSupervisor::finish(MissionState state, rcs::Nanos now, SupervisorOut
   emit(CommandType::kStopVehicle, now, out);
   if (state == MissionState::kSucceeded)
     emit(CommandType::kSaveMaps, now, out);
-  else if (config_.save_maps_on_failure && state != MissionState::kFailedFault)
+  else if (state == MissionState::kStopped ||
+           (config_.save_maps_on_failure && state != MissionState::kFailedFault))
     emit(CommandType::kSaveWorldMap, now, out);
 }
 
@@ -146,7 +156,9 @@ SupervisorOutput MissionSupervisor::cycle(const SupervisorInputs& in) {
       }
     }
 
-    if (fault_ != FaultReason::kNone) {
+    if (stop_pending_) {
+      finish(MissionState::kStopped, in.now, out);
+    } else if (fault_ != FaultReason::kNone) {
       finish(MissionState::kFailedFault, in.now, out);
     } else if (in.has_global_pose && out.distance_to_goal_m <= goal_.tolerance_m) {
       finish(MissionState::kSucceeded, in.now, out);

@@ -24,6 +24,7 @@ enum class MissionState : std::uint8_t {
   kFailedTimeout = 3,
   kFailedStuck = 4,
   kFailedFault = 5,
+  kStopped = 6,  // the operator stopped the mission (the vehicle image's stop command, a signal)
 };
 const char* to_string(MissionState s);
 constexpr bool is_final(MissionState s) {
@@ -129,6 +130,9 @@ class MissionSupervisor {
 
   // IDLE -> RUNNING; the start commands come out of the next cycle(). False when not IDLE.
   bool start(rcs::Nanos now);
+  // RUNNING -> STOPPED at the next cycle(): the vehicle is stopped and the world map saved (as
+  // after a failed run; the way so far is no route to keep). False when not RUNNING.
+  bool request_stop();
   SupervisorOutput cycle(const SupervisorInputs& in);
 
   MissionState state() const { return state_; }
@@ -142,6 +146,7 @@ class MissionSupervisor {
   SupervisorConfig config_;
   MissionState state_ = MissionState::kIdle;
   bool start_pending_ = false;
+  bool stop_pending_ = false;
   rcs::Nanos started_at_ = 0;
   std::uint32_t next_serial_ = 1;
   bool on_local_pose_ = false;

@@ -6,3 +6,6 @@ traverse_add_library(
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/course_loader.cpp ${CMAKE_CURRENT_SOURCE_DIR}/geo_frame.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/course_generator.cpp
   LIBS traverse_sim_world traverse_rcs_config traverse::geographiclib)
+# A course's goal as a mission goal file (course_goal.hpp): the lockstep runner's and traverse-sim's.
+traverse_add_library(traverse_sim_course_goal SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/course_goal.cpp
+                     LIBS traverse_sim_course traverse_supervisor)

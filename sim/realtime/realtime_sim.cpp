@@ -22,6 +22,8 @@
 #include <memory>
 
 #include "firmware_like/rcs/shm_segment.hpp"
+#include "sim/camera/calibration_writer.hpp"
+#include "sim/course/course_goal.hpp"
 #include "sim/realtime/camera_server.hpp"
 #include "sim/rig/sim_rig.hpp"
 
@@ -31,7 +33,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: traverse-sim --course NAME [--config DIR] [--can-socket PATH] [--camera-shm PREFIX]\n"
     "                    [--camera-rate HZ] [--image-size WxH] [--seconds S] [--speedup K]\n"
-    "                    [--status S] [--seed N]\n"
+    "                    [--status S] [--seed N] [--links DIR] [--summary FILE]\n"
     "\n"
     "Runs the simulated vehicle on a course in real time, as its own process. The controller\n"
     "reaches it only through the vehicle-boundary links, printed at start-up:\n"
@@ -58,7 +60,13 @@ constexpr const char* kUsage =
     "  --seconds S       stop after S simulated seconds (default: run until SIGINT/SIGTERM)\n"
     "  --speedup K       K simulated seconds per wall second (default 1)\n"
     "  --status S        a status line every S wall seconds (default 2; 0: none)\n"
-    "  --seed N          added to the sensors' noise seeds\n";
+    "  --seed N          added to the sensors' noise seeds\n"
+    "  --links DIR       fixed names for the links, remade at every start (a vehicle file names\n"
+    "                    them): DIR/gps and DIR/imu link to the ptys, DIR/can.sock is the CAN\n"
+    "                    socket (unless --can-socket), DIR/goal.toml the course's goal as a\n"
+    "                    goal file, DIR/eye0.yml and DIR/eye1.yml the eyes' calibrations\n"
+    "  --summary FILE    at exit, the run's truth as JSON: reached_goal, time_to_goal_s,\n"
+    "                    bumps, commands, camera frames published and skipped\n";
 
 std::atomic<bool> g_stop{false};
 
@@ -139,6 +147,40 @@ bool listen_can(const std::string& path, int& fd, std::string& error) {
       ::listen(fd, 1) != 0) {
     error = "cannot listen on " + path + ": " + std::strerror(errno);
     return false;
+  }
+  return true;
+}
+
+// DIR/name -> target, replacing what a run before left there (only links and sockets: a file
+// or folder of that name is somebody else's).
+bool replace_link(const std::string& dir, const char* name, const std::string& target,
+                  std::string& error) {
+  const std::string path = dir + "/" + name;
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0) {
+    if (!S_ISLNK(st.st_mode)) {
+      error = "--links: " + path + " exists and is not a symbolic link";
+      return false;
+    }
+    ::unlink(path.c_str());
+  }
+  if (::symlink(target.c_str(), path.c_str()) != 0) {
+    error = "--links: cannot link " + path + " -> " + target + ": " + std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+bool make_links(const RealtimeOptions& options, const SimRig& rig, const std::string& gps,
+                const std::string& imu, bool cameras, std::string& error) {
+  if (!replace_link(options.links_dir, "gps", gps, error) ||
+      !replace_link(options.links_dir, "imu", imu, error) ||
+      !write_course_goal(rig.course(), "traverse-sim", options.links_dir + "/goal.toml", error))
+    return false;
+  for (std::size_t eye = 0; cameras && eye < kEyeCount; ++eye) {
+    if (!write_stereo_calibration(rig.renderer().rig(), eye,
+                                  options.links_dir + "/eye" + std::to_string(eye) + ".yml", error))
+      return false;
   }
   return true;
 }
@@ -255,6 +297,10 @@ bool parse_realtime_options(int argc, char** argv, RealtimeOptions& options, std
         return false;
       }
       options.status_period_s = number;
+    } else if (arg == "--links") {
+      options.links_dir = value;
+    } else if (arg == "--summary") {
+      options.summary = value;
     } else if (arg == "--seed") {
       if (!parse_double(value, number) || number < 0.0 || number > 4294967295.0 ||
           number != std::floor(number)) {
@@ -284,9 +330,22 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
   rig_options.image_width = cameras ? options.image_width : 64;  // off: the renderer still opens
   rig_options.image_height = cameras ? options.image_height : 48;
   const std::string course_path = resolve_course_path(rig_options.config_dir, options.course);
+  const std::string can_socket =
+      !options.links_dir.empty() && options.can_socket == RealtimeOptions{}.can_socket
+          ? options.links_dir + "/can.sock"
+          : options.can_socket;
 
   auto rig = std::make_unique<SimRig>();
   std::string error;
+  if (!options.links_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.links_dir, ec);
+    if (ec) {
+      err << "traverse-sim: error: --links: cannot create " << options.links_dir << ": "
+          << ec.message() << "\n";
+      return 1;
+    }
+  }
   if (!rig->open(rig_options, error)) {
     err << "traverse-sim: error: " << error << "\n";
     return 1;
@@ -307,16 +366,18 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     }
     close_fd(client);
     if (listener >= 0)
-      ::unlink(options.can_socket.c_str());
+      ::unlink(can_socket.c_str());
     close_fd(listener);
     rig.reset();  // stops writing to the ptys before they close
     close_fd(gps);
     close_fd(imu);
   };
   if (!open_pty(gps, gps_path, error, "GPS") || !open_pty(imu, imu_path, error, "IMU") ||
-      !listen_can(options.can_socket, listener, error) ||
+      !listen_can(can_socket, listener, error) ||
       (cameras &&
-       !camera_server->open(rig->renderer(), options.camera_shm, options.camera_rate_hz, error))) {
+       !camera_server->open(rig->renderer(), options.camera_shm, options.camera_rate_hz, error)) ||
+      (!options.links_dir.empty() &&
+       !make_links(options, *rig, gps_path, imu_path, cameras, error))) {
     err << "traverse-sim: error: " << error << "\n";
     cleanup();
     return 1;
@@ -338,7 +399,10 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
   out << "course " << rig->course().name << " (" << course_path << ")\n"
       << "gps " << gps_path << "\n"
       << "imu " << imu_path << "\n"
-      << "can " << options.can_socket << "\n";
+      << "can " << can_socket << "\n";
+  if (!options.links_dir.empty())
+    out << "links " << options.links_dir << " (gps, imu, can.sock, goal.toml"
+        << (cameras ? ", eye0.yml, eye1.yml" : "") << ")\n";
   if (cameras) {
     for (std::size_t eye = 0; eye < kEyeCount; ++eye) {
       const drivers::camera::ImageFormat& f = camera_server->format();
@@ -365,6 +429,8 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
   std::uint64_t overruns = 0;
   std::int64_t k = 0;
   int exit_code = 0;
+  bool reached_goal = false;
+  rcs::Nanos goal_time = 0;
   while (!g_stop.load()) {
     // The bus: one client at a time; a second is refused by closing it at once.
     for (;;) {
@@ -398,6 +464,11 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     const rcs::Nanos now = k * step;
     rig->step(now);
     camera_server->step(now, rig->truth());
+    if (!reached_goal && rig->at_goal()) {
+      reached_goal = true;
+      goal_time = now;
+      out << "goal reached at t " << rcs::to_seconds(now) << " s (truth)\n" << std::flush;
+    }
     if (now >= end)
       break;
 
@@ -417,6 +488,28 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
   }
   print_status(out, *rig, k * step, client >= 0, clients, overruns, *camera_server);
   out << (g_stop.load() ? "stopped by signal\n" : "done\n") << std::flush;
+  if (!options.summary.empty()) {
+    const SimDriveBase& base = rig->drive_base();
+    char json[768];
+    std::snprintf(
+        json, sizeof json,
+        "{\"course\":\"%s\",\"reached_goal\":%s,\"time_to_goal_s\":%.2f,\"sim_time_s\":%.2f,"
+        "\"final_distance_to_goal_m\":%.2f,\"bumps\":%u,\"commands_seen\":%u,"
+        "\"bad_commands\":%u,\"command_timeouts\":%u,\"can_clients\":%llu,"
+        "\"overruns\":%llu,\"camera_frames\":%llu,\"camera_frames_skipped\":%llu}\n",
+        rig->course().name.c_str(), reached_goal ? "true" : "false", rcs::to_seconds(goal_time),
+        rcs::to_seconds(k * step), rig->distance_to_goal(), rig->truth().bumper_hits,
+        base.commands_seen(), base.bad_commands(), base.command_timeouts(),
+        static_cast<unsigned long long>(clients), static_cast<unsigned long long>(overruns),
+        static_cast<unsigned long long>(camera_server->published()),
+        static_cast<unsigned long long>(camera_server->skipped()));
+    std::FILE* f = std::fopen(options.summary.c_str(), "w");
+    if (f == nullptr || std::fputs(json, f) < 0 || std::fclose(f) != 0) {
+      err << "traverse-sim: error: " << options.summary
+          << ": cannot write the summary: " << std::strerror(errno) << "\n";
+      exit_code = 1;
+    }
+  }
   cleanup();
   return exit_code;
 }

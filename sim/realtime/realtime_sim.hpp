@@ -31,6 +31,12 @@ struct RealtimeOptions {
   double speedup = 1.0;          // sim seconds per wall second
   double status_period_s = 2.0;  // wall seconds between status lines
   std::uint32_t seed = 0;
+  // "": none. Else a folder with fixed names for the links, remade at every start, so that a
+  // vehicle file can name them across restarts: gps and imu (symlinks to the ptys), can.sock
+  // (the CAN socket, unless --can-socket says otherwise), goal.toml (the course's goal as a goal
+  // file) and eye0.yml, eye1.yml (each eye's calibration, OpenCV's format).
+  std::string links_dir;
+  std::string summary;  // "": none; else the run's truth as one JSON object, at exit
   bool help = false;
 };
 

@@ -12,6 +12,7 @@
 #include "planning/bg1_follower/follower_node.hpp"
 #include "planning/bg2_planner/planner_node.hpp"
 #include "planning/bg2_supervisor/supervisor_node.hpp"
+#include "sim/course/course_goal.hpp"
 #include "sim/rig/sim_rig.hpp"
 #include "sim/runner/course_floor.hpp"
 #include "sim/runner/run_pictures.hpp"
@@ -38,6 +39,8 @@ const char* end_reason_of(MissionState s) {
       return "stuck";
     case MissionState::kFailedFault:
       return "fault";
+    case MissionState::kStopped:
+      return "stopped";
     default:
       return "time limit";
   }
@@ -62,17 +65,6 @@ RunVerdict judge_run(bool interrupted, bool finished, MissionState state,
 }
 
 namespace {
-
-planning::supervisor::MissionGoal goal_of(const sim::Course& course) {
-  planning::supervisor::MissionGoal g;
-  g.utm_zone = course.goal.zone;
-  g.north = course.goal.north;
-  g.easting_m = course.goal.easting;
-  g.northing_m = course.goal.northing;
-  g.tolerance_m = course.goal_radius_m;
-  g.time_limit_s = course.time_limit_s;
-  return g;
-}
 
 // The run's own folder: the pictures' when there are any, else the state folder's.
 std::string run_folder(const ClosedLoopOptions& options) {
@@ -197,10 +189,7 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   controller.goal_file = folder + "/run" + std::to_string(options.run_number) + "_goal.toml";
   // The board reads its goal from a file, as on the vehicle; the file holds the course's numbers
   // exactly (save_goal_file), so the run is the same as with the numbers handed in.
-  if (!planning::supervisor::save_goal_file(
-          goal_of(course),
-          "The goal of course '" + course.name + "', written by the lockstep runner",
-          controller.goal_file, error))
+  if (!sim::write_course_goal(course, "the lockstep runner", controller.goal_file, error))
     return false;
   result.goal_file = controller.goal_file;
   controller.learning = options.learning;

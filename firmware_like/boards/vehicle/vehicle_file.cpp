@@ -1,0 +1,159 @@
+#include "firmware_like/boards/vehicle/vehicle_file.hpp"
+
+#include <cmath>
+#include <string_view>
+
+#include "drivers/serial/serial_port.hpp"
+
+namespace traverse::boards {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+// Relative to the vehicle file's folder, so a file works from any working directory.
+std::string resolve(const std::string& file, const std::string& path) {
+  if (path.empty() || path.front() == '/')
+    return path;
+  const std::size_t slash = file.find_last_of('/');
+  return slash == std::string::npos ? path : file.substr(0, slash + 1) + path;
+}
+
+bool read_serial(const rcs::ConfigTable& root, const char* key, const std::string& file,
+                 SerialDevice& out, rcs::ConfigError& error) {
+  rcs::ConfigTable t;
+  if (!root.required_table(key, t, error))
+    return false;
+  constexpr std::string_view kKeys[] = {"port", "baud"};
+  if (!t.check_keys(kKeys, error) || !t.required_string("port", out.port, error) ||
+      !t.optional_integer<std::uint32_t>("baud", 4800, 921600, out.baud, error))
+    return false;
+  unsigned speed = 0;
+  if (!drivers::serial::baud_to_speed(out.baud, speed)) {
+    error = t.error_at("baud",
+                       "not a baud rate the serial driver supports (4800, 9600, 19200, "
+                       "38400, 57600, 115200, 230400, 460800, 921600)");
+    return false;
+  }
+  out.port = resolve(file, out.port);
+  return true;
+}
+
+bool read_eye(const rcs::ConfigTable& cameras, const char* key, const std::string& file,
+              EyeDevice& out, rcs::ConfigError& error) {
+  if (!cameras.has(key))
+    return true;  // no such eye: SP1 for it does not run
+  rcs::ConfigTable t;
+  if (!cameras.required_table(key, t, error))
+    return false;
+  constexpr std::string_view kKeys[] = {"source", "calibration", "fps",       "x_m",    "y_m",
+                                        "z_m",    "roll_deg",    "pitch_deg", "yaw_deg"};
+  double roll = 0.0, pitch = 0.0, yaw = 0.0;
+  if (!t.check_keys(kKeys, error) || !t.required_string("source", out.source, error) ||
+      !t.required_string("calibration", out.calibration, error) ||
+      !t.optional_integer<int>("fps", 1, 120, out.fps, error) ||
+      !t.required_number("x_m", -5.0, 5.0, out.mount.x_m, error) ||
+      !t.required_number("y_m", -5.0, 5.0, out.mount.y_m, error) ||
+      !t.required_number("z_m", 0.0, 5.0, out.mount.z_m, error) ||
+      !t.optional_number("roll_deg", -180.0, 180.0, roll, error) ||
+      !t.required_number("pitch_deg", -90.0, 90.0, pitch, error) ||
+      !t.required_number("yaw_deg", -180.0, 180.0, yaw, error))
+    return false;
+  out.mount.roll_rad = roll * kDegToRad;
+  out.mount.pitch_rad = pitch * kDegToRad;
+  out.mount.yaw_rad = yaw * kDegToRad;
+  out.calibration = resolve(file, out.calibration);
+  const std::string_view s = out.source;
+  if (s.starts_with("v4l2:")) {
+    const std::string_view pair = s.substr(5);
+    const std::size_t comma = pair.find(',');
+    if (comma == std::string_view::npos || comma == 0 || comma + 1 == pair.size()) {
+      error = t.error_at("source", "v4l2 needs both cameras: \"v4l2:/dev/LEFT,/dev/RIGHT\"");
+      return false;
+    }
+    out.kind = CameraKind::kV4l2;
+    out.left = std::string(pair.substr(0, comma));
+    out.right = std::string(pair.substr(comma + 1));
+  } else if (s.starts_with("shm:/") && s.size() > 5) {
+    out.kind = CameraKind::kShm;
+    out.location = std::string(s.substr(4));
+  } else if (s.starts_with("recorded:") && s.size() > 9) {
+    out.kind = CameraKind::kRecorded;
+    out.location = resolve(file, std::string(s.substr(9)));
+  } else {
+    error = t.error_at("source",
+                       "must be \"v4l2:/dev/LEFT,/dev/RIGHT\", \"shm:/NAME\" or \"recorded:DIR\"");
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* to_string(CameraKind kind) {
+  switch (kind) {
+    case CameraKind::kNone:
+      return "none";
+    case CameraKind::kV4l2:
+      return "v4l2";
+    case CameraKind::kShm:
+      return "shm";
+    case CameraKind::kRecorded:
+      return "recorded";
+  }
+  return "?";
+}
+
+bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigError& error) {
+  out = VehicleFile{};
+  out.path = path;
+  rcs::ConfigDocument doc;
+  if (!doc.load_file(path, error))
+    return false;
+  const rcs::ConfigTable root = doc.root();
+  constexpr std::string_view kRootKeys[] = {"vehicle", "can", "gps", "imu", "camera", "timing"};
+  rcs::ConfigTable vehicle, can, timing, cameras;
+  constexpr std::string_view kVehicleKeys[] = {"name", "config_dir", "rate_groups", "state_dir"};
+  constexpr std::string_view kCanKeys[] = {"interface"};
+  if (!root.check_keys(kRootKeys, error) || !root.required_table("vehicle", vehicle, error) ||
+      !vehicle.check_keys(kVehicleKeys, error) ||
+      !vehicle.required_string("name", out.name, error) ||
+      !vehicle.required_string("config_dir", out.config_dir, error) ||
+      !vehicle.required_string("rate_groups", out.rate_groups, error) ||
+      !vehicle.required_string("state_dir", out.state_dir, error) ||
+      !root.required_table("can", can, error) || !can.check_keys(kCanKeys, error) ||
+      !can.required_string("interface", out.can, error) ||
+      !read_serial(root, "gps", path, out.gps, error) ||
+      !read_serial(root, "imu", path, out.imu, error))
+    return false;
+  out.config_dir = resolve(path, out.config_dir);
+  out.rate_groups = resolve(path, out.rate_groups);
+  out.state_dir = resolve(path, out.state_dir);
+  if (out.can.starts_with("unix:")) {
+    if (out.can.size() == 5) {
+      error = can.error_at("interface", "unix: needs the socket's path");
+      return false;
+    }
+    out.can = "unix:" + resolve(path, out.can.substr(5));
+  } else if (out.can.empty() || out.can.size() > 15) {
+    error = can.error_at("interface", "a SocketCAN interface name is 1 to 15 characters");
+    return false;
+  }
+  if (root.has("camera")) {
+    constexpr std::string_view kEyeKeys[] = {"left", "right"};
+    if (!root.required_table("camera", cameras, error) || !cameras.check_keys(kEyeKeys, error) ||
+        !read_eye(cameras, "left", path, out.eyes[0], error) ||
+        !read_eye(cameras, "right", path, out.eyes[1], error))
+      return false;
+  }
+  if (root.has("timing")) {
+    constexpr std::string_view kTimingKeys[] = {"sched_fifo", "lock_memory", "status_period_s"};
+    if (!root.required_table("timing", timing, error) || !timing.check_keys(kTimingKeys, error) ||
+        !timing.optional_bool("sched_fifo", out.sched_fifo, error) ||
+        !timing.optional_bool("lock_memory", out.lock_memory, error) ||
+        !timing.optional_number("status_period_s", 0.5, 3600.0, out.status_period_s, error))
+      return false;
+  }
+  return true;
+}
+
+}  // namespace traverse::boards

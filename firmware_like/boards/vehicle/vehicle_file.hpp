@@ -1,0 +1,54 @@
+// The vehicle file (config/vehicle/NAME.toml, docs/vehicle.md): which devices the vehicle image
+// talks to and how it runs (DESIGN.md section 5, the vehicle boundary; paper section 2: the LAGR
+// robot's CAN drive base, GPS, IMU and two stereo eyes). Read once at start-up; relative paths
+// are taken from the file's own folder. Every key is documented in the shipped files.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "firmware_like/rcs/config_file.hpp"
+#include "perception/stereo/reprojection.hpp"
+
+namespace traverse::boards {
+
+enum class CameraKind : std::uint8_t { kNone, kV4l2, kShm, kRecorded };
+const char* to_string(CameraKind kind);
+
+// One stereo eye (a camera pair).
+struct EyeDevice {
+  CameraKind kind = CameraKind::kNone;
+  std::string source;              // the key's text, for messages
+  std::string left, right;         // v4l2: the two device paths
+  std::string location;            // shm: the segment name; recorded: the folder
+  std::string calibration;         // the pair's OpenCV calibration file (stereo_rectifier's keys)
+  perception::MountingPose mount;  // the left camera on the vehicle
+  int fps = 15;                    // v4l2: frames per second asked of the cameras
+};
+
+struct SerialDevice {
+  std::string port;  // a tty (a udev name such as /dev/lagr-gps), or a link to one
+  std::uint32_t baud = 115200;
+};
+
+struct VehicleFile {
+  std::string path;  // as given
+  std::string name;
+  std::string config_dir;   // the controller's config folder (supervisor.toml, planner.toml...)
+  std::string rate_groups;  // which node runs in which thread (rate_group_table.hpp)
+  std::string state_dir;    // what it learns: map memory, route, colour and terrain models
+  std::string can;          // "can0"-style SocketCAN interface, or "unix:PATH" (traverse-sim)
+  SerialDevice gps;
+  SerialDevice imu;
+  std::array<EyeDevice, 2> eyes;  // [camera.left] and [camera.right]: the SP1 eyes
+  bool sched_fifo = true;
+  bool lock_memory = true;
+  double status_period_s = 5.0;  // the progress line
+};
+
+// Reads and checks `path`: unknown keys, a bad camera source, a baud the serial driver does not
+// support, a missing calibration for a camera are refused with file:line.
+bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigError& error);
+
+}  // namespace traverse::boards

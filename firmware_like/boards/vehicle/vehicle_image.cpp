@@ -1,0 +1,567 @@
+#include "firmware_like/boards/vehicle/vehicle_image.hpp"
+
+#include <fcntl.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <memory>
+#include <string_view>
+
+#include "drivers/camera/recorded_source.hpp"
+#include "drivers/camera/shm_source.hpp"
+#include "drivers/can/can_socket.hpp"
+#include "drivers/serial/serial_relay.hpp"
+#include "firmware_like/boards/controller_board.hpp"
+#include "firmware_like/boards/vehicle/vehicle_file.hpp"
+#include "firmware_like/msg/command_verbs.hpp"
+#include "firmware_like/msg/known_types.hpp"
+#include "firmware_like/rcs/allocation_counter.hpp"
+#include "firmware_like/rcs/sd_notify.hpp"
+#include "planning/mission/mission_supervisor.hpp"
+
+namespace traverse::boards {
+namespace {
+
+using planning::supervisor::MissionState;
+
+constexpr rcs::Nanos kTick = 100 * rcs::kNanosPerMilli;  // the main thread's loop
+// The stop sequence's bounds: the supervisor runs at 1 Hz, WM2 saves in its next 5 Hz cycle,
+// and the drive base ramps the wheels down at its own rate.
+constexpr rcs::Nanos kStopMissionWait = 2 * rcs::kNanosPerSecond;
+constexpr rcs::Nanos kStopSaveWait = 3 * rcs::kNanosPerSecond;
+constexpr rcs::Nanos kStopWheelsWait = 3 * rcs::kNanosPerSecond;
+constexpr double kStoppedSpeed_mps = 0.02;
+// A drive-base status older than this means the CAN link is down.
+constexpr rcs::Nanos kCanStale = 500 * rcs::kNanosPerMilli;
+
+std::atomic<int> g_signals{0};
+
+void on_stop_signal(int) {
+  // The second signal: the operator wants out now, whatever the state.
+  if (g_signals.fetch_add(1) >= 1)
+    ::_exit(1);
+}
+
+// The restart marker's descriptor, for the fatal-signal handler (async-signal-safe writes only).
+int g_marker_fd = -1;
+
+void on_fatal_signal(int sig) {
+  if (g_marker_fd >= 0) {
+    const char* name = sig == SIGSEGV  ? "SIGSEGV"
+                       : sig == SIGBUS ? "SIGBUS"
+                       : sig == SIGFPE ? "SIGFPE"
+                       : sig == SIGILL ? "SIGILL"
+                                       : "SIGABRT";
+    const char prefix[] = "ended by ";
+    [[maybe_unused]] ssize_t w = ::write(g_marker_fd, prefix, sizeof prefix - 1);
+    w = ::write(g_marker_fd, name, std::strlen(name));
+    w = ::write(g_marker_fd, "\n", 1);
+  }
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+// Where the CAN link comes from when the comms node's socket reopens it (a plain function and a
+// fixed buffer: the reopen runs inside BG0's cycle and must not allocate).
+struct CanEndpoint {
+  bool unix_socket = false;
+  std::array<char, sizeof(sockaddr_un::sun_path)> path{};
+};
+
+int connect_unix_can(const char* path) {
+  const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd < 0)
+    return -errno;
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  const std::size_t length = ::strnlen(path, sizeof address.sun_path - 1);
+  std::memcpy(address.sun_path, path, length);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
+    const int e = errno;
+    ::close(fd);
+    return -e;
+  }
+  return fd;
+}
+
+int reopen_can(void* context) {
+  const auto& endpoint = *static_cast<const CanEndpoint*>(context);
+  return endpoint.unix_socket ? connect_unix_can(endpoint.path.data())
+                              : drivers::can::open_can_raw(endpoint.path.data());
+}
+
+// The devices, opened at start-up in the order the vehicle file lists them.
+struct Devices {
+  CanEndpoint can;
+  int can_fd = -1;
+  drivers::serial::SerialRelay gps;
+  drivers::serial::SerialRelay imu;
+  std::array<std::unique_ptr<drivers::camera::FrameSource>, kEyes> cameras;
+};
+
+bool open_devices(const VehicleFile& file, Devices& d, VehicleLinks& links, std::string& error) {
+  const bool unix_socket = file.can.starts_with("unix:");
+  const std::string can_path = unix_socket ? file.can.substr(5) : file.can;
+  d.can.unix_socket = unix_socket;
+  if (can_path.size() >= d.can.path.size()) {
+    error = "can.interface: " + can_path + ": longer than a socket path may be (" +
+            std::to_string(d.can.path.size() - 1) + " characters)";
+    return false;
+  }
+  std::memcpy(d.can.path.data(), can_path.data(), can_path.size());
+  d.can_fd = reopen_can(&d.can);
+  if (d.can_fd < 0) {
+    error = "can.interface: " + can_path + ": " + std::strerror(-d.can_fd);
+    return false;
+  }
+  links.can_fd = d.can_fd;
+  if (!d.gps.start("gps", file.gps.port, file.gps.baud, error) ||
+      !d.imu.start("imu", file.imu.port, file.imu.baud, error)) {
+    error = (error.starts_with("gps") ? "gps.port: " : "imu.port: ") + error;
+    return false;
+  }
+  links.gps_fd = d.gps.take_node_fd();
+  links.imu_fd = d.imu.take_node_fd();
+  for (std::size_t eye = 0; eye < kEyes; ++eye) {
+    const EyeDevice& e = file.eyes[eye];
+    if (e.kind == CameraKind::kNone)
+      continue;
+    error = std::string("camera.") + (eye == 0 ? "left" : "right") +
+            ": cameras need the rectification from their calibration file (" + e.calibration +
+            "), which this build does not have yet";
+    return false;
+  }
+  return true;
+}
+
+// The restart marker (state_dir/vehicle.running): present while the image runs, removed by a
+// clean exit. Found at start-up, it says the last run did not stop cleanly, and how it ended
+// when a fatal signal could still say so.
+void check_and_write_marker(const std::string& state_dir, std::FILE* out) {
+  const std::string path = state_dir + "/vehicle.running";
+  if (std::FILE* old = std::fopen(path.c_str(), "r"); old != nullptr) {
+    char line[256];
+    std::string text;
+    while (std::fgets(line, sizeof line, old) != nullptr)
+      text += line;
+    std::fclose(old);
+    while (!text.empty() && text.back() == '\n')
+      text.pop_back();
+    for (char& c : text)
+      if (c == '\n')
+        c = ';';
+    std::fprintf(out,
+                 "restarted: the last run did not stop cleanly (%s); coming back idle with what "
+                 "it last saved in %s\n",
+                 text.c_str(), state_dir.c_str());
+  }
+  g_marker_fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (g_marker_fd >= 0) {
+    char line[128];
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    ::gmtime_r(&now, &utc);
+    char when[32];
+    std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &utc);
+    const int n =
+        std::snprintf(line, sizeof line, "pid %d started %s\n", static_cast<int>(::getpid()), when);
+    [[maybe_unused]] ssize_t w = ::write(g_marker_fd, line, static_cast<std::size_t>(n));
+  }
+}
+
+void remove_marker(const std::string& state_dir) {
+  if (g_marker_fd >= 0)
+    ::close(g_marker_fd);
+  g_marker_fd = -1;
+  ::unlink((state_dir + "/vehicle.running").c_str());
+}
+
+void install_signal_handlers() {
+  struct sigaction stop {};
+  stop.sa_handler = on_stop_signal;
+  sigemptyset(&stop.sa_mask);
+  ::sigaction(SIGINT, &stop, nullptr);
+  ::sigaction(SIGTERM, &stop, nullptr);
+  struct sigaction fatal {};
+  fatal.sa_handler = on_fatal_signal;
+  sigemptyset(&fatal.sa_mask);
+  for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT})
+    ::sigaction(sig, &fatal, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);  // a vanished peer is an error return, not death
+}
+
+// What the main thread watches, read only through channels and atomics (never a node's own
+// members while the group threads run).
+struct Watch {
+  rcs::ChannelReader<rcs::NodeStatus> supervisor;
+  rcs::ChannelReader<rcs::NodeStatus> wm2;
+  rcs::ChannelReader<msg::VehicleStatus> vehicle;
+  std::array<rcs::ChannelReader<rcs::NodeStatus>, std::size(kBoardNodeNames)> nodes;
+  std::array<bool, std::size(kBoardNodeNames)> has_node{};
+  rcs::NodeStatus supervisor_status;
+  rcs::NodeStatus wm2_status;
+  msg::VehicleStatus vehicle_status;
+  std::array<rcs::NodeStatus, std::size(kBoardNodeNames)> node_status;
+  bool vehicle_seen = false;
+
+  void poll() {
+    supervisor.read(supervisor_status);
+    wm2.read(wm2_status);
+    if (vehicle.read(vehicle_status).is_new())
+      vehicle_seen = true;
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      if (has_node[i])
+        nodes[i].read(node_status[i]);
+  }
+  MissionState mission() const { return static_cast<MissionState>(supervisor_status.module[0]); }
+  float distance_to_goal_m() const {
+    float d = -1.0f;
+    std::memcpy(&d, supervisor_status.module + 4, sizeof d);
+    return d;
+  }
+  float elapsed_s() const {
+    float t = 0.0f;
+    std::memcpy(&t, supervisor_status.module + 8, sizeof t);
+    return t;
+  }
+  double speed_mps() const {
+    return 0.5 * (vehicle_status.wheel_speed_left_mps + vehicle_status.wheel_speed_right_mps);
+  }
+  bool can_up(rcs::Nanos now) const {
+    return vehicle_seen && vehicle_status.received_ns > 0 &&
+           now - vehicle_status.received_ns <= kCanStale;
+  }
+  std::uint32_t deadline_misses() const {
+    std::uint32_t n = 0;
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      if (has_node[i])
+        n += node_status[i].deadline_misses;
+    return n;
+  }
+};
+
+bool bind_watch(ControllerBoard& board, Watch& w, std::string& error) {
+  rcs::ChannelStore& store = board.store();
+  if (!store.reader("supervisor.status", w.supervisor, &error) ||
+      !store.reader("wm2.status", w.wm2, &error) ||
+      !store.reader("vehicle.status", w.vehicle, &error))
+    return false;
+  for (std::size_t i = 0; i < std::size(kBoardNodeNames); ++i) {
+    const std::string name = std::string(kBoardNodeNames[i]) + ".status";
+    if (store.spec(name) != nullptr && store.reader(name, w.nodes[i], &error))
+      w.has_node[i] = true;
+  }
+  return true;
+}
+
+double us(rcs::Nanos ns) {
+  return static_cast<double>(ns) / 1e3;
+}
+
+// The progress line: fixed buffer, one fwrite, nothing allocated.
+void print_progress(std::FILE* out, rcs::Nanos since_start, const Watch& w,
+                    const rcs::Executive& executive, const Devices& d, rcs::Nanos now,
+                    std::uint64_t allocations) {
+  char line[1024];
+  int n = std::snprintf(line, sizeof line,
+                        "t %.1f s  %s  goal %.1f m  speed %.2f m/s  can %s gps %s imu %s  "
+                        "misses %u  alloc %llu  wake p99.9",
+                        rcs::to_seconds(since_start), planning::supervisor::to_string(w.mission()),
+                        w.distance_to_goal_m(), w.speed_mps(), w.can_up(now) ? "ok" : "LOST",
+                        d.gps.connected() ? "ok" : "LOST", d.imu.connected() ? "ok" : "LOST",
+                        w.deadline_misses(), static_cast<unsigned long long>(allocations));
+  for (std::size_t g = 0; g < executive.group_count() && n > 0 && n < 900; ++g)
+    n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), " %s %.0f",
+                       executive.group_spec(g).name, us(executive.lateness(g).percentile(99.9)));
+  if (n > 0 && n < 1000)
+    n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), " us\n");
+  std::fwrite(line, 1, static_cast<std::size_t>(n > 0 ? n : 0), out);
+  std::fflush(out);
+}
+
+// Every executive group and member: the exit table and the summary's figures.
+struct Figures {
+  std::uint32_t deadline_misses = 0;
+  std::string groups_json;
+  std::string nodes_json;
+  std::string table;
+};
+
+Figures figures_of(const rcs::Executive& e) {
+  Figures f;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-10s %8s %8s %8s %8s %8s %7s\n", "group", "cycles", "p50_us",
+                "p99_us", "p99.9_us", "max_us", "slips");
+  f.table += line;
+  for (std::size_t g = 0; g < e.group_count(); ++g) {
+    const rcs::LatencyHistogram& h = e.lateness(g);
+    const rcs::Executive::GroupStats s = e.group_stats(g);
+    std::snprintf(line, sizeof line, "%-10s %8llu %8.0f %8.0f %8.0f %8.0f %7llu\n",
+                  e.group_spec(g).name, static_cast<unsigned long long>(s.cycles),
+                  us(h.percentile(50)), us(h.percentile(99)), us(h.percentile(99.9)), us(h.max()),
+                  static_cast<unsigned long long>(s.slips));
+    f.table += line;
+    std::snprintf(line, sizeof line, "%s\"%s\":%.1f", f.groups_json.empty() ? "" : ",",
+                  e.group_spec(g).name, us(h.percentile(99.9)));
+    f.groups_json += line;
+  }
+  std::snprintf(line, sizeof line, "%-12s %8s %8s %8s %8s %7s\n", "node", "cycles", "p50_us",
+                "p99_us", "max_us", "misses");
+  f.table += line;
+  for (std::size_t g = 0; g < e.group_count(); ++g) {
+    for (std::size_t i = 0; i < e.member_count(g); ++i) {
+      const rcs::Periodic& m = *e.member(g, i);
+      const rcs::Executive::MemberTiming& t = *e.member_timing(g, i);
+      const std::uint32_t misses = t.deadline_misses.load(std::memory_order_relaxed);
+      f.deadline_misses += misses;
+      std::snprintf(line, sizeof line, "%-12s %8llu %8.0f %8.0f %8.0f %7u\n", m.name(),
+                    static_cast<unsigned long long>(t.compute.count()),
+                    us(t.compute.percentile(50)), us(t.compute.percentile(99)), us(t.compute.max()),
+                    misses);
+      f.table += line;
+      std::snprintf(line, sizeof line, "%s\"%s\":%.1f", f.nodes_json.empty() ? "" : ",", m.name(),
+                    us(t.compute.max()));
+      f.nodes_json += line;
+    }
+  }
+  return f;
+}
+
+bool write_text(const std::string& path, const std::string& text, std::string& error) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr || std::fwrite(text.data(), 1, text.size(), f) != text.size() ||
+      std::fclose(f) != 0) {
+    error = path + ": cannot write: " + std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+void sleep_until(rcs::MonotonicClock& clock, rcs::Nanos t) {
+  clock.sleep_until(t);
+}
+
+}  // namespace
+
+int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
+  VehicleFile file;
+  rcs::ConfigError config_error;
+  if (!load_vehicle_file(options.vehicle_file, file, config_error)) {
+    std::fprintf(err, "traverse-vehicle: %s\n", config_error.to_string().c_str());
+    return 1;
+  }
+  if (!options.state_dir.empty())
+    file.state_dir = options.state_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(file.state_dir, ec);
+  if (ec) {
+    std::fprintf(err, "traverse-vehicle: vehicle.state_dir: %s: cannot create: %s\n",
+                 file.state_dir.c_str(), ec.message().c_str());
+    return 1;
+  }
+  install_signal_handlers();
+
+  auto devices = std::make_unique<Devices>();
+  VehicleLinks links;
+  std::string error;
+  if (!open_devices(file, *devices, links, error)) {
+    std::fprintf(err, "traverse-vehicle: %s: %s\n", options.vehicle_file.c_str(), error.c_str());
+    if (links.can_fd >= 0)
+      ::close(links.can_fd);
+    return 1;
+  }
+
+  ControllerOptions controller;
+  controller.config_dir = file.config_dir;
+  controller.rate_groups = file.rate_groups;
+  controller.goal_file = options.goal_file;
+  controller.learning.state_dir = file.state_dir;
+  auto board = std::make_unique<ControllerBoard>();
+  if (!board->init(controller, links, error)) {
+    std::fprintf(err, "traverse-vehicle: %s\n", error.c_str());
+    return 1;
+  }
+  board->can_socket().set_reopen_hook(&reopen_can, &devices->can);
+  auto watch = std::make_unique<Watch>();
+  if (!bind_watch(*board, *watch, error)) {
+    std::fprintf(err, "traverse-vehicle: %s\n", error.c_str());
+    return 1;
+  }
+  check_and_write_marker(file.state_dir, out);
+
+  rcs::SdNotifier notifier;
+  const char* notify_problem = nullptr;
+  if (!notifier.open(&notify_problem))
+    std::fprintf(err, "traverse-vehicle: warning: %s\n", notify_problem);
+
+  std::fprintf(out, "vehicle %s (%s)\ncan %s\ngps %s\nimu %s\nstate %s\n", file.name.c_str(),
+               options.vehicle_file.c_str(), file.can.c_str(), file.gps.port.c_str(),
+               file.imu.port.c_str(), file.state_dir.c_str());
+  rcs::MonotonicClock clock;
+  rcs::Executive::RealTimeOptions rt;
+  rt.try_sched_fifo = file.sched_fifo;
+  rt.try_mlockall = file.lock_memory;
+  std::string warnings;
+  if (!board->start_real_time(clock, rt, &warnings)) {
+    std::fprintf(err, "traverse-vehicle: %s\n", warnings.c_str());
+    remove_marker(file.state_dir);
+    return 1;
+  }
+  if (!warnings.empty())
+    std::fprintf(err, "traverse-vehicle: warning: %s\n", warnings.c_str());
+  std::fprintf(out, "%s\n",
+               options.start ? "started (--start)" : "idle: wheels held at zero until started");
+  std::fflush(out);
+  // Everything above may allocate; from here the process must not (counted, printed).
+  const std::uint64_t allocations_at_start = rcs::allocation_count();
+  const rcs::Nanos started = clock.now();
+  notifier.notify("READY=1");
+  if (options.start)
+    board->command_start();
+
+  const rcs::Nanos status_period =
+      static_cast<rcs::Nanos>(file.status_period_s * static_cast<double>(rcs::kNanosPerSecond));
+  const rcs::Nanos end =
+      options.seconds > 0.0
+          ? started +
+                static_cast<rcs::Nanos>(options.seconds * static_cast<double>(rcs::kNanosPerSecond))
+          : 0;
+  const rcs::Executive& executive = board->executive();
+  std::array<std::uint64_t, rcs::Executive::kMaxGroups> cycles_at_ping{};
+  rcs::Nanos next_ping = started;
+  rcs::Nanos next_status = started + status_period;
+  bool can_was_up = true, gps_was_up = true, imu_was_up = true;
+  bool mission_seen_running = false;
+  const char* stop_reason = "signal";
+  std::uint64_t tick = 0;
+  for (;;) {
+    ++tick;
+    sleep_until(clock, started + static_cast<rcs::Nanos>(tick) * kTick);
+    const rcs::Nanos now = clock.now();
+    watch->poll();
+    const MissionState mission = watch->mission();
+    mission_seen_running = mission_seen_running || mission == MissionState::kRunning;
+    if (g_signals.load() > 0)
+      break;
+    if (end > 0 && now >= end) {
+      stop_reason = "time limit (--seconds)";
+      break;
+    }
+    if (options.until_done && mission_seen_running && planning::supervisor::is_final(mission)) {
+      stop_reason = "mission ended";
+      break;
+    }
+    // Devices: said once when lost and once when back.
+    const bool can_up = watch->can_up(now) || now - started < 2 * kCanStale;
+    const bool gps_up = devices->gps.connected(), imu_up = devices->imu.connected();
+    if (can_up != can_was_up)
+      std::fprintf(out,
+                   can_up ? "can: back (%s)\n"
+                          : "can: LOST (%s): no drive-base status; "
+                            "reconnecting\n",
+                   file.can.c_str());
+    if (gps_up != gps_was_up)
+      std::fprintf(out, gps_up ? "gps: back (%s)\n" : "gps: LOST (%s): reopening\n",
+                   file.gps.port.c_str());
+    if (imu_up != imu_was_up)
+      std::fprintf(out, imu_up ? "imu: back (%s)\n" : "imu: LOST (%s): reopening\n",
+                   file.imu.port.c_str());
+    can_was_up = can_up;
+    gps_was_up = gps_up;
+    imu_was_up = imu_up;
+    // The watchdog hears from us only while every rate group keeps cycling.
+    if (notifier.watchdog_interval() > 0 && now >= next_ping) {
+      bool all_cycling = true;
+      for (std::size_t g = 0; g < executive.group_count(); ++g) {
+        const std::uint64_t c = executive.group_stats(g).cycles;
+        all_cycling = all_cycling && c > cycles_at_ping[g];
+        cycles_at_ping[g] = c;
+      }
+      if (all_cycling)
+        notifier.notify("WATCHDOG=1");
+      next_ping = now + notifier.watchdog_interval() / 2;
+    }
+    if (now >= next_status) {
+      print_progress(out, now - started, *watch, executive, *devices, now,
+                     rcs::allocation_count() - allocations_at_start);
+      next_status += status_period;
+    }
+  }
+  const std::uint64_t allocations = rcs::allocation_count() - allocations_at_start;
+  std::fprintf(out, "stopping: %s\n", stop_reason);
+  std::fflush(out);
+  notifier.notify("STOPPING=1");
+
+  // Stop the vehicle and let the supervisor have WM2 save its map, then stop the threads.
+  if (watch->mission() == MissionState::kRunning) {
+    board->command_stop();
+    const rcs::Nanos t0 = clock.now();
+    while (watch->mission() == MissionState::kRunning && clock.now() - t0 < kStopMissionWait) {
+      clock.sleep_until(clock.now() + kTick);
+      watch->poll();
+    }
+    while (!(watch->wm2_status.echo_verb == msg::kSaveMap &&
+             watch->wm2_status.state != rcs::NodeState::kExec) &&
+           clock.now() - t0 < kStopSaveWait) {
+      clock.sleep_until(clock.now() + kTick);
+      watch->poll();
+    }
+  }
+  const rcs::Nanos t1 = clock.now();
+  while (watch->can_up(clock.now()) && std::abs(watch->speed_mps()) > kStoppedSpeed_mps &&
+         clock.now() - t1 < kStopWheelsWait) {
+    clock.sleep_until(clock.now() + kTick);
+    watch->poll();
+  }
+  const MissionState final_state = watch->mission();
+  const float elapsed = watch->elapsed_s();
+  const float distance = watch->distance_to_goal_m();
+  board->request_stop();
+  board->join();
+
+  int exit_code = 0;
+  if (!board->save_learned(error)) {
+    std::fprintf(err, "traverse-vehicle: saving the learnt models failed: %s", error.c_str());
+    exit_code = 1;
+  }
+  const Figures f = figures_of(board->executive());
+  std::fprintf(out, "%s", f.table.c_str());
+  std::fprintf(out,
+               "mission %s after %.1f s, %.1f m from the goal; deadline misses %u; allocations "
+               "after start %llu; gps reopens %llu, imu reopens %llu\n",
+               planning::supervisor::to_string(final_state), elapsed, distance, f.deadline_misses,
+               static_cast<unsigned long long>(allocations),
+               static_cast<unsigned long long>(devices->gps.reopens()),
+               static_cast<unsigned long long>(devices->imu.reopens()));
+  if (!options.summary.empty()) {
+    char head[512];
+    std::snprintf(head, sizeof head,
+                  "{\"mission\":\"%s\",\"mission_time_s\":%.2f,\"distance_to_goal_m\":%.2f,"
+                  "\"deadline_misses\":%u,\"allocations_after_start\":%llu,\"stop_reason\":\"%s\","
+                  "\"gps_reopens\":%llu,\"imu_reopens\":%llu,",
+                  planning::supervisor::to_string(final_state), elapsed, distance,
+                  f.deadline_misses, static_cast<unsigned long long>(allocations), stop_reason,
+                  static_cast<unsigned long long>(devices->gps.reopens()),
+                  static_cast<unsigned long long>(devices->imu.reopens()));
+    const std::string json = std::string(head) + "\"wakeup_p999_us\":{" + f.groups_json +
+                             "},\"worst_cycle_us\":{" + f.nodes_json + "}}\n";
+    if (!write_text(options.summary, json, error)) {
+      std::fprintf(err, "traverse-vehicle: %s\n", error.c_str());
+      exit_code = 1;
+    }
+  }
+  remove_marker(file.state_dir);
+  std::fflush(out);
+  return exit_code;
+}
+
+}  // namespace traverse::boards
