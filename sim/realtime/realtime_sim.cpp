@@ -431,6 +431,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
   int exit_code = 0;
   bool reached_goal = false;
   rcs::Nanos goal_time = 0;
+  const double start_distance = rig->distance_to_goal();
   while (!g_stop.load()) {
     // The bus: one client at a time; a second is refused by closing it at once.
     for (;;) {
@@ -494,7 +495,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     std::snprintf(
         json, sizeof json,
         "{\"course\":\"%s\",\"reached_goal\":%s,\"time_to_goal_s\":%.2f,\"sim_time_s\":%.2f,"
-        "\"final_distance_to_goal_m\":%.2f,\"bumps\":%u,\"commands_seen\":%u,"
+        "\"start_distance_to_goal_m\":%.2f,\"final_distance_to_goal_m\":%.2f,\"bumps\":%u,\"commands_seen\":%u,"
         "\"bad_commands\":%u,\"command_timeouts\":%u,\"can_clients\":%llu,"
         "\"overruns\":%llu,\"camera_frames\":%llu,\"camera_frames_skipped\":%llu}\n",
         rig->course().name.c_str(), reached_goal ? "true" : "false", rcs::to_seconds(goal_time),

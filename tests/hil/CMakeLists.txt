@@ -1,0 +1,13 @@
+# Hardware in the loop (docs/vehicle.md): traverse-vehicle against traverse-sim, both real
+# processes talking over the vehicle's links. Host only (traverse-sim is).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME hil_smoke
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_smoke_test.sh $<TARGET_FILE:traverse-sim>
+                   $<TARGET_FILE:traverse-vehicle> ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+  add_test(NAME hil_device_loss
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_device_loss_test.sh
+                   $<TARGET_FILE:traverse-sim> $<TARGET_FILE:traverse-vehicle>
+                   ${CMAKE_CURRENT_BINARY_DIR}/device_loss)
+  set_tests_properties(hil_smoke hil_device_loss PROPERTIES LABELS "integration;hil" TIMEOUT 300
+                       RESOURCE_LOCK hil)
+endif()
