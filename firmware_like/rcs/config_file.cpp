@@ -115,13 +115,14 @@ ConfigDocument::~ConfigDocument() = default;
 ConfigDocument::ConfigDocument(ConfigDocument&&) noexcept = default;
 ConfigDocument& ConfigDocument::operator=(ConfigDocument&&) noexcept = default;
 
-bool ConfigDocument::load_file(const std::string& path, ConfigError& error) {
+bool read_small_file(const std::string& path, std::size_t max_bytes, std::string_view what,
+                     std::string& text, ConfigError& error) {
   auto fail = [&](std::string reason) {
     error = ConfigError{path, 0, 0, "", std::move(reason)};
     return false;
   };
   // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer forever. What is not
-  // a regular file, or is too large for a config file, is refused before anything is read.
+  // a regular file, or is larger than max_bytes, is refused before anything is read.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0)
     return fail(std::string("cannot open file (") + std::strerror(errno) + ")");
@@ -133,23 +134,24 @@ bool ConfigDocument::load_file(const std::string& path, ConfigError& error) {
   }
   if (!S_ISREG(info.st_mode)) {
     ::close(fd);
-    const char* what = S_ISDIR(info.st_mode)    ? "a directory"
+    const char* kind = S_ISDIR(info.st_mode)    ? "a directory"
                        : S_ISFIFO(info.st_mode) ? "a FIFO"
                        : S_ISCHR(info.st_mode)  ? "a character device"
                        : S_ISBLK(info.st_mode)  ? "a block device"
                        : S_ISSOCK(info.st_mode) ? "a socket"
                                                 : "not a file";
-    return fail(std::string("not a regular file (") + what + ")");
+    return fail(std::string("not a regular file (") + kind + ")");
   }
-  if (static_cast<std::uint64_t>(info.st_size) > kMaxConfigFileBytes) {
+  const std::string limit = "-byte limit for " + std::string(what.empty() ? "a config file" : what);
+  if (static_cast<std::uint64_t>(info.st_size) > max_bytes) {
     ::close(fd);
     return fail("file of " + std::to_string(info.st_size) + " bytes is larger than the " +
-                std::to_string(kMaxConfigFileBytes) + "-byte limit for a config file");
+                std::to_string(max_bytes) + limit);
   }
-  std::string text;
+  text.clear();
   text.reserve(static_cast<std::size_t>(info.st_size));
   char buffer[4096];
-  while (text.size() <= kMaxConfigFileBytes) {
+  while (text.size() <= max_bytes) {
     const ssize_t n = ::read(fd, buffer, sizeof(buffer));
     if (n == 0)
       break;
@@ -163,9 +165,15 @@ bool ConfigDocument::load_file(const std::string& path, ConfigError& error) {
     text.append(buffer, static_cast<std::size_t>(n));
   }
   ::close(fd);
-  if (text.size() > kMaxConfigFileBytes)  // it grew while being read
-    return fail("file is larger than the " + std::to_string(kMaxConfigFileBytes) +
-                "-byte limit for a config file");
+  if (text.size() > max_bytes)  // it grew while being read
+    return fail("file is larger than the " + std::to_string(max_bytes) + limit);
+  return true;
+}
+
+bool ConfigDocument::load_file(const std::string& path, ConfigError& error) {
+  std::string text;
+  if (!read_small_file(path, kMaxConfigFileBytes, "a config file", text, error))
+    return false;
   return parse(text, path, error);
 }
 

@@ -148,6 +148,13 @@ class ConfigTable {
   const std::string* file_ = nullptr;
 };
 
+// Reads a small text file whole, the way load_file does, for other start-up readers (the stereo
+// calibration): opened without blocking, so a FIFO cannot hang start-up; anything but a regular
+// file, or one over `max_bytes`, is refused before it is read. Errors are at line 0; `what` names
+// the kind of file in the size error ("a config file" when empty).
+bool read_small_file(const std::string& path, std::size_t max_bytes, std::string_view what,
+                     std::string& text, ConfigError& error);
+
 // The text in double quotes, for error messages; past kMaxQuotedLength characters, that prefix,
 // "..." and the full length.
 std::string quoted(std::string_view s);
