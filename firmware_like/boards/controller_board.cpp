@@ -132,7 +132,7 @@ bool ControllerBoard::build_nodes(std::string& error) {
       continue;
     const EyeGeometry& g = links_.eyes[eye];
     drivers::camera::OpenError open_error;
-    if (!source->open(open_error)) {
+    if (!links_.cameras_open && !source->open(open_error)) {
       error = std::string(kEyeNames[eye]) + ": camera: " + open_error.to_string();
       return false;
     }

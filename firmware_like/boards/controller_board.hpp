@@ -75,6 +75,7 @@ struct VehicleLinks {
   std::array<drivers::camera::FrameSource*, kEyes> cameras{};
   std::array<perception::RectifyStage*, kEyes> rectify{};
   std::array<EyeGeometry, kEyes> eyes;
+  bool cameras_open = false;  // the caller opened them (and reported its own errors)
 };
 
 // What the controller learns (the --baseline switch turns colour off and the runner wipes the

@@ -499,7 +499,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
         "\"bad_commands\":%u,\"command_timeouts\":%u,\"can_clients\":%llu,"
         "\"overruns\":%llu,\"camera_frames\":%llu,\"camera_frames_skipped\":%llu}\n",
         rig->course().name.c_str(), reached_goal ? "true" : "false", rcs::to_seconds(goal_time),
-        rcs::to_seconds(k * step), rig->distance_to_goal(), rig->truth().bumper_hits,
+        rcs::to_seconds(k * step), start_distance, rig->distance_to_goal(), rig->truth().bumper_hits,
         base.commands_seen(), base.bad_commands(), base.command_timeouts(),
         static_cast<unsigned long long>(clients), static_cast<unsigned long long>(overruns),
         static_cast<unsigned long long>(camera_server->published()),

@@ -26,6 +26,7 @@
 #include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/rcs/allocation_counter.hpp"
 #include "firmware_like/rcs/sd_notify.hpp"
+#include "perception/rectify/map_rectify_stage.hpp"
 #include "planning/mission/mission_supervisor.hpp"
 
 namespace traverse::boards {
@@ -106,7 +107,47 @@ struct Devices {
   drivers::serial::SerialRelay gps;
   drivers::serial::SerialRelay imu;
   std::array<std::unique_ptr<drivers::camera::FrameSource>, kEyes> cameras;
+  std::array<std::unique_ptr<perception::MapRectifyStage>, kEyes> rectify;
 };
+
+// One eye: its rectification from the calibration file (which also gives the image size and the
+// rectified camera), then its frame source, opened here so that a failure names the key.
+bool open_eye(const EyeDevice& e, const char* key, std::unique_ptr<perception::MapRectifyStage>& rectify,
+              std::unique_ptr<drivers::camera::FrameSource>& camera, EyeGeometry& geometry,
+              std::string& error) {
+  rectify = std::make_unique<perception::MapRectifyStage>();
+  perception::rectify::CalibrationError calibration_error;
+  if (!rectify->open(e.calibration, calibration_error)) {
+    error = std::string(key) + ".calibration: " + calibration_error.to_string();
+    return false;
+  }
+  geometry.width = rectify->width();
+  geometry.height = rectify->height();
+  geometry.camera = rectify->camera();
+  geometry.mount = e.mount;
+  const drivers::camera::ImageFormat format{geometry.width, geometry.height,
+                                            drivers::camera::PixelFormat::kBgr8};
+  switch (e.kind) {
+    case CameraKind::kShm:
+      camera = std::make_unique<drivers::camera::ShmFrameSource>(
+          drivers::camera::ShmSourceConfig{e.location, format});
+      break;
+    case CameraKind::kRecorded:
+      camera = std::make_unique<drivers::camera::RecordedSource>(
+          drivers::camera::RecordedSourceConfig{e.location, format, false});
+      break;
+    default:
+      error = std::string(key) + ".source: " + e.source +
+              ": V4L2 cameras are not in this build yet (shm: and recorded: are)";
+      return false;
+  }
+  drivers::camera::OpenError open_error;
+  if (!camera->open(open_error)) {
+    error = std::string(key) + ".source: " + e.source + ": " + open_error.to_string();
+    return false;
+  }
+  return true;
+}
 
 bool open_devices(const VehicleFile& file, Devices& d, VehicleLinks& links, std::string& error) {
   const bool unix_socket = file.can.starts_with("unix:");
@@ -135,11 +176,13 @@ bool open_devices(const VehicleFile& file, Devices& d, VehicleLinks& links, std:
     const EyeDevice& e = file.eyes[eye];
     if (e.kind == CameraKind::kNone)
       continue;
-    error = std::string("camera.") + (eye == 0 ? "left" : "right") +
-            ": cameras need the rectification from their calibration file (" + e.calibration +
-            "), which this build does not have yet";
-    return false;
+    if (!open_eye(e, eye == 0 ? "camera.left" : "camera.right", d.rectify[eye], d.cameras[eye],
+                  links.eyes[eye], error))
+      return false;
+    links.cameras[eye] = d.cameras[eye].get();
+    links.rectify[eye] = d.rectify[eye].get();
   }
+  links.cameras_open = true;
   return true;
 }
 
