@@ -1,0 +1,156 @@
+// The vehicle file and the rate-group table as a user writes them (docs/vehicle.md): the shipped
+// files load with the values they say, and mistakes are refused with the file, the line and the
+// key.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "firmware_like/boards/rate_group_table.hpp"
+#include "firmware_like/boards/vehicle/vehicle_file.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace traverse::boards {
+namespace {
+
+const std::string kConfig = std::string(TRAVERSE_SOURCE_DIR) + "/config";
+
+TEST(VehicleFile, TheSimulatorsFileNamesTheFixedLinksAndBothEyes) {
+  VehicleFile f;
+  rcs::ConfigError e;
+  ASSERT_TRUE(load_vehicle_file(kConfig + "/vehicle/sim.toml", f, e)) << e.to_string();
+  EXPECT_EQ(f.can, "unix:/tmp/traverse-sim/can.sock");
+  EXPECT_EQ(f.gps.port, "/tmp/traverse-sim/gps");
+  EXPECT_EQ(f.imu.baud, 115200u);
+  EXPECT_EQ(f.config_dir, kConfig + "/vehicle/..");  // relative to the file's folder
+  ASSERT_EQ(f.eyes[0].kind, CameraKind::kShm);
+  EXPECT_EQ(f.eyes[0].location, "/traverse-sim-eye0");
+  EXPECT_EQ(f.eyes[1].calibration, "/tmp/traverse-sim/eye1.yml");
+  EXPECT_NEAR(f.eyes[0].mount.yaw_rad, -35.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(f.eyes[1].mount.pitch_rad, 12.0 * M_PI / 180.0, 1e-12);
+}
+
+TEST(VehicleFile, TheLagrExampleNamesSocketCanAndV4l2Pairs) {
+  VehicleFile f;
+  rcs::ConfigError e;
+  ASSERT_TRUE(load_vehicle_file(kConfig + "/vehicle/lagr.toml", f, e)) << e.to_string();
+  EXPECT_EQ(f.can, "can0");
+  EXPECT_EQ(f.gps.baud, 19200u);
+  ASSERT_EQ(f.eyes[1].kind, CameraKind::kV4l2);
+  EXPECT_EQ(f.eyes[1].left, "/dev/lagr-eye1-left");
+  EXPECT_EQ(f.eyes[1].right, "/dev/lagr-eye1-right");
+  EXPECT_EQ(f.eyes[1].fps, 15);
+}
+
+struct Refused {
+  const char* mistake;
+  const char* from;
+  const char* to;
+  int line;
+  const char* says;
+};
+
+TEST(VehicleFile, MistakesAreRefusedWithTheLineAndTheKey) {
+  test::TempDir dir;
+  std::string shipped;
+  {
+    std::FILE* f = std::fopen((kConfig + "/vehicle/sim.toml").c_str(), "r");
+    ASSERT_NE(f, nullptr);
+    char buffer[8192];
+    shipped.assign(buffer, std::fread(buffer, 1, sizeof buffer, f));
+    std::fclose(f);
+  }
+  const auto line_of = [&](const std::string& needle) {
+    const std::size_t at = shipped.find(needle);
+    return at == std::string::npos
+               ? -1
+               : 1 + static_cast<int>(std::count(shipped.begin(), shipped.begin() + at, '\n'));
+  };
+  const Refused cases[] = {
+      {"an unsupported baud", "baud = 115200", "baud = 12345", 0, "baud"},
+      {"a camera source of no known kind", "source = \"shm:/traverse-sim-eye0\"",
+       "source = \"usb:0\"", 0, "source"},
+      {"a v4l2 pair with one camera", "source = \"shm:/traverse-sim-eye0\"",
+       "source = \"v4l2:/dev/video0\"", 0, "both cameras"},
+      {"a misspelt key", "pitch_deg = 12.0", "pitch_dg = 12.0", 0, "pitch_dg"},
+      {"an interface name longer than the kernel's",
+       "interface = \"unix:/tmp/traverse-sim/can.sock\"",
+       "interface = \"can_interface_far_too_long\"", 0, "1 to 15 characters"},
+  };
+  for (const Refused& c : cases) {
+    std::string text = shipped;
+    const std::size_t at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.mistake;
+    const int line = line_of(c.from);
+    text.replace(at, std::string(c.from).size(), c.to);
+    const std::string path = dir.write("vehicle.toml", text);
+    VehicleFile f;
+    rcs::ConfigError e;
+    EXPECT_FALSE(load_vehicle_file(path, f, e)) << c.mistake;
+    const std::string message = e.to_string();
+    EXPECT_NE(message.find(path + ":" + std::to_string(line)), std::string::npos)
+        << c.mistake << ": " << message;
+    EXPECT_NE(message.find(c.says), std::string::npos) << c.mistake << ": " << message;
+  }
+}
+
+TEST(RateGroupTable, TheLockstepTableKeepsTheOrderTheRunnerAlwaysHad) {
+  RateGroupTable t;
+  rcs::ConfigError e;
+  ASSERT_TRUE(t.load(kConfig + "/controller/rate_groups.toml", e)) << e.to_string();
+  ASSERT_EQ(t.rows().size(), 5u);
+  EXPECT_EQ(t.rows()[3].nodes,
+            (std::vector<std::string>{"sp1_left", "sp1_right", "sp2", "wm2", "planner"}));
+  const rcs::RateGroupSpec& g5 = t.specs()[3];
+  EXPECT_STREQ(g5.name, "5Hz");
+  EXPECT_EQ(g5.period, rcs::kNanosPerSecond);
+  EXPECT_EQ(g5.period_divisor, 5);
+  EXPECT_EQ(g5.offset, 3 * rcs::kNanosPerMilli);
+  EXPECT_EQ(g5.priority, 20);
+  EXPECT_EQ(g5.cpu, -1);
+}
+
+TEST(RateGroupTable, TheVehicleTablePutsEachEyeOnItsOwnCpu) {
+  RateGroupTable t;
+  rcs::ConfigError e;
+  ASSERT_TRUE(t.load(kConfig + "/controller/rate_groups_vehicle.toml", e)) << e.to_string();
+  ASSERT_EQ(t.rows().size(), 7u);
+  EXPECT_EQ(t.specs()[3].cpu, 0);
+  EXPECT_EQ(t.specs()[4].cpu, 1);
+  EXPECT_EQ(t.rows()[4].nodes, (std::vector<std::string>{"sp1_right"}));
+}
+
+TEST(RateGroupTable, ANodeTwiceNowhereOrUnknownIsRefused) {
+  test::TempDir dir;
+  const std::string head = "[[group]]\nname = \"a\"\nhz = 50\npriority = 40\n";
+  const std::string all =
+      "\"comms\", \"pose\", \"spc\", \"wm1\", \"follower\", \"sp1_left\", \"sp1_right\", "
+      "\"sp2\", \"wm2\", \"planner\", \"supervisor\"";
+  struct Case {
+    std::string text;
+    const char* says;
+  };
+  const Case cases[] = {
+      {head + "nodes = [" + all + ", \"pose\"]\n", "more than one place"},
+      {head + "nodes = [\"comms\"]\n", "in no group"},
+      {head + "nodes = [" + all + ", \"sp3\"]\n", "unknown node 'sp3'"},
+      {"[[group]]\nname = \"a\"\nhz = 50\npriority = 140\nnodes = [" + all + "]\n", "priority"},
+      {"[[group]]\nname = \"a\"\nhz = 50\npriority = 40\noffset_ms = 20\nnodes = [" + all + "]\n",
+       "below the group's period"},
+      {"[[group]]\nname = \"a_name_of_16_chr\"\nhz = 50\npriority = 40\nnodes = [" + all + "]\n",
+       "1 to 15 characters"},
+  };
+  for (const Case& c : cases) {
+    RateGroupTable t;
+    rcs::ConfigError e;
+    EXPECT_FALSE(t.load(dir.write("groups.toml", c.text), e)) << c.text;
+    EXPECT_NE(e.to_string().find(c.says), std::string::npos) << e.to_string();
+    EXPECT_GT(e.line, 0) << e.to_string();
+  }
+}
+
+}  // namespace
+}  // namespace traverse::boards
