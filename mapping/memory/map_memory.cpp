@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstring>
 
 #include "firmware_like/rcs/wire.hpp"
 
@@ -92,7 +93,7 @@ std::size_t MapMemory::known_cells() const {
       std::count_if(cost_.begin(), cost_.end(), [](Cost c) { return c != kCostUnknown; }));
 }
 
-rcs::SavedResult MapMemory::save(std::string_view path) const {
+std::array<std::byte, kMapMemoryMetaSize> MapMemory::meta_block() const {
   std::array<std::byte, kMapMemoryMetaSize> meta{};
   rcs::store_le16(&meta[kMetaCols], static_cast<std::uint16_t>(kMapMemoryCols));
   rcs::store_le16(&meta[kMetaRows], static_cast<std::uint16_t>(kMapMemoryRows));
@@ -104,9 +105,25 @@ rcs::SavedResult MapMemory::save(std::string_view path) const {
   rcs::store_le32(&meta[kMetaOriginRow], static_cast<std::uint32_t>(origin_.origin_row));
   rcs::store_le32(&meta[kMetaKnownCells], static_cast<std::uint32_t>(known_cells()));
   rcs::store_le32(&meta[kMetaReserved2], 0);
+  return meta;
+}
+
+rcs::SavedResult MapMemory::save(std::string_view path) const {
+  const std::array<std::byte, kMapMemoryMetaSize> meta = meta_block();
   const std::span<const std::byte> parts[3] = {meta, std::as_bytes(std::span(cost_)),
                                                std::as_bytes(std::span(confidence_))};
   return rcs::save_file_parts(path, rcs::SavedKind::kMapMemory, kMapMemoryPayloadVersion, parts);
+}
+
+std::size_t MapMemory::encode(std::span<std::byte> out) const {
+  if (out.size() < kMapMemoryPayloadSize)
+    return 0;
+  const std::array<std::byte, kMapMemoryMetaSize> meta = meta_block();
+  std::memcpy(out.data(), meta.data(), meta.size());
+  std::memcpy(out.data() + kMapMemoryMetaSize, cost_.data(), kMapMemoryCells);
+  std::memcpy(out.data() + kMapMemoryMetaSize + kMapMemoryCells, confidence_.data(),
+              kMapMemoryCells);
+  return kMapMemoryPayloadSize;
 }
 
 rcs::SavedResult MapMemory::check_meta(const std::array<std::byte, kMapMemoryMetaSize>& meta,

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string_view>
 
 #include "firmware_like/rcs/saved_file.hpp"
@@ -74,6 +75,9 @@ class MapMemory {
   std::size_t known_cells() const;
 
   rcs::SavedResult save(std::string_view path) const;
+  // The payload save() writes, into `out` (a background saver's buffer; docs/map-memory.md):
+  // kMapMemoryPayloadSize bytes, or 0 when `out` is smaller. No allocation.
+  std::size_t encode(std::span<std::byte> out) const;
   // Refuses a file of another UTM zone or hemisphere, cell size or raster size, or with a cost
   // outside the scale. On success the file's origin is adopted (same zone and cell size, so the
   // world cells agree); on any refusal the memory is left empty, so the run goes on without it.
@@ -81,6 +85,7 @@ class MapMemory {
 
  private:
   std::size_t index(std::int32_t world_col, std::int32_t world_row) const;
+  std::array<std::byte, kMapMemoryMetaSize> meta_block() const;
   rcs::SavedResult check_meta(const std::array<std::byte, kMapMemoryMetaSize>& meta,
                               std::uint32_t payload_length, std::string_view path,
                               MapOrigin& file_origin) const;

@@ -4,8 +4,10 @@
 // strips that enter the window are filled from the remembered map (MapMemory) and the cells that
 // leave it are stored back, so the map learned in one run guides the next ("learning in the world
 // model takes the form of remembering maps"). Each 5 Hz cycle publishes the 201 x 201 PlannerGrid
-// centred on the vehicle's cell. Start-up may allocate; run_cycle does not (a save writes a file:
-// no allocation, but it may take longer than a cycle).
+// centred on the vehicle's cell. With a background saver (use_saver; the board always gives one) a
+// save or a periodic checkpoint only copies the map memory into the saver's buffer in the cycle and
+// its result is reported in a later cycle; without one (tests, tools) kSaveMap writes the file in
+// the cycle. Start-up may allocate; run_cycle does not.
 #pragma once
 
 #include <array>
@@ -15,6 +17,7 @@
 #include "firmware_like/msg/command_verbs.hpp"
 #include "firmware_like/msg/map_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
+#include "firmware_like/rcs/background_saver.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
 #include "firmware_like/rcs/saved_file.hpp"
@@ -58,6 +61,9 @@ struct Wm2Counters : WmCounters {
   std::uint32_t load_failures = 0;
   std::uint32_t saves = 0;
   std::uint32_t save_failures = 0;
+  std::uint32_t checkpoints = 0;          // written
+  std::uint32_t checkpoint_failures = 0;  // the write failed
+  std::uint32_t checkpoints_skipped = 0;  // the last one was still being written
 };
 
 class Wm2Node : public rcs::Node {
@@ -72,6 +78,9 @@ class Wm2Node : public rcs::Node {
     layers_.bind(layers, every_n_cycles, msg::MapLevel::kWm2, msg::MapFrame::kGlobal);
   }
   bool add_batch_input(rcs::ChannelReader<msg::CostCellBatch> batches);
+  // Start-up, before saver.start(): saves and checkpoints go through `saver` (two slots of the
+  // map memory's payload size). False when the saver has no slot left.
+  bool use_saver(rcs::BackgroundSaver& saver);
 
   const Wm2Grid& grid() const { return *grid_; }
   const memory::MapMemory& map_memory() const { return *memory_; }
@@ -85,12 +94,17 @@ class Wm2Node : public rcs::Node {
   // other.
   const rcs::SavedResult& last_load() const { return *load_; }
   const rcs::SavedResult& remembered_load() const { return *remembered_load_; }
+  // Of the last commanded save (with a saver: once the thread has written it).
   const rcs::SavedResult& last_save() const { return *save_; }
+  // Of the last checkpoint written, at map_file + ".checkpoint".
+  const rcs::SavedResult& last_checkpoint() const { return *checkpoint_; }
+  // A commanded save is queued or waiting for its slot.
+  bool save_in_flight() const { return save_queued_ || save_waiting_; }
 
  protected:
   rcs::NodeState on_command(const rcs::NodeCommand& command) override;
   void always(const rcs::CycleContext& context) override;
-  rcs::NodeState execute(const rcs::CycleContext&) override { return rcs::NodeState::kExec; }
+  rcs::NodeState execute(const rcs::CycleContext&) override;
   void fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) override;
 
  private:
@@ -99,6 +113,11 @@ class Wm2Node : public rcs::Node {
   void store_leaving(const CellRect& next);
   void publish(rcs::Nanos now, bool changed);
   rcs::NodeState save_map();
+  void store_window(memory::MapMemory& into);
+  // Queues the commanded save with the saver: false when its slot is still busy.
+  bool submit_save();
+  void take_save_results();
+  void checkpoint(rcs::Nanos now);
 
   WmCommonConfig config_;
   Wm2Config memory_config_;
@@ -113,6 +132,20 @@ class Wm2Node : public rcs::Node {
   std::unique_ptr<rcs::SavedResult> load_;
   std::unique_ptr<rcs::SavedResult> remembered_load_;
   std::unique_ptr<rcs::SavedResult> save_;
+  std::unique_ptr<rcs::SavedResult> checkpoint_;
+  // The checkpoint's copy of the memory with the window's cells stored in, so that a checkpoint
+  // leaves memory_ (and so what the run computes) exactly as it was.
+  std::unique_ptr<memory::MapMemory> checkpoint_memory_;
+  std::array<char, rcs::kSavedMaxPath + 1> checkpoint_path_{};
+  rcs::BackgroundSaver* saver_ = nullptr;
+  rcs::SaverSlot save_slot_;
+  rcs::SaverSlot checkpoint_slot_;
+  bool save_queued_ = false;         // the commanded save is with the saver
+  bool save_waiting_ = false;        // its slot was busy: submitted again next cycle
+  bool save_reports_state_ = false;  // the current command is a save still in flight
+  bool queued_reports_state_ = false;  // the queued job is that save: its result ends it
+  rcs::NodeState save_outcome_ = rcs::NodeState::kExec;  // for execute() to return, once
+  rcs::Nanos next_checkpoint_ = -1;
   rcs::ChannelReader<msg::GlobalPose> pose_in_;
   rcs::ChannelWriter<msg::PlannerGrid> grid_out_;
   LayerPublisher layers_;

@@ -65,6 +65,9 @@ constexpr rcs::Param<Wm2Config> kMemoryParams[] = {
     rcs::param<&Wm2Config::prior_confidence_scale>(
         "prior_confidence_scale", "", 0.0, 1.0,
         "a remembered confidence enters the cell times this; above 0"),
+    rcs::param<&Wm2Config::checkpoint_period_s>(
+        "checkpoint_period_s", "s", 0.0, 3600.0,
+        "map memory and route written to FILE.checkpoint this often while running; 0: never"),
 };
 
 bool check_memory(const Wm2Config& memory, const WorldModelConfig&, const rcs::ConfigTable& t,

@@ -42,6 +42,12 @@ struct Wm2Config {
   // A remembered confidence enters the cell scaled by this (0..1], so fresh observations soon
   // outweigh an old map.
   double prior_confidence_scale = 0.5;
+  // While running, the map memory (with the window's cells) goes to map_file + ".checkpoint" this
+  // often, written by the background saver, so a controller that is killed loses at most this much
+  // of what it learnt; the board hands the same period to the BG2 planner for its route. The
+  // checkpoint is a separate file because a failed run's map or route must not replace the last
+  // good one (docs/map-memory.md, "Checkpoints"). 0: no checkpoints.
+  double checkpoint_period_s = 30.0;
 };
 
 struct WorldModelConfig {

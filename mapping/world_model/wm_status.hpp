@@ -18,8 +18,12 @@ constexpr std::size_t kStatusBatchesRefused = 8;
 constexpr std::size_t kStatusBatchesMissed = 12;
 constexpr std::size_t kStatusCellsRejected = 16;
 constexpr std::size_t kStatusCyclesWithoutPose = 20;
-constexpr std::size_t kStatusMemoryError = 24;   // WM2: rcs::SavedError of the last load/save
-constexpr std::size_t kStatusLoadFailures = 28;  // WM2: map files refused at the first pose
+constexpr std::size_t kStatusMemoryError = 24;         // WM2: rcs::SavedError of the last load/save
+constexpr std::size_t kStatusLoadFailures = 28;        // WM2: map files refused at the first pose
+constexpr std::size_t kStatusSaves = 32;               // WM2: commanded saves written
+constexpr std::size_t kStatusSaveFailures = 36;        // WM2: commanded saves that failed
+constexpr std::size_t kStatusCheckpoints = 40;         // WM2: checkpoints written
+constexpr std::size_t kStatusCheckpointFailures = 44;  // WM2: failed, or skipped (still busy)
 
 inline void put_status_u32(std::uint8_t (&bytes)[rcs::kModuleStatusBytes], std::size_t offset,
                            std::uint64_t value) {

@@ -3,15 +3,20 @@
 // centred on the vehicle's cell, cells leaving the window are remembered and come back when they
 // re-enter, a saved map is loaded by a fresh node and fills the strips entering its window, a
 // damaged or missing file is reported and the node runs on with an empty map, clear-map forgets,
-// and a cycle allocates nothing.
+// and a cycle allocates nothing. Through the background saver: the goal's save is the synchronous
+// save byte for byte and is reported in a later cycle, a failure is reported and counted, periodic
+// checkpoints hold the map as it was when they were taken and change nothing the node computes.
 #include "mapping/wm2/wm2_node.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "mapping/grid/grid_view.hpp"
 #include "mapping/world_model/wm_status.hpp"
@@ -39,8 +44,12 @@ struct Cell {
 
 class Harness {
  public:
-  explicit Harness(Wm2Config memory = {}, const cells::FusionParams& fusion = {}) {
+  explicit Harness(Wm2Config memory = {}, const cells::FusionParams& fusion = {},
+                   rcs::BackgroundSaver* saver = nullptr) {
     node_ = std::make_unique<Wm2Node>(WmCommonConfig{}, memory, fusion);
+    if (saver != nullptr) {
+      EXPECT_TRUE(node_->use_saver(*saver));
+    }
     node_->bind_command(commands_.reader());
     node_->bind(pose_.reader(), grid_.writer());
     EXPECT_TRUE(node_->add_batch_input(batches_.reader()));
@@ -92,6 +101,7 @@ class Harness {
     now_ += kStep;
   }
 
+  rcs::Nanos now() const { return now_; }
   const msg::PlannerGrid& grid() {
     grid_reader_.read(*received_);
     return *received_;
@@ -436,6 +446,254 @@ TEST(Wm2Node, SteadyStateCycleAllocatesNothing) {
   EXPECT_GT(h.node().counters().cells_inserted, 15000u);
   EXPECT_GT(h.node().counters().cells_stored, 0u);
   EXPECT_GT(h.node().counters().cells_filled, 0u);
+}
+
+std::vector<char> read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::uint32_t status_u32(const rcs::NodeStatus& s, std::size_t offset) {
+  return rcs::load_le32(reinterpret_cast<const std::byte*>(s.module + offset));
+}
+
+constexpr rcs::Nanos kFlushWait = 20 * rcs::kNanosPerSecond;
+
+// A little run: an obstacle seen, 70 m south (its rows leave the window and are stored), back,
+// another obstacle: so the saved memory holds stored cells and the window cells not yet stored.
+void drive(Harness& h) {
+  h.set_pose(kEast, kNorth);
+  h.send({{6.0f, 0.0f, 200}, {0.0f, 3.0f, 150}});
+  h.cycle();
+  h.set_pose(kEast, kNorth - 70.0);
+  h.cycle();
+  h.set_pose(kEast, kNorth - 10.0);
+  // World cell (kCol - 15, kRow - 17), in the window since it was seen.
+  h.send({{static_cast<float>(kEast - 9.0), static_cast<float>(kNorth - 10.0), 90}},
+         msg::MapFrame::kGlobal);
+  h.cycle();
+}
+
+TEST(Wm2Node, TheSaversFileIsTheSynchronousSaveByteForByte) {
+  test::TempDir dir;
+  Wm2Config sync_config;
+  sync_config.map_file = (dir.path() / "sync.trvs").string();
+  sync_config.checkpoint_period_s = 0.0;
+  Wm2Config bg_config = sync_config;
+  bg_config.map_file = (dir.path() / "bg.trvs").string();
+  rcs::BackgroundSaver saver;
+  Harness sync(sync_config);
+  Harness bg(bg_config, {}, &saver);
+  std::string error;
+  ASSERT_TRUE(saver.start(error)) << error;
+  drive(sync);
+  drive(bg);
+  sync.command(msg::kSaveMap);
+  bg.command(msg::kSaveMap);
+  sync.cycle();
+  bg.cycle();
+  EXPECT_EQ(sync.node().last_status().state, rcs::NodeState::kDone);
+  // Queued in the command's cycle; reported in the first cycle after the thread wrote it.
+  EXPECT_EQ(bg.node().last_status().state, rcs::NodeState::kExec);
+  EXPECT_TRUE(bg.node().save_in_flight());
+  ASSERT_TRUE(saver.flush(kFlushWait));
+  bg.cycle();
+  sync.cycle();
+  EXPECT_EQ(bg.node().last_status().state, rcs::NodeState::kDone) << bg.node().last_save().what();
+  EXPECT_EQ(bg.node().counters().saves, 1u);
+  EXPECT_EQ(status_u32(bg.node().last_status(), kStatusSaves), 1u);
+  EXPECT_FALSE(bg.node().save_in_flight());
+  const std::vector<char> a = read_all(sync_config.map_file);
+  ASSERT_EQ(a.size(), rcs::kSavedHeaderSize + memory::kMapMemoryPayloadSize);
+  EXPECT_TRUE(a == read_all(bg_config.map_file));
+  // And the node computed the same map.
+  EXPECT_EQ(std::memcmp(sync.grid().cells, bg.grid().cells, sizeof sync.grid().cells), 0);
+}
+
+TEST(Wm2Node, ASaveFailureThroughTheSaverIsReportedInALaterCycle) {
+  test::TempDir dir;
+  Wm2Config config;
+  config.map_file = (dir.path() / "no_such_dir" / "wm2.trvs").string();
+  config.checkpoint_period_s = 0.0;
+  rcs::BackgroundSaver saver;
+  Harness h(config, {}, &saver);
+  std::string error;
+  ASSERT_TRUE(saver.start(error)) << error;
+  h.set_pose(kEast, kNorth);
+  h.cycle();
+  h.command(msg::kSaveMap);
+  h.cycle();
+  EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kExec);
+  ASSERT_TRUE(saver.flush(kFlushWait));
+  h.cycle();
+  EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kError);
+  EXPECT_EQ(h.node().last_status().error_code,
+            static_cast<std::uint32_t>(msg::WmError::kSaveFailed));
+  EXPECT_EQ(h.node().counters().save_failures, 1u);
+  EXPECT_EQ(status_u32(h.node().last_status(), kStatusSaveFailures), 1u);
+  EXPECT_EQ(status_u32(h.node().last_status(), kStatusMemoryError),
+            static_cast<std::uint32_t>(rcs::SavedError::kWriteFailed));
+  EXPECT_NE(std::string(h.node().last_save().what()).find("no_such_dir"), std::string::npos);
+}
+
+TEST(Wm2Node, ASaveCommandedWhileTheLastIsBeingWrittenWaitsForIt) {
+  test::TempDir dir;
+  Wm2Config config;
+  config.map_file = (dir.path() / "wm2.trvs").string();
+  config.checkpoint_period_s = 0.0;
+  rcs::BackgroundSaver saver;  // not started yet: the first save stays queued
+  Harness h(config, {}, &saver);
+  h.set_pose(kEast, kNorth);
+  h.cycle();
+  h.command(msg::kSaveMap);
+  h.cycle();
+  h.send({{6.0f, 0.0f, 200}});
+  h.command(msg::kSaveMap);  // the slot is busy: this one waits
+  h.cycle();
+  EXPECT_TRUE(h.node().save_in_flight());
+  std::string error;
+  ASSERT_TRUE(saver.start(error)) << error;
+  ASSERT_TRUE(saver.flush(kFlushWait));
+  h.cycle();  // takes the first result (not this command's), submits the second
+  EXPECT_EQ(h.node().counters().saves, 1u);
+  EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kExec);
+  ASSERT_TRUE(saver.flush(kFlushWait));
+  h.cycle();
+  EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kDone) << h.node().last_save().what();
+  EXPECT_EQ(h.node().counters().saves, 2u);
+  memory::MapMemory check(memory::map_origin_centred_on(31, true, 0.6, kEast, kNorth));
+  ASSERT_TRUE(check.load(config.map_file).ok());
+  EXPECT_EQ(check.lookup(kCol, kRow + 10).cost, 200) << "the second save has the new obstacle";
+}
+
+// The bound a killed controller gets: a checkpoint written mid-run loads back and holds what the
+// map was when it was taken (exactly what the goal's save would have written then: the memory
+// plus the window), not what came after; taking it changes nothing the node computes or stores.
+TEST(Wm2Node, ACheckpointHoldsTheMapAtItsTimeAndChangesNothing) {
+  test::TempDir dir;
+  Wm2Config config;
+  config.map_file = (dir.path() / "wm2.trvs").string();
+  config.checkpoint_period_s = 1.0;
+  Wm2Config plain = config;
+  plain.map_file = (dir.path() / "plain.trvs").string();
+  Wm2Config snap_config = config;
+  snap_config.map_file = (dir.path() / "snapshot.trvs").string();
+  rcs::BackgroundSaver saver;
+  Harness h(config, {}, &saver);
+  Harness reference(plain);       // no saver: no checkpoints
+  Harness snapshot(snap_config);  // saves synchronously when the checkpoint is taken
+  std::string error;
+  ASSERT_TRUE(saver.start(error)) << error;
+  const rcs::SaverSlot checkpoint_slot{1};  // the node's second slot
+  const std::string checkpoint_file = config.map_file + ".checkpoint";
+  Harness* all[] = {&h, &reference, &snapshot};
+
+  for (Harness* x : all)
+    drive(*x);  // placed at t = 1 s: the first checkpoint is due at 2 s
+  while (saver.counters(checkpoint_slot).queued == 0) {
+    ASSERT_LT(h.now(), 3 * rcs::kNanosPerSecond) << "no checkpoint";
+    for (Harness* x : all)
+      x->cycle();
+  }
+  snapshot.command(msg::kSaveMap);  // the state the checkpoint was taken from
+  // After it was taken: another obstacle, at world cell (kCol + 15, kRow - 17).
+  for (Harness* x : all) {
+    x->send({{static_cast<float>(kEast + 9.0), static_cast<float>(kNorth - 10.0), 222}},
+            msg::MapFrame::kGlobal);
+    x->cycle();
+  }
+  ASSERT_EQ(snapshot.node().last_status().state, rcs::NodeState::kDone);
+  ASSERT_TRUE(saver.flush(kFlushWait));
+  for (Harness* x : all)
+    x->cycle();
+  EXPECT_EQ(h.node().counters().checkpoints, 1u) << h.node().last_checkpoint().what();
+  EXPECT_EQ(status_u32(h.node().last_status(), kStatusCheckpoints), 1u);
+  EXPECT_EQ(saver.counters(checkpoint_slot).queued, 1u) << "one period not over yet";
+
+  const std::vector<char> checkpoint_bytes = read_all(checkpoint_file);
+  ASSERT_EQ(checkpoint_bytes.size(), rcs::kSavedHeaderSize + memory::kMapMemoryPayloadSize);
+  EXPECT_TRUE(checkpoint_bytes == read_all(snap_config.map_file));
+  memory::MapMemory loaded(memory::map_origin_centred_on(31, true, 0.6, kEast, kNorth));
+  const rcs::SavedResult r = loaded.load(checkpoint_file);
+  ASSERT_TRUE(r.ok()) << r.what();
+  EXPECT_EQ(loaded.lookup(kCol, kRow + 10).cost, 200);      // stored when it left the window
+  EXPECT_EQ(loaded.lookup(kCol - 15, kRow - 17).cost, 90);  // in the window, not yet stored
+  EXPECT_EQ(loaded.lookup(kCol + 15, kRow - 17).cost, kCostUnknown) << "seen after it";
+  EXPECT_EQ(h.view().at_point(kEast + 9.0, kNorth - 10.0), 222);
+  // The node's own memory did not take the window's cells: only leaving cells are stored.
+  EXPECT_EQ(h.node().map_memory().lookup(kCol - 15, kRow - 17).cost, kCostUnknown);
+  EXPECT_EQ(h.node().counters().cells_stored, reference.node().counters().cells_stored);
+  EXPECT_EQ(std::memcmp(h.grid().cells, reference.grid().cells, sizeof h.grid().cells), 0);
+  EXPECT_FALSE(std::filesystem::exists(config.map_file)) << "the map file is the goal's alone";
+  EXPECT_EQ(h.node().last_status().state, rcs::NodeState::kExec);
+
+  // A crash in the middle of the next checkpoint's write leaves a partial .tmp: the last
+  // checkpoint is what loads, and the partial file is refused.
+  std::ofstream(checkpoint_file + ".tmp", std::ios::binary)
+      .write(checkpoint_bytes.data(), static_cast<std::streamsize>(checkpoint_bytes.size() / 3));
+  memory::MapMemory after_crash(memory::map_origin_centred_on(31, true, 0.6, kEast, kNorth));
+  ASSERT_TRUE(after_crash.load(checkpoint_file).ok());
+  EXPECT_EQ(after_crash.lookup(kCol - 15, kRow - 17).cost, 90);
+  EXPECT_EQ(after_crash.load(checkpoint_file + ".tmp").error, rcs::SavedError::kTruncated);
+}
+
+TEST(Wm2Node, ACheckpointFailureIsCountedAndNamedAndTheRunGoesOn) {
+  test::TempDir dir;
+  Wm2Config config;
+  config.map_file = (dir.path() / "no_such_dir" / "wm2.trvs").string();
+  config.checkpoint_period_s = 0.2;
+  rcs::BackgroundSaver saver;
+  Harness h(config, {}, &saver);
+  std::string error;
+  ASSERT_TRUE(saver.start(error)) << error;
+  h.set_pose(kEast, kNorth);
+  h.cycle();
+  h.cycle();  // due: queued
+  ASSERT_TRUE(saver.flush(kFlushWait));
+  h.cycle();
+  EXPECT_EQ(h.node().counters().checkpoint_failures, 1u);
+  EXPECT_EQ(h.node().last_checkpoint().error, rcs::SavedError::kWriteFailed);
+  EXPECT_NE(std::string(h.node().last_checkpoint().what()).find("wm2.trvs.checkpoint"),
+            std::string::npos)
+      << h.node().last_checkpoint().what();
+  const rcs::NodeStatus& s = h.node().last_status();
+  EXPECT_GE(status_u32(s, kStatusCheckpointFailures), 1u);
+  EXPECT_EQ(status_u32(s, kStatusMemoryError),
+            static_cast<std::uint32_t>(rcs::SavedError::kWriteFailed));
+  // Not a fault of the map: still executing, no error code for the supervisor to act on.
+  EXPECT_EQ(s.state, rcs::NodeState::kExec);
+  EXPECT_EQ(s.error_code, 0u);
+}
+
+TEST(Wm2Node, CyclesWithTheSaverAndACheckpointEveryCycleAllocateNothing) {
+  ASSERT_TRUE(traverse::test::allocation_counting_active());
+  test::TempDir dir;
+  Wm2Config config;
+  config.map_file = (dir.path() / "wm2.trvs").string();
+  config.checkpoint_period_s = 0.2;  // every 5 Hz cycle
+  rcs::BackgroundSaver saver;
+  Harness h(config, {}, &saver);
+  std::string error;
+  ASSERT_TRUE(saver.start(error)) << error;
+  auto batch = std::make_unique<msg::CostCellBatch>();
+  batch->count = 1;
+  batch->cells[0].x_m = 6.0f;
+  batch->cells[0].cost = 200;
+  batch->cells[0].evidence = 5;
+  int i = 0;
+  const auto step = [&] {
+    h.set_pose(kEast + 0.7 * i, kNorth);
+    h.send_batch(*batch);
+    if (i % 10 == 5)
+      h.command(msg::kSaveMap);
+    h.cycle();
+    ++i;
+    EXPECT_TRUE(saver.flush(kFlushWait));  // the cycles that pass while the thread writes
+  };
+  EXPECT_EQ(traverse::test::allocations_in_steady_state(3, 30, step), 0u);
+  EXPECT_GE(h.node().counters().checkpoints, 25u);
+  EXPECT_EQ(h.node().counters().saves, 3u);
+  EXPECT_EQ(h.node().counters().checkpoint_failures, 0u);
 }
 
 }  // namespace
