@@ -3,4 +3,4 @@
 traverse_add_library(traverse_planner_node
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/planner_node.cpp
   LIBS traverse_cost_table traverse_astar traverse_waypoints traverse_route traverse_msg
-       traverse_rcs_node)
+       traverse_rcs_node traverse_rcs_background_saver)

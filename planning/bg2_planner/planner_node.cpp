@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <span>
+#include <string_view>
 
 #include "planning/route/route_raster.hpp"
 
@@ -62,6 +63,11 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& config)
   const std::size_t n = std::min(config.route_file.size(), route_file_.size() - 1);
   std::memcpy(route_file_.data(), config.route_file.data(), n);
   route_file_[n] = '\0';
+  constexpr std::string_view kSuffix = ".checkpoint";
+  if (n > 0 && n == config.route_file.size() && n + kSuffix.size() <= rcs::kSavedMaxPath) {
+    std::memcpy(checkpoint_path_.data(), route_file_.data(), n);
+    std::memcpy(checkpoint_path_.data() + n, kSuffix.data(), kSuffix.size());
+  }
 }
 
 PlannerNode::~PlannerNode() = default;
@@ -81,7 +87,20 @@ rcs::SavedResult PlannerNode::load_route(const std::string& path, int utm_zone, 
   return buffers_->memory.load(path, utm_zone, north, remembered_);
 }
 
+bool PlannerNode::use_saver(rcs::BackgroundSaver& saver) {
+  save_slot_ = saver.add_slot("route", route::kRouteMaxPayload);
+  checkpoint_slot_ = saver.add_slot("route checkpoint", route::kRouteMaxPayload);
+  if (!save_slot_.valid() || !checkpoint_slot_.valid())
+    return false;
+  saver_ = &saver;
+  return true;
+}
+
 rcs::NodeState PlannerNode::on_command(const rcs::NodeCommand& command) {
+  // A save still in flight is counted when it finishes, but the state is the new command's.
+  save_reports_state_ = false;
+  queued_reports_state_ = false;
+  save_outcome_ = rcs::NodeState::kExec;
   switch (command.verb) {
     case rcs::CommandVerb::kStart:
       running_ = true;
@@ -112,6 +131,7 @@ rcs::NodeState PlannerNode::on_command(const rcs::NodeCommand& command) {
 }
 
 void PlannerNode::always(const rcs::CycleContext& context) {
+  take_save_results();
   msg::GlobalPose pose;
   if (pose_in_.read(pose).is_new() && pose.valid != 0) {
     pose_ = pose;
@@ -124,6 +144,7 @@ void PlannerNode::always(const rcs::CycleContext& context) {
       if (recorder_.route().utm_zone == 0)
         recorder_.start(pose.utm_zone, pose.north != 0);
       recorder_.record({pose.easting_m, pose.northing_m});
+      checkpoint(context.now);
     }
   }
   if (grid_in_.read(buffers_->grid).is_new())
@@ -320,11 +341,104 @@ rcs::NodeState PlannerNode::save_route() {
   Buffers& b = *buffers_;
   b.to_save = recorder_.route();
   clean_stats_ = route::clean_route(b.to_save.points, config_.clean);
+  if (saver_ != nullptr) {
+    // EXEC until the thread has written it: DONE or ERROR in the cycle that takes the result.
+    save_reports_state_ = true;
+    submitted_this_cycle_ = true;
+    save_waiting_ = !submit_save();
+    return rcs::NodeState::kExec;
+  }
   b.save = b.memory.save(route_file_.data(), b.to_save);
   if (!b.save.ok())
     return fail(msg::PlannerError::kSaveFailed);
   ++counters_.routes_saved;
   return rcs::NodeState::kDone;
+}
+
+bool PlannerNode::submit_save() {
+  const std::span<std::byte> buffer = saver_->claim(save_slot_);
+  if (buffer.empty())
+    return false;  // the last save is still being written: again next cycle
+  Buffers& b = *buffers_;
+  // The route has a zone (it has points) and fits (kRouteMaxPayload): encoding cannot fail.
+  const std::size_t length = route::encode_route(b.to_save, buffer);
+  const rcs::SaveSubmit r = saver_->commit(save_slot_, route_file_.data(), rcs::SavedKind::kRoute,
+                                           route::kRoutePayloadVersion, length);
+  save_queued_ = r == rcs::SaveSubmit::kQueued;
+  queued_reports_state_ = save_queued_ && save_reports_state_;
+  if (!save_queued_) {
+    b.save.fail(rcs::SavedError::kWriteFailed, "%s: save refused: %s", route_file_.data(),
+                rcs::to_string(r));
+    ++counters_.save_failures;
+    if (save_reports_state_) {
+      set_error_code(static_cast<std::uint32_t>(msg::PlannerError::kSaveFailed));
+      save_outcome_ = rcs::NodeState::kError;
+    }
+  }
+  return true;
+}
+
+void PlannerNode::take_save_results() {
+  if (saver_ == nullptr)
+    return;
+  Buffers& b = *buffers_;
+  // Never in the command's own cycle: DONE or ERROR comes in a later one, however fast the disk.
+  const bool just_submitted = submitted_this_cycle_;
+  submitted_this_cycle_ = false;
+  if (!just_submitted && saver_->take_result(save_slot_, b.save)) {
+    save_queued_ = false;
+    if (b.save.ok())
+      ++counters_.routes_saved;
+    else
+      ++counters_.save_failures;
+    if (queued_reports_state_) {
+      if (!b.save.ok())
+        set_error_code(static_cast<std::uint32_t>(msg::PlannerError::kSaveFailed));
+      save_outcome_ = b.save.ok() ? rcs::NodeState::kDone : rcs::NodeState::kError;
+      save_reports_state_ = false;
+      queued_reports_state_ = false;
+    }
+  }
+  if (save_waiting_)
+    save_waiting_ = !submit_save();
+  if (saver_->take_result(checkpoint_slot_, b.checkpoint)) {
+    if (b.checkpoint.ok())
+      ++counters_.checkpoints;
+    else
+      ++counters_.checkpoint_failures;
+  }
+}
+
+// The route as recorded so far, to its own file (the goal's save cleans it; a checkpoint is the
+// state to resume recording from).
+void PlannerNode::checkpoint(rcs::Nanos now) {
+  if (saver_ == nullptr || config_.checkpoint_period_s <= 0.0 || checkpoint_path_[0] == '\0')
+    return;
+  const auto period = static_cast<rcs::Nanos>(config_.checkpoint_period_s * rcs::kNanosPerSecond);
+  if (next_checkpoint_ < 0)
+    next_checkpoint_ = now + period;
+  if (now < next_checkpoint_ || recorder_.route().points.size() < 2)
+    return;
+  next_checkpoint_ = now + period;
+  const std::span<std::byte> buffer = saver_->claim(checkpoint_slot_);
+  if (buffer.empty()) {
+    ++counters_.checkpoints_skipped;
+    return;
+  }
+  const std::size_t length = route::encode_route(recorder_.route(), buffer);
+  if (length == 0) {
+    saver_->release(checkpoint_slot_);
+    return;
+  }
+  if (saver_->commit(checkpoint_slot_, checkpoint_path_.data(), rcs::SavedKind::kRoute,
+                     route::kRoutePayloadVersion, length) != rcs::SaveSubmit::kQueued)
+    ++counters_.checkpoint_failures;
+}
+
+rcs::NodeState PlannerNode::execute(const rcs::CycleContext&) {
+  const rcs::NodeState outcome = save_outcome_;
+  save_outcome_ = rcs::NodeState::kExec;
+  return outcome;
 }
 
 void PlannerNode::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {
@@ -346,6 +460,12 @@ void PlannerNode::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusByt
                                   static_cast<std::uint32_t>(remembered_.points.size())};
   std::memcpy(bytes + 16, words, sizeof words);
   std::memcpy(bytes + 28, &buffers_->message.path_cost, sizeof(float));
+  // Saving (u32 from 32): routes saved, save failures, checkpoints written, checkpoints failed or
+  // skipped.
+  const std::uint32_t saving[4] = {counters_.routes_saved, counters_.save_failures,
+                                   counters_.checkpoints,
+                                   counters_.checkpoint_failures + counters_.checkpoints_skipped};
+  std::memcpy(bytes + 32, saving, sizeof saving);
 }
 
 }  // namespace traverse::planning::nodes

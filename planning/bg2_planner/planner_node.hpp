@@ -4,8 +4,12 @@
 // cell to the goal cell (when no path avoids every blocked cell, and unblock_if_no_path is set,
 // once more with only lethal cells blocked), the waypoint generator keeps the plan or the route,
 // whichever is cheaper, and publishes it in local coordinates. It also records the driven route
-// and, on kSaveRoute, cleans and saves it for the next run. See docs/bg-nodes.md. Start-up
-// (constructor, configure, load_route) may allocate; run_cycle does not.
+// and, on kSaveRoute, cleans and saves it for the next run. With a background saver (use_saver;
+// the board always gives one) the save and the periodic checkpoints of the recorded route only
+// encode the route into the saver's buffer in the cycle and are reported in a later cycle; without
+// one (tests, tools) kSaveRoute writes the file in the cycle. See docs/bg-nodes.md and
+// docs/route-memory.md. Start-up (constructor, configure, load_route, use_saver) may allocate;
+// run_cycle does not.
 #pragma once
 
 #include <array>
@@ -17,6 +21,7 @@
 #include "firmware_like/msg/map_messages.hpp"
 #include "firmware_like/msg/plan_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
+#include "firmware_like/rcs/background_saver.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
 #include "firmware_like/rcs/saved_file.hpp"
@@ -43,6 +48,10 @@ struct PlannerNodeConfig {
   float route_scale = 0.6f;  // (0, 1]; 1 turns guidance off
   route::CleanParams clean;
   std::string route_file;  // where kSaveRoute writes; empty: saving is refused
+  // With a saver, the recorded route (as recorded, not cleaned: the state to resume from) goes to
+  // route_file + ".checkpoint" this often while running; 0: never. The board sets it from
+  // config/world_model.toml's memory.checkpoint_period_s, where it is defined for WM2 and BG2.
+  double checkpoint_period_s = 0.0;
   // A goal cell that is blocked is replaced by the nearest passable cell within this many cells.
   int goal_search_radius_cells = 5;
 };
@@ -65,8 +74,11 @@ struct PlannerCounters {
   std::uint32_t goals_received = 0;
   std::uint32_t routes_saved = 0;
   std::uint32_t save_failures = 0;
-  std::uint32_t goal_clipped = 0;     // plans whose goal was outside the grid
-  std::uint32_t unblocked_plans = 0;  // paths found only with just the lethal cells blocked
+  std::uint32_t checkpoints = 0;          // written
+  std::uint32_t checkpoint_failures = 0;  // the write failed
+  std::uint32_t checkpoints_skipped = 0;  // the last one was still being written
+  std::uint32_t goal_clipped = 0;         // plans whose goal was outside the grid
+  std::uint32_t unblocked_plans = 0;      // paths found only with just the lethal cells blocked
 };
 
 class PlannerNode : public rcs::Node {
@@ -86,6 +98,9 @@ class PlannerNode : public rcs::Node {
   // Start-up: loads the remembered route of the goal's zone. A missing or damaged file is
   // reported in the result and ignored (the run explores as on a first run).
   rcs::SavedResult load_route(const std::string& path, int utm_zone, bool north);
+  // Start-up, before saver.start(): saves and checkpoints go through `saver` (two slots of the
+  // route's largest payload). False when the saver has no slot left.
+  bool use_saver(rcs::BackgroundSaver& saver);
 
   const route::Route& remembered_route() const { return remembered_; }
   const route::RouteRecorder& recorder() const { return recorder_; }
@@ -96,14 +111,18 @@ class PlannerNode : public rcs::Node {
   astar::GridCell last_goal_cell() const { return goal_cell_; }
   waypoints::ReplanReason last_reason() const { return reason_; }
   const PlannerCounters& counters() const { return counters_; }
+  // Of the last commanded save (with a saver: once the thread has written it).
   const rcs::SavedResult& last_save() const { return buffers_->save; }
+  // Of the last checkpoint written, at route_file + ".checkpoint".
+  const rcs::SavedResult& last_checkpoint() const { return buffers_->checkpoint; }
+  bool save_in_flight() const { return save_queued_ || save_waiting_; }
   route::CleanStats last_clean() const { return clean_stats_; }
   bool on_local_pose() const { return hold_transform_; }
 
  protected:
   rcs::NodeState on_command(const rcs::NodeCommand& command) override;
   void always(const rcs::CycleContext& context) override;
-  rcs::NodeState execute(const rcs::CycleContext&) override { return rcs::NodeState::kExec; }
+  rcs::NodeState execute(const rcs::CycleContext&) override;
   void fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) override;
 
  private:
@@ -116,6 +135,10 @@ class PlannerNode : public rcs::Node {
   bool choose_goal_cell(const mapping::CostGridView& view, astar::GridCell vehicle,
                         astar::GridCell& out);
   rcs::NodeState save_route();
+  // Queues the cleaned route (buffers_->to_save) with the saver: false when its slot is busy.
+  bool submit_save();
+  void take_save_results();
+  void checkpoint(rcs::Nanos now);
 
   // Everything large, allocated once by the constructor.
   struct Buffers {
@@ -129,6 +152,7 @@ class PlannerNode : public rcs::Node {
     route::Route to_save;
     route::RouteMemory memory;
     rcs::SavedResult save;
+    rcs::SavedResult checkpoint;
   };
 
   PlannerNodeConfig config_;
@@ -139,6 +163,17 @@ class PlannerNode : public rcs::Node {
   std::unique_ptr<PlannerSearch> search_;
   std::unique_ptr<Buffers> buffers_;
   std::array<char, rcs::kSavedMaxPath> route_file_{};
+  std::array<char, rcs::kSavedMaxPath + 1> checkpoint_path_{};
+  rcs::BackgroundSaver* saver_ = nullptr;
+  rcs::SaverSlot save_slot_;
+  rcs::SaverSlot checkpoint_slot_;
+  bool save_queued_ = false;           // the commanded save is with the saver
+  bool save_waiting_ = false;          // its slot was busy: submitted again next cycle
+  bool save_reports_state_ = false;    // the current command is a save still in flight
+  bool queued_reports_state_ = false;  // the queued job is that save: its result ends it
+  bool submitted_this_cycle_ = false;  // by the command in this cycle
+  rcs::NodeState save_outcome_ = rcs::NodeState::kExec;  // for execute() to return, once
+  rcs::Nanos next_checkpoint_ = -1;
   route::Route remembered_;
   route::RouteRecorder recorder_;
 

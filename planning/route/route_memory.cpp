@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 
 #include "firmware_like/rcs/wire.hpp"
 
@@ -22,23 +23,30 @@ int path_length(std::string_view path) {
 
 }  // namespace
 
+std::size_t encode_route(const Route& route, std::span<std::byte> out) {
+  const std::size_t length = kRouteMetaSize + route.points.size() * kRoutePointSize;
+  if (route.utm_zone < 1 || route.utm_zone > 60 || out.size() < length)
+    return 0;
+  std::memset(out.data(), 0, kRouteMetaSize);
+  out[kMetaZone] = static_cast<std::byte>(route.utm_zone);
+  out[kMetaHemisphere] = static_cast<std::byte>(route.north ? 1 : 0);
+  rcs::store_le32(&out[kMetaCount], static_cast<std::uint32_t>(route.points.size()));
+  std::byte* p = out.data() + kRouteMetaSize;
+  for (const Point2d& point : route.points) {
+    rcs::store_le64(p, std::bit_cast<std::uint64_t>(point.x));
+    rcs::store_le64(p + 8, std::bit_cast<std::uint64_t>(point.y));
+    p += kRoutePointSize;
+  }
+  return length;
+}
+
 rcs::SavedResult RouteMemory::save(std::string_view path, const Route& route) {
   rcs::SavedResult r;
   if (route.utm_zone < 1 || route.utm_zone > 60) {
     return r.fail(rcs::SavedError::kWriteFailed, "%.*s: save failed: route has no UTM zone (%d)",
                   path_length(path), path.data(), route.utm_zone);
   }
-  buffer_.fill(std::byte{0});
-  buffer_[kMetaZone] = static_cast<std::byte>(route.utm_zone);
-  buffer_[kMetaHemisphere] = static_cast<std::byte>(route.north ? 1 : 0);
-  rcs::store_le32(&buffer_[kMetaCount], static_cast<std::uint32_t>(route.points.size()));
-  std::byte* out = buffer_.data() + kRouteMetaSize;
-  for (const Point2d& p : route.points) {
-    rcs::store_le64(out, std::bit_cast<std::uint64_t>(p.x));
-    rcs::store_le64(out + 8, std::bit_cast<std::uint64_t>(p.y));
-    out += kRoutePointSize;
-  }
-  const std::size_t length = kRouteMetaSize + route.points.size() * kRoutePointSize;
+  const std::size_t length = encode_route(route, buffer_);
   return rcs::save_file(path, rcs::SavedKind::kRoute, kRoutePayloadVersion,
                         std::span<const std::byte>(buffer_.data(), length));
 }

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string_view>
 
 #include "firmware_like/rcs/saved_file.hpp"
@@ -19,6 +20,10 @@ constexpr std::uint16_t kRoutePayloadVersion = 1;
 constexpr std::size_t kRouteMetaSize = 16;
 constexpr std::size_t kRoutePointSize = 16;
 constexpr std::size_t kRouteMaxPayload = kRouteMetaSize + kRouteCapacity * kRoutePointSize;
+
+// The payload RouteMemory::save writes, into `out` (a background saver's buffer): its length, or
+// 0 when the route has no UTM zone or `out` is too small. No allocation.
+std::size_t encode_route(const Route& route, std::span<std::byte> out);
 
 // Holds the encoding buffer (64 KiB), so that neither save nor load allocates.
 class RouteMemory {

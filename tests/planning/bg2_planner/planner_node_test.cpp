@@ -5,15 +5,22 @@
 // remembered route is loaded and chosen when cheaper, refused when blocked, a damaged file is
 // reported and ignored; kSaveRoute cleans and saves the driven route; with no path round a seen
 // wall the plan crosses it only when unblock_if_no_path is set, never a bumper hit; a cycle
-// allocates nothing.
+// allocates nothing. Through the background saver: the saved route is the synchronous save byte for
+// byte and the plans are the same, a failure is reported in a later cycle, a checkpoint holds the
+// route as recorded when it was taken, and nothing allocates.
 #include "planning/bg2_planner/planner_node.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "planning/route/route_memory.hpp"
 #include "tests/support/alloc_guard.hpp"
@@ -42,12 +49,17 @@ class PlannerLockstep : public ::testing::Test {
  protected:
   void SetUp() override { make_node(PlannerNodeConfig{}); }
 
-  void make_node(PlannerNodeConfig config) {
-    config.route_file = (dir_.path() / "route.trvs").string();
+  void make_node(PlannerNodeConfig config, rcs::BackgroundSaver* saver = nullptr,
+                 const std::string& route_name = "route.trvs") {
+    config.route_file = (dir_.path() / route_name).string();
     node_ = std::make_unique<PlannerNode>(config);
+    if (saver != nullptr) {
+      ASSERT_TRUE(node_->use_saver(*saver));
+    }
     node_->bind_command(command_.reader());
     node_->bind(grid_.reader(), pose_.reader(), waypoints_.writer());
     waypoints_reader_ = waypoints_.reader();
+    hash_reader_ = waypoints_.reader();
     ASSERT_TRUE(node_->set_goal(msg::GoalArgs{cx(140), cy(100), 17, true}));
   }
   void start() { command(rcs::CommandVerb::kStart); }
@@ -96,6 +108,42 @@ class PlannerLockstep : public ::testing::Test {
     node_->run_cycle(rcs::CycleContext{now_, kStep, now_ + kStep, cycle_});
     now_ += kStep;
     ++cycle_;
+    if (msg::WaypointList list; hash_reader_.read(list).is_new()) {
+      // FNV-1a over every list published: two runs that plan alike hash alike.
+      for (std::size_t i = 0; i < sizeof list; ++i)
+        plans_hash_ =
+            (plans_hash_ ^ reinterpret_cast<const std::uint8_t*>(&list)[i]) * 1099511628211ull;
+    }
+  }
+  // Back to the start, for a second run of the same node in the same test.
+  void rewind() {
+    now_ = 10 * rcs::kNanosPerSecond;
+    cycle_ = 0;
+    east_ = cx(100);
+    north_ = cy(100);
+    plans_hash_ = 14695981039346656037ull;
+  }
+  void drive_to(double x, double y, const std::function<void()>& each = {}) {
+    const double sx = east_, sy = north_;
+    const int steps = static_cast<int>(std::ceil(std::hypot(x - sx, y - sy) / 0.2));
+    for (int i = 1; i <= steps; ++i) {
+      east_ = sx + (x - sx) * i / steps;
+      north_ = sy + (y - sy) * i / steps;
+      cycle();
+      if (each)
+        each();
+    }
+  }
+  // East 10 m, a 4 m square loop to the north back to (x0 + 10, y0), east 10 m more.
+  void drive_loop(const std::function<void()>& each = {}) {
+    const double x0 = cx(100), y0 = cy(100);
+    cycle();  // recording starts at the start position
+    drive_to(x0 + 10, y0, each);
+    drive_to(x0 + 10, y0 + 4, each);
+    drive_to(x0 + 6, y0 + 4, each);
+    drive_to(x0 + 6, y0 + 0.2, each);
+    drive_to(x0 + 10, y0 + 0.2, each);
+    drive_to(x0 + 20, y0, each);
   }
   bool read_list(msg::WaypointList& out) { return waypoints_reader_.read(out).is_new(); }
   // Allocations over 40 cycles after 5 warm-up ones, the vehicle creeping east and the grid
@@ -171,6 +219,7 @@ class PlannerLockstep : public ::testing::Test {
   LocalChannel<msg::GlobalPose> pose_;
   LocalChannel<msg::WaypointList> waypoints_;
   rcs::ChannelReader<msg::WaypointList> waypoints_reader_;
+  rcs::ChannelReader<msg::WaypointList> hash_reader_;
   std::unique_ptr<msg::PlannerGrid> grid_msg_ = std::make_unique<msg::PlannerGrid>();
   std::uint64_t grid_generation_ = 0;
   std::uint32_t serial_ = 0;
@@ -178,6 +227,7 @@ class PlannerLockstep : public ::testing::Test {
   std::uint64_t cycle_ = 0;
   double east_ = cx(100);
   double north_ = cy(100);
+  std::uint64_t plans_hash_ = 14695981039346656037ull;
   // Local frame rotated a quarter turn: global = R(90 deg) * local + (x, y).
   mapping::FrameTransform transform_{kOx + 0.3, kOy + 0.3, M_PI / 2, 17, true};
 };
@@ -426,23 +476,7 @@ TEST_F(PlannerLockstep, SaveRouteCleansAndSavesTheDrivenRoute) {
   wall(0, kN - 1);
   start();
   const double x0 = cx(100), y0 = cy(100);
-  // East 10 m, a 4 m square loop to the north back to (x0 + 10, y0), east 10 m more.
-  const auto drive_to = [&](double x, double y) {
-    const double sx = east_, sy = north_;
-    const int steps = static_cast<int>(std::ceil(std::hypot(x - sx, y - sy) / 0.2));
-    for (int i = 1; i <= steps; ++i) {
-      east_ = sx + (x - sx) * i / steps;
-      north_ = sy + (y - sy) * i / steps;
-      cycle();
-    }
-  };
-  cycle();  // recording starts at the start position
-  drive_to(x0 + 10, y0);
-  drive_to(x0 + 10, y0 + 4);
-  drive_to(x0 + 6, y0 + 4);
-  drive_to(x0 + 6, y0 + 0.2);
-  drive_to(x0 + 10, y0 + 0.2);
-  drive_to(x0 + 20, y0);
+  drive_loop();
   ASSERT_GT(node_->recorder().route().points.size(), 40u);
   command(msg::kSaveRoute);
   cycle();
@@ -518,6 +552,164 @@ TEST_F(PlannerLockstep, NoAllocationsPerCycle) {
   start();
   EXPECT_EQ(steady_state_allocations(), 0u);
   EXPECT_GT(node_->counters().plans, 15u);
+}
+
+std::vector<char> read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::uint32_t status_u32(const rcs::NodeStatus& s, std::size_t offset) {
+  std::uint32_t v = 0;
+  std::memcpy(&v, s.module + offset, sizeof v);
+  return v;
+}
+
+constexpr rcs::Nanos kFlushWait = 20 * rcs::kNanosPerSecond;
+
+TEST_F(PlannerLockstep, TheSaversRouteIsTheSynchronousSaveAndThePlansAreTheSame) {
+  wall(0, kN - 1);
+  make_node(PlannerNodeConfig{}, nullptr, "sync.trvs");
+  start();
+  drive_loop();
+  command(msg::kSaveRoute);
+  cycle();
+  ASSERT_EQ(node_->last_status().state, rcs::NodeState::kDone) << node_->last_save().what();
+  const std::uint64_t sync_plans = plans_hash_;
+
+  // Again with the saver and a checkpoint every second, in a second node from the start.
+  rewind();
+  rcs::BackgroundSaver saver;
+  PlannerNodeConfig config;
+  config.checkpoint_period_s = 1.0;
+  make_node(config, &saver, "bg.trvs");
+  std::string error;
+  ASSERT_TRUE(saver.start(error)) << error;
+  start();
+  // Lockstep cycles are far faster than the disk: let each checkpoint finish, as in real time.
+  drive_loop([&] { EXPECT_TRUE(saver.flush(kFlushWait)); });
+  command(msg::kSaveRoute);
+  cycle();
+  const std::uint64_t bg_plans = plans_hash_;
+  EXPECT_EQ(node_->last_status().state, rcs::NodeState::kExec) << "queued, not written yet";
+  EXPECT_TRUE(node_->save_in_flight());
+  ASSERT_TRUE(saver.flush(kFlushWait));
+  cycle();
+  ASSERT_EQ(node_->last_status().state, rcs::NodeState::kDone) << node_->last_save().what();
+  EXPECT_EQ(node_->last_status().echo_verb, msg::kSaveRoute);
+  EXPECT_EQ(node_->counters().routes_saved, 1u);
+  EXPECT_EQ(status_u32(node_->last_status(), 32), 1u);
+  EXPECT_GE(node_->counters().checkpoints, 5u);
+  EXPECT_EQ(node_->counters().checkpoint_failures, 0u);
+
+  const std::vector<char> sync_bytes = read_all((dir_.path() / "sync.trvs").string());
+  ASSERT_GT(sync_bytes.size(), rcs::kSavedHeaderSize + route::kRouteMetaSize);
+  EXPECT_TRUE(sync_bytes == read_all((dir_.path() / "bg.trvs").string()));
+  EXPECT_EQ(bg_plans, sync_plans) << "every waypoint list published, up to the save, the same";
+}
+
+TEST_F(PlannerLockstep, ARouteSaveFailureThroughTheSaverIsReportedInALaterCycle) {
+  wall(0, kN - 1);
+  rcs::BackgroundSaver saver;
+  make_node(PlannerNodeConfig{}, &saver, "no_such_dir/route.trvs");
+  std::string error;
+  ASSERT_TRUE(saver.start(error)) << error;
+  start();
+  drive_to(cx(105), cy(100));
+  command(msg::kSaveRoute);
+  cycle();
+  EXPECT_EQ(node_->last_status().state, rcs::NodeState::kExec);
+  ASSERT_TRUE(saver.flush(kFlushWait));
+  cycle();
+  EXPECT_EQ(node_->last_status().state, rcs::NodeState::kError);
+  EXPECT_EQ(node_->last_status().error_code,
+            static_cast<std::uint32_t>(msg::PlannerError::kSaveFailed));
+  EXPECT_EQ(node_->counters().save_failures, 1u);
+  EXPECT_EQ(status_u32(node_->last_status(), 36), 1u);
+  EXPECT_NE(std::string(node_->last_save().what()).find("no_such_dir"), std::string::npos);
+  // Planning goes on.
+  const std::uint64_t plans = node_->counters().plans;
+  wall(0, kN - 1);
+  cycle();
+  EXPECT_GT(node_->counters().plans, plans);
+}
+
+// A checkpoint written mid-run loads back and holds the route as recorded when it was taken (not
+// cleaned: the state to resume recording from), not the points recorded after it; the route file
+// itself stays the goal's.
+TEST_F(PlannerLockstep, ACheckpointHoldsTheRecordedRouteAtItsTime) {
+  wall(0, kN - 1);
+  rcs::BackgroundSaver saver;
+  PlannerNodeConfig config;
+  config.checkpoint_period_s = 2.0;
+  make_node(config, &saver);
+  std::string error;
+  ASSERT_TRUE(saver.start(error)) << error;
+  start();
+  const rcs::SaverSlot checkpoint_slot{1};  // the node's second slot
+  route::Route at_last_checkpoint;
+  std::uint64_t seen = 0;
+  const auto watch = [&] {
+    // The cycle that queued a checkpoint: what it was taken from.
+    if (saver.counters(checkpoint_slot).queued != seen) {
+      seen = saver.counters(checkpoint_slot).queued;
+      at_last_checkpoint = node_->recorder().route();
+    }
+    EXPECT_TRUE(saver.flush(kFlushWait));  // as in real time, where a cycle outlasts the write
+  };
+  drive_loop(watch);
+  // On east until the next checkpoint, then 1.6 s more (the period is 2 s): 3.2 m not in it.
+  const std::uint64_t before = seen;
+  while (seen == before) {
+    ASSERT_LT(east_, cx(100) + 40.0);
+    drive_to(east_ + 0.2, north_, watch);
+  }
+  for (int i = 0; i < 16; ++i)
+    drive_to(east_ + 0.2, north_, watch);
+  ASSERT_EQ(seen, before + 1);
+  ASSERT_GE(seen, 3u);
+  const route::Route& now = node_->recorder().route();
+  ASSERT_GT(now.points.size(), at_last_checkpoint.points.size() + 2)
+      << "points were recorded after the last checkpoint";
+  route::RouteMemory memory;
+  route::Route back;
+  const rcs::SavedResult loaded =
+      memory.load((dir_.path() / "route.trvs.checkpoint").string(), 17, true, back);
+  ASSERT_TRUE(loaded.ok()) << loaded.what();
+  ASSERT_EQ(back.points.size(), at_last_checkpoint.points.size());
+  for (std::size_t i = 0; i < back.points.size(); ++i) {
+    EXPECT_EQ(back.points[i].x, at_last_checkpoint.points[i].x) << i;
+    EXPECT_EQ(back.points[i].y, at_last_checkpoint.points[i].y) << i;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_.path() / "route.trvs"));
+  cycle();
+  EXPECT_EQ(node_->counters().checkpoints, seen) << node_->last_checkpoint().what();
+  EXPECT_EQ(status_u32(node_->last_status(), 40), seen);
+}
+
+TEST_F(PlannerLockstep, NoAllocationsPerCycleWithTheSaverAndCheckpoints) {
+  wall(140, 142);
+  rcs::BackgroundSaver saver;
+  PlannerNodeConfig config;
+  config.checkpoint_period_s = 0.1;  // every cycle
+  make_node(config, &saver);
+  std::string error;
+  ASSERT_TRUE(saver.start(error)) << error;
+  start();
+  int i = 0;
+  const std::uint64_t allocations = traverse::test::allocations_in_steady_state(5, 40, [&] {
+    if (++i % 2 == 0)
+      publish_grid();
+    if (i % 10 == 0)
+      command(msg::kSaveRoute);
+    east_ += 0.3;
+    cycle();
+    EXPECT_TRUE(saver.flush(kFlushWait));
+  });
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GE(node_->counters().checkpoints, 30u);
+  EXPECT_GE(node_->counters().routes_saved, 4u);
+  EXPECT_EQ(node_->counters().save_failures, 0u);
 }
 
 }  // namespace
