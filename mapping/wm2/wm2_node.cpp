@@ -182,6 +182,7 @@ rcs::NodeState Wm2Node::save_map() {
   if (saver_ != nullptr) {
     // EXEC until the thread has written it: DONE or ERROR in the cycle that takes the result.
     save_reports_state_ = true;
+    submitted_this_cycle_ = true;
     save_waiting_ = !submit_save();
     return rcs::NodeState::kExec;
   }
@@ -223,7 +224,10 @@ bool Wm2Node::submit_save() {
 void Wm2Node::take_save_results() {
   if (saver_ == nullptr)
     return;
-  if (saver_->take_result(save_slot_, *save_)) {
+  // Never in the command's own cycle: DONE or ERROR comes in a later one, however fast the disk.
+  const bool just_submitted = submitted_this_cycle_;
+  submitted_this_cycle_ = false;
+  if (!just_submitted && saver_->take_result(save_slot_, *save_)) {
     save_queued_ = false;
     if (save_->ok()) {
       ++counters_.saves;

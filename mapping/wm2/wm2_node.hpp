@@ -140,10 +140,11 @@ class Wm2Node : public rcs::Node {
   rcs::BackgroundSaver* saver_ = nullptr;
   rcs::SaverSlot save_slot_;
   rcs::SaverSlot checkpoint_slot_;
-  bool save_queued_ = false;         // the commanded save is with the saver
-  bool save_waiting_ = false;        // its slot was busy: submitted again next cycle
-  bool save_reports_state_ = false;  // the current command is a save still in flight
+  bool save_queued_ = false;           // the commanded save is with the saver
+  bool save_waiting_ = false;          // its slot was busy: submitted again next cycle
+  bool save_reports_state_ = false;    // the current command is a save still in flight
   bool queued_reports_state_ = false;  // the queued job is that save: its result ends it
+  bool submitted_this_cycle_ = false;  // by the command in this cycle
   rcs::NodeState save_outcome_ = rcs::NodeState::kExec;  // for execute() to return, once
   rcs::Nanos next_checkpoint_ = -1;
   rcs::ChannelReader<msg::GlobalPose> pose_in_;
