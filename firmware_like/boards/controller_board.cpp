@@ -8,6 +8,7 @@
 #include "drivers/vehicle/dbc.hpp"
 #include "drivers/vehicle/signal_map.hpp"
 #include "firmware_like/msg/known_types.hpp"
+#include "firmware_like/rcs/background_saver.hpp"
 #include "mapping/cells/fusion_config.hpp"
 #include "mapping/pose/pose_node.hpp"
 #include "mapping/pose_estimation/pose_config.hpp"
@@ -213,7 +214,15 @@ bool ControllerBoard::build_nodes(std::string& error) {
   if (!planning::cost_table::load_planner_config(dir + "/planner.toml", planner.cost_table, e))
     return fail(error, e);
   planner.route_file = saved_path(options_, "route.trvs");
+  planner.checkpoint_period_s = wm.memory.checkpoint_period_s;
   planner_ = std::make_unique<planning::nodes::PlannerNode>(planner);
+  saver_ = std::make_unique<rcs::BackgroundSaver>();
+  if (!wm2_->use_saver(*saver_) || !planner_->use_saver(*saver_)) {
+    error = "controller: the background saver has no slot left";
+    return false;
+  }
+  if (!saver_->start(error))
+    return false;
   if (saved_file_present(planner.route_file, "planning without the remembered route")) {
     const rcs::SavedResult loaded =
         planner_->load_route(planner.route_file, goal.utm_zone, goal.north);
@@ -493,6 +502,10 @@ bool ControllerBoard::save_learned(std::string& error) {
     }
   }
   return ok;
+}
+
+bool ControllerBoard::flush_saves(rcs::Nanos timeout) {
+  return saver_ == nullptr || saver_->flush(timeout);
 }
 
 std::string ControllerBoard::timing_summary() const {

@@ -20,6 +20,9 @@
 #include "firmware_like/rcs/kernel_messages.hpp"
 #include "perception/stereo/reprojection.hpp"
 
+namespace traverse::rcs {
+class BackgroundSaver;
+}
 namespace traverse::drivers::vehicle {
 class Dbc;
 class SignalMap;
@@ -138,6 +141,10 @@ class ControllerBoard {
   // its map and the planner its route when the goal was reached). Start-up/shut-down code, may
   // allocate.
   bool save_learned(std::string& error);
+  // End of a run or shut-down: waits (at most `timeout`) until the background saver has written
+  // every save and checkpoint handed to it, so the next run reads the files complete. False on
+  // timeout.
+  bool flush_saves(rcs::Nanos timeout);
 
   ControllerSnapshot snapshot() const;
   bool mission_finished() const;
@@ -186,6 +193,9 @@ class ControllerBoard {
   rcs::ChannelWriter<rcs::NodeCommand> operator_command_;
   rcs::VirtualClock clock_;
   rcs::Executive executive_;
+  // WM2's and the planner's saves and checkpoints, written outside every rate group (declared
+  // last: stopped, after a bounded flush, before the nodes go).
+  std::unique_ptr<rcs::BackgroundSaver> saver_;
 };
 
 }  // namespace traverse::boards

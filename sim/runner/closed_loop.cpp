@@ -23,7 +23,8 @@ namespace {
 using planning::supervisor::MissionState;
 
 constexpr rcs::Nanos kTraceInterval = 100 * rcs::kNanosPerMilli;
-constexpr rcs::Nanos kAfterFinish = 2 * rcs::kNanosPerSecond;  // lets the saves finish
+constexpr rcs::Nanos kAfterFinish = 2 * rcs::kNanosPerSecond;     // lets the saves finish
+constexpr rcs::Nanos kSaveFlushWait = 30 * rcs::kNanosPerSecond;  // wall time, at the end
 constexpr double kPastTimeLimit_s = 10.0;  // the supervisor times out first; this is a backstop
 constexpr rcs::Nanos kStuckWindow = 5 * rcs::kNanosPerSecond;
 constexpr double kStuckDistance_m = 0.25;
@@ -333,6 +334,10 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   for (std::uint16_t i = 0; i < plan.count; ++i)
     result.last_plan.push_back({plan.points[i].x_m, plan.points[i].y_m});
 
+  // The goal's map and route are written by the board's saver thread: the next run reads them.
+  if (!board->flush_saves(kSaveFlushWait))
+    std::fprintf(stderr, "warning: the map and route saves did not finish in %.0f s\n",
+                 rcs::to_seconds(kSaveFlushWait));
   // A run cut short keeps what the last whole run saved: the next run starts from that.
   std::string save_error;
   if (!result.interrupted && !board->save_learned(save_error))
