@@ -24,6 +24,9 @@
 namespace traverse::drivers::can {
 class CanSocket;
 }
+namespace traverse::rcs {
+class BackgroundSaver;
+}
 namespace traverse::drivers::vehicle {
 class Dbc;
 class SignalMap;
@@ -154,6 +157,10 @@ class ControllerBoard {
   // its map and the planner its route when the goal was reached). Start-up/shut-down code, may
   // allocate.
   bool save_learned(std::string& error);
+  // End of a run or shut-down: waits (at most `timeout`) until the background saver has written
+  // every save and checkpoint handed to it, so the next run reads the files complete. False on
+  // timeout.
+  bool flush_saves(rcs::Nanos timeout);
 
   ControllerSnapshot snapshot() const;
   bool mission_finished() const;
@@ -202,8 +209,12 @@ class ControllerBoard {
   rcs::ChannelWriter<rcs::NodeCommand> operator_command_;
   std::uint32_t operator_serial_ = 0;
   rcs::VirtualClock clock_;
+  // WM2's and the planner's saves and checkpoints, written outside every rate group (stopped,
+  // after a bounded flush, before the nodes go, but after the executive's threads have).
+  std::unique_ptr<rcs::BackgroundSaver> saver_;
   RateGroupTable rate_groups_;
-  std::unique_ptr<rcs::Executive> executive_;  // built from rate_groups_ by init()
+  // Built from rate_groups_ by init(); declared last, so its threads are joined first.
+  std::unique_ptr<rcs::Executive> executive_;
 };
 
 }  // namespace traverse::boards

@@ -41,6 +41,7 @@ constexpr rcs::Nanos kStopMissionWait = 2 * rcs::kNanosPerSecond;
 constexpr rcs::Nanos kStopSaveWait = 3 * rcs::kNanosPerSecond;
 constexpr rcs::Nanos kStopWheelsWait = 3 * rcs::kNanosPerSecond;
 constexpr double kStoppedSpeed_mps = 0.02;
+constexpr rcs::Nanos kSaveFlushWait = 10 * rcs::kNanosPerSecond;  // the disk, not the cycles
 // A drive-base status older than this means the CAN link is down.
 constexpr rcs::Nanos kCanStale = 500 * rcs::kNanosPerMilli;
 
@@ -186,6 +187,28 @@ bool open_devices(const VehicleFile& file, Devices& d, VehicleLinks& links, std:
   return true;
 }
 
+// After an unclean end, WM2's last checkpoint (written during the run by the background saver)
+// is newer than the map saved at the last goal: it becomes the map to start from, so a killed
+// controller loses at most one checkpoint period of map memory. The route's checkpoint is the
+// route as recorded so far, not a route to the goal, so the remembered route stays as it was.
+void adopt_checkpoint(const std::string& file, std::FILE* out) {
+  const std::string checkpoint = file + ".checkpoint";
+  struct stat saved {}, taken {};
+  if (::stat(checkpoint.c_str(), &taken) != 0)
+    return;
+  const bool newer = ::stat(file.c_str(), &saved) != 0 ||
+                     taken.st_mtim.tv_sec > saved.st_mtim.tv_sec ||
+                     (taken.st_mtim.tv_sec == saved.st_mtim.tv_sec &&
+                      taken.st_mtim.tv_nsec > saved.st_mtim.tv_nsec);
+  if (!newer)
+    return;
+  if (::rename(checkpoint.c_str(), file.c_str()) == 0)
+    std::fprintf(out, "restarted: map memory from the last checkpoint (%s)\n", checkpoint.c_str());
+  else
+    std::fprintf(out, "restarted: cannot use the checkpoint %s: %s\n", checkpoint.c_str(),
+                 std::strerror(errno));
+}
+
 // The restart marker (state_dir/vehicle.running): present while the image runs, removed by a
 // clean exit. Found at start-up, it says the last run did not stop cleanly, and how it ended
 // when a fatal signal could still say so.
@@ -206,6 +229,7 @@ void check_and_write_marker(const std::string& state_dir, std::FILE* out) {
                  "restarted: the last run did not stop cleanly (%s); coming back idle with what "
                  "it last saved in %s\n",
                  text.c_str(), state_dir.c_str());
+    adopt_checkpoint(state_dir + "/wm2_memory.trvs", out);
   }
   g_marker_fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (g_marker_fd >= 0) {
@@ -570,6 +594,10 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   const float distance = watch->distance_to_goal_m();
   board->request_stop();
   board->join();
+  if (!board->flush_saves(kSaveFlushWait)) {
+    std::fprintf(err, "traverse-vehicle: the map or route save did not finish in %.0f s\n",
+                 rcs::to_seconds(kSaveFlushWait));
+  }
 
   int exit_code = 0;
   if (!board->save_learned(error)) {
