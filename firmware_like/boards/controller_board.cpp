@@ -287,6 +287,12 @@ bool ControllerBoard::bind_nodes(std::string& error) {
                                      !store_.writer(name + ".negative", negative, e)))
       return false;
     sp1_[eye]->bind(pose, stereo, negative);
+    if (store_.spec("pose.history") != nullptr) {
+      rcs::ChannelReader<msg::PoseHistory> history;
+      if (!store_.reader("pose.history", history, e))
+        return false;
+      sp1_[eye]->bind_history(history);
+    }
     // Labelled points for SP2 (read when SP2 runs): bound when the placement has them.
     if (store_.spec(name + ".points") != nullptr) {
       rcs::ChannelWriter<msg::LabelledPoints> points;
@@ -335,6 +341,12 @@ bool ControllerBoard::bind_nodes(std::string& error) {
       !store_.writer("pose.local", local, e) || !store_.writer("pose.global", global, e))
     return false;
   pose_->bind(status_for_pose, local, global);
+  if (store_.spec("pose.history") != nullptr) {
+    rcs::ChannelWriter<msg::PoseHistory> history;
+    if (!store_.writer("pose.history", history, e))
+      return false;
+    pose_->bind_history(history);
+  }
 
   // WM1 and WM2 read every cost cell channel.
   const auto add_inputs = [&](auto& wm) {

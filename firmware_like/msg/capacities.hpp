@@ -18,6 +18,9 @@ constexpr std::size_t kWaypointCapacity = 512;  // WaypointList::points, 0.6 m a
 constexpr int kLocalGridSize = 200;             // WM1: 200 x 200 cells of 0.2 m
 constexpr int kPlannerGridSize = 201;  // WM2's enumerated grid for A*: 201 x 201 cells of 0.6 m
 constexpr int kMapLayerCount = 6;      // MapLayers: the fused cost and one layer per cost source
+// PoseHistory::samples: 32 poses at POSE's 50 Hz cover 0.64 s, three times the oldest pair SP1
+// can take at 5 Hz (a 0.2 s cycle plus a camera's exposure-to-dequeue delay of up to 0.1 s).
+constexpr std::size_t kPoseHistoryLength = 32;
 
 // Pools.
 constexpr int kMaxGroundModels =

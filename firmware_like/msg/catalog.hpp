@@ -13,7 +13,8 @@
 
 namespace traverse::msg {
 
-using CatalogTypes = TypeList<DriveCommand, VehicleStatus, LocalPose, GlobalPose, CostCellBatch,
-                              LocalCostGrid, PlannerGrid, MapLayers, WaypointList, LabelledPoints>;
+using CatalogTypes =
+    TypeList<DriveCommand, VehicleStatus, LocalPose, GlobalPose, PoseHistory, CostCellBatch,
+             LocalCostGrid, PlannerGrid, MapLayers, WaypointList, LabelledPoints>;
 
 }  // namespace traverse::msg

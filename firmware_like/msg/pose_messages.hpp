@@ -1,10 +1,13 @@
 // Messages of POSE (DESIGN.md sections 1 and 6; paper section 4): the local pose in the odometry
-// frame at 50 Hz, and the global pose in UTM with the local-to-global transform, so that WM2 and
-// behaviour generation can move between the two frames. Fixed layout, sizes asserted.
+// frame at 50 Hz, the global pose in UTM with the local-to-global transform, so that WM2 and
+// behaviour generation can move between the two frames, and the history of the last local poses,
+// so that SP1 places a frame's cells with the pose at the frame's exposure time rather than the
+// newest one (docs/pose.md "Pose history"). Fixed layout, sizes asserted.
 #pragma once
 
 #include <cstdint>
 
+#include "firmware_like/msg/capacities.hpp"
 #include "firmware_like/msg/field_info.hpp"
 
 namespace traverse::msg {
@@ -109,5 +112,33 @@ struct MessageFields<GlobalPose> {
   };
 };
 static_assert(layout_complete<GlobalPose>());
+
+// The last kPoseHistoryLength valid local poses, oldest first, newest last (samples[count - 1]),
+// written by POSE every cycle it has a valid pose. One message is one consistent history, so a
+// reader needs no ring of its own.
+struct PoseHistory {
+  static constexpr std::uint16_t kTypeId = 122;
+  static constexpr const char* kTypeName = "PoseHistory";
+  std::int64_t stamp_ns = 0;  // of the newest sample
+  std::uint64_t sequence = 0;
+  std::uint32_t count = 0;  // samples in use, 0..kPoseHistoryLength
+  std::uint32_t reserved = 0;
+  LocalPose samples[kPoseHistoryLength];
+};
+static_assert(sizeof(PoseHistory) == 24 + 96 * kPoseHistoryLength);
+
+template <>
+struct MessageFields<PoseHistory> {
+  static constexpr const char* kName = PoseHistory::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(PoseHistory, stamp_ns, "ns", "stamp of the newest sample"),
+      TRAVERSE_MSG_FIELD(PoseHistory, sequence, "", "increments with every history written"),
+      TRAVERSE_MSG_FIELD(PoseHistory, count, "count", "samples in use"),
+      TRAVERSE_MSG_FIELD(PoseHistory, reserved, "", "zero"),
+      TRAVERSE_MSG_FIELD(PoseHistory, samples, "",
+                         "the last valid local poses, oldest first, samples[count - 1] newest"),
+  };
+};
+static_assert(layout_complete<PoseHistory>());
 
 }  // namespace traverse::msg

@@ -4,13 +4,18 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstring>
 
 #include "firmware_like/rcs/wire.hpp"
 
 namespace traverse::mapping {
 
 PoseNode::PoseNode(const PoseNodeConfig& config)
-    : Node("pose"), config_(config), local_(config.pose.local), global_(config.pose.global) {
+    : Node("pose"),
+      config_(config),
+      local_(config.pose.local),
+      global_(config.pose.global),
+      history_msg_(std::make_unique<msg::PoseHistory>()) {
   local_.reset(Pose2d{});
 }
 
@@ -204,6 +209,8 @@ void PoseNode::publish(const rcs::CycleContext& context) {
   l.slipping = lp.slipping ? 1 : 0;
   l.valid = local_valid_ ? 1 : 0;
   local_out_.write(l);
+  if (l.valid != 0)
+    publish_history();
 
   const GlobalPose gp = global_.pose();
   const FrameTransform& t = global_.local_to_global();
@@ -229,6 +236,21 @@ void PoseNode::publish(const rcs::CycleContext& context) {
       have_fix_ && rcs::to_seconds(context.now - last_fix_arrival_ns_) <= config_.gps_timeout_s ? 1
                                                                                                 : 0;
   global_out_.write(g);
+}
+
+// Appends the newest pose and drops the oldest once full: 3 KiB moved at 50 Hz, so every written
+// message is already in time order and a reader interpolates without unwrapping a ring.
+void PoseNode::publish_history() {
+  msg::PoseHistory& h = *history_msg_;
+  if (h.count == msg::kPoseHistoryLength) {
+    std::memmove(&h.samples[0], &h.samples[1], sizeof(msg::LocalPose) * (h.count - 1));
+    --h.count;
+  }
+  h.samples[h.count++] = local_out_msg_;
+  h.stamp_ns = local_out_msg_.stamp_ns;
+  ++h.sequence;
+  if (history_out_.valid())
+    history_out_.write(h);
 }
 
 void PoseNode::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {

@@ -2,7 +2,9 @@
 // encoders from VehicleStatus, the IMU's binary frames and the GPS receiver's NMEA sentences from
 // two non-blocking file descriptors (serial ports on the vehicle; pipes or socketpairs in tests),
 // runs the local pose estimator every cycle and the global one on every GPS fix, and publishes
-// LocalPose and GlobalPose (with the local-to-global transform) every cycle. Damaged bytes are
+// LocalPose and GlobalPose (with the local-to-global transform) every cycle, and, when bound, the
+// PoseHistory of the last valid local poses (SP1 places each frame with the pose at its exposure
+// time, docs/pose.md "Pose history"). Damaged bytes are
 // counted and dropped by the parsers; a GPS silence longer than the timeout clears gps_ok and the
 // global pose rides on odometry. Start-up may allocate; run_cycle does not.
 #pragma once
@@ -10,6 +12,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 
 #include "drivers/imu/imu_frame.hpp"
@@ -60,6 +63,8 @@ class PoseNode : public rcs::Node {
   // Start-up. The descriptors are the caller's (set O_NONBLOCK on them); -1 leaves a port unused.
   void bind(rcs::ChannelReader<msg::VehicleStatus> status, rcs::ChannelWriter<msg::LocalPose> local,
             rcs::ChannelWriter<msg::GlobalPose> global);
+  // Optional: the history of the last msg::kPoseHistoryLength valid local poses, every cycle.
+  void bind_history(rcs::ChannelWriter<msg::PoseHistory> history) { history_out_ = history; }
   void set_ports(int imu_fd, int gps_fd) {
     imu_fd_ = imu_fd;
     gps_fd_ = gps_fd;
@@ -72,6 +77,7 @@ class PoseNode : public rcs::Node {
   const drivers::imu::ImuFrameParser& imu_parser() const { return imu_; }
   const msg::LocalPose& last_local() const { return local_out_msg_; }
   const msg::GlobalPose& last_global() const { return global_out_msg_; }
+  const msg::PoseHistory& last_history() const { return *history_msg_; }
 
  protected:
   rcs::NodeState execute(const rcs::CycleContext& context) override;
@@ -84,6 +90,7 @@ class PoseNode : public rcs::Node {
   void read_imu(LocalPoseInput& in);
   void read_gps();
   void publish(const rcs::CycleContext& context);
+  void publish_history();
 
   PoseNodeConfig config_;
   LocalPoseEstimator local_;
@@ -93,6 +100,7 @@ class PoseNode : public rcs::Node {
   rcs::ChannelReader<msg::VehicleStatus> status_in_;
   rcs::ChannelWriter<msg::LocalPose> local_out_;
   rcs::ChannelWriter<msg::GlobalPose> global_out_;
+  rcs::ChannelWriter<msg::PoseHistory> history_out_;
   int imu_fd_ = -1;
   int gps_fd_ = -1;
   std::array<std::uint8_t, kPoseReadChunk> buffer_{};
@@ -112,6 +120,7 @@ class PoseNode : public rcs::Node {
   std::uint64_t sequence_ = 0;
   msg::LocalPose local_out_msg_;
   msg::GlobalPose global_out_msg_;
+  std::unique_ptr<msg::PoseHistory> history_msg_;  // 3 KiB, taken at start-up
   PoseNodeCounters counters_;
 };
 

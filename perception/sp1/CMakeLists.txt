@@ -2,6 +2,7 @@
 # binds the stereo, obstacle and colour algorithms to a frame ring, channels and a rate.
 # OpenCV-free; the OpenCV rectification stage is a separate host-only library.
 traverse_add_library(traverse_sp1_node SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp1_node.cpp
+                     ${CMAKE_CURRENT_SOURCE_DIR}/pose_at_time.cpp
                      LIBS traverse_rcs_node traverse_msg traverse_camera_frame
                           traverse_stereo_matcher traverse_stereo_reprojection traverse_obstacles)
 if(NOT CMAKE_CROSSCOMPILING)

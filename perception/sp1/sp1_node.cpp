@@ -46,6 +46,7 @@ Sp1Node::Sp1Node(const char* name, const Sp1Config& config, camera::FrameSource&
   negative_batch_ = std::make_unique<msg::CostCellBatch>();
   colour_batch_ = std::make_unique<msg::CostCellBatch>();
   points_batch_ = std::make_unique<msg::LabelledPoints>();
+  history_ = std::make_unique<msg::PoseHistory>();
   if (!format.valid()) {
     why_ = "frame source format invalid (not open?)";
     return;
@@ -94,6 +95,28 @@ void Sp1Node::always(const rcs::CycleContext&) {
     pose_ = pose;
     have_pose_ = true;
   }
+  if (history_in_.valid())
+    history_in_.read(*history_);  // an old history stays: its poses are still the past's
+}
+
+const msg::LocalPose* Sp1Node::placement(const camera::StereoFrame& frame, rcs::Nanos now,
+                                         std::int64_t& stamp_ns) {
+  report_.pose_lookup = PoseLookup::kEmpty;
+  if (history_in_.valid()) {
+    report_.pose_lookup =
+        pose_at(*history_, frame.timestamp, pose_at_exposure_, config_.pose_newer_tolerance);
+    if (found(report_.pose_lookup)) {
+      ++counters_.pose_at_exposure;
+      stamp_ns = frame.timestamp;
+      return &pose_at_exposure_;
+    }
+    if (report_.pose_lookup != PoseLookup::kEmpty)
+      ++counters_.pose_outside_history;
+  }
+  // Stamped on the executive's clock (the time base of LocalPose and the world model), not the
+  // source's, which for a recording is the time it was recorded.
+  stamp_ns = now;
+  return have_pose_ ? &pose_ : nullptr;
 }
 
 void Sp1Node::bad(Sp1FrameError error) {
@@ -110,7 +133,7 @@ void Sp1Node::publish(rcs::ChannelWriter<msg::CostCellBatch>& out,
   }
 }
 
-Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, std::int64_t stamp_ns) {
+Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, rcs::Nanos now) {
   const camera::ImageFormat& format = ring_.format();
   if (!frame.left.matches(format) || !frame.right.matches(format))
     return Sp1FrameError::kFormat;
@@ -139,15 +162,19 @@ Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, std::int64_t st
   r.labels = labeler_->label(reprojector_->points());
   const auto points = reprojector_->points().first(labeler_->labels().size());
   r.borders = negative_->detect(points, labeler_->labels());
-  if (!have_pose_) {
+  std::int64_t stamp_ns = now;
+  const msg::LocalPose* placed = placement(frame, now, stamp_ns);
+  if (placed == nullptr) {
     ++counters_.no_pose;
     return Sp1FrameError::kNone;  // a good frame, with nowhere to put it yet
   }
+  const msg::LocalPose& pose = *placed;
+  r.placed_at_ns = stamp_ns;
   r.cells =
-      mapper_->build(points, labeler_->labels(), pose_, stamp_ns, *stereo_batch_, negative_.get());
+      mapper_->build(points, labeler_->labels(), pose, stamp_ns, *stereo_batch_, negative_.get());
   counters_.cells += static_cast<std::uint64_t>(r.cells);
   publish(stereo_out_, *stereo_batch_);
-  r.negative_cells = mapper_->build_negative(*negative_, pose_, stamp_ns, *negative_batch_);
+  r.negative_cells = mapper_->build_negative(*negative_, pose, stamp_ns, *negative_batch_);
   counters_.negative_cells += static_cast<std::uint64_t>(r.negative_cells);
   if (r.negative_cells > 0 || negative_batch_->dropped > 0)
     publish(negative_out_, *negative_batch_);
@@ -158,14 +185,14 @@ Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, std::int64_t st
     if (format.format == camera::PixelFormat::kBgr8 && rectify_->keeps_geometry())
       colour = RgbView{frame.left.data, width_, height_, frame.left.stride, true};
     r.labelled_points =
-        fill_labelled_points(points, labeler_->labels(), colour, pose_, stamp_ns, *points_batch_);
+        fill_labelled_points(points, labeler_->labels(), colour, pose, stamp_ns, *points_batch_);
     points_batch_->sequence = frame.sequence;
     points_out_.write(*points_batch_);
     ++counters_.point_batches;
     counters_.labelled_points += static_cast<std::uint64_t>(r.labelled_points);
   }
   if (colour_ != nullptr && format.format == camera::PixelFormat::kBgr8 &&
-      colour_->process(frame.left, pose_, stamp_ns, *colour_batch_)) {
+      colour_->process(frame.left, pose, stamp_ns, *colour_batch_)) {
     r.colour_cells = colour_batch_->count;
     counters_.colour_cells += colour_batch_->count;
     publish(colour_out_, *colour_batch_);
@@ -183,8 +210,6 @@ rcs::NodeState Sp1Node::execute(const rcs::CycleContext& context) {
   if (grabbed.status == camera::GrabStatus::kError) {
     bad(Sp1FrameError::kGrab);
   } else if (grabbed.status == camera::GrabStatus::kFrame) {
-    // Stamped on the executive's clock (the time base of LocalPose and the world model), not
-    // the source's, which for a recording is the time it was recorded.
     const Sp1FrameError error = process(slot, context.now);
     if (error != Sp1FrameError::kNone)
       bad(error);

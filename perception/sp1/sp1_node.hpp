@@ -2,8 +2,10 @@
 // DESIGN.md sections 1 and 3): grabs a pair from a FrameSource, rectifies it (RectifyStage),
 // matches it (DisparityMatcher), reprojects into the vehicle frame (Reprojector), labels obstacles
 // column by column (ObstacleLabeler), finds negative-obstacle borders, and publishes stereo and
-// negative-obstacle CostCellBatch messages in the local frame, placed with the latest LocalPose,
-// and, when bound, the labelled 3D points with colour and pixel for SP2 (msg::LabelledPoints,
+// negative-obstacle CostCellBatch messages in the local frame, placed with the local pose at the
+// frame's exposure time (looked up in POSE's PoseHistory when bound, pose_at_time.hpp; the latest
+// LocalPose otherwise or when the stamp is outside the history), and, when bound, the labelled 3D
+// points with colour and pixel for SP2 (msg::LabelledPoints,
 // paper sections 3.1.1 and 3.2). The labeler's stereo noise model gets the camera's focal length,
 // baseline and mount from this node's config.
 // Colour classification (paper section 3.1.2) plugs in through ColourStage. Everything is taken in
@@ -24,6 +26,7 @@
 #include "perception/obstacles/negative_obstacles.hpp"
 #include "perception/obstacles/obstacle_config.hpp"
 #include "perception/obstacles/obstacle_labeler.hpp"
+#include "perception/sp1/pose_at_time.hpp"
 #include "perception/sp1/rectify_stage.hpp"
 #include "perception/stereo/disparity_matcher.hpp"
 #include "perception/stereo/reprojection.hpp"
@@ -48,6 +51,9 @@ struct Sp1Config {
   double max_range_m = 15.0;
   ObstacleConfig obstacles;
   std::size_t ring_slots = 2;  // frame ring; the node holds one slot while it works on it
+  // A frame stamped up to this long after the history's newest pose takes that pose (POSE runs
+  // every 20 ms; a real-time frame exposed since its last cycle is closest to it).
+  rcs::Nanos pose_newer_tolerance = 40 * rcs::kNanosPerMilli;
 };
 
 // Why a frame was bad (the most recent one is kept).
@@ -64,7 +70,12 @@ struct Sp1Counters {
   std::uint64_t frames = 0;      // pairs processed into cells
   std::uint64_t bad_frames = 0;  // pairs dropped on the way (see Sp1FrameError)
   std::uint64_t no_pose = 0;     // good pairs not published: no valid LocalPose yet
-  std::uint64_t cells = 0;       // stereo cells published
+  // With a pose history bound: pairs placed with the pose at their exposure time, and pairs whose
+  // stamp was outside the history (placed with the latest LocalPose at the cycle's time instead:
+  // a stale frame, or a source on another clock, such as a recording or traverse-sim's shm).
+  std::uint64_t pose_at_exposure = 0;
+  std::uint64_t pose_outside_history = 0;
+  std::uint64_t cells = 0;  // stereo cells published
   std::uint64_t negative_cells = 0;
   std::uint64_t colour_cells = 0;
   std::uint64_t dropped_cells = 0;    // cells that did not fit a batch (all sources)
@@ -85,6 +96,8 @@ struct Sp1FrameReport {
   int colour_cells = 0;
   int labelled_points = 0;      // points sent to SP2 (0 when the output is not bound)
   double valid_fraction = 0.0;  // valid disparities / pixels
+  PoseLookup pose_lookup = PoseLookup::kEmpty;  // kEmpty also when no history is bound
+  std::int64_t placed_at_ns = 0;                // the pose's (and the cells') stamp
 };
 
 class Sp1Node : public rcs::Node {
@@ -105,6 +118,8 @@ class Sp1Node : public rcs::Node {
     stereo_out_ = stereo;
     negative_out_ = negative;
   }
+  // Optional: POSE's history, so each pair is placed with the pose at its exposure time.
+  void bind_history(rcs::ChannelReader<msg::PoseHistory> history) { history_in_ = history; }
   // Optional: colour classification of the left image (BGR sources only).
   void bind_colour(ColourStage* stage, rcs::ChannelWriter<msg::CostCellBatch> colour) {
     colour_ = stage;
@@ -132,7 +147,11 @@ class Sp1Node : public rcs::Node {
 
  private:
   // One grabbed pair through the whole pipeline; kNone when its cells were published.
-  Sp1FrameError process(const drivers::camera::StereoFrame& frame, std::int64_t stamp_ns);
+  // `now` is the cycle's time: the stamp when the pair is placed with the latest pose.
+  Sp1FrameError process(const drivers::camera::StereoFrame& frame, rcs::Nanos now);
+  // The pose to place `frame` with and its stamp; nullptr when there is none yet.
+  const msg::LocalPose* placement(const drivers::camera::StereoFrame& frame, rcs::Nanos now,
+                                  std::int64_t& stamp_ns);
   void bad(Sp1FrameError error);
   void publish(rcs::ChannelWriter<msg::CostCellBatch>& out, const msg::CostCellBatch& batch);
 
@@ -159,6 +178,9 @@ class Sp1Node : public rcs::Node {
   std::unique_ptr<msg::LabelledPoints> points_batch_;  // 384 KiB: taken at start-up
 
   rcs::ChannelReader<msg::LocalPose> pose_in_;
+  rcs::ChannelReader<msg::PoseHistory> history_in_;
+  std::unique_ptr<msg::PoseHistory> history_;  // 3 KiB: the newest read, taken at start-up
+  msg::LocalPose pose_at_exposure_;
   rcs::ChannelWriter<msg::CostCellBatch> stereo_out_;
   rcs::ChannelWriter<msg::CostCellBatch> negative_out_;
   rcs::ChannelWriter<msg::CostCellBatch> colour_out_;

@@ -74,7 +74,7 @@ TEST(FieldInfo, EveryCatalogAndKernelMessageIsFullyDescribed) {
   expect_layout_matches<LabelledPoint>(checked);
   expect_layout_matches<Waypoint>(checked);
   expect_layout_matches<rcs::HierarchyEntry>(checked);
-  EXPECT_EQ(checked.size(), 10u + 3u + 4u);
+  EXPECT_EQ(checked.size(), 11u + 3u + 4u);
 }
 
 TEST(FieldInfo, KindsCountsAndOffsetsComeFromTheMembers) {

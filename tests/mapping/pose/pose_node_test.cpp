@@ -66,6 +66,7 @@ class PoseLockstep : public ::testing::Test {
     gps_ = make_pair_nonblocking();
     node_->set_ports(imu_.ours, gps_.ours);
     node_->bind(status_.reader(), local_.writer(), global_.writer());
+    node_->bind_history(history_.writer());
     node_->bind_command(commands_.reader());
     commands_.writer().write(rcs::NodeCommand{1, rcs::CommandVerb::kStart, 0, {}});
     local_reader_ = local_.reader();
@@ -198,6 +199,7 @@ class PoseLockstep : public ::testing::Test {
   test::LocalChannel<msg::VehicleStatus> status_;
   test::LocalChannel<msg::LocalPose> local_;
   test::LocalChannel<msg::GlobalPose> global_;
+  test::LocalChannel<msg::PoseHistory> history_;
   rcs::ChannelReader<msg::LocalPose> local_reader_;
   rcs::ChannelReader<msg::GlobalPose> global_reader_;
   msg::LocalPose last_local_;
@@ -307,6 +309,38 @@ TEST_F(PoseLockstep, ClosedPortIsCountedAndTheNodeGoesOn) {
   EXPECT_GE(rcs::load_le32(reinterpret_cast<const std::byte*>(status.module + 36)), 140u);
   EXPECT_EQ(rcs::load_le32(reinterpret_cast<const std::byte*>(status.module + 20)), 300u);
   EXPECT_EQ(status.module[40], 0);
+}
+
+// SP1 places frames with the pose at their exposure time from this history: the last 32 valid
+// poses, oldest first, each exactly the LocalPose published in its cycle.
+TEST_F(PoseLockstep, HistoryHoldsTheLastValidPosesOldestFirst) {
+  rcs::ChannelReader<msg::PoseHistory> reader = history_.reader();
+  auto history = std::make_unique<msg::PoseHistory>();
+  cycle();
+  ASSERT_TRUE(reader.read(*history).is_new());
+  ASSERT_EQ(history->count, 1u);
+  EXPECT_EQ(history->samples[0].stamp_ns, start_);
+  EXPECT_EQ(history->stamp_ns, start_);
+  run_for(1.0);  // 51 cycles in all: the history is full and has dropped the first 19
+  ASSERT_TRUE(reader.read(*history).is_new());
+  ASSERT_EQ(history->count, msg::kPoseHistoryLength);
+  const rcs::Nanos newest = start_ + 50 * kStep;
+  EXPECT_EQ(history->stamp_ns, newest);
+  for (std::size_t i = 0; i < msg::kPoseHistoryLength; ++i) {
+    const msg::LocalPose& p = history->samples[i];
+    EXPECT_EQ(p.stamp_ns, newest - static_cast<rcs::Nanos>(msg::kPoseHistoryLength - 1 - i) * kStep)
+        << i;
+    EXPECT_EQ(p.valid, 1);
+    if (i > 0) {
+      EXPECT_EQ(p.sequence, history->samples[i - 1].sequence + 1);
+    }
+  }
+  msg::LocalPose latest;
+  ASSERT_TRUE(local_reader_.read(latest).is_new());
+  EXPECT_EQ(std::memcmp(&latest, &history->samples[msg::kPoseHistoryLength - 1], sizeof latest), 0);
+  // Driving forward along x: the history's x grows with the truth.
+  EXPECT_NEAR(history->samples[0].x_m, distance_at(rcs::to_seconds(19 * kStep)), 0.01);
+  EXPECT_NEAR(latest.x_m, distance_at(rcs::to_seconds(50 * kStep)), 0.01);
 }
 
 TEST_F(PoseLockstep, SteadyStateCycleAllocatesNothing) {

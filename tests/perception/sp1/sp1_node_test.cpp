@@ -2,7 +2,9 @@
 // and 3): both views of a flat textured ground with a box on it are ray-cast exactly (so every
 // disparity is known), passed through the pass-through rectification stage, and the node must put
 // the box into high-cost stereo cells at its position in the local frame (pose turned 90
-// degrees) and the ground into low-cost ones. A bad frame is counted and publishes nothing, a
+// degrees) and the ground into low-cost ones. With POSE's history bound, a frame is placed with the
+// pose interpolated at its exposure time, not the latest one, and falls back to the latest
+// (counted) when its stamp is outside the history. A bad frame is counted and publishes nothing, a
 // frame before any pose publishes nothing, and a cycle allocates nothing.
 #include "perception/sp1/sp1_node.hpp"
 
@@ -172,6 +174,66 @@ TEST_F(Sp1Lockstep, RectificationRefusalIsABadFrame) {
   EXPECT_EQ(node.counters().bad_frames, 1u);
   EXPECT_EQ(node.last_error(), Sp1FrameError::kRectify);
   EXPECT_EQ(out.writer().generation(), 0u);
+}
+
+// The box's highest-cost cell of the newest stereo batch, in the local frame.
+PlanarPoint box_cell(rcs::ChannelReader<msg::CostCellBatch>& reader, msg::CostCellBatch& batch) {
+  EXPECT_TRUE(reader.read(batch).is_new());
+  int best = -1;
+  PlanarPoint at{0.0, 0.0};
+  for (std::uint16_t i = 0; i < batch.count; ++i) {
+    if (batch.cells[i].cost > best) {
+      best = batch.cells[i].cost;
+      at = {batch.cells[i].x_m, batch.cells[i].y_m};
+    }
+  }
+  EXPECT_GE(best, 200);
+  return at;
+}
+
+TEST_F(Sp1Lockstep, FramesArePlacedWithThePoseAtTheirExposureTime) {
+  test::LocalChannel<msg::PoseHistory> history_channel;
+  node_.bind_history(history_channel.reader());
+  // The source stamps pair n at n x 200 ms; the cycles run from 1 s on. The history brackets
+  // the first pair's 200 ms: halfway between (10, 4, 90 - 11.5 degrees) at 150 ms and
+  // (10, 6, 90 + 11.5 degrees) at 250 ms is the fixture's pose (10, 5, 90 degrees), which puts
+  // the box at local (10, 9.3). The latest pose says (0, 0, 0 degrees), where the box would be
+  // at (4.3, 0).
+  auto history = std::make_unique<msg::PoseHistory>();
+  msg::LocalPose a = pose_msg_, b = pose_msg_;
+  a.stamp_ns = 150 * rcs::kNanosPerMilli;
+  a.y_m = 4.0;
+  a.yaw_rad -= 0.2;
+  b.stamp_ns = 250 * rcs::kNanosPerMilli;
+  b.y_m = 6.0;
+  b.yaw_rad += 0.2;
+  history->samples[0] = a;
+  history->samples[1] = b;
+  history->count = 2;
+  history_channel.writer().write(*history);
+  pose_msg_ = msg::LocalPose{};
+  pose_msg_.valid = 1;
+  cycle();
+  msg::CostCellBatch batch;
+  PlanarPoint box = box_cell(stereo_reader_, batch);
+  EXPECT_NEAR(box.x_m, 10.0, 0.6);
+  EXPECT_NEAR(box.y_m, 9.3, 0.6);
+  EXPECT_EQ(batch.stamp_ns, 200 * rcs::kNanosPerMilli);  // the exposure time, not the cycle's
+  EXPECT_EQ(node_.last_report().pose_lookup, PoseLookup::kInterpolated);
+  EXPECT_EQ(node_.last_report().placed_at_ns, 200 * rcs::kNanosPerMilli);
+  EXPECT_EQ(node_.counters().pose_at_exposure, 1u);
+  EXPECT_EQ(node_.counters().pose_outside_history, 0u);
+
+  // The second pair (400 ms) is newer than the history by more than the tolerance: the latest
+  // pose places it, at the cycle's time, and the fallback is counted.
+  cycle();
+  box = box_cell(stereo_reader_, batch);
+  EXPECT_NEAR(box.x_m, 4.3, 0.6);
+  EXPECT_NEAR(box.y_m, 0.0, 0.6);
+  EXPECT_EQ(batch.stamp_ns, now_ - kStep);
+  EXPECT_EQ(node_.last_report().pose_lookup, PoseLookup::kAfterHistory);
+  EXPECT_EQ(node_.counters().pose_at_exposure, 1u);
+  EXPECT_EQ(node_.counters().pose_outside_history, 1u);
 }
 
 TEST_F(Sp1Lockstep, NoPoseNoBatch) {
