@@ -22,6 +22,12 @@ traverse_add_library(
           ${CMAKE_CURRENT_SOURCE_DIR}/shm_frame_writer.cpp ${CMAKE_CURRENT_SOURCE_DIR}/shm_source.cpp
   LIBS traverse_camera_frame traverse_rcs_channel)
 
+# Capture in a thread per eye: any frame source behind a triple-buffer handoff, with reopening
+# after a loss (capture_thread.hpp). OpenCV-free.
+traverse_add_library(traverse_camera_capture
+                     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/capture_thread.cpp
+                     LIBS traverse_camera_frame Threads::Threads)
+
 if(NOT CMAKE_CROSSCOMPILING)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
   traverse_add_library(traverse_camera_v4l2 SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_source.cpp

@@ -16,3 +16,8 @@ if(NOT CMAKE_CROSSCOMPILING)
   traverse_add_test(camera_v4l2_source_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_source_test.cpp
                     LIBS traverse_camera_v4l2 TIMEOUT 60)
 endif()
+# The capture thread's handoff, reopening with backoff and allocation-free loop; against a scripted
+# source and against real shared-memory frames whose writer stops and comes back.
+traverse_add_test(camera_capture_thread_test
+                  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/capture_thread_test.cpp
+                  LIBS traverse_camera_capture traverse_camera_shm LABELS concurrency TIMEOUT 120)
