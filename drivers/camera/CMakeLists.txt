@@ -1,7 +1,7 @@
-# Camera frame sources (DESIGN.md section 5; docs/camera.md). The interface, the frame ring, the
-# recorded-directory index, the PNM reader/writer, the recorded source and the shared-memory
-# source and writer are OpenCV-free and build everywhere. The V4L2 source needs OpenCV and is
-# host-only: the cross sysroots have no ARM OpenCV, and find_package would find the host's x86 one.
+# Camera frame sources (DESIGN.md section 5; docs/camera.md). All OpenCV-free and built for every
+# board: the interface, the frame ring, the recorded-directory index, the PNM reader/writer, the
+# recorded source, the shared-memory source and writer, the V4L2 streaming source and the capture
+# thread.
 traverse_add_library(
   traverse_camera_frame
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/frame.cpp ${CMAKE_CURRENT_SOURCE_DIR}/frame_source.cpp
@@ -22,15 +22,16 @@ traverse_add_library(
           ${CMAKE_CURRENT_SOURCE_DIR}/shm_frame_writer.cpp ${CMAKE_CURRENT_SOURCE_DIR}/shm_source.cpp
   LIBS traverse_camera_frame traverse_rcs_channel)
 
+# The boards' live source: V4L2 mmap streaming through the raw ioctls, behind V4l2Device so the
+# tests run against a model of the kernel's queue; YUYV and GREY converted in our own code.
+traverse_add_library(
+  traverse_camera_v4l2_stream
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_device.cpp ${CMAKE_CURRENT_SOURCE_DIR}/yuyv.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_stream_source.cpp
+  LIBS traverse_camera_frame)
 # Capture in a thread per eye: any frame source behind a triple-buffer handoff, with reopening
 # after a loss (capture_thread.hpp). OpenCV-free.
 traverse_add_library(traverse_camera_capture
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/capture_thread.cpp
                      LIBS traverse_camera_frame Threads::Threads)
 
-if(NOT CMAKE_CROSSCOMPILING)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
-  traverse_add_library(traverse_camera_v4l2 SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_source.cpp
-                       LIBS traverse_camera_frame)
-  target_link_libraries(traverse_camera_v4l2 PRIVATE opencv_core opencv_imgproc opencv_videoio)
-endif()
