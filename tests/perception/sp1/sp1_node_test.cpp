@@ -234,6 +234,17 @@ TEST_F(Sp1Lockstep, FramesArePlacedWithThePoseAtTheirExposureTime) {
   EXPECT_EQ(node_.last_report().pose_lookup, PoseLookup::kAfterHistory);
   EXPECT_EQ(node_.counters().pose_at_exposure, 1u);
   EXPECT_EQ(node_.counters().pose_outside_history, 1u);
+  // Reading and searching the history allocates nothing either: 32 samples 100 ms apart cover the
+  // next pairs' stamps (600 to 1400 ms).
+  for (std::uint32_t i = 0; i < msg::kPoseHistoryLength; ++i) {
+    history->samples[i] = pose_msg_;
+    history->samples[i].stamp_ns = static_cast<rcs::Nanos>(i) * 100 * rcs::kNanosPerMilli;
+  }
+  history->count = static_cast<std::uint32_t>(msg::kPoseHistoryLength);
+  history_channel.writer().write(*history);
+  EXPECT_EQ(test::allocations_in_steady_state(1, 4, [&] { cycle(); }), 0u);
+  EXPECT_EQ(node_.counters().pose_at_exposure, 6u);
+  EXPECT_EQ(node_.counters().pose_outside_history, 1u);
 }
 
 TEST_F(Sp1Lockstep, NoPoseNoBatch) {
