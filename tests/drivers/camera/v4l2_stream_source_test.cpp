@@ -359,9 +359,12 @@ TEST(V4l2StreamKernel, AMissingDeviceAndANonCameraAreNamed) {
   V4l2StreamSource source(c);
   OpenError error;
   EXPECT_FALSE(source.open(error));
-  EXPECT_EQ(error.to_string(),
-            "/dev/null: left camera: not a V4L2 device (VIDIOC_QUERYCAP: "
-            "Inappropriate ioctl for device)");
+  // The kernel answers ENOTTY ("Inappropriate ioctl for device"); qemu-user, which does not pass
+  // V4L2 ioctls through, ENOSYS: the message names the device and the step either way.
+  EXPECT_EQ(
+      error.to_string().rfind("/dev/null: left camera: not a V4L2 device (VIDIOC_QUERYCAP: ", 0),
+      0u)
+      << error.to_string();
   FrameRing ring;
   ASSERT_TRUE(ring.allocate(source.format(), 1));
   EXPECT_EQ(source.grab(ring.slot(0)).error, GrabError::kNotOpen);
