@@ -44,7 +44,7 @@ bool CameraServer::open(const StereoRenderer& renderer, const std::string& prefi
   return true;
 }
 
-void CameraServer::step(rcs::Nanos now, const VehicleState& truth) {
+void CameraServer::step(rcs::Nanos now, const VehicleState& truth, rcs::Nanos stamp) {
   if (!thread_.joinable() || now < next_due_)
     return;
   // Due times stay on the 0, period, 2 period grid however late the step that reaches them.
@@ -56,6 +56,7 @@ void CameraServer::step(rcs::Nanos now, const VehicleState& truth) {
   }
   request_pose_ = VehiclePose{truth.x, truth.y, truth.z, truth.yaw, truth.pitch, truth.roll};
   request_time_ = now;
+  request_stamp_ = stamp < 0 ? now : stamp;
   busy_.store(true, std::memory_order_release);
   wake_.release();
 }
@@ -67,11 +68,12 @@ void CameraServer::render_loop() {
       return;
     const VehiclePose pose = request_pose_;
     const rcs::Nanos time = request_time_;
+    const rcs::Nanos stamp = request_stamp_;
     const double t_s = static_cast<double>(time) * 1e-9;
     for (std::size_t eye = 0; eye < kEyeCount; ++eye) {
       drivers::camera::StereoFrame& pair = pairs_[eye].slot(0);
       renderer_->render_into(pose, t_s, eye, pair.left, pair.right, nullptr, nullptr);
-      pair.timestamp = time;
+      pair.timestamp = stamp;
       writers_[eye].publish(pair);
     }
     published_.fetch_add(1, std::memory_order_release);

@@ -42,7 +42,9 @@ class CameraServer {
   // Physics loop, after the step ending at `now` (multiples of the step from 0): when a pair is
   // due (at 0, 1/rate, 2/rate, ...), hands `truth`'s pose and `now` to the render thread, or
   // counts the pair as skipped when it is still rendering the last one. Never waits or allocates.
-  void step(rcs::Nanos now, const VehicleState& truth);
+  // `stamp` is the pair's exposure time as the controller's clock reads it (traverse-sim passes
+  // CLOCK_MONOTONIC at the step, so SP1 finds the pose of that moment); -1: `now`.
+  void step(rcs::Nanos now, const VehicleState& truth, rcs::Nanos stamp = -1);
   // Stops the render thread (after the pair in progress), marks the segments closed and removes
   // their names.
   void close();
@@ -69,6 +71,7 @@ class CameraServer {
   // The hand-over: the physics thread writes the request only while the renderer is idle, then
   // sets busy and wakes it; the renderer clears busy when both eyes are published.
   VehiclePose request_pose_;
+  rcs::Nanos request_stamp_ = 0;
   rcs::Nanos request_time_ = 0;
   std::atomic<bool> busy_{false};
   std::atomic<bool> stop_{false};

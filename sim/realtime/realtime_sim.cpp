@@ -44,7 +44,7 @@ constexpr const char* kUsage =
     "                   client goes, the drive base's 100 ms watchdog stops the wheels.\n"
     "  camera E NAME WxH bgr8\n"
     "                   eye E's stereo pairs (E 0 and 1) in POSIX shared memory NAME, each\n"
-    "                   stamped with the sim time it was rendered at; read it with\n"
+    "                   stamped with CLOCK_MONOTONIC at the world it shows; read it with\n"
     "                   drivers/camera's ShmFrameSource (docs/camera.md). A slow reader skips\n"
     "                   to the newest pair; the simulator never waits for it.\n"
     "\n"
@@ -464,7 +464,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
 
     const rcs::Nanos now = k * step;
     rig->step(now);
-    camera_server->step(now, rig->truth());
+    camera_server->step(now, rig->truth(), start + k * wall_step);
     if (!reached_goal && rig->at_goal()) {
       reached_goal = true;
       goal_time = now;
@@ -495,13 +495,15 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     std::snprintf(
         json, sizeof json,
         "{\"course\":\"%s\",\"reached_goal\":%s,\"time_to_goal_s\":%.2f,\"sim_time_s\":%.2f,"
-        "\"start_distance_to_goal_m\":%.2f,\"final_distance_to_goal_m\":%.2f,\"bumps\":%u,\"commands_seen\":%u,"
+        "\"start_distance_to_goal_m\":%.2f,\"final_distance_to_goal_m\":%.2f,\"bumps\":%u,"
+        "\"commands_seen\":%u,"
         "\"bad_commands\":%u,\"command_timeouts\":%u,\"can_clients\":%llu,"
         "\"overruns\":%llu,\"camera_frames\":%llu,\"camera_frames_skipped\":%llu}\n",
         rig->course().name.c_str(), reached_goal ? "true" : "false", rcs::to_seconds(goal_time),
-        rcs::to_seconds(k * step), start_distance, rig->distance_to_goal(), rig->truth().bumper_hits,
-        base.commands_seen(), base.bad_commands(), base.command_timeouts(),
-        static_cast<unsigned long long>(clients), static_cast<unsigned long long>(overruns),
+        rcs::to_seconds(k * step), start_distance, rig->distance_to_goal(),
+        rig->truth().bumper_hits, base.commands_seen(), base.bad_commands(),
+        base.command_timeouts(), static_cast<unsigned long long>(clients),
+        static_cast<unsigned long long>(overruns),
         static_cast<unsigned long long>(camera_server->published()),
         static_cast<unsigned long long>(camera_server->skipped()));
     std::FILE* f = std::fopen(options.summary.c_str(), "w");

@@ -3,7 +3,8 @@
 # links no simulator and no OpenCV.
 traverse_add_library(traverse_vehicle_image
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_file.cpp ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_image.cpp
-  LIBS traverse_controller_board traverse_serial_relay traverse_camera_shm traverse_camera_recorded traverse_rectify traverse_can
+  LIBS traverse_controller_board traverse_serial_relay traverse_camera_shm traverse_camera_recorded traverse_camera_v4l2_stream
+       traverse_camera_capture traverse_rectify traverse_can
        traverse_rcs)
 
 # --version: the project version and the commit, regenerated at every build.

@@ -16,8 +16,10 @@
 #include <memory>
 #include <string_view>
 
+#include "drivers/camera/capture_thread.hpp"
 #include "drivers/camera/recorded_source.hpp"
 #include "drivers/camera/shm_source.hpp"
+#include "drivers/camera/v4l2_stream_source.hpp"
 #include "drivers/can/can_socket.hpp"
 #include "drivers/serial/serial_relay.hpp"
 #include "firmware_like/boards/controller_board.hpp"
@@ -101,56 +103,76 @@ int reopen_can(void* context) {
                               : drivers::can::open_can_raw(endpoint.path.data());
 }
 
+struct EyeDevices {
+  std::unique_ptr<perception::MapRectifyStage> rectify;
+  std::unique_ptr<drivers::camera::FrameSource> device;  // used by the capture thread only
+  std::unique_ptr<drivers::camera::ThreadedFrameSource> capture;
+};
+
 // The devices, opened at start-up in the order the vehicle file lists them.
 struct Devices {
   CanEndpoint can;
   int can_fd = -1;
   drivers::serial::SerialRelay gps;
   drivers::serial::SerialRelay imu;
-  std::array<std::unique_ptr<drivers::camera::FrameSource>, kEyes> cameras;
-  std::array<std::unique_ptr<perception::MapRectifyStage>, kEyes> rectify;
+  std::array<EyeDevices, kEyes> eyes;
 };
 
 // One eye: its rectification from the calibration file (which also gives the image size and the
-// rectified camera), then its frame source, opened here so that a failure names the key.
-bool open_eye(const EyeDevice& e, const char* key, std::unique_ptr<perception::MapRectifyStage>& rectify,
-              std::unique_ptr<drivers::camera::FrameSource>& camera, EyeGeometry& geometry,
-              std::string& error) {
-  rectify = std::make_unique<perception::MapRectifyStage>();
+// rectified camera), then its frame source behind a capture thread (SP1's grab never waits),
+// opened here so that a failure names the key. The thread reopens a lost source with backoff.
+bool open_eye(const EyeDevice& e, const char* key, std::FILE* out, EyeDevices& d,
+              EyeGeometry& geometry, std::string& error) {
+  d.rectify = std::make_unique<perception::MapRectifyStage>();
   perception::rectify::CalibrationError calibration_error;
-  if (!rectify->open(e.calibration, calibration_error)) {
+  if (!d.rectify->open(e.calibration, calibration_error)) {
     error = std::string(key) + ".calibration: " + calibration_error.to_string();
     return false;
   }
-  geometry.width = rectify->width();
-  geometry.height = rectify->height();
-  geometry.camera = rectify->camera();
+  geometry.width = d.rectify->width();
+  geometry.height = d.rectify->height();
+  geometry.camera = d.rectify->camera();
   geometry.mount = e.mount;
   const drivers::camera::ImageFormat format{geometry.width, geometry.height,
                                             drivers::camera::PixelFormat::kBgr8};
   switch (e.kind) {
     case CameraKind::kShm:
-      camera = std::make_unique<drivers::camera::ShmFrameSource>(
+      d.device = std::make_unique<drivers::camera::ShmFrameSource>(
           drivers::camera::ShmSourceConfig{e.location, format});
       break;
     case CameraKind::kRecorded:
-      camera = std::make_unique<drivers::camera::RecordedSource>(
+      d.device = std::make_unique<drivers::camera::RecordedSource>(
           drivers::camera::RecordedSourceConfig{e.location, format, false});
       break;
-    default:
-      error = std::string(key) + ".source: " + e.source +
-              ": V4L2 cameras are not in this build yet (shm: and recorded: are)";
-      return false;
+    case CameraKind::kV4l2: {
+      drivers::camera::V4l2StreamConfig v4l2;
+      v4l2.left_device = e.left;
+      v4l2.right_device = e.right;
+      v4l2.format = format;
+      v4l2.fps = e.fps;
+      d.device = std::make_unique<drivers::camera::V4l2StreamSource>(v4l2);
+      break;
+    }
+    case CameraKind::kNone:
+      return true;
   }
+  drivers::camera::CaptureOptions capture;
+  capture.format = format;
+  capture.reopen_at_end = e.kind != CameraKind::kRecorded;  // a recording simply ends
+  capture.report_fd = ::fileno(out);
+  d.capture = std::make_unique<drivers::camera::ThreadedFrameSource>(
+      std::string(key == std::string_view("camera.left") ? "sp1_left" : "sp1_right") + " camera",
+      *d.device, capture);
   drivers::camera::OpenError open_error;
-  if (!camera->open(open_error)) {
+  if (!d.capture->open(open_error)) {
     error = std::string(key) + ".source: " + e.source + ": " + open_error.to_string();
     return false;
   }
   return true;
 }
 
-bool open_devices(const VehicleFile& file, Devices& d, VehicleLinks& links, std::string& error) {
+bool open_devices(const VehicleFile& file, Devices& d, VehicleLinks& links, std::FILE* out,
+                  std::string& error) {
   const bool unix_socket = file.can.starts_with("unix:");
   const std::string can_path = unix_socket ? file.can.substr(5) : file.can;
   d.can.unix_socket = unix_socket;
@@ -177,11 +199,11 @@ bool open_devices(const VehicleFile& file, Devices& d, VehicleLinks& links, std:
     const EyeDevice& e = file.eyes[eye];
     if (e.kind == CameraKind::kNone)
       continue;
-    if (!open_eye(e, eye == 0 ? "camera.left" : "camera.right", d.rectify[eye], d.cameras[eye],
-                  links.eyes[eye], error))
+    if (!open_eye(e, eye == 0 ? "camera.left" : "camera.right", out, d.eyes[eye], links.eyes[eye],
+                  error))
       return false;
-    links.cameras[eye] = d.cameras[eye].get();
-    links.rectify[eye] = d.rectify[eye].get();
+    links.cameras[eye] = d.eyes[eye].capture.get();
+    links.rectify[eye] = d.eyes[eye].rectify.get();
   }
   links.cameras_open = true;
   return true;
@@ -193,7 +215,8 @@ bool open_devices(const VehicleFile& file, Devices& d, VehicleLinks& links, std:
 // route as recorded so far, not a route to the goal, so the remembered route stays as it was.
 void adopt_checkpoint(const std::string& file, std::FILE* out) {
   const std::string checkpoint = file + ".checkpoint";
-  struct stat saved {}, taken {};
+  struct stat saved {
+  }, taken{};
   if (::stat(checkpoint.c_str(), &taken) != 0)
     return;
   const bool newer = ::stat(file.c_str(), &saved) != 0 ||
@@ -330,6 +353,31 @@ bool bind_watch(ControllerBoard& board, Watch& w, std::string& error) {
   return true;
 }
 
+const char* eye_state(const EyeDevices& eye) {
+  if (!eye.capture)
+    return "-";
+  switch (eye.capture->stats().state) {
+    case drivers::camera::CaptureState::kStreaming:
+      return "ok";
+    case drivers::camera::CaptureState::kLost:
+      return "LOST";
+    default:
+      return drivers::camera::to_string(eye.capture->stats().state);
+  }
+}
+
+// Pairs the controller never saw: overwritten before SP1 took them, or dropped by the source.
+std::uint64_t frames_dropped(const Devices& d) {
+  std::uint64_t n = 0;
+  for (const EyeDevices& eye : d.eyes) {
+    if (eye.capture) {
+      const drivers::camera::CaptureStats s = eye.capture->stats();
+      n += s.overwritten + s.source_errors;
+    }
+  }
+  return n;
+}
+
 double us(rcs::Nanos ns) {
   return static_cast<double>(ns) / 1e3;
 }
@@ -340,12 +388,13 @@ void print_progress(std::FILE* out, rcs::Nanos since_start, const Watch& w,
                     std::uint64_t allocations) {
   char line[1024];
   int n = std::snprintf(line, sizeof line,
-                        "t %.1f s  %s  goal %.1f m  speed %.2f m/s  can %s gps %s imu %s  "
-                        "misses %u  alloc %llu  wake p99.9",
+                        "t %.1f s  %s  goal %.1f m  speed %.2f m/s  can %s gps %s imu %s "
+                        "eyes %s %s  misses %u  alloc %llu  wake p99.9",
                         rcs::to_seconds(since_start), planning::supervisor::to_string(w.mission()),
                         w.distance_to_goal_m(), w.speed_mps(), w.can_up(now) ? "ok" : "LOST",
                         d.gps.connected() ? "ok" : "LOST", d.imu.connected() ? "ok" : "LOST",
-                        w.deadline_misses(), static_cast<unsigned long long>(allocations));
+                        eye_state(d.eyes[0]), eye_state(d.eyes[1]), w.deadline_misses(),
+                        static_cast<unsigned long long>(allocations));
   for (std::size_t g = 0; g < executive.group_count() && n > 0 && n < 900; ++g)
     n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), " %s %.0f",
                        executive.group_spec(g).name, us(executive.lateness(g).percentile(99.9)));
@@ -440,7 +489,7 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   auto devices = std::make_unique<Devices>();
   VehicleLinks links;
   std::string error;
-  if (!open_devices(file, *devices, links, error)) {
+  if (!open_devices(file, *devices, links, out, error)) {
     std::fprintf(err, "traverse-vehicle: %s: %s\n", options.vehicle_file.c_str(), error.c_str());
     if (links.can_fd >= 0)
       ::close(links.can_fd);
@@ -614,15 +663,16 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
                static_cast<unsigned long long>(devices->gps.reopens()),
                static_cast<unsigned long long>(devices->imu.reopens()));
   if (!options.summary.empty()) {
-    char head[512];
+    char head[640];
     std::snprintf(head, sizeof head,
                   "{\"mission\":\"%s\",\"mission_time_s\":%.2f,\"distance_to_goal_m\":%.2f,"
                   "\"deadline_misses\":%u,\"allocations_after_start\":%llu,\"stop_reason\":\"%s\","
-                  "\"gps_reopens\":%llu,\"imu_reopens\":%llu,",
+                  "\"gps_reopens\":%llu,\"imu_reopens\":%llu,\"camera_frames_dropped\":%llu,",
                   planning::supervisor::to_string(final_state), elapsed, distance,
                   f.deadline_misses, static_cast<unsigned long long>(allocations), stop_reason,
                   static_cast<unsigned long long>(devices->gps.reopens()),
-                  static_cast<unsigned long long>(devices->imu.reopens()));
+                  static_cast<unsigned long long>(devices->imu.reopens()),
+                  static_cast<unsigned long long>(frames_dropped(*devices)));
     const std::string json = std::string(head) + "\"wakeup_p999_us\":{" + f.groups_json +
                              "},\"worst_cycle_us\":{" + f.nodes_json + "}}\n";
     if (!write_text(options.summary, json, error)) {

@@ -32,6 +32,7 @@
 #include "drivers/vehicle/dbc.hpp"
 #include "drivers/vehicle/frame_integrity.hpp"
 #include "drivers/vehicle/signal_codec.hpp"
+#include "firmware_like/rcs/clock.hpp"
 
 namespace traverse::sim {
 namespace {
@@ -373,10 +374,12 @@ TEST_F(TraverseSimTest, RefusesASecondClientWhileOneIsConnected) {
 
 // The last item: a controller in another process grabs both eyes' stereo pairs through
 // ShmFrameSource as it would grab V4L2 or recorded frames. Pairs fall due every 200 ms of sim
-// time (5 Hz) and are stamped with it; the physics steps land on those instants exactly.
+// time (5 Hz), on physics steps exactly, and are stamped with CLOCK_MONOTONIC at their step (the
+// controller's clock): the stamps lie inside the test's run and sit on that grid in wall time.
 TEST_F(TraverseSimTest, ServesBothEyesStereoPairsThroughSharedMemory) {
   namespace camera = drivers::camera;
   SimProcess sim;
+  const rcs::Nanos test_start = rcs::steady_now();
   ASSERT_TRUE(sim.start(args(60.0, "128x96")));
   const camera::ImageFormat format{128, 96, camera::PixelFormat::kBgr8};
   std::array<std::unique_ptr<camera::ShmFrameSource>, 2> sources;
@@ -428,7 +431,12 @@ TEST_F(TraverseSimTest, ServesBothEyesStereoPairsThroughSharedMemory) {
   for (std::size_t eye = 0; eye < 2; ++eye) {
     ASSERT_GE(seen[eye].size(), 2u) << "eye " << eye << "\n" << sim.output();
     for (std::size_t i = 0; i < seen[eye].size(); ++i) {
-      EXPECT_EQ(seen[eye][i].timestamp % (200 * rcs::kNanosPerMilli), 0) << seen[eye][i].timestamp;
+      const rcs::Nanos wall_grid =
+          static_cast<rcs::Nanos>(std::llround(200.0 * rcs::kNanosPerMilli / kSpeedup));
+      EXPECT_EQ((seen[eye][i].timestamp - seen[eye][0].timestamp) % wall_grid, 0)
+          << seen[eye][i].timestamp;
+      EXPECT_GE(seen[eye][i].timestamp, test_start);
+      EXPECT_LE(seen[eye][i].timestamp, rcs::steady_now());
       if (i > 0) {
         EXPECT_GT(seen[eye][i].sequence, seen[eye][i - 1].sequence);
         EXPECT_GT(seen[eye][i].timestamp, seen[eye][i - 1].timestamp);
