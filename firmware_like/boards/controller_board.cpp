@@ -143,6 +143,7 @@ bool ControllerBoard::build_nodes(std::string& error) {
     sp1.mount = g.mount;
     sp1.max_range_m = stereo.max_range_m;
     sp1.obstacles = obstacles;
+    sp1.drop_stale_frames = links_.frames_on_executive_clock[eye];
     perception::RectifyStage* rectify = links_.rectify[eye];
     if (rectify == nullptr) {
       rectify_[eye] = std::make_unique<perception::PassThroughRectifyStage>(g.width, g.height);

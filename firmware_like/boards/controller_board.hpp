@@ -79,6 +79,9 @@ struct VehicleLinks {
   std::array<perception::RectifyStage*, kEyes> rectify{};
   std::array<EyeGeometry, kEyes> eyes;
   bool cameras_open = false;  // the caller opened them (and reported its own errors)
+  // Per eye: the source stamps frames on the executive's clock at exposure (SP1 then drops a
+  // frame too old for the pose history instead of placing it with the latest pose).
+  std::array<bool, kEyes> frames_on_executive_clock{};
 };
 
 // What the controller learns (the --baseline switch turns colour off and the runner wipes the

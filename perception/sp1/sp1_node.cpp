@@ -18,6 +18,8 @@ const char* to_string(Sp1FrameError error) {
       return "rectify";
     case Sp1FrameError::kMatch:
       return "match";
+    case Sp1FrameError::kStale:
+      return "stale";
   }
   return "?";
 }
@@ -137,6 +139,10 @@ Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, rcs::Nanos now)
   const camera::ImageFormat& format = ring_.format();
   if (!frame.left.matches(format) || !frame.right.matches(format))
     return Sp1FrameError::kFormat;
+  // Before the matcher's work: a pair that cannot be placed is not worth matching.
+  if (config_.drop_stale_frames && history_in_.valid() && history_->count > 0 &&
+      frame.timestamp < history_->samples[0].stamp_ns)
+    return Sp1FrameError::kStale;
   GreyView left{frame.left.data, width_, height_, frame.left.stride};
   GreyView right{frame.right.data, width_, height_, frame.right.stride};
   if (format.format == camera::PixelFormat::kBgr8) {

@@ -54,6 +54,12 @@ struct Sp1Config {
   // A frame stamped up to this long after the history's newest pose takes that pose (POSE runs
   // every 20 ms; a real-time frame exposed since its last cycle is closest to it).
   rcs::Nanos pose_newer_tolerance = 40 * rcs::kNanosPerMilli;
+  // The source stamps frames on the executive's clock (the vehicle's cameras and traverse-sim:
+  // CLOCK_MONOTONIC at exposure). Then a frame exposed before the oldest pose in the history came
+  // too late to be placed: it is dropped (kStale), never placed with a pose it was not taken
+  // at. False (recordings, stamped with the time they were recorded): such frames take the
+  // latest pose, as before.
+  bool drop_stale_frames = false;
 };
 
 // Why a frame was bad (the most recent one is kept).
@@ -63,6 +69,7 @@ enum class Sp1FrameError : std::uint8_t {
   kFormat,   // the pair is neither grey nor BGR of the configured size
   kRectify,  // the rectification stage refused the pair
   kMatch,    // the matcher refused the pair
+  kStale,    // exposed before the oldest pose in the history (drop_stale_frames)
 };
 const char* to_string(Sp1FrameError error);
 

@@ -464,7 +464,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
 
     const rcs::Nanos now = k * step;
     rig->step(now);
-    camera_server->step(now, rig->truth(), start + k * wall_step);
+    camera_server->step(now, rig->truth(), monotonic_now());
     if (!reached_goal && rig->at_goal()) {
       reached_goal = true;
       goal_time = now;

@@ -6,8 +6,8 @@
 // carrying struct can_frame exactly as a raw CAN socket does (one client at a time), and both
 // stereo eyes as POSIX shared-memory frame segments PREFIX0 and PREFIX1
 // (drivers/camera/shm_frame_layout.hpp) that the controller's ShmFrameSource grabs as it grabs
-// V4L2 or recorded frames, each pair stamped with CLOCK_MONOTONIC at the step whose world it shows
-// (the exposure time as the controller's clock reads it: SP1 places it with the pose of then).
+// V4L2 or recorded frames, each pair stamped with CLOCK_MONOTONIC when the step whose world it shows
+// ran (the exposure time as the controller's clock reads it: SP1 places it with the pose of then).
 // docs/simulator.md "Real time: traverse-sim".
 #pragma once
 

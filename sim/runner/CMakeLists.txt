@@ -5,7 +5,8 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 traverse_add_library(traverse_closed_loop
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.cpp ${CMAKE_CURRENT_SOURCE_DIR}/run_report.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/run_pictures.cpp ${CMAKE_CURRENT_SOURCE_DIR}/course_floor.cpp
-  LIBS traverse_controller_board traverse_sim_rig traverse_sim_course_goal traverse_allocation_counter
+  LIBS traverse_controller_board traverse_sim_rig traverse_sim_course_goal traverse_rectify
+       traverse_sim_camera traverse_allocation_counter
        traverse_astar)
 target_link_libraries(traverse_closed_loop PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 traverse_add_library(traverse_run_command SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/run_command.cpp

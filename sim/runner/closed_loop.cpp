@@ -8,10 +8,12 @@
 #include "mapping/pose/pose_node.hpp"
 #include "mapping/wm1/wm1_node.hpp"
 #include "mapping/wm2/wm2_node.hpp"
+#include "perception/rectify/map_rectify_stage.hpp"
 #include "planning/behaviours/behaviour_table.hpp"
 #include "planning/bg1_follower/follower_node.hpp"
 #include "planning/bg2_planner/planner_node.hpp"
 #include "planning/bg2_supervisor/supervisor_node.hpp"
+#include "sim/camera/calibration_writer.hpp"
 #include "sim/course/course_goal.hpp"
 #include "sim/rig/sim_rig.hpp"
 #include "sim/runner/course_floor.hpp"
@@ -184,6 +186,7 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
 
   ControllerOptions controller;
   controller.config_dir = options.config_dir;
+  controller.rate_groups = options.rate_groups;
   const std::string folder = run_folder(options);
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
@@ -201,6 +204,21 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   links.imu_fd = ::dup(rig->controller_links().imu_fd);
   links.cameras = {&rig->frame_source(0), &rig->frame_source(1)};
   links.eyes = eye_geometry_of(*rig);
+  // As on the vehicle: each eye's calibration file (the rig's truth) read by the board's own
+  // reader and its maps applied every frame, instead of passing the pinhole images through.
+  std::array<std::unique_ptr<perception::MapRectifyStage>, kEyes> rectify;
+  for (std::size_t eye = 0; options.rectify_on_board && eye < kEyes; ++eye) {
+    const std::string calibration = folder + "/eye" + std::to_string(eye) + ".yml";
+    if (!sim::write_stereo_calibration(rig->renderer().rig(), eye, calibration, error))
+      return false;
+    rectify[eye] = std::make_unique<perception::MapRectifyStage>();
+    perception::rectify::CalibrationError calibration_error;
+    if (!rectify[eye]->open(calibration, calibration_error)) {
+      error = calibration_error.to_string();
+      return false;
+    }
+    links.rectify[eye] = rectify[eye].get();
+  }
   const std::uint64_t heap_before_board = rcs::heap_bytes_in_use();
   auto board = std::make_unique<ControllerBoard>();
   if (!board->init(controller, links, error))
@@ -319,6 +337,23 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   result.sim_hash = rig->stream_hash();
   result.sp1_frames = snap.sp1_frames;
   result.timing = board->timing_summary();
+  const rcs::Executive& executive = board->executive();
+  for (std::size_t g = 0; g < executive.group_count(); ++g) {
+    const rcs::RateGroupSpec& spec = executive.group_spec(g);
+    for (std::size_t i = 0; i < executive.member_count(g); ++i) {
+      const rcs::LatencyHistogram& h = executive.member_timing(g, i)->compute;
+      NodeTiming t;
+      t.node = executive.member(g, i)->name();
+      t.group = spec.name;
+      t.hz = 1e9 * static_cast<double>(spec.period_divisor) / static_cast<double>(spec.period);
+      t.cycles = h.count();
+      t.p50_us = static_cast<double>(h.percentile(50)) / 1e3;
+      t.p99_us = static_cast<double>(h.percentile(99)) / 1e3;
+      t.max_us = static_cast<double>(h.max()) / 1e3;
+      t.mean_us = static_cast<double>(h.mean()) / 1e3;
+      result.node_timing.push_back(t);
+    }
+  }
   const msg::WaypointList& plan = board->planner().last_published();
   for (std::uint16_t i = 0; i < plan.count; ++i)
     result.last_plan.push_back({plan.points[i].x_m, plan.points[i].y_m});

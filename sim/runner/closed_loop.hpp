@@ -34,6 +34,11 @@ using boards::VehicleLinks;
 
 struct ClosedLoopOptions {
   std::string config_dir = "config";
+  std::string rate_groups;  // "": config_dir/controller/rate_groups.toml (the lockstep table)
+  // Rectify on the board as the vehicle image does (MapRectifyStage from each eye's calibration
+  // file, written into the run folder) rather than passing the pinhole frames through: the
+  // timing benchmark's choice, so SP1 pays for the remap it pays on the vehicle.
+  bool rectify_on_board = false;
   std::string course;       // NAME (config/courses/NAME.toml) or a path
   std::string picture_dir;  // "": no pictures; else run<N>_{wm1,wm2,truth}.png go here
   // The course's goal is written as run<N>_goal.toml into picture_dir (or, without pictures,
@@ -67,6 +72,16 @@ struct TraceSample {
   float goal_point_rad = 0.0f;
 };
 
+// One node's compute time per cycle over a run (thread CPU time in lockstep: what the node costs,
+// without the simulator's rendering or other processes), from the executive's histograms.
+struct NodeTiming {
+  std::string node;
+  std::string group;  // its rate group in the run's table
+  double hz = 0.0;    // the group's rate
+  std::uint64_t cycles = 0;
+  double p50_us = 0.0, p99_us = 0.0, max_us = 0.0, mean_us = 0.0;
+};
+
 struct RunResult {
   int run = 0;
   bool success = false;
@@ -94,6 +109,7 @@ struct RunResult {
   std::uint64_t sp1_frames = 0;
   double wall_s = 0.0;
   std::string timing;  // the board's per-node timing table
+  std::vector<NodeTiming> node_timing;
   std::vector<TraceSample> trace;
   std::vector<std::array<float, 2>> last_plan;  // the last waypoint list, local frame
   // The goal file the runner wrote, and the goal as the board's supervisor read it from there.

@@ -204,6 +204,8 @@ bool open_devices(const VehicleFile& file, Devices& d, VehicleLinks& links, std:
       return false;
     links.cameras[eye] = d.eyes[eye].capture.get();
     links.rectify[eye] = d.eyes[eye].rectify.get();
+    // Live sources stamp CLOCK_MONOTONIC at exposure; a recording keeps the time it was taken.
+    links.frames_on_executive_clock[eye] = e.kind != CameraKind::kRecorded;
   }
   links.cameras_open = true;
   return true;

@@ -247,6 +247,49 @@ TEST_F(Sp1Lockstep, FramesArePlacedWithThePoseAtTheirExposureTime) {
   EXPECT_EQ(node_.counters().pose_outside_history, 1u);
 }
 
+// On the vehicle the cameras stamp CLOCK_MONOTONIC at exposure: a pair older than the oldest pose
+// in the history came too late to be placed truthfully, so it is dropped as stale and counted,
+// never placed with a pose it was not taken at.
+TEST(Sp1StaleFrames, APairOlderThanThePoseHistoryIsDroppedNotMisplaced) {
+  PairSource source{render(false, true), render(true, true)};
+  PassThroughRectifyStage rectify{kWidth, kHeight};
+  Sp1Config config = test_config();
+  config.drop_stale_frames = true;
+  Sp1Node node{"sp1_left", config, source, rectify};
+  ASSERT_TRUE(node.ready()) << node.why();
+  test::LocalChannel<rcs::NodeCommand> commands;
+  test::LocalChannel<msg::LocalPose> pose;
+  test::LocalChannel<msg::CostCellBatch> stereo{rcs::ChannelMode::kQueued, 4};
+  test::LocalChannel<msg::CostCellBatch> negative{rcs::ChannelMode::kQueued, 4};
+  test::LocalChannel<msg::PoseHistory> history_channel;
+  node.bind_command(commands.reader());
+  node.bind(pose.reader(), stereo.writer(), negative.writer());
+  node.bind_history(history_channel.reader());
+  rcs::ChannelReader<msg::CostCellBatch> stereo_reader = stereo.reader();
+  commands.writer().write(rcs::NodeCommand{1, rcs::CommandVerb::kStart, 0, {}});
+  // The source's first pair is exposed at 200 ms; the history holds 500..800 ms.
+  auto history = std::make_unique<msg::PoseHistory>();
+  msg::LocalPose p;
+  p.valid = 1;
+  for (std::uint32_t i = 0; i < 4; ++i) {
+    history->samples[i] = p;
+    history->samples[i].stamp_ns = static_cast<rcs::Nanos>(500 + 100 * i) * rcs::kNanosPerMilli;
+  }
+  history->count = 4;
+  history_channel.writer().write(*history);
+  p.stamp_ns = 800 * rcs::kNanosPerMilli;
+  pose.writer().write(p);
+  const rcs::Nanos now = 1 * rcs::kNanosPerSecond;
+  node.run_cycle(rcs::CycleContext{now, kStep, now + kStep, 0});
+  msg::CostCellBatch batch;
+  EXPECT_FALSE(stereo_reader.read(batch).is_new());
+  EXPECT_EQ(node.last_error(), Sp1FrameError::kStale);
+  EXPECT_STREQ(to_string(node.last_error()), "stale");
+  EXPECT_EQ(node.counters().bad_frames, 1u);
+  EXPECT_EQ(node.counters().frames, 0u);
+  EXPECT_EQ(node.counters().pose_outside_history, 0u);
+}
+
 TEST_F(Sp1Lockstep, NoPoseNoBatch) {
   cycle(false);
   EXPECT_EQ(node_.counters().no_pose, 1u);

@@ -374,8 +374,8 @@ TEST_F(TraverseSimTest, RefusesASecondClientWhileOneIsConnected) {
 
 // The last item: a controller in another process grabs both eyes' stereo pairs through
 // ShmFrameSource as it would grab V4L2 or recorded frames. Pairs fall due every 200 ms of sim
-// time (5 Hz), on physics steps exactly, and are stamped with CLOCK_MONOTONIC at their step (the
-// controller's clock): the stamps lie inside the test's run and sit on that grid in wall time.
+// time (5 Hz), on physics steps exactly, and are stamped with CLOCK_MONOTONIC when their step ran
+// (the controller's clock): the stamps lie inside the test's run and increase.
 TEST_F(TraverseSimTest, ServesBothEyesStereoPairsThroughSharedMemory) {
   namespace camera = drivers::camera;
   SimProcess sim;
@@ -431,10 +431,8 @@ TEST_F(TraverseSimTest, ServesBothEyesStereoPairsThroughSharedMemory) {
   for (std::size_t eye = 0; eye < 2; ++eye) {
     ASSERT_GE(seen[eye].size(), 2u) << "eye " << eye << "\n" << sim.output();
     for (std::size_t i = 0; i < seen[eye].size(); ++i) {
-      const rcs::Nanos wall_grid =
-          static_cast<rcs::Nanos>(std::llround(200.0 * rcs::kNanosPerMilli / kSpeedup));
-      EXPECT_EQ((seen[eye][i].timestamp - seen[eye][0].timestamp) % wall_grid, 0)
-          << seen[eye][i].timestamp;
+      // The controller's clock, not sim time from 0: inside the test's own run. (How far apart
+      // in wall time depends on the schedule: a late simulator catches up back to back.)
       EXPECT_GE(seen[eye][i].timestamp, test_start);
       EXPECT_LE(seen[eye][i].timestamp, rcs::steady_now());
       if (i > 0) {
