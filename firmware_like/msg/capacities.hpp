@@ -21,6 +21,8 @@ constexpr int kMapLayerCount = 6;      // MapLayers: the fused cost and one laye
 // PoseHistory::samples: 32 poses at POSE's 50 Hz cover 0.64 s, three times the oldest pair SP1
 // can take at 5 Hz (a 0.2 s cycle plus a camera's exposure-to-dequeue delay of up to 0.1 s).
 constexpr std::size_t kPoseHistoryLength = 32;
+constexpr std::size_t kTimingGroups = 8;  // ExecutiveTiming: rcs::Executive::kMaxGroups
+constexpr std::size_t kTimingNodes = 16;  // ExecutiveTiming: the controller board's nodes
 
 // Pools.
 constexpr int kMaxGroundModels =

@@ -8,6 +8,7 @@
 #include "firmware_like/msg/perception_messages.hpp"
 #include "firmware_like/msg/plan_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
+#include "firmware_like/msg/timing_messages.hpp"
 #include "firmware_like/msg/type_list.hpp"
 #include "firmware_like/msg/vehicle_messages.hpp"
 
@@ -15,6 +16,6 @@ namespace traverse::msg {
 
 using CatalogTypes =
     TypeList<DriveCommand, VehicleStatus, LocalPose, GlobalPose, PoseHistory, CostCellBatch,
-             LocalCostGrid, PlannerGrid, MapLayers, WaypointList, LabelledPoints>;
+             LocalCostGrid, PlannerGrid, MapLayers, WaypointList, LabelledPoints, ExecutiveTiming>;
 
 }  // namespace traverse::msg

@@ -26,6 +26,7 @@
 #include "firmware_like/boards/vehicle/vehicle_file.hpp"
 #include "firmware_like/msg/command_verbs.hpp"
 #include "firmware_like/msg/known_types.hpp"
+#include "firmware_like/msg/timing_messages.hpp"
 #include "firmware_like/rcs/allocation_counter.hpp"
 #include "firmware_like/rcs/sd_notify.hpp"
 #include "perception/rectify/map_rectify_stage.hpp"
@@ -304,6 +305,8 @@ struct Watch {
   msg::VehicleStatus vehicle_status;
   std::array<rcs::NodeStatus, std::size(kBoardNodeNames)> node_status;
   bool vehicle_seen = false;
+  rcs::ChannelWriter<msg::ExecutiveTiming> timing_out;
+  msg::ExecutiveTiming timing;
 
   void poll() {
     supervisor.read(supervisor_status);
@@ -347,6 +350,8 @@ bool bind_watch(ControllerBoard& board, Watch& w, std::string& error) {
       !store.reader("wm2.status", w.wm2, &error) ||
       !store.reader("vehicle.status", w.vehicle, &error))
     return false;
+  if (!store.writer("executive.timing", w.timing_out, &error))
+    return false;
   for (std::size_t i = 0; i < std::size(kBoardNodeNames); ++i) {
     const std::string name = std::string(kBoardNodeNames[i]) + ".status";
     if (store.spec(name) != nullptr && store.reader(name, w.nodes[i], &error))
@@ -382,6 +387,42 @@ std::uint64_t frames_dropped(const Devices& d) {
 
 double us(rcs::Nanos ns) {
   return static_cast<double>(ns) / 1e3;
+}
+
+// The executive's figures into the preallocated message (the operator station reads them from
+// `executive.timing`). Nothing allocated.
+static_assert(rcs::Executive::kMaxGroups <= msg::kTimingGroups);
+void publish_timing(const rcs::Executive& e, rcs::Nanos now, std::uint64_t allocations, Watch& w) {
+  msg::ExecutiveTiming& t = w.timing;
+  t.stamp_ns = now;
+  t.allocations_after_start = allocations;
+  t.deadline_misses = 0;
+  t.group_count = static_cast<std::uint32_t>(e.group_count());
+  t.node_count = 0;
+  for (std::size_t g = 0; g < e.group_count(); ++g) {
+    msg::GroupTiming& group = t.groups[g];
+    std::snprintf(group.name, sizeof group.name, "%s", e.group_spec(g).name);
+    const rcs::LatencyHistogram& h = e.lateness(g);
+    group.wake_p50_ns = h.percentile(50);
+    group.wake_p99_ns = h.percentile(99);
+    group.wake_p999_ns = h.percentile(99.9);
+    group.wake_max_ns = h.max();
+    const rcs::Executive::GroupStats stats = e.group_stats(g);
+    group.cycles = stats.cycles;
+    group.slips = stats.slips;
+    for (std::size_t i = 0; i < e.member_count(g) && t.node_count < msg::kTimingNodes; ++i) {
+      msg::NodeTiming& node = t.nodes[t.node_count++];
+      const rcs::Executive::MemberTiming& m = *e.member_timing(g, i);
+      std::snprintf(node.name, sizeof node.name, "%s", e.member(g, i)->name());
+      node.compute_p50_ns = m.compute.percentile(50);
+      node.compute_p99_ns = m.compute.percentile(99);
+      node.compute_max_ns = m.compute.max();
+      node.deadline_misses = m.deadline_misses.load(std::memory_order_relaxed);
+      node.group = static_cast<std::uint32_t>(g);
+      t.deadline_misses += node.deadline_misses;
+    }
+  }
+  w.timing_out.write(t);
 }
 
 // The progress line: fixed buffer, one fwrite, nothing allocated.
@@ -609,8 +650,9 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
       next_ping = now + notifier.watchdog_interval() / 2;
     }
     if (now >= next_status) {
-      print_progress(out, now - started, *watch, executive, *devices, now,
-                     rcs::allocation_count() - allocations_at_start);
+      const std::uint64_t allocated = rcs::allocation_count() - allocations_at_start;
+      publish_timing(executive, now, allocated, *watch);
+      print_progress(out, now - started, *watch, executive, *devices, now, allocated);
       next_status += status_period;
     }
   }

@@ -74,7 +74,9 @@ TEST(FieldInfo, EveryCatalogAndKernelMessageIsFullyDescribed) {
   expect_layout_matches<LabelledPoint>(checked);
   expect_layout_matches<Waypoint>(checked);
   expect_layout_matches<rcs::HierarchyEntry>(checked);
-  EXPECT_EQ(checked.size(), 11u + 3u + 4u);
+  expect_layout_matches<GroupTiming>(checked);
+  expect_layout_matches<NodeTiming>(checked);
+  EXPECT_EQ(checked.size(), 12u + 3u + 6u);
 }
 
 TEST(FieldInfo, KindsCountsAndOffsetsComeFromTheMembers) {
