@@ -17,6 +17,7 @@ packages=(
   libboost-graph-dev                    # bench/: Boost Graph Library's A* as the planner's peer
   # OpenCV for cameras, calibration and image I/O (host builds; see docs/camera.md for the boards)
   libopencv-dev
+  opencv-doc                            # OpenCV's sample data: all 13 stereo_calib chessboard pairs (tests/tools)
   zlib1g-dev                            # `traverse sim snapshot` writes palette PNGs (OpenCV cannot)
   # fuzzing the parsers (tests/fuzz): clang with libFuzzer and the sanitizer runtimes
   clang libclang-rt-14-dev

@@ -30,6 +30,13 @@ traverse_add_library(traverse_classify_command
                      LIBS traverse_color_model)
 target_link_libraries(traverse_classify_command PRIVATE opencv_core opencv_imgproc
                       opencv_imgcodecs)
+# `traverse calibrate stereo` (docs/stereo.md "Calibrating a stereo pair"): chessboard pairs to
+# the OpenCV calibration file, read back through the boards' reader.
+traverse_add_library(traverse_stereo_calibrate_command
+                     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_calibrate_command.cpp
+                     LIBS traverse_rectify)
+target_link_libraries(traverse_stereo_calibrate_command PRIVATE opencv_core opencv_imgproc
+                      opencv_calib3d opencv_imgcodecs)
 # `traverse sim snapshot` (docs/simulator.md "Snapshots"): a course's camera images, ground truth,
 # calibrations and overhead true cost at one moment.
 traverse_add_library(traverse_sim_snapshot_command
@@ -43,17 +50,17 @@ target_compile_definitions(traverse_sim_snapshot_command
                            PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # `traverse`: the host program, one subcommand per job (run, course generate, sim snapshot, demo,
-# watch, nmea, can, plan, stereo, classify).
+# watch, nmea, can, plan, stereo, calibrate stereo, classify).
 traverse_add_executable(traverse SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/traverse_main.cpp
   LIBS traverse_demo_board traverse_nmea_command traverse_can_commands traverse_plan_command
        traverse_stereo_command traverse_classify_command traverse_sim_snapshot_command
-       traverse_run_command traverse_course_generate)
+       traverse_run_command traverse_course_generate traverse_stereo_calibrate_command)
 
 # Writes the a priori model files of config/color_models/ from synthetic colour samples
 # (docs/color-model.md has the command lines).
 traverse_add_executable(traverse_color_prior SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/make_prior_main.cpp
                         LIBS traverse_color_model)
-# Stereo calibration from chessboard pairs into the one OpenCV YAML file (docs/stereo.md).
+# The old command line of `traverse calibrate stereo`, kept for scripts that call it.
 traverse_add_executable(traverse_stereo_calibrate
                         SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_calibrate_main.cpp
-                        LIBS opencv_core opencv_imgproc opencv_calib3d opencv_imgcodecs)
+                        LIBS traverse_stereo_calibrate_command)

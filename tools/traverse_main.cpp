@@ -4,7 +4,8 @@
 // (another process attaching to its shared-memory channels), `nmea` (decode a GPS log),
 // `can decode` (a candump log through a DBC), `can dump` (live frames from an interface), `plan`
 // (the A* planner on a benchmark or a cost image), `stereo` (an image pair to a PFM disparity,
-// ours or OpenCV's matchers), `classify` (the colour classifier on an image) and `sim snapshot`
+// ours or OpenCV's matchers), `calibrate stereo` (chessboard pairs to a stereo calibration),
+// `classify` (the colour classifier on an image) and `sim snapshot`
 // (what the simulated vehicle sees).
 #include <CLI/CLI.hpp>
 
@@ -24,6 +25,7 @@
 #include "tools/nmea_command.hpp"
 #include "tools/plan_command.hpp"
 #include "tools/sim_snapshot_command.hpp"
+#include "tools/stereo_calibrate_command.hpp"
 #include "tools/stereo_command.hpp"
 
 namespace {
@@ -138,6 +140,10 @@ int main(int argc, char** argv) {
   stereo_cmd->add_option("--block", stereo.block, "Correlation window, odd");
   stereo_cmd->add_option("--matcher", stereo.matcher, "ours, opencv-bm or opencv-sgbm");
   stereo_cmd->add_option("--out", stereo.out, "PFM file to write")->required();
+
+  traverse::tools::StereoCalibrateOptions calibrate_stereo;
+  CLI::App* calibrate_stereo_cmd =
+      traverse::tools::add_stereo_calibrate_command(app, calibrate_stereo);
 
   traverse::tools::ClassifyCommandOptions classify;
   CLI::App* classify_cmd = app.add_subcommand(
@@ -254,6 +260,8 @@ int main(int argc, char** argv) {
   }
   if (*stereo_cmd)
     return traverse::tools::run_stereo_command(stereo, std::cout, std::cerr);
+  if (*calibrate_stereo_cmd)
+    return traverse::tools::run_stereo_calibrate_command(calibrate_stereo, std::cout, std::cerr);
   if (*classify_cmd)
     return traverse::tools::run_classify_command(classify, std::cout, std::cerr);
   if (*snapshot_cmd)

@@ -12,3 +12,8 @@ traverse_add_library(
   LIBS traverse_sim_world traverse_sim_vehicle traverse_camera_frame traverse_camera_pnm
        traverse_rcs_config)
 target_link_libraries(traverse_sim_camera PRIVATE opencv_core)
+# A planar chessboard seen by the rig at known poses, for calibrating with known truth
+# (`traverse calibrate stereo`'s test; docs/stereo.md). No OpenCV.
+traverse_add_library(traverse_sim_chessboard
+                     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/chessboard_renderer.cpp
+                     LIBS traverse_sim_camera)

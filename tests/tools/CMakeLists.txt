@@ -19,6 +19,30 @@ traverse_add_test(classify_command_test
                   LIBS traverse_classify_command opencv_imgcodecs opencv_core LABELS perception
                        TIMEOUT 120)
 target_compile_definitions(classify_command_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# `traverse calibrate stereo`: OpenCV's 13 sample pairs give the recorded calibration, the
+# simulated rig's chessboard views give back the rig, bad input is refused naming the file.
+traverse_add_test(stereo_calibrate_command_test
+                  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_calibrate_command_test.cpp
+                  LIBS traverse_stereo_calibrate_command traverse_sim_chessboard opencv_core
+                       opencv_imgcodecs LABELS perception TIMEOUT 300)
+target_compile_definitions(stereo_calibrate_command_test
+                           PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# ... and as a user runs it: --help, a missing list named, the old traverse_stereo_calibrate
+# command line giving the same calibration.
+traverse_add_program_test(traverse_calibrate_stereo_help TARGET traverse EXIT 0
+  ARGS calibrate stereo --help OUTPUT "--list.*--board-cols.*--board-rows.*--square.*--out")
+traverse_add_program_test(traverse_calibrate_stereo_missing_list TARGET traverse EXIT 1
+  ARGS calibrate stereo --list ${CMAKE_CURRENT_SOURCE_DIR}/no_such_list.xml --board-cols 9
+       --board-rows 6 --square 0.025 --out ${CMAKE_CURRENT_BINARY_DIR}/none.yml
+  OUTPUT "error: .*no_such_list\\.xml: cannot open the image list")
+traverse_add_program_test(traverse_stereo_calibrate_old_command_line
+  TARGET traverse_stereo_calibrate EXIT 0 TIMEOUT 300
+  ARGS ${CMAKE_CURRENT_BINARY_DIR}/old_command_line.yml 9 6 1.0
+       /usr/share/doc/opencv-doc/examples/data/stereo_calib.xml
+  OUTPUT "13 of 13 pairs used.*stereo: rms 0\\.318 px, baseline 3\\.3351")
+traverse_add_program_test(traverse_stereo_calibrate_old_usage TARGET traverse_stereo_calibrate
+  EXIT 1 ARGS only_one_argument OUTPUT "usage: traverse_stereo_calibrate OUT.yml COLS ROWS")
+
 # `traverse sim snapshot`: the files and their sizes, depth against the calibration on flat ground,
 # the pose at T, errors naming the file.
 traverse_add_test(sim_snapshot_command_test

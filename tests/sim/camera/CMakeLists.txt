@@ -14,3 +14,6 @@ target_compile_definitions(sim_stereo_renderer_test
 traverse_add_test(sim_calibration_writer_test
                   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/calibration_writer_test.cpp
                   LIBS traverse_sim_camera traverse_stereo_rectifier LABELS sim TIMEOUT 300)
+traverse_add_test(sim_chessboard_renderer_test
+                  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/chessboard_renderer_test.cpp
+                  LIBS traverse_sim_chessboard LABELS sim TIMEOUT 120)
