@@ -47,10 +47,18 @@ void MapRectifyStage::build(const rectify::StereoCalibration& calibration, doubl
   height_ = calibration.height;
   rectification_ = rectify::stereo_rectify(calibration, alpha);
   const std::size_t pixels = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
+  identity_ = true;
   for (int side = 0; side < 2; ++side) {
-    rectify::build_rectify_map(calibration, rectification_, side, maps_[side]);
+    rectify::RectifyMap& map = maps_[side];
+    rectify::build_rectify_map(calibration, rectification_, side, map);
     out_[side] = std::make_unique<std::uint8_t[]>(pixels);
     std::memset(out_[side].get(), 0, pixels);
+    for (std::size_t i = 0; i < pixels && identity_; ++i) {
+      const std::size_t u = i % static_cast<std::size_t>(width_);
+      const std::size_t v = i / static_cast<std::size_t>(width_);
+      identity_ = map.fraction[i] == 0 && static_cast<std::size_t>(map.xy[2 * i]) == u &&
+                  static_cast<std::size_t>(map.xy[2 * i + 1]) == v;
+    }
   }
   ready_ = true;
 }

@@ -32,6 +32,10 @@ class MapRectifyStage final : public RectifyStage {
   bool rectify(const GreyView& left, const GreyView& right) override;
   GreyView left() const override;
   GreyView right() const override;
+  // True when both maps are the identity (a distortion-free, parallel, centred pair such as the
+  // simulator's): the rectified images are then the grabbed ones, pixel for pixel, so SP1 may
+  // colour its labelled points from the grabbed image.
+  bool keeps_geometry() const override { return identity_; }
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -47,6 +51,7 @@ class MapRectifyStage final : public RectifyStage {
   rectify::RectifyMap maps_[2];
   std::unique_ptr<std::uint8_t[]> out_[2];
   bool ready_ = false;
+  bool identity_ = false;
 };
 
 // Start-up: the rectified left camera straight from the calibration file, for code that needs

@@ -196,5 +196,46 @@ TEST(RectifyOpenCv, SimulatorCalibrationsMatch) {
   }
 }
 
+// The simulator's own calibration (distortion-free pinholes, parallel, centred): the camera
+// MapRectifyStage derives from the file is the one the lockstep runner takes from the rig
+// (sim/runner/closed_loop.cpp: focal, cx, cy, baseline), the maps are the identity, and the
+// rectified images are the grabbed ones byte for byte. So the vehicle image may take its
+// intrinsics from the calibration file and rectify simulator frames with no change.
+TEST(RectifyOpenCv, SimulatorCalibrationGivesTheRigsCameraAndIdentityMaps) {
+  test::TempDir dir;
+  const sim::CameraRig rig;
+  for (std::size_t eye = 0; eye < sim::kEyeCount; ++eye) {
+    const std::string path = (dir.path() / ("eye" + std::to_string(eye) + ".yml")).string();
+    std::string why;
+    ASSERT_TRUE(sim::write_stereo_calibration(rig, eye, path, why)) << why;
+    MapRectifyStage stage;
+    rectify::CalibrationError error;
+    ASSERT_TRUE(stage.open(path, error)) << error.to_string();
+    const CameraModel camera = stage.camera();
+    std::printf("eye %zu: f %.17g (rig %.17g), cx %.17g, cy %.17g, baseline %.17g\n", eye,
+                camera.focal_px, rig.focal_px(), camera.cx, camera.cy, camera.baseline_m);
+    EXPECT_NEAR(camera.focal_px, rig.focal_px(), 1e-12 * rig.focal_px());
+    EXPECT_NEAR(camera.cx, rig.cx(), 1e-12 * rig.cx());
+    EXPECT_NEAR(camera.cy, rig.cy(), 1e-12 * rig.cy());
+    EXPECT_NEAR(camera.baseline_m, rig.config().eyes[eye].baseline_m, 1e-15);
+    EXPECT_TRUE(stage.keeps_geometry());
+    cv::Mat images[2];
+    for (cv::Mat& image : images) {
+      image.create(rig.height(), rig.width(), CV_8UC1);
+      cv::randu(image, 0, 256);
+    }
+    ASSERT_TRUE(stage.rectify(GreyView{images[0].data, images[0].cols, images[0].rows,
+                                       static_cast<int>(images[0].step[0])},
+                              GreyView{images[1].data, images[1].cols, images[1].rows,
+                                       static_cast<int>(images[1].step[0])}));
+    for (int side = 0; side < 2; ++side) {
+      const GreyView out = side == 0 ? stage.left() : stage.right();
+      const cv::Mat ours(out.height, out.width, CV_8UC1, const_cast<std::uint8_t*>(out.data),
+                         static_cast<std::size_t>(out.stride));
+      EXPECT_EQ(cv::countNonZero(ours != images[side]), 0) << "side " << side;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace traverse::perception

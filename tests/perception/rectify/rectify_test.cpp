@@ -224,6 +224,8 @@ TEST(MapRectify, PinholePairGivesIdentityMaps) {
         ASSERT_EQ(y, v) << u << "," << v;
       }
   }
+  // The rectified images are the grabbed ones: SP1 may colour points from the grabbed image.
+  EXPECT_TRUE(stage.keeps_geometry());
   // Disparity d maps to depth f B / d through Q: Q(3,2) = 1/B, Q(2,3) = f.
   EXPECT_NEAR(stage.rectification().q[11], 50.0, 1e-9);
   EXPECT_NEAR(stage.rectification().q[14], 1.0 / 0.12, 1e-9);
@@ -236,6 +238,7 @@ TEST(MapRectify, PrincipalPointsApartGiveShiftMaps) {
   const StereoCalibration c = parse_or_fail(calibration_text(64, 48, 50.0, 29.5, 33.5, 23.5));
   MapRectifyStage stage;
   stage.build(c, -1.0);
+  EXPECT_FALSE(stage.keeps_geometry());
   EXPECT_NEAR(stage.camera().cx, 31.5, 1e-9);
   EXPECT_NEAR(stage.camera().focal_px, 50.0, 1e-9);
   for (int side = 0; side < 2; ++side) {
