@@ -18,8 +18,8 @@ namespace traverse::perception {
 
 class MapRectifyStage final : public RectifyStage {
  public:
-  // Start-up: reads the calibration and builds the maps and output images (about 8 bytes a pixel
-  // per camera). alpha as cv::stereoRectify's (StereoRectifier uses 0). False with `error`
+  // Start-up: reads the calibration and builds the maps and output images (7 bytes a pixel per
+  // camera). alpha as cv::stereoRectify's (StereoRectifier uses 0). False with `error`
   // ("file:line: reason") when the file is refused; the stage then stays unusable.
   bool open(const std::string& calibration_path, rectify::CalibrationError& error,
             double alpha = 0.0);
