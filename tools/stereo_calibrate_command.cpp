@@ -203,7 +203,7 @@ bool write_calibration(const std::string& path, const StereoCalibrationResult& c
   cv::Mat f = m2.inv().t() * e * m1.inv();
   f /= f.at<double>(2, 2);
   try {
-    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+    cv::FileStorage fs(path, cv::FileStorage::WRITE);
     if (!fs.isOpened()) {
       error = path + ": cannot write";
       return false;
@@ -241,10 +241,12 @@ int run_stereo_calibrate_command(const StereoCalibrateOptions& options, std::ost
   };
   // Our errors name the file; OpenCV's own log lines about the same failure would only repeat it.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-  if (!ends_with(options.out, ".yml") && !ends_with(options.out, ".yaml"))
+  // FileStorage picks the format from the name; the boards read YAML and XML, not JSON.
+  if (!ends_with(options.out, ".yml") && !ends_with(options.out, ".yaml") &&
+      !ends_with(options.out, ".xml"))
     return fail(options.out +
-                ": the calibration is written as YAML (.yml or .yaml), the form "
-                "the boards' rectifier reads");
+                ": the calibration is written as YAML (.yml, .yaml) or XML (.xml), "
+                "the forms the boards' rectifier reads");
   std::vector<std::pair<std::string, std::string>> pairs;
   std::string error;
   if (!read_image_list(options.list, pairs, error))
@@ -309,7 +311,7 @@ CLI::App* add_stereo_calibrate_command(CLI::App& app, StereoCalibrateOptions& op
                    "every range")
       ->required()
       ->check(CLI::PositiveNumber);
-  stereo->add_option("--out", options.out, "Calibration to write (.yml)")->required();
+  stereo->add_option("--out", options.out, "Calibration to write (.yml, or .xml)")->required();
   stereo
       ->add_option("--subpixel-window", options.subpixel_half_window,
                    "Corner refinement half window in pixels (11: OpenCV's sample); default: from "

@@ -84,9 +84,7 @@ class Parser {
     while (i < lines.size() && trim(lines[i]).empty())
       ++i;
     if (i < lines.size() && trim(lines[i]).starts_with("<?xml"))
-      return fail(static_cast<int>(i) + 1,
-                  "an XML calibration; only FileStorage's YAML form is read (write it with a .yml "
-                  "name, e.g. `traverse stereo calibrate --out calib.yml`)");
+      return parse_xml(entries);
     if (i >= lines.size() || !trim(lines[i]).starts_with("%YAML"))
       return fail(static_cast<int>(std::min(i, lines.size() - 1)) + 1,
                   "not an OpenCV YAML calibration (expected the \"%YAML:1.0\" header)");
@@ -135,6 +133,109 @@ class Parser {
   }
 
  private:
+  int line_at(std::size_t pos) const {
+    return 1 + static_cast<int>(std::count(
+                   text_.begin(),
+                   text_.begin() + static_cast<std::ptrdiff_t>(std::min(pos, text_.size())), '\n'));
+  }
+
+  // FileStorage's XML form: <opencv_storage>, then one element per key; a matrix is
+  // <M1 type_id="opencv-matrix"><rows>3</rows><cols>3</cols><dt>d</dt><data>...</data></M1>.
+  // Only what FileStorage writes: no CDATA, no entities, no nesting of a key inside itself.
+  bool parse_xml(std::vector<Entry>& entries) {
+    const std::size_t root = text_.find("<opencv_storage>");
+    if (root == std::string_view::npos)
+      return fail(1, "an XML file without <opencv_storage> (not written by cv::FileStorage)");
+    std::size_t p = root + std::string_view("<opencv_storage>").size();
+    for (;;) {
+      p = text_.find('<', p);
+      if (p == std::string_view::npos)
+        return fail(line_count_, "no closing </opencv_storage>");
+      if (text_.substr(p).starts_with("<!--")) {
+        const std::size_t end = text_.find("-->", p);
+        if (end == std::string_view::npos)
+          return fail(line_at(p), "comment not closed by -->");
+        p = end + 3;
+        continue;
+      }
+      if (text_.substr(p).starts_with("</opencv_storage>"))
+        return true;
+      const int line_no = line_at(p);
+      std::size_t q = p + 1;
+      while (q < text_.size() && is_key_char(text_[q]))
+        ++q;
+      const std::string_view key = text_.substr(p + 1, q - p - 1);
+      const std::size_t open_end = text_.find('>', q);
+      if (key.empty() || open_end == std::string_view::npos)
+        return fail(line_no, "expected an element <key>...</key>");
+      const std::string_view attributes = text_.substr(q, open_end - q);
+      const std::string close = "</" + std::string(key) + ">";
+      const std::size_t close_at = text_.find(close, open_end);
+      if (close_at == std::string_view::npos)
+        return fail(line_no, "element <" + std::string(key) + "> not closed by " + close);
+      for (const Entry& e : entries) {
+        if (e.key == key)
+          return fail(line_no, "key '" + std::string(key) + "' given twice (first on line " +
+                                   std::to_string(e.line) + ")");
+      }
+      Entry entry;
+      entry.key = std::string(key);
+      entry.line = line_no;
+      const std::size_t body = open_end + 1;
+      if (attributes.find("opencv-matrix") != std::string_view::npos) {
+        entry.is_matrix = true;
+        entry.matrix.line = line_no;
+        have_rows_ = have_cols_ = have_dt_ = have_data_ = false;
+        if (!xml_matrix(body, close_at, entry.matrix))
+          return false;
+        entries.push_back(std::move(entry));
+        if (!check_matrix(entries.back()))
+          return false;
+      } else {
+        entry.scalar = std::string(trim(text_.substr(body, close_at - body)));
+        entries.push_back(std::move(entry));
+      }
+      p = close_at + close.size();
+    }
+  }
+
+  bool xml_matrix(std::size_t begin, std::size_t end, Matrix& m) {
+    for (const char* field : {"rows", "cols", "dt", "data"}) {
+      const std::string open = std::string("<") + field + ">";
+      const std::string close = std::string("</") + field + ">";
+      const std::size_t a = text_.find(open, begin);
+      if (a == std::string_view::npos || a > end)
+        continue;  // check_matrix names what is missing
+      const std::size_t b = text_.find(close, a);
+      if (b == std::string_view::npos || b > end)
+        return fail(line_at(a), std::string("<") + field + "> not closed by " + close);
+      const std::size_t from = a + open.size();
+      const std::string_view value = trim(text_.substr(from, b - from));
+      const int line_no = line_at(a);
+      const std::string_view name(field);
+      if (name == "data") {
+        // The numbers run over several lines: parse each line with its own number.
+        std::size_t start = from;
+        while (start < b) {
+          const std::size_t nl = std::min(text_.find('\n', start), b);
+          if (!numbers_of(text_.substr(start, nl - start), line_at(start), m))
+            return false;
+          start = nl + 1;
+        }
+        have_data_ = true;
+      } else if (!matrix_field(std::string(name) + ": " + std::string(value), line_no, m)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  bool matrix_field(std::string_view line, int line_no, Matrix& m) {
+    const std::vector<std::string_view> none;
+    std::size_t i = 0;
+    return matrix_field(line, line_no, m, none, i);
+  }
+
   bool matrix_field(std::string_view line, int line_no, Matrix& m,
                     const std::vector<std::string_view>& lines, std::size_t& i) {
     std::string_view key, rest;

@@ -3,8 +3,9 @@
 // DESIGN.md section 3; docs/stereo.md "Rectification on the boards"). The file is the YAML that
 // cv::FileStorage writes (tools' `traverse stereo calibrate`, sim/camera/calibration_writer):
 // image_width, image_height and M1 D1 M2 D2 R T as `!!opencv-matrix` entries; other keys (E, F,
-// the RMS errors, ...) are skipped. Our own small parser, start-up only (it allocates); every
-// mistake comes back as "file:line: reason". FileStorage's XML form is refused with a reason.
+// the RMS errors, ...) are skipped. FileStorage's XML form (<opencv_storage>, a matrix as
+// <M1 type_id="opencv-matrix"><rows>...) is read too. Our own small parser, start-up only (it
+// allocates); every mistake comes back as "file:line: reason".
 #pragma once
 
 #include <array>

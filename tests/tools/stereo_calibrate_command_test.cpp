@@ -188,11 +188,13 @@ TEST(StereoCalibrateCommand, BadInputIsRefusedNamingTheFile) {
   EXPECT_NE(err.str().find("aloeL.jpg: 1282x1110 differs from the first image's 640x480"),
             std::string::npos)
       << err.str();
-  // The boards read YAML only, so the command writes nothing else.
-  options.out = (dir.path() / "calib.xml").string();
+  // The boards read YAML and XML, so the command writes nothing else (FileStorage could write
+  // JSON).
+  options.out = (dir.path() / "calib.json").string();
   err.str("");
   EXPECT_EQ(run_stereo_calibrate_command(options, out, err), 1);
-  EXPECT_NE(err.str().find("calib.xml: the calibration is written as YAML"), std::string::npos)
+  EXPECT_NE(err.str().find("calib.json: the calibration is written as YAML (.yml, .yaml) or XML"),
+            std::string::npos)
       << err.str();
 }
 

@@ -168,6 +168,40 @@ TEST(RectifyOpenCv, FixtureCalibrationMatches) {
     check_against_opencv(kFixtures + "stereo_calibration.yml", alpha, images);
 }
 
+// The fixture rewritten by cv::FileStorage in its XML form reads to exactly the same numbers.
+TEST(RectifyOpenCv, XmlFormOfTheFixtureReadsTheSame) {
+  test::TempDir dir;
+  const std::string xml = (dir.path() / "calib.xml").string();
+  {
+    cv::FileStorage in(kFixtures + "stereo_calibration.yml", cv::FileStorage::READ);
+    cv::FileStorage out(xml, cv::FileStorage::WRITE);
+    ASSERT_TRUE(out.isOpened());
+    out << "image_width" << static_cast<int>(in["image_width"]) << "image_height"
+        << static_cast<int>(in["image_height"]);
+    for (const char* key : {"M1", "D1", "M2", "D2", "R", "T", "E", "F"}) {
+      cv::Mat m;
+      in[key] >> m;
+      out << key << m;
+    }
+    out << "pairs" << 13 << "note"
+        << "rewritten as XML";
+  }
+  rectify::StereoCalibration from_xml, from_yaml;
+  rectify::CalibrationError error;
+  ASSERT_TRUE(rectify::load_stereo_calibration(xml, from_xml, error)) << error.to_string();
+  ASSERT_TRUE(
+      rectify::load_stereo_calibration(kFixtures + "stereo_calibration.yml", from_yaml, error));
+  EXPECT_EQ(from_xml.width, from_yaml.width);
+  EXPECT_EQ(from_xml.height, from_yaml.height);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(from_xml.camera[k].matrix, from_yaml.camera[k].matrix);
+    EXPECT_EQ(from_xml.camera[k].distortion, from_yaml.camera[k].distortion);
+  }
+  EXPECT_EQ(from_xml.rotation, from_yaml.rotation);
+  EXPECT_EQ(from_xml.translation, from_yaml.translation);
+  check_against_opencv(xml, 0.0, nullptr);
+}
+
 TEST(RectifyOpenCv, SimulatorCalibrationsMatch) {
   test::TempDir dir;
   // The default rig (no distortion) and one with barrel distortion at another size.

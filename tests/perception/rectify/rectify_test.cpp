@@ -173,7 +173,8 @@ TEST(StereoCalibrationFile, XmlImageListAndNonFilesAreRefused) {
   CalibrationError error;
   // OpenCV's image list (XML) is not a calibration.
   EXPECT_FALSE(rectify::load_stereo_calibration(kFixtures + "stereo_calib.xml", c, error));
-  EXPECT_NE(error.to_string().find("stereo_calib.xml:1: an XML calibration"), std::string::npos)
+  EXPECT_NE(error.to_string().find("stereo_calib.xml:31: missing key 'image_width'"),
+            std::string::npos)
       << error.to_string();
   test::TempDir dir;
   const std::string folder = dir.path().string();
@@ -199,6 +200,92 @@ TEST(StereoCalibrationFile, XmlImageListAndNonFilesAreRefused) {
   EXPECT_FALSE(rectify::load_stereo_calibration(big, c, error));
   EXPECT_NE(error.to_string().find("byte limit for a calibration file"), std::string::npos)
       << error.to_string();
+}
+
+// FileStorage's XML form of a calibration, as it writes it: the same values as the YAML form.
+TEST(StereoCalibrationFile, XmlFormReads) {
+  const std::string xml = R"(<?xml version="1.0"?>
+<opencv_storage>
+<image_width>64</image_width>
+<image_height>48</image_height>
+<M1 type_id="opencv-matrix">
+  <rows>3</rows>
+  <cols>3</cols>
+  <dt>d</dt>
+  <data>
+    50. 0. 31.5 0. 50. 23.5 0. 0. 1.</data></M1>
+<D1 type_id="opencv-matrix">
+  <rows>1</rows>
+  <cols>5</cols>
+  <dt>d</dt>
+  <data>
+    -0.2 0. 0. 0. 0.</data></D1>
+<M2 type_id="opencv-matrix">
+  <rows>3</rows>
+  <cols>3</cols>
+  <dt>d</dt>
+  <data>
+    50. 0. 31.5 0. 50.
+    23.5 0. 0. 1.</data></M2>
+<D2 type_id="opencv-matrix">
+  <rows>1</rows>
+  <cols>5</cols>
+  <dt>d</dt>
+  <data>
+    -0.2 0. 0. 0. 0.</data></D2>
+<R type_id="opencv-matrix">
+  <rows>3</rows>
+  <cols>3</cols>
+  <dt>d</dt>
+  <data>
+    1. 0. 0. 0. 1. 0. 0. 0. 1.</data></R>
+<T type_id="opencv-matrix">
+  <rows>3</rows>
+  <cols>1</cols>
+  <dt>d</dt>
+  <data>
+    -0.12 0. 0.</data></T>
+<eye>left</eye>
+</opencv_storage>
+)";
+  const StereoCalibration x = parse_or_fail(xml);
+  const StereoCalibration y =
+      parse_or_fail(calibration_text(64, 48, 50.0, 31.5, 31.5, 23.5, "-0.2, 0., 0., 0., 0."));
+  EXPECT_EQ(x.width, y.width);
+  EXPECT_EQ(x.height, y.height);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(x.camera[k].matrix, y.camera[k].matrix);
+    EXPECT_EQ(x.camera[k].distortion, y.camera[k].distortion);
+    EXPECT_EQ(x.camera[k].distortion_count, 5);
+  }
+  EXPECT_EQ(x.rotation, y.rotation);
+  EXPECT_EQ(x.translation, y.translation);
+
+  // Damaged: the line of the mistake again (a matrix's shape error is at its key's line, a
+  // missing close at the last line with text).
+  struct Case {
+    std::string from, to, expected;
+  };
+  const Case cases[] = {
+      {"23.5 0. 0. 1.</data></M2>", "23.5 0. nan 1.</data></M2>", ":23: \"nan\" is not finite"},
+      {"<rows>1</rows>\n  <cols>5</cols>", "<rows>1</rows>\n  <cols>4</cols>",
+       ":11: matrix D1 is 1x4 but has 5 numbers"},
+      {"-0.12 0. 0.</data></T>", "-0.12 0. 0.</data>", ":36: element <T> not closed by </T>"},
+      {"<eye>left</eye>", "<R>again</R>", ":42: key 'R' given twice (first on line 30)"},
+      {"</opencv_storage>", "", ":42: no closing </opencv_storage>"},
+      {"<opencv_storage>", "<storage>", ":1: an XML file without <opencv_storage>"},
+  };
+  for (const Case& c : cases) {
+    std::string text = xml;
+    const std::size_t at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    text.replace(at, c.from.size(), c.to);
+    StereoCalibration out;
+    CalibrationError error;
+    EXPECT_FALSE(rectify::parse_stereo_calibration(text, "bad.xml", out, error)) << c.expected;
+    EXPECT_NE(error.to_string().find("bad.xml" + c.expected), std::string::npos)
+        << "got \"" << error.to_string() << "\", expected \"" << c.expected << "\"";
+  }
 }
 
 // No distortion, the same cameras, R = I, principal point at the centre: nothing to do, so the
