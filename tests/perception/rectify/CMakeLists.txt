@@ -15,3 +15,6 @@ if(NOT CMAKE_CROSSCOMPILING)
                     LABELS perception TIMEOUT 120)
   target_compile_definitions(rectify_opencv_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+# SP1 through MapRectifyStage on a distorted pair of the SP1 node test's scene (every board).
+traverse_add_test(sp1_map_rectify_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp1_map_rectify_test.cpp
+                  LIBS traverse_rectify traverse_sp1_node LABELS perception TIMEOUT 300)
