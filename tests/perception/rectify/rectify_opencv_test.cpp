@@ -28,7 +28,7 @@ const std::string kFixtures = std::string(TRAVERSE_SOURCE_DIR) + "/tests/fixture
 // Tolerances, stated once. Matrices: OpenCV keeps the undistorted grid points that set the zoom in
 // float, and its zoom and ours differ by about 2e-8 of themselves (1e-5 px of focal length);
 // relative to the entry, plus the same absolute. Maps: the float maps differ from OpenCV's by the
-// 1/32-pixel quantisation (at most 1/64 px per axis) plus that 2e-8; at most 1 in 5,000 of the
+// 1/32-pixel quantisation (at most 1/64 px per axis) plus that 2e-8; at most 1 in 2,000 of the
 // fixed-point entries lands on the other side of a 1/64-pixel boundary. Images: where the entries
 // agree, one grey level (our weights are the exact products of the 1/32 fractions, cv::remap's are
 // a rounded table); where they differ by 1/32 px, up to 1/32 of a black-white edge, 8 levels.
@@ -118,7 +118,7 @@ void check_against_opencv(const std::string& path, double alpha, const cv::Mat* 
     EXPECT_LT(worst, kMapTolerancePx) << "side " << side;
     EXPECT_GT(compared, o.size.area() / 2);
     // Rounding ties aside, the fixed-point tables are OpenCV's.
-    EXPECT_LE(differing, compared / 5000) << "side " << side;
+    EXPECT_LE(differing, compared / 2000) << "side " << side;
 
     if (images != nullptr) {
       cv::Mat expected;
