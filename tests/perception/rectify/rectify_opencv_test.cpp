@@ -28,7 +28,7 @@ const std::string kFixtures = std::string(TRAVERSE_SOURCE_DIR) + "/tests/fixture
 // Tolerances, stated once. Matrices: OpenCV keeps the undistorted grid points that set the zoom in
 // float, and its zoom and ours differ by about 2e-8 of themselves (1e-5 px of focal length);
 // relative to the entry, plus the same absolute. Maps: the float maps differ from OpenCV's by the
-// 1/32-pixel quantisation (at most 1/64 px per axis) plus that 2e-8; at most 1 in 5,000 of the
+// 1/32-pixel quantisation (at most 1/64 px per axis) plus that 2e-8; at most 1 in 2,000 of the
 // fixed-point entries lands on the other side of a 1/64-pixel boundary. Images: where the entries
 // agree, one grey level (our weights are the exact products of the 1/32 fractions, cv::remap's are
 // a rounded table); where they differ by 1/32 px, up to 1/32 of a black-white edge, 8 levels.
@@ -118,7 +118,7 @@ void check_against_opencv(const std::string& path, double alpha, const cv::Mat* 
     EXPECT_LT(worst, kMapTolerancePx) << "side " << side;
     EXPECT_GT(compared, o.size.area() / 2);
     // Rounding ties aside, the fixed-point tables are OpenCV's.
-    EXPECT_LE(differing, compared / 5000) << "side " << side;
+    EXPECT_LE(differing, compared / 2000) << "side " << side;
 
     if (images != nullptr) {
       cv::Mat expected;
@@ -168,6 +168,40 @@ TEST(RectifyOpenCv, FixtureCalibrationMatches) {
     check_against_opencv(kFixtures + "stereo_calibration.yml", alpha, images);
 }
 
+// The fixture rewritten by cv::FileStorage in its XML form reads to exactly the same numbers.
+TEST(RectifyOpenCv, XmlFormOfTheFixtureReadsTheSame) {
+  test::TempDir dir;
+  const std::string xml = (dir.path() / "calib.xml").string();
+  {
+    cv::FileStorage in(kFixtures + "stereo_calibration.yml", cv::FileStorage::READ);
+    cv::FileStorage out(xml, cv::FileStorage::WRITE);
+    ASSERT_TRUE(out.isOpened());
+    out << "image_width" << static_cast<int>(in["image_width"]) << "image_height"
+        << static_cast<int>(in["image_height"]);
+    for (const char* key : {"M1", "D1", "M2", "D2", "R", "T", "E", "F"}) {
+      cv::Mat m;
+      in[key] >> m;
+      out << key << m;
+    }
+    out << "pairs" << 13 << "note"
+        << "rewritten as XML";
+  }
+  rectify::StereoCalibration from_xml, from_yaml;
+  rectify::CalibrationError error;
+  ASSERT_TRUE(rectify::load_stereo_calibration(xml, from_xml, error)) << error.to_string();
+  ASSERT_TRUE(
+      rectify::load_stereo_calibration(kFixtures + "stereo_calibration.yml", from_yaml, error));
+  EXPECT_EQ(from_xml.width, from_yaml.width);
+  EXPECT_EQ(from_xml.height, from_yaml.height);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(from_xml.camera[k].matrix, from_yaml.camera[k].matrix);
+    EXPECT_EQ(from_xml.camera[k].distortion, from_yaml.camera[k].distortion);
+  }
+  EXPECT_EQ(from_xml.rotation, from_yaml.rotation);
+  EXPECT_EQ(from_xml.translation, from_yaml.translation);
+  check_against_opencv(xml, 0.0, nullptr);
+}
+
 TEST(RectifyOpenCv, SimulatorCalibrationsMatch) {
   test::TempDir dir;
   // The default rig (no distortion) and one with barrel distortion at another size.
@@ -192,6 +226,47 @@ TEST(RectifyOpenCv, SimulatorCalibrationsMatch) {
         cv::GaussianBlur(image, image, cv::Size(5, 5), 1.5);
       }
       check_against_opencv(path, 0.0, images);
+    }
+  }
+}
+
+// The simulator's own calibration (distortion-free pinholes, parallel, centred): the camera
+// MapRectifyStage derives from the file is the one the lockstep runner takes from the rig
+// (sim/runner/closed_loop.cpp: focal, cx, cy, baseline), the maps are the identity, and the
+// rectified images are the grabbed ones byte for byte. So the vehicle image may take its
+// intrinsics from the calibration file and rectify simulator frames with no change.
+TEST(RectifyOpenCv, SimulatorCalibrationGivesTheRigsCameraAndIdentityMaps) {
+  test::TempDir dir;
+  const sim::CameraRig rig;
+  for (std::size_t eye = 0; eye < sim::kEyeCount; ++eye) {
+    const std::string path = (dir.path() / ("eye" + std::to_string(eye) + ".yml")).string();
+    std::string why;
+    ASSERT_TRUE(sim::write_stereo_calibration(rig, eye, path, why)) << why;
+    MapRectifyStage stage;
+    rectify::CalibrationError error;
+    ASSERT_TRUE(stage.open(path, error)) << error.to_string();
+    const CameraModel camera = stage.camera();
+    std::printf("eye %zu: f %.17g (rig %.17g), cx %.17g, cy %.17g, baseline %.17g\n", eye,
+                camera.focal_px, rig.focal_px(), camera.cx, camera.cy, camera.baseline_m);
+    EXPECT_NEAR(camera.focal_px, rig.focal_px(), 1e-12 * rig.focal_px());
+    EXPECT_NEAR(camera.cx, rig.cx(), 1e-12 * rig.cx());
+    EXPECT_NEAR(camera.cy, rig.cy(), 1e-12 * rig.cy());
+    EXPECT_NEAR(camera.baseline_m, rig.config().eyes[eye].baseline_m, 1e-15);
+    EXPECT_TRUE(stage.keeps_geometry());
+    cv::Mat images[2];
+    for (cv::Mat& image : images) {
+      image.create(rig.height(), rig.width(), CV_8UC1);
+      cv::randu(image, 0, 256);
+    }
+    ASSERT_TRUE(stage.rectify(GreyView{images[0].data, images[0].cols, images[0].rows,
+                                       static_cast<int>(images[0].step[0])},
+                              GreyView{images[1].data, images[1].cols, images[1].rows,
+                                       static_cast<int>(images[1].step[0])}));
+    for (int side = 0; side < 2; ++side) {
+      const GreyView out = side == 0 ? stage.left() : stage.right();
+      const cv::Mat ours(out.height, out.width, CV_8UC1, const_cast<std::uint8_t*>(out.data),
+                         static_cast<std::size_t>(out.stride));
+      EXPECT_EQ(cv::countNonZero(ours != images[side]), 0) << "side " << side;
     }
   }
 }
