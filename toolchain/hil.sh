@@ -66,7 +66,8 @@ sed -e "s|/tmp/traverse-sim|$links|g" -e "s|shm:/traverse-sim-eye|shm:$shm|g" \
     config/vehicle/sim.toml > "$out/vehicle.toml"
 
 "$sim_bin" --course "$course" --config config --links "$links" --camera-shm "$shm" \
-  --image-size "$size" --summary "$out/sim.json" --status 5 > "$out/sim.log" 2>&1 &
+  --image-size "$size" --summary "$out/sim.json" --status 5 --rt-priority 60 \
+  > "$out/sim.log" 2>&1 &
 sim_pid=$!
 cleanup() { kill -INT "$sim_pid" 2>/dev/null || true; wait "$sim_pid" 2>/dev/null || true; }
 trap cleanup EXIT

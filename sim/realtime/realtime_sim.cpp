@@ -2,6 +2,8 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -34,6 +36,7 @@ constexpr const char* kUsage =
     "usage: traverse-sim --course NAME [--config DIR] [--can-socket PATH] [--camera-shm PREFIX]\n"
     "                    [--camera-rate HZ] [--image-size WxH] [--seconds S] [--speedup K]\n"
     "                    [--status S] [--seed N] [--links DIR] [--summary FILE]\n"
+    "                    [--rt-priority P]\n"
     "\n"
     "Runs the simulated vehicle on a course in real time, as its own process. The controller\n"
     "reaches it only through the vehicle-boundary links, printed at start-up:\n"
@@ -65,6 +68,9 @@ constexpr const char* kUsage =
     "                    them): DIR/gps and DIR/imu link to the ptys, DIR/can.sock is the CAN\n"
     "                    socket (unless --can-socket), DIR/goal.toml the course's goal as a\n"
     "                    goal file, DIR/eye0.yml and DIR/eye1.yml the eyes' calibrations\n"
+    "  --rt-priority P   the physics loop runs SCHED_FIFO at P (1-99; the camera thread does "
+    "not),\n"
+    "                    so a real-time controller on the same machine cannot starve the world\n"
     "  --summary FILE    at exit, the run's truth as JSON: reached_goal, time_to_goal_s,\n"
     "                    bumps, commands, camera frames published and skipped\n";
 
@@ -301,6 +307,13 @@ bool parse_realtime_options(int argc, char** argv, RealtimeOptions& options, std
       options.links_dir = value;
     } else if (arg == "--summary") {
       options.summary = value;
+    } else if (arg == "--rt-priority") {
+      if (!parse_double(value, number) || number < 1.0 || number > 99.0 ||
+          number != std::floor(number)) {
+        error = std::string("--rt-priority: not an integer in [1, 99]: ") + value;
+        return false;
+      }
+      options.rt_priority = static_cast<int>(number);
     } else if (arg == "--seed") {
       if (!parse_double(value, number) || number < 0.0 || number > 4294967295.0 ||
           number != std::floor(number)) {
@@ -381,6 +394,14 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     err << "traverse-sim: error: " << error << "\n";
     cleanup();
     return 1;
+  }
+  // Only now, with the camera thread created (it keeps SCHED_OTHER): the physics loop first.
+  if (options.rt_priority > 0) {
+    sched_param param{};
+    param.sched_priority = options.rt_priority;
+    if (const int rc = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &param); rc != 0)
+      err << "traverse-sim: warning: --rt-priority " << options.rt_priority
+          << ": SCHED_FIFO refused (" << std::strerror(rc) << "); running with normal priority\n";
   }
   SimLinks ends;
   ends.gps_fd = gps;

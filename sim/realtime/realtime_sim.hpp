@@ -6,9 +6,9 @@
 // carrying struct can_frame exactly as a raw CAN socket does (one client at a time), and both
 // stereo eyes as POSIX shared-memory frame segments PREFIX0 and PREFIX1
 // (drivers/camera/shm_frame_layout.hpp) that the controller's ShmFrameSource grabs as it grabs
-// V4L2 or recorded frames, each pair stamped with CLOCK_MONOTONIC when the step whose world it shows
-// ran (the exposure time as the controller's clock reads it: SP1 places it with the pose of then).
-// docs/simulator.md "Real time: traverse-sim".
+// V4L2 or recorded frames, each pair stamped with CLOCK_MONOTONIC when the step whose world it
+// shows ran (the exposure time as the controller's clock reads it: SP1 places it with the pose of
+// then). docs/simulator.md "Real time: traverse-sim".
 #pragma once
 
 #include <cstdint>
@@ -38,6 +38,10 @@ struct RealtimeOptions {
   // file) and eye0.yml, eye1.yml (each eye's calibration, OpenCV's format).
   std::string links_dir;
   std::string summary;  // "": none; else the run's truth as one JSON object, at exit
+  // > 0: the physics loop's thread runs SCHED_FIFO at this priority (the camera thread stays
+  // SCHED_OTHER), so a controller on the same machine with real-time priorities cannot starve
+  // the simulated world (hil.sh: above the vehicle image's groups). 0: normal scheduling.
+  int rt_priority = 0;
   bool help = false;
 };
 

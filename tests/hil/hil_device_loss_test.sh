@@ -20,7 +20,7 @@ sed -e "s|/tmp/traverse-sim|$links|g" -e "s|shm:/traverse-sim-eye|shm:$shm|g" \
 
 start_sim() {  # $1: log name
   "$sim" --course open_field --config config --links "$links" --camera-shm "$shm" \
-    --summary "$out/$1.json" --status 2 > "$out/$1.log" 2>&1 &
+    --summary "$out/$1.json" --status 2 --rt-priority 60 > "$out/$1.log" 2>&1 &
   sim_pid=$!
   for _ in $(seq 100); do
     [ -S "$links/can.sock" ] && [ -f "$links/eye1.yml" ] && return 0
