@@ -1,0 +1,19 @@
+# The vehicle image (docs/vehicle.md): its command line as the installed program answers it, and
+# start-up failures as the operator sees them. Every test here also runs in the aarch64 and armhf
+# presets under qemu-user (toolchain/test.sh runs every test of the cross presets), so the
+# cross-built traverse-vehicle is shown to start there.
+traverse_add_program_test(traverse_vehicle_help TARGET traverse-vehicle ARGS --help EXIT 0
+  OUTPUT "--vehicle.*--goal.*--state.*--seconds.*--start.*--version")
+traverse_add_program_test(traverse_vehicle_version TARGET traverse-vehicle ARGS --version EXIT 0
+  OUTPUT "^traverse-vehicle ${PROJECT_VERSION} \\(commit [0-9a-f]+(-dirty)?\\)")
+# No vehicle file: exit 1 (not 2: the command line itself is well formed) and the path named.
+traverse_add_program_test(traverse_vehicle_missing_file TARGET traverse-vehicle
+  ARGS --vehicle /nonexistent/traverse/vehicle.toml --goal /nonexistent/goal.toml EXIT 1
+  OUTPUT "/nonexistent/traverse/vehicle.toml")
+# A required option left out is a usage error (exit 2), which the unit does not restart.
+traverse_add_program_test(traverse_vehicle_usage TARGET traverse-vehicle ARGS --goal g.toml
+  EXIT 2 OUTPUT "--vehicle is required")
+
+traverse_add_test(vehicle_devices_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_devices_test.cpp
+                  LIBS traverse_vehicle_image TIMEOUT 120)
+target_compile_definitions(vehicle_devices_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,214 @@
+// The vehicle image's start-up against its devices, as the operator and systemd see it
+// (docs/vehicle.md "Packages and the systemd unit"): a device the vehicle file names but that is
+// not there stops start-up with exit 1 and one line naming the key and the path (systemd then
+// restarts the unit); with every device present the image starts idle, tells the service manager
+// READY=1 and, on its way out, STOPPING=1, and exits 0. The devices are stand-ins the build
+// machine has: a SOCK_SEQPACKET listener for the CAN link (as traverse-sim offers) and ptys for
+// the GPS and IMU.
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "firmware_like/boards/vehicle/vehicle_image.hpp"
+#include "tests/support/pty_pair.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace traverse::boards {
+namespace {
+
+// A listening unix socket of the given type at `path`, closed with the test.
+class UnixListener {
+ public:
+  UnixListener(const std::string& path, int type) {
+    fd_ = ::socket(AF_UNIX, type | SOCK_CLOEXEC, 0);
+    EXPECT_GE(fd_, 0);
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    EXPECT_LT(path.size(), sizeof address.sun_path);
+    std::memcpy(address.sun_path, path.data(), path.size());
+    EXPECT_EQ(::bind(fd_, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0)
+        << path << ": " << std::strerror(errno);
+    if (type != SOCK_DGRAM) {
+      EXPECT_EQ(::listen(fd_, 4), 0);
+    }
+  }
+  ~UnixListener() { ::close(fd_); }
+  UnixListener(const UnixListener&) = delete;
+  UnixListener& operator=(const UnixListener&) = delete;
+  int fd() const { return fd_; }
+
+ private:
+  int fd_ = -1;
+};
+
+// Everything a FILE* received, as text.
+class Capture {
+ public:
+  Capture() : file_(std::tmpfile()) { EXPECT_NE(file_, nullptr); }
+  ~Capture() { std::fclose(file_); }
+  Capture(const Capture&) = delete;
+  Capture& operator=(const Capture&) = delete;
+  std::FILE* file() { return file_; }
+  std::string text() {
+    std::fflush(file_);
+    std::rewind(file_);
+    std::string all;
+    char buffer[4096];
+    std::size_t n = 0;
+    while ((n = std::fread(buffer, 1, sizeof buffer, file_)) > 0)
+      all.append(buffer, n);
+    return all;
+  }
+
+ private:
+  std::FILE* file_;
+};
+
+std::size_t line_count(const std::string& text) {
+  std::size_t n = 0;
+  for (char c : text)
+    n += c == '\n' ? 1 : 0;
+  return n;
+}
+
+// A vehicle file with the shipped controller configuration and no cameras (so no SP1 runs).
+std::string vehicle_file(const test::TempDir& dir, const std::string& can, const std::string& gps,
+                         const std::string& imu) {
+  const std::string config = TRAVERSE_SOURCE_DIR "/config";
+  return dir.write(
+      "vehicle.toml",
+      "[vehicle]\nname = \"bench\"\nconfig_dir = \"" + config + "\"\nrate_groups = \"" + config +
+          "/controller/rate_groups_vehicle.toml\"\nstate_dir = \"" +
+          (dir.path() / "state").string() + "\"\n[can]\ninterface = \"" + can +
+          "\"\n[gps]\nport = \"" + gps + "\"\nbaud = 115200\n" + "[imu]\nport = \"" + imu +
+          "\"\nbaud = 115200\n" + "[timing]\nsched_fifo = false\nlock_memory = false\n");
+}
+
+// config/courses/smoke.toml's goal, as the lockstep runner writes it.
+std::string goal_file(const test::TempDir& dir) {
+  return dir.write("goal.toml",
+                   "[goal]\nutm_zone = 17\nhemisphere = \"north\"\neasting = 585123.5\n"
+                   "northing = 4501234.25\ntolerance_m = 2.0\ntime_limit_s = 240\n");
+}
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+Result run(const std::string& vehicle, const std::string& goal, double seconds = 0.0) {
+  VehicleOptions options;
+  options.vehicle_file = vehicle;
+  options.goal_file = goal;
+  options.seconds = seconds;
+  Capture out, err;
+  Result r;
+  r.exit_code = run_vehicle(options, out.file(), err.file());
+  r.out = out.text();
+  r.err = err.text();
+  return r;
+}
+
+TEST(VehicleDevices, AMissingCanSocketStopsStartUpNamingTheKeyAndThePath) {
+  test::TempDir dir;
+  test::PtyPair gps, imu;
+  const std::string can = (dir.path() / "no-such-can.sock").string();
+  const Result r =
+      run(vehicle_file(dir, "unix:" + can, gps.slave_path(), imu.slave_path()), goal_file(dir));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(line_count(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("can.interface: " + can), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("No such file or directory"), std::string::npos) << r.err;
+}
+
+TEST(VehicleDevices, AMissingSocketCanInterfaceStopsStartUpNamingTheKeyAndTheInterface) {
+  test::TempDir dir;
+  test::PtyPair gps, imu;
+  // No such interface on any build machine (and no CAN support at all on some).
+  const Result r =
+      run(vehicle_file(dir, "trvcan9", gps.slave_path(), imu.slave_path()), goal_file(dir));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(line_count(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("can.interface: trvcan9: "), std::string::npos) << r.err;
+}
+
+TEST(VehicleDevices, AMissingGpsPortStopsStartUpNamingTheKeyAndThePath) {
+  test::TempDir dir;
+  const std::string can = (dir.path() / "can.sock").string();
+  UnixListener can_peer(can, SOCK_SEQPACKET);
+  test::PtyPair imu;
+  const Result r =
+      run(vehicle_file(dir, "unix:" + can, "/nonexistent/gps", imu.slave_path()), goal_file(dir));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(line_count(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("gps.port"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/gps"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("imu"), std::string::npos) << "only the first missing device: " << r.err;
+}
+
+TEST(VehicleDevices, AMissingImuPortStopsStartUpNamingTheKeyAndThePath) {
+  test::TempDir dir;
+  const std::string can = (dir.path() / "can.sock").string();
+  UnixListener can_peer(can, SOCK_SEQPACKET);
+  test::PtyPair gps;
+  const Result r =
+      run(vehicle_file(dir, "unix:" + can, gps.slave_path(), "/nonexistent/imu"), goal_file(dir));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(line_count(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("imu.port"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/imu"), std::string::npos) << r.err;
+}
+
+TEST(VehicleDevices, AMissingGoalFileStopsStartUpNamingThePath) {
+  test::TempDir dir;
+  const std::string can = (dir.path() / "can.sock").string();
+  UnixListener can_peer(can, SOCK_SEQPACKET);
+  test::PtyPair gps, imu;
+  const std::string goal = (dir.path() / "no-goal.toml").string();
+  const Result r = run(vehicle_file(dir, "unix:" + can, gps.slave_path(), imu.slave_path()), goal);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(line_count(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find(goal), std::string::npos) << r.err;
+}
+
+// What the unit relies on: READY=1 once running (Type=notify), idle with the wheels at zero, no
+// watchdog ping promised when systemd asks for none, STOPPING=1 and exit 0 at the end (here the
+// time limit, which takes the same way out as SIGTERM).
+TEST(VehicleDevices, WithEveryDevicePresentItStartsIdleNotifiesReadyAndStopsCleanly) {
+  test::TempDir dir;
+  const std::string can = (dir.path() / "can.sock").string();
+  UnixListener can_peer(can, SOCK_SEQPACKET);
+  const std::string notify = (dir.path() / "notify.sock").string();
+  UnixListener service_manager(notify, SOCK_DGRAM);
+  ASSERT_EQ(::setenv("NOTIFY_SOCKET", notify.c_str(), 1), 0);
+  ASSERT_EQ(::setenv("WATCHDOG_USEC", "3000000", 1), 0);
+  test::PtyPair gps, imu;
+  const Result r = run(vehicle_file(dir, "unix:" + can, gps.slave_path(), imu.slave_path()),
+                       goal_file(dir), 2.0);
+  ::unsetenv("NOTIFY_SOCKET");
+  ::unsetenv("WATCHDOG_USEC");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("idle: wheels held at zero until started"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stopping: time limit (--seconds)"), std::string::npos) << r.out;
+  std::string messages;
+  char datagram[256];
+  ssize_t n = 0;
+  while ((n = ::recv(service_manager.fd(), datagram, sizeof datagram, MSG_DONTWAIT)) > 0)
+    messages.append(datagram, static_cast<std::size_t>(n)).append(";");
+  // Pings every WATCHDOG_USEC/2 = 1.5 s while every rate group (the slowest at 1 Hz) cycles:
+  // at least one in two seconds, between READY and STOPPING.
+  EXPECT_TRUE(messages.starts_with("READY=1;WATCHDOG=1;")) << messages;
+  EXPECT_TRUE(messages.ends_with(";WATCHDOG=1;STOPPING=1;")) << messages;
+  EXPECT_EQ(messages.find("READY=1", 1), std::string::npos) << "READY once: " << messages;
+  EXPECT_EQ(messages.find("STOPPING=1"), messages.size() - std::strlen("STOPPING=1;")) << messages;
+}
+
+}  // namespace
+}  // namespace traverse::boards
