@@ -31,6 +31,7 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(sim)
   add_subdirectory(tools)
 endif()
+include(TraversePackaging)  # .deb packages of the vehicle image: toolchain/package.sh
 
 if(TRAVERSE_BUILD_TESTS)
   enable_testing()
