@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 namespace traverse::drivers::vehicle {
 
@@ -686,14 +684,12 @@ bool Dbc::parse(std::string_view text, const std::string& source_name, rcs::Conf
 }
 
 bool Dbc::load_file(const std::string& path, rcs::ConfigError& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = rcs::ConfigError{path, 0, 0, "", "cannot read the DBC file"};
+  // As every start-up file: opened without blocking (a FIFO cannot hang start-up), anything but a
+  // regular file refused, and the size checked before a byte is read.
+  std::string text;
+  if (!rcs::read_small_file(path, kMaxDbcFileBytes, "a DBC file", text, error))
     return false;
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), path, error);
+  return parse(text, path, error);
 }
 
 const DbcMessage* Dbc::find_message(std::uint32_t id, bool extended) const {

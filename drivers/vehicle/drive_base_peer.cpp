@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <cstring>
 #include <initializer_list>
 
 #include "drivers/can/can_frame.hpp"
@@ -104,22 +106,48 @@ bool DriveBasePeer::configure(const Dbc& dbc, const SignalMap& map, rcs::Nanos c
   return true;
 }
 
+// Every signal inside the [min|max] its DBC gives it (DriveMode 15 of a 0..2 signal is no
+// command a base would obey); signals without limits ([0|0]) pass.
+bool DriveBasePeer::within_dbc_limits(const Dbc& dbc, const DbcMessage& message,
+                                      std::span<const DecodedSignal> decoded) {
+  const std::span<const DbcSignal> signals = dbc.signals_of(message);
+  for (std::size_t i = 0; i < signals.size() && i < decoded.size(); ++i) {
+    const DbcSignal& signal = signals[i];
+    if (signal.has_limits() &&
+        (decoded[i].physical < signal.minimum || decoded[i].physical > signal.maximum))
+      return false;
+  }
+  return true;
+}
+
 void DriveBasePeer::set_estop(bool engaged, std::uint8_t source) {
   estop_ = engaged;
   estop_source_ = engaged ? source : estop_source_;
 }
 
 void DriveBasePeer::receive(rcs::Nanos now) {
-  std::array<std::byte, can::kWireFrameSize> wire{};
-  while (::recv(fd_, wire.data(), wire.size(), MSG_DONTWAIT) == static_cast<ssize_t>(wire.size())) {
+  // One byte more than a frame, so a longer packet shows as one (the kernel truncates it).
+  std::array<std::byte, can::kWireFrameSize + 1> wire{};
+  for (;;) {
+    const ssize_t n = ::recv(fd_, wire.data(), wire.size(), MSG_DONTWAIT);
+    if (n <= 0)
+      break;  // nothing more this step (EAGAIN), or the link is gone: the watchdog stops us
+    // A packet of the wrong size is not a frame: counted, and the next one is read.
+    if (n != static_cast<ssize_t>(can::kWireFrameSize)) {
+      ++malformed_packets_;
+      continue;
+    }
+    std::array<std::byte, can::kWireFrameSize> bytes{};
+    std::memcpy(bytes.data(), wire.data(), bytes.size());
     can::CanFrame frame;
-    if (!can::decode_wire(wire, now, frame) || frame.extended != command_->extended ||
+    if (!can::decode_wire(bytes, now, frame) || frame.extended != command_->extended ||
         frame.id != command_->id)
       continue;
     std::array<DecodedSignal, kMaxSignalsPerMessage> decoded{};
     if (decode(*dbc_, *command_, frame.data, frame.dlc, decoded) != CodecError::kNone ||
         (command_sealed_ && verify_frame(*dbc_, *command_, command_layout_, frame.data, frame.dlc,
-                                         command_tracker_) != IntegrityError::kNone)) {
+                                         command_tracker_) != IntegrityError::kNone) ||
+        !within_dbc_limits(*dbc_, *command_, decoded)) {
       ++bad_commands_;
       continue;
     }

@@ -13,9 +13,11 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 
 #include "drivers/vehicle/dbc.hpp"
 #include "drivers/vehicle/frame_integrity.hpp"
+#include "drivers/vehicle/signal_codec.hpp"
 #include "drivers/vehicle/signal_map.hpp"
 #include "firmware_like/rcs/static_vector.hpp"
 #include "firmware_like/rcs/time.hpp"
@@ -59,11 +61,15 @@ class DriveBasePeer {
   bool estop() const { return estop_; }
   std::uint32_t commands_seen() const { return commands_; }
   std::uint32_t bad_commands() const { return bad_commands_; }
+  // Packets on the bus link that were not one struct can_frame long (counted, skipped).
+  std::uint32_t malformed_packets() const { return malformed_packets_; }
   std::uint32_t command_timeouts() const { return timeouts_; }
   std::uint64_t frames_sent() const { return frames_sent_; }
   std::uint64_t frames_dropped() const { return frames_dropped_; }
 
  private:
+  static bool within_dbc_limits(const Dbc& dbc, const DbcMessage& message,
+                                std::span<const DecodedSignal> decoded);
   struct Outgoing {
     std::uint16_t message = kNoIndex;  // into Dbc::messages()
     rcs::Nanos period = 0;
@@ -103,6 +109,7 @@ class DriveBasePeer {
   std::uint8_t cmd_mode_ = 0;
   std::uint32_t commands_ = 0;
   std::uint32_t bad_commands_ = 0;
+  std::uint32_t malformed_packets_ = 0;
   std::uint32_t timeouts_ = 0;
   std::uint64_t frames_sent_ = 0;
   std::uint64_t frames_dropped_ = 0;

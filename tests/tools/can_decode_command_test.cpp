@@ -83,7 +83,7 @@ TEST(CanDecode, MissingFilesAndBadArguments) {
   std::ostringstream out;
   std::ostringstream err;
   EXPECT_EQ(run_can_decode({"/no/such.dbc", "/no/such.log", false}, out, err), 1);
-  EXPECT_NE(err.str().find("/no/such.dbc:0:0: cannot read"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find("/no/such.dbc:0:0: cannot open file"), std::string::npos) << err.str();
   err.str("");
   EXPECT_EQ(run_can_decode({kMotohawk, "/no/such.log", false}, out, err), 1);
   EXPECT_NE(err.str().find("cannot read the log"), std::string::npos) << err.str();

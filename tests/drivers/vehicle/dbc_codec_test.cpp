@@ -1,6 +1,7 @@
 // DBC parser and signal codec against the cantools test files and hand-derived bit layouts
 // (DESIGN.md section 5).
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <array>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include "drivers/vehicle/signal_codec.hpp"
 #include "tests/drivers/vehicle/round_trip.hpp"
 #include "tests/support/alloc_guard.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace traverse::drivers::vehicle {
 namespace {
@@ -251,6 +253,21 @@ TEST(Codec, MultiplexedSignalsFollowTheMultiplexor) {
   // BIT_L (24), BIT_G (23), BIT_C (19), BIT_J (18).
   EXPECT_EQ(data, (Frame{8 << 2, 0, 0x8C, 0x01, 0, 0, 0, 0}));
   EXPECT_GT(test::round_trip_every_message(*dbc, 100, 2), 200);
+}
+
+// Issue 29 item 6: the DBC is read as every start-up file is: a FIFO given as the DBC is refused
+// at once (opened without blocking), a folder too, each naming the file and the reason.
+TEST(Dbc, AFifoOrAFolderGivenAsTheDbcIsRefusedNotWaitedOn) {
+  traverse::test::TempDir dir;
+  const std::string fifo = (dir.path() / "vehicle.dbc").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& path : {fifo, dir.path().string()}) {
+    auto dbc = std::make_unique<Dbc>();
+    rcs::ConfigError error;
+    EXPECT_FALSE(dbc->load_file(path, error)) << path;
+    EXPECT_EQ(error.file, path);
+    EXPECT_FALSE(error.reason.empty()) << path;
+  }
 }
 
 TEST(Dbc, ValueTablesOfChoices) {

@@ -48,7 +48,10 @@ class DriveBasePeerTest : public ::testing::Test {
     return seen;
   }
 
-  void send_command(double left, double right, std::uint8_t counter, bool corrupt = false) {
+  // raw_mode >= 0 writes the DriveMode bits (32..35, config/vehicle.dbc) as given after encoding,
+  // which clamps to the DBC's [0|2]: how a faulty sender would put 15 on the bus.
+  void send_command(double left, double right, std::uint8_t counter, bool corrupt = false,
+                    int raw_mode = -1) {
     const DbcMessage& m = *dbc_->find_message("WheelSpeedCommand");
     IntegrityLayout layout;
     rcs::ConfigError error;
@@ -62,6 +65,8 @@ class DriveBasePeerTest : public ::testing::Test {
     values[map_[LogicalSignal::kDriveModeCmd].signal] = 1;
     EncodeReport report;
     encode(*dbc_, m, std::span<const double>(values.data(), m.signal_count), frame.data, report);
+    if (raw_mode >= 0)
+      frame.data[4] = static_cast<std::uint8_t>((frame.data[4] & 0xF0) | (raw_mode & 0x0F));
     seal_frame(*dbc_, m, layout, counter, frame.data);
     if (corrupt)
       frame.data[layout.checksum_byte] ^= 0x01;
@@ -113,6 +118,23 @@ TEST_F(DriveBasePeerTest, SealedCommandsDriveAndTheWatchdogStopsThem) {
   send_command(0.5, 0.5, 2);
   peer_.receive(140 * rcs::kNanosPerMilli);
   EXPECT_FALSE(peer_.driving()) << "the e-stop holds the wheels";
+}
+
+// Issue 29 item 6: DriveMode 15 of the DBC's [0|2] is no command a base obeys, and a packet of the
+// wrong size on the link must not stop the peer reading the good frames behind it.
+TEST_F(DriveBasePeerTest, AModeOutsideTheDbcAndAWrongSizedPacketAreRefusedAndReadPast) {
+  send_command(0.5, 0.5, 0, false, 15);  // sealed and checksummed, but mode 15
+  const std::array<std::byte, 5> runt{};
+  ASSERT_EQ(::send(controller_, runt.data(), runt.size(), 0), 5);
+  std::array<std::byte, can::kWireFrameSize + 8> jumbo{};
+  ASSERT_EQ(::send(controller_, jumbo.data(), jumbo.size(), 0), static_cast<ssize_t>(jumbo.size()));
+  send_command(0.25, 0.25, 1);  // a good one behind them
+  peer_.receive(0);
+  EXPECT_EQ(peer_.bad_commands(), 1u) << "mode 15 refused";
+  EXPECT_EQ(peer_.malformed_packets(), 2u) << "the runt and the jumbo packet";
+  EXPECT_EQ(peer_.commands_seen(), 1u);
+  EXPECT_TRUE(peer_.driving()) << "the good command behind them was read";
+  EXPECT_NEAR(peer_.commanded_left(), 0.25, 1e-9);
 }
 
 TEST_F(DriveBasePeerTest, SendNowIsOutOfScheduleAndASilentBaseSendsNothing) {
