@@ -4,7 +4,6 @@
 #include <cstring>
 #include <memory>
 #include <span>
-#include <string_view>
 
 #include "mapping/world_model/batch_insert.hpp"
 #include "mapping/world_model/wm_status.hpp"
@@ -59,16 +58,8 @@ Wm2Node::Wm2Node(const WmCommonConfig& config, const Wm2Config& memory_config,
       out_(std::make_unique<msg::PlannerGrid>()),
       raster_(std::make_unique<std::array<Cost, Wm2Grid::kCells>>()),
       load_(std::make_unique<rcs::SavedResult>()),
-      remembered_load_(std::make_unique<rcs::SavedResult>()),
-      save_(std::make_unique<rcs::SavedResult>()),
-      checkpoint_(std::make_unique<rcs::SavedResult>()) {
+      remembered_load_(std::make_unique<rcs::SavedResult>()) {
   grid_->set_filler(&filler_);
-  constexpr std::string_view kSuffix = ".checkpoint";
-  const std::string& file = memory_config_.map_file;
-  if (!file.empty() && file.size() + kSuffix.size() <= rcs::kSavedMaxPath) {
-    std::memcpy(checkpoint_path_.data(), file.data(), file.size());
-    std::memcpy(checkpoint_path_.data() + file.size(), kSuffix.data(), kSuffix.size());
-  }
   out_->cell_size_m = kWm2CellSize;
   std::memset(out_->cells, kCostUnknown, sizeof(out_->cells));
 }
@@ -87,11 +78,17 @@ bool Wm2Node::add_batch_input(rcs::ChannelReader<msg::CostCellBatch> batches) {
 }
 
 bool Wm2Node::use_saver(rcs::BackgroundSaver& saver) {
-  save_slot_ = saver.add_slot("wm2 map", memory::kMapMemoryPayloadSize);
-  checkpoint_slot_ = saver.add_slot("wm2 checkpoint", memory::kMapMemoryPayloadSize);
-  if (!save_slot_.valid() || !checkpoint_slot_.valid())
+  const std::string& file = memory_config_.map_file;
+  if (!save_.attach(saver, "wm2 map", memory::kMapMemoryPayloadSize, file,
+                    rcs::SavedKind::kMapMemory, memory::kMapMemoryPayloadVersion,
+                    rcs::SaveEncoder::of<&Wm2Node::encode_save>(this)) ||
+      !checkpoint_.attach(saver, "wm2 checkpoint", memory::kMapMemoryPayloadSize,
+                          rcs::checkpoint_path_for(file), rcs::SavedKind::kMapMemory,
+                          memory::kMapMemoryPayloadVersion, memory_config_.checkpoint_period_s,
+                          rcs::SaveEncoder::of<&Wm2Node::encode_checkpoint>(this))) {
+    save_ = rcs::CommandedSave{};  // both or neither: without them, saves are synchronous
     return false;
-  saver_ = &saver;
+  }
   checkpoint_memory_ = std::make_unique<memory::MapMemory>(memory::MapOrigin{});
   return true;
 }
@@ -142,9 +139,7 @@ void Wm2Node::store_leaving(const CellRect& next) {
 
 rcs::NodeState Wm2Node::on_command(const rcs::NodeCommand& command) {
   // A save still in flight is counted when it finishes, but the state is the new command's.
-  save_reports_state_ = false;
-  queued_reports_state_ = false;
-  save_outcome_ = rcs::NodeState::kExec;
+  save_.new_command();
   if (rcs::NodeState state; rcs::running_verb(command, running_, state))
     return state;
   if (command.verb == msg::kSaveMap)
@@ -179,16 +174,13 @@ rcs::NodeState Wm2Node::save_map() {
     set_error_code(static_cast<std::uint32_t>(msg::WmError::kNoPoseYet));
     return rcs::NodeState::kError;
   }
-  if (saver_ != nullptr) {
-    // EXEC until the thread has written it: DONE or ERROR in the cycle that takes the result.
-    save_reports_state_ = true;
-    submitted_this_cycle_ = true;
-    save_waiting_ = !submit_save();
+  if (save_.attached()) {
+    count_saves(save_.command());
     return rcs::NodeState::kExec;
   }
   store_window(*memory_);
-  *save_ = memory_->save(memory_config_.map_file);
-  if (!save_->ok()) {
+  save_.result() = memory_->save(memory_config_.map_file);
+  if (!save_.result().ok()) {
     ++counters_.save_failures;
     set_error_code(static_cast<std::uint32_t>(msg::WmError::kSaveFailed));
     return rcs::NodeState::kError;
@@ -198,92 +190,43 @@ rcs::NodeState Wm2Node::save_map() {
 }
 
 // The window goes into the memory as the synchronous save does, so the file is the same bytes.
-bool Wm2Node::submit_save() {
-  const std::span<std::byte> buffer = saver_->claim(save_slot_);
-  if (buffer.empty())
-    return false;  // the last save is still being written: again next cycle
+std::size_t Wm2Node::encode_save(std::span<std::byte> buffer) {
   store_window(*memory_);
-  const std::size_t length = memory_->encode(buffer);
-  const rcs::SaveSubmit r =
-      saver_->commit(save_slot_, memory_config_.map_file, rcs::SavedKind::kMapMemory,
-                     memory::kMapMemoryPayloadVersion, length);
-  save_queued_ = r == rcs::SaveSubmit::kQueued;
-  queued_reports_state_ = save_queued_ && save_reports_state_;
-  if (!save_queued_) {  // only a path the saver refuses: fail as a write would
-    save_->fail(rcs::SavedError::kPathTooLong, "%s: save refused: %s",
-                memory_config_.map_file.c_str(), rcs::to_string(r));
-    ++counters_.save_failures;
-    if (save_reports_state_) {
-      set_error_code(static_cast<std::uint32_t>(msg::WmError::kSaveFailed));
-      save_outcome_ = rcs::NodeState::kError;
-    }
-  }
-  return true;
+  return memory_->encode(buffer);
 }
 
-void Wm2Node::take_save_results() {
-  if (saver_ == nullptr)
-    return;
-  // Never in the command's own cycle: DONE or ERROR comes in a later one, however fast the disk.
-  const bool just_submitted = submitted_this_cycle_;
-  submitted_this_cycle_ = false;
-  if (!just_submitted && saver_->take_result(save_slot_, *save_)) {
-    save_queued_ = false;
-    if (save_->ok()) {
-      ++counters_.saves;
-    } else {
-      ++counters_.save_failures;
-    }
-    if (queued_reports_state_) {
-      if (!save_->ok())
-        set_error_code(static_cast<std::uint32_t>(msg::WmError::kSaveFailed));
-      save_outcome_ = save_->ok() ? rcs::NodeState::kDone : rcs::NodeState::kError;
-      save_reports_state_ = false;
-      queued_reports_state_ = false;
-    }
-  }
-  if (save_waiting_)
-    save_waiting_ = !submit_save();
-  if (saver_->take_result(checkpoint_slot_, *checkpoint_)) {
-    if (checkpoint_->ok())
-      ++counters_.checkpoints;
-    else
-      ++counters_.checkpoint_failures;
-  }
-}
-
-// The memory as the goal's save would write it now, to its own file; memory_ is not touched.
-void Wm2Node::checkpoint(rcs::Nanos now) {
-  if (saver_ == nullptr || memory_config_.checkpoint_period_s <= 0.0 || checkpoint_path_[0] == 0)
-    return;
-  const auto period =
-      static_cast<rcs::Nanos>(memory_config_.checkpoint_period_s * rcs::kNanosPerSecond);
-  if (next_checkpoint_ < 0)
-    next_checkpoint_ = now + period;
-  if (now < next_checkpoint_)
-    return;
-  next_checkpoint_ = now + period;
-  const std::span<std::byte> buffer = saver_->claim(checkpoint_slot_);
-  if (buffer.empty()) {
-    ++counters_.checkpoints_skipped;
-    return;
-  }
+// The memory as the goal's save would write it now; memory_ is not touched.
+std::size_t Wm2Node::encode_checkpoint(std::span<std::byte> buffer) {
   *checkpoint_memory_ = *memory_;
   store_window(*checkpoint_memory_);
-  const std::size_t length = checkpoint_memory_->encode(buffer);
-  if (saver_->commit(checkpoint_slot_, checkpoint_path_.data(), rcs::SavedKind::kMapMemory,
-                     memory::kMapMemoryPayloadVersion, length) != rcs::SaveSubmit::kQueued)
-    ++counters_.checkpoint_failures;
+  return checkpoint_memory_->encode(buffer);
+}
+
+void Wm2Node::count_saves(const rcs::SaveTally& tally) {
+  counters_.saves += tally.written;
+  counters_.save_failures += tally.failed;
+  if (tally.command_failed)
+    set_error_code(static_cast<std::uint32_t>(msg::WmError::kSaveFailed));
+}
+
+void Wm2Node::count_checkpoints(const rcs::SaveTally& tally) {
+  counters_.checkpoints += tally.written;
+  counters_.checkpoint_failures += tally.failed;
+  counters_.checkpoints_skipped += tally.skipped;
+}
+
+void Wm2Node::checkpoint(rcs::Nanos now) {
+  if (checkpoint_.due(now))
+    count_checkpoints(checkpoint_.submit(now));
 }
 
 rcs::NodeState Wm2Node::execute(const rcs::CycleContext&) {
-  const rcs::NodeState outcome = save_outcome_;
-  save_outcome_ = rcs::NodeState::kExec;
-  return outcome;
+  return save_.take_state();
 }
 
 void Wm2Node::always(const rcs::CycleContext& context) {
-  take_save_results();
+  count_saves(save_.poll());
+  count_checkpoints(checkpoint_.poll());
   if (!running_)
     return;
   msg::GlobalPose pose;
@@ -390,9 +333,11 @@ void Wm2Node::publish(rcs::Nanos now, bool changed) {
 
 void Wm2Node::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {
   write_wm_status(counters_, out_->generation, bytes);
-  const rcs::SavedError e = !save_->ok()         ? save_->error
-                            : !checkpoint_->ok() ? checkpoint_->error
-                                                 : load_->error;
+  const rcs::SavedResult& save = save_.result();
+  const rcs::SavedResult& checkpoint = checkpoint_.result();
+  const rcs::SavedError e = !save.ok()         ? save.error
+                            : !checkpoint.ok() ? checkpoint.error
+                                               : load_->error;
   put_status_u32(bytes, kStatusMemoryError, static_cast<std::uint64_t>(e));
   put_status_u32(bytes, kStatusLoadFailures, counters_.load_failures);
   put_status_u32(bytes, kStatusSaves, counters_.saves);

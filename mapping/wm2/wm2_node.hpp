@@ -11,8 +11,10 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 
 #include "firmware_like/msg/command_verbs.hpp"
 #include "firmware_like/msg/map_messages.hpp"
@@ -20,6 +22,7 @@
 #include "firmware_like/rcs/background_saver.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
+#include "firmware_like/rcs/save_job.hpp"
 #include "firmware_like/rcs/saved_file.hpp"
 #include "mapping/cells/fusion_params.hpp"
 #include "mapping/cells/map_update.hpp"
@@ -95,11 +98,11 @@ class Wm2Node : public rcs::Node {
   const rcs::SavedResult& last_load() const { return *load_; }
   const rcs::SavedResult& remembered_load() const { return *remembered_load_; }
   // Of the last commanded save (with a saver: once the thread has written it).
-  const rcs::SavedResult& last_save() const { return *save_; }
+  const rcs::SavedResult& last_save() const { return save_.result(); }
   // Of the last checkpoint written, at map_file + ".checkpoint".
-  const rcs::SavedResult& last_checkpoint() const { return *checkpoint_; }
+  const rcs::SavedResult& last_checkpoint() const { return checkpoint_.result(); }
   // A commanded save is queued or waiting for its slot.
-  bool save_in_flight() const { return save_queued_ || save_waiting_; }
+  bool save_in_flight() const { return save_.in_flight(); }
 
  protected:
   rcs::NodeState on_command(const rcs::NodeCommand& command) override;
@@ -114,9 +117,12 @@ class Wm2Node : public rcs::Node {
   void publish(rcs::Nanos now, bool changed);
   rcs::NodeState save_map();
   void store_window(memory::MapMemory& into);
-  // Queues the commanded save with the saver: false when its slot is still busy.
-  bool submit_save();
-  void take_save_results();
+  // The saver's encoders: the commanded save stores the window into the memory as the synchronous
+  // save does; the checkpoint stores it into a copy.
+  std::size_t encode_save(std::span<std::byte> buffer);
+  std::size_t encode_checkpoint(std::span<std::byte> buffer);
+  void count_saves(const rcs::SaveTally& tally);
+  void count_checkpoints(const rcs::SaveTally& tally);
   void checkpoint(rcs::Nanos now);
 
   WmCommonConfig config_;
@@ -131,22 +137,11 @@ class Wm2Node : public rcs::Node {
   std::unique_ptr<std::array<Cost, Wm2Grid::kCells>> raster_;
   std::unique_ptr<rcs::SavedResult> load_;
   std::unique_ptr<rcs::SavedResult> remembered_load_;
-  std::unique_ptr<rcs::SavedResult> save_;
-  std::unique_ptr<rcs::SavedResult> checkpoint_;
   // The checkpoint's copy of the memory with the window's cells stored in, so that a checkpoint
   // leaves memory_ (and so what the run computes) exactly as it was.
   std::unique_ptr<memory::MapMemory> checkpoint_memory_;
-  std::array<char, rcs::kSavedMaxPath + 1> checkpoint_path_{};
-  rcs::BackgroundSaver* saver_ = nullptr;
-  rcs::SaverSlot save_slot_;
-  rcs::SaverSlot checkpoint_slot_;
-  bool save_queued_ = false;           // the commanded save is with the saver
-  bool save_waiting_ = false;          // its slot was busy: submitted again next cycle
-  bool save_reports_state_ = false;    // the current command is a save still in flight
-  bool queued_reports_state_ = false;  // the queued job is that save: its result ends it
-  bool submitted_this_cycle_ = false;  // by the command in this cycle
-  rcs::NodeState save_outcome_ = rcs::NodeState::kExec;  // for execute() to return, once
-  rcs::Nanos next_checkpoint_ = -1;
+  rcs::CommandedSave save_;       // attached by use_saver; its result also the synchronous save's
+  rcs::PeriodicSave checkpoint_;  // to map_file + ".checkpoint"
   rcs::ChannelReader<msg::GlobalPose> pose_in_;
   rcs::ChannelWriter<msg::PlannerGrid> grid_out_;
   LayerPublisher layers_;

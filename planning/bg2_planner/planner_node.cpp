@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstring>
 #include <span>
-#include <string_view>
 
 #include "planning/route/route_raster.hpp"
 
@@ -63,11 +62,6 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& config)
   const std::size_t n = std::min(config.route_file.size(), route_file_.size() - 1);
   std::memcpy(route_file_.data(), config.route_file.data(), n);
   route_file_[n] = '\0';
-  constexpr std::string_view kSuffix = ".checkpoint";
-  if (n > 0 && n == config.route_file.size() && n + kSuffix.size() <= rcs::kSavedMaxPath) {
-    std::memcpy(checkpoint_path_.data(), route_file_.data(), n);
-    std::memcpy(checkpoint_path_.data() + n, kSuffix.data(), kSuffix.size());
-  }
 }
 
 PlannerNode::~PlannerNode() = default;
@@ -88,19 +82,23 @@ rcs::SavedResult PlannerNode::load_route(const std::string& path, int utm_zone, 
 }
 
 bool PlannerNode::use_saver(rcs::BackgroundSaver& saver) {
-  save_slot_ = saver.add_slot("route", route::kRouteMaxPayload);
-  checkpoint_slot_ = saver.add_slot("route checkpoint", route::kRouteMaxPayload);
-  if (!save_slot_.valid() || !checkpoint_slot_.valid())
+  Buffers& b = *buffers_;
+  if (!b.save.attach(saver, "route", route::kRouteMaxPayload, route_file_.data(),
+                     rcs::SavedKind::kRoute, route::kRoutePayloadVersion,
+                     rcs::SaveEncoder::of<&PlannerNode::encode_save>(this)) ||
+      !b.checkpoint.attach(saver, "route checkpoint", route::kRouteMaxPayload,
+                           rcs::checkpoint_path_for(config_.route_file), rcs::SavedKind::kRoute,
+                           route::kRoutePayloadVersion, config_.checkpoint_period_s,
+                           rcs::SaveEncoder::of<&PlannerNode::encode_checkpoint>(this))) {
+    b.save = rcs::CommandedSave{};  // both or neither: without them, saves are synchronous
     return false;
-  saver_ = &saver;
+  }
   return true;
 }
 
 rcs::NodeState PlannerNode::on_command(const rcs::NodeCommand& command) {
   // A save still in flight is counted when it finishes, but the state is the new command's.
-  save_reports_state_ = false;
-  queued_reports_state_ = false;
-  save_outcome_ = rcs::NodeState::kExec;
+  buffers_->save.new_command();
   switch (command.verb) {
     case rcs::CommandVerb::kStart:
       running_ = true;
@@ -131,7 +129,8 @@ rcs::NodeState PlannerNode::on_command(const rcs::NodeCommand& command) {
 }
 
 void PlannerNode::always(const rcs::CycleContext& context) {
-  take_save_results();
+  count_saves(buffers_->save.poll());
+  count_checkpoints(buffers_->checkpoint.poll());
   msg::GlobalPose pose;
   if (pose_in_.read(pose).is_new() && pose.valid != 0) {
     pose_ = pose;
@@ -341,104 +340,49 @@ rcs::NodeState PlannerNode::save_route() {
   Buffers& b = *buffers_;
   b.to_save = recorder_.route();
   clean_stats_ = route::clean_route(b.to_save.points, config_.clean);
-  if (saver_ != nullptr) {
-    // EXEC until the thread has written it: DONE or ERROR in the cycle that takes the result.
-    save_reports_state_ = true;
-    submitted_this_cycle_ = true;
-    save_waiting_ = !submit_save();
+  if (b.save.attached()) {
+    count_saves(b.save.command());
     return rcs::NodeState::kExec;
   }
-  b.save = b.memory.save(route_file_.data(), b.to_save);
-  if (!b.save.ok())
+  b.save.result() = b.memory.save(route_file_.data(), b.to_save);
+  if (!b.save.result().ok())
     return fail(msg::PlannerError::kSaveFailed);
   ++counters_.routes_saved;
   return rcs::NodeState::kDone;
 }
 
-bool PlannerNode::submit_save() {
-  const std::span<std::byte> buffer = saver_->claim(save_slot_);
-  if (buffer.empty())
-    return false;  // the last save is still being written: again next cycle
-  Buffers& b = *buffers_;
-  // The route has a zone (it has points) and fits (kRouteMaxPayload): encoding cannot fail.
-  const std::size_t length = route::encode_route(b.to_save, buffer);
-  const rcs::SaveSubmit r = saver_->commit(save_slot_, route_file_.data(), rcs::SavedKind::kRoute,
-                                           route::kRoutePayloadVersion, length);
-  save_queued_ = r == rcs::SaveSubmit::kQueued;
-  queued_reports_state_ = save_queued_ && save_reports_state_;
-  if (!save_queued_) {
-    b.save.fail(rcs::SavedError::kWriteFailed, "%s: save refused: %s", route_file_.data(),
-                rcs::to_string(r));
-    ++counters_.save_failures;
-    if (save_reports_state_) {
-      set_error_code(static_cast<std::uint32_t>(msg::PlannerError::kSaveFailed));
-      save_outcome_ = rcs::NodeState::kError;
-    }
-  }
-  return true;
+// The route has a zone (it has points) and fits (kRouteMaxPayload): encoding cannot fail.
+std::size_t PlannerNode::encode_save(std::span<std::byte> buffer) {
+  return route::encode_route(buffers_->to_save, buffer);
 }
 
-void PlannerNode::take_save_results() {
-  if (saver_ == nullptr)
-    return;
-  Buffers& b = *buffers_;
-  // Never in the command's own cycle: DONE or ERROR comes in a later one, however fast the disk.
-  const bool just_submitted = submitted_this_cycle_;
-  submitted_this_cycle_ = false;
-  if (!just_submitted && saver_->take_result(save_slot_, b.save)) {
-    save_queued_ = false;
-    if (b.save.ok())
-      ++counters_.routes_saved;
-    else
-      ++counters_.save_failures;
-    if (queued_reports_state_) {
-      if (!b.save.ok())
-        set_error_code(static_cast<std::uint32_t>(msg::PlannerError::kSaveFailed));
-      save_outcome_ = b.save.ok() ? rcs::NodeState::kDone : rcs::NodeState::kError;
-      save_reports_state_ = false;
-      queued_reports_state_ = false;
-    }
-  }
-  if (save_waiting_)
-    save_waiting_ = !submit_save();
-  if (saver_->take_result(checkpoint_slot_, b.checkpoint)) {
-    if (b.checkpoint.ok())
-      ++counters_.checkpoints;
-    else
-      ++counters_.checkpoint_failures;
-  }
+// The route as recorded so far (the goal's save cleans it; a checkpoint is the state to resume
+// recording from).
+std::size_t PlannerNode::encode_checkpoint(std::span<std::byte> buffer) {
+  return route::encode_route(recorder_.route(), buffer);
 }
 
-// The route as recorded so far, to its own file (the goal's save cleans it; a checkpoint is the
-// state to resume recording from).
+void PlannerNode::count_saves(const rcs::SaveTally& tally) {
+  counters_.routes_saved += tally.written;
+  counters_.save_failures += tally.failed;
+  if (tally.command_failed)
+    set_error_code(static_cast<std::uint32_t>(msg::PlannerError::kSaveFailed));
+}
+
+void PlannerNode::count_checkpoints(const rcs::SaveTally& tally) {
+  counters_.checkpoints += tally.written;
+  counters_.checkpoint_failures += tally.failed;
+  counters_.checkpoints_skipped += tally.skipped;
+}
+
+// A route of fewer than two points is no checkpoint yet: it is tried again at the next pose.
 void PlannerNode::checkpoint(rcs::Nanos now) {
-  if (saver_ == nullptr || config_.checkpoint_period_s <= 0.0 || checkpoint_path_[0] == '\0')
-    return;
-  const auto period = static_cast<rcs::Nanos>(config_.checkpoint_period_s * rcs::kNanosPerSecond);
-  if (next_checkpoint_ < 0)
-    next_checkpoint_ = now + period;
-  if (now < next_checkpoint_ || recorder_.route().points.size() < 2)
-    return;
-  next_checkpoint_ = now + period;
-  const std::span<std::byte> buffer = saver_->claim(checkpoint_slot_);
-  if (buffer.empty()) {
-    ++counters_.checkpoints_skipped;
-    return;
-  }
-  const std::size_t length = route::encode_route(recorder_.route(), buffer);
-  if (length == 0) {
-    saver_->release(checkpoint_slot_);
-    return;
-  }
-  if (saver_->commit(checkpoint_slot_, checkpoint_path_.data(), rcs::SavedKind::kRoute,
-                     route::kRoutePayloadVersion, length) != rcs::SaveSubmit::kQueued)
-    ++counters_.checkpoint_failures;
+  if (buffers_->checkpoint.due(now) && recorder_.route().points.size() >= 2)
+    count_checkpoints(buffers_->checkpoint.submit(now));
 }
 
 rcs::NodeState PlannerNode::execute(const rcs::CycleContext&) {
-  const rcs::NodeState outcome = save_outcome_;
-  save_outcome_ = rcs::NodeState::kExec;
-  return outcome;
+  return buffers_->save.take_state();
 }
 
 void PlannerNode::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {

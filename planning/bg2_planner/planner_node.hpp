@@ -13,8 +13,10 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "firmware_like/msg/command_verbs.hpp"
@@ -24,6 +26,7 @@
 #include "firmware_like/rcs/background_saver.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
+#include "firmware_like/rcs/save_job.hpp"
 #include "firmware_like/rcs/saved_file.hpp"
 #include "planning/astar/grid_astar.hpp"
 #include "planning/cost_table/cost_table.hpp"
@@ -112,10 +115,10 @@ class PlannerNode : public rcs::Node {
   waypoints::ReplanReason last_reason() const { return reason_; }
   const PlannerCounters& counters() const { return counters_; }
   // Of the last commanded save (with a saver: once the thread has written it).
-  const rcs::SavedResult& last_save() const { return buffers_->save; }
+  const rcs::SavedResult& last_save() const { return buffers_->save.result(); }
   // Of the last checkpoint written, at route_file + ".checkpoint".
-  const rcs::SavedResult& last_checkpoint() const { return buffers_->checkpoint; }
-  bool save_in_flight() const { return save_queued_ || save_waiting_; }
+  const rcs::SavedResult& last_checkpoint() const { return buffers_->checkpoint.result(); }
+  bool save_in_flight() const { return buffers_->save.in_flight(); }
   route::CleanStats last_clean() const { return clean_stats_; }
   bool on_local_pose() const { return hold_transform_; }
 
@@ -135,9 +138,12 @@ class PlannerNode : public rcs::Node {
   bool choose_goal_cell(const mapping::CostGridView& view, astar::GridCell vehicle,
                         astar::GridCell& out);
   rcs::NodeState save_route();
-  // Queues the cleaned route (buffers_->to_save) with the saver: false when its slot is busy.
-  bool submit_save();
-  void take_save_results();
+  // The saver's encoders: the cleaned route (buffers_->to_save) for the commanded save, the route
+  // as recorded for the checkpoint.
+  std::size_t encode_save(std::span<std::byte> buffer);
+  std::size_t encode_checkpoint(std::span<std::byte> buffer);
+  void count_saves(const rcs::SaveTally& tally);
+  void count_checkpoints(const rcs::SaveTally& tally);
   void checkpoint(rcs::Nanos now);
 
   // Everything large, allocated once by the constructor.
@@ -151,8 +157,8 @@ class PlannerNode : public rcs::Node {
     msg::WaypointList message;
     route::Route to_save;
     route::RouteMemory memory;
-    rcs::SavedResult save;
-    rcs::SavedResult checkpoint;
+    rcs::CommandedSave save;       // attached by use_saver; its result also the synchronous save's
+    rcs::PeriodicSave checkpoint;  // to route_file + ".checkpoint"
   };
 
   PlannerNodeConfig config_;
@@ -163,17 +169,6 @@ class PlannerNode : public rcs::Node {
   std::unique_ptr<PlannerSearch> search_;
   std::unique_ptr<Buffers> buffers_;
   std::array<char, rcs::kSavedMaxPath> route_file_{};
-  std::array<char, rcs::kSavedMaxPath + 1> checkpoint_path_{};
-  rcs::BackgroundSaver* saver_ = nullptr;
-  rcs::SaverSlot save_slot_;
-  rcs::SaverSlot checkpoint_slot_;
-  bool save_queued_ = false;           // the commanded save is with the saver
-  bool save_waiting_ = false;          // its slot was busy: submitted again next cycle
-  bool save_reports_state_ = false;    // the current command is a save still in flight
-  bool queued_reports_state_ = false;  // the queued job is that save: its result ends it
-  bool submitted_this_cycle_ = false;  // by the command in this cycle
-  rcs::NodeState save_outcome_ = rcs::NodeState::kExec;  // for execute() to return, once
-  rcs::Nanos next_checkpoint_ = -1;
   route::Route remembered_;
   route::RouteRecorder recorder_;
 
