@@ -8,6 +8,9 @@ if(NOT CMAKE_CROSSCOMPILING)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_device_loss_test.sh
                    $<TARGET_FILE:traverse-sim> $<TARGET_FILE:traverse-vehicle>
                    ${CMAKE_CURRENT_BINARY_DIR}/device_loss)
-  set_tests_properties(hil_smoke hil_device_loss PROPERTIES LABELS "integration;hil" TIMEOUT 300
+  add_test(NAME hil_restart
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_restart_test.sh $<TARGET_FILE:traverse-sim>
+                   $<TARGET_FILE:traverse-vehicle> ${CMAKE_CURRENT_BINARY_DIR}/restart)
+  set_tests_properties(hil_smoke hil_device_loss hil_restart PROPERTIES LABELS "integration;hil" TIMEOUT 300
                        RESOURCE_LOCK hil)
 endif()

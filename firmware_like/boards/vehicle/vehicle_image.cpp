@@ -235,10 +235,11 @@ void adopt_checkpoint(const std::string& file, std::FILE* out) {
                  std::strerror(errno));
 }
 
-// The restart marker (state_dir/vehicle.running): present while the image runs, removed by a
-// clean exit. Found at start-up, it says the last run did not stop cleanly, and how it ended
-// when a fatal signal could still say so.
-void check_and_write_marker(const std::string& state_dir, std::FILE* out) {
+// The restart marker (state_dir/vehicle.running): written once start-up has succeeded, present
+// while the image runs, removed by a clean exit. Found at the next start, before anything is
+// loaded, it says the last run did not stop cleanly (and how it ended, when a fatal signal could
+// still say so), and WM2's checkpoint becomes the map memory the board then loads.
+void report_unclean_end(const std::string& state_dir, std::FILE* out) {
   const std::string path = state_dir + "/vehicle.running";
   if (std::FILE* old = std::fopen(path.c_str(), "r"); old != nullptr) {
     char line[256];
@@ -257,6 +258,10 @@ void check_and_write_marker(const std::string& state_dir, std::FILE* out) {
                  text.c_str(), state_dir.c_str());
     adopt_checkpoint(state_dir + "/wm2_memory.trvs", out);
   }
+}
+
+void write_marker(const std::string& state_dir) {
+  const std::string path = state_dir + "/vehicle.running";
   g_marker_fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (g_marker_fd >= 0) {
     char line[128];
@@ -528,6 +533,7 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     return 1;
   }
   install_signal_handlers();
+  report_unclean_end(file.state_dir, out);
 
   auto devices = std::make_unique<Devices>();
   VehicleLinks links;
@@ -555,7 +561,7 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     std::fprintf(err, "traverse-vehicle: %s\n", error.c_str());
     return 1;
   }
-  check_and_write_marker(file.state_dir, out);
+  write_marker(file.state_dir);
 
   rcs::SdNotifier notifier;
   const char* notify_problem = nullptr;
