@@ -5,8 +5,12 @@
 # over as a goal file. Waits for the mission to end (or the time limit), stops both, and writes
 # hil/NAME/summary.json, printed as the last line.
 #
-#   bash toolchain/hil.sh --course NAME [--seconds S] [--size WxH] [--out DIR]
+#   bash toolchain/hil.sh --course NAME [--boards 1|3] [--seconds S] [--size WxH] [--out DIR]
 #                         [--sim BIN --vehicle-bin BIN]   (prebuilt binaries: no build)
+#
+# --boards 3 runs the board split (docs/vehicle.md "The board split"): three traverse-vehicle
+# processes, --board eye0, eye1 and planner, joined by UDP bridges on the loopback; the summary
+# merges them (deadline misses and allocations summed, the worst cycle per node).
 #
 # reached_goal is the simulator's truth, not the controller's opinion. Real-time figures
 # (deadline misses, wake-up latency, worst cycles) depend on the machine: they are reported, and
@@ -16,7 +20,7 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 
 course="" seconds="" size="256x192" out="" sim_bin="" vehicle_bin="" boards=1
-usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case $1 in
     --course) course=$2; shift 2 ;;
@@ -31,11 +35,14 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ -n "$course" ] || { echo "hil.sh: --course is required" >&2; usage >&2; exit 2; }
-if [ "$boards" != 1 ]; then
-  echo "hil.sh: --boards $boards: the board split (UDP bridges between the eye and planner" \
-       "boards) is not built yet; only --boards 1 runs" >&2
-  exit 2
-fi
+case $boards in
+  1) board_names="" ;;
+  # The vehicle file's split (config/vehicle/sim.toml [[board]]): the planner board last, since
+  # it has the supervisor and so knows when the mission ends.
+  3) board_names="eye0 eye1 planner" ;;
+  *) echo "hil.sh: --boards $boards: 1 (every node in one process) or 3 (eye0, eye1, planner)" >&2
+     exit 2 ;;
+esac
 
 if [ -z "$sim_bin" ] || [ -z "$vehicle_bin" ]; then
   cmake --preset release >/dev/null
@@ -78,32 +85,76 @@ for _ in $(seq 100); do
 done
 
 vehicle_rc=0
-"$vehicle_bin" --vehicle "$out/vehicle.toml" --goal "$links/goal.toml" --state "$state" \
-  --start --until-done --seconds "$seconds" --summary "$out/vehicle.json" \
-  > "$out/vehicle.log" 2>&1 || vehicle_rc=$?
+board_pids=()
+stop_boards() {
+  for pid in "${board_pids[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
+  for pid in "${board_pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+}
+if [ -z "$board_names" ]; then
+  "$vehicle_bin" --vehicle "$out/vehicle.toml" --goal "$links/goal.toml" --state "$state" \
+    --start --until-done --seconds "$seconds" --summary "$out/vehicle.json" \
+    > "$out/vehicle.log" 2>&1 || vehicle_rc=$?
+  summaries="$out/vehicle.json"
+else
+  trap 'stop_boards; cleanup' EXIT
+  summaries=""
+  for b in $board_names; do
+    rm -f "$out/vehicle-$b.json"
+    summaries="$summaries $out/vehicle-$b.json"
+    args=(--vehicle "$out/vehicle.toml" --goal "$links/goal.toml" --state "$state/$b" --board "$b"
+          --start --seconds "$seconds" --summary "$out/vehicle-$b.json")
+    if [ "$b" = planner ]; then
+      # The supervisor's board ends the run; the eye boards are stopped after it.
+      "$vehicle_bin" "${args[@]}" --until-done > "$out/vehicle-$b.log" 2>&1 || vehicle_rc=$?
+    else
+      "$vehicle_bin" "${args[@]}" > "$out/vehicle-$b.log" 2>&1 &
+      board_pids+=($!)
+    fi
+  done
+  for pid in "${board_pids[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
+  for pid in "${board_pids[@]}"; do
+    rc=0
+    wait "$pid" || rc=$?
+    [ "$vehicle_rc" != 0 ] || vehicle_rc=$rc
+  done
+  board_pids=()
+fi
 kill -INT "$sim_pid" 2>/dev/null || true
 sim_rc=0
 wait "$sim_pid" || sim_rc=$?
 trap - EXIT
-[ -f "$out/vehicle.json" ] || { tail -20 "$out/vehicle.log" >&2; exit 1; }
+for f in $summaries; do
+  [ -f "$f" ] || { tail -20 "${f%.json}.log" >&2; exit 1; }
+done
 [ -f "$out/sim.json" ] || { tail -20 "$out/sim.log" >&2; exit 1; }
 
-python3 - "$course" "$out" "$vehicle_rc" "$sim_rc" <<'EOF'
+python3 - "$course" "$out" "$vehicle_rc" "$sim_rc" $summaries <<'EOF'
 import json, sys
 course, out, vehicle_rc, sim_rc = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
-v = json.load(open(f"{out}/vehicle.json"))
+boards = [json.load(open(path)) for path in sys.argv[5:]]
 s = json.load(open(f"{out}/sim.json"))
+# One process, or the board split's three merged: the supervisor's board says how the mission
+# ended; counts are summed; per node the worst cycle anywhere; per rate group the worst p99.9
+# (each board has its own threads; "bridge" runs on every board of a split).
+mission = next((b["mission"] for b in boards if b.get("board", "planner") == "planner"),
+               boards[-1]["mission"])
+wakeup, worst = {}, {}
+for b in boards:
+    for k, v in b["wakeup_p999_us"].items():
+        wakeup[k] = max(v, wakeup.get(k, 0.0))
+    for k, v in b["worst_cycle_us"].items():
+        worst[k] = max(v, worst.get(k, 0.0))
 summary = {
     "course": course,
     "reached_goal": s["reached_goal"],
     "time_s": s["time_to_goal_s"] if s["reached_goal"] else s["sim_time_s"],
-    "mission": v["mission"],
-    "deadline_misses": v["deadline_misses"],
-    "allocations_after_start": v["allocations_after_start"],
-    "wakeup_p999_us": v["wakeup_p999_us"],
-    "worst_cycle_us": v["worst_cycle_us"],
+    "mission": mission,
+    "deadline_misses": sum(b["deadline_misses"] for b in boards),
+    "allocations_after_start": sum(b["allocations_after_start"] for b in boards),
+    "wakeup_p999_us": wakeup,
+    "worst_cycle_us": worst,
     "camera_frames": s["camera_frames"],
-    "camera_frames_dropped": v["camera_frames_dropped"],
+    "camera_frames_dropped": sum(b["camera_frames_dropped"] for b in boards),
     "camera_frames_skipped_by_sim": s["camera_frames_skipped"],
     "bumps": s["bumps"],
     "commands_seen": s["commands_seen"],
@@ -111,6 +162,10 @@ summary = {
     "vehicle_exit": vehicle_rc,
     "sim_exit": sim_rc,
 }
+if len(boards) > 1:
+    summary["boards"] = len(boards)
+    summary["bridge_refused"] = sum(b.get("bridge_refused", 0) for b in boards)
+    summary["bridge_lost"] = sum(b.get("bridge_lost", 0) for b in boards)
 text = json.dumps(summary)
 open(f"{out}/summary.json", "w").write(text + "\n")
 print(text)

@@ -133,36 +133,41 @@ std::uint32_t ChannelBridgeReceiver::cycle() {
       wire_rejects_.record(rcs::WireError::kLong);  // larger than any datagram we accept
       continue;
     }
-    if (config_.expected_peer.port != 0 && io.peer != config_.expected_peer) {
-      ++counters_.wrong_peer;
-      continue;
-    }
-    const rcs::DecodeResult d = rcs::decode_datagram(buffer.first(io.bytes), config_.known_types);
-    wire_rejects_.record(d.error);
-    if (d.error != rcs::WireError::kNone)
-      continue;
-    if (d.header.channel_id != config_.channel_id) {
-      ++counters_.wrong_channel;
-      continue;
-    }
-    if (d.type->id != core_.type_id() || d.payload.size() != core_.message_size()) {
-      ++counters_.wrong_type;
-      continue;
-    }
-    const std::uint64_t sequence = d.header.sequence;
-    if (have_sequence_ && sequence <= last_sequence_) {
-      ++counters_.stale;
-      continue;
-    }
-    if (have_sequence_)
-      counters_.lost += sequence - last_sequence_ - 1;
-    have_sequence_ = true;
-    last_sequence_ = sequence;
-    core_.write(d.payload.data());
-    ++counters_.accepted;
-    ++accepted;
+    if (accept(buffer.first(io.bytes), io.peer))
+      ++accepted;
   }
   return accepted;
+}
+
+bool ChannelBridgeReceiver::accept(std::span<const std::byte> datagram, const UdpEndpoint& peer) {
+  if (config_.expected_peer.port != 0 && peer != config_.expected_peer) {
+    ++counters_.wrong_peer;
+    return false;
+  }
+  const rcs::DecodeResult d = rcs::decode_datagram(datagram, config_.known_types);
+  wire_rejects_.record(d.error);
+  if (d.error != rcs::WireError::kNone)
+    return false;
+  if (d.header.channel_id != config_.channel_id) {
+    ++counters_.wrong_channel;
+    return false;
+  }
+  if (d.type->id != core_.type_id() || d.payload.size() != core_.message_size()) {
+    ++counters_.wrong_type;
+    return false;
+  }
+  const std::uint64_t sequence = d.header.sequence;
+  if (have_sequence_ && sequence <= last_sequence_) {
+    ++counters_.stale;
+    return false;
+  }
+  if (have_sequence_)
+    counters_.lost += sequence - last_sequence_ - 1;
+  have_sequence_ = true;
+  last_sequence_ = sequence;
+  core_.write(d.payload.data());
+  ++counters_.accepted;
+  return true;
 }
 
 }  // namespace traverse::drivers::udp

@@ -82,7 +82,8 @@ struct BridgeReceiverConfig {
   // The catalog decode_datagram checks type ids against; not copied, so it must outlive the
   // receiver (normally a static type_table()).
   std::span<const rcs::MessageTypeInfo> known_types{};
-  // Port 0: accept from anyone; otherwise only from this address and port.
+  // Port 0: accept from anyone; otherwise only from this address and port. Until the reliability
+  // issue (29) defines the authenticated datagram format, this is the bridge's only defence.
   UdpEndpoint expected_peer{};
   std::uint32_t max_per_cycle = 64;  // datagrams drained per cycle at most
 };
@@ -107,6 +108,10 @@ class ChannelBridgeReceiver {
 
   // Cycle path: drains up to max_per_cycle datagrams. Returns how many were written to the channel.
   std::uint32_t cycle();
+  // Cycle path: checks one datagram received elsewhere (a board's one socket shared by all its
+  // receivers, drivers/udp/bridge_link.hpp) exactly as cycle() checks its own: the peer, the
+  // wire format, the channel id, the type, the sequence. True when written to the channel.
+  bool accept(std::span<const std::byte> datagram, const UdpEndpoint& peer);
 
   // Per WireError reason; count(kNone) counts datagrams that decoded (before the checks below).
   const rcs::WireRejectCounters& wire_rejects() const { return wire_rejects_; }

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "drivers/udp/bridge_link.hpp"
 #include "drivers/vehicle/dbc.hpp"
 #include "drivers/vehicle/signal_map.hpp"
 #include "firmware_like/msg/known_types.hpp"
@@ -105,19 +106,25 @@ bool ControllerBoard::build_nodes(std::string& error) {
 
   // BG2 supervisor first: it reads the mission's goal file, whose UTM zone the planner's
   // remembered route is checked against below.
+  // A board without the supervisor or the planner needs no goal (an eye board).
   planning::nodes::SupervisorNodeConfig supervisor;
   if (!planning::supervisor::load_supervisor_config(dir + "/supervisor.toml", supervisor.supervisor,
                                                     e))
     return fail(error, e);
-  supervisor_ = std::make_unique<planning::nodes::SupervisorNode>(
-      planning::supervisor::MissionGoal{}, supervisor);
-  if (options_.goal_file.empty()) {
-    error = "controller board: no goal file given";
-    return false;
+  planning::supervisor::MissionGoal goal;
+  if (runs_here("supervisor") || runs_here("planner")) {
+    auto node = std::make_unique<planning::nodes::SupervisorNode>(
+        planning::supervisor::MissionGoal{}, supervisor);
+    if (options_.goal_file.empty()) {
+      error = "controller board: no goal file given";
+      return false;
+    }
+    if (!node->load_goal(options_.goal_file, e))
+      return fail(error, e);
+    goal = node->goal();
+    if (runs_here("supervisor"))
+      supervisor_ = std::move(node);
   }
-  if (!supervisor_->load_goal(options_.goal_file, e))
-    return fail(error, e);
-  const planning::supervisor::MissionGoal& goal = supervisor_->goal();
 
   // SP1, one node per eye, with the colour stage when colour learning is on.
   perception::StereoConfig stereo;
@@ -129,8 +136,10 @@ bool ControllerBoard::build_nodes(std::string& error) {
     return fail(error, e);
   for (std::size_t eye = 0; eye < kEyes; ++eye) {
     drivers::camera::FrameSource* source = links_.cameras[eye];
-    if (source == nullptr)
+    sp1_present_[eye] = options_.split.eyes_elsewhere[eye] && !runs_here(kEyeNames[eye]);
+    if (source == nullptr || !runs_here(kEyeNames[eye]))
       continue;
+    sp1_present_[eye] = true;
     const EyeGeometry& g = links_.eyes[eye];
     drivers::camera::OpenError open_error;
     if (!links_.cameras_open && !source->open(open_error)) {
@@ -179,7 +188,8 @@ bool ControllerBoard::build_nodes(std::string& error) {
   perception::TerrainConfig terrain;
   if (!perception::load_terrain_config(dir + "/terrain_learning.toml", terrain, e))
     return fail(error, e);
-  if (options_.learning.terrain && terrain.enabled) {
+  sp2_present_ = options_.learning.terrain && terrain.enabled;
+  if (sp2_present_ && runs_here("sp2")) {
     sp2_ = std::make_unique<perception::Sp2Node>(terrain.params);
     terrain_model_file_ = saved_path(options_, "terrain_models.trvs");
     if (saved_file_present(terrain_model_file_, "learning terrain from nothing")) {
@@ -193,13 +203,16 @@ bool ControllerBoard::build_nodes(std::string& error) {
   perception::ContactParams contact;
   if (!perception::load_contact_config(dir + "/contact.toml", contact, e))
     return fail(error, e);
-  spc_ = std::make_unique<perception::SpcNode>(contact);
+  if (runs_here("spc"))
+    spc_ = std::make_unique<perception::SpcNode>(contact);
 
   mapping::PoseNodeConfig pose;
   if (!mapping::load_pose_config(dir + "/pose.toml", pose.pose, e))
     return fail(error, e);
-  pose_ = std::make_unique<mapping::PoseNode>(pose);
-  pose_->set_ports(links_.imu_fd, links_.gps_fd);
+  if (runs_here("pose")) {
+    pose_ = std::make_unique<mapping::PoseNode>(pose);
+    pose_->set_ports(links_.imu_fd, links_.gps_fd);
+  }
 
   mapping::wm::WorldModelConfig wm;
   mapping::cells::FusionParams fusion;
@@ -207,24 +220,27 @@ bool ControllerBoard::build_nodes(std::string& error) {
       !mapping::cells::load_fusion_config(dir + "/mapping.toml", fusion, e))
     return fail(error, e);
   wm.memory.map_file = saved_path(options_, "wm2_memory.trvs");
-  wm1_ = std::make_unique<mapping::wm::Wm1Node>(wm.wm1, mapping::wm::fusion_for(wm.wm1, fusion));
-  wm2_ = std::make_unique<mapping::wm::Wm2Node>(wm.wm2, wm.memory,
-                                                mapping::wm::fusion_for(wm.wm2, fusion));
+  if (runs_here("wm1"))
+    wm1_ = std::make_unique<mapping::wm::Wm1Node>(wm.wm1, mapping::wm::fusion_for(wm.wm1, fusion));
+  if (runs_here("wm2"))
+    wm2_ = std::make_unique<mapping::wm::Wm2Node>(wm.wm2, wm.memory,
+                                                  mapping::wm::fusion_for(wm.wm2, fusion));
 
   planning::nodes::PlannerNodeConfig planner;
   if (!planning::cost_table::load_planner_config(dir + "/planner.toml", planner.cost_table, e))
     return fail(error, e);
   planner.route_file = saved_path(options_, "route.trvs");
   planner.checkpoint_period_s = wm.memory.checkpoint_period_s;
-  planner_ = std::make_unique<planning::nodes::PlannerNode>(planner);
+  if (runs_here("planner"))
+    planner_ = std::make_unique<planning::nodes::PlannerNode>(planner);
   saver_ = std::make_unique<rcs::BackgroundSaver>();
-  if (!wm2_->use_saver(*saver_) || !planner_->use_saver(*saver_)) {
+  if ((wm2_ && !wm2_->use_saver(*saver_)) || (planner_ && !planner_->use_saver(*saver_))) {
     error = "controller: the background saver has no slot left";
     return false;
   }
   if (!saver_->start(error))
     return false;
-  if (saved_file_present(planner.route_file, "planning without the remembered route")) {
+  if (planner_ && saved_file_present(planner.route_file, "planning without the remembered route")) {
     const rcs::SavedResult loaded =
         planner_->load_route(planner.route_file, goal.utm_zone, goal.north);
     if (!loaded.ok())
@@ -237,11 +253,14 @@ bool ControllerBoard::build_nodes(std::string& error) {
       !planning::behaviours::load_behaviours_config(dir + "/behaviours.toml", follower.behaviours,
                                                     e))
     return fail(error, e);
-  follower_ = std::make_unique<planning::nodes::FollowerNode>(follower);
+  if (runs_here("follower"))
+    follower_ = std::make_unique<planning::nodes::FollowerNode>(follower);
 
   planning::comms::CommsConfig comms;
   if (!planning::comms::load_comms_config(dir + "/comms.toml", comms, e))
     return fail(error, e);
+  if (!runs_here("comms"))
+    return true;
   comms_ = std::make_unique<planning::comms::CommsNode>(comms);
   dbc_ = std::make_unique<drivers::vehicle::Dbc>();
   signals_ = std::make_unique<drivers::vehicle::SignalMap>();
@@ -257,178 +276,303 @@ bool ControllerBoard::build_nodes(std::string& error) {
   return true;
 }
 
+// Every node that runs somewhere binds its channels here, under its own name (the store records
+// who writes and reads what, for the bridges), but only a node built on this board is handed
+// them. One board running everything binds exactly as before the split existed.
 bool ControllerBoard::bind_nodes(std::string& error) {
   std::string* e = &error;
   // Command in and status out of a node; the supervisor gets the other ends.
-  const auto bind_handshake = [&](rcs::Node& node, const std::string& name, bool supervised,
+  const auto bind_handshake = [&](rcs::Node* node, const std::string& name, bool supervised,
                                   ModuleId id) {
     rcs::ChannelReader<rcs::NodeCommand> command_in;
     rcs::ChannelWriter<rcs::NodeStatus> status_out;
+    store_.set_binder(name);
     if (!store_.reader(name + ".command", command_in, e) ||
         !store_.writer(name + ".status", status_out, e))
       return false;
-    node.bind_command(command_in);
-    node.bind_status(status_out);
+    if (node != nullptr) {
+      node->bind_command(command_in);
+      node->bind_status(status_out);
+    }
     if (!supervised)
       return true;
     rcs::ChannelWriter<rcs::NodeCommand> command_out;
     rcs::ChannelReader<rcs::NodeStatus> status_in;
+    store_.set_binder("supervisor");
     if (!store_.writer(name + ".command", command_out, e) ||
         !store_.reader(name + ".status", status_in, e))
       return false;
-    supervisor_->bind_module(id, status_in, command_out);
+    if (supervisor_)
+      supervisor_->bind_module(id, status_in, command_out);
+    store_.set_binder(name);
     return true;
   };
 
   constexpr ModuleId kEyeIds[kEyes] = {ModuleId::kSp1Left, ModuleId::kSp1Right};
   for (std::size_t eye = 0; eye < kEyes; ++eye) {
-    if (!sp1_[eye])
+    if (!sp1_present_[eye])
       continue;
+    perception::Sp1Node* sp1 = sp1_[eye].get();
     const std::string name = kEyeNames[eye];
     rcs::ChannelReader<msg::LocalPose> pose;
     rcs::ChannelWriter<msg::CostCellBatch> stereo;
     rcs::ChannelWriter<msg::CostCellBatch> negative;
     rcs::ChannelWriter<msg::CostCellBatch> colour;
-    if (!bind_handshake(*sp1_[eye], name, true, kEyeIds[eye]) ||
-        !store_.reader("pose.local", pose, e))
+    if (!bind_handshake(sp1, name, true, kEyeIds[eye]) || !store_.reader("pose.local", pose, e))
       return false;
     // Without stereo the matcher's cells go nowhere (the node still reports its frames).
     if (options_.learning.stereo && (!store_.writer(name + ".stereo", stereo, e) ||
                                      !store_.writer(name + ".negative", negative, e)))
       return false;
-    sp1_[eye]->bind(pose, stereo, negative);
+    if (sp1)
+      sp1->bind(pose, stereo, negative);
     if (store_.spec("pose.history") != nullptr) {
       rcs::ChannelReader<msg::PoseHistory> history;
       if (!store_.reader("pose.history", history, e))
         return false;
-      sp1_[eye]->bind_history(history);
+      if (sp1)
+        sp1->bind_history(history);
     }
     // Labelled points for SP2 (read when SP2 runs): bound when the placement has them.
     if (store_.spec(name + ".points") != nullptr) {
       rcs::ChannelWriter<msg::LabelledPoints> points;
       if (!store_.writer(name + ".points", points, e))
         return false;
-      sp1_[eye]->bind_points(points);
+      if (sp1)
+        sp1->bind_points(points);
     }
-    if (colour_stages_[eye]) {
+    // The colour stage runs wherever the eye does, when colour learning is on.
+    if (options_.learning.colour) {
       if (!store_.writer(name + ".colour", colour, e))
         return false;
-      sp1_[eye]->bind_colour(colour_stages_[eye].get(), colour);
+      if (sp1)
+        sp1->bind_colour(colour_stages_[eye].get(), colour);
     }
   }
 
-  if (sp2_) {
+  if (sp2_present_) {
+    // SP2 reads the labelled points only of the eyes on its own board: a frame's points (about
+    // 393 KB) do not fit one datagram, so they never cross a board (docs/vehicle.md "The board
+    // split", "Where SP2 runs").
     std::array<rcs::ChannelReader<msg::LabelledPoints>, kEyes> points;
+    store_.set_binder("sp2");
     for (std::size_t eye = 0; eye < kEyes; ++eye) {
       const std::string channel = std::string(kEyeNames[eye]) + ".points";
-      if (sp1_[eye] && store_.spec(channel) != nullptr && !store_.reader(channel, points[eye], e))
+      if (sp1_present_[eye] && board_of(kEyeNames[eye]) == board_of("sp2") &&
+          store_.spec(channel) != nullptr && !store_.reader(channel, points[eye], e))
         return false;
     }
     rcs::ChannelReader<msg::LocalPose> pose;
     rcs::ChannelReader<msg::CostCellBatch> bumps;
     rcs::ChannelWriter<msg::CostCellBatch> terrain;
-    if (!bind_handshake(*sp2_, "sp2", true, ModuleId::kSp2) ||
+    if (!bind_handshake(sp2_.get(), "sp2", true, ModuleId::kSp2) ||
         !store_.reader("pose.local", pose, e) || !store_.reader("spc.contact", bumps, e) ||
         !store_.writer("sp2.terrain", terrain, e))
       return false;
-    sp2_->bind(points, pose, bumps, terrain);
+    if (sp2_)
+      sp2_->bind(points, pose, bumps, terrain);
   }
 
   rcs::ChannelReader<msg::VehicleStatus> status_for_spc;
   rcs::ChannelReader<msg::LocalPose> pose_for_spc;
   rcs::ChannelWriter<msg::CostCellBatch> contact;
-  if (!bind_handshake(*spc_, "spc", true, ModuleId::kSpContact) ||
+  if (!bind_handshake(spc_.get(), "spc", true, ModuleId::kSpContact) ||
       !store_.reader("vehicle.status", status_for_spc, e) ||
       !store_.reader("pose.local", pose_for_spc, e) || !store_.writer("spc.contact", contact, e))
     return false;
-  spc_->bind(status_for_spc, pose_for_spc, contact);
+  if (spc_)
+    spc_->bind(status_for_spc, pose_for_spc, contact);
 
   rcs::ChannelReader<msg::VehicleStatus> status_for_pose;
   rcs::ChannelWriter<msg::LocalPose> local;
   rcs::ChannelWriter<msg::GlobalPose> global;
-  if (!bind_handshake(*pose_, "pose", true, ModuleId::kPose) ||
+  if (!bind_handshake(pose_.get(), "pose", true, ModuleId::kPose) ||
       !store_.reader("vehicle.status", status_for_pose, e) ||
       !store_.writer("pose.local", local, e) || !store_.writer("pose.global", global, e))
     return false;
-  pose_->bind(status_for_pose, local, global);
+  if (pose_)
+    pose_->bind(status_for_pose, local, global);
   if (store_.spec("pose.history") != nullptr) {
     rcs::ChannelWriter<msg::PoseHistory> history;
     if (!store_.writer("pose.history", history, e))
       return false;
-    pose_->bind_history(history);
+    if (pose_)
+      pose_->bind_history(history);
   }
 
   // WM1 and WM2 read every cost cell channel.
-  const auto add_inputs = [&](auto& wm) {
+  const auto add_inputs = [&](auto* wm) {
     for (std::size_t eye = 0; eye < kEyes; ++eye) {
       for (const char* source : {".stereo", ".negative", ".colour"}) {
         rcs::ChannelReader<msg::CostCellBatch> in;
-        if (!store_.reader(std::string(kEyeNames[eye]) + source, in, e) || !wm.add_batch_input(in))
+        if (!store_.reader(std::string(kEyeNames[eye]) + source, in, e) ||
+            (wm != nullptr && !wm->add_batch_input(in)))
           return false;
       }
     }
     rcs::ChannelReader<msg::CostCellBatch> in;
-    if (sp2_ && (!store_.reader("sp2.terrain", in, e) || !wm.add_batch_input(in)))
+    if (sp2_present_ &&
+        (!store_.reader("sp2.terrain", in, e) || (wm != nullptr && !wm->add_batch_input(in))))
       return false;
-    return store_.reader("spc.contact", in, e) && wm.add_batch_input(in);
+    return store_.reader("spc.contact", in, e) && (wm == nullptr || wm->add_batch_input(in));
   };
   rcs::ChannelReader<msg::LocalPose> pose_for_wm1;
   rcs::ChannelWriter<msg::LocalCostGrid> wm1_grid;
   rcs::ChannelWriter<msg::MapLayers> wm1_layers;
-  if (!bind_handshake(*wm1_, "wm1", true, ModuleId::kWm1) ||
+  if (!bind_handshake(wm1_.get(), "wm1", true, ModuleId::kWm1) ||
       !store_.reader("pose.local", pose_for_wm1, e) || !store_.writer("wm1.grid", wm1_grid, e) ||
-      !store_.writer("wm1.layers", wm1_layers, e) || !add_inputs(*wm1_))
+      !store_.writer("wm1.layers", wm1_layers, e) || !add_inputs(wm1_.get()))
     return false;
-  wm1_->bind(pose_for_wm1, wm1_grid);
-  wm1_->bind_layers(wm1_layers, kLayersEveryNCycles);
+  if (wm1_) {
+    wm1_->bind(pose_for_wm1, wm1_grid);
+    wm1_->bind_layers(wm1_layers, kLayersEveryNCycles);
+  }
   rcs::ChannelReader<msg::GlobalPose> pose_for_wm2;
   rcs::ChannelWriter<msg::PlannerGrid> wm2_grid;
   rcs::ChannelWriter<msg::MapLayers> wm2_layers;
-  if (!bind_handshake(*wm2_, "wm2", true, ModuleId::kWm2) ||
+  if (!bind_handshake(wm2_.get(), "wm2", true, ModuleId::kWm2) ||
       !store_.reader("pose.global", pose_for_wm2, e) || !store_.writer("wm2.grid", wm2_grid, e) ||
-      !store_.writer("wm2.layers", wm2_layers, e) || !add_inputs(*wm2_))
+      !store_.writer("wm2.layers", wm2_layers, e) || !add_inputs(wm2_.get()))
     return false;
-  wm2_->bind(pose_for_wm2, wm2_grid);
-  wm2_->bind_layers(wm2_layers, kLayersEveryNCycles);
+  if (wm2_) {
+    wm2_->bind(pose_for_wm2, wm2_grid);
+    wm2_->bind_layers(wm2_layers, kLayersEveryNCycles);
+  }
 
   rcs::ChannelReader<msg::PlannerGrid> planner_grid;
   rcs::ChannelReader<msg::GlobalPose> pose_for_planner;
   rcs::ChannelWriter<msg::WaypointList> waypoints;
-  if (!bind_handshake(*planner_, "planner", true, ModuleId::kWaypoints) ||
+  if (!bind_handshake(planner_.get(), "planner", true, ModuleId::kWaypoints) ||
       !store_.reader("wm2.grid", planner_grid, e) ||
       !store_.reader("pose.global", pose_for_planner, e) ||
       !store_.writer("waypoints", waypoints, e))
     return false;
-  planner_->bind(planner_grid, pose_for_planner, waypoints);
+  if (planner_)
+    planner_->bind(planner_grid, pose_for_planner, waypoints);
 
   rcs::ChannelReader<msg::WaypointList> waypoints_in;
   rcs::ChannelReader<msg::LocalCostGrid> follower_grid;
   rcs::ChannelReader<msg::LocalPose> pose_for_follower;
   rcs::ChannelReader<msg::VehicleStatus> status_for_follower;
   rcs::ChannelWriter<msg::DriveCommand> drive;
-  if (!bind_handshake(*follower_, "follower", true, ModuleId::kFollower) ||
+  if (!bind_handshake(follower_.get(), "follower", true, ModuleId::kFollower) ||
       !store_.reader("waypoints", waypoints_in, e) ||
       !store_.reader("wm1.grid", follower_grid, e) ||
       !store_.reader("pose.local", pose_for_follower, e) ||
       !store_.reader("vehicle.status", status_for_follower, e) ||
       !store_.writer("drive.command", drive, e))
     return false;
-  follower_->bind(waypoints_in, follower_grid, pose_for_follower, status_for_follower, drive);
+  if (follower_)
+    follower_->bind(waypoints_in, follower_grid, pose_for_follower, status_for_follower, drive);
 
   rcs::ChannelReader<msg::DriveCommand> drive_in;
   rcs::ChannelWriter<msg::VehicleStatus> vehicle_status;
-  if (!bind_handshake(*comms_, "comms", true, ModuleId::kComms) ||
+  if (!bind_handshake(comms_.get(), "comms", true, ModuleId::kComms) ||
       !store_.reader("drive.command", drive_in, e) ||
       !store_.writer("vehicle.status", vehicle_status, e))
     return false;
-  comms_->bind(drive_in, vehicle_status);
+  if (comms_)
+    comms_->bind(drive_in, vehicle_status);
 
+  // The operator's commands are written on the supervisor's board (the vehicle image's console).
   rcs::ChannelReader<msg::GlobalPose> pose_for_supervisor;
-  if (!bind_handshake(*supervisor_, "supervisor", false, ModuleId::kComms) ||
+  if (!bind_handshake(supervisor_.get(), "supervisor", false, ModuleId::kComms) ||
       !store_.reader("pose.global", pose_for_supervisor, e) ||
       !store_.writer("supervisor.command", operator_command_, e))
     return false;
-  supervisor_->bind_pose(pose_for_supervisor);
+  if (supervisor_)
+    supervisor_->bind_pose(pose_for_supervisor);
+  store_.set_binder("");
+  return build_bridges(error);
+}
+
+int ControllerBoard::board_of(std::string_view node) const {
+  const std::vector<BoardSpec>& boards = options_.split.boards;
+  for (std::size_t b = 0; b < boards.size(); ++b)
+    if (std::find(boards[b].nodes.begin(), boards[b].nodes.end(), node) != boards[b].nodes.end())
+      return static_cast<int>(b);
+  return -1;
+}
+
+bool ControllerBoard::runs_here(std::string_view node) const {
+  const BoardSplit& split = options_.split;
+  if (split.boards.empty())
+    return true;
+  const int b = board_of(node);
+  return b >= 0 && split.boards[static_cast<std::size_t>(b)].name == split.board;
+}
+
+// Every channel whose writer runs here and a reader on another board gets a sender to that board;
+// every channel read here and written on another board gets a receiver that accepts it from that
+// board's address alone. The channel id on the wire is the channel's place in the placement file,
+// which every board reads. A channel too large for one datagram that would cross is refused here,
+// naming it.
+bool ControllerBoard::build_bridges(std::string& error) {
+  const BoardSplit& split = options_.split;
+  if (split.boards.empty())
+    return true;
+  int here = -1;
+  for (std::size_t b = 0; b < split.boards.size(); ++b)
+    if (split.boards[b].name == split.board)
+      here = static_cast<int>(b);
+  if (here < 0) {
+    error = "board split: no board named " + split.board;
+    return false;
+  }
+  const auto endpoint = [&](int b, drivers::udp::UdpEndpoint& out) {
+    const BoardSpec& board = split.boards[static_cast<std::size_t>(b)];
+    if (drivers::udp::parse_endpoint(board.address, out) && out.port != 0)
+      return true;
+    error = "board " + board.name + ": address " + board.address + " is not a.b.c.d:port";
+    return false;
+  };
+  drivers::udp::UdpEndpoint local;
+  if (!endpoint(here, local))
+    return false;
+  bridges_ = std::make_unique<drivers::udp::BridgeLink>();
+  if (!bridges_->open(local, error)) {
+    error = "board " + split.board + ": " + error;
+    return false;
+  }
+  if (store_.channel_count() > 0xFFFF) {
+    error = "board split: more channels than a wire channel id holds";
+    return false;
+  }
+  for (std::size_t i = 0; i < store_.channel_count(); ++i) {
+    const rcs::ChannelStore::ChannelUse& use = store_.use(i);
+    if (use.writer.empty())
+      continue;
+    const int writer = board_of(use.writer);
+    const std::string& name = store_.spec_at(i).name;
+    const auto id = static_cast<std::uint16_t>(i);
+    std::vector<int> sent_to;
+    bool received = false;
+    for (const std::string& reader_node : use.readers) {
+      const int reader = board_of(reader_node);
+      if (writer == here && reader != here &&
+          std::find(sent_to.begin(), sent_to.end(), reader) == sent_to.end()) {
+        drivers::udp::BridgeSenderConfig config;
+        config.channel_id = id;
+        if (!endpoint(reader, config.destination) ||
+            !bridges_->add_sender(name, store_.core_at(i), config, error)) {
+          error = "board " + split.board + ": " + error + " (written by " + use.writer +
+                  ", read by " + reader_node + " on board " +
+                  split.boards[static_cast<std::size_t>(reader)].name + ")";
+          return false;
+        }
+        sent_to.push_back(reader);
+      }
+      if (reader == here && writer != here && !received) {
+        drivers::udp::BridgeReceiverConfig config;
+        config.channel_id = id;
+        config.known_types = known_message_types();
+        if (!endpoint(writer, config.expected_peer) ||
+            !bridges_->add_receiver(name, store_.core_at(i), config, error))
+          return false;
+        received = true;
+      }
+    }
+  }
   return true;
 }
 
@@ -439,27 +583,68 @@ bool ControllerBoard::add_to_executive(std::string& error) {
   rcs::ConfigError e;
   if (!rate_groups_.load(path, e))
     return fail(error, e);
-  executive_ = std::make_unique<rcs::Executive>(rate_groups_.specs());
-  if (!executive_->valid()) {
-    error = path + ": the executive refused the rate-group table";
-    return false;
-  }
-  // By the names of rate_group_table.hpp; a node this configuration leaves out is not run.
+  // By the names of rate_group_table.hpp; a node this configuration (or this board of a split)
+  // leaves out is not run, and a group with no node here has no thread.
   rcs::Periodic* const nodes[] = {comms_.get(),    pose_.get(),    spc_.get(),       wm1_.get(),
                                   follower_.get(), sp1_[0].get(),  sp1_[1].get(),    sp2_.get(),
                                   wm2_.get(),      planner_.get(), supervisor_.get()};
   static_assert(std::size(nodes) == std::size(kBoardNodeNames));
+  const auto node_of = [&](const std::string& name) {
+    const std::size_t i = static_cast<std::size_t>(
+        std::find(std::begin(kBoardNodeNames), std::end(kBoardNodeNames), name) -
+        std::begin(kBoardNodeNames));
+    return nodes[i];
+  };
   const std::vector<RateGroupRow>& rows = rate_groups_.rows();
+  const std::span<const rcs::RateGroupSpec> specs = rate_groups_.specs();
+  std::vector<std::size_t> groups;  // the rows kept, in order
   for (std::size_t g = 0; g < rows.size(); ++g) {
+    const bool any = std::any_of(rows[g].nodes.begin(), rows[g].nodes.end(),
+                                 [&](const std::string& n) { return node_of(n) != nullptr; });
+    if (any || options_.split.boards.empty()) {
+      groups.push_back(g);
+      group_specs_.push_back(specs[g]);
+    }
+  }
+  if (bridges_) {
+    // The bridges in a group of their own (docs/vehicle.md "The board split").
+    struct BridgeNode final : rcs::Periodic {
+      explicit BridgeNode(drivers::udp::BridgeLink& link) : link_(link) {}
+      const char* name() const override { return "bridge"; }
+      void run_cycle(const rcs::CycleContext& context) override { link_.cycle(context.now); }
+      drivers::udp::BridgeLink& link_;
+    };
+    bridge_node_ = std::make_unique<BridgeNode>(*bridges_);
+    rcs::RateGroupSpec bridge{};
+    bridge.name = "bridge";
+    bridge.period = static_cast<rcs::Nanos>(static_cast<double>(rcs::kNanosPerSecond) /
+                                            options_.split.bridge_hz);
+    bridge.offset = options_.split.bridge_offset;
+    bridge.priority = options_.split.bridge_priority;
+    group_specs_.push_back(bridge);
+  }
+  executive_ = std::make_unique<rcs::Executive>(group_specs_);
+  if (!executive_->valid()) {
+    error = path + ": the executive refused the rate-group table" +
+            (group_specs_.size() > rcs::Executive::kMaxGroups
+                 ? " (more than " + std::to_string(rcs::Executive::kMaxGroups) +
+                       " groups with the bridge group)"
+                 : "");
+    return false;
+  }
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const std::size_t g = groups[k];
     for (const std::string& name : rows[g].nodes) {
-      const std::size_t i = static_cast<std::size_t>(
-          std::find(std::begin(kBoardNodeNames), std::end(kBoardNodeNames), name) -
-          std::begin(kBoardNodeNames));
-      if (nodes[i] != nullptr && !executive_->add(g, *nodes[i])) {
+      rcs::Periodic* node = node_of(name);
+      if (node != nullptr && !executive_->add(k, *node)) {
         error = path + ": rate group " + rows[g].name + " refused node " + name;
         return false;
       }
     }
+  }
+  if (bridge_node_ && !executive_->add(groups.size(), *bridge_node_)) {
+    error = "the bridge rate group refused its node";
+    return false;
   }
   return true;
 }
@@ -476,23 +661,30 @@ bool ControllerBoard::start_real_time(rcs::Clock& clock,
 }
 
 void ControllerBoard::command_start() {
+  if (!supervisor_)
+    return;  // the operator talks to the supervisor's board
   operator_command_.write(rcs::NodeCommand{++operator_serial_, rcs::CommandVerb::kStart, 0, {}});
 }
 
 void ControllerBoard::command_stop() {
+  if (!supervisor_)
+    return;
   operator_command_.write(rcs::NodeCommand{++operator_serial_, rcs::CommandVerb::kStop, 0, {}});
 }
 
-drivers::can::CanSocket& ControllerBoard::can_socket() {
-  return comms_->socket();
+drivers::can::CanSocket* ControllerBoard::can_socket() {
+  return comms_ ? &comms_->socket() : nullptr;
 }
 
 bool ControllerBoard::mission_finished() const {
-  return supervisor_->finished();
+  return supervisor_ && supervisor_->finished();
 }
 
 ControllerSnapshot ControllerBoard::snapshot() const {
   ControllerSnapshot s;
+  // The lockstep runner's view: one board with every node (a split board has no such snapshot).
+  if (!supervisor_ || !follower_ || !planner_ || !pose_)
+    return s;
   s.mission_state = static_cast<std::uint8_t>(supervisor_->mission_state());
   s.mission_elapsed_s = supervisor_->elapsed_s();
   s.behaviour = static_cast<std::uint8_t>(follower_->behaviour_status().current);

@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "drivers/camera/frame_source.hpp"
 #include "firmware_like/boards/rate_group_table.hpp"
@@ -23,6 +25,9 @@
 
 namespace traverse::drivers::can {
 class CanSocket;
+}
+namespace traverse::drivers::udp {
+class BridgeLink;
 }
 namespace traverse::rcs {
 class BackgroundSaver;
@@ -95,6 +100,28 @@ struct LearningOptions {
                           // when present, saved at the goal ("": maps/ under the working directory)
 };
 
+// The board split (paper section 2: one board per eye and a planning board; docs/vehicle.md "The
+// board split"): which board runs which node and where each board listens. Every process gets the
+// whole split and builds only its own board's nodes; a channel whose writer and reader run on
+// different boards is carried by a UDP bridge (drivers/udp/bridge_link.hpp) made at start-up.
+struct BoardSpec {
+  std::string name;                // "eye0", "planner"...
+  std::string address;             // "a.b.c.d:port": where it listens and sends from
+  std::vector<std::string> nodes;  // kBoardNodeNames, each on exactly one board
+};
+struct BoardSplit {
+  std::string board;  // this process's board; "" (and no boards): every node here, no bridges
+  std::vector<BoardSpec> boards;
+  // The eyes the vehicle has whose SP1 runs on another board (this board opens no camera for
+  // them, but binds their channels so that the bridges know who reads what).
+  std::array<bool, kEyes> eyes_elsewhere{};
+  // The bridge rate group: at every producer's rate (POSE's 50 Hz), released just after the
+  // 50 Hz group so that each new pose is sent once, and above it in priority.
+  double bridge_hz = 50.0;
+  rcs::Nanos bridge_offset = rcs::kNanosPerMilli;
+  int bridge_priority = 45;
+};
+
 struct ControllerOptions {
   std::string config_dir = "config";
   std::string channels;  // "": config_dir/controller/channels.toml
@@ -104,6 +131,7 @@ struct ControllerOptions {
   // the vehicle; the lockstep runner writes the course's goal as one. Required.
   std::string goal_file;
   LearningOptions learning;
+  BoardSplit split;
 };
 
 // Counts the runner reports, read after a lockstep step (the board's nodes are not shared).
@@ -153,8 +181,13 @@ class ControllerBoard {
   void request_stop() { executive_->request_stop(); }
   void join() { executive_->join(); }
   const rcs::Executive& executive() const { return *executive_; }
-  // BG0's CAN socket, for the vehicle image's reopen hook (start-up only: the comms node owns it).
-  drivers::can::CanSocket& can_socket();
+  // BG0's CAN socket, for the vehicle image's reopen hook (start-up only: the comms node owns it);
+  // null when BG0 runs on another board.
+  drivers::can::CanSocket* can_socket();
+  // Whether `node` (a kBoardNodeNames name) runs on this board.
+  bool runs_here(std::string_view node) const;
+  // The board's UDP bridges (null when it runs every node): read after join() for the report.
+  const drivers::udp::BridgeLink* bridges() const { return bridges_.get(); }
 
   // After the mission: saves the colour and terrain models (the supervisor has already had WM2 save
   // its map and the planner its route when the goal was reached). Start-up/shut-down code, may
@@ -185,6 +218,8 @@ class ControllerBoard {
   bool build_nodes(std::string& error);
   bool bind_nodes(std::string& error);
   bool add_to_executive(std::string& error);
+  bool build_bridges(std::string& error);
+  int board_of(std::string_view node) const;  // index in options_.split.boards, or -1
 
   ControllerOptions options_;
   VehicleLinks links_;
@@ -199,6 +234,10 @@ class ControllerBoard {
   std::array<std::string, kEyes> colour_model_files_;
   std::array<std::unique_ptr<perception::Sp1Node>, kEyes> sp1_;
   std::unique_ptr<perception::Sp2Node> sp2_;
+  // Whether each node runs somewhere (on this board or another): its channels are bound either
+  // way, so that the store records who writes and reads each one.
+  std::array<bool, kEyes> sp1_present_{};
+  bool sp2_present_ = false;
   std::string terrain_model_file_;
   std::unique_ptr<perception::SpcNode> spc_;
   std::unique_ptr<mapping::PoseNode> pose_;
@@ -216,6 +255,9 @@ class ControllerBoard {
   // after a bounded flush, before the nodes go, but after the executive's threads have).
   std::unique_ptr<rcs::BackgroundSaver> saver_;
   RateGroupTable rate_groups_;
+  std::unique_ptr<drivers::udp::BridgeLink> bridges_;
+  std::unique_ptr<rcs::Periodic> bridge_node_;
+  std::vector<rcs::RateGroupSpec> group_specs_;  // this board's groups (those with nodes here)
   // Built from rate_groups_ by init(); declared last, so its threads are joined first.
   std::unique_ptr<rcs::Executive> executive_;
 };

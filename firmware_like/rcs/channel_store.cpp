@@ -1,6 +1,7 @@
 // Channel store: start-up construction of every channel of a placement (DESIGN.md section 4).
 #include "firmware_like/rcs/channel_store.hpp"
 
+#include <algorithm>
 #include <new>
 #include <set>
 
@@ -235,6 +236,13 @@ ChannelCore* ChannelStore::bind(std::string_view name, const MessageTypeInfo& ty
       return nullptr;
     }
     found->has_writer = true;
+  }
+  if (!binder_.empty()) {
+    ChannelUse& use = found->use;
+    if (as_writer)
+      use.writer = binder_;
+    else if (std::find(use.readers.begin(), use.readers.end(), binder_) == use.readers.end())
+      use.readers.push_back(binder_);
   }
   return &found->core;
 }

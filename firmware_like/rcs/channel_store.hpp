@@ -65,6 +65,19 @@ class ChannelStore {
     return true;
   }
 
+  // Who uses which channel, for the board split (firmware_like/boards, docs/vehicle.md "The board
+  // split"): while a binder is set, every writer()/reader() records it by that name against the
+  // channel, so the board learns which node writes and which read each channel, and bridges the
+  // ones whose ends run on different boards. "" stops recording.
+  void set_binder(std::string_view node) { binder_ = std::string(node); }
+  struct ChannelUse {
+    std::string writer;                // "" when no recorded node writes it
+    std::vector<std::string> readers;  // each recorded reader once
+  };
+  const ChannelUse& use(std::size_t index) const { return entries_[index].use; }
+  const ChannelSpec& spec_at(std::size_t index) const { return entries_[index].spec; }
+  ChannelCore& core_at(std::size_t index) { return entries_[index].core; }
+
   std::size_t channel_count() const { return entries_.size(); }
   std::size_t local_bytes() const { return arena_bytes_; }  // the arena (local and udp)
   std::size_t shm_bytes() const;                            // the segments this store maps
@@ -81,6 +94,7 @@ class ChannelStore {
     ChannelCore core;
     int segment = -1;  // index in segments_, or -1 for the arena
     bool has_writer = false;
+    ChannelUse use;
   };
 
   ChannelCore* bind(std::string_view name, const MessageTypeInfo& type, bool as_writer,
@@ -93,6 +107,7 @@ class ChannelStore {
   std::unique_ptr<std::byte, AlignedDelete> arena_;
   std::size_t arena_bytes_ = 0;
   std::uint64_t first_generation_ = 0;
+  std::string binder_;
   bool initialized_ = false;
 };
 

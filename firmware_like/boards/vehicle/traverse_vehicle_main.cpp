@@ -27,6 +27,9 @@ int main(int argc, char** argv) {
                "start the mission at once (bench tests; on the robot the operator starts it)");
   app.add_flag("--until-done", options.until_done, "stop once the mission has ended");
   app.add_option("--summary", options.summary, "write the run's figures to FILE as JSON at exit");
+  app.add_option("--board", options.board,
+                 "run one board of the vehicle file's split ([[board]] NAME: its nodes and "
+                 "devices only; default: every node in this process)");
   app.set_version_flag("--version", std::string("traverse-vehicle ") + TRAVERSE_VERSION +
                                         " (commit " + TRAVERSE_GIT_COMMIT + ")");
   try {

@@ -1,9 +1,11 @@
 #include "firmware_like/boards/vehicle/vehicle_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string_view>
 
 #include "drivers/serial/serial_port.hpp"
+#include "drivers/udp/udp_socket.hpp"
 
 namespace traverse::boards {
 namespace {
@@ -87,7 +89,89 @@ bool read_eye(const rcs::ConfigTable& cameras, const char* key, const std::strin
   return true;
 }
 
+// [[board]] tables: name, address, nodes. Every node of kBoardNodeNames on exactly one board.
+bool read_boards(const rcs::ConfigTable& root, std::vector<BoardSpec>& out,
+                 rcs::ConfigError& error) {
+  std::vector<rcs::ConfigTable> tables;
+  if (!root.table_array("board", tables, error))
+    return false;
+  constexpr std::string_view kKeys[] = {"name", "address", "nodes"};
+  for (const rcs::ConfigTable& t : tables) {
+    BoardSpec board;
+    if (!t.check_keys(kKeys, error) || !t.required_string("name", board.name, error) ||
+        !t.required_string("address", board.address, error) ||
+        !t.string_array("nodes", true, board.nodes, error))
+      return false;
+    const bool name_ok =
+        !board.name.empty() && board.name.size() <= 31 &&
+        board.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos;
+    if (!name_ok) {
+      error = t.error_at("name", "a board name is 1 to 31 of [a-z0-9_]");
+      return false;
+    }
+    drivers::udp::UdpEndpoint endpoint;
+    if (!drivers::udp::parse_endpoint(board.address, endpoint) || endpoint.port == 0) {
+      error = t.error_at(
+          "address", "must be \"a.b.c.d:port\" with port 1..65535 (got \"" + board.address + "\")");
+      return false;
+    }
+    for (const BoardSpec& other : out) {
+      if (other.name == board.name) {
+        error = t.error_at("name", "board " + board.name + " is given twice");
+        return false;
+      }
+      drivers::udp::UdpEndpoint other_endpoint;
+      drivers::udp::parse_endpoint(other.address, other_endpoint);
+      if (other_endpoint == endpoint) {
+        error = t.error_at("address", board.address + " is board " + other.name + "'s too");
+        return false;
+      }
+    }
+    for (const std::string& node : board.nodes) {
+      if (std::find(std::begin(kBoardNodeNames), std::end(kBoardNodeNames), node) ==
+          std::end(kBoardNodeNames)) {
+        error = t.error_at("nodes", "unknown node " + node +
+                                        " (comms pose spc wm1 follower sp1_left sp1_right sp2 "
+                                        "wm2 planner supervisor)");
+        return false;
+      }
+      for (const BoardSpec& other : out) {
+        if (std::find(other.nodes.begin(), other.nodes.end(), node) != other.nodes.end()) {
+          error = t.error_at("nodes", "node " + node + " is on board " + other.name + " already");
+          return false;
+        }
+      }
+      if (std::count(board.nodes.begin(), board.nodes.end(), node) > 1) {
+        error = t.error_at("nodes", "node " + node + " is listed twice");
+        return false;
+      }
+    }
+    out.push_back(std::move(board));
+  }
+  if (out.empty())
+    return true;
+  for (std::string_view node : kBoardNodeNames) {
+    bool placed = false;
+    for (const BoardSpec& board : out)
+      placed =
+          placed || std::find(board.nodes.begin(), board.nodes.end(), node) != board.nodes.end();
+    if (!placed) {
+      error = tables.back().error_at(
+          "nodes", "node " + std::string(node) + " is on no board (every node runs somewhere)");
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
+
+const BoardSpec* find_board(const VehicleFile& file, const std::string& name) {
+  for (const BoardSpec& board : file.boards)
+    if (board.name == name)
+      return &board;
+  return nullptr;
+}
 
 const char* to_string(CameraKind kind) {
   switch (kind) {
@@ -110,7 +194,8 @@ bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigErr
   if (!doc.load_file(path, error))
     return false;
   const rcs::ConfigTable root = doc.root();
-  constexpr std::string_view kRootKeys[] = {"vehicle", "can", "gps", "imu", "camera", "timing"};
+  constexpr std::string_view kRootKeys[] = {"vehicle", "can",    "gps",  "imu",
+                                            "camera",  "timing", "board"};
   rcs::ConfigTable vehicle, can, timing, cameras;
   constexpr std::string_view kVehicleKeys[] = {"name", "config_dir", "rate_groups", "state_dir"};
   constexpr std::string_view kCanKeys[] = {"interface"};
@@ -153,7 +238,7 @@ bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigErr
         !timing.optional_number("status_period_s", 0.5, 3600.0, out.status_period_s, error))
       return false;
   }
-  return true;
+  return read_boards(root, out.boards, error);
 }
 
 }  // namespace traverse::boards

@@ -7,7 +7,9 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
+#include "firmware_like/boards/controller_board.hpp"
 #include "firmware_like/rcs/config_file.hpp"
 #include "perception/stereo/reprojection.hpp"
 
@@ -45,10 +47,18 @@ struct VehicleFile {
   bool sched_fifo = true;
   bool lock_memory = true;
   double status_period_s = 5.0;  // the progress line
+  // The board split ([[board]] tables, docs/vehicle.md "The board split"): empty when the file
+  // has none. Used only with --board NAME; without it one process runs every node.
+  std::vector<BoardSpec> boards;
 };
 
+// The board named `name` in the file's split, or null.
+const BoardSpec* find_board(const VehicleFile& file, const std::string& name);
+
 // Reads and checks `path`: unknown keys, a bad camera source, a baud the serial driver does not
-// support, a missing calibration for a camera are refused with file:line.
+// support, a missing calibration for a camera are refused with file:line; so are a split's
+// mistakes: a board name or address given twice, an address that is not a.b.c.d:port, an unknown
+// node, a node on two boards or on none.
 bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigError& error);
 
 }  // namespace traverse::boards

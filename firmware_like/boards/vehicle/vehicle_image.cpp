@@ -6,6 +6,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -22,6 +23,7 @@
 #include "drivers/camera/v4l2_stream_source.hpp"
 #include "drivers/can/can_socket.hpp"
 #include "drivers/serial/serial_relay.hpp"
+#include "drivers/udp/bridge_link.hpp"
 #include "firmware_like/boards/controller_board.hpp"
 #include "firmware_like/boards/vehicle/vehicle_file.hpp"
 #include "firmware_like/msg/command_verbs.hpp"
@@ -112,6 +114,10 @@ struct EyeDevices {
 
 // The devices, opened at start-up in the order the vehicle file lists them.
 struct Devices {
+  // What this board opened: a board of a split opens only its own nodes' devices (BG0's CAN,
+  // POSE's GPS and IMU, each SP1's cameras).
+  bool has_can = false;
+  bool has_serial = false;
   CanEndpoint can;
   int can_fd = -1;
   drivers::serial::SerialRelay gps;
@@ -172,8 +178,46 @@ bool open_eye(const EyeDevice& e, const char* key, std::FILE* out, EyeDevices& d
   return true;
 }
 
-bool open_devices(const VehicleFile& file, Devices& d, VehicleLinks& links, std::FILE* out,
-                  std::string& error) {
+bool open_can(const VehicleFile& file, Devices& d, VehicleLinks& links, std::string& error);
+
+bool runs_on(const BoardSpec* board, std::string_view node) {
+  return board == nullptr ||
+         std::find(board->nodes.begin(), board->nodes.end(), node) != board->nodes.end();
+}
+
+bool open_devices(const VehicleFile& file, const BoardSpec* board, Devices& d, VehicleLinks& links,
+                  std::FILE* out, std::string& error) {
+  if (runs_on(board, "comms") && !open_can(file, d, links, error))
+    return false;
+  if (runs_on(board, "pose")) {
+    if (!d.gps.start("gps", file.gps.port, file.gps.baud, error) ||
+        !d.imu.start("imu", file.imu.port, file.imu.baud, error)) {
+      error = (error.starts_with("gps") ? "gps.port: " : "imu.port: ") + error;
+      return false;
+    }
+    d.has_serial = true;
+    links.gps_fd = d.gps.take_node_fd();
+    links.imu_fd = d.imu.take_node_fd();
+  }
+  for (std::size_t eye = 0; eye < kEyes; ++eye) {
+    const EyeDevice& e = file.eyes[eye];
+    if (e.kind == CameraKind::kNone)
+      continue;
+    if (!runs_on(board, eye == 0 ? "sp1_left" : "sp1_right"))
+      continue;
+    if (!open_eye(e, eye == 0 ? "camera.left" : "camera.right", out, d.eyes[eye], links.eyes[eye],
+                  error))
+      return false;
+    links.cameras[eye] = d.eyes[eye].capture.get();
+    links.rectify[eye] = d.eyes[eye].rectify.get();
+    // Live sources stamp CLOCK_MONOTONIC at exposure; a recording keeps the time it was taken.
+    links.frames_on_executive_clock[eye] = e.kind != CameraKind::kRecorded;
+  }
+  links.cameras_open = true;
+  return true;
+}
+
+bool open_can(const VehicleFile& file, Devices& d, VehicleLinks& links, std::string& error) {
   const bool unix_socket = file.can.starts_with("unix:");
   const std::string can_path = unix_socket ? file.can.substr(5) : file.can;
   d.can.unix_socket = unix_socket;
@@ -189,26 +233,7 @@ bool open_devices(const VehicleFile& file, Devices& d, VehicleLinks& links, std:
     return false;
   }
   links.can_fd = d.can_fd;
-  if (!d.gps.start("gps", file.gps.port, file.gps.baud, error) ||
-      !d.imu.start("imu", file.imu.port, file.imu.baud, error)) {
-    error = (error.starts_with("gps") ? "gps.port: " : "imu.port: ") + error;
-    return false;
-  }
-  links.gps_fd = d.gps.take_node_fd();
-  links.imu_fd = d.imu.take_node_fd();
-  for (std::size_t eye = 0; eye < kEyes; ++eye) {
-    const EyeDevice& e = file.eyes[eye];
-    if (e.kind == CameraKind::kNone)
-      continue;
-    if (!open_eye(e, eye == 0 ? "camera.left" : "camera.right", out, d.eyes[eye], links.eyes[eye],
-                  error))
-      return false;
-    links.cameras[eye] = d.eyes[eye].capture.get();
-    links.rectify[eye] = d.eyes[eye].rectify.get();
-    // Live sources stamp CLOCK_MONOTONIC at exposure; a recording keeps the time it was taken.
-    links.frames_on_executive_clock[eye] = e.kind != CameraKind::kRecorded;
-  }
-  links.cameras_open = true;
+  d.has_can = true;
   return true;
 }
 
@@ -434,8 +459,16 @@ void print_progress(std::FILE* out, rcs::Nanos since_start, const Watch& w,
                         "t %.1f s  %s  goal %.1f m  speed %.2f m/s  can %s gps %s imu %s "
                         "eyes %s %s  misses %u  alloc %llu  wake p99.9",
                         rcs::to_seconds(since_start), planning::supervisor::to_string(w.mission()),
-                        w.distance_to_goal_m(), w.speed_mps(), w.can_up(now) ? "ok" : "LOST",
-                        d.gps.connected() ? "ok" : "LOST", d.imu.connected() ? "ok" : "LOST",
+                        w.distance_to_goal_m(), w.speed_mps(),
+                        !d.has_can      ? "-"
+                        : w.can_up(now) ? "ok"
+                                        : "LOST",
+                        !d.has_serial       ? "-"
+                        : d.gps.connected() ? "ok"
+                                            : "LOST",
+                        !d.has_serial       ? "-"
+                        : d.imu.connected() ? "ok"
+                                            : "LOST",
                         eye_state(d.eyes[0]), eye_state(d.eyes[1]), w.deadline_misses(),
                         static_cast<unsigned long long>(allocations));
   for (std::size_t g = 0; g < executive.group_count() && n > 0 && n < 900; ++g)
@@ -529,10 +562,24 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   }
   install_signal_handlers();
 
+  const BoardSpec* board_spec = nullptr;
+  if (!options.board.empty()) {
+    board_spec = find_board(file, options.board);
+    if (board_spec == nullptr) {
+      std::string names;
+      for (const BoardSpec& b : file.boards)
+        names += (names.empty() ? "" : ", ") + b.name;
+      std::fprintf(err, "traverse-vehicle: --board %s: %s has %s\n", options.board.c_str(),
+                   options.vehicle_file.c_str(),
+                   names.empty() ? "no [[board]] split" : ("only the boards " + names).c_str());
+      return 1;
+    }
+  }
+
   auto devices = std::make_unique<Devices>();
   VehicleLinks links;
   std::string error;
-  if (!open_devices(file, *devices, links, out, error)) {
+  if (!open_devices(file, board_spec, *devices, links, out, error)) {
     std::fprintf(err, "traverse-vehicle: %s: %s\n", options.vehicle_file.c_str(), error.c_str());
     if (links.can_fd >= 0)
       ::close(links.can_fd);
@@ -544,12 +591,21 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   controller.rate_groups = file.rate_groups;
   controller.goal_file = options.goal_file;
   controller.learning.state_dir = file.state_dir;
+  if (board_spec != nullptr) {
+    controller.split.board = board_spec->name;
+    controller.split.boards = file.boards;
+    for (std::size_t eye = 0; eye < kEyes; ++eye)
+      controller.split.eyes_elsewhere[eye] =
+          file.eyes[eye].kind != CameraKind::kNone &&
+          !runs_on(board_spec, eye == 0 ? "sp1_left" : "sp1_right");
+  }
   auto board = std::make_unique<ControllerBoard>();
   if (!board->init(controller, links, error)) {
     std::fprintf(err, "traverse-vehicle: %s\n", error.c_str());
     return 1;
   }
-  board->can_socket().set_reopen_hook(&reopen_can, &devices->can);
+  if (drivers::can::CanSocket* can = board->can_socket(); can != nullptr)
+    can->set_reopen_hook(&reopen_can, &devices->can);
   auto watch = std::make_unique<Watch>();
   if (!bind_watch(*board, *watch, error)) {
     std::fprintf(err, "traverse-vehicle: %s\n", error.c_str());
@@ -565,6 +621,10 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   std::fprintf(out, "vehicle %s (%s)\ncan %s\ngps %s\nimu %s\nstate %s\n", file.name.c_str(),
                options.vehicle_file.c_str(), file.can.c_str(), file.gps.port.c_str(),
                file.imu.port.c_str(), file.state_dir.c_str());
+  if (const drivers::udp::BridgeLink* link = board->bridges(); link != nullptr)
+    std::fprintf(out, "board %s at %s: %zu channels sent, %zu received over UDP\n",
+                 board_spec->name.c_str(), board_spec->address.c_str(), link->senders(),
+                 link->receivers());
   rcs::MonotonicClock clock;
   rcs::Executive::RealTimeOptions rt;
   rt.try_sched_fifo = file.sched_fifo;
@@ -620,8 +680,10 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
       break;
     }
     // Devices: said once when lost and once when back.
-    const bool can_up = watch->can_up(now) || now - started < 2 * kCanStale;
-    const bool gps_up = devices->gps.connected(), imu_up = devices->imu.connected();
+    // A board without BG0 or POSE has no such device to lose.
+    const bool can_up = !devices->has_can || watch->can_up(now) || now - started < 2 * kCanStale;
+    const bool gps_up = !devices->has_serial || devices->gps.connected();
+    const bool imu_up = !devices->has_serial || devices->imu.connected();
     if (can_up != can_was_up)
       std::fprintf(out,
                    can_up ? "can: back (%s)\n"
@@ -699,6 +761,9 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   }
   const Figures f = figures_of(board->executive());
   std::fprintf(out, "%s", f.table.c_str());
+  const drivers::udp::BridgeLink* link = board->bridges();
+  if (link != nullptr)
+    std::fprintf(out, "%s", link->report().c_str());
   std::fprintf(out,
                "mission %s after %.1f s, %.1f m from the goal; deadline misses %u; allocations "
                "after start %llu; gps reopens %llu, imu reopens %llu\n",
@@ -717,8 +782,24 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
                   static_cast<unsigned long long>(devices->gps.reopens()),
                   static_cast<unsigned long long>(devices->imu.reopens()),
                   static_cast<unsigned long long>(frames_dropped(*devices)));
-    const std::string json = std::string(head) + "\"wakeup_p999_us\":{" + f.groups_json +
-                             "},\"worst_cycle_us\":{" + f.nodes_json + "}}\n";
+    std::string bridge_json;
+    if (link != nullptr) {
+      std::uint64_t lost = 0, wrong_peer = 0;
+      for (std::size_t i = 0; i < link->receivers(); ++i) {
+        lost += link->receiver(i).counters().lost;
+        wrong_peer += link->receiver(i).counters().wrong_peer;
+      }
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "\"board\":\"%s\",\"bridge_refused\":%llu,\"bridge_wrong_peer\":%llu,"
+                    "\"bridge_lost\":%llu,",
+                    board_spec->name.c_str(), static_cast<unsigned long long>(link->refused()),
+                    static_cast<unsigned long long>(wrong_peer),
+                    static_cast<unsigned long long>(lost));
+      bridge_json = text;
+    }
+    const std::string json = std::string(head) + bridge_json + "\"wakeup_p999_us\":{" +
+                             f.groups_json + "},\"worst_cycle_us\":{" + f.nodes_json + "}}\n";
     if (!write_text(options.summary, json, error)) {
       std::fprintf(err, "traverse-vehicle: %s\n", error.c_str());
       exit_code = 1;

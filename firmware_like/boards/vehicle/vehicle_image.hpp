@@ -20,6 +20,9 @@ struct VehicleOptions {
   bool start = false;        // start the mission at once (bench tests), not on a command
   bool until_done = false;   // stop (as on SIGTERM) once the mission has ended
   std::string summary;       // "": none; else the run's figures as one JSON object, at exit
+  // "": every node in this process; else one board of the vehicle file's split ([[board]]): only
+  // its nodes and devices, the channels to the other boards over UDP (docs/vehicle.md).
+  std::string board;
 };
 
 // Exit codes: 0 stopped cleanly, 1 a device, file or start-up failure (one line on `err` names

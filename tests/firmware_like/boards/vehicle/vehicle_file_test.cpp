@@ -33,6 +33,28 @@ TEST(VehicleFile, TheSimulatorsFileNamesTheFixedLinksAndBothEyes) {
   EXPECT_NEAR(f.eyes[1].mount.pitch_rad, 12.0 * M_PI / 180.0, 1e-12);
 }
 
+TEST(VehicleFile, TheSimulatorsFileSplitsTheNodesOverTwoEyeBoardsAndAPlanner) {
+  VehicleFile f;
+  rcs::ConfigError e;
+  ASSERT_TRUE(load_vehicle_file(kConfig + "/vehicle/sim.toml", f, e)) << e.to_string();
+  ASSERT_EQ(f.boards.size(), 3u);
+  const BoardSpec* eye0 = find_board(f, "eye0");
+  const BoardSpec* eye1 = find_board(f, "eye1");
+  const BoardSpec* planner = find_board(f, "planner");
+  ASSERT_NE(eye0, nullptr);
+  ASSERT_NE(eye1, nullptr);
+  ASSERT_NE(planner, nullptr);
+  EXPECT_EQ(find_board(f, "eye2"), nullptr);
+  // SP2 beside the left eye's SP1: the labelled points never cross a board.
+  EXPECT_EQ(eye0->nodes, (std::vector<std::string>{"sp1_left", "sp2"}));
+  EXPECT_EQ(eye1->nodes, (std::vector<std::string>{"sp1_right"}));
+  EXPECT_EQ(planner->address, "127.0.0.1:47103");
+  std::size_t placed = 0;
+  for (const BoardSpec& b : f.boards)
+    placed += b.nodes.size();
+  EXPECT_EQ(placed, std::size(kBoardNodeNames));  // every node on exactly one board
+}
+
 TEST(VehicleFile, TheLagrExampleNamesSocketCanAndV4l2Pairs) {
   VehicleFile f;
   rcs::ConfigError e;
@@ -59,7 +81,7 @@ TEST(VehicleFile, MistakesAreRefusedWithTheLineAndTheKey) {
   {
     std::FILE* f = std::fopen((kConfig + "/vehicle/sim.toml").c_str(), "r");
     ASSERT_NE(f, nullptr);
-    char buffer[8192];
+    char buffer[16384];
     shipped.assign(buffer, std::fread(buffer, 1, sizeof buffer, f));
     std::fclose(f);
   }
@@ -79,6 +101,23 @@ TEST(VehicleFile, MistakesAreRefusedWithTheLineAndTheKey) {
       {"an interface name longer than the kernel's",
        "interface = \"unix:/tmp/traverse-sim/can.sock\"",
        "interface = \"can_interface_far_too_long\"", 0, "1 to 15 characters"},
+      // The board split ([[board]] tables).
+      {"an unknown node on a board", "nodes = [\"sp1_right\"]", "nodes = [\"sp1_right\", \"sp3\"]",
+       0, "unknown node sp3"},
+      {"a node on two boards", "nodes = [\"sp1_right\"]", "nodes = [\"sp1_right\", \"sp1_left\"]",
+       0, "node sp1_left is on board eye0 already"},
+      {"a node listed twice", "nodes = [\"sp1_right\"]", "nodes = [\"sp1_right\", \"sp1_right\"]",
+       0, "listed twice"},
+      {"a node on no board", "\"planner\", \"supervisor\"]", "\"planner\"]", 0,
+       "node supervisor is on no board"},
+      {"a board address with a host name", "address = \"127.0.0.1:47102\"",
+       "address = \"eye1.local:47102\"", 0, "a.b.c.d:port"},
+      {"two boards at one address", "address = \"127.0.0.1:47102\"",
+       "address = \"127.0.0.1:47101\"", 0, "is board eye0's too"},
+      {"a board name given twice", "name = \"eye1\"", "name = \"eye0\"", 0, "given twice"},
+      {"a board name with capitals", "name = \"eye1\"", "name = \"Eye1\"", 0, "[a-z0-9_]"},
+      {"a misspelt board key", "address = \"127.0.0.1:47102\"", "adress = \"127.0.0.1:47102\"", 0,
+       "adress"},
   };
   for (const Refused& c : cases) {
     std::string text = shipped;
