@@ -11,6 +11,7 @@
 #include "drivers/vehicle/signal_map.hpp"
 #include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/rcs/background_saver.hpp"
+#include "firmware_like/rcs/wire.hpp"
 #include "mapping/cells/fusion_config.hpp"
 #include "mapping/pose/pose_node.hpp"
 #include "mapping/pose_estimation/pose_config.hpp"
@@ -355,6 +356,20 @@ bool ControllerBoard::bind_nodes(std::string& error) {
     // 393 KB) do not fit one datagram, so they never cross a board (docs/vehicle.md "The board
     // split", "Where SP2 runs").
     std::array<rcs::ChannelReader<msg::LabelledPoints>, kEyes> points;
+    if (!options_.split.boards.empty()) {
+      bool eye_beside = false;
+      for (std::size_t eye = 0; eye < kEyes; ++eye)
+        eye_beside =
+            eye_beside || (sp1_present_[eye] && board_of(kEyeNames[eye]) == board_of("sp2"));
+      if (!eye_beside) {
+        error = "board split: sp2 runs on a board with no SP1 eye: its labelled points (" +
+                std::to_string(sizeof(msg::LabelledPoints)) +
+                " bytes a frame) do not fit one datagram (" +
+                std::to_string(rcs::kWireMaxDatagram) +
+                " bytes), so SP2 must run on an eye board (docs/vehicle.md \"Where SP2 runs\")";
+        return false;
+      }
+    }
     store_.set_binder("sp2");
     for (std::size_t eye = 0; eye < kEyes; ++eye) {
       const std::string channel = std::string(kEyeNames[eye]) + ".points";

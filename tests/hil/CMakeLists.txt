@@ -8,6 +8,11 @@ if(NOT CMAKE_CROSSCOMPILING)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_device_loss_test.sh
                    $<TARGET_FILE:traverse-sim> $<TARGET_FILE:traverse-vehicle>
                    ${CMAKE_CURRENT_BINARY_DIR}/device_loss)
-  set_tests_properties(hil_smoke hil_device_loss PROPERTIES LABELS "integration;hil" TIMEOUT 300
+  # The board split: traverse-sim and three traverse-vehicle processes (about 20 s).
+  add_test(NAME hil_smoke_split
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_smoke_split_test.sh
+                   $<TARGET_FILE:traverse-sim> $<TARGET_FILE:traverse-vehicle>
+                   ${CMAKE_CURRENT_BINARY_DIR}/smoke_split)
+  set_tests_properties(hil_smoke hil_device_loss hil_smoke_split PROPERTIES LABELS "integration;hil" TIMEOUT 300
                        RESOURCE_LOCK hil)
 endif()

@@ -10,11 +10,14 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <string>
 
+#include "drivers/udp/udp_socket.hpp"
 #include "firmware_like/boards/vehicle/vehicle_image.hpp"
 #include "tests/support/pty_pair.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -103,11 +106,13 @@ struct Result {
   std::string err;
 };
 
-Result run(const std::string& vehicle, const std::string& goal, double seconds = 0.0) {
+Result run(const std::string& vehicle, const std::string& goal, double seconds = 0.0,
+           const std::string& board = "") {
   VehicleOptions options;
   options.vehicle_file = vehicle;
   options.goal_file = goal;
   options.seconds = seconds;
+  options.board = board;
   Capture out, err;
   Result r;
   r.exit_code = run_vehicle(options, out.file(), err.file());
@@ -208,6 +213,115 @@ TEST(VehicleDevices, WithEveryDevicePresentItStartsIdleNotifiesReadyAndStopsClea
   EXPECT_TRUE(messages.ends_with(";WATCHDOG=1;STOPPING=1;")) << messages;
   EXPECT_EQ(messages.find("READY=1", 1), std::string::npos) << "READY once: " << messages;
   EXPECT_EQ(messages.find("STOPPING=1"), messages.size() - std::strlen("STOPPING=1;")) << messages;
+}
+
+// The board split (docs/vehicle.md "The board split"): an eye board and a planner board. No
+// camera here, so the eye board has no SP1 to run; what it shows is that a board opens only its
+// own nodes' devices.
+std::string split_tables(const char* sp2_board) {
+  std::string eye =
+      "[[board]]\nname = \"eye0\"\naddress = \"127.0.0.1:0\"\nnodes = [\"sp1_left\", "
+      "\"sp1_right\"";
+  std::string planner =
+      "[[board]]\nname = \"planner\"\naddress = \"127.0.0.1:0\"\nnodes = "
+      "[\"comms\", \"pose\", \"spc\", \"wm1\", \"follower\", \"wm2\", "
+      "\"planner\", \"supervisor\"";
+  (std::string(sp2_board) == "eye0" ? eye : planner) += ", \"sp2\"";
+  return eye + "]\n" + planner + "]\n";
+}
+
+std::string with_ports(std::string text, int eye_port, int planner_port) {
+  const std::size_t first = text.find("127.0.0.1:0");
+  text.replace(first, 11, "127.0.0.1:" + std::to_string(eye_port));
+  const std::size_t second = text.find("127.0.0.1:0");
+  text.replace(second, 11, "127.0.0.1:" + std::to_string(planner_port));
+  return text;
+}
+
+// Two free loopback ports (bound and released: another program could take them in between, but
+// nothing else here binds ports).
+std::array<int, 2> free_ports() {
+  std::array<int, 2> ports{};
+  drivers::udp::UdpSocket a, b;
+  if (a.open(drivers::udp::UdpEndpoint{drivers::udp::kLoopbackAddress, 0}).ok() &&
+      b.open(drivers::udp::UdpEndpoint{drivers::udp::kLoopbackAddress, 0}).ok()) {
+    ports[0] = a.local_endpoint().port;
+    ports[1] = b.local_endpoint().port;
+  }
+  return ports;
+}
+
+TEST(VehicleSplit, AnEyeBoardOpensNeitherTheCanLinkNorTheSerialPorts) {
+  test::TempDir dir;
+  const std::array<int, 2> ports = free_ports();
+  ASSERT_NE(ports[0], 0);
+  // None of these exists: the planner board would stop at the first; the eye board never opens
+  // them.
+  const std::string vehicle =
+      vehicle_file(dir, "unix:" + (dir.path() / "no-can.sock").string(),
+                   (dir.path() / "no-gps").string(), (dir.path() / "no-imu").string());
+  std::string text;
+  {
+    std::FILE* f = std::fopen(vehicle.c_str(), "r");
+    ASSERT_NE(f, nullptr);
+    char buffer[4096];
+    text.assign(buffer, std::fread(buffer, 1, sizeof buffer, f));
+    std::fclose(f);
+  }
+  const std::string split =
+      dir.write("split.toml", text + with_ports(split_tables("planner"), ports[0], ports[1]));
+  const Result eye = run(split, goal_file(dir), 1.0, "eye0");
+  EXPECT_EQ(eye.exit_code, 0) << eye.out << eye.err;
+  EXPECT_EQ(eye.err.find("can.interface"), std::string::npos) << eye.err;
+  EXPECT_NE(eye.out.find("board eye0 at 127.0.0.1:" + std::to_string(ports[0])), std::string::npos)
+      << eye.out;
+  const Result planner = run(split, goal_file(dir), 1.0, "planner");
+  EXPECT_EQ(planner.exit_code, 1);
+  EXPECT_NE(planner.err.find("can.interface"), std::string::npos) << planner.err;
+  const Result unknown = run(split, goal_file(dir), 1.0, "eye7");
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_NE(unknown.err.find("--board eye7"), std::string::npos) << unknown.err;
+  EXPECT_NE(unknown.err.find("only the boards eye0, planner"), std::string::npos) << unknown.err;
+}
+
+// SP2 needs the labelled points of an eye beside it (about 393 KB a frame: more than a datagram).
+TEST(VehicleSplit, Sp2OnABoardWithNoEyeIsRefusedSayingWhy) {
+  test::TempDir dir;
+  const std::array<int, 2> ports = free_ports();
+  ASSERT_NE(ports[0], 0);
+  // The shipped configuration with SP2 on.
+  const std::filesystem::path config = dir.path() / "config";
+  std::filesystem::copy(TRAVERSE_SOURCE_DIR "/config", config,
+                        std::filesystem::copy_options::recursive);
+  const std::string terrain = (config / "terrain_learning.toml").string();
+  std::string text;
+  {
+    std::FILE* f = std::fopen(terrain.c_str(), "r");
+    ASSERT_NE(f, nullptr);
+    char buffer[16384];
+    text.assign(buffer, std::fread(buffer, 1, sizeof buffer, f));
+    std::fclose(f);
+  }
+  const std::size_t at = text.find("enabled = false");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 15, "enabled = true");
+  std::filesystem::remove(terrain);
+  dir.write("config/terrain_learning.toml", text);
+  const std::string can = (dir.path() / "can.sock").string();
+  UnixListener can_peer(can, SOCK_SEQPACKET);
+  test::PtyPair gps, imu;
+  const std::string vehicle = dir.write(
+      "vehicle.toml",
+      "[vehicle]\nname = \"bench\"\nconfig_dir = \"" + config.string() + "\"\nrate_groups = \"" +
+          config.string() + "/controller/rate_groups_vehicle.toml\"\nstate_dir = \"" +
+          (dir.path() / "state").string() + "\"\n[can]\ninterface = \"unix:" + can +
+          "\"\n[gps]\nport = \"" + gps.slave_path() + "\"\n[imu]\nport = \"" + imu.slave_path() +
+          "\"\n[timing]\nsched_fifo = false\nlock_memory = false\n" +
+          with_ports(split_tables("planner"), ports[0], ports[1]));
+  const Result r = run(vehicle, goal_file(dir), 1.0, "planner");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.err.find("sp2 runs on a board with no SP1 eye"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("do not fit one datagram (65507 bytes)"), std::string::npos) << r.err;
 }
 
 }  // namespace
