@@ -65,6 +65,10 @@ TEST(VehicleFile, TheLagrExampleNamesSocketCanAndV4l2Pairs) {
   EXPECT_EQ(f.eyes[1].left, "/dev/lagr-eye1-left");
   EXPECT_EQ(f.eyes[1].right, "/dev/lagr-eye1-right");
   EXPECT_EQ(f.eyes[1].fps, 15);
+  // The split on the robot's network: one computer per eye and the planner.
+  ASSERT_EQ(f.boards.size(), 3u);
+  ASSERT_NE(find_board(f, "eye1"), nullptr);
+  EXPECT_EQ(find_board(f, "eye1")->address, "10.0.0.12:47101");
 }
 
 struct Refused {
