@@ -559,6 +559,13 @@ bool ControllerBoard::build_bridges(std::string& error) {
       continue;
     const int writer = board_of(use.writer);
     const std::string& name = store_.spec_at(i).name;
+    for (const std::string& node : use.readers) {
+      if (writer < 0 || board_of(node) < 0) {
+        error = "board split: node " + (writer < 0 ? use.writer : node) +
+                " is on no board (channel " + name + ")";
+        return false;
+      }
+    }
     const auto id = static_cast<std::uint16_t>(i);
     std::vector<int> sent_to;
     bool received = false;
