@@ -121,23 +121,24 @@ std::string BridgeLink::report() const {
   char line[256];
   for (const auto& s : senders_) {
     const BridgeSenderCounters& c = s->bridge.counters();
-    std::snprintf(line, sizeof line, "bridge send %-20s sent %llu dropped %llu\n", s->name.c_str(),
-                  static_cast<unsigned long long>(c.sent),
+    std::snprintf(line, sizeof line, "bridge send %-20s sent %llu repeated %llu dropped %llu\n",
+                  s->name.c_str(), static_cast<unsigned long long>(c.sent),
+                  static_cast<unsigned long long>(c.repeated),
                   static_cast<unsigned long long>(c.dropped()));
     out += line;
   }
   for (const auto& r : receivers_) {
     const BridgeReceiverCounters& c = r->bridge.counters();
     const std::uint64_t bad_format = r->bridge.wire_rejects().total();
-    std::snprintf(line, sizeof line,
-                  "bridge recv %-20s accepted %llu lost %llu refused: wrong peer %llu, bad "
-                  "format %llu, wrong channel/type %llu, stale %llu\n",
-                  r->name.c_str(), static_cast<unsigned long long>(c.accepted),
-                  static_cast<unsigned long long>(c.lost),
-                  static_cast<unsigned long long>(c.wrong_peer),
-                  static_cast<unsigned long long>(bad_format),
-                  static_cast<unsigned long long>(c.wrong_channel + c.wrong_type),
-                  static_cast<unsigned long long>(c.stale));
+    std::snprintf(
+        line, sizeof line,
+        "bridge recv %-20s accepted %llu repeats %llu lost %llu refused: wrong peer "
+        "%llu, bad format %llu, wrong channel/type %llu, stale %llu\n",
+        r->name.c_str(), static_cast<unsigned long long>(c.accepted),
+        static_cast<unsigned long long>(c.repeated), static_cast<unsigned long long>(c.lost),
+        static_cast<unsigned long long>(c.wrong_peer), static_cast<unsigned long long>(bad_format),
+        static_cast<unsigned long long>(c.wrong_channel + c.wrong_type),
+        static_cast<unsigned long long>(c.stale));
     out += line;
   }
   std::snprintf(line, sizeof line, "bridge link: unrouted %llu, truncated %llu, errors %llu\n",

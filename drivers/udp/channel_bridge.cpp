@@ -21,6 +21,8 @@ bool ChannelBridgeSender::start(const rcs::ChannelCore& core, UdpSocket& socket,
   datagram_capacity_ = rcs::kWireHeaderSize + core.message_size();
   datagram_ = std::make_unique<std::byte[]>(datagram_capacity_);
   next_ = core.first_generation();
+  last_datagram_bytes_ = 0;
+  last_sent_at_ = 0;
   capacity_ = static_cast<std::int64_t>(config.rate.burst) * rcs::kNanosPerSecond;
   tokens_ = capacity_;
   refilled_once_ = false;
@@ -86,15 +88,28 @@ std::uint32_t ChannelBridgeSender::cycle(rcs::Nanos now) {
       tokens_ -= rcs::kNanosPerSecond;
     const UdpIoResult io =
         socket_->send_to(std::span<const std::byte>(datagram_.get(), n), config_.destination);
+    last_datagram_bytes_ = n;
     if (io.status == UdpStatus::kOk) {
       ++counters_.sent;
       ++sent;
+      last_sent_at_ = now;
     } else if (io.status == UdpStatus::kWouldBlock) {
       ++counters_.send_would_block;
       break;  // the socket buffer is full; more sends this cycle would fail too
     } else {
       ++counters_.send_errors;
     }
+  }
+  if (sent == 0 && config_.repeat_after > 0 && last_datagram_bytes_ > 0 &&
+      now - last_sent_at_ >= config_.repeat_after &&
+      (!limited || tokens_ >= rcs::kNanosPerSecond)) {
+    if (limited)
+      tokens_ -= rcs::kNanosPerSecond;
+    const UdpIoResult io = socket_->send_to(
+        std::span<const std::byte>(datagram_.get(), last_datagram_bytes_), config_.destination);
+    if (io.status == UdpStatus::kOk)
+      ++counters_.repeated;
+    last_sent_at_ = now;  // tried: the next repeat one period on, whatever happened
   }
   return sent;
 }
@@ -157,7 +172,11 @@ bool ChannelBridgeReceiver::accept(std::span<const std::byte> datagram, const Ud
     return false;
   }
   const std::uint64_t sequence = d.header.sequence;
-  if (have_sequence_ && sequence <= last_sequence_) {
+  if (have_sequence_ && sequence == last_sequence_) {
+    ++counters_.repeated;  // already in the channel: not written again
+    return false;
+  }
+  if (have_sequence_ && sequence < last_sequence_) {
     ++counters_.stale;
     return false;
   }

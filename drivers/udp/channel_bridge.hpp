@@ -30,6 +30,11 @@ struct BridgeSenderConfig {
   BridgeRateLimit rate{};
   // At most this many datagrams per cycle, so one cycle's time stays bounded; 0: the slot count.
   std::uint32_t max_per_cycle = 0;
+  // > 0: when nothing new has been sent for this long, send the last datagram again (same
+  // sequence), so that a receiver that started late or restarted gets the channel's latest
+  // message (a command sent before the other board was up, say); a receiver that has it counts
+  // the repeat and ignores it. 0: never.
+  rcs::Nanos repeat_after = 0;
 };
 
 struct BridgeSenderCounters {
@@ -41,6 +46,7 @@ struct BridgeSenderCounters {
   std::uint64_t send_errors = 0;
   std::uint64_t rate_limited = 0;  // cycles that ended with a message waiting for a token
   std::uint64_t busy = 0;          // reads that lost to the writer (retried next cycle)
+  std::uint64_t repeated = 0;      // last datagrams sent again (repeat_after)
   std::uint64_t dropped() const { return missed + send_would_block + send_errors; }
 };
 
@@ -69,6 +75,8 @@ class ChannelBridgeSender {
   std::unique_ptr<std::uintptr_t[]> scratch_;
   std::unique_ptr<std::byte[]> datagram_;
   std::size_t datagram_capacity_ = 0;
+  std::size_t last_datagram_bytes_ = 0;  // the last one encoded, still in datagram_
+  rcs::Nanos last_sent_at_ = 0;
   // Tokens in units of 1/kNanosPerSecond datagram, so integer refills are exact.
   std::int64_t tokens_ = 0;
   std::int64_t capacity_ = 0;
@@ -93,7 +101,8 @@ struct BridgeReceiverCounters {
   std::uint64_t wrong_peer = 0;     // from an address other than expected_peer
   std::uint64_t wrong_channel = 0;  // decoded, but for another channel id
   std::uint64_t wrong_type = 0;     // decoded, a known type, but not this channel's
-  std::uint64_t stale = 0;          // sequence not above the last accepted: duplicate or reordered
+  std::uint64_t stale = 0;          // sequence below the last accepted: reordered or replayed
+  std::uint64_t repeated = 0;       // the last accepted sequence again (a sender's repeat_after)
   std::uint64_t lost = 0;           // sequence numbers skipped between accepted datagrams
   std::uint64_t receive_errors = 0;
   std::uint64_t rejected() const { return wrong_peer + wrong_channel + wrong_type + stale; }

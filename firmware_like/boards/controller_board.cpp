@@ -575,6 +575,7 @@ bool ControllerBoard::build_bridges(std::string& error) {
           std::find(sent_to.begin(), sent_to.end(), reader) == sent_to.end()) {
         drivers::udp::BridgeSenderConfig config;
         config.channel_id = id;
+        config.repeat_after = split.bridge_repeat;
         if (!endpoint(reader, config.destination) ||
             !bridges_->add_sender(name, store_.core_at(i), config, error)) {
           error = "board " + split.board + ": " + error + " (written by " + use.writer +

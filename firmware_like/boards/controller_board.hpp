@@ -120,6 +120,9 @@ struct BoardSplit {
   double bridge_hz = 50.0;
   rcs::Nanos bridge_offset = rcs::kNanosPerMilli;
   int bridge_priority = 45;
+  // A channel with nothing new for this long sends its last message again, so a board that
+  // starts late (or restarts) still gets the supervisor's last command and every latest value.
+  rcs::Nanos bridge_repeat = rcs::kNanosPerSecond;
 };
 
 struct ControllerOptions {

@@ -164,6 +164,50 @@ TEST(BridgeLink, RefusesEveryPeerButTheWriterBoardAndCountsItByName) {
   EXPECT_EQ(p.index, 1u);
 }
 
+// A board that starts after the other has sent (the supervisor's start command before the eye
+// board was up) still gets the channel's last message: the sender repeats it when nothing new
+// comes, and a receiver that has it counts the repeat without refusing or rewriting it.
+TEST(BridgeLink, ABoardThatStartsLateGetsTheLastMessageByTheRepeat) {
+  std::string error;
+  std::uint16_t port = 0;
+  {
+    UdpSocket probe;  // a free port, released for the late board
+    ASSERT_TRUE(probe.open(UdpEndpoint{kLoopbackAddress, 0}).ok());
+    port = probe.local_endpoint().port;
+  }
+  BridgeLink planner;
+  ASSERT_TRUE(planner.open(UdpEndpoint{kLoopbackAddress, 0}, error)) << error;
+  test::LocalChannel<StatusLike> command(rcs::ChannelMode::kQueued, 8);
+  BridgeSenderConfig to_eye{kStatusId, UdpEndpoint{kLoopbackAddress, port}, {}, 0};
+  to_eye.repeat_after = 100 * rcs::kNanosPerMilli;
+  ASSERT_TRUE(planner.add_sender("sp1_left.command", command.core(), to_eye, error)) << error;
+  command.writer().write(StatusLike{1, 7});
+  planner.cycle(0);  // sent to nobody: the eye board is not up yet
+  EXPECT_EQ(planner.sender(0).counters().sent, 1u);
+
+  BridgeLink eye;
+  ASSERT_TRUE(eye.open(UdpEndpoint{kLoopbackAddress, port}, error)) << error;
+  test::LocalChannel<StatusLike> received(rcs::ChannelMode::kQueued, 8);
+  BridgeReceiverConfig in{kStatusId, kKnownTypes, planner.socket().local_endpoint(), 64};
+  ASSERT_TRUE(eye.add_receiver("sp1_left.command", received.core(), in, error)) << error;
+  auto reader = received.reader();
+  planner.cycle(50 * rcs::kNanosPerMilli);  // not yet due
+  EXPECT_EQ(planner.sender(0).counters().repeated, 0u);
+  planner.cycle(100 * rcs::kNanosPerMilli);
+  EXPECT_EQ(planner.sender(0).counters().repeated, 1u);
+  drain_until([&] { return eye.receiver(0).counters().accepted == 1; }, [&] { eye.cycle(0); });
+  StatusLike s;
+  ASSERT_TRUE(reader.read(s).is_new());
+  EXPECT_EQ(s.state, 7u);
+  // The next repeat is counted and ignored: nothing new in the channel, nothing refused.
+  planner.cycle(200 * rcs::kNanosPerMilli);
+  drain_until([&] { return eye.receiver(0).counters().repeated == 1; }, [&] { eye.cycle(0); });
+  EXPECT_EQ(eye.receiver(0).counters().repeated, 1u);
+  EXPECT_FALSE(reader.read(s).is_new());
+  EXPECT_EQ(eye.refused(), 0u);
+  EXPECT_EQ(planner.sender(0).counters().sent, 1u);
+}
+
 TEST(BridgeLink, RefusesAChannelTooLargeForOneDatagramAndASecondReceiverForAnId) {
   BridgeLink link;
   std::string error;

@@ -329,8 +329,16 @@ TEST(ChannelBridge, AcceptsOnlyTheExpectedPeerWhenOneIsSet) {
   EXPECT_EQ(link.receiver.counters().wrong_peer, 1u);
   EXPECT_EQ(link.receiver.counters().accepted, 1u);
   EXPECT_EQ(link.receiver.last_sequence(), 5u);
-  // A duplicate of what was accepted is stale; after reset_sequence() anything goes again.
+  // The last accepted sequence again is a repeat (counted, not written, not refused); an older
+  // one is stale; after reset_sequence() anything goes again.
   ASSERT_EQ(tx.send_to(good, link.rx.local_endpoint()).status, UdpStatus::kOk);
+  drain_until([&] { return link.receiver.counters().repeated == 1; },
+              [&] { link.receiver.cycle(); });
+  EXPECT_EQ(link.receiver.counters().repeated, 1u);
+  EXPECT_EQ(link.receiver.counters().stale, 0u);
+  EXPECT_EQ(link.receiver.counters().accepted, 1u);
+  const auto older = datagram(BridgeTestMessage::kTypeId, kChannelId, 4, sizeof(BridgeTestMessage));
+  ASSERT_EQ(tx.send_to(older, link.rx.local_endpoint()).status, UdpStatus::kOk);
   drain_until([&] { return link.receiver.counters().stale == 1; }, [&] { link.receiver.cycle(); });
   EXPECT_EQ(link.receiver.counters().stale, 1u);
   link.receiver.reset_sequence();
