@@ -102,7 +102,17 @@ void BridgeLink::cycle(rcs::Nanos now, std::uint32_t max_datagrams) {
       ++counters_.unrouted;
       continue;
     }
-    to->bridge.accept(buffer.first(io.bytes), io.peer);
+    const std::span<const std::byte> datagram = buffer.first(io.bytes);
+    const std::uint64_t stale_before = to->bridge.counters().stale;
+    bool accepted = to->bridge.accept(datagram, io.peer);
+    if (!accepted && to->bridge.counters().stale > stale_before &&
+        now - to->last_accepted_at >= kPeerRestartQuiet) {
+      to->bridge.reset_sequence();
+      accepted = to->bridge.accept(datagram, io.peer);
+      ++to->peer_restarts;
+    }
+    if (accepted)
+      to->last_accepted_at = now;
   }
   for (const auto& s : senders_)
     s->bridge.cycle(now);
@@ -132,10 +142,11 @@ std::string BridgeLink::report() const {
     const std::uint64_t bad_format = r->bridge.wire_rejects().total();
     std::snprintf(
         line, sizeof line,
-        "bridge recv %-20s accepted %llu repeats %llu lost %llu refused: wrong peer "
-        "%llu, bad format %llu, wrong channel/type %llu, stale %llu\n",
+        "bridge recv %-20s accepted %llu repeats %llu peer restarts %llu lost %llu refused: "
+        "wrong peer %llu, bad format %llu, wrong channel/type %llu, stale %llu\n",
         r->name.c_str(), static_cast<unsigned long long>(c.accepted),
-        static_cast<unsigned long long>(c.repeated), static_cast<unsigned long long>(c.lost),
+        static_cast<unsigned long long>(c.repeated),
+        static_cast<unsigned long long>(r->peer_restarts), static_cast<unsigned long long>(c.lost),
         static_cast<unsigned long long>(c.wrong_peer), static_cast<unsigned long long>(bad_format),
         static_cast<unsigned long long>(c.wrong_channel + c.wrong_type),
         static_cast<unsigned long long>(c.stale));

@@ -36,14 +36,19 @@ class BridgeLink {
                     const BridgeReceiverConfig& config, std::string& error);
 
   // Cycle path: drains the socket (at most max_datagrams) into the receivers, then sends what is
-  // new in the sent channels.
+  // new in the sent channels. A receiver that has accepted nothing for kPeerRestartQuiet and
+  // then gets an older sequence from its writer board takes it as that board's restart (its
+  // channels begin again at the first generation): it resets the sequence, accepts, and counts a
+  // peer restart. Within the quiet time an older sequence stays refused as stale.
   void cycle(rcs::Nanos now, std::uint32_t max_datagrams = 256);
+  static constexpr rcs::Nanos kPeerRestartQuiet = rcs::kNanosPerSecond;
 
   std::size_t senders() const { return senders_.size(); }
   std::size_t receivers() const { return receivers_.size(); }
   const ChannelBridgeReceiver& receiver(std::size_t i) const { return receivers_[i]->bridge; }
   const ChannelBridgeSender& sender(std::size_t i) const { return senders_[i]->bridge; }
   const std::string& receiver_name(std::size_t i) const { return receivers_[i]->name; }
+  std::uint64_t peer_restarts(std::size_t i) const { return receivers_[i]->peer_restarts; }
   const std::string& sender_name(std::size_t i) const { return senders_[i]->name; }
   const BridgeLinkCounters& counters() const { return counters_; }
   const UdpSocket& socket() const { return socket_; }
@@ -63,6 +68,8 @@ class BridgeLink {
     std::string name;
     std::uint16_t channel_id = 0;
     ChannelBridgeReceiver bridge;
+    rcs::Nanos last_accepted_at = 0;
+    std::uint64_t peer_restarts = 0;
   };
   UdpSocket socket_;
   std::vector<std::unique_ptr<Sender>> senders_;

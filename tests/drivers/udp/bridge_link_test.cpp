@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstring>
+#include <memory>
 #include <thread>
 
 #include "drivers/udp/bridge_link.hpp"
@@ -206,6 +207,54 @@ TEST(BridgeLink, ABoardThatStartsLateGetsTheLastMessageByTheRepeat) {
   EXPECT_FALSE(reader.read(s).is_new());
   EXPECT_EQ(eye.refused(), 0u);
   EXPECT_EQ(planner.sender(0).counters().sent, 1u);
+}
+
+// A writer board that restarts (systemd after a crash) begins its channels again at the first
+// generation. Within a second of the last accepted message an older sequence is stale (a replay,
+// refused); after a second of quiet it is the board come back: accepted, counted as a restart.
+TEST(BridgeLink, AWriterBoardThatRestartsIsAcceptedAgainAfterASecondOfQuiet) {
+  std::string error;
+  auto planner = std::make_unique<BridgeLink>();
+  ASSERT_TRUE(planner->open(UdpEndpoint{kLoopbackAddress, 0}, error)) << error;
+  const UdpEndpoint planner_at = planner->socket().local_endpoint();
+  BridgeLink eye;
+  ASSERT_TRUE(eye.open(UdpEndpoint{kLoopbackAddress, 0}, error)) << error;
+  test::LocalChannel<PoseLike> received(rcs::ChannelMode::kLatest, 2);
+  BridgeReceiverConfig in{kPoseId, kKnownTypes, planner_at, 64};
+  ASSERT_TRUE(eye.add_receiver("pose.local", received.core(), in, error)) << error;
+  auto reader = received.reader();
+  const BridgeSenderConfig to_eye{kPoseId, eye.socket().local_endpoint(), {}, 0};
+  auto pose = std::make_unique<test::LocalChannel<PoseLike>>(rcs::ChannelMode::kLatest, 2);
+  ASSERT_TRUE(planner->add_sender("pose.local", pose->core(), to_eye, error)) << error;
+  const rcs::Nanos ms = rcs::kNanosPerMilli;
+  rcs::Nanos now = 0;
+  for (std::uint64_t i = 1; i <= 5; ++i) {  // sequences first .. first + 4
+    pose->writer().write(PoseLike{i, 0.0});
+    planner->cycle(now);
+    drain_until([&] { return eye.receiver(0).counters().accepted == i; }, [&] { eye.cycle(now); });
+    now += 20 * ms;
+  }
+  const rcs::Nanos last_accept = now - 20 * ms;
+  // The planner board restarts on the same address: a new store, sequences from the start.
+  planner.reset();
+  pose = std::make_unique<test::LocalChannel<PoseLike>>(rcs::ChannelMode::kLatest, 2);
+  BridgeLink restarted;
+  ASSERT_TRUE(restarted.open(planner_at, error)) << error;
+  ASSERT_TRUE(restarted.add_sender("pose.local", pose->core(), to_eye, error)) << error;
+  pose->writer().write(PoseLike{100, 0.0});
+  restarted.cycle(0);
+  drain_until([&] { return eye.receiver(0).counters().stale == 1; },
+              [&] { eye.cycle(last_accept + 500 * ms); });
+  EXPECT_EQ(eye.receiver(0).counters().stale, 1u);  // within the quiet time: refused
+  EXPECT_EQ(eye.peer_restarts(0), 0u);
+  pose->writer().write(PoseLike{101, 0.0});
+  restarted.cycle(0);
+  drain_until([&] { return eye.receiver(0).counters().accepted == 6; },
+              [&] { eye.cycle(last_accept + 1000 * ms); });
+  EXPECT_EQ(eye.peer_restarts(0), 1u);
+  PoseLike p;
+  ASSERT_TRUE(reader.read(p).is_new());
+  EXPECT_EQ(p.index, 101u);
 }
 
 TEST(BridgeLink, RefusesAChannelTooLargeForOneDatagramAndASecondReceiverForAnId) {
