@@ -459,12 +459,16 @@ void publish_timing(const rcs::Executive& e, rcs::Nanos now, std::uint64_t alloc
 void print_progress(std::FILE* out, rcs::Nanos since_start, const Watch& w,
                     const rcs::Executive& executive, const Devices& d, rcs::Nanos now,
                     std::uint64_t allocations) {
+  // The measured speed only while the drive base is heard from: a stale one would mislead.
+  char speed[16] = "-";
+  if (d.has_can && w.can_up(now))
+    std::snprintf(speed, sizeof speed, "%.2f", w.speed_mps());
   char line[1024];
   int n = std::snprintf(line, sizeof line,
-                        "t %.1f s  %s  goal %.1f m  speed %.2f m/s  can %s gps %s imu %s "
+                        "t %.1f s  %s  goal %.1f m  speed %s m/s  can %s gps %s imu %s "
                         "eyes %s %s  misses %u  alloc %llu  wake p99.9",
                         rcs::to_seconds(since_start), planning::supervisor::to_string(w.mission()),
-                        w.distance_to_goal_m(), w.speed_mps(),
+                        w.distance_to_goal_m(), speed,
                         !d.has_can      ? "-"
                         : w.can_up(now) ? "ok"
                                         : "LOST",
