@@ -16,6 +16,7 @@
 
 #include <cerrno>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <utility>
@@ -36,6 +37,20 @@ ShmStatus failure(ShmError error, int sys_errno, std::string_view name, std::str
   if (sys_errno != 0)
     status.message += std::string(": ") + std::strerror(sys_errno);
   return status;
+}
+
+// failure()'s text, into a fixed buffer (truncated, always terminated) for the allocation-free
+// attach.
+void describe(char* message, std::size_t bytes, std::string_view name, const char* what,
+              int sys_errno) {
+  if (bytes == 0)
+    return;
+  const int length = static_cast<int>(name.size());
+  if (sys_errno != 0)
+    std::snprintf(message, bytes, "shared memory '%.*s': %s: %s", length, name.data(), what,
+                  std::strerror(sys_errno));
+  else
+    std::snprintf(message, bytes, "shared memory '%.*s': %s", length, name.data(), what);
 }
 
 // True if `path` still resolves to the file open as `fd` (the name may have been unlinked and
@@ -188,48 +203,80 @@ ShmStatus ShmSegment::create(std::string_view name, std::size_t bytes, ShmCreate
 }
 
 ShmStatus ShmSegment::attach(std::string_view name, std::size_t expected_bytes, ShmSegment& out) {
+  char message[kMaxNameLength + 160];
+  ShmStatus status;
+  status.error = attach_into(name, expected_bytes, out, message, sizeof message, &status.sys_errno);
+  if (!status.ok())
+    status.message = message;
+  return status;
+}
+
+ShmError ShmSegment::attach(std::string_view name, std::size_t expected_bytes, ShmSegment& out,
+                            char* message, std::size_t message_bytes) {
+  int sys_errno = 0;
+  return attach_into(name, expected_bytes, out, message, message_bytes, &sys_errno);
+}
+
+// Both attach() overloads: formats into `message`, never into a std::string, and names the path
+// in a stack buffer, so that a reconnect path allocates nothing.
+ShmError ShmSegment::attach_into(std::string_view name, std::size_t expected_bytes, ShmSegment& out,
+                                 char* message, std::size_t message_bytes, int* sys_errno) {
   out.reset();
+  *sys_errno = 0;
+  if (message_bytes > 0)
+    message[0] = '\0';
+  auto fail = [&](ShmError error, int error_number, const char* what) {
+    *sys_errno = error_number;
+    describe(message, message_bytes, name, what, error_number);
+    return error;
+  };
   if (!valid_name(name))
-    return failure(ShmError::kBadName, 0, name, "invalid segment name");
-  const std::string path(name);
-  const int fd = shm_open(path.c_str(), O_RDWR, 0);
+    return fail(ShmError::kBadName, 0, "invalid segment name");
+  char path[kMaxNameLength + 1];
+  std::memcpy(path, name.data(), name.size());  // valid_name: at most kMaxNameLength, no NUL
+  path[name.size()] = '\0';
+  const int fd = shm_open(path, O_RDWR, 0);
   if (fd < 0) {
     const int open_errno = errno;
-    return failure(open_errno == ENOENT ? ShmError::kNotFound : ShmError::kOpenFailed, open_errno,
-                   name, "cannot attach");
+    return fail(open_errno == ENOENT ? ShmError::kNotFound : ShmError::kOpenFailed, open_errno,
+                "cannot attach");
   }
   struct stat info {};
   if (fstat(fd, &info) != 0) {
     const int stat_errno = errno;
     close(fd);
-    return failure(ShmError::kStatFailed, stat_errno, name, "fstat failed");
+    return fail(ShmError::kStatFailed, stat_errno, "fstat failed");
   }
+  char what[128];
   // off_t may be wider than size_t (32-bit targets): a bare cast would map a truncated size.
   if (info.st_size < 0 ||
       static_cast<std::uintmax_t>(info.st_size) >
           static_cast<std::uintmax_t>(std::numeric_limits<std::size_t>::max())) {
     close(fd);
-    return failure(ShmError::kSizeMismatch, 0, name,
-                   "is " + std::to_string(info.st_size) + " bytes, more than size_t holds (" +
-                       std::to_string(std::numeric_limits<std::size_t>::max()) + ")");
+    std::snprintf(what, sizeof what, "is %jd bytes, more than size_t holds (%ju)",
+                  static_cast<std::intmax_t>(info.st_size),
+                  static_cast<std::uintmax_t>(std::numeric_limits<std::size_t>::max()));
+    return fail(ShmError::kSizeMismatch, 0, what);
   }
   const auto actual = static_cast<std::size_t>(info.st_size);
   if (actual == 0 || (expected_bytes != 0 && actual != expected_bytes)) {
     close(fd);
-    return failure(ShmError::kSizeMismatch, 0, name,
-                   "is " + std::to_string(actual) + " bytes, expected " +
-                       (expected_bytes != 0 ? std::to_string(expected_bytes) : "more than 0"));
+    if (expected_bytes != 0)
+      std::snprintf(what, sizeof what, "is %zu bytes, expected %zu", actual, expected_bytes);
+    else
+      std::snprintf(what, sizeof what, "is %zu bytes, expected more than 0", actual);
+    return fail(ShmError::kSizeMismatch, 0, what);
   }
   void* mapped = mmap(nullptr, actual, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
   const int mmap_errno = errno;
   close(fd);  // the mapping keeps the segment alive on its own; attachers hold no lock
   if (mapped == MAP_FAILED)
-    return failure(ShmError::kMapFailed, mmap_errno, name, "mmap failed");
+    return fail(ShmError::kMapFailed, mmap_errno, "mmap failed");
   out.data_ = mapped;
   out.size_ = actual;
-  out.name_ = path;
+  out.name_.assign(name);  // in the storage a previous name left, when it is long enough
   out.owner_ = false;
-  return ShmStatus{};
+  return ShmError::kOk;
 }
 
 bool ShmSegment::remove(std::string_view name) {

@@ -1,6 +1,7 @@
 // A POSIX shared-memory segment (shm_open + mmap) owned RAII-style, so a channel can live where
 // another process (a second board process, the OCU bridge, a diagnostics tool) attaches to it by
-// name (DESIGN.md section 4). Start-up only: errors are values carrying the errno text.
+// name (DESIGN.md section 4). Start-up only (errors are values carrying the errno text), except
+// the attach() overload that formats into a caller's buffer, for reconnect paths (section 3).
 //
 // Ownership: the creating process keeps the segment's descriptor open and holds
 // flock(LOCK_EX) on it for the segment's life. A lock nobody holds means the owner is gone (the
@@ -61,6 +62,12 @@ class ShmSegment {
                           ShmSegment& out);
   // Maps an existing segment; `expected_bytes` 0 accepts any size. Takes no lock, never unlinks.
   static ShmStatus attach(std::string_view name, std::size_t expected_bytes, ShmSegment& out);
+  // The same for a reconnect path that must not allocate (a camera reader reattaching after its
+  // writer restarted, docs/camera.md): the message attach() would give goes into `message`
+  // (truncated to `message_bytes`, always terminated). Allocates nothing once `out` has held a
+  // name at least as long (reset() keeps the name's storage), failures included.
+  static ShmError attach(std::string_view name, std::size_t expected_bytes, ShmSegment& out,
+                         char* message, std::size_t message_bytes);
   // shm_unlink; false if there was nothing to remove. For clean-up after crashed runs and tests:
   // it ignores the owner lock, so a live owner keeps a segment nobody new can attach to.
   static bool remove(std::string_view name);
@@ -81,6 +88,9 @@ class ShmSegment {
   bool owner() const { return owner_; }
 
  private:
+  static ShmError attach_into(std::string_view name, std::size_t expected_bytes, ShmSegment& out,
+                              char* message, std::size_t message_bytes, int* sys_errno);
+
   void* data_ = nullptr;
   std::size_t size_ = 0;
   std::string name_;
