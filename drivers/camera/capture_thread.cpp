@@ -114,6 +114,7 @@ bool ThreadedFrameSource::open(OpenError& error) {
   middle_.store(1, std::memory_order_relaxed);
   front_ = 2;
   source_open_ = opened;
+  attempts_since_loss_ = 0;
   errors_in_row_ = 0;
   const rcs::Nanos now = monotonic_now();
   last_pair_at_ = now;
@@ -151,11 +152,13 @@ void ThreadedFrameSource::close() {
   state_.store(CaptureState::kStopped, std::memory_order_release);
 }
 
-// Start-up code of the source (it may allocate), run on this thread only while recovering.
+// After start-up, so through the source's allocation-free reopen(); its reason arrives in a fixed
+// buffer and is reported in one.
 bool ThreadedFrameSource::try_open(const char* why) {
   reopen_attempts_.fetch_add(1, std::memory_order_relaxed);
-  OpenError error;
-  if (source_->open(error)) {
+  ++attempts_since_loss_;
+  ReopenError error;
+  if (source_->reopen(error)) {
     if (source_->format() == format_) {
       source_open_ = true;
       errors_in_row_ = 0;
@@ -163,25 +166,25 @@ bool ThreadedFrameSource::try_open(const char* why) {
       backoff_ = options_.backoff_first;
       reopens_.fetch_add(1, std::memory_order_relaxed);
       state_.store(CaptureState::kStreaming, std::memory_order_release);
-      report("reopened after %llu attempt(s) (%s)",
-             static_cast<unsigned long long>(reopen_attempts_.load(std::memory_order_relaxed)),
-             why);
+      report("reopened after %d attempt(s) (%s)", attempts_since_loss_, why);
       return true;
     }
+    // The sources here refuse that themselves; this catches one that does not.
     source_->close();
-    error.reason = "opens, but with another image size or pixel format than before";
+    std::snprintf(error.text, sizeof error.text, "%s",
+                  "the source opens, but with another image size or pixel format than before");
   }
   backoff_ = backoff_ * 2 < options_.backoff_max ? backoff_ * 2 : options_.backoff_max;
   next_attempt_at_ = monotonic_now() + backoff_;
-  report("reopen attempt %llu failed: %s: %s; next in %.2f s",
-         static_cast<unsigned long long>(reopen_attempts_.load(std::memory_order_relaxed)),
-         error.source.c_str(), error.reason.c_str(), rcs::to_seconds(backoff_));
+  report("reopen attempt %d failed: %s; next in %.2f s", attempts_since_loss_, error.text,
+         rcs::to_seconds(backoff_));
   return false;
 }
 
 void ThreadedFrameSource::lose(const char* reason) {
   source_->close();
   source_open_ = false;
+  attempts_since_loss_ = 0;
   losses_.fetch_add(1, std::memory_order_relaxed);
   state_.store(CaptureState::kLost, std::memory_order_release);
   backoff_ = options_.backoff_first;

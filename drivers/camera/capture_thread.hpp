@@ -6,8 +6,10 @@
 // waiting. A pair the thread publishes before SP1 took the previous one overwrites it and is
 // counted as dropped. When the source fails persistently (a device unplugged, the shm writer gone)
 // the thread closes it and reopens it with exponential backoff, reporting each step by name;
-// SP1 sees "no frame" meanwhile. OpenCV-free: builds on every board. docs/camera.md "Capture
-// thread".
+// SP1 sees "no frame" meanwhile. The reopen goes through FrameSource::reopen(), which reuses the
+// buffers of the first open and reports into a fixed buffer, so a device lost and back after
+// start-up costs no allocation (section 3). OpenCV-free: builds on every board. docs/camera.md
+// "Capture thread".
 #pragma once
 
 #include <atomic>
@@ -59,7 +61,7 @@ struct CaptureStats {
   std::uint64_t overwritten = 0;      // published pairs replaced before grab() took them
   std::uint64_t source_errors = 0;    // kError results of the source (its own drops)
   std::uint64_t losses = 0;           // times the source was given up and closed
-  std::uint64_t reopen_attempts = 0;  // open() calls after a loss or an absent start
+  std::uint64_t reopen_attempts = 0;  // reopen() calls after a loss or an absent start
   std::uint64_t reopens = 0;          // of which succeeded
   CaptureState state = CaptureState::kStopped;
 };
@@ -115,6 +117,7 @@ class ThreadedFrameSource final : public FrameSource {
   // Capture thread only.
   bool source_open_ = false;
   int errors_in_row_ = 0;
+  int attempts_since_loss_ = 0;  // numbers the reports of one recovery
   rcs::Nanos last_pair_at_ = 0;
   rcs::Nanos next_attempt_at_ = 0;
   rcs::Nanos backoff_ = 0;

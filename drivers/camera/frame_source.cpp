@@ -1,6 +1,8 @@
 // Error texts of the frame-source interface (frame_source.hpp).
 #include "drivers/camera/frame_source.hpp"
 
+#include <cstdio>
+
 namespace traverse::drivers::camera {
 
 std::string OpenError::to_string() const {
@@ -13,6 +15,26 @@ std::string OpenError::to_string() const {
   text.append(": ");
   text.append(reason);
   return text;
+}
+
+void ReopenError::set(const char* source, const char* reason) {
+  std::snprintf(text, sizeof text, "%s: %s", source, reason);
+}
+
+void ReopenError::set(const OpenError& error) {
+  if (error.line > 0)
+    std::snprintf(text, sizeof text, "%s:%d: %s", error.source.c_str(), error.line,
+                  error.reason.c_str());
+  else
+    set(error.source.c_str(), error.reason.c_str());
+}
+
+bool FrameSource::reopen(ReopenError& error) {
+  OpenError open_error;
+  if (open(open_error))
+    return true;
+  error.set(open_error);
+  return false;
 }
 
 const char* to_string(GrabError error) {

@@ -3,6 +3,7 @@
 // include this, and OpenCV stays inside the sources' .cpp files.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -16,6 +17,16 @@ struct OpenError {
   int line = 0;        // index line, 0 when not about a line
   std::string reason;
   std::string to_string() const;  // "source:line: reason" (line only when known)
+};
+
+// Why a reopen failed, in a fixed buffer: a capture thread reopens a lost source after start-up,
+// where nothing may allocate (DESIGN.md section 3). The text is what OpenError::to_string() gives,
+// "source: reason", truncated to the buffer.
+struct ReopenError {
+  static constexpr std::size_t kBytes = 320;
+  char text[kBytes] = {};
+  void set(const char* source, const char* reason);
+  void set(const OpenError& error);
 };
 
 enum class GrabStatus : std::uint8_t {
@@ -57,6 +68,12 @@ class FrameSource {
   // Cycle path: fills `out`, a slot of a FrameRing allocated with format().
   virtual GrabResult grab(StereoFrame& out) = 0;
   virtual void close() = 0;
+  // After close(): opens the source again with the buffers and the format of the last successful
+  // open(), and refuses (with the reason) a source that now delivers another format, since the
+  // consumer's buffers are sized for it. The sources in drivers/camera allocate nothing here,
+  // failures included; before any successful open() it is open() and may allocate. This default,
+  // for sources that never lose their device, calls open().
+  virtual bool reopen(ReopenError& error);
 
   virtual const ImageFormat& format() const = 0;
   virtual const FrameCounters& counters() const = 0;

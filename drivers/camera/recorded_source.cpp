@@ -27,6 +27,10 @@ struct RecordedSource::Impl {
   std::unique_ptr<char[]> names;                // NUL-terminated, as written in the index
   std::unique_ptr<std::uint8_t[]> staging;      // left then right, format.bytes() each
   rcs::Nanos lap_period = 0;
+  // The index as parsed, so reopen() can tell that the recording is still the one in memory.
+  off_t index_bytes = 0;
+  timespec index_modified{};
+  char index[PATH_MAX] = {};
   char directory[PATH_MAX] = {};
   char path[PATH_MAX] = {};  // the file being read
   std::uint8_t header[kPnmMaxHeaderBytes] = {};
@@ -88,6 +92,7 @@ std::size_t RecordedSource::pair_count() const {
 
 bool RecordedSource::open(OpenError& error) {
   close();
+  impl_.reset();  // a failed open leaves nothing for reopen() to replay
   if (!config_.format.valid()) {
     error = OpenError{config_.directory, 0,
                       "invalid image size " + std::to_string(config_.format.width) + "x" +
@@ -121,6 +126,12 @@ bool RecordedSource::open(OpenError& error) {
     }
   }
   std::snprintf(impl->directory, sizeof impl->directory, "%s", config_.directory.c_str());
+  std::snprintf(impl->index, sizeof impl->index, "%s", index.c_str());
+  struct stat index_info {};
+  if (::stat(impl->index, &index_info) == 0) {  // it was just read; a failure only disables the
+    impl->index_bytes = index_info.st_size;     // change check (st_size stays 0)
+    impl->index_modified = index_info.st_mtim;
+  }
   impl->pairs = pairs.size();
   impl->timestamps = std::make_unique<rcs::Nanos[]>(pairs.size());
   impl->name_offsets = std::make_unique<std::size_t[]>(2 * pairs.size());
@@ -142,6 +153,11 @@ bool RecordedSource::open(OpenError& error) {
   impl->lap_period =
       n > 1 ? span + span / static_cast<rcs::Nanos>(n - 1) : 100 * rcs::kNanosPerMilli;
   impl_ = std::move(impl);
+  start_replay();
+  return true;
+}
+
+void RecordedSource::start_replay() {
   counters_ = FrameCounters{};
   for (std::uint64_t& count : errors_)
     count = 0;
@@ -149,11 +165,41 @@ bool RecordedSource::open(OpenError& error) {
   position_ = 0;
   lap_ = 0;
   sequence_ = 0;
+  open_ = true;
+}
+
+bool RecordedSource::reopen(ReopenError& error) {
+  if (!impl_) {  // never opened: the first open parses the index and takes the buffers
+    OpenError open_error;
+    if (open(open_error))
+      return true;
+    error.set(open_error);
+    return false;
+  }
+  close();
+  // The index in memory is replayed; the one on disk must still be there (a removable disk) and
+  // unchanged, or the replay would not be the recording the operator sees there.
+  struct stat info {};
+  if (::stat(impl_->index, &info) != 0) {
+    char reason[128];
+    std::snprintf(reason, sizeof reason, "cannot read: %s", std::strerror(errno));
+    error.set(impl_->index, reason);
+    return false;
+  }
+  if (impl_->index_bytes != 0 &&
+      (info.st_size != impl_->index_bytes || info.st_mtim.tv_sec != impl_->index_modified.tv_sec ||
+       info.st_mtim.tv_nsec != impl_->index_modified.tv_nsec)) {
+    error.set(impl_->index,
+              "changed since it was first read (size or time); restart to replay the new "
+              "recording");
+    return false;
+  }
+  start_replay();
   return true;
 }
 
 void RecordedSource::close() {
-  impl_.reset();
+  open_ = false;  // the index and the staging stay for reopen()
 }
 
 PnmError RecordedSource::read_image(const char* name, std::uint8_t* staging) {
@@ -202,7 +248,7 @@ PnmError RecordedSource::read_image(const char* name, std::uint8_t* staging) {
 }
 
 GrabResult RecordedSource::grab(StereoFrame& out) {
-  if (!impl_)
+  if (!open_)
     return {GrabStatus::kError, GrabError::kNotOpen};
   if (!out.left.matches(config_.format) || !out.right.matches(config_.format))
     return {GrabStatus::kError, GrabError::kSlotMismatch};

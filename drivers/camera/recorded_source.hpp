@@ -34,6 +34,11 @@ class RecordedSource final : public FrameSource {
   // and valid. A bad pair is counted by reason, returned as kError and skipped (`out` is left
   // untouched); the next grab moves on. Allocation-free.
   GrabResult grab(StereoFrame& out) override;
+  // Replays the recording from its first pair with the index parsed at the first open, reusing
+  // its buffers: allocation-free. Fails, naming the index, when it is gone (a removed disk) or
+  // has changed since (another recording there: restart to read it).
+  bool reopen(ReopenError& error) override;
+  // Stops delivering; keeps the index and the staging for reopen().
   void close() override;
 
   const ImageFormat& format() const override { return config_.format; }
@@ -47,9 +52,11 @@ class RecordedSource final : public FrameSource {
  private:
   struct Impl;  // the index, flattened into fixed arrays, and the staging buffers
   PnmError read_image(const char* name, std::uint8_t* staging);
+  void start_replay();  // from the first pair, counters at zero
 
   RecordedSourceConfig config_;
   std::unique_ptr<Impl> impl_;
+  bool open_ = false;
   FrameCounters counters_;
   std::uint64_t errors_[kPnmErrorCount] = {};
   PnmError last_error_ = PnmError::kNone;

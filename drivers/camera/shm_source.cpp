@@ -2,15 +2,19 @@
 // the header the writer laid out; a grab is the reader half of the slot's sequence lock.
 #include "drivers/camera/shm_source.hpp"
 
+#include <cstdarg>
 #include <cstdio>
+#include <cstring>
 
 #include "firmware_like/rcs/seqlock_words.hpp"
 
 namespace traverse::drivers::camera {
 namespace {
 
-std::string format_text(const ImageFormat& f) {
-  return std::to_string(f.width) + "x" + std::to_string(f.height) + " " + to_string(f.format);
+// "WxH grey8" into `text`: no std::string, so reopen() allocates nothing.
+const char* format_text(const ImageFormat& f, char* text, std::size_t bytes) {
+  std::snprintf(text, bytes, "%dx%d %s", f.width, f.height, to_string(f.format));
+  return text;
 }
 
 bool known_pixel_format(std::uint8_t value) {
@@ -18,64 +22,89 @@ bool known_pixel_format(std::uint8_t value) {
          value == static_cast<std::uint8_t>(PixelFormat::kBgr8);
 }
 
+// Formats why a segment is refused into `reason`; false, for `return refuse(...)`.
+bool refuse(char* reason, std::size_t bytes, const char* text_format, ...)
+    __attribute__((format(printf, 3, 4)));
+bool refuse(char* reason, std::size_t bytes, const char* text_format, ...) {
+  std::va_list values;
+  va_start(values, text_format);
+  std::vsnprintf(reason, bytes, text_format, values);
+  va_end(values);
+  return false;
+}
+
+std::size_t words_for(const ImageFormat& format) {
+  return (format.bytes() + sizeof(std::uintptr_t) - 1) / sizeof(std::uintptr_t);
+}
+
 }  // namespace
 
 ShmFrameSource::ShmFrameSource(ShmSourceConfig config) : config_(std::move(config)) {}
 ShmFrameSource::~ShmFrameSource() = default;
 
-bool ShmFrameSource::open(OpenError& error) {
-  close();
-  const rcs::ShmStatus status = rcs::ShmSegment::attach(config_.name, 0, segment_);
-  if (!status.ok()) {
-    std::string reason = status.message;
-    if (status.error == rcs::ShmError::kNotFound)
-      reason.append(
-          "; no frame segment of that name: is its writer running? (traverse-sim creates "
-          "PREFIX0 and PREFIX1, default /traverse-sim-eye0 and 1, see --camera-shm)");
-    error = OpenError{config_.name, 0, reason};
+bool ShmFrameSource::attach_checked(ImageFormat& format, char* reason, std::size_t bytes) {
+  const rcs::ShmError status = rcs::ShmSegment::attach(config_.name, 0, segment_, reason, bytes);
+  if (status != rcs::ShmError::kOk) {
+    if (status == rcs::ShmError::kNotFound) {
+      const std::size_t used = std::strlen(reason);
+      std::snprintf(reason + used, bytes - used, "%s",
+                    "; no frame segment of that name: is its writer running? (traverse-sim "
+                    "creates PREFIX0 and PREFIX1, default /traverse-sim-eye0 and 1, see "
+                    "--camera-shm)");
+    }
     return false;
   }
-  auto fail = [&](const std::string& reason) {
-    error = OpenError{config_.name, 0, reason};
+  if (!check_header(format, reason, bytes)) {
     segment_.reset();
     return false;
-  };
+  }
+  return true;
+}
+
+bool ShmFrameSource::check_header(ImageFormat& format, char* reason, std::size_t bytes) const {
   if (segment_.size() < shm_frame_header_bytes())
-    return fail("is " + std::to_string(segment_.size()) + " bytes, too small for a frame segment");
+    return refuse(reason, bytes, "is %zu bytes, too small for a frame segment", segment_.size());
   const auto* header = static_cast<const ShmFrameHeader*>(segment_.data());
   const std::uint32_t magic = header->magic.load(std::memory_order_acquire);
-  if (magic != kShmFrameMagic) {
-    char hex[16];
-    std::snprintf(hex, sizeof hex, "0x%08x", magic);
-    return fail(std::string("not a frame segment (magic ") + hex +
-                "), or its writer has not finished creating it");
-  }
+  if (magic != kShmFrameMagic)
+    return refuse(reason, bytes,
+                  "not a frame segment (magic 0x%08x), or its writer has not finished creating it",
+                  magic);
   if (header->layout_version != kShmFrameLayoutVersion)
-    return fail("frame layout version " + std::to_string(header->layout_version) +
-                ", this program reads version " + std::to_string(kShmFrameLayoutVersion));
-  ImageFormat format;
+    return refuse(reason, bytes, "frame layout version %u, this program reads version %u",
+                  static_cast<unsigned>(header->layout_version),
+                  static_cast<unsigned>(kShmFrameLayoutVersion));
   format.width = header->width;
   format.height = header->height;
   format.format = static_cast<PixelFormat>(header->pixel_format);
   if (!known_pixel_format(header->pixel_format) || !format.valid())
-    return fail("header has an invalid image format (" + std::to_string(header->width) + "x" +
-                std::to_string(header->height) + ", pixel format " +
-                std::to_string(header->pixel_format) + ")");
+    return refuse(reason, bytes, "header has an invalid image format (%dx%d, pixel format %u)",
+                  header->width, header->height, static_cast<unsigned>(header->pixel_format));
   const std::size_t expected_bytes = shm_frame_segment_bytes(format, header->slot_count);
   if (expected_bytes == 0 || header->total_bytes != expected_bytes ||
       segment_.size() != expected_bytes || header->image_bytes != format.bytes() ||
       header->image_stride != shm_frame_image_stride(format) ||
       header->slot_stride != shm_frame_slot_stride(format))
-    return fail("inconsistent frame header (" + std::to_string(header->slot_count) + " slots, " +
-                std::to_string(header->total_bytes) + " bytes in the header, " +
-                std::to_string(segment_.size()) + " mapped): written by another layout?");
+    return refuse(
+        reason, bytes,
+        "inconsistent frame header (%u slots, %llu bytes in the header, %zu mapped): written by "
+        "another layout?",
+        static_cast<unsigned>(header->slot_count),
+        static_cast<unsigned long long>(header->total_bytes), segment_.size());
+  char have[48];
+  char want[48];
   if (config_.format.width != 0 && !(config_.format == format))
-    return fail("carries " + format_text(format) + " frames, expected " +
-                format_text(config_.format) +
-                " (traverse-sim --image-size, or the camera config, must agree)");
+    return refuse(
+        reason, bytes,
+        "carries %s frames, expected %s (traverse-sim --image-size, or the camera config, "
+        "must agree)",
+        format_text(format, have, sizeof have), format_text(config_.format, want, sizeof want));
+  return true;
+}
+
+void ShmFrameSource::start_reading(const ImageFormat& format) {
+  const auto* header = static_cast<const ShmFrameHeader*>(segment_.data());
   format_ = format;
-  words_ = (format.bytes() + sizeof(std::uintptr_t) - 1) / sizeof(std::uintptr_t);
-  staging_ = std::make_unique<std::uintptr_t[]>(2 * words_);
   image_stride_ = shm_frame_image_stride(format);  // equal to the header's, checked above
   slot_stride_ = shm_frame_slot_stride(format);
   slot_count_ = header->slot_count;
@@ -87,14 +116,59 @@ bool ShmFrameSource::open(OpenError& error) {
   counters_ = FrameCounters{};
   skipped_ = 0;
   torn_reads_ = 0;
+}
+
+bool ShmFrameSource::open(OpenError& error) {
+  close();
+  char reason[kReasonBytes];
+  ImageFormat format;
+  if (!attach_checked(format, reason, sizeof reason)) {
+    error = OpenError{config_.name, 0, reason};
+    return false;
+  }
+  // The staging pair stays from one open to the next; only a new size takes a new one.
+  if (staging_ == nullptr || words_for(format) != words_) {
+    words_ = words_for(format);
+    staging_ = std::make_unique<std::uintptr_t[]>(2 * words_);
+  }
+  start_reading(format);
+  return true;
+}
+
+bool ShmFrameSource::reopen(ReopenError& error) {
+  if (staging_ == nullptr) {  // never opened: this is the first open, which takes the staging
+    OpenError open_error;
+    if (open(open_error))
+      return true;
+    error.set(open_error);
+    return false;
+  }
+  close();
+  char reason[kReasonBytes];
+  ImageFormat format;
+  if (!attach_checked(format, reason, sizeof reason)) {
+    error.set(config_.name.c_str(), reason);
+    return false;
+  }
+  if (!(format == format_)) {  // possible only when the config takes any format
+    char have[48];
+    char want[48];
+    std::snprintf(reason, sizeof reason,
+                  "carries %s frames now, but %s before (the consumer's buffers are sized for "
+                  "those); restart to take the new size",
+                  format_text(format, have, sizeof have), format_text(format_, want, sizeof want));
+    error.set(config_.name.c_str(), reason);
+    segment_.reset();
+    return false;
+  }
+  start_reading(format);
   return true;
 }
 
 void ShmFrameSource::close() {
   header_ = nullptr;
   slots_ = nullptr;
-  staging_.reset();
-  segment_.reset();  // an attacher never unlinks
+  segment_.reset();  // an attacher never unlinks; the staging pair stays for reopen()
 }
 
 std::uint64_t ShmFrameSource::writer_published() const {

@@ -41,6 +41,11 @@ class ShmFrameSource final : public FrameSource {
   // dropped). out.sequence is the writer's frame number, out.timestamp the writer's time.
   // Allocation-free; never blocks.
   GrabResult grab(StereoFrame& out) override;
+  // The check open() makes, into fixed buffers, reusing the staging pair: allocation-free, failed
+  // attempts included. A writer that now publishes another format than at the last open is
+  // refused (only possible with a config that takes any format).
+  bool reopen(ReopenError& error) override;
+  // Detaches; keeps the staging pair for reopen().
   void close() override;
 
   const ImageFormat& format() const override { return format_; }
@@ -56,13 +61,19 @@ class ShmFrameSource final : public FrameSource {
   const std::string& name() const { return config_.name; }
 
  private:
+  static constexpr std::size_t kReasonBytes = 320;
+  // Attaches and checks the header, naming what is wrong in `reason`. Allocation-free once the
+  // segment's name has been held (rcs::ShmSegment keeps its storage).
+  bool attach_checked(ImageFormat& format, char* reason, std::size_t bytes);
+  bool check_header(ImageFormat& format, char* reason, std::size_t bytes) const;
+  void start_reading(const ImageFormat& format);
   bool header_matches() const;
 
   ShmSourceConfig config_;
   rcs::ShmSegment segment_;
   const ShmFrameHeader* header_ = nullptr;
   std::uint8_t* slots_ = nullptr;
-  std::unique_ptr<std::uintptr_t[]> staging_;  // left then right, `words_` each
+  std::unique_ptr<std::uintptr_t[]> staging_;  // left then right, `words_` each; kept by close()
   ImageFormat format_;
   std::size_t words_ = 0;
   std::size_t image_stride_ = 0;

@@ -7,6 +7,7 @@
 #include <time.h>
 
 #include <cerrno>
+#include <cstdarg>
 #include <cstdio>
 #include <cstring>
 
@@ -23,17 +24,38 @@ std::uint32_t fourcc_of(CameraPixels pixels) {
   return pixels == CameraPixels::kYuyv ? V4L2_PIX_FMT_YUYV : V4L2_PIX_FMT_GREY;
 }
 
-std::string fourcc_text(std::uint32_t fourcc) {
-  std::string text(4, ' ');
+// The four characters of a V4L2 pixel format code, into `text` (5 bytes).
+const char* fourcc_text(std::uint32_t fourcc, char* text) {
   for (int i = 0; i < 4; ++i) {
     const char c = static_cast<char>((fourcc >> (8 * i)) & 0xff);
-    text[static_cast<std::size_t>(i)] = c >= 32 && c < 127 ? c : '?';
+    text[i] = c >= 32 && c < 127 ? c : '?';
   }
+  text[4] = '\0';
   return text;
 }
 
-std::string errno_text(int error_number) {
-  return std::strerror(error_number);
+// Appends printf-style to the NUL-terminated text in `buffer` (truncating at its end).
+void append(char* buffer, std::size_t bytes, const char* text_format, ...)
+    __attribute__((format(printf, 3, 4)));
+void append(char* buffer, std::size_t bytes, const char* text_format, ...) {
+  const std::size_t used = std::strlen(buffer);
+  if (used + 1 >= bytes)
+    return;
+  std::va_list values;
+  va_start(values, text_format);
+  std::vsnprintf(buffer + used, bytes - used, text_format, values);
+  va_end(values);
+}
+
+// Formats why a camera is refused into `reason`; false, for `return refuse(...)`.
+bool refuse(char* reason, std::size_t bytes, const char* text_format, ...)
+    __attribute__((format(printf, 3, 4)));
+bool refuse(char* reason, std::size_t bytes, const char* text_format, ...) {
+  std::va_list values;
+  va_start(values, text_format);
+  std::vsnprintf(reason, bytes, text_format, values);
+  va_end(values);
+  return false;
 }
 
 // The buffer's exposure time on CLOCK_MONOTONIC when the driver says that is its clock (UVC and
@@ -66,30 +88,37 @@ void V4l2StreamSource::note_error(const Camera& camera, const char* call, int er
                 camera.eye, call, std::strerror(error_number));
 }
 
-bool V4l2StreamSource::open_camera(Camera& camera, OpenError& error) {
-  const std::string side = std::string(camera.eye) + " camera: ";
-  auto fail = [&](const std::string& reason) {
-    error = OpenError{camera.device, 0, side + reason};
-    close_camera(camera);
-    return false;
-  };
+// Every failure text starts "left camera: " and is formatted in place: nothing allocates, so the
+// capture thread's reopen after an unplugged camera costs no heap.
+bool V4l2StreamSource::open_camera(Camera& camera, char* reason, std::size_t bytes) {
+  const int prefix = std::snprintf(reason, bytes, "%s camera: ", camera.eye);
+  const std::size_t used =
+      prefix > 0 && static_cast<std::size_t>(prefix) < bytes ? static_cast<std::size_t>(prefix) : 0;
+  if (camera_steps(camera, reason + used, bytes - used))
+    return true;
+  close_camera(camera);
+  return false;
+}
+
+bool V4l2StreamSource::camera_steps(Camera& camera, char* reason, std::size_t bytes) {
   auto call_failed = [&](const char* call) {
-    return fail(std::string(call) + ": " + errno_text(errno));
+    return refuse(reason, bytes, "%s: %s", call, std::strerror(errno));
   };
 
   camera.fd = device_->open(camera.device.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
   if (camera.fd < 0)
-    return fail("cannot open: " + errno_text(errno));
+    return refuse(reason, bytes, "cannot open: %s", std::strerror(errno));
 
   v4l2_capability cap{};
   if (device_->ioctl(camera.fd, VIDIOC_QUERYCAP, &cap) < 0)
-    return fail("not a V4L2 device (VIDIOC_QUERYCAP: " + errno_text(errno) + ")");
+    return refuse(reason, bytes, "not a V4L2 device (VIDIOC_QUERYCAP: %s)", std::strerror(errno));
   const std::uint32_t caps =
       (cap.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? cap.device_caps : cap.capabilities;
   if ((caps & V4L2_CAP_VIDEO_CAPTURE) == 0)
-    return fail("not a video capture device (a metadata or output node of the camera?)");
+    return refuse(reason, bytes, "%s",
+                  "not a video capture device (a metadata or output node of the camera?)");
   if ((caps & V4L2_CAP_STREAMING) == 0)
-    return fail("cannot stream (no V4L2_CAP_STREAMING)");
+    return refuse(reason, bytes, "%s", "cannot stream (no V4L2_CAP_STREAMING)");
 
   const ImageFormat& want = config_.format;
   v4l2_format fmt{};
@@ -103,21 +132,23 @@ bool V4l2StreamSource::open_camera(Camera& camera, OpenError& error) {
   // The driver answers with what it will really send, which may differ from what was asked.
   if (static_cast<int>(fmt.fmt.pix.width) != want.width ||
       static_cast<int>(fmt.fmt.pix.height) != want.height ||
-      fmt.fmt.pix.pixelformat != fourcc_of(config_.camera_pixels))
-    return fail("asked for " + std::to_string(want.width) + "x" + std::to_string(want.height) +
-                " " + to_string(config_.camera_pixels) + ", device gives " +
-                std::to_string(fmt.fmt.pix.width) + "x" + std::to_string(fmt.fmt.pix.height) + " " +
-                fourcc_text(fmt.fmt.pix.pixelformat));
+      fmt.fmt.pix.pixelformat != fourcc_of(config_.camera_pixels)) {
+    char fourcc[5];
+    return refuse(
+        reason, bytes, "asked for %dx%d %s, device gives %ux%u %s", want.width, want.height,
+        to_string(config_.camera_pixels), static_cast<unsigned>(fmt.fmt.pix.width),
+        static_cast<unsigned>(fmt.fmt.pix.height), fourcc_text(fmt.fmt.pix.pixelformat, fourcc));
+  }
   const int packed = want.width * camera_bytes_per_pixel(config_.camera_pixels);
   camera.stride =
       fmt.fmt.pix.bytesperline != 0 ? static_cast<int>(fmt.fmt.pix.bytesperline) : packed;
   if (camera.stride < packed)
-    return fail("driver reports " + std::to_string(camera.stride) + " bytes per row, under the " +
-                std::to_string(packed) + " of the image");
+    return refuse(reason, bytes, "driver reports %d bytes per row, under the %d of the image",
+                  camera.stride, packed);
   camera.image_bytes = static_cast<std::size_t>(camera.stride) * want.height;
   if (fmt.fmt.pix.sizeimage != 0 && fmt.fmt.pix.sizeimage < camera.image_bytes)
-    return fail("driver reports an image of " + std::to_string(fmt.fmt.pix.sizeimage) +
-                " bytes, under the " + std::to_string(camera.image_bytes) + " of its rows");
+    return refuse(reason, bytes, "driver reports an image of %u bytes, under the %zu of its rows",
+                  static_cast<unsigned>(fmt.fmt.pix.sizeimage), camera.image_bytes);
 
   v4l2_streamparm parm{};
   parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -131,13 +162,13 @@ bool V4l2StreamSource::open_camera(Camera& camera, OpenError& error) {
     const v4l2_fract& t = parm.parm.capture.timeperframe;
     camera.fps = t.numerator != 0 ? static_cast<double>(t.denominator) / t.numerator : 0.0;
     if (camera.fps != static_cast<double>(config_.fps))
-      warnings_ += camera.device + ": " + camera.eye + " camera: asked for " +
-                   std::to_string(config_.fps) + " fps, runs at " + std::to_string(camera.fps) +
-                   " fps\n";
+      append(warnings_, sizeof warnings_, "%s: %s camera: asked for %d fps, runs at %f fps\n",
+             camera.device.c_str(), camera.eye, config_.fps, camera.fps);
   } else {
-    warnings_ += camera.device + ": " + camera.eye +
-                 " camera: cannot set its frame rate (no V4L2_CAP_TIMEPERFRAME); it runs at its "
-                 "own\n";
+    append(warnings_, sizeof warnings_,
+           "%s: %s camera: cannot set its frame rate (no V4L2_CAP_TIMEPERFRAME); it runs at its "
+           "own\n",
+           camera.device.c_str(), camera.eye);
   }
 
   v4l2_requestbuffers request{};
@@ -148,8 +179,8 @@ bool V4l2StreamSource::open_camera(Camera& camera, OpenError& error) {
     return call_failed("VIDIOC_REQBUFS");
   camera.buffer_count = static_cast<int>(request.count);  // set first: close_camera frees them
   if (request.count < 2 || request.count > static_cast<std::uint32_t>(kMaxV4l2Buffers))
-    return fail("driver gives " + std::to_string(request.count) + " buffers; 2 to " +
-                std::to_string(kMaxV4l2Buffers) + " are needed");
+    return refuse(reason, bytes, "driver gives %u buffers; 2 to %d are needed",
+                  static_cast<unsigned>(request.count), kMaxV4l2Buffers);
   for (int i = 0; i < camera.buffer_count; ++i) {
     v4l2_buffer b{};
     b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -158,8 +189,8 @@ bool V4l2StreamSource::open_camera(Camera& camera, OpenError& error) {
     if (device_->ioctl(camera.fd, VIDIOC_QUERYBUF, &b) < 0)
       return call_failed("VIDIOC_QUERYBUF");
     if (b.length < camera.image_bytes)
-      return fail("buffer " + std::to_string(i) + " holds " + std::to_string(b.length) +
-                  " bytes, under the " + std::to_string(camera.image_bytes) + " of an image");
+      return refuse(reason, bytes, "buffer %d holds %u bytes, under the %zu of an image", i,
+                    static_cast<unsigned>(b.length), camera.image_bytes);
     void* start = device_->mmap(b.length, PROT_READ | PROT_WRITE, MAP_SHARED, camera.fd,
                                 static_cast<off_t>(b.m.offset));
     if (start == MAP_FAILED)
@@ -168,7 +199,7 @@ bool V4l2StreamSource::open_camera(Camera& camera, OpenError& error) {
   }
   for (int i = 0; i < camera.buffer_count; ++i) {
     if (!requeue(camera, i))
-      return fail(std::string("VIDIOC_QBUF: ") + errno_text(errno));
+      return call_failed("VIDIOC_QBUF");
   }
   int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   if (device_->ioctl(camera.fd, VIDIOC_STREAMON, &type) < 0)
@@ -206,23 +237,27 @@ void V4l2StreamSource::close_camera(Camera& camera) {
   camera.fd = -1;
 }
 
-bool V4l2StreamSource::open(OpenError& error) {
+// Both cameras, into `reason` and `device` (the one at fault); what open() and reopen() share.
+bool V4l2StreamSource::open_both(char* reason, std::size_t bytes, const char*& device) {
   close();
+  device = config_.left_device.c_str();
   const ImageFormat& f = config_.format;
   if (!f.valid() || config_.fps <= 0 || config_.buffers < 2 || config_.buffers > kMaxV4l2Buffers) {
-    error = OpenError{config_.left_device, 0,
-                      "invalid image size, frame rate or buffer count (2 to " +
-                          std::to_string(kMaxV4l2Buffers) + ")"};
+    std::snprintf(reason, bytes, "invalid image size, frame rate or buffer count (2 to %d)",
+                  kMaxV4l2Buffers);
     return false;
   }
   if (config_.camera_pixels == CameraPixels::kYuyv && f.width % 2 != 0) {
-    error = OpenError{config_.left_device, 0, "YUYV needs an even image width"};
+    std::snprintf(reason, bytes, "%s", "YUYV needs an even image width");
     return false;
   }
-  warnings_.clear();
-  if (!open_camera(cameras_[0], error) || !open_camera(cameras_[1], error)) {
-    close();
-    return false;
+  warnings_[0] = '\0';
+  for (Camera& camera : cameras_) {
+    if (!open_camera(camera, reason, bytes)) {
+      device = camera.device.c_str();
+      close();
+      return false;
+    }
   }
   double fps = cameras_[0].fps > 0.0 ? cameras_[0].fps : static_cast<double>(config_.fps);
   tolerance_ =
@@ -232,6 +267,24 @@ bool V4l2StreamSource::open(OpenError& error) {
   last_error_[0] = '\0';
   open_ = true;
   return true;
+}
+
+bool V4l2StreamSource::open(OpenError& error) {
+  char reason[kReasonBytes];
+  const char* device = nullptr;
+  if (open_both(reason, sizeof reason, device))
+    return true;
+  error = OpenError{device, 0, reason};
+  return false;
+}
+
+bool V4l2StreamSource::reopen(ReopenError& error) {
+  char reason[kReasonBytes];
+  const char* device = nullptr;
+  if (open_both(reason, sizeof reason, device))
+    return true;
+  error.set(device, reason);
+  return false;
 }
 
 void V4l2StreamSource::close() {

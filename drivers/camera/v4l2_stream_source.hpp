@@ -57,6 +57,9 @@ class V4l2StreamSource final : public FrameSource {
   // VIDIOC_QUERYBUF and mmap of each buffer, VIDIOC_QBUF of all, VIDIOC_STREAMON. Errors name the
   // device, the eye and the step: "/dev/video1: right camera: VIDIOC_S_FMT: ...".
   bool open(OpenError& error) override;
+  // The same steps and texts, formatted in fixed buffers: allocation-free (the mmap buffers are
+  // the kernel's, the format is the configured one), failures included.
+  bool reopen(ReopenError& error) override;
   // kFrame: a pair within the tolerance, converted into `out`; timestamp = the left camera's
   // exposure time (CLOCK_MONOTONIC), sequence = its driver frame number. kNone: no pair yet.
   // kError (kRead): a dequeue or queue call failed (last_error() says which device and why),
@@ -74,8 +77,9 @@ class V4l2StreamSource final : public FrameSource {
   double left_fps() const { return cameras_[0].fps; }
   double right_fps() const { return cameras_[1].fps; }
   rcs::Nanos pair_tolerance() const { return tolerance_; }
-  // Start-up notes that are not errors (e.g. a camera that cannot set its frame rate).
-  const std::string& warnings() const { return warnings_; }
+  // Notes of the last open that are not errors (e.g. a camera that cannot set its frame rate),
+  // one a line; empty when none.
+  const char* warnings() const { return warnings_; }
   // The last grab error, "DEVICE: CALL: strerror" (empty before the first).
   const char* last_error() const { return last_error_; }
 
@@ -102,7 +106,10 @@ class V4l2StreamSource final : public FrameSource {
     std::uint32_t last_sequence = 0;
   };
 
-  bool open_camera(Camera& camera, OpenError& error);
+  static constexpr std::size_t kReasonBytes = 256;
+  bool open_both(char* reason, std::size_t bytes, const char*& device);
+  bool open_camera(Camera& camera, char* reason, std::size_t bytes);
+  bool camera_steps(Camera& camera, char* reason, std::size_t bytes);
   void close_camera(Camera& camera);
   // Dequeues everything the camera has finished, keeping only the newest. False on a failed call.
   bool drain(Camera& camera);
@@ -117,7 +124,7 @@ class V4l2StreamSource final : public FrameSource {
   bool open_ = false;
   FrameCounters counters_;
   V4l2StreamCounters stream_;
-  std::string warnings_;
+  char warnings_[512] = {};
   char last_error_[192] = {};
 };
 

@@ -4,17 +4,25 @@
 // that keeps failing is closed and reopened with doubling waits and each step is reported by
 // name, an absent source is waited for, a recording's end is the end, and the capture loop
 // allocates nothing. Against real shared-memory frames: the writer (traverse-sim) stops, the
-// thread reports the loss, and picks up the new writer's frames when it comes back. Runs under
+// thread reports the loss, and picks up the new writer's frames when it comes back; and a writer
+// in a process of its own, stopped, killed and restarted again and again, while the reopen path
+// (reattaching, and failing while the segment is gone) allocates nothing. Runs under
 // ThreadSanitizer (label concurrency).
 #include "drivers/camera/capture_thread.hpp"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <array>
 #include <atomic>
+#include <csignal>
 #include <cstring>
 #include <string>
 
@@ -413,6 +421,228 @@ TEST(CaptureThreadShm, TheSimulatorStopsAndComesBack) {
       << text;
   EXPECT_NE(text.find("reopen attempt 1 failed: " + name), std::string::npos) << text;
   EXPECT_NE(text.find("sp1_left camera: reopened after"), std::string::npos) << text;
+}
+
+volatile std::sig_atomic_t g_writer_stop = 0;
+
+void stop_writer(int) {
+  g_writer_stop = 1;
+}
+
+// A writer process as traverse-sim is one: publishes pairs whose pixels are `generation` (left)
+// and its complement (right) every 2 ms until SIGTERM (then it closes the segment cleanly and
+// removes the name) or SIGKILL (the segment stays, its writer "live" but silent, as a crash
+// leaves it). Says on `ready` whether the segment is up. Never returns.
+[[noreturn]] void run_writer(const char* name, ImageFormat format, std::uint8_t generation,
+                             int ready) {
+  std::signal(SIGTERM, stop_writer);
+  ShmFrameWriter writer;
+  OpenError error;
+  const char ok = writer.open({name, format, 4}, error) ? 1 : 0;
+  [[maybe_unused]] ssize_t n = ::write(ready, &ok, 1);
+  ::close(ready);
+  FrameRing pairs;
+  if (ok == 0 || !pairs.allocate(format, 1))
+    ::_exit(1);
+  StereoFrame& pair = pairs.slot(0);
+  std::memset(pair.left.data, generation, format.bytes());
+  std::memset(pair.right.data, 255 - generation, format.bytes());
+  for (rcs::Nanos t = 0; g_writer_stop == 0; ++t) {
+    pair.timestamp = t;
+    writer.publish(pair);
+    sleep_ms(2);
+  }
+  writer.close();
+  ::_exit(0);
+}
+
+// The simulator's life from the test's side: a controller process, forked before the capture
+// thread exists, starts and stops writer processes on command, so that this process does nothing
+// between the measured marks but write a byte and read the answer (allocation-free). Commands:
+// 'u' start a writer (the next generation; it replaces a stale segment as traverse-sim does),
+// 't' stop it cleanly, 'k' SIGKILL it, 'r' remove the segment's name (what a dead writer left).
+class SimulatorProcess {
+ public:
+  SimulatorProcess(const std::string& name, ImageFormat format) {
+    if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds_) != 0)
+      return;
+    controller_ = ::fork();
+    if (controller_ == 0) {
+      ::close(fds_[0]);
+      control(name.c_str(), format, fds_[1]);
+    }
+    ::close(fds_[1]);
+    fds_[1] = -1;
+  }
+  ~SimulatorProcess() {
+    command('q');
+    if (controller_ > 0)
+      ::waitpid(controller_, nullptr, 0);
+    if (fds_[0] >= 0)
+      ::close(fds_[0]);
+  }
+  SimulatorProcess(const SimulatorProcess&) = delete;
+  SimulatorProcess& operator=(const SimulatorProcess&) = delete;
+
+  // True once the controller has done it (within 5 s).
+  bool command(char what) {
+    if (controller_ <= 0 || ::send(fds_[0], &what, 1, MSG_NOSIGNAL) != 1)
+      return false;
+    pollfd p{fds_[0], POLLIN, 0};
+    char answer = 0;
+    return ::poll(&p, 1, 5000) == 1 && ::read(fds_[0], &answer, 1) == 1 && answer == what;
+  }
+
+ private:
+  [[noreturn]] static void control(const char* name, ImageFormat format, int fd) {
+    pid_t writer = -1;
+    std::uint8_t generation = 0;
+    auto end_writer = [&](int signal) {
+      if (writer > 0) {
+        ::kill(writer, signal);
+        ::waitpid(writer, nullptr, 0);
+      }
+      writer = -1;
+    };
+    for (;;) {
+      char what = 0;
+      if (::read(fd, &what, 1) != 1)
+        what = 'q';
+      char answer = what;
+      switch (what) {
+        case 'u': {
+          int ready[2];
+          if (writer > 0 || ::pipe(ready) != 0) {
+            answer = '!';
+            break;
+          }
+          ++generation;
+          writer = ::fork();
+          if (writer == 0) {
+            ::close(fd);
+            ::close(ready[0]);
+            run_writer(name, format, generation, ready[1]);
+          }
+          ::close(ready[1]);
+          char up = 0;
+          if (writer < 0 || ::read(ready[0], &up, 1) != 1 || up != 1)
+            answer = '!';
+          ::close(ready[0]);
+          break;
+        }
+        case 't':
+          end_writer(SIGTERM);
+          break;
+        case 'k':
+          end_writer(SIGKILL);
+          break;
+        case 'r':
+          ::shm_unlink(name);
+          break;
+        default:
+          end_writer(SIGKILL);
+          ::shm_unlink(name);
+          ::_exit(0);
+      }
+      [[maybe_unused]] ssize_t n = ::write(fd, &answer, 1);
+    }
+  }
+
+  int fds_[2] = {-1, -1};
+  pid_t controller_ = -1;
+};
+
+// The HIL test's case and its neighbours, several times over: traverse-sim stops cleanly (the
+// segment is closed and removed), is killed and its segment removed, or is killed and the next
+// one replaces the stale segment under the same name. Each time the thread loses the source,
+// fails its attempts while there is no segment, reattaches when the writer is back, and pairs of
+// the new writer flow; from after the first open to the end nothing is allocated.
+TEST(CaptureThreadShm, TheSimulatorRestartingAgainAndAgainCostsNoAllocation) {
+  ASSERT_TRUE(test::allocation_counting_active());
+  const std::string name = "/traverse-test-restart-" + std::to_string(::getpid());
+  constexpr ImageFormat kShmFormat{12, 6, PixelFormat::kGrey8};
+  SimulatorProcess simulator(name, kShmFormat);
+  ASSERT_TRUE(simulator.command('u'));
+
+  Reports reports;
+  ShmFrameSource shm(ShmSourceConfig{name, kShmFormat});
+  CaptureOptions o;
+  o.report_fd = reports.fd();
+  o.poll_interval = 1 * kMs;
+  o.backoff_first = 5 * kMs;
+  o.backoff_max = 20 * kMs;
+  o.silence_before_reopen = 150 * kMs;  // a killed writer is only silent
+  ThreadedFrameSource capture("sp1_left camera", shm, o);
+  OpenError error;
+  ASSERT_TRUE(capture.open(error)) << error.to_string();
+  FrameRing ring;
+  ASSERT_TRUE(ring.allocate(kShmFormat, 1));
+  StereoFrame& out = ring.slot(0);
+  auto pairs_of = [&](std::uint8_t generation) {
+    return wait_for([&] {
+      return capture.grab(out).status == GrabStatus::kFrame && out.left.data[0] == generation &&
+             out.right.data[kShmFormat.bytes() - 1] == 255 - generation;
+    });
+  };
+  auto failed_attempts = [&] {
+    const CaptureStats s = capture.stats();
+    return s.reopen_attempts - s.reopens;
+  };
+  std::uint8_t generation = 1;
+  ASSERT_TRUE(pairs_of(generation));
+
+  struct Stop {
+    const char* commands;
+    bool segment_stays;  // killed: its stale segment stays until the next writer replaces it
+  };
+  constexpr Stop kStops[] = {{"t", false}, {"kr", false}, {"k", true}};
+  test::AllocationGuard guard;
+  int absent_phases = 0;
+  for (int round = 0; round < 3; ++round) {
+    for (const Stop& stop : kStops) {
+      const std::uint64_t failed_before = failed_attempts();
+      for (const char* c = stop.commands; *c != '\0'; ++c)
+        ASSERT_TRUE(simulator.command(*c)) << *c;
+      if (!stop.segment_stays) {  // no segment: attempts fail until the writer is back
+        ASSERT_TRUE(wait_for([&] { return failed_attempts() >= failed_before + 3; }))
+            << stop.commands;
+        EXPECT_EQ(capture.stats().state, CaptureState::kLost);
+        capture.grab(out);  // may still hold the last pair from before the stop
+        EXPECT_EQ(capture.grab(out).status, GrabStatus::kNone);
+        ++absent_phases;
+      }
+      ASSERT_TRUE(simulator.command('u'));
+      ++generation;
+      ASSERT_TRUE(pairs_of(generation)) << "round " << round << ", after " << stop.commands;
+    }
+  }
+  const std::uint64_t allocations = guard.count();
+  const CaptureStats s = capture.stats();
+  capture.close();
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(absent_phases, 6);
+  EXPECT_GE(s.losses, 9u);
+  EXPECT_GE(s.reopens, 9u);
+  EXPECT_EQ(s.state, CaptureState::kStreaming);
+  const std::string text = reports.drain();
+  EXPECT_NE(text.find("sp1_left camera: source lost (the stream ended (its writer closed))"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("sp1_left camera: source lost (no pair for longer than the silence limit)"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("failed: " + name + ": shared memory '" + name +
+                      "': cannot attach: No such file or directory; no frame segment of that "
+                      "name"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("sp1_left camera: reopened after"), std::string::npos) << text;
+  // Attempts are numbered per recovery: every absent phase starts again at 1.
+  int first_failures = 0;
+  for (std::size_t at = text.find("reopen attempt 1 failed"); at != std::string::npos;
+       at = text.find("reopen attempt 1 failed", at + 1))
+    ++first_failures;
+  EXPECT_GE(first_failures, absent_phases) << text;  // more if a writer was caught mid-creation
 }
 
 }  // namespace

@@ -16,6 +16,9 @@
 // - Unplugged: every call on an open file is ENODEV, and open() of the path is ENOENT; plugged in
 //   again it is a new instance.
 // Calls from the capture thread and expose() from the test's thread are serialised by a mutex.
+// The model's own memory (buffers, file table) is taken at the first open and REQBUFS and reused
+// later, so that, as with the kernel, whose buffers are not the process's heap, a source reopened
+// after start-up can be checked allocation-free through it.
 #pragma once
 
 #include <fcntl.h>
@@ -89,7 +92,7 @@ class Camera {
     std::lock_guard<std::mutex> lock(mutex_);
     unplugged_ = false;
     streaming_ = false;
-    slots_.clear();
+    count_ = 0;
     queued_.clear();
     done_.clear();
     mapped_ = 0;
@@ -116,7 +119,7 @@ class Camera {
     return locked([&] { return streaming_; });
   }
   std::size_t buffers() const {
-    return locked([&] { return slots_.size(); });
+    return locked([&] { return count_; });
   }
   std::uint32_t fps() const {
     return locked([&] { return fps_; });
@@ -171,7 +174,7 @@ class Camera {
         if (f->type != V4L2_BUF_TYPE_VIDEO_CAPTURE)
           return fail(EINVAL);
         if (request == VIDIOC_S_FMT) {
-          if (!slots_.empty() || streaming_)
+          if (count_ != 0 || streaming_)
             return fail(EBUSY);
           bool size_ok = false, format_ok = false;
           for (const auto& [w, h] : model_.sizes)
@@ -220,16 +223,22 @@ class Camera {
           return fail(EBUSY);
         if (mapped_ > 0)
           return fail(EBUSY);
-        slots_.clear();
+        count_ = 0;
         queued_.clear();
         done_.clear();
         if (r->count == 0)
           return 0;
         r->count =
             r->count < 2 ? 2 : (r->count > model_.max_buffers ? model_.max_buffers : r->count);
-        slots_.resize(r->count);
-        for (Slot& s : slots_)
-          s.memory.assign(sizeimage_, 0);
+        if (slots_.size() < r->count)
+          slots_.resize(r->count);
+        count_ = r->count;
+        for (std::size_t i = 0; i < count_; ++i) {
+          std::vector<std::uint8_t> memory = std::move(slots_[i].memory);
+          memory.assign(sizeimage_, 0);  // in the old storage when it is large enough
+          slots_[i] = Slot{};
+          slots_[i].memory = std::move(memory);
+        }
         return 0;
       }
       case VIDIOC_QUERYBUF:
@@ -248,7 +257,7 @@ class Camera {
           }
           b->index = done_.front();
           done_.erase(done_.begin());
-        } else if (b->index >= slots_.size()) {
+        } else if (b->index >= count_) {
           return fail(EINVAL);
         }
         Slot& s = slots_[b->index];
@@ -276,15 +285,15 @@ class Camera {
         if (*static_cast<int*>(arg) != V4L2_BUF_TYPE_VIDEO_CAPTURE)
           return fail(EINVAL);
         if (request == VIDIOC_STREAMON) {
-          if (slots_.empty())
+          if (count_ == 0)
             return fail(EINVAL);
           streaming_ = true;
         } else {
           streaming_ = false;
           queued_.clear();
           done_.clear();
-          for (Slot& s : slots_)
-            s.state = State::kDequeued;
+          for (std::size_t i = 0; i < count_; ++i)
+            slots_[i].state = State::kDequeued;
         }
         return 0;
       }
@@ -300,7 +309,7 @@ class Camera {
       return MAP_FAILED;
     }
     const auto index = static_cast<std::size_t>(offset) / kOffsetStride;
-    if (static_cast<std::size_t>(offset) % kOffsetStride != 0 || index >= slots_.size() ||
+    if (static_cast<std::size_t>(offset) % kOffsetStride != 0 || index >= count_ ||
         length != slots_[index].memory.size()) {
       errno = EINVAL;
       return MAP_FAILED;
@@ -338,7 +347,8 @@ class Camera {
   bool streaming_ = false;
   std::uint32_t width_ = 0, height_ = 0, pixelformat_ = 0, bytesperline_ = 0, sizeimage_ = 0;
   std::uint32_t fps_ = 30;
-  std::vector<Slot> slots_;
+  std::vector<Slot> slots_;  // the first count_ are the driver's buffers, the rest kept for later
+  std::size_t count_ = 0;
   std::vector<std::uint32_t> queued_;
   std::vector<std::uint32_t> done_;
   std::uint32_t sequence_ = 0;
@@ -358,6 +368,7 @@ class Device final : public V4l2Device {
     // allocate (the source's grab is checked allocation-free through this model).
     entries_.back().camera->queued_.reserve(64);
     entries_.back().camera->done_.reserve(64);
+    files_.reserve(16);
     return *entries_.back().camera;
   }
 

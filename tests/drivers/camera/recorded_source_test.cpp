@@ -1,7 +1,8 @@
 // Recorded stereo source against directories of binary PGM/PPM pairs written here: order,
 // timestamps, exact pixels (RGB on disk, BGR in the slot), header variations, each kind of bad
 // file counted with its reason and skipped without touching the previous frame, PNG refused at
-// open(), and zero allocations per grab (loop wrap and drops included). OpenCV-free: every board.
+// open(), zero allocations per grab (loop wrap and drops included), and a reopen that replays
+// without allocating and refuses an index gone or changed. OpenCV-free: every board.
 #include "drivers/camera/recorded_source.hpp"
 
 #include <gtest/gtest.h>
@@ -401,6 +402,63 @@ TEST(RecordedSource, FileGoneAfterOpenIsAReadError) {
   StereoFrame& slot = ring.next();
   ASSERT_EQ(source.grab(slot).status, GrabStatus::kFrame);
   expect_pair(slot, 1);
+}
+
+// The capture thread's reopen after start-up: the recording replays from its first pair with the
+// index in memory and the buffers of the first open, allocating nothing; an index gone (a removed
+// disk) or changed (another recording) is refused, naming it, allocation-free too.
+TEST(RecordedSource, ReopenReplaysFromTheStartWithoutAllocatingAndRefusesAChangedIndex) {
+  ASSERT_TRUE(test::allocation_counting_active());
+  test::TempDir dir;
+  write_recording(dir);
+  RecordedSource source(config_for(dir));
+  OpenError open_error;
+  ASSERT_TRUE(source.open(open_error)) << open_error.to_string();
+  FrameRing ring;
+  ASSERT_TRUE(ring.allocate(source.format(), 1));
+  StereoFrame& slot = ring.slot(0);
+  const std::string index = (dir.path() / "timestamps.txt").string();
+  const std::string moved = index + ".away";
+  ReopenError error;
+  std::uint64_t allocations = 0;
+  {
+    test::AllocationGuard guard;
+    for (int round = 0; round < 3; ++round) {
+      for (int i = 0; i < 3; ++i)
+        ASSERT_EQ(source.grab(slot).status, GrabStatus::kFrame);
+      source.close();
+      EXPECT_EQ(source.grab(slot).error, GrabError::kNotOpen);
+      ASSERT_TRUE(source.reopen(error)) << error.text;
+      ASSERT_EQ(source.grab(slot).status, GrabStatus::kFrame);
+      EXPECT_EQ(slot.sequence, 0u);
+      EXPECT_EQ(source.counters().frames, 1u);
+    }
+    ASSERT_EQ(std::rename(index.c_str(), moved.c_str()), 0);
+    source.close();
+    EXPECT_FALSE(source.reopen(error));
+    ASSERT_EQ(std::rename(moved.c_str(), index.c_str()), 0);  // same size and time: the same
+    allocations = guard.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(std::string(error.text), index + ": cannot read: No such file or directory");
+  ASSERT_TRUE(source.reopen(error)) << error.text;
+  StereoFrame& first = ring.slot(0);
+  ASSERT_EQ(source.grab(first).status, GrabStatus::kFrame);
+  expect_pair(first, 0);
+
+  dir.write("timestamps.txt", "1700000000.5 left_0000.ppm right_0000.ppm\n");
+  source.close();
+  {
+    test::AllocationGuard guard;
+    EXPECT_FALSE(source.reopen(error));
+    EXPECT_EQ(guard.count(), 0u);
+  }
+  EXPECT_EQ(std::string(error.text), index +
+                                         ": changed since it was first read (size or time); "
+                                         "restart to replay the new recording");
+  EXPECT_EQ(source.grab(slot).error, GrabError::kNotOpen);
+  ASSERT_TRUE(source.open(open_error)) << open_error.to_string();  // start-up reads the new one
+  EXPECT_EQ(source.pair_count(), 1u);
 }
 
 TEST(RecordedSource, RejectsASlotOfAnotherFormat) {

@@ -3,7 +3,8 @@
 // frame numbers and timestamps; kNone when nothing is new; skip-ahead for a slow reader; format
 // and slot mismatches; a missing or foreign segment named in the error; a torn copy retried then
 // dropped without touching the slot; kEnd after the writer closes; a writer thread racing the
-// reader never shows a mixed frame; zero allocations in publish() and grab(). OpenCV-free.
+// reader never shows a mixed frame; zero allocations in publish() and grab(), and in reopen() once
+// opened (a reattach or a failed attempt), which refuses a new format. OpenCV-free.
 #include "drivers/camera/shm_source.hpp"
 
 #include <gtest/gtest.h>
@@ -208,6 +209,97 @@ TEST_F(ShmFrames, AHeaderChangedUnderTheReaderIsASizeMismatch) {
   EXPECT_EQ(source_->counters().dropped, 1u);
   header->width = kColour.width;
   EXPECT_EQ(source_->grab(output_.next()).status, GrabStatus::kFrame);
+}
+
+// The capture thread's reconnect path after start-up (traverse-sim restarting): reopen() reuses
+// the staging pair and formats its reasons in fixed buffers, so neither a reattach nor a failed
+// attempt while the segment is gone allocates; a writer that comes back with another format is
+// refused, since the consumer's buffers are sized. The writers are created between the measured
+// stretches (creating a segment allocates; that is the writer's start-up).
+TEST_F(ShmFrames, ReopenAfterTheFirstOpenAllocatesNothingAndRefusesANewFormat) {
+  ASSERT_TRUE(test::allocation_counting_active());
+  open_both(kColour);
+  ShmFrameSource any(ShmSourceConfig{name_, {}});  // width 0: the first open fixes the format
+  OpenError open_error;
+  ASSERT_TRUE(any.open(open_error)) << open_error.to_string();
+  ReopenError error;
+  std::uint64_t allocations = 0;
+  {
+    test::AllocationGuard guard;
+    for (std::uint64_t k = 0; k < 20; ++k) {
+      source_->close();
+      EXPECT_EQ(source_->grab(output_.slot(0)).error, GrabError::kNotOpen);
+      ASSERT_TRUE(source_->reopen(error)) << error.text;
+      publish(k);
+      ASSERT_EQ(source_->grab(output_.slot(0)).status, GrabStatus::kFrame) << k;
+      EXPECT_TRUE(holds(output_.slot(0), kColour, k));
+    }
+    allocations += guard.count();
+  }
+  writer_.close();  // the simulator stops: the name is gone
+  {
+    test::AllocationGuard guard;
+    for (int k = 0; k < 20; ++k) {
+      EXPECT_FALSE(source_->reopen(error));
+      EXPECT_FALSE(any.reopen(error));
+    }
+    allocations += guard.count();
+  }
+  const std::string text = error.text;
+  EXPECT_EQ(text.rfind(name_ + ": shared memory '" + name_ + "': cannot attach: No such file", 0),
+            0u)
+      << text;
+  EXPECT_NE(text.find("is its writer running?"), std::string::npos) << text;
+  EXPECT_EQ(source_->grab(output_.slot(0)).error, GrabError::kNotOpen);
+
+  ASSERT_TRUE(writer_.open({name_, kColour, 4}, open_error)) << open_error.to_string();
+  {
+    test::AllocationGuard guard;
+    ASSERT_TRUE(source_->reopen(error)) << error.text;
+    ASSERT_TRUE(any.reopen(error)) << error.text;
+    publish(0);
+    EXPECT_EQ(source_->grab(output_.slot(0)).status, GrabStatus::kFrame);
+    EXPECT_EQ(any.grab(output_.slot(1)).status, GrabStatus::kFrame);
+    EXPECT_TRUE(holds(output_.slot(1), kColour, 0));
+    allocations += guard.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+
+  // Back with another image size: refused by both, in words that say why.
+  any.close();
+  source_->close();
+  writer_.close();
+  ASSERT_TRUE(writer_.open({name_, kGrey, 4}, open_error)) << open_error.to_string();
+  {
+    test::AllocationGuard guard;
+    EXPECT_FALSE(any.reopen(error));
+    EXPECT_EQ(guard.count(), 0u);
+  }
+  EXPECT_NE(std::string(error.text).find("carries 9x3 grey8 frames now, but 7x5 bgr8 before"),
+            std::string::npos)
+      << error.text;
+  EXPECT_FALSE(source_->reopen(error));
+  EXPECT_NE(std::string(error.text).find("carries 9x3 grey8 frames, expected 7x5 bgr8"),
+            std::string::npos)
+      << error.text;
+  EXPECT_EQ(any.grab(output_.slot(0)).error, GrabError::kNotOpen);
+  // A full open() is start-up: it takes the new size.
+  ASSERT_TRUE(any.open(open_error)) << open_error.to_string();
+  EXPECT_EQ(any.format(), kGrey);
+}
+
+// Before any successful open, reopen() is the first open: it takes the staging then.
+TEST(ShmFrameSource, ReopenBeforeAnyOpenIsTheFirstOpen) {
+  const std::string name = unique_name("late");
+  ShmFrameSource source(ShmSourceConfig{name, kGrey});
+  ReopenError error;
+  EXPECT_FALSE(source.reopen(error));
+  EXPECT_EQ(std::string(error.text).rfind(name + ": shared memory", 0), 0u) << error.text;
+  ShmFrameWriter writer;
+  OpenError open_error;
+  ASSERT_TRUE(writer.open({name, kGrey, 2}, open_error)) << open_error.to_string();
+  ASSERT_TRUE(source.reopen(error)) << error.text;
+  EXPECT_EQ(source.format(), kGrey);
 }
 
 TEST(ShmFrameSource, AMissingSegmentIsNamedInTheError) {

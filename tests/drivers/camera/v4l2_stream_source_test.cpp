@@ -6,8 +6,9 @@
 // BGR and grey with known values (BT.601), padded rows included; the exposure time from
 // v4l2_buffer.timestamp (or the dequeue time when the driver's clock is not monotonic); driver
 // drops and flagged buffers counted; an unplugged camera is a read error naming it. Close: the
-// kernel's order (STREAMOFF, munmap, REQBUFS 0). Allocation-free grabs. Through the capture
-// thread: an unplugged camera is reopened with backoff when it comes back (concurrency label).
+// kernel's order (STREAMOFF, munmap, REQBUFS 0). Allocation-free grabs, and reopens (failed ones
+// included). Through the capture thread: an unplugged camera is reopened with backoff when it
+// comes back, allocating nothing (concurrency label).
 #include "drivers/camera/v4l2_stream_source.hpp"
 
 #include <gtest/gtest.h>
@@ -112,7 +113,7 @@ TEST_F(V4l2Stream, OpensNonBlockingStreamsAndGivesNothingUntilBothEyesHaveAFrame
   }
   EXPECT_EQ(source.left_fps(), 15.0);
   EXPECT_EQ(source.pair_tolerance(), 33333333);  // half of 1/15 s
-  EXPECT_TRUE(source.warnings().empty()) << source.warnings();
+  EXPECT_STREQ(source.warnings(), "");
   EXPECT_EQ(source.grab(out()).status, GrabStatus::kNone);  // EAGAIN on both
   ASSERT_TRUE(left_.expose(kT0, uniform(81, 90, 240)));     // BT.601 red
   EXPECT_EQ(source.grab(out()).status, GrabStatus::kNone);  // the right eye has nothing yet
@@ -286,8 +287,9 @@ TEST_F(V4l2Stream, ACameraThatCannotSetItsRateRunsAtItsOwnWithAWarning) {
   ASSERT_TRUE(source.open(error)) << error.to_string();
   EXPECT_EQ(source.left_fps(), 0.0);
   EXPECT_EQ(source.pair_tolerance(), 33333333);  // from the configured 15 fps
-  EXPECT_NE(source.warnings().find("/dev/video0: left camera: cannot set its frame rate"),
-            std::string::npos)
+  EXPECT_NE(
+      std::string(source.warnings()).find("/dev/video0: left camera: cannot set its frame rate"),
+      std::string::npos)
       << source.warnings();
 }
 
@@ -370,8 +372,32 @@ TEST(V4l2StreamKernel, AMissingDeviceAndANonCameraAreNamed) {
   EXPECT_EQ(source.grab(ring.slot(0)).error, GrabError::kNotOpen);
 }
 
+// What the capture thread does while a camera is unplugged: reopen() fails with the same text as
+// open(), naming the device, in a fixed buffer and without allocating.
+TEST(V4l2StreamKernel, FailedReopensAreNamedAndAllocateNothing) {
+  ASSERT_TRUE(test::allocation_counting_active());
+  V4l2StreamConfig c;
+  c.left_device = "/dev/traverse-no-such-camera";
+  V4l2StreamSource missing(c);
+  c.left_device = "/dev/null";
+  V4l2StreamSource not_a_camera(c);
+  ReopenError gone;
+  ReopenError wrong;
+  test::AllocationGuard guard;
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_FALSE(missing.reopen(gone));
+    EXPECT_FALSE(not_a_camera.reopen(wrong));
+  }
+  EXPECT_EQ(guard.count(), 0u);
+  EXPECT_STREQ(gone.text,
+               "/dev/traverse-no-such-camera: left camera: cannot open: No such file or directory");
+  EXPECT_EQ(std::string(wrong.text).rfind("/dev/null: left camera: not a V4L2 device (", 0), 0u)
+      << wrong.text;
+}
+
 // The USB camera story: unplugged while streaming, the capture thread gives the source up after
-// its errors, retries with backoff while the device is absent, and streams again once it is back.
+// its errors, retries with backoff while the device is absent, and streams again once it is back;
+// twice, and without an allocation after the first open.
 TEST(V4l2StreamCapture, AnUnpluggedPairIsReopenedWhenItComesBack) {
   fake::Device device;
   fake::Camera& left = device.add("/dev/video0");
@@ -409,18 +435,27 @@ TEST(V4l2StreamCapture, AnUnpluggedPairIsReopenedWhenItComesBack) {
   ASSERT_TRUE(
       stream_until([&] { return capture.grab(ring.slot(0)).status == GrabStatus::kFrame; }));
   EXPECT_EQ(ring.slot(0).left.row(1)[3], static_cast<std::uint8_t>(3 + 2 + 7));
-  left.unplug();
-  right.unplug();
-  ASSERT_TRUE(stream_until([&] { return capture.stats().reopen_attempts >= 2; }));
-  EXPECT_EQ(capture.stats().state, CaptureState::kLost);
-  left.replug();
-  right.replug();
-  ASSERT_TRUE(stream_until([&] {
-    return capture.stats().state == CaptureState::kStreaming &&
-           capture.grab(ring.slot(0)).status == GrabStatus::kFrame;
-  }));
-  EXPECT_EQ(capture.stats().losses, 1u);
-  EXPECT_EQ(capture.stats().reopens, 1u);
+  // From here on the reopen path (failed attempts while unplugged, the reopen once back) must not
+  // allocate; the model's buffers, like the kernel's, are not counted (fake_v4l2.hpp).
+  test::AllocationGuard guard;
+  for (int round = 0; round < 2; ++round) {
+    const CaptureStats before = capture.stats();
+    left.unplug();
+    right.unplug();
+    ASSERT_TRUE(stream_until(
+        [&] { return capture.stats().reopen_attempts >= before.reopen_attempts + 2; }));
+    EXPECT_EQ(capture.stats().state, CaptureState::kLost);
+    left.replug();
+    right.replug();
+    ASSERT_TRUE(stream_until([&] {
+      return capture.stats().state == CaptureState::kStreaming &&
+             capture.grab(ring.slot(0)).status == GrabStatus::kFrame;
+    }));
+  }
+  const std::uint64_t allocations = guard.count();
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(capture.stats().losses, 2u);
+  EXPECT_EQ(capture.stats().reopens, 2u);
   capture.close();
   EXPECT_EQ(left.open_files(), 0);
   EXPECT_EQ(right.mapped(), 0);
