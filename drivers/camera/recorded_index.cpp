@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace traverse::drivers::camera {
@@ -41,14 +42,18 @@ bool parse_timestamp(std::string_view text, rcs::Nanos& out) {
   const std::string_view whole = text.substr(0, dot);
   const std::string_view fraction =
       dot == std::string_view::npos ? std::string_view{} : text.substr(dot + 1);
-  // 11 digits of seconds is over 3000 years: far inside Nanos, so no overflow check is needed.
-  if (!all_digits(whole) || whole.size() > 11)
+  // Ten digits cannot overflow the sum below; the check after it keeps the result inside Nanos
+  // (at most 9223372036.854775807 s, about 292 years after the epoch).
+  if (!all_digits(whole) || whole.size() > 10)
     return false;
   if (dot != std::string_view::npos && (!all_digits(fraction) || fraction.size() > 9))
     return false;
   rcs::Nanos seconds = 0;
   for (char c : whole)
     seconds = seconds * 10 + (c - '0');
+  if (seconds >
+      (std::numeric_limits<rcs::Nanos>::max() - (rcs::kNanosPerSecond - 1)) / rcs::kNanosPerSecond)
+    return false;
   rcs::Nanos nanos = 0;
   for (std::size_t i = 0; i < 9; ++i)
     nanos = nanos * 10 + (i < fraction.size() ? fraction[i] - '0' : 0);

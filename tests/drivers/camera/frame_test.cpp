@@ -93,6 +93,16 @@ TEST(RecordedIndex, ParsesTimestampsExactly) {
     EXPECT_FALSE(parse_timestamp(bad, t)) << bad;
 }
 
+// Found by fuzz_recorded_index: 11 digits of seconds overflowed the int64 nanoseconds (signed
+// overflow, undefined). The largest time a Nanos holds is 9223372036.854775807 s.
+TEST(RecordedIndex, RefusesTimestampsBeyondNanos) {
+  rcs::Nanos t = 0;
+  ASSERT_TRUE(parse_timestamp("9223372035.999999999", t));
+  EXPECT_EQ(t, 9'223'372'035'999'999'999);
+  for (const char* bad : {"9223372037", "17000000000", "99999999999.999999999"})
+    EXPECT_FALSE(parse_timestamp(bad, t)) << bad;
+}
+
 TEST(RecordedIndex, ParsesLinesCommentsAndBlanks) {
   std::vector<RecordedPair> pairs;
   OpenError error;
