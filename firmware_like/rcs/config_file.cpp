@@ -177,8 +177,106 @@ bool ConfigDocument::load_file(const std::string& path, ConfigError& error) {
   return parse(text, path, error);
 }
 
+namespace {
+
+// toml++ 3.3.0 reaches __builtin_unreachable() (undefined behaviour) when it asks whether some
+// non-ASCII characters (U+00A1..U+0499, U+2CEE..U+30E7) are whitespace (marzer/tomlplusplus#190,
+// fixed upstream after 3.3.0). It asks wherever whitespace may come: outside strings and comments,
+// and right after a backslash in a multi-line basic string (a line-ending backslash trims what
+// follows). Outside strings and comments no non-ASCII character is valid TOML 1.0 anyway, so text
+// with one there is refused with its place before toml++ sees it; so is one right after a
+// multi-line string's backslash or its trimmed whitespace, a corner no config of ours needs.
+// Columns count characters, as toml++'s do.
+bool refuse_non_ascii_where_whitespace_is_asked(std::string_view text,
+                                                const std::string& source_name,
+                                                ConfigError& error) {
+  enum class In { kNothing, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral, kTrim };
+  In in = In::kNothing;
+  int line = 1;
+  int column = 0;
+  auto at = [&](std::size_t i, char c) { return i < text.size() && text[i] == c; };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto byte = static_cast<unsigned char>(text[i]);
+    if ((byte & 0xC0) != 0x80)
+      ++column;  // not a UTF-8 continuation byte: a new character
+    if (byte == '\n') {
+      ++line;
+      column = 0;
+    }
+    const bool non_ascii = byte >= 0x80;
+    if (non_ascii && (in == In::kNothing || in == In::kTrim)) {
+      error = ConfigError{source_name, line, column, "",
+                          in == In::kNothing
+                              ? "non-ASCII character outside a string or comment"
+                              : "non-ASCII character after a multi-line string's backslash"};
+      return true;
+    }
+    switch (in) {
+      case In::kNothing:
+        if (byte == '#') {
+          in = In::kComment;
+        } else if (byte == '"' || byte == '\'') {
+          const bool multi = at(i + 1, text[i]) && at(i + 2, text[i]);
+          in = byte == '"' ? (multi ? In::kMultiBasic : In::kBasic)
+                           : (multi ? In::kMultiLiteral : In::kLiteral);
+          i += multi ? 2 : 0;
+          column += multi ? 2 : 0;
+        }
+        break;
+      case In::kComment:
+        in = byte == '\n' ? In::kNothing : in;
+        break;
+      case In::kBasic:
+      case In::kLiteral:
+        if (byte == '\\' && in == In::kBasic) {
+          if (i + 1 < text.size() && static_cast<unsigned char>(text[i + 1]) < 0x80) {
+            ++i;
+            ++column;
+          }
+        } else if (byte == '\n' || byte == (in == In::kBasic ? '"' : '\'')) {
+          in = In::kNothing;
+        }
+        break;
+      case In::kTrim:
+        if (byte == ' ' || byte == '\t' || byte == '\r' || byte == '\n')
+          break;
+        in = In::kMultiBasic;
+        [[fallthrough]];
+      case In::kMultiBasic:
+      case In::kMultiLiteral: {
+        const char quote = in == In::kMultiBasic ? '"' : '\'';
+        if (byte == '\\' && in == In::kMultiBasic) {
+          if (i + 1 < text.size() &&
+              (static_cast<unsigned char>(text[i + 1]) >= 0x80 || text[i + 1] == ' ' ||
+               text[i + 1] == '\t' || text[i + 1] == '\r' || text[i + 1] == '\n')) {
+            in = In::kTrim;
+          } else if (i + 1 < text.size()) {
+            ++i;
+            ++column;
+          }
+        } else if (byte == static_cast<unsigned char>(quote) && at(i + 1, quote) &&
+                   at(i + 2, quote)) {
+          // The closing delimiter; up to two more quotes before it belong to the string.
+          std::size_t end = i + 2;
+          while (end + 1 < text.size() && end < i + 4 && text[end + 1] == quote)
+            ++end;
+          column += static_cast<int>(end - i);
+          i = end;
+          in = In::kNothing;
+        }
+        break;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 bool ConfigDocument::parse(std::string_view text, const std::string& source_name,
                            ConfigError& error) {
+  if (refuse_non_ascii_where_whitespace_is_asked(text, source_name, error))
+    return false;
   toml::parse_result result = toml::parse(text, source_name);
   if (!result) {
     const toml::parse_error& e = result.error();

@@ -557,4 +557,42 @@ TEST(ConfigDocument, AHugeKeyIsQuotedOnlyInPart) {
             "\"" + std::string(kMaxQuotedLength, 'k') + "...\" (1048576 characters)");
 }
 
+// Found by fuzz_config and fuzz_course: toml++ 3.3.0 reaches __builtin_unreachable() (undefined
+// behaviour) when it asks whether some non-ASCII characters (U+00A1..U+0499, U+2CEE..U+30E7) are
+// whitespace: where a key, a value's end or a line-ending backslash's trim is expected. Such text
+// is refused before toml++ sees it, with its place; non-ASCII text inside strings and comments
+// still reads.
+TEST(ConfigDocument, NonAsciiWhereTomlExpectsWhitespaceIsRefusedWithItsPlace) {
+  struct Case {
+    std::string text;
+    int line;
+    int column;
+  };
+  const Case cases[] = {
+      {" \xd1\xa0", 1, 2},                         // U+0460 before the first key
+      {"a = 1 \xc2\xa7\n", 1, 7},                  // U+00A7 after a value
+      {"[t]\nb = 2\n\xe3\x80\x81 = 1\n", 3, 1},    // U+3001 as a key
+      {"s = \"\"\"\\\n  \xc2\xa7\"\"\"\n", 2, 3},  // U+00A7 after a line-ending backslash
+  };
+  for (const Case& c : cases) {
+    ConfigDocument doc;
+    ConfigError error;
+    ASSERT_FALSE(doc.parse(c.text, "unicode.toml", error)) << c.text;
+    EXPECT_EQ(error.line, c.line) << c.text;
+    EXPECT_EQ(error.column, c.column) << c.text;
+    EXPECT_NE(error.reason.find("non-ASCII"), std::string::npos) << error.to_string();
+  }
+  ConfigDocument doc;
+  ConfigError error;
+  const std::string fine =
+      "# heading 10\xc2\xb0\nname = \"caf\xc3\xa9\" # \xc2\xa7\nlit = '\xd1\xa0'\n"
+      "ml = \"\"\"\n\xc2\xa7 \\\"\"\" \xd1\xa0\"\"\"\nmll = \'\'\'\xc2\xa7\'\'\'\n";
+  ASSERT_TRUE(doc.parse(fine, "unicode.toml", error)) << error.to_string();
+  std::string name;
+  ASSERT_TRUE(doc.root().required_string("name", name, error));
+  EXPECT_EQ(name, "caf\xc3\xa9");
+  ASSERT_TRUE(doc.root().required_string("ml", name, error));
+  EXPECT_EQ(name, "\xc2\xa7 \"\"\" \xd1\xa0");
+}
+
 }  // namespace traverse::rcs
