@@ -1,6 +1,7 @@
 #include "planning/astar/movingai.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -173,8 +174,10 @@ bool parse_movingai_scen(std::string_view text, const std::string& source_name,
         !parse_number(f[7], p.goal_y)) {
       return fail(line, "bucket, size and coordinates must be integers");
     }
-    if (!parse_number(f[8], p.optimal_length) || !(p.optimal_length >= 0.0))
-      return fail(line, "optimal length must be a number >= 0");
+    // from_chars reads "inf" and "nan" too; a length is finite.
+    if (!parse_number(f[8], p.optimal_length) || !std::isfinite(p.optimal_length) ||
+        !(p.optimal_length >= 0.0))
+      return fail(line, "optimal length must be a finite number >= 0");
     if (p.map_width != map.width || p.map_height != map.height) {
       return fail(line, "problem is for a " + std::to_string(p.map_width) + "x" +
                             std::to_string(p.map_height) + " map, the map is " +

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "planning/astar/grid_astar.hpp"
@@ -94,6 +95,24 @@ TEST(MovingAi, DamagedFilesNameFileAndLine) {
   EXPECT_EQ(error.to_string(), "s.scen:1: expected 'version 1'");
   // Nothing half-loaded: the earlier good result is still there.
   EXPECT_EQ(problems.size(), 1U);
+}
+
+// Found by fuzz_movingai's rules: from_chars reads "inf" and "nan", and an infinite optimal length
+// passed the ">= 0" check.
+TEST(MovingAi, OptimalLengthMustBeFinite) {
+  MovingAiMap map;
+  LoadError error;
+  ASSERT_TRUE(
+      parse_movingai_map("type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n", "a.map", map, error));
+  std::vector<MovingAiProblem> problems;
+  for (const char* length : {"inf", "infinity", "-inf", "nan", "1e999"}) {
+    EXPECT_FALSE(
+        parse_movingai_scen(std::string("version 1\n0\ta.map\t3\t2\t0\t0\t2\t0\t") + length + "\n",
+                            "s.scen", map, problems, error))
+        << length;
+    EXPECT_EQ(error.to_string(), "s.scen:2: optimal length must be a finite number >= 0") << length;
+  }
+  EXPECT_TRUE(problems.empty());
 }
 
 }  // namespace
