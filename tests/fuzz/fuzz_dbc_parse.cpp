@@ -1,13 +1,15 @@
 // Fuzzes the DBC parser (docs/vehicle-protocol.md): any text is either accepted into the tables
-// or refused with a line and a reason; nothing else may happen. What is accepted must be safe for
-// the codec on the cycle path: finite numbers, a physical range a double holds, a signal inside
-// its frame, and a decode of all-ones bits that stays finite.
+// or refused with the file, a line inside the text and a reason; nothing else may happen. What
+// is accepted must be safe for the codec on the cycle path: finite numbers, a physical range a
+// double holds, a signal inside its frame, and a decode of all-ones bits that stays finite.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
+#include <string>
 #include <string_view>
 
 #include "drivers/vehicle/dbc.hpp"
@@ -40,7 +42,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   traverse::rcs::ConfigError error;
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   if (!dbc->parse(text, "fuzz.dbc", error)) {
-    require(!error.reason.empty() && error.line >= 0);  // a refusal always says why
+    // A refusal says why and where: the file and a line of the text (one past the last for
+    // something missing at the end).
+    const int lines = 1 + static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+    require(!error.reason.empty() && error.file == "fuzz.dbc");
+    require(error.line >= 1 && error.line <= lines + 1);
+    require(error.to_string().starts_with("fuzz.dbc:" + std::to_string(error.line) + ":"));
     require(dbc->messages().empty() && dbc->signals().empty());
     return 0;
   }
