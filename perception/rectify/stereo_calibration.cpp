@@ -475,7 +475,9 @@ bool parse_stereo_calibration(std::string_view text, const std::string& source_n
   // tolerance only catches a damaged or hand-edited file.
   const Eigen::Matrix3d rot =
       Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(c.rotation.data());
-  if ((rot * rot.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
+  // allFinite first: a rotation vector too long for a double gives NaN, and NaN passes the rest.
+  if (!rot.allFinite() ||
+      (rot * rot.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
       rot.determinant() < 0.0)
     return fail(r->line, "matrix R is not a rotation (R R^T = I and det R = 1, within 1e-6)");
   if (t->rows * t->cols != 3 || (t->rows != 1 && t->cols != 1))

@@ -100,6 +100,21 @@ TEST(StereoCalibrationFile, RotationVectorBecomesMatrix) {
     EXPECT_NEAR(c.rotation[static_cast<std::size_t>(i)], m[static_cast<std::size_t>(i)], 1e-15);
 }
 
+// Found by fuzz_stereo_calibration's rules: a rotation vector whose length overflows (each element
+// finite) became a matrix of NaN, which passed the R R^T = I check (every comparison with NaN is
+// false), so the calibration was accepted with a NaN rotation.
+TEST(StereoCalibrationFile, RotationVectorTooLongForADoubleIsRefused) {
+  std::string text = calibration_text(64, 48, 50.0, 31.5, 31.5, 23.5);
+  const std::size_t at = text.find("R: !!opencv-matrix");
+  const std::size_t end = text.find("T: !!opencv-matrix");
+  text.replace(at, end - at, matrix("R", 3, 1, "1e200, 1e200, 1e200"));
+  StereoCalibration c;
+  CalibrationError error;
+  ASSERT_FALSE(rectify::parse_stereo_calibration(text, "big_r.yml", c, error));
+  EXPECT_NE(error.reason.find("is not a rotation"), std::string::npos) << error.to_string();
+  EXPECT_EQ(c.width, 0);  // untouched
+}
+
 // Each damaged file is refused with the line of the mistake and a reason naming it.
 TEST(StereoCalibrationFile, DamagedFilesAreRefusedWithFileAndLine) {
   const std::string good = calibration_text(64, 48, 50.0, 31.5, 31.5, 23.5);
