@@ -5,7 +5,8 @@
 // the cost and confidence planes, modulo their size, and the byte to put there) over an empty
 // raster. The raw input is also tried as the file itself. A refusal names the file and leaves the
 // memory empty; an accepted memory holds costs on the scale, as many known cells as its header
-// says, and saving it gives back the very same file.
+// says, and saving it gives back the very same file. About 20 to 30 inputs a second: each
+// expanded input is half a megabyte, checksummed four times.
 #include <climits>
 #include <cmath>
 #include <cstddef>
@@ -59,9 +60,8 @@ void check(std::span<const std::uint8_t> file_bytes) {
   static const ScratchFile file("map_memory");
   static const ScratchFile resaved("map_memory_again");
   static const auto map = std::make_unique<memory::MapMemory>(kOrigin);
-  static const auto again = std::make_unique<memory::MapMemory>(kOrigin);
   file.write(file_bytes);
-  *map = memory::MapMemory(kOrigin);
+  *map = memory::MapMemory(kOrigin);  // a load adopts the file's origin: start from ours
   const rcs::SavedResult r = map->load(file.path());
   if (!r.ok()) {
     traverse::fuzz::require_named_refusal(r, file.path());
@@ -73,15 +73,16 @@ void check(std::span<const std::uint8_t> file_bytes) {
   TRAVERSE_FUZZ_REQUIRE(o.utm_zone == kOrigin.utm_zone && o.north == kOrigin.north);
   TRAVERSE_FUZZ_REQUIRE(o.cell_size_m == kOrigin.cell_size_m ||
                         std::fabs(o.cell_size_m - kOrigin.cell_size_m) <= 1e-9);
+  const std::uint8_t* known = file_bytes.data() + rcs::kSavedHeaderSize + 24;  // kMetaKnownCells
+  TRAVERSE_FUZZ_REQUIRE(map->known_cells() == (known[0] | known[1] << 8 | known[2] << 16 |
+                                               static_cast<std::uint32_t>(known[3]) << 24));
   TRAVERSE_FUZZ_REQUIRE(map->save(resaved.path()).ok());
   const std::string saved = read_whole(resaved.path());
   TRAVERSE_FUZZ_REQUIRE(saved.size() == file_bytes.size() &&
                         std::memcmp(saved.data(), file_bytes.data(), saved.size()) == 0);
-  *again = memory::MapMemory(kOrigin);
-  TRAVERSE_FUZZ_REQUIRE(again->load(resaved.path()).ok());
-  TRAVERSE_FUZZ_REQUIRE(again->known_cells() == map->known_cells());
-  // Sampled cells; in 64 bits, since an origin near the int32 limits leaves part of the raster
-  // outside the world cells an int32 names.
+  // The same bytes back, so loading them again would give this memory again; the cells hold
+  // costs on the scale (sampled, in 64 bits: an origin near the int32 limits leaves part of the
+  // raster outside the world cells an int32 names).
   for (std::int64_t r = 0; r < memory::kMapMemoryRows; r += 37) {
     for (std::int64_t c = 0; c < memory::kMapMemoryCols; c += 41) {
       const std::int64_t row = o.origin_row + r;
@@ -90,9 +91,6 @@ void check(std::span<const std::uint8_t> file_bytes) {
         continue;
       const memory::RememberedCell a =
           map->lookup(static_cast<std::int32_t>(col), static_cast<std::int32_t>(row));
-      const memory::RememberedCell b =
-          again->lookup(static_cast<std::int32_t>(col), static_cast<std::int32_t>(row));
-      TRAVERSE_FUZZ_REQUIRE(a.cost == b.cost && a.confidence == b.confidence);
       TRAVERSE_FUZZ_REQUIRE(a.cost <= traverse::mapping::kCostMaxTraversable ||
                             a.cost == traverse::mapping::kCostUnknown ||
                             a.cost == traverse::mapping::kCostLethal);
