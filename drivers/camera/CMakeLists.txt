@@ -28,10 +28,10 @@ traverse_add_library(
   traverse_camera_v4l2_stream
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_device.cpp ${CMAKE_CURRENT_SOURCE_DIR}/yuyv.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_stream_source.cpp
-  LIBS traverse_camera_frame)
+  LIBS traverse_camera_frame traverse_rcs_executive)
 # Capture in a thread per eye: any frame source behind a triple-buffer handoff, with reopening
 # after a loss (capture_thread.hpp). OpenCV-free.
 traverse_add_library(traverse_camera_capture
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/capture_thread.cpp
-                     LIBS traverse_camera_frame Threads::Threads)
+                     LIBS traverse_camera_frame traverse_rcs_executive Threads::Threads)
 

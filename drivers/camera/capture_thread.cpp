@@ -7,6 +7,7 @@
 // and the newest complete pair is always the one the consumer gets. The exchanges are acq_rel: the
 // pixels written before publishing are visible after taking.
 #include "drivers/camera/capture_thread.hpp"
+#include "firmware_like/rcs/clock.hpp"
 
 #include <pthread.h>
 #include <time.h>
@@ -17,12 +18,6 @@
 
 namespace traverse::drivers::camera {
 namespace {
-
-rcs::Nanos monotonic_now() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<rcs::Nanos>(ts.tv_sec) * rcs::kNanosPerSecond + ts.tv_nsec;
-}
 
 void sleep_for(rcs::Nanos ns) {
   if (ns <= 0)
@@ -116,7 +111,7 @@ bool ThreadedFrameSource::open(OpenError& error) {
   source_open_ = opened;
   attempts_since_loss_ = 0;
   errors_in_row_ = 0;
-  const rcs::Nanos now = monotonic_now();
+  const rcs::Nanos now = rcs::steady_now();
   last_pair_at_ = now;
   backoff_ = options_.backoff_first;
   next_attempt_at_ = now + backoff_;
@@ -162,7 +157,7 @@ bool ThreadedFrameSource::try_open(const char* why) {
     if (source_->format() == format_) {
       source_open_ = true;
       errors_in_row_ = 0;
-      last_pair_at_ = monotonic_now();
+      last_pair_at_ = rcs::steady_now();
       backoff_ = options_.backoff_first;
       reopens_.fetch_add(1, std::memory_order_relaxed);
       state_.store(CaptureState::kStreaming, std::memory_order_release);
@@ -175,7 +170,7 @@ bool ThreadedFrameSource::try_open(const char* why) {
                   "the source opens, but with another image size or pixel format than before");
   }
   backoff_ = backoff_ * 2 < options_.backoff_max ? backoff_ * 2 : options_.backoff_max;
-  next_attempt_at_ = monotonic_now() + backoff_;
+  next_attempt_at_ = rcs::steady_now() + backoff_;
   report("reopen attempt %d failed: %s; next in %.2f s", attempts_since_loss_, error.text,
          rcs::to_seconds(backoff_));
   return false;
@@ -188,7 +183,7 @@ void ThreadedFrameSource::lose(const char* reason) {
   losses_.fetch_add(1, std::memory_order_relaxed);
   state_.store(CaptureState::kLost, std::memory_order_release);
   backoff_ = options_.backoff_first;
-  next_attempt_at_ = monotonic_now() + backoff_;
+  next_attempt_at_ = rcs::steady_now() + backoff_;
   report("source lost (%s); reopening in %.2f s, backing off to %.2f s", reason,
          rcs::to_seconds(backoff_), rcs::to_seconds(options_.backoff_max));
 }
@@ -197,7 +192,7 @@ void ThreadedFrameSource::run() {
   bool ever_opened = source_open_;
   while (!stop_.load(std::memory_order_acquire)) {
     if (!source_open_) {
-      const rcs::Nanos now = monotonic_now();
+      const rcs::Nanos now = rcs::steady_now();
       if (now < next_attempt_at_) {
         const rcs::Nanos wait = next_attempt_at_ - now;
         sleep_for(wait < kLongestSleep ? wait : kLongestSleep);
@@ -212,7 +207,7 @@ void ThreadedFrameSource::run() {
     switch (result.status) {
       case GrabStatus::kFrame: {
         errors_in_row_ = 0;
-        last_pair_at_ = monotonic_now();
+        last_pair_at_ = rcs::steady_now();
         const std::uint32_t previous = middle_.exchange(back_ | kFresh, std::memory_order_acq_rel);
         if ((previous & kFresh) != 0)
           overwritten_.fetch_add(1, std::memory_order_relaxed);
@@ -222,7 +217,7 @@ void ThreadedFrameSource::run() {
       }
       case GrabStatus::kNone:
         if (options_.silence_before_reopen > 0 &&
-            monotonic_now() - last_pair_at_ > options_.silence_before_reopen) {
+            rcs::steady_now() - last_pair_at_ > options_.silence_before_reopen) {
           lose("no pair for longer than the silence limit");
           break;
         }

@@ -1,6 +1,9 @@
 // Error texts of the frame-source interface (frame_source.hpp).
 #include "drivers/camera/frame_source.hpp"
 
+#include <cstdarg>
+#include <cstdio>
+
 #include <cstdio>
 
 namespace traverse::drivers::camera {
@@ -53,6 +56,14 @@ const char* to_string(GrabError error) {
       return "image size differs from the configured size";
   }
   return "unknown";
+}
+
+bool refuse(char* reason, std::size_t bytes, const char* text_format, ...) {
+  std::va_list values;
+  va_start(values, text_format);
+  std::vsnprintf(reason, bytes, text_format, values);
+  va_end(values);
+  return false;
 }
 
 }  // namespace traverse::drivers::camera

@@ -59,6 +59,11 @@ struct FrameCounters {
   std::uint64_t size_errors = 0;    // part of dropped
 };
 
+// Formats why a source refuses (open, reopen) into a caller's fixed buffer and returns false,
+// for `return refuse(reason, size, "...", ...)`: the reopen paths must not allocate.
+bool refuse(char* reason, std::size_t bytes, const char* text_format, ...)
+    __attribute__((format(printf, 3, 4)));
+
 class FrameSource {
  public:
   virtual ~FrameSource() = default;

@@ -22,17 +22,6 @@ bool known_pixel_format(std::uint8_t value) {
          value == static_cast<std::uint8_t>(PixelFormat::kBgr8);
 }
 
-// Formats why a segment is refused into `reason`; false, for `return refuse(...)`.
-bool refuse(char* reason, std::size_t bytes, const char* text_format, ...)
-    __attribute__((format(printf, 3, 4)));
-bool refuse(char* reason, std::size_t bytes, const char* text_format, ...) {
-  std::va_list values;
-  va_start(values, text_format);
-  std::vsnprintf(reason, bytes, text_format, values);
-  va_end(values);
-  return false;
-}
-
 std::size_t words_for(const ImageFormat& format) {
   return (format.bytes() + sizeof(std::uintptr_t) - 1) / sizeof(std::uintptr_t);
 }

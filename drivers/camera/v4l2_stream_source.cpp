@@ -1,5 +1,6 @@
 // V4L2 memory-mapped streaming of a stereo pair (v4l2_stream_source.hpp).
 #include "drivers/camera/v4l2_stream_source.hpp"
+#include "firmware_like/rcs/clock.hpp"
 
 #include <fcntl.h>
 #include <linux/videodev2.h>
@@ -13,12 +14,6 @@
 
 namespace traverse::drivers::camera {
 namespace {
-
-rcs::Nanos monotonic_now() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<rcs::Nanos>(ts.tv_sec) * rcs::kNanosPerSecond + ts.tv_nsec;
-}
 
 std::uint32_t fourcc_of(CameraPixels pixels) {
   return pixels == CameraPixels::kYuyv ? V4L2_PIX_FMT_YUYV : V4L2_PIX_FMT_GREY;
@@ -47,17 +42,6 @@ void append(char* buffer, std::size_t bytes, const char* text_format, ...) {
   va_end(values);
 }
 
-// Formats why a camera is refused into `reason`; false, for `return refuse(...)`.
-bool refuse(char* reason, std::size_t bytes, const char* text_format, ...)
-    __attribute__((format(printf, 3, 4)));
-bool refuse(char* reason, std::size_t bytes, const char* text_format, ...) {
-  std::va_list values;
-  va_start(values, text_format);
-  std::vsnprintf(reason, bytes, text_format, values);
-  va_end(values);
-  return false;
-}
-
 // The buffer's exposure time on CLOCK_MONOTONIC when the driver says that is its clock (UVC and
 // most capture drivers since Linux 3.10); otherwise the dequeue time, which is later than the
 // exposure by the unknown transfer delay, counted so the operator can tell.
@@ -66,7 +50,7 @@ rcs::Nanos exposure_time(const v4l2_buffer& b, std::uint64_t& dequeue_stamped) {
     return static_cast<rcs::Nanos>(b.timestamp.tv_sec) * rcs::kNanosPerSecond +
            static_cast<rcs::Nanos>(b.timestamp.tv_usec) * 1000;
   ++dequeue_stamped;
-  return monotonic_now();
+  return rcs::steady_now();
 }
 
 }  // namespace
