@@ -12,7 +12,9 @@
 # processes, --board eye0, eye1 and planner, joined by UDP bridges on the loopback; the summary
 # merges them (deadline misses and allocations summed, the worst cycle per node).
 #
-# reached_goal is the simulator's truth, not the controller's opinion. Real-time figures
+# reached_goal is the simulator's truth, not the controller's opinion: the true position came
+# within the goal radius plus three sigma of the course's GPS error (as `traverse run` judges a
+# goal; goal_tolerance_m in hil/NAME/sim.json). Real-time figures
 # (deadline misses, wake-up latency, worst cycles) depend on the machine: they are reported, and
 # only a quiet machine's figures mean anything (docs/vehicle.md has ours).
 set -euo pipefail

@@ -71,7 +71,9 @@ constexpr const char* kUsage =
     "  --rt-priority P   the physics loop runs SCHED_FIFO at P (1-99; the camera thread does "
     "not),\n"
     "                    so a real-time controller on the same machine cannot starve the world\n"
-    "  --summary FILE    at exit, the run's truth as JSON: reached_goal, time_to_goal_s,\n"
+    "  --summary FILE    at exit, the run's truth as JSON: reached_goal (within the goal radius\n"
+    "                    plus 3 sigma of the course's GPS error, as traverse run judges), "
+    "time_to_goal_s,\n"
     "                    bumps, commands, camera frames published and skipped\n";
 
 std::atomic<bool> g_stop{false};
@@ -453,6 +455,12 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
   bool reached_goal = false;
   rcs::Nanos goal_time = 0;
   const double start_distance = rig->distance_to_goal();
+  // The goal counts as the lockstep runner counts it (sim/runner judge_run): within the goal
+  // radius plus three sigma of the course's simulated GPS error, since the controller can only
+  // know where the goal is through its GPS.
+  const Course& course = rig->course();
+  const double goal_tolerance =
+      course.goal_radius_m + 3.0 * std::hypot(course.gps.bias_m, course.gps.noise_m);
   while (!g_stop.load()) {
     // The bus: one client at a time; a second is refused by closing it at once.
     for (;;) {
@@ -486,7 +494,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     const rcs::Nanos now = k * step;
     rig->step(now);
     camera_server->step(now, rig->truth(), monotonic_now());
-    if (!reached_goal && rig->at_goal()) {
+    if (!reached_goal && rig->distance_to_goal() <= goal_tolerance) {
       reached_goal = true;
       goal_time = now;
       out << "goal reached at t " << rcs::to_seconds(now) << " s (truth)\n" << std::flush;
@@ -515,15 +523,16 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     char json[768];
     std::snprintf(
         json, sizeof json,
-        "{\"course\":\"%s\",\"reached_goal\":%s,\"time_to_goal_s\":%.2f,\"sim_time_s\":%.2f,"
+        "{\"course\":\"%s\",\"goal_tolerance_m\":%.2f,\"reached_goal\":%s,\"time_to_goal_s\":%.2f,"
+        "\"sim_time_s\":%.2f,"
         "\"start_distance_to_goal_m\":%.2f,\"final_distance_to_goal_m\":%.2f,\"bumps\":%u,"
         "\"commands_seen\":%u,"
         "\"bad_commands\":%u,\"command_timeouts\":%u,\"can_clients\":%llu,"
         "\"overruns\":%llu,\"camera_frames\":%llu,\"camera_frames_skipped\":%llu}\n",
-        rig->course().name.c_str(), reached_goal ? "true" : "false", rcs::to_seconds(goal_time),
-        rcs::to_seconds(k * step), start_distance, rig->distance_to_goal(),
-        rig->truth().bumper_hits, base.commands_seen(), base.bad_commands(),
-        base.command_timeouts(), static_cast<unsigned long long>(clients),
+        rig->course().name.c_str(), goal_tolerance, reached_goal ? "true" : "false",
+        rcs::to_seconds(goal_time), rcs::to_seconds(k * step), start_distance,
+        rig->distance_to_goal(), rig->truth().bumper_hits, base.commands_seen(),
+        base.bad_commands(), base.command_timeouts(), static_cast<unsigned long long>(clients),
         static_cast<unsigned long long>(overruns),
         static_cast<unsigned long long>(camera_server->published()),
         static_cast<unsigned long long>(camera_server->skipped()));

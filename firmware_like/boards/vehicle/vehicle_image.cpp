@@ -547,6 +547,20 @@ bool write_text(const std::string& path, const std::string& text, std::string& e
   return true;
 }
 
+// Until every rate group has cycled once (at most a second: a group that never runs is then the
+// progress line's business, not start-up's).
+void wait_for_first_cycles(const rcs::Executive& executive, rcs::MonotonicClock& clock) {
+  const rcs::Nanos give_up = clock.now() + rcs::kNanosPerSecond;
+  for (;;) {
+    bool all = true;
+    for (std::size_t g = 0; g < executive.group_count(); ++g)
+      all = all && executive.group_stats(g).cycles > 0;
+    if (all || clock.now() >= give_up)
+      return;
+    clock.sleep_until(clock.now() + rcs::kNanosPerMilli);
+  }
+}
+
 void sleep_until(rcs::MonotonicClock& clock, rcs::Nanos t) {
   clock.sleep_until(t);
 }
@@ -650,7 +664,12 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   std::fprintf(out, "%s\n",
                options.start ? "started (--start)" : "idle: wheels held at zero until started");
   std::fflush(out);
-  // Everything above may allocate; from here the process must not (counted, printed).
+  // Everything above may allocate; from here the process must not (counted, printed). The count
+  // starts once every rate group has run a cycle: a thread's first steps may have the C library
+  // set up its thread-local storage (a calloc the sanitizer builds see, at a moment that depends
+  // on scheduling). The nodes' first cycles allocate nothing either: the lockstep runner counts
+  // from before them (`traverse run`, allocations_after_start).
+  wait_for_first_cycles(board->executive(), clock);
   const std::uint64_t allocations_at_start = rcs::allocation_count();
   const rcs::Nanos started = clock.now();
   notifier.notify("READY=1");
