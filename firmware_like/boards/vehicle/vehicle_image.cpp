@@ -664,6 +664,11 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   std::fprintf(out, "%s\n",
                options.start ? "started (--start)" : "idle: wheels held at zero until started");
   std::fflush(out);
+  // The start command goes first, as it always has: the supervisor's first cycle (4 ms after the
+  // start) must see it (a start it sees a cycle later, 1 s on, makes a worse run on smoke:
+  // noted, not yet understood). Writing a channel allocates nothing.
+  if (options.start)
+    board->command_start();
   // Everything above may allocate; from here the process must not (counted, printed). The count
   // starts once every rate group has run a cycle: a thread's first steps may have the C library
   // set up its thread-local storage (a calloc the sanitizer builds see, at a moment that depends
@@ -673,8 +678,6 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   const std::uint64_t allocations_at_start = rcs::allocation_count();
   const rcs::Nanos started = clock.now();
   notifier.notify("READY=1");
-  if (options.start)
-    board->command_start();
 
   const rcs::Nanos status_period =
       static_cast<rcs::Nanos>(file.status_period_s * static_cast<double>(rcs::kNanosPerSecond));
