@@ -672,9 +672,10 @@ bool ControllerBoard::add_to_executive(std::string& error) {
   return true;
 }
 
-void ControllerBoard::start_lockstep(rcs::Nanos start_time) {
+void ControllerBoard::start_lockstep(rcs::Nanos start_time, bool send_start) {
   executive_->start_lockstep(clock_, start_time);
-  command_start();
+  if (send_start)
+    command_start();
 }
 
 bool ControllerBoard::start_real_time(rcs::Clock& clock,

@@ -169,7 +169,8 @@ class ControllerBoard {
 
   // Lockstep: the runner's clock drives the executive; start() also sends the operator's start
   // command to the supervisor.
-  void start_lockstep(rcs::Nanos start_time);
+  // `send_start` false: the board waits idle until command_start(), as on the vehicle.
+  void start_lockstep(rcs::Nanos start_time, bool send_start = true);
   void run_until(rcs::Nanos end_time) { executive_->run_lockstep_until(end_time); }
 
   // Real time (the vehicle image): one thread per rate group on `clock`. The board starts idle

@@ -145,7 +145,10 @@ void PoseNode::read_gps() {
   });
 }
 
-rcs::NodeState PoseNode::execute(const rcs::CycleContext& context) {
+// Every cycle from boot, not only once the mission runs: the pose must be current when the
+// start comes (a POSE that first ran at a start one supervisor cycle late lagged the vehicle and
+// made a 19 s smoke run time out), and the operator sees it while the vehicle waits.
+void PoseNode::always(const rcs::CycleContext& context) {
   ++counters_.cycles;
   const double dt =
       started_ ? rcs::to_seconds(context.now - last_now_) : rcs::to_seconds(context.period);
@@ -189,6 +192,9 @@ rcs::NodeState PoseNode::execute(const rcs::CycleContext& context) {
   if (have_compass_ && global_.update_compass(compass_yaw_))
     ++counters_.compass_starts;
   publish(context);
+}
+
+rcs::NodeState PoseNode::execute(const rcs::CycleContext&) {
   return rcs::NodeState::kExec;
 }
 

@@ -80,6 +80,7 @@ class PoseNode : public rcs::Node {
   const msg::PoseHistory& last_history() const { return *history_msg_; }
 
  protected:
+  void always(const rcs::CycleContext& context) override;
   rcs::NodeState execute(const rcs::CycleContext& context) override;
   void fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) override;
 

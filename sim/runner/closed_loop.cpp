@@ -238,7 +238,10 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
     std::fflush(options.progress);
   }
 
-  board->start_lockstep(0);
+  const auto start_at =
+      static_cast<rcs::Nanos>(std::llround(options.start_delay_s * rcs::kNanosPerSecond));
+  board->start_lockstep(0, start_at <= 0);
+  bool start_sent = start_at <= 0;
   const std::uint64_t allocations_before = rcs::allocation_count();
   rcs::Nanos now = 0;
   rcs::Nanos next_trace = 0;
@@ -251,6 +254,10 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   bool in_stuck_spell = false;
   for (;;) {
     rig->step(now);
+    if (!start_sent && now >= start_at) {
+      board->command_start();
+      start_sent = true;
+    }
     board->run_until(now + step);
     now += step;
     const sim::VehicleState& truth = rig->truth();

@@ -39,6 +39,9 @@ struct ClosedLoopOptions {
   // file, written into the run folder) rather than passing the pinhole frames through: the
   // timing benchmark's choice, so SP1 pays for the remap it pays on the vehicle.
   bool rectify_on_board = false;
+  // > 0: the operator's start comes this long after the board starts (as on the vehicle, which
+  // waits idle for it); 0: at once.
+  double start_delay_s = 0.0;
   std::string course;       // NAME (config/courses/NAME.toml) or a path
   std::string picture_dir;  // "": no pictures; else run<N>_{wm1,wm2,truth}.png go here
   // The course's goal is written as run<N>_goal.toml into picture_dir (or, without pictures,

@@ -65,9 +65,9 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
   EXPECT_TRUE(result.success) << result.end_reason << ", " << result.final_distance_to_goal_m
                               << " m from the goal";
   EXPECT_EQ(result.end_reason, "goal");
-  // The same run, to the bit, as before the board read its goal from a goal file (the value
-  // recorded on the tree where the runner handed the course's goal in as numbers).
-  EXPECT_EQ(result.sim_hash, 0xeb0e4a9bce4e03caull);
+  // The same run, to the bit, as recorded (since POSE runs from boot rather than from the
+  // mission's start: a change of what the controller computes, so a new value).
+  EXPECT_EQ(result.sim_hash, 0x94c52c4ac554cfa0ull);
   EXPECT_LT(result.time_s, 60.0);
   // 20 m as the crow flies: the driven distance is at least that and not absurdly more.
   EXPECT_GE(result.distance_m, 18.0);
@@ -102,6 +102,23 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
       std::string::npos)
       << json;
   EXPECT_NE(json.find("\"floor_path_m\": 18.50"), std::string::npos) << json;
+}
+
+// The vehicle waits idle for the operator's start: a start one supervisor cycle late (and later)
+// must make the same kind of run. It did not while POSE ran only from the mission's start: its
+// pose lagged the vehicle and the 19 s smoke run timed out.
+TEST(ClosedLoop, AStartThatComesLateMakesTheSameKindOfRun) {
+  for (const double delay_s : {1.01, 3.0}) {
+    traverse::test::TempDir dir;
+    ClosedLoopOptions options = smoke_options(dir);
+    options.start_delay_s = delay_s;
+    RunResult result;
+    std::string error;
+    ASSERT_TRUE(run_closed_loop(options, result, error)) << error;
+    EXPECT_TRUE(result.success) << "start " << delay_s << " s late: " << result.end_reason;
+    EXPECT_LT(result.time_s, 30.0) << "start " << delay_s << " s late";
+    EXPECT_EQ(result.bumper_hits, 0u) << "start " << delay_s << " s late";
+  }
 }
 
 TEST(ClosedLoop, WithTerrainLearningOnTheSmokeCourseStillReachesTheGoalAndSavesTheModels) {

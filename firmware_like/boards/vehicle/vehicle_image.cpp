@@ -664,9 +664,8 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   std::fprintf(out, "%s\n",
                options.start ? "started (--start)" : "idle: wheels held at zero until started");
   std::fflush(out);
-  // The start command goes first, as it always has: the supervisor's first cycle (4 ms after the
-  // start) must see it (a start it sees a cycle later, 1 s on, makes a worse run on smoke:
-  // noted, not yet understood). Writing a channel allocates nothing.
+  // The start command before the wait below, so that --start reaches the supervisor's first
+  // cycle, as in lockstep. Writing a channel allocates nothing.
   if (options.start)
     board->command_start();
   // Everything above may allocate; from here the process must not (counted, printed). The count
