@@ -20,6 +20,9 @@ packages=(
   libopencv-dev
   opencv-doc                            # OpenCV's sample data: all 13 stereo_calib chessboard pairs (tests/tools)
   zlib1g-dev                            # `traverse sim snapshot` writes palette PNGs (OpenCV cannot)
+  libsodium-dev                         # operator command MACs (docs/security.md); boards link it too
+  # the operator station (ocu/, host only): HTTP and WebSocket, JSON, and the browser its tests drive
+  libcivetweb-dev nlohmann-json3-dev chromium
   # fuzzing the parsers (tests/fuzz): clang with libFuzzer and the sanitizer runtimes
   clang libclang-rt-14-dev
   # cross builds and running their tests under emulation
