@@ -26,10 +26,11 @@ add_subdirectory(drivers)
 add_subdirectory(perception)
 add_subdirectory(mapping)
 add_subdirectory(planning)
-# Host only: the simulator with its lockstep runner, and the tools.
+# Host only: the simulator with its lockstep runner, the tools, and the operator station.
 if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(sim)
   add_subdirectory(tools)
+  add_subdirectory(ocu)
 endif()
 include(TraversePackaging)  # .deb packages of the vehicle image: toolchain/package.sh
 

@@ -75,4 +75,24 @@ else
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 cross_libs
+
+# The operator station's JavaScript (ocu/package.json, pinned by ocu/package-lock.json): the MAC
+# library the page loads and the real clients its tests drive. Node and npm come from Debian only
+# when the machine has none: a node already on the PATH (another source, another version) is
+# kept, never replaced by apt. `npm ci` runs when node_modules is missing or was installed from
+# another lock file (its hash is kept beside the modules).
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  echo "setup: installing Debian's nodejs and npm (no node or npm on the PATH)"
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+ocu_dir=$(cd "$(dirname "$0")/../ocu" && pwd)
+lock_hash=$(sha256sum "$ocu_dir/package-lock.json" | cut -d' ' -f1)
+if [ "$(cat "$ocu_dir/node_modules/.traverse-lock-sha256" 2>/dev/null)" != "$lock_hash" ]; then
+  echo "setup: npm ci in ocu/ (node $(node --version))"
+  (cd "$ocu_dir" && npm ci --no-audit --no-fund --loglevel=error)
+  echo "$lock_hash" > "$ocu_dir/node_modules/.traverse-lock-sha256"
+else
+  echo "setup: ocu/node_modules matches ocu/package-lock.json"
+fi
 echo "setup: done"

@@ -1,0 +1,135 @@
+// traverse-ocu: the operator station (docs/ocu.md; DESIGN.md section 9; paper section 6). Serves
+// its page and the Foxglove WebSocket protocol over what the vehicle image shares, and forwards
+// operator commands to the vehicle; `traverse-ocu keygen` makes the operator key file.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <thread>
+
+#include "ocu/operator_key.hpp"
+#include "ocu/server.hpp"
+#include "ocu/station.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+void on_signal(int) {
+  g_stop.store(true);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace traverse::ocu;
+  StationOptions station_options;
+  ServerOptions server_options;
+  server_options.web_dir = TRAVERSE_OCU_SOURCE_DIR "/web";
+  server_options.vendor_dir = TRAVERSE_OCU_SOURCE_DIR "/node_modules";
+  std::string key_out;
+  std::uint32_t key_id = 1;
+  bool key_force = false;
+
+  CLI::App app{
+      "traverse-ocu: the operator station (docs/ocu.md). Attaches read-only to the channels the\n"
+      "vehicle image shares, serves its page and the Foxglove WebSocket protocol on one port,\n"
+      "and forwards the operator's authenticated commands to the vehicle by UDP. Never inside\n"
+      "the control loop: a slow or hostile client cannot stall a cycle."};
+  app.add_option("--vehicle", station_options.vehicle_file,
+                 "the vehicle file the vehicle image runs with (config/vehicle/NAME.toml)");
+  app.add_option("--port", server_options.port, "HTTP and WebSocket port (0: any free one)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--bind", server_options.bind,
+                 "address to listen on (127.0.0.1; the robot's address to serve the field)");
+  app.add_option("--instance", station_options.instance,
+                 "the vehicle image's instance name, when it runs with one (shared-memory names)");
+  app.add_option("--web", server_options.web_dir, "the page's folder (default: ocu/web)");
+  app.add_option("--vendor", server_options.vendor_dir,
+                 "node_modules served as /vendor/ (default: ocu/node_modules)");
+  app.add_flag("--view-needs-key", server_options.view_needs_key,
+               "viewing needs the operator key too (default: anyone may view; commands always "
+               "need it)");
+  app.add_option("--rate", station_options.rate_hz, "channel reads per second (5-10 Hz)")
+      ->check(CLI::Range(1.0, 50.0));
+  CLI::App* keygen =
+      app.add_subcommand("keygen", "write a new operator key file (mode 0600; docs/security.md)");
+  keygen->add_option("--out", key_out, "the key file to write")->required();
+  keygen->add_option("--key-id", key_id, "the key's id, 1..4294967295 (default 1)")
+      ->check(CLI::Range(1u, 4294967295u));
+  keygen->add_flag("--force", key_force, "replace an existing key file");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  std::string error;
+  if (keygen->parsed()) {
+    OperatorKey key;
+    if (!write_new_key_file(key_out, key_id, key_force, key, error)) {
+      std::fprintf(stderr, "traverse-ocu keygen: %s\n", error.c_str());
+      return 1;
+    }
+    OperatorKey check;
+    if (!read_key_file(key_out, check, error) || check.key != key.key ||
+        check.key_id != key.key_id) {
+      std::fprintf(stderr, "traverse-ocu keygen: %s: does not read back: %s\n", key_out.c_str(),
+                   error.c_str());
+      return 1;
+    }
+    std::printf("traverse-ocu keygen: wrote key %u to %s (mode 0600)\n", key.key_id,
+                key_out.c_str());
+    return 0;
+  }
+  if (station_options.vehicle_file.empty()) {
+    std::fprintf(stderr, "traverse-ocu: --vehicle FILE is required (or the keygen command)\n");
+    return 2;
+  }
+
+  Station station;
+  if (!station.init(station_options, error)) {
+    std::fprintf(stderr, "traverse-ocu: %s\n", error.c_str());
+    return 1;
+  }
+  server_options.operator_listen = station.vehicle().operator_listen;
+  server_options.name = "traverse-ocu (" + station.vehicle().file.name + ")";
+  if (server_options.view_needs_key) {
+    OperatorKey key;
+    if (station.vehicle().key_file.empty() ||
+        !read_key_file(station.vehicle().key_file, key, error)) {
+      std::fprintf(
+          stderr, "traverse-ocu: --view-needs-key needs the vehicle's key file: %s\n",
+          station.vehicle().key_file.empty() ? "the vehicle file names none" : error.c_str());
+      return 1;
+    }
+    server_options.view_token = view_token(key.key);
+  }
+  Server server(station);
+  if (!server.start(server_options, error)) {
+    std::fprintf(stderr, "traverse-ocu: %s\n", error.c_str());
+    return 1;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGPIPE, SIG_IGN);
+  std::printf(
+      "traverse-ocu: serving http://%s:%d/ for vehicle %s: %zu topics over %zu "
+      "channels%s%s\n",
+      server_options.bind.c_str(), server.port(), station.vehicle().file.name.c_str(),
+      station.topics().size(), station.vehicle().placement.channels.size(),
+      server_options.operator_listen.empty() ? ", no [operator] listen: commands refused"
+                                             : ", commands to ",
+      server_options.operator_listen.c_str());
+  std::fflush(stdout);
+  std::thread reader([&] { station.run(g_stop, server); });
+  reader.join();
+  server.stop();
+  std::printf(
+      "traverse-ocu: stopped (%llu commands forwarded, %llu messages dropped for slow "
+      "clients)\n",
+      static_cast<unsigned long long>(server.commands_forwarded()),
+      static_cast<unsigned long long>(server.messages_dropped()));
+  return 0;
+}

@@ -1,0 +1,209 @@
+// A real Foxglove client against a real traverse-ocu (issue 27 item 5): @foxglove/ws-protocol's
+// FoxgloveClient over `ws` connects, receives the advertised channels, subscribes to every one,
+// and decodes at least one message of each with its advertised JSON Schema (tests/ocu/
+// schema_check.mjs). A topic whose source channel the vehicle never wrote (per /ocu/channels:
+// generation 0) cannot have a message and is listed, not failed. It also checks the read-only
+// parameters and, with --forged N, publishes N operator commands that must not be obeyed: with
+// --expect-link the vehicle's /traverse/operator.link must count every one as refused (bad MAC),
+// with --datagrams-file the stand-in vehicle must have received every one unchanged.
+//   node foxglove_client_test.mjs --url ws://127.0.0.1:PORT [--seconds S] [--forged N]
+//        [--expect-link] [--datagrams-file FILE] [--key-file FILE]
+import { readFileSync, existsSync } from "node:fs";
+import { createHmac, randomBytes } from "node:crypto";
+import { createRequire } from "node:module";
+import { checkSchema } from "./schema_check.mjs";
+import { encodeCommandDatagram, parseKeyFile } from "../../ocu/web/wire.js";
+
+const require = createRequire(new URL("../../ocu/package.json", import.meta.url));
+const { FoxgloveClient } = require("@foxglove/ws-protocol");
+const WebSocket = require("ws");
+
+const args = Object.fromEntries(
+  process.argv.slice(2).reduce((pairs, a, i, all) => {
+    if (a.startsWith("--")) pairs.push([a.slice(2), all[i + 1] && !all[i + 1].startsWith("--") ? all[i + 1] : "true"]);
+    return pairs;
+  }, []),
+);
+const url = args.url;
+const seconds = Number(args.seconds ?? 40);
+const forged = Number(args.forged ?? 0);
+if (!url) {
+  console.error("usage: foxglove_client_test.mjs --url ws://HOST:PORT ...");
+  process.exit(2);
+}
+
+const problems = [];
+const channels = new Map(); // id -> {topic, schema, schemaName}
+const received = new Map(); // topic -> {count, bad}
+let channelTable = null;
+let statuses = [];
+let parameters = null;
+let link = null; // latest /traverse/operator.link value
+let firstLink = null;
+const stats = { nullNumbers: 0 };
+const decoder = new TextDecoder();
+
+// The channel a topic is made from (ocu/station.cpp build_topics), for "never written".
+function sourceOf(topic) {
+  if (topic.startsWith("/traverse/")) return topic.slice("/traverse/".length);
+  if (topic === "/camera/left") return "sp1_left.image";
+  if (topic === "/camera/right") return "sp1_right.image";
+  if (topic.startsWith("/wm1/")) return "wm1.layers";
+  if (topic.startsWith("/wm2/")) return "wm2.layers";
+  if (topic === "/plan") return "waypoints";
+  if (["/pose", "/tf", "/driven_path"].includes(topic)) return "pose.local";
+  return null;
+}
+
+const client = new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
+let serverInfo = null;
+client.on("serverInfo", (info) => (serverInfo = info));
+client.on("status", (s) => statuses.push(s));
+client.on("error", (e) => problems.push(`socket error: ${e.message ?? e}`));
+client.on("parameterValues", (p) => {
+  if (p.id === "all") parameters = p.parameters;
+});
+client.on("advertise", (list) => {
+  for (const c of list) {
+    let schema = null;
+    try {
+      schema = JSON.parse(c.schema);
+    } catch (e) {
+      problems.push(`${c.topic}: advertised schema is not JSON: ${e.message}`);
+    }
+    if (c.encoding !== "json" || c.schemaEncoding !== "jsonschema") problems.push(`${c.topic}: encoding ${c.encoding}/${c.schemaEncoding}`);
+    channels.set(c.id, { topic: c.topic, schema, schemaName: c.schemaName });
+    received.set(c.topic, { count: 0, bad: 0 });
+    client.subscribe(c.id);
+  }
+});
+const subscriptionTopic = new Map();
+const originalSubscribe = client.subscribe.bind(client);
+client.subscribe = (channelId) => {
+  const id = originalSubscribe(channelId);
+  subscriptionTopic.set(id, channels.get(channelId));
+  return id;
+};
+client.on("message", ({ subscriptionId, data }) => {
+  const channel = subscriptionTopic.get(subscriptionId);
+  if (!channel) return problems.push(`message for unknown subscription ${subscriptionId}`);
+  const r = received.get(channel.topic);
+  let value;
+  try {
+    value = JSON.parse(decoder.decode(data));
+  } catch (e) {
+    r.bad++;
+    if (r.bad === 1) problems.push(`${channel.topic}: not JSON: ${e.message}`);
+    return;
+  }
+  const found = channel.schema ? checkSchema(value, channel.schema, channel.topic, stats) : [];
+  if (found.length > 0) {
+    r.bad++;
+    if (r.bad === 1) problems.push(...found.slice(0, 5));
+  } else {
+    r.count++;
+  }
+  if (channel.topic === "/ocu/channels") channelTable = value.channels;
+  if (channel.topic === "/traverse/operator.link") {
+    link = value;
+    firstLink ??= value;
+  }
+});
+
+function sleep(ms) {
+  return new Promise((resolve) => setTimeout(resolve, ms));
+}
+
+function unwritten() {
+  const g = new Map((channelTable ?? []).map((c) => [c.name, c]));
+  return [...received.keys()].filter((topic) => {
+    const src = sourceOf(topic);
+    return src && g.has(src) && g.get(src).generation === 0;
+  });
+}
+
+function pending() {
+  const excused = new Set(unwritten());
+  return [...received.entries()].filter(([topic, r]) => r.count === 0 && !excused.has(topic)).map(([t]) => t);
+}
+
+const deadline = Date.now() + seconds * 1000;
+while (channels.size === 0 && Date.now() < deadline) await sleep(100);
+if (channels.size === 0) {
+  console.log("FAIL: no channel advertised");
+  process.exit(1);
+}
+if (!serverInfo?.capabilities?.includes("clientPublish") || !serverInfo.supportedEncodings?.includes("traverse.wire")) {
+  problems.push(`serverInfo lacks clientPublish/traverse.wire: ${JSON.stringify(serverInfo)}`);
+}
+client.getParameters([], "all");
+// A second viewer at the same time: the station logs it (so /log has news) and serves both.
+const second = new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
+let secondAdvertised = 0;
+second.on("advertise", (list) => (secondAdvertised += list.length));
+await sleep(1500);
+second.close();
+
+while (Date.now() < deadline && (pending().length > 0 || channelTable === null)) await sleep(250);
+
+// Parameters: the controller's config, read-only.
+if (!parameters || parameters.length < 10) problems.push(`getParameters gave ${parameters?.length ?? 0} values`);
+else if (!parameters.some((p) => p.name.startsWith("/supervisor/"))) problems.push("no /supervisor/ parameter");
+const before = statuses.length;
+client.setParameters([{ name: parameters?.[0]?.name ?? "/x", value: 1 }], "set");
+await sleep(500);
+if (!statuses.slice(before).some((s) => s.level === 2 && /read-only/.test(s.message))) problems.push("setParameters was not refused as read-only");
+if (secondAdvertised !== channels.size) problems.push(`the second client saw ${secondAdvertised} channels, not ${channels.size}`);
+
+// Forged commands: well-formed datagrams whose MAC is made with a key the vehicle does not have.
+if (forged > 0) {
+  const commandChannel = client.advertise({ topic: "/traverse/operator_command", encoding: "traverse.wire", schemaName: "traverse.OperatorDatagram" });
+  const realKey = args["key-file"] && existsSync(args["key-file"]) ? parseKeyFile(readFileSync(args["key-file"], "utf8")) : { keyId: 1 };
+  const hmac = (key, data) => new Uint8Array(createHmac("sha256", key).update(data).digest());
+  const startCounter = BigInt(Date.now()) * 1000n;
+  await sleep(300);
+  for (let i = 0; i < forged; i++) {
+    const datagram = encodeCommandDatagram(
+      { operatorId: 0x5eed0001, verb: i % 2 === 0 ? "estop" : "take_control" },
+      { keyId: realKey.keyId, counter: startCounter + BigInt(i), key: randomBytes(32), hmac },
+    );
+    client.sendMessage(commandChannel, datagram);
+    if (i % 50 === 49) await sleep(20);
+  }
+  await sleep(2500);
+  if (args["datagrams-file"]) {
+    const sizes = existsSync(args["datagrams-file"]) ? readFileSync(args["datagrams-file"], "utf8").trim().split("\n").filter(Boolean) : [];
+    if (sizes.length !== forged) problems.push(`the vehicle received ${sizes.length} datagrams, not ${forged}`);
+    else if (!sizes.every((s) => Number(s) === 36 + 120 + 44)) problems.push(`datagram sizes changed on the way: ${[...new Set(sizes)].join(",")}`);
+  }
+  if (args["expect-link"] === "true") {
+    const deadlineLink = Date.now() + 5000;
+    const refusedOf = (l) => l?.refused?.[linkReason(l, "bad_mac")] ?? null;
+    while (Date.now() < deadlineLink && (refusedOf(link) ?? 0) - (refusedOf(firstLink) ?? 0) < forged) await sleep(200);
+    const counted = (refusedOf(link) ?? 0) - (refusedOf(firstLink) ?? 0);
+    if (refusedOf(link) === null) problems.push(`/traverse/operator.link has no bad_mac count: ${JSON.stringify(link)?.slice(0, 300)}`);
+    else if (counted !== forged) problems.push(`operator.link counted ${counted} bad MACs, not ${forged}`);
+    if (link && (link.accepted ?? 0) !== (firstLink.accepted ?? 0)) problems.push(`operator.link accepted ${link.accepted - firstLink.accepted} forged commands`);
+    if (link && link.estop) problems.push("a forged e-stop was obeyed");
+    console.log(`operator.link: ${counted} forged commands refused as bad_mac, accepted ${(link?.accepted ?? 0) - (firstLink?.accepted ?? 0)}`);
+  }
+}
+
+function linkReason(l, name) {
+  // OperatorLinkStatus's refusal counts are indexed by OperatorRefusal; the names table is V1's.
+  const names = ["none", "malformed", "not_authenticated", "unknown_key", "bad_mac", "replayed", "wrong_type", "bad_verb", "not_in_control", "out_of_range", "unknown_channel", "not_writable"];
+  return names.indexOf(name);
+}
+
+client.close();
+const excused = unwritten();
+const missing = pending();
+for (const topic of missing) problems.push(`${topic}: no message decoded in ${seconds} s`);
+const decoded = [...received.values()].filter((r) => r.count > 0).length;
+console.log(`${channels.size} channels advertised, ${decoded} decoded with their schemas, ${excused.length} never written by the vehicle${excused.length ? ": " + excused.join(" ") : ""}; ${stats.nullNumbers} NaN/inf numbers as null`);
+if (problems.length > 0) {
+  console.log("FAIL:\n  " + problems.join("\n  "));
+  process.exit(1);
+}
+console.log("ok");
+process.exit(0);

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The station against the stand-in vehicle (tests/ocu/ocu_fake_vehicle.cpp), with a real
+# Foxglove client (tests/ocu/foxglove_client_test.mjs): every advertised channel decoded with its
+# schema, parameters read-only, and forged commands forwarded to the vehicle's [operator] address
+# byte for byte (the vehicle, not the station, judges them). Fast, no simulator.
+#   ocu_fake_test.sh TRAVERSE_OCU OCU_FAKE_VEHICLE OUT_DIR
+set -euo pipefail
+ocu=$1 fake=$2 out=$3
+root=$(cd "$(dirname "$0")/../.." && pwd)
+rm -rf "$out" && mkdir -p "$out"
+instance=ocutest$$
+# The shipped test vehicle file, with an [operator] address of this run's own when the vehicle
+# file's loader knows the table.
+cp "$root/tests/ocu/fake_vehicle.toml" "$out/vehicle.toml"
+sed -i "s|\.\./\.\./config|$root/config|g" "$out/vehicle.toml"
+port=$(python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
+forged_args=()
+if grep -q '"operator"' "$root/firmware_like/boards/vehicle/vehicle_file.cpp"; then
+  printf '\n[operator]\nlisten = "127.0.0.1:%s"\nkey_file = "%s/operator.key"\n' "$port" "$out" >> "$out/vehicle.toml"
+  "$ocu" keygen --out "$out/operator.key" > /dev/null
+  forged_args=(--forged 200 --datagrams-file "$out/datagrams.txt" --key-file "$out/operator.key")
+fi
+
+"$fake" --vehicle "$out/vehicle.toml" --instance "$instance" --seconds 120 \
+  --datagrams-out "$out/datagrams.txt" > "$out/fake.log" 2>&1 &
+fake_pid=$!
+ocu_pid=""
+cleanup() {
+  [ -z "$ocu_pid" ] || kill -INT "$ocu_pid" 2>/dev/null || true
+  kill -INT "$fake_pid" 2>/dev/null || true
+  wait 2>/dev/null || true
+}
+trap cleanup EXIT
+for _ in $(seq 50); do grep -q "channels created" "$out/fake.log" && break; sleep 0.1; done
+
+"$ocu" --vehicle "$out/vehicle.toml" --instance "$instance" --port 0 > "$out/ocu.log" 2> "$out/ocu.err" &
+ocu_pid=$!
+url=""
+for _ in $(seq 100); do
+  url=$(sed -n 's|^traverse-ocu: serving http://\([0-9.:]*\)/.*|ws://\1|p' "$out/ocu.log")
+  [ -n "$url" ] && break
+  kill -0 "$ocu_pid" 2>/dev/null || { cat "$out/ocu.err" >&2; exit 1; }
+  sleep 0.1
+done
+[ -n "$url" ] || { echo "traverse-ocu did not start" >&2; cat "$out/ocu.err" >&2; exit 1; }
+node "$root/tests/ocu/foxglove_client_test.mjs" --url "$url" --seconds 20 "${forged_args[@]}"
