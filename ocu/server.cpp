@@ -578,8 +578,13 @@ void Server::sender_loop(Client* client) {
 int Server::on_vendor(mg_connection* conn) {
   const mg_request_info* info = mg_get_request_info(conn);
   const std::string uri = info->local_uri != nullptr ? info->local_uri : "";
-  // /vendor/<package path>, inside vendor_dir only.
-  const std::string rest = uri.substr(std::strlen("/vendor/"));
+  // /vendor/noble-hashes/<path>, inside vendor_dir only.
+  static constexpr std::string_view kPrefix = "/vendor/noble-hashes/";
+  if (!uri.starts_with(kPrefix)) {
+    mg_send_http_error(conn, 404, "%s", "not found");
+    return 404;
+  }
+  const std::string rest = uri.substr(kPrefix.size());
   if (rest.empty() || rest.find("..") != std::string::npos || options_.vendor_dir.empty()) {
     mg_send_http_error(conn, 404, "%s", "not found");
     return 404;

@@ -28,7 +28,7 @@ struct ServerOptions {
   std::string bind = "127.0.0.1";
   int port = 8765;         // 0: any free port (see port())
   std::string web_dir;     // index.html, app scripts
-  std::string vendor_dir;  // served as /vendor/: node_modules (ocu/node_modules)
+  std::string vendor_dir;  // @noble/hashes, served as /vendor/noble-hashes/
   std::string name = "traverse-ocu";
   // Viewing needs the operator key: a client connects with ?view=<view_token(key)>.
   bool view_needs_key = false;

@@ -597,9 +597,19 @@ void Station::watch_events(Tap& tap) {
 }
 
 void Station::step(std::int64_t now_ns, Sink& sink) {
+  std::vector<std::string> attached;
   for (auto& tap : taps_) {
     if (tap->core == nullptr && attach(*tap, now_ns))
-      log(LogLevel::kInfo, "attached to " + tap->spec.name + " (" + tap->spec.endpoint + ")");
+      attached.push_back(tap->spec.name);
+  }
+  if (!attached.empty()) {
+    std::string names;
+    for (std::size_t i = 0; i < attached.size() && i < 4; ++i)
+      names += (i > 0 ? ", " : "") + attached[i];
+    log(LogLevel::kInfo, "attached to " + std::to_string(attached.size()) +
+                             " channel(s): " + names + (attached.size() > 4 ? ", ..." : "") + " (" +
+                             std::to_string(attached_count()) + " of " +
+                             std::to_string(taps_.size()) + ")");
   }
   // Which big channels are wanted this round: those a subscribed topic needs and that are due.
   std::vector<bool> due(topics_.size(), false);

@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   StationOptions station_options;
   ServerOptions server_options;
   server_options.web_dir = TRAVERSE_OCU_SOURCE_DIR "/web";
-  server_options.vendor_dir = TRAVERSE_OCU_SOURCE_DIR "/node_modules";
+  server_options.vendor_dir = TRAVERSE_OCU_SOURCE_DIR "/node_modules/@noble/hashes";
   std::string key_out;
   std::uint32_t key_id = 1;
   bool key_force = false;
@@ -47,7 +47,8 @@ int main(int argc, char** argv) {
                  "the vehicle image's instance name, when it runs with one (shared-memory names)");
   app.add_option("--web", server_options.web_dir, "the page's folder (default: ocu/web)");
   app.add_option("--vendor", server_options.vendor_dir,
-                 "node_modules served as /vendor/ (default: ocu/node_modules)");
+                 "the @noble/hashes package served as /vendor/noble-hashes/ (default: "
+                 "ocu/node_modules/@noble/hashes, installed by toolchain/setup.sh)");
   app.add_flag("--view-needs-key", server_options.view_needs_key,
                "viewing needs the operator key too (default: anyone may view; commands always "
                "need it)");

@@ -152,6 +152,7 @@ int main(int argc, char** argv) {
       layers->stamp_ns = now;
       layers->generation = cycle;
       layers->level = msg::MapLevel::kWm1;
+      layers->frame = msg::MapFrame::kLocal;
       layers->origin_x_m = -20.0;
       layers->origin_y_m = -20.0;
       layers->cell_size_m = 0.2;
