@@ -7,6 +7,14 @@
 #
 #   bash toolchain/hil.sh --course NAME [--boards 1|3] [--seconds S] [--size WxH] [--out DIR]
 #                         [--sim BIN --vehicle-bin BIN]   (prebuilt binaries: no build)
+#                         [--ocu PORT [--ocu-bin BIN]] [--keep-running]
+#
+# --ocu PORT starts the operator station (docs/ocu.md) beside the run, on 127.0.0.1:PORT, until
+# the run ends: open http://127.0.0.1:PORT/ or connect Foxglove to ws://127.0.0.1:PORT. The key
+# its commands need is the vehicle file's [operator] key_file; hil.sh makes one with
+# `traverse-ocu keygen` when it is missing. OUT/ocu.url holds the address once it serves.
+# --keep-running keeps the vehicle running after the mission has ended, until --seconds (a
+# station's clients still see its channels).
 #
 # --boards 3 runs the board split (docs/vehicle.md "The board split"): three traverse-vehicle
 # processes, --board eye0, eye1 and planner, joined by UDP bridges on the loopback; the summary
@@ -21,8 +29,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 
-course="" seconds="" size="256x192" out="" sim_bin="" vehicle_bin="" boards=1
-usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; }
+course="" seconds="" size="256x192" out="" sim_bin="" vehicle_bin="" boards=1 ocu_port="" ocu_bin="" until_done=--until-done
+usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case $1 in
     --course) course=$2; shift 2 ;;
@@ -32,6 +40,9 @@ while [ $# -gt 0 ]; do
     --sim) sim_bin=$2; shift 2 ;;
     --vehicle-bin) vehicle_bin=$2; shift 2 ;;
     --boards) boards=$2; shift 2 ;;
+    --ocu) ocu_port=$2; shift 2 ;;
+    --ocu-bin) ocu_bin=$2; shift 2 ;;
+    --keep-running) until_done=""; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "hil.sh: unknown option: $1" >&2; usage >&2; exit 2 ;;
   esac
@@ -51,6 +62,10 @@ if [ -z "$sim_bin" ] || [ -z "$vehicle_bin" ]; then
   cmake --build --preset release -j "$(nproc)" --target traverse-sim traverse-vehicle
   sim_bin=build/release/sim/realtime/traverse-sim
   vehicle_bin=build/release/firmware_like/boards/vehicle/traverse-vehicle
+fi
+if [ -n "$ocu_port" ] && [ -z "$ocu_bin" ]; then
+  cmake --build --preset release -j "$(nproc)" --target traverse-ocu
+  ocu_bin=build/release/ocu/traverse-ocu
 fi
 
 out=${out:-hil/$course}
@@ -86,6 +101,39 @@ for _ in $(seq 100); do
   sleep 0.1
 done
 
+# The operator station, attached to the vehicle's shared channels as they appear (it retries
+# until the vehicle is up), stopped after the vehicle.
+ocu_pid=""
+stop_ocu() {
+  [ -n "$ocu_pid" ] || return 0
+  kill -INT "$ocu_pid" 2>/dev/null || true
+  wait "$ocu_pid" 2>/dev/null || true
+  ocu_pid=""
+}
+if [ -n "$ocu_port" ]; then
+  key_file=$(python3 -c '
+import os, sys, tomllib
+path = sys.argv[1]
+key = tomllib.load(open(path, "rb")).get("operator", {}).get("key_file", "")
+print(key if not key or key.startswith("/") else os.path.join(os.path.dirname(path), key))
+' "$out/vehicle.toml")
+  if [ -n "$key_file" ] && [ ! -f "$key_file" ]; then
+    mkdir -p "$(dirname "$key_file")"
+    "$ocu_bin" keygen --out "$key_file" >&2
+  fi
+  rm -f "$out/ocu.url"
+  "$ocu_bin" --vehicle "$out/vehicle.toml" --port "$ocu_port" > "$out/ocu.log" 2>&1 &
+  ocu_pid=$!
+  trap 'stop_ocu; cleanup' EXIT
+  for _ in $(seq 100); do
+    grep -q "^traverse-ocu: serving" "$out/ocu.log" && break
+    kill -0 "$ocu_pid" 2>/dev/null || { cat "$out/ocu.log" >&2; exit 1; }
+    sleep 0.1
+  done
+  echo "http://127.0.0.1:$ocu_port/" > "$out/ocu.url"
+  echo "hil.sh: operator station at http://127.0.0.1:$ocu_port/ (log: $out/ocu.log)" >&2
+fi
+
 vehicle_rc=0
 board_pids=()
 stop_boards() {
@@ -94,11 +142,11 @@ stop_boards() {
 }
 if [ -z "$board_names" ]; then
   "$vehicle_bin" --vehicle "$out/vehicle.toml" --goal "$links/goal.toml" --state "$state" \
-    --start --until-done --seconds "$seconds" --summary "$out/vehicle.json" \
+    --start $until_done --seconds "$seconds" --summary "$out/vehicle.json" \
     > "$out/vehicle.log" 2>&1 || vehicle_rc=$?
   summaries="$out/vehicle.json"
 else
-  trap 'stop_boards; cleanup' EXIT
+  trap 'stop_boards; stop_ocu; cleanup' EXIT
   summaries=""
   for b in $board_names; do
     rm -f "$out/vehicle-$b.json"
@@ -107,7 +155,7 @@ else
           --start --seconds "$seconds" --summary "$out/vehicle-$b.json")
     if [ "$b" = planner ]; then
       # The supervisor's board ends the run; the eye boards are stopped after it.
-      "$vehicle_bin" "${args[@]}" --until-done > "$out/vehicle-$b.log" 2>&1 || vehicle_rc=$?
+      "$vehicle_bin" "${args[@]}" $until_done > "$out/vehicle-$b.log" 2>&1 || vehicle_rc=$?
     else
       "$vehicle_bin" "${args[@]}" > "$out/vehicle-$b.log" 2>&1 &
       board_pids+=($!)
@@ -121,6 +169,7 @@ else
   done
   board_pids=()
 fi
+stop_ocu
 kill -INT "$sim_pid" 2>/dev/null || true
 sim_rc=0
 wait "$sim_pid" || sim_rc=$?

@@ -25,6 +25,10 @@ const HEALTH = ["not connected", "ok", "late", "dead", "error"];
 // OperatorRefusal, in the contract's order (docs/security.md has the vehicle's table).
 const REFUSALS = ["none", "malformed", "not_authenticated", "unknown_key", "bad_mac", "replayed", "wrong_type", "bad_verb", "not_in_control", "out_of_range", "unknown_channel", "not_writable"];
 
+// Topics whose every message the page keeps for a while (the e-stop's cycle count, plots).
+const HISTORY = new Set(["/traverse/vehicle.status", "/traverse/operator.link", "/traverse/pose.global"]);
+const HISTORY_LENGTH = 6000; // two minutes of 50 Hz vehicle status
+
 // Everything the page knows, also for the tests (window.ocu).
 const state = {
   connected: false,
@@ -35,6 +39,7 @@ const state = {
   subByTopic: new Map(),
   latest: new Map(), // topic -> {value, text, stamp}
   counts: new Map(), // topic -> messages received
+  history: new Map(), // topic -> [{value, stamp}], HISTORY topics only
   statuses: [],
   events: [],
   grids: new Map(),
@@ -199,6 +204,12 @@ function onBinary(buffer) {
   }
   state.latest.set(topic, { value, text, stamp });
   state.counts.set(topic, (state.counts.get(topic) ?? 0) + 1);
+  if (HISTORY.has(topic)) {
+    const list = state.history.get(topic) ?? [];
+    list.push({ value, stamp });
+    if (list.length > HISTORY_LENGTH) list.splice(0, list.length - HISTORY_LENGTH);
+    state.history.set(topic, list);
+  }
   onMessage(topic, value, text, stamp);
 }
 

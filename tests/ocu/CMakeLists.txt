@@ -20,3 +20,20 @@ add_test(NAME ocu_foxglove_fake
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ocu_fake_test.sh $<TARGET_FILE:traverse-ocu>
                  $<TARGET_FILE:ocu_fake_vehicle> ${CMAKE_CURRENT_BINARY_DIR}/fake)
 set_tests_properties(ocu_foxglove_fake PROPERTIES LABELS "ocu;integration" TIMEOUT 120)
+
+# The page's command encoder (ocu/web/wire.js) against known answers, in node.
+add_test(NAME ocu_wire_js COMMAND node --test ${CMAKE_CURRENT_SOURCE_DIR}/wire_js_test.mjs)
+set_tests_properties(ocu_wire_js PROPERTIES LABELS ocu TIMEOUT 60)
+
+# Real clients during a hardware-in-the-loop run on smoke (toolchain/hil.sh --ocu): the Foxglove
+# client in node, and chromium headless through playwright-core, which also writes the
+# screenshot docs/ocu.md shows (docs/images/ocu.png).
+foreach(mode foxglove browser)
+  add_test(NAME ocu_${mode}_hil
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ocu_hil_test.sh ${mode}
+                   $<TARGET_FILE:traverse-sim> $<TARGET_FILE:traverse-vehicle>
+                   $<TARGET_FILE:traverse-ocu> ${CMAKE_CURRENT_BINARY_DIR}/${mode}_hil
+                   ${PROJECT_SOURCE_DIR}/docs/images/ocu.png)
+endforeach()
+set_tests_properties(ocu_foxglove_hil ocu_browser_hil PROPERTIES LABELS "ocu;integration;hil"
+                     TIMEOUT 300 RESOURCE_LOCK hil)

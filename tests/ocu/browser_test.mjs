@@ -1,0 +1,158 @@
+// A real browser against a real operator station (issue 27 item 5): Debian's chromium, headless,
+// driven by playwright-core, loads traverse-ocu's page during a hardware-in-the-loop run and uses
+// it as an operator would: the key pasted into the page, control taken, a goal typed in, the
+// e-stop pressed. Asserts: the map canvas is not blank; every node of the hierarchy is listed
+// with a status colour; the goal set from the page moves the vehicle toward it; the e-stop brings
+// the commanded wheel speeds to zero within --estop-cycles comms cycles, counted on the vehicle's
+// own telemetry (the stamps of operator.link and vehicle.status, never the wall clock). Writes
+// the page's screenshot.
+//   node browser_test.mjs --url http://127.0.0.1:PORT/ --key-file FILE --screenshot PNG
+//        [--seconds S] [--goal-east M --goal-north M] [--estop-cycles N]
+import { mkdtempSync, readFileSync, rmSync, mkdirSync } from "node:fs";
+import { dirname, join } from "node:path";
+import { tmpdir } from "node:os";
+import { createRequire } from "node:module";
+
+const require = createRequire(new URL("../../ocu/package.json", import.meta.url));
+const { chromium } = require("playwright-core");
+
+const args = Object.fromEntries(
+  process.argv.slice(2).reduce((pairs, a, i, all) => {
+    if (a.startsWith("--")) pairs.push([a.slice(2), all[i + 1] && !all[i + 1].startsWith("--") ? all[i + 1] : "true"]);
+    return pairs;
+  }, []),
+);
+const seconds = Number(args.seconds ?? 90);
+// The goal, relative to the vehicle when control is taken: away from the course's own goal, so
+// driving toward it is the page's doing.
+const goalEast = Number(args["goal-east"] ?? 4);
+const goalNorth = Number(args["goal-north"] ?? -10);
+// Contract section 3: the e-stop reaches BG0 comms within 2 of its 20 ms cycles; one more for
+// the operator link node's own cycle, which need not be in phase with comms.
+const estopCycles = Number(args["estop-cycles"] ?? 3);
+const COMMS_PERIOD_NS = 20_000_000;
+
+const problems = [];
+const log = (...m) => console.log("browser_test:", ...m);
+const deadline = Date.now() + seconds * 1000;
+const profile = mkdtempSync(join(tmpdir(), "traverse-ocu-chromium-"));
+const context = await chromium.launchPersistentContext(profile, {
+  executablePath: "/usr/bin/chromium",
+  headless: true,
+  viewport: { width: 1500, height: 1120 },
+  args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+});
+const page = context.pages()[0] ?? (await context.newPage());
+page.on("pageerror", (e) => problems.push(`page error: ${e.message}`));
+page.on("console", (m) => m.type() === "error" && log("console error:", m.text()));
+
+async function until(what, fn, ms = 30000, arg = null) {
+  const end = Math.min(Date.now() + ms, deadline);
+  while (Date.now() < end) {
+    const v = await page.evaluate(fn, arg).catch(() => null);
+    if (v) return v;
+    await page.waitForTimeout(200);
+  }
+  throw new Error(`timed out waiting for ${what}`);
+}
+
+let exitCode = 0;
+try {
+  await page.goto(args.url);
+  await until("the station's channels", () => window.ocu?.connected && window.ocu.topics.size > 0);
+  // The operator pastes the key file into the page.
+  await page.fill("#key-text", readFileSync(args["key-file"], "utf8"));
+  await page.click("#key-use");
+  await until("the key in the page", () => window.ocu.key && window.ocu.connected && window.ocu.topics.size > 0);
+
+  // The hierarchy: every node with a status channel listed and coloured.
+  const nodes = await until("every node's status", () => {
+    const expected = [...window.ocu.topics.values()].filter((c) => c.schemaName === "NodeStatus").map((c) => c.topic.slice(10, -7));
+    const listed = [...document.querySelectorAll("#hierarchy [data-node]")].map((e) => ({ node: e.dataset.node, colour: e.dataset.colour, css: getComputedStyle(e).borderLeftColor }));
+    const byName = new Map(listed.map((l) => [l.node, l]));
+    const ok = expected.length > 0 && expected.every((n) => byName.has(n) && byName.get(n).colour !== "grey");
+    return ok ? { expected, listed } : null;
+  }, 40000);
+  log(`hierarchy: ${nodes.listed.map((l) => `${l.node}=${l.colour}`).join(" ")}`);
+  for (const n of nodes.expected) if (!nodes.listed.some((l) => l.node === n)) problems.push(`node ${n} not listed`);
+
+  // The map: WM1's fused layer drawn, not one flat colour.
+  const map = await until("a drawn map", () => {
+    const c = document.getElementById("map");
+    const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+    const colours = new Set();
+    let lit = 0;
+    for (let i = 0; i < d.length; i += 4 * 7) {
+      colours.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+      if (d[i] + d[i + 1] + d[i + 2] > 30) lit++;
+    }
+    return window.ocu.grids.size > 0 && colours.size >= 3 && lit > 100 ? { colours: colours.size, lit } : null;
+  });
+  log(`map: ${map.colours} colours, ${map.lit} lit samples`);
+
+  // Control, then a goal typed into the page.
+  await page.click("#take-control");
+  await until("control held", () => window.ocu.holding, 15000);
+  const start = await until("a global pose", () => {
+    const g = window.ocu.latest.get("/traverse/pose.global")?.value;
+    return g?.valid ? { e: g.easting_m, n: g.northing_m, stamp: Number(window.ocu.latest.get("/traverse/pose.global").stamp) } : null;
+  });
+  const goal = { e: start.e + goalEast, n: start.n + goalNorth };
+  // A click on the map fills the goal fields with that point (the operator's other way).
+  await page.click("#map", { position: { x: 300, y: 120 } });
+  const clicked = await page.evaluate(() => [document.getElementById("goal-easting").value, document.getElementById("goal-northing").value]);
+  if (!clicked[0] || !clicked[1]) problems.push("a click on the map did not fill the goal fields");
+  await page.fill("#goal-easting", goal.e.toFixed(2));
+  await page.fill("#goal-northing", goal.n.toFixed(2));
+  await page.click("#set-goal");
+  const d0 = Math.hypot(goal.e - start.e, goal.n - start.n);
+  // Toward it: 3 m closer on the vehicle's own clock, within 40 s of it.
+  const moved = await until("the vehicle moving toward the page's goal", (g) => {
+    const h = window.ocu.history.get("/traverse/pose.global") ?? [];
+    const last = h[h.length - 1];
+    if (!last) return null;
+    const d = Math.hypot(g.e - last.value.easting_m, g.n - last.value.northing_m);
+    return d < g.d0 - 3 ? { d, stamp: Number(last.stamp) } : null;
+  }, 60000, { ...goal, d0 }).catch((e) => (problems.push(e.message), null));
+  if (moved) log(`goal: ${d0.toFixed(1)} m away when set, ${moved.d.toFixed(1)} m now`);
+  mkdirSync(dirname(args.screenshot), { recursive: true });
+  await page.screenshot({ path: args.screenshot });
+  log(`screenshot: ${args.screenshot}`);
+
+  // The e-stop, from the header button.
+  await page.click("#estop");
+  const count = await until("the e-stop reaching the wheels", (period) => {
+    const link = window.ocu.history.get("/traverse/operator.link") ?? [];
+    const engaged = link.find((m) => m.value.estop);
+    if (!engaged) return null;
+    const t0 = BigInt(engaged.value.stamp_ns ?? engaged.stamp);
+    const status = (window.ocu.history.get("/traverse/vehicle.status") ?? []).filter((m) => BigInt(m.value.stamp_ns) >= t0);
+    const zero = status.findIndex((m) => m.value.commanded_left_mps === 0 && m.value.commanded_right_mps === 0);
+    if (zero < 0) return null;
+    const after = status.slice(zero);
+    return {
+      cycles: Math.round(Number(BigInt(status[zero].value.stamp_ns) - t0) / period),
+      statuses: zero,
+      heldZero: after.every((m) => m.value.commanded_left_mps === 0 && m.value.commanded_right_mps === 0),
+      seen: after.length,
+    };
+  }, 15000, COMMS_PERIOD_NS);
+  log(`e-stop: commanded wheel speeds zero ${count.cycles} comms cycle(s) after the link engaged it (${count.statuses} status messages between)`);
+  if (count.cycles > estopCycles) problems.push(`e-stop took ${count.cycles} comms cycles, more than ${estopCycles}`);
+  if (!count.heldZero) problems.push("the wheels were commanded again after the e-stop");
+  // The run ends: the supervisor's stop, as an operator would at the end of a test.
+  await page.click("#stop");
+  await page.waitForTimeout(500);
+} catch (e) {
+  problems.push(e.message);
+} finally {
+  await context.close();
+  rmSync(profile, { recursive: true, force: true });
+}
+if (problems.length) {
+  console.log("FAIL:\n  " + problems.join("\n  "));
+  exitCode = 1;
+} else {
+  console.log("ok");
+}
+process.exit(exitCode);
