@@ -208,11 +208,11 @@ void Station::build_topics() {
   };
   for (std::size_t i = 0; i < taps_.size(); ++i) {
     const Tap& tap = *taps_[i];
-    Topic& t = add("/traverse/" + tap.spec.name, tap.type->schema_name,
-                   msg::json_schema(tap.type->schema_name, tap.type->fields), TopicKind::kChannel,
-                   static_cast<int>(i), tap.spec.message_size > kBigMessageBytes);
-    // A queued channel's messages are each news (commands, batches): no replay of the last one.
-    t.keep_last = tap.spec.mode == rcs::ChannelMode::kLatest;
+    // Queued channels too keep their last message for a new subscriber: a command written once
+    // at start-up is still the channel's latest value an operator wants to read.
+    add("/traverse/" + tap.spec.name, tap.type->schema_name,
+        msg::json_schema(tap.type->schema_name, tap.type->fields), TopicKind::kChannel,
+        static_cast<int>(i), tap.spec.message_size > kBigMessageBytes);
   }
   // The well-known topics, each where its source channel is in the placement.
   for (const auto& [channel, topic] : {std::pair{"sp1_left.image", "/camera/left"},

@@ -28,7 +28,7 @@ struct StationOptions {
   std::string vehicle_file;
   std::string instance;
   double rate_hz = 10.0;        // channel reads per second (5-10 Hz: the OCU link's rate)
-  double big_period_s = 1.0;    // generic channels larger than kBigMessageBytes, as JSON
+  double big_period_s = 2.0;    // generic channels larger than kBigMessageBytes, as JSON
   double grid_period_s = 1.0;   // map layers as foxglove.Grid
   double image_period_s = 0.2;  // camera JPEGs (SP1 writes its images at 5 Hz at most)
   int jpeg_quality = 80;

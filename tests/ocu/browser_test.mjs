@@ -126,7 +126,9 @@ try {
     const engaged = link.find((m) => m.value.estop);
     if (!engaged) return null;
     const t0 = BigInt(engaged.value.stamp_ns ?? engaged.stamp);
-    const status = (window.ocu.history.get("/traverse/vehicle.status") ?? []).filter((m) => BigInt(m.value.stamp_ns) >= t0);
+    const all = window.ocu.history.get("/traverse/vehicle.status") ?? [];
+    const before = all.filter((m) => BigInt(m.value.stamp_ns) < t0).pop();
+    const status = all.filter((m) => BigInt(m.value.stamp_ns) >= t0);
     const zero = status.findIndex((m) => m.value.commanded_left_mps === 0 && m.value.commanded_right_mps === 0);
     if (zero < 0) return null;
     const after = status.slice(zero);
@@ -135,11 +137,14 @@ try {
       statuses: zero,
       heldZero: after.every((m) => m.value.commanded_left_mps === 0 && m.value.commanded_right_mps === 0),
       seen: after.length,
+      movingBefore: before ? Math.abs(before.value.commanded_left_mps) + Math.abs(before.value.commanded_right_mps) : 0,
     };
   }, 15000, COMMS_PERIOD_NS);
   log(`e-stop: commanded wheel speeds zero ${count.cycles} comms cycle(s) after the link engaged it (${count.statuses} status messages between)`);
   if (count.cycles > estopCycles) problems.push(`e-stop took ${count.cycles} comms cycles, more than ${estopCycles}`);
   if (!count.heldZero) problems.push("the wheels were commanded again after the e-stop");
+  // Zero from the start would prove nothing: the wheels were being driven when it was pressed.
+  if (!(count.movingBefore > 0.05)) problems.push(`the vehicle was not driving when the e-stop was pressed (${count.movingBefore} m/s)`);
   // The run ends: the supervisor's stop, as an operator would at the end of a test.
   await page.click("#stop");
   await page.waitForTimeout(500);
