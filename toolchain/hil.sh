@@ -7,14 +7,15 @@
 #
 #   bash toolchain/hil.sh --course NAME [--boards 1|3] [--seconds S] [--size WxH] [--out DIR]
 #                         [--sim BIN --vehicle-bin BIN]   (prebuilt binaries: no build)
-#                         [--ocu PORT [--ocu-bin BIN]] [--keep-running]
+#                         [--ocu PORT [--ocu-bin BIN]] [--keep-running] [--no-start]
 #
 # --ocu PORT starts the operator station (docs/ocu.md) beside the run, on 127.0.0.1:PORT, until
 # the run ends: open http://127.0.0.1:PORT/ or connect Foxglove to ws://127.0.0.1:PORT. The key
 # its commands need is the vehicle file's [operator] key_file; hil.sh makes one with
 # `traverse-ocu keygen` when it is missing. OUT/ocu.url holds the address once it serves.
 # --keep-running keeps the vehicle running after the mission has ended, until --seconds (a
-# station's clients still see its channels).
+# station's clients still see its channels). --no-start leaves the vehicle idle, wheels held,
+# until an operator starts the mission (from the station's page, as on the robot).
 #
 # --boards 3 runs the board split (docs/vehicle.md "The board split"): three traverse-vehicle
 # processes, --board eye0, eye1 and planner, joined by UDP bridges on the loopback; the summary
@@ -29,8 +30,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 
-course="" seconds="" size="256x192" out="" sim_bin="" vehicle_bin="" boards=1 ocu_port="" ocu_bin="" until_done=--until-done
-usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; }
+course="" seconds="" size="256x192" out="" sim_bin="" vehicle_bin="" boards=1 ocu_port="" ocu_bin="" until_done=--until-done start=--start
+usage() { sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case $1 in
     --course) course=$2; shift 2 ;;
@@ -43,6 +44,7 @@ while [ $# -gt 0 ]; do
     --ocu) ocu_port=$2; shift 2 ;;
     --ocu-bin) ocu_bin=$2; shift 2 ;;
     --keep-running) until_done=""; shift ;;
+    --no-start) start=""; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "hil.sh: unknown option: $1" >&2; usage >&2; exit 2 ;;
   esac
@@ -142,7 +144,7 @@ stop_boards() {
 }
 if [ -z "$board_names" ]; then
   "$vehicle_bin" --vehicle "$out/vehicle.toml" --goal "$links/goal.toml" --state "$state" \
-    --start $until_done --seconds "$seconds" --summary "$out/vehicle.json" \
+    $start $until_done --seconds "$seconds" --summary "$out/vehicle.json" \
     > "$out/vehicle.log" 2>&1 || vehicle_rc=$?
   summaries="$out/vehicle.json"
 else
@@ -152,7 +154,7 @@ else
     rm -f "$out/vehicle-$b.json"
     summaries="$summaries $out/vehicle-$b.json"
     args=(--vehicle "$out/vehicle.toml" --goal "$links/goal.toml" --state "$state/$b" --board "$b"
-          --start --seconds "$seconds" --summary "$out/vehicle-$b.json")
+          $start --seconds "$seconds" --summary "$out/vehicle-$b.json")
     if [ "$b" = planner ]; then
       # The supervisor's board ends the run; the eye boards are stopped after it.
       "$vehicle_bin" "${args[@]}" $until_done > "$out/vehicle-$b.log" 2>&1 || vehicle_rc=$?

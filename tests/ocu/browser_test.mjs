@@ -1,7 +1,7 @@
 // A real browser against a real operator station (issue 27 item 5): Debian's chromium, headless,
 // driven by playwright-core, loads traverse-ocu's page during a hardware-in-the-loop run and uses
 // it as an operator would: the key pasted into the page, control taken, a goal typed in, the
-// e-stop pressed. Asserts: the map canvas is not blank; every node of the hierarchy is listed
+// mission started, the e-stop pressed. Asserts: the map canvas is not blank; every node of the hierarchy is listed
 // with a status colour; the goal set from the page moves the vehicle toward it; the e-stop brings
 // the commanded wheel speeds to zero within --estop-cycles comms cycles, counted on the vehicle's
 // own telemetry (the stamps of operator.link and vehicle.status, never the wall clock). Writes
@@ -23,13 +23,13 @@ const args = Object.fromEntries(
   }, []),
 );
 const seconds = Number(args.seconds ?? 90);
-// The goal, relative to the vehicle when control is taken: away from the course's own goal, so
-// driving toward it is the page's doing.
-const goalEast = Number(args["goal-east"] ?? 4);
-const goalNorth = Number(args["goal-north"] ?? -10);
-// Contract section 3: the e-stop reaches BG0 comms within 2 of its 20 ms cycles; one more for
-// the operator link node's own cycle, which need not be in phase with comms.
-const estopCycles = Number(args["estop-cycles"] ?? 3);
+// The goal, relative to the vehicle when control is taken: away from the course's own goal (20 m
+// east), so driving toward it is the page's doing. Smoke's world is clear there.
+const goalEast = Number(args["goal-east"] ?? 8);
+const goalNorth = Number(args["goal-north"] ?? -12);
+// Contract section 3: the e-stop zeroes the wheels within 2 of BG0 comms' 20 ms cycles (the
+// operator link node runs just before comms, in its rate group).
+const estopCycles = Number(args["estop-cycles"] ?? 2);
 const COMMS_PERIOD_NS = 20_000_000;
 
 const problems = [];
@@ -105,6 +105,12 @@ try {
   await page.fill("#goal-easting", goal.e.toFixed(2));
   await page.fill("#goal-northing", goal.n.toFixed(2));
   await page.click("#set-goal");
+  await until("the goal accepted", () => {
+    const l = window.ocu.latest.get("/traverse/operator.link")?.value;
+    return l && l.last_verb === 5;
+  }, 10000);
+  // The vehicle waits for an operator's start (hil.sh --no-start), as on the robot.
+  await page.click("#start");
   const d0 = Math.hypot(goal.e - start.e, goal.n - start.n);
   // Toward it: 3 m closer on the vehicle's own clock, within 40 s of it.
   const moved = await until("the vehicle moving toward the page's goal", (g) => {

@@ -32,6 +32,9 @@ if (!url) {
   process.exit(2);
 }
 
+// OperatorRefusal's names (firmware_like/msg/operator_messages.hpp), which index refused[].
+const REFUSALS = ["none", "malformed", "not_authenticated", "unknown_key", "bad_mac", "replayed", "wrong_type", "bad_verb", "not_in_control", "out_of_range", "unknown_channel", "not_writable"];
+
 const problems = [];
 const channels = new Map(); // id -> {topic, schema, schemaName}
 const received = new Map(); // topic -> {count, bad}
@@ -156,44 +159,71 @@ await sleep(500);
 if (!statuses.slice(before).some((s) => s.level === 2 && /read-only/.test(s.message))) problems.push("setParameters was not refused as read-only");
 if (secondAdvertised !== channels.size) problems.push(`the second client saw ${secondAdvertised} channels, not ${channels.size}`);
 
-// Forged commands: well-formed datagrams whose MAC is made with a key the vehicle does not have.
+// Bad commands through the station: with the vehicle's key at hand (--key-file), a third each of
+// forged (a wrong key's MAC), malformed (a byte changed after the MAC: the CRC fails) and replayed
+// (a command already obeyed, byte for byte), between two good commands in the page's format that
+// must be obeyed; without it, forged ones only.
 if (forged > 0) {
   const commandChannel = client.advertise({ topic: "/traverse/operator_command", encoding: "traverse.wire", schemaName: "traverse.OperatorDatagram" });
-  const realKey = args["key-file"] && existsSync(args["key-file"]) ? parseKeyFile(readFileSync(args["key-file"], "utf8")) : { keyId: 1 };
+  const realKey = args["key-file"] && existsSync(args["key-file"]) ? parseKeyFile(readFileSync(args["key-file"], "utf8")) : null;
+  const keyId = realKey?.keyId ?? 1;
   const hmac = (key, data) => new Uint8Array(createHmac("sha256", key).update(data).digest());
-  const startCounter = BigInt(Date.now()) * 1000n;
+  const me = 0x5eed0002;
   await sleep(300);
+  const base = firstLink ?? link;
+  let counter = BigInt(Date.now()) * 1000n;
+  if (base?.last_counter !== undefined && BigInt(base.last_counter) >= counter) counter = BigInt(base.last_counter) + 1n;
+  const good = (verb) => encodeCommandDatagram({ operatorId: me, verb }, { keyId, counter: counter++, key: realKey.key, hmac });
+  const expectLink = args["expect-link"] === "true";
+  let obeyed = null;
+  if (realKey && expectLink) {
+    obeyed = good("take_control");
+    client.sendMessage(commandChannel, obeyed);
+    await sleep(500);
+  }
+  const sent = { bad_mac: 0, malformed: 0, replayed: 0 };
   for (let i = 0; i < forged; i++) {
-    const datagram = encodeCommandDatagram(
-      { operatorId: 0x5eed0001, verb: i % 2 === 0 ? "estop" : "take_control" },
-      { keyId: realKey.keyId, counter: startCounter + BigInt(i), key: randomBytes(32), hmac },
-    );
+    const kind = !obeyed ? "bad_mac" : ["bad_mac", "malformed", "replayed"][i % 3];
+    let datagram;
+    if (kind === "bad_mac") {
+      datagram = encodeCommandDatagram({ operatorId: 0x5eed0001, verb: i % 2 === 0 ? "estop" : "take_control" }, { keyId, counter: counter + BigInt(i), key: randomBytes(32), hmac });
+    } else if (kind === "malformed") {
+      datagram = encodeCommandDatagram({ operatorId: me, verb: "estop" }, { keyId, counter: counter + BigInt(i), key: realKey.key, hmac });
+      datagram[40 + (i % 100)] ^= 0x01; // inside the payload, after the CRC and MAC were made
+    } else {
+      datagram = obeyed;
+    }
+    sent[kind]++;
     client.sendMessage(commandChannel, datagram);
     if (i % 50 === 49) await sleep(20);
   }
+  counter += BigInt(forged);
   await sleep(2500);
   if (args["datagrams-file"]) {
     const sizes = existsSync(args["datagrams-file"]) ? readFileSync(args["datagrams-file"], "utf8").trim().split("\n").filter(Boolean) : [];
     if (sizes.length !== forged) problems.push(`the vehicle received ${sizes.length} datagrams, not ${forged}`);
     else if (!sizes.every((s) => Number(s) === 36 + 120 + 44)) problems.push(`datagram sizes changed on the way: ${[...new Set(sizes)].join(",")}`);
   }
-  if (args["expect-link"] === "true") {
-    const deadlineLink = Date.now() + 5000;
-    const refusedOf = (l) => l?.refused?.[linkReason(l, "bad_mac")] ?? null;
-    while (Date.now() < deadlineLink && (refusedOf(link) ?? 0) - (refusedOf(firstLink) ?? 0) < forged) await sleep(200);
-    const counted = (refusedOf(link) ?? 0) - (refusedOf(firstLink) ?? 0);
-    if (refusedOf(link) === null) problems.push(`/traverse/operator.link has no bad_mac count: ${JSON.stringify(link)?.slice(0, 300)}`);
-    else if (counted !== forged) problems.push(`operator.link counted ${counted} bad MACs, not ${forged}`);
-    if (link && (link.accepted ?? 0) !== (firstLink.accepted ?? 0)) problems.push(`operator.link accepted ${link.accepted - firstLink.accepted} forged commands`);
-    if (link && link.estop) problems.push("a forged e-stop was obeyed");
-    console.log(`operator.link: ${counted} forged commands refused as bad_mac, accepted ${(link?.accepted ?? 0) - (firstLink?.accepted ?? 0)}`);
+  if (expectLink) {
+    const refusedOf = (l, why) => l?.refused?.[REFUSALS.indexOf(why)] ?? null;
+    const counted = (why) => (refusedOf(link, why) ?? 0) - (refusedOf(base, why) ?? 0);
+    const deadlineLink = Date.now() + 8000;
+    while (Date.now() < deadlineLink && Object.entries(sent).some(([why, n]) => counted(why) < n)) await sleep(200);
+    if (refusedOf(link, "bad_mac") === null) problems.push(`/traverse/operator.link has no refusal counts: ${JSON.stringify(link)?.slice(0, 300)}`);
+    for (const [why, n] of Object.entries(sent)) if (counted(why) !== n) problems.push(`operator.link counted ${counted(why)} ${why}, not ${n}`);
+    const acceptedBad = (link?.accepted ?? 0) - (base?.accepted ?? 0) - (obeyed ? 1 : 0);
+    if (acceptedBad !== 0) problems.push(`operator.link accepted ${acceptedBad} bad commands`);
+    if (link?.estop) problems.push("a bad e-stop was obeyed");
+    console.log(`operator.link: ${Object.entries(sent).map(([why, n]) => `${counted(why)}/${n} ${why}`).join(", ")} refused; ${acceptedBad} bad ones obeyed`);
+    if (obeyed) {
+      const before = link?.accepted ?? 0;
+      client.sendMessage(commandChannel, good("release_control"));
+      const deadlineOk = Date.now() + 5000;
+      while (Date.now() < deadlineOk && (link?.accepted ?? 0) === before) await sleep(100);
+      if ((link?.accepted ?? 0) !== before + 1) problems.push("release_control with the real key was not obeyed after the bad commands");
+      else console.log("operator.link: the good commands around them obeyed (take_control, release_control)");
+    }
   }
-}
-
-function linkReason(l, name) {
-  // OperatorLinkStatus's refusal counts are indexed by OperatorRefusal; the names table is V1's.
-  const names = ["none", "malformed", "not_authenticated", "unknown_key", "bad_mac", "replayed", "wrong_type", "bad_verb", "not_in_control", "out_of_range", "unknown_channel", "not_writable"];
-  return names.indexOf(name);
 }
 
 client.close();

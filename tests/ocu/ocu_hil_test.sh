@@ -17,7 +17,8 @@ mkdir -p "$out"
 port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
 case $mode in
   foxglove) hil_args=(--seconds 60 --keep-running) ;;
-  browser) hil_args=(--seconds 100) ;;
+  # The operator starts the mission from the page, after setting its goal.
+  browser) hil_args=(--seconds 100 --no-start) ;;
   *) echo "ocu_hil_test.sh: MODE is foxglove or browser" >&2; exit 2 ;;
 esac
 bash toolchain/hil.sh --course smoke --sim "$sim" --vehicle-bin "$vehicle" --ocu "$port" \
