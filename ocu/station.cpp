@@ -384,11 +384,12 @@ void Station::publish_channel(Sink& sink, const Topic& topic, Tap& tap) {
     const std::int64_t s = integer_field(tap.type->fields, "stamp_ns", bytes.data());
     return static_cast<std::uint64_t>(s > 0 ? s : 0);
   };
-  if (tap.spec.mode == rcs::ChannelMode::kQueued && !topic.big) {
+  // Every message of a queued channel while someone watches; the newest one read while nobody
+  // did (a command written once at start-up) when someone starts to, below.
+  if (tap.spec.mode == rcs::ChannelMode::kQueued && !topic.big && tap.fresh_count > 0) {
     for (std::size_t i = 0; i < tap.fresh_count; ++i)
       publish(sink, id, stamp(tap.fresh[i]), msg::json_value(tap.type->fields, tap.fresh[i]));
-    if (tap.fresh_count > 0)
-      published_generation_[id - 1] = tap.latest_generation;
+    published_generation_[id - 1] = tap.latest_generation;
     return;
   }
   if (!tap.has_latest || published_generation_[id - 1] == tap.latest_generation)
