@@ -85,8 +85,11 @@ course_file=$course
 limit=$(sed -n 's/^time_limit_s *= *\([0-9.]*\).*/\1/p' "$course_file" | head -1)
 seconds=${seconds:-$(( ${limit%.*} + 30 ))}
 
-# The shipped vehicle file, pointed at this run's links and segments.
+# The shipped vehicle file, pointed at this run's links and segments, and at a UDP port of its
+# own for operator commands (two runs at once, or another vehicle, must not meet on 47200).
+operator_port=$(python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 sed -e "s|/tmp/traverse-sim|$links|g" -e "s|shm:/traverse-sim-eye|shm:$shm|g" \
+    -e "s|^listen = \"127.0.0.1:[0-9]*\"|listen = \"127.0.0.1:$operator_port\"|" \
     -e "s|^config_dir = .*|config_dir = \"$root/config\"|" \
     -e "s|^rate_groups = \"\.\./|rate_groups = \"$root/config/|" \
     config/vehicle/sim.toml > "$out/vehicle.toml"
