@@ -1,5 +1,7 @@
 #include "sim/course/course_goal.hpp"
 
+#include <cmath>
+
 namespace traverse::sim {
 
 planning::supervisor::MissionGoal mission_goal_of(const Course& course) {
@@ -11,6 +13,10 @@ planning::supervisor::MissionGoal mission_goal_of(const Course& course) {
   g.tolerance_m = course.goal_radius_m;
   g.time_limit_s = course.time_limit_s;
   return g;
+}
+
+double goal_tolerance_m(const Course& course) {
+  return course.goal_radius_m + 3.0 * std::hypot(course.gps.bias_m, course.gps.noise_m);
 }
 
 bool write_course_goal(const Course& course, const std::string& writer, const std::string& path,

@@ -23,6 +23,7 @@
 #include <limits>
 #include <memory>
 
+#include "firmware_like/rcs/clock.hpp"
 #include "firmware_like/rcs/shm_segment.hpp"
 #include "sim/camera/calibration_writer.hpp"
 #include "sim/course/course_goal.hpp"
@@ -191,12 +192,6 @@ bool make_links(const RealtimeOptions& options, const SimRig& rig, const std::st
       return false;
   }
   return true;
-}
-
-rcs::Nanos monotonic_now() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<rcs::Nanos>(ts.tv_sec) * rcs::kNanosPerSecond + ts.tv_nsec;
 }
 
 // Sleeps to an absolute deadline, so the schedule never drifts however long a step took.
@@ -446,7 +441,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
                        ? static_cast<rcs::Nanos>(std::llround(options.seconds * 1e9))
                        : std::numeric_limits<rcs::Nanos>::max();
   const auto status_period = static_cast<rcs::Nanos>(std::llround(options.status_period_s * 1e9));
-  const rcs::Nanos start = monotonic_now();
+  const rcs::Nanos start = rcs::steady_now();
   rcs::Nanos next_status = start + status_period;
   std::uint64_t clients = 0;
   std::uint64_t overruns = 0;
@@ -455,12 +450,8 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
   bool reached_goal = false;
   rcs::Nanos goal_time = 0;
   const double start_distance = rig->distance_to_goal();
-  // The goal counts as the lockstep runner counts it (sim/runner judge_run): within the goal
-  // radius plus three sigma of the course's simulated GPS error, since the controller can only
-  // know where the goal is through its GPS.
-  const Course& course = rig->course();
-  const double goal_tolerance =
-      course.goal_radius_m + 3.0 * std::hypot(course.gps.bias_m, course.gps.noise_m);
+  // The goal counts as the lockstep runner counts it.
+  const double goal_tolerance = goal_tolerance_m(rig->course());
   while (!g_stop.load()) {
     // The bus: one client at a time; a second is refused by closing it at once.
     for (;;) {
@@ -493,7 +484,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
 
     const rcs::Nanos now = k * step;
     rig->step(now);
-    camera_server->step(now, rig->truth(), monotonic_now());
+    camera_server->step(now, rig->truth(), rcs::steady_now());
     if (!reached_goal && rig->distance_to_goal() <= goal_tolerance) {
       reached_goal = true;
       goal_time = now;
@@ -502,7 +493,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     if (now >= end)
       break;
 
-    const rcs::Nanos wall = monotonic_now();
+    const rcs::Nanos wall = rcs::steady_now();
     if (status_period > 0 && wall >= next_status) {
       print_status(out, *rig, now, client >= 0, clients, overruns, *camera_server);
       next_status += status_period;

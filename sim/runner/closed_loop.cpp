@@ -52,10 +52,9 @@ const char* end_reason_of(MissionState s) {
 }  // namespace
 
 RunVerdict judge_run(bool interrupted, bool finished, MissionState state,
-                     double true_distance_to_goal_m, double goal_radius_m, double gps_sigma_m) {
+                     double true_distance_to_goal_m, double goal_tolerance_m) {
   RunVerdict v;
-  v.success = state == MissionState::kSucceeded &&
-              true_distance_to_goal_m <= goal_radius_m + 3.0 * gps_sigma_m;
+  v.success = state == MissionState::kSucceeded && true_distance_to_goal_m <= goal_tolerance_m;
   if (interrupted)
     v.end_reason = "interrupted";
   else if (!finished)
@@ -332,7 +331,7 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   result.final_distance_to_goal_m = rig->distance_to_goal();
   const RunVerdict verdict =
       judge_run(result.interrupted, finished_at >= 0, state, result.final_distance_to_goal_m,
-                course.goal_radius_m, std::hypot(course.gps.bias_m, course.gps.noise_m));
+                sim::goal_tolerance_m(course));
   result.success = verdict.success;
   result.end_reason = verdict.end_reason;
   result.time_s = board->supervisor().elapsed_s();

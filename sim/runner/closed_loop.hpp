@@ -125,15 +125,15 @@ struct RunResult {
 bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::string& error);
 
 // How a run ended. The supervisor judges by the controller's GPS, so its goal counts when the
-// true position is within the goal radius plus three sigma of the course's simulated GPS error;
-// a supervisor goal that the truth does not bear out ends as "false goal" (the pose or the GPS
-// was wrong), not as "goal".
+// true position is within sim::goal_tolerance_m of the course (the goal radius plus three sigma
+// of its simulated GPS error); a supervisor goal that the truth does not bear out ends as "false
+// goal" (the pose or the GPS was wrong), not as "goal".
 struct RunVerdict {
   bool success = false;
   const char* end_reason = "no verdict";
 };
 RunVerdict judge_run(bool interrupted, bool finished, planning::supervisor::MissionState state,
-                     double true_distance_to_goal_m, double goal_radius_m, double gps_sigma_m);
+                     double true_distance_to_goal_m, double goal_tolerance_m);
 
 // The eyes' geometry as the controller's calibration would give it, from the rig's config.
 std::array<EyeGeometry, kEyes> eye_geometry_of(const sim::SimRig& rig);

@@ -27,21 +27,21 @@ namespace fs = std::filesystem;
 TEST(RunVerdict, TheSupervisorsGoalIsCheckedAgainstTheTruth) {
   using planning::supervisor::MissionState;
   // Goal radius 2 m, GPS error sigma 0.5 m: the truth may be up to 3.5 m off.
-  RunVerdict v = judge_run(false, true, MissionState::kSucceeded, 3.4, 2.0, 0.5);
+  RunVerdict v = judge_run(false, true, MissionState::kSucceeded, 3.4, 3.5);
   EXPECT_TRUE(v.success);
   EXPECT_STREQ(v.end_reason, "goal");
   // The controller stopped at what it took for the goal, 20 m away (a runaway pose).
-  v = judge_run(false, true, MissionState::kSucceeded, 20.0, 2.0, 0.5);
+  v = judge_run(false, true, MissionState::kSucceeded, 20.0, 3.5);
   EXPECT_FALSE(v.success);
   EXPECT_STREQ(v.end_reason, "false goal");
-  v = judge_run(false, true, MissionState::kFailedStuck, 1.0, 2.0, 0.5);
+  v = judge_run(false, true, MissionState::kFailedStuck, 1.0, 3.5);
   EXPECT_FALSE(v.success);
   EXPECT_STREQ(v.end_reason, "stuck");
-  EXPECT_STREQ(judge_run(false, true, MissionState::kFailedTimeout, 9.0, 2.0, 0.5).end_reason,
+  EXPECT_STREQ(judge_run(false, true, MissionState::kFailedTimeout, 9.0, 3.5).end_reason,
                "time limit");
-  EXPECT_STREQ(judge_run(false, false, MissionState::kFailedTimeout, 9.0, 2.0, 0.5).end_reason,
+  EXPECT_STREQ(judge_run(false, false, MissionState::kFailedTimeout, 9.0, 3.5).end_reason,
                "no verdict");
-  EXPECT_STREQ(judge_run(true, true, MissionState::kFailedTimeout, 9.0, 2.0, 0.5).end_reason,
+  EXPECT_STREQ(judge_run(true, true, MissionState::kFailedTimeout, 9.0, 3.5).end_reason,
                "interrupted");
 }
 const std::string kConfig = std::string(TRAVERSE_SOURCE_DIR) + "/config";

@@ -15,3 +15,6 @@ target_compile_definitions(sim_course_generator_test
 traverse_add_test(sim_course_generate_floor_test
                   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/course_generate_floor_test.cpp
                   LIBS traverse_course_generate LABELS sim TIMEOUT 1500)
+# The course's goal and the goal tolerance both judges of a run use.
+traverse_add_test(sim_course_goal_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/course_goal_test.cpp
+                  LIBS traverse_sim_course_goal LABELS sim)
