@@ -13,28 +13,33 @@ traverse_add_library(traverse_can_commands
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/can_decode_command.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/can_dump_command.cpp
   LIBS traverse_vehicle_protocol traverse_can)
+# Image files for the tools, refused unread when they are no regular file, too large or declare
+# too many pixels (tools/image_file.hpp).
+traverse_add_library(traverse_image_file SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/image_file.cpp
+                     LIBS traverse_rcs_config)
+target_link_libraries(traverse_image_file PUBLIC opencv_core opencv_imgcodecs)
 # `traverse plan` (docs/planner.md): A* on Moving AI benchmarks and on cost images.
 traverse_add_library(traverse_plan_command SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/plan_command.cpp
-                     LIBS traverse_movingai traverse_cost_table)
+                     LIBS traverse_movingai traverse_cost_table traverse_image_file)
 target_link_libraries(traverse_plan_command PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 # `traverse stereo` (docs/sp1-nodes.md): the SP1 matcher, StereoBM or StereoSGBM on an image pair
 # to a PFM disparity.
 traverse_add_library(traverse_stereo_command SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_command.cpp
-                     LIBS traverse_stereo_matcher)
+                     LIBS traverse_stereo_matcher traverse_image_file)
 target_link_libraries(traverse_stereo_command PRIVATE traverse_stereo_rectifier opencv_core
                       opencv_imgproc opencv_calib3d opencv_imgcodecs)
 # `traverse classify` (docs/color-model.md): the SP1 colour classifier on one image, drawn as an
 # overlay PNG.
 traverse_add_library(traverse_classify_command
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/classify_command.cpp
-                     LIBS traverse_color_model)
+                     LIBS traverse_color_model traverse_image_file)
 target_link_libraries(traverse_classify_command PRIVATE opencv_core opencv_imgproc
                       opencv_imgcodecs)
 # `traverse calibrate stereo` (docs/stereo.md "Calibrating a stereo pair"): chessboard pairs to
 # the OpenCV calibration file, read back through the boards' reader.
 traverse_add_library(traverse_stereo_calibrate_command
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_calibrate_command.cpp
-                     LIBS traverse_rectify)
+                     LIBS traverse_rectify traverse_image_file)
 target_link_libraries(traverse_stereo_calibrate_command PRIVATE opencv_core opencv_imgproc
                       opencv_calib3d opencv_imgcodecs)
 # `traverse sim snapshot` (docs/simulator.md "Snapshots"): a course's camera images, ground truth,

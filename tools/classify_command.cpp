@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include "tools/image_file.hpp"
 
 namespace traverse::tools {
 
@@ -112,9 +113,12 @@ int run_classify_command(const ClassifyCommandOptions& options, std::ostream& ou
     err << "error: " << options.image << ": no such file\n";
     return 1;
   }
-  const cv::Mat image = cv::imread(options.image, cv::IMREAD_COLOR);
-  if (image.empty()) {
-    err << "error: " << options.image << ": cannot read the image (missing or not an image)\n";
+  cv::Mat image;
+  std::string image_error;
+  if (!tools::load_image(options.image, cv::IMREAD_COLOR,
+                         std::max(p::kColourMaxImageWidth, p::kColourMaxImageHeight), image,
+                         image_error)) {
+    err << "error: " << image_error << "\n";
     return 1;
   }
   if (image.cols < p::kReducedWidth || image.rows < p::kReducedHeight ||

@@ -16,6 +16,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include "tools/image_file.hpp"
 
 namespace traverse::tools {
 
@@ -142,9 +143,11 @@ int run_grid(const PlanCommandOptions& o, std::ostream& out, std::ostream& err) 
   std::vector<Problem> problems;
   if (!start_and_goal(o, problems, err))
     return 1;
-  const cv::Mat image = cv::imread(o.grid, cv::IMREAD_GRAYSCALE);
-  if (image.empty()) {
-    err << "error: " << o.grid << ": cannot read the image (missing, or not an image format)\n";
+  cv::Mat image;
+  std::string image_error;
+  if (!tools::load_image(o.grid, cv::IMREAD_GRAYSCALE, astar::kMaxMovingAiSide, image,
+                         image_error)) {
+    err << "error: " << image_error << "\n";
     return 1;
   }
   if (image.cols > astar::kMaxMovingAiSide || image.rows > astar::kMaxMovingAiSide) {

@@ -13,11 +13,18 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "firmware_like/rcs/config_file.hpp"
 #include "perception/rectify/stereo_calibration.hpp"
 #include "perception/rectify/stereo_rectification.hpp"
+#include "tools/image_file.hpp"
 
 namespace traverse::tools {
 namespace {
+
+// Chessboard photographs above this side are refused before decoding (issue 29 item 4).
+constexpr int kMaxCalibrationImageSide = 8192;
+// An image list names a few dozen files; anything this large is not one.
+constexpr std::size_t kMaxImageListBytes = 1u << 20;
 
 std::string fixed(double v, int digits) {
   char buffer[64];
@@ -57,6 +64,12 @@ int automatic_half_window(const std::vector<cv::Point2f>& corners, cv::Size boar
 bool read_image_list(const std::string& list_path,
                      std::vector<std::pair<std::string, std::string>>& pairs, std::string& error) {
   std::vector<std::string> names;
+  // FileStorage opens the file itself and would wait on a FIFO or read /dev/zero forever.
+  rcs::ConfigError file_error;
+  if (!rcs::check_regular_file(list_path, kMaxImageListBytes, "an image list", file_error)) {
+    error = list_path + ": cannot open the image list (" + file_error.reason + ")";
+    return false;
+  }
   try {
     cv::FileStorage list(list_path, cv::FileStorage::READ);
     if (!list.isOpened()) {
@@ -120,11 +133,9 @@ bool calibrate_stereo(const std::vector<std::pair<std::string, std::string>>& pa
     const std::string* paths[2] = {&left, &right};
     for (int k = 0; k < 2; ++k) {
       const std::string& path = *paths[k];
-      const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-      if (image.empty()) {
-        error = path + ": cannot read the image";
+      cv::Mat image;
+      if (!load_image(path, cv::IMREAD_GRAYSCALE, kMaxCalibrationImageSide, image, error))
         return false;
-      }
       if (size.area() == 0)
         size = image.size();
       if (image.size() != size) {

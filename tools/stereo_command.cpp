@@ -19,6 +19,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "perception/stereo/stereo_rectifier.hpp"
+#include "tools/image_file.hpp"
 
 namespace traverse::tools {
 
@@ -113,14 +114,9 @@ bool load_grey(const std::string& path, cv::Mat& out, std::ostream& err) {
     err << "error: --left and --right are required\n";
     return false;
   }
-  out = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (out.empty()) {
-    err << "error: " << path << ": cannot read the image (missing or not an image)\n";
-    return false;
-  }
-  if (out.cols > kStereoMaxSide || out.rows > kStereoMaxSide) {
-    err << "error: " << path << ": " << out.cols << "x" << out.rows << " is larger than "
-        << kStereoMaxSide << "x" << kStereoMaxSide << "\n";
+  std::string image_error;
+  if (!tools::load_image(path, cv::IMREAD_GRAYSCALE, kStereoMaxSide, out, image_error)) {
+    err << "error: " << image_error << "\n";
     return false;
   }
   return true;

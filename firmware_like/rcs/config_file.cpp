@@ -115,11 +115,21 @@ ConfigDocument::~ConfigDocument() = default;
 ConfigDocument::ConfigDocument(ConfigDocument&&) noexcept = default;
 ConfigDocument& ConfigDocument::operator=(ConfigDocument&&) noexcept = default;
 
-bool read_small_file(const std::string& path, std::size_t max_bytes, std::string_view what,
-                     std::string& text, ConfigError& error) {
+namespace {
+
+// "N-byte limit for <what>", for the size refusals.
+std::string size_limit(std::size_t max_bytes, std::string_view what) {
+  return std::to_string(max_bytes) + "-byte limit for " +
+         std::string(what.empty() ? "a config file" : what);
+}
+
+// Opens `path` for reading without blocking and checks it is a regular file of at most
+// `max_bytes`; the descriptor (the caller closes it) or -1 with `error` at line 0.
+int open_regular_file(const std::string& path, std::size_t max_bytes, std::string_view what,
+                      ConfigError& error) {
   auto fail = [&](std::string reason) {
     error = ConfigError{path, 0, 0, "", std::move(reason)};
-    return false;
+    return -1;
   };
   // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer forever. What is not
   // a regular file, or is larger than max_bytes, is refused before anything is read.
@@ -142,14 +152,34 @@ bool read_small_file(const std::string& path, std::size_t max_bytes, std::string
                                                 : "not a file";
     return fail(std::string("not a regular file (") + kind + ")");
   }
-  const std::string limit = "-byte limit for " + std::string(what.empty() ? "a config file" : what);
   if (static_cast<std::uint64_t>(info.st_size) > max_bytes) {
     ::close(fd);
     return fail("file of " + std::to_string(info.st_size) + " bytes is larger than the " +
-                std::to_string(max_bytes) + limit);
+                size_limit(max_bytes, what));
   }
+  return fd;
+}
+
+}  // namespace
+
+bool check_regular_file(const std::string& path, std::size_t max_bytes, std::string_view what,
+                        ConfigError& error) {
+  const int fd = open_regular_file(path, max_bytes, what, error);
+  if (fd < 0)
+    return false;
+  ::close(fd);
+  return true;
+}
+
+bool read_small_file(const std::string& path, std::size_t max_bytes, std::string_view what,
+                     std::string& text, ConfigError& error) {
+  const int fd = open_regular_file(path, max_bytes, what, error);
+  if (fd < 0)
+    return false;
+  struct stat info {};
+  if (::fstat(fd, &info) == 0)
+    text.reserve(static_cast<std::size_t>(info.st_size));
   text.clear();
-  text.reserve(static_cast<std::size_t>(info.st_size));
   char buffer[4096];
   while (text.size() <= max_bytes) {
     const ssize_t n = ::read(fd, buffer, sizeof(buffer));
@@ -160,13 +190,17 @@ bool read_small_file(const std::string& path, std::size_t max_bytes, std::string
         continue;
       const int read_errno = errno;
       ::close(fd);
-      return fail(std::string("cannot read file (") + std::strerror(read_errno) + ")");
+      error = ConfigError{path, 0, 0, "",
+                          std::string("cannot read file (") + std::strerror(read_errno) + ")"};
+      return false;
     }
     text.append(buffer, static_cast<std::size_t>(n));
   }
   ::close(fd);
-  if (text.size() > max_bytes)  // it grew while being read
-    return fail("file is larger than the " + std::to_string(max_bytes) + limit);
+  if (text.size() > max_bytes) {  // it grew while being read
+    error = ConfigError{path, 0, 0, "", "file is larger than the " + size_limit(max_bytes, what)};
+    return false;
+  }
   return true;
 }
 

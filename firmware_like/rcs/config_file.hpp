@@ -158,6 +158,12 @@ class ConfigTable {
 bool read_small_file(const std::string& path, std::size_t max_bytes, std::string_view what,
                      std::string& text, ConfigError& error);
 
+// The same checks without the read, for files a library opens itself (OpenCV's image decoders and
+// FileStorage): a FIFO, a device, a directory or an oversized file is refused before it can hang
+// or exhaust the reader.
+bool check_regular_file(const std::string& path, std::size_t max_bytes, std::string_view what,
+                        ConfigError& error);
+
 // The text in double quotes, for error messages; past kMaxQuotedLength characters, that prefix,
 // "..." and the full length.
 std::string quoted(std::string_view s);

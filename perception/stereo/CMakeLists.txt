@@ -13,6 +13,6 @@ if(NOT CMAKE_CROSSCOMPILING)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
   traverse_add_library(traverse_stereo_rectifier
                        SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_rectifier.cpp
-                       LIBS traverse_stereo_matcher traverse_stereo_reprojection)
+                       LIBS traverse_stereo_matcher traverse_stereo_reprojection traverse_rcs_config)
   target_link_libraries(traverse_stereo_rectifier PRIVATE opencv_core opencv_imgproc opencv_calib3d)
 endif()

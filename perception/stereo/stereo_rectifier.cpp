@@ -1,5 +1,8 @@
 #include "perception/stereo/stereo_rectifier.hpp"
 
+#include "firmware_like/rcs/config_file.hpp"
+#include "perception/rectify/stereo_calibration.hpp"
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -105,6 +108,13 @@ bool StereoRectifier::open(const std::string& path, const RectifierOptions& opti
   *impl_ = Impl{};
   if (options.channels != 1 && options.channels != 3) {
     error = path + ": channels must be 1 or 3";
+    return false;
+  }
+  // FileStorage opens the file itself and would wait on a FIFO or read /dev/zero forever.
+  rcs::ConfigError file_error;
+  if (!rcs::check_regular_file(path, rectify::kMaxCalibrationFileBytes, "a calibration file",
+                               file_error)) {
+    error = path + ": cannot open calibration file (" + file_error.reason + ")";
     return false;
   }
   std::string why;

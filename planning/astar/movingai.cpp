@@ -2,24 +2,24 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
+#include "firmware_like/rcs/config_file.hpp"
 #include "planning/astar/grid_astar.hpp"
 
 namespace traverse::planning::astar {
 
 namespace {
 
+// A 1024 x 1024 map is about 1 MB; a scenario file of every problem on it a few MB.
+constexpr std::size_t kMaxMovingAiFileBytes = 64u << 20;
+
 bool read_file(const std::string& path, std::string& text, LoadError& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = LoadError{path, 0, "cannot open file"};
+  // Non-blocking, regular files of bounded size only: a FIFO or /dev/zero cannot hang the reader.
+  rcs::ConfigError read_error;
+  if (!rcs::read_small_file(path, kMaxMovingAiFileBytes, "a Moving AI file", text, read_error)) {
+    error = LoadError{path, 0, read_error.reason};
     return false;
   }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  text = buffer.str();
   return true;
 }
 

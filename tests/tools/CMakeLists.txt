@@ -12,6 +12,10 @@ foreach(test can_decode_command_test can_dump_decoded_test)
 endforeach()
 
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+# The tools' image reader: header sizes of every format, bombs and non-files refused unread.
+traverse_add_test(image_file_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/image_file_test.cpp
+                  LIBS traverse_image_file LABELS tools TIMEOUT 60)
+target_compile_definitions(image_file_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 traverse_add_test(stereo_command_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_command_test.cpp
                   LIBS traverse_stereo_command traverse_camera_pnm LABELS perception TIMEOUT 120)
 traverse_add_test(classify_command_test
@@ -214,3 +218,19 @@ add_test(NAME traverse_run_filesystem_errors
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/filesystem_errors
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/filesystem_errors.cmake)
 set_tests_properties(traverse_run_filesystem_errors PROPERTIES TIMEOUT 900 LABELS sim)
+
+# Every program and subcommand against hostile inputs (issue 29's must-show; the cases are in
+# hostile_inputs.py): no abort, no crash, no hang, every refusal naming the input. The sanitizer
+# builds run slower, so their hang limit is three times the 10 s.
+if(TRAVERSE_SANITIZE)
+  set(hostile_time_factor 3)
+else()
+  set(hostile_time_factor 1)
+endif()
+add_test(NAME hostile_inputs
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_inputs.py
+                 --traverse $<TARGET_FILE:traverse> --sim $<TARGET_FILE:traverse-sim>
+                 --vehicle $<TARGET_FILE:traverse-vehicle> --source ${PROJECT_SOURCE_DIR}
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/hostile_inputs
+                 --time-factor ${hostile_time_factor})
+set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 1800 LABELS tools)

@@ -32,6 +32,7 @@
 #include "firmware_like/rcs/allocation_counter.hpp"
 #include "firmware_like/rcs/sd_notify.hpp"
 #include "perception/rectify/map_rectify_stage.hpp"
+#include "planning/mission/goal_file.hpp"
 #include "planning/mission/mission_supervisor.hpp"
 
 namespace traverse::boards {
@@ -571,6 +572,13 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   VehicleFile file;
   rcs::ConfigError config_error;
   if (!load_vehicle_file(options.vehicle_file, file, config_error)) {
+    std::fprintf(err, "traverse-vehicle: %s\n", config_error.to_string().c_str());
+    return 1;
+  }
+  // The goal is read again by the supervisor; read here first, a mistake in it is named before
+  // any device is opened (a missing device would otherwise hide it).
+  planning::supervisor::MissionGoal goal;
+  if (!planning::supervisor::load_goal_file(options.goal_file, goal, config_error)) {
     std::fprintf(err, "traverse-vehicle: %s\n", config_error.to_string().c_str());
     return 1;
   }

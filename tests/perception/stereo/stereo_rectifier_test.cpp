@@ -159,7 +159,9 @@ TEST(StereoRectifier, BadFilesAndFramesAreRefused) {
   StereoRectifier rectifier;
   std::string error;
   EXPECT_FALSE(rectifier.open("/nonexistent/calib.yml", {}, error));
-  EXPECT_EQ(error, "/nonexistent/calib.yml: cannot open calibration file");
+  EXPECT_EQ(error,
+            "/nonexistent/calib.yml: cannot open calibration file (cannot open file (No such file "
+            "or directory))");
   EXPECT_FALSE(rectifier.ready());
 
   // OpenCV's own stereo_calib.xml is an image list, not a calibration.

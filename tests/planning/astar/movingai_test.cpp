@@ -71,7 +71,8 @@ TEST(MovingAi, DamagedFilesNameFileAndLine) {
       parse_movingai_map("type octile\nheight 3\nwidth 3\nmap\n...\n", "a.map", map, error));
   EXPECT_EQ(error.to_string(), "a.map:6: expected 3 map rows, found 1");
   EXPECT_FALSE(load_movingai_map("/nonexistent/x.map", map, error));
-  EXPECT_EQ(error.to_string(), "/nonexistent/x.map:0: cannot open file");
+  EXPECT_EQ(error.to_string(),
+            "/nonexistent/x.map:0: cannot open file (No such file or directory)");
 
   ASSERT_TRUE(
       parse_movingai_map("type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n", "a.map", map, error));
