@@ -59,7 +59,8 @@ target_compile_definitions(traverse_sim_snapshot_command
 traverse_add_executable(traverse SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/traverse_main.cpp
   LIBS traverse_demo_board traverse_nmea_command traverse_can_commands traverse_plan_command
        traverse_stereo_command traverse_classify_command traverse_sim_snapshot_command
-       traverse_run_command traverse_course_generate traverse_stereo_calibrate_command)
+       traverse_run_command traverse_course_generate traverse_eval_command
+       traverse_stereo_calibrate_command)
 
 # Writes the a priori model files of config/color_models/ from synthetic colour samples
 # (docs/color-model.md has the command lines).

@@ -1,5 +1,6 @@
 // `traverse`: the host program, with a subcommand per job: `run` (the main job: the controller and
-// the simulator in closed loop, with reports), `course generate` (a course of a generated
+// the simulator in closed loop, with reports), `eval` (the held-out evaluation on generated
+// courses), `course generate` (a course of a generated
 // family, its floor checked), `demo` (the demo controller), `watch`
 // (another process attaching to its shared-memory channels), `nmea` (decode a GPS log),
 // `can decode` (a candump log through a DBC), `can dump` (live frames from an interface), `plan`
@@ -18,6 +19,7 @@
 
 #include "firmware_like/boards/demo/demo_command.hpp"
 #include "sim/runner/course_generate.hpp"
+#include "sim/runner/eval_command.hpp"
 #include "sim/runner/run_command.hpp"
 #include "tools/can_decode_command.hpp"
 #include "tools/can_dump_command.hpp"
@@ -242,6 +244,27 @@ int main(int argc, char** argv) {
   generate_cmd->add_option("--config", generate.config, "Config folder (comms.toml: body, speed)")
       ->capture_default_str();
 
+  traverse::runner::EvalCommandOptions eval;
+  CLI::App* eval_cmd = app.add_subcommand(
+      "eval",
+      "The held-out evaluation (docs/learning-eval.md): --count generated courses of --family "
+      "from seed --from, each driven by the learning controller (3 runs from nothing) and the "
+      "baseline (1 run), then OUT/summary.md and summary.json: per course the runs against the "
+      "floor and the baseline, for the family the means and 95% intervals of run1/baseline, "
+      "run3/baseline, run3/run1 and run3/floor and the failure rates. Tune on seeds 0-999, "
+      "report on 10000-10049. Exit 0 when every course ran, 1 on an error, 130 when stopped");
+  eval_cmd->add_option("--family", eval.family, "One of: " + family_names)->required();
+  eval_cmd->add_option("--from", eval.from, "The first seed")->required();
+  eval_cmd->add_option("--count", eval.count, "How many seeds (courses), 1 to 1000")
+      ->capture_default_str();
+  eval_cmd->add_option("--jobs", eval.jobs, "Courses driven at once (worker processes)")
+      ->capture_default_str();
+  eval_cmd->add_option("--out", eval.out, "Report folder")->capture_default_str();
+  eval_cmd->add_option("--config", eval.config, "Config folder")->capture_default_str();
+  eval_cmd->add_option("--size", eval.size, "Camera image size WxH (the rig's is 512x384)")
+      ->capture_default_str();
+  eval_cmd->add_flag("--quiet", eval.quiet, "No line per finished course, only the summary");
+
   CLI11_PARSE(app, argc, argv);
   install_stop_handlers();
 
@@ -268,6 +291,10 @@ int main(int argc, char** argv) {
     return traverse::tools::run_sim_snapshot_command(snapshot, std::cout, std::cerr);
   if (*generate_cmd)
     return traverse::runner::run_course_generate_command(generate, std::cout, std::cerr);
+  if (*eval_cmd) {
+    eval.stop = &g_stop;
+    return traverse::runner::run_eval_command(eval, std::cout, std::cerr);
+  }
   if (*run_cmd) {
     run.stop = &g_stop;
     run.world_seed_set = run_cmd->count("--world-seed") > 0;

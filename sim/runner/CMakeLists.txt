@@ -16,3 +16,9 @@ traverse_add_library(traverse_run_command SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ru
 traverse_add_library(traverse_course_generate
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/course_generate.cpp
                      LIBS traverse_closed_loop)
+# `traverse eval` (docs/learning-eval.md): generated courses of a family, learning and baseline,
+# the family's ratios with 95% intervals.
+traverse_add_library(traverse_eval_command
+                     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/eval_command.cpp
+                             ${CMAKE_CURRENT_SOURCE_DIR}/eval_stats.cpp
+                     LIBS traverse_run_command traverse_course_generate)

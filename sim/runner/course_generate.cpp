@@ -34,16 +34,21 @@ bool generate_course_with_floor(sim::CourseFamily family, std::uint64_t seed,
   return false;
 }
 
+bool family_option(const std::string& name, sim::CourseFamily& family, std::ostream& err) {
+  if (sim::course_family_of(name, family))
+    return true;
+  err << "error: --family " << name << ": unknown family (one of";
+  for (std::string_view known : sim::course_family_names())
+    err << " " << known;
+  err << ")\n";
+  return false;
+}
+
 int run_course_generate_command(const CourseGenerateOptions& options, std::ostream& out,
                                 std::ostream& err) {
   sim::CourseFamily family{};
-  if (!sim::course_family_of(options.family, family)) {
-    err << "error: --family " << options.family << ": unknown family (one of";
-    for (std::string_view name : sim::course_family_names())
-      err << " " << name;
-    err << ")\n";
+  if (!family_option(options.family, family, err))
     return 1;
-  }
   sim::VehicleParams vehicle;
   rcs::ConfigError config_error;
   if (!sim::load_vehicle_limits(options.config + "/comms.toml", vehicle, config_error)) {

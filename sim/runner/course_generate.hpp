@@ -33,6 +33,10 @@ bool generate_course_with_floor(sim::CourseFamily family, std::uint64_t seed,
                                 const sim::VehicleParams& vehicle, CheckedCourse& out,
                                 std::string& error);
 
+// --family NAME as the commands take it: false, with "error: --family NAME: unknown family (one
+// of ...)" on `err`, for a name that is none.
+bool family_option(const std::string& name, sim::CourseFamily& family, std::ostream& err);
+
 struct CourseGenerateOptions {
   std::string family;
   std::uint64_t seed = 0;

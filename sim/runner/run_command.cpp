@@ -22,11 +22,6 @@ namespace fs = std::filesystem;
 constexpr const char* kSuite[] = {"open_field", "trap",  "lime_path", "tall_grass",
                                   "fence_gap",  "ditch", "no_stereo"};
 
-bool parse_size(const std::string& text, int& width, int& height) {
-  return std::sscanf(text.c_str(), "%dx%d", &width, &height) == 2 && width >= 64 && height >= 48 &&
-         width <= 2048 && height <= 2048;
-}
-
 // The report folder is named by the course's `name` key: a file given by path must not write
 // outside OUT (`..`, an absolute path) or into a folder named like the path.
 bool valid_folder_name(const std::string& name) {
@@ -103,9 +98,38 @@ bool run_series(const RunCommandOptions& options, const std::string& course,
   return true;
 }
 
+}  // namespace
+
 bool interrupted(const std::vector<RunResult>& runs) {
   return !runs.empty() && runs.back().interrupted;
 }
+
+bool parse_image_size(const std::string& text, int& width, int& height) {
+  return std::sscanf(text.c_str(), "%dx%d", &width, &height) == 2 && width >= 64 && height >= 48 &&
+         width <= 2048 && height <= 2048;
+}
+
+bool run_course_report(const RunCommandOptions& options, const std::string& course_file,
+                       const std::string& course_dir, int width, int height, bool with_baseline,
+                       CourseReport& report, std::ostream& out, std::string& error) {
+  report.seed = options.seed;
+  report.baseline = options.baseline && !with_baseline;
+  // Beside the learning runs the baseline runs once: it remembers nothing and the seed is fixed,
+  // so its runs repeat exactly (same time, same track) and more would only cost time.
+  if (!run_series(options, report.course, course_file, report.baseline, options.runs, course_dir,
+                  width, height, report.runs, out, error) ||
+      (with_baseline && !interrupted(report.runs) &&
+       !run_series(options, report.course, course_file, true, 1, course_dir, width, height,
+                   report.baseline_runs, out, error)))
+    return false;
+  if (!write_text_file(course_dir + "/report.json", report_json(report), error) ||
+      !write_text_file(course_dir + "/report.md", report_markdown(report), error))
+    return false;
+  out << "report: " << course_dir << "/report.md (and report.json, run pictures)\n";
+  return true;
+}
+
+namespace {
 
 bool all_succeeded(const std::vector<RunResult>& runs) {
   for (const RunResult& r : runs)
@@ -156,25 +180,12 @@ int run_courses(const RunCommandOptions& options, const std::vector<std::string>
     CourseReport report;
     report.course = description.name;
     report.description = description.description;
-    report.seed = options.seed;
-    report.baseline = options.baseline && !options.suite;
-    // In the suite the baseline runs once per course: it remembers nothing and the seed is
-    // fixed, so its runs repeat exactly (same time, same track) and more would only cost time.
-    if (!run_series(options, description.name, course_file, report.baseline, options.runs,
-                    course_dir, width, height, report.runs, out, error) ||
-        (options.suite && !interrupted(report.runs) &&
-         !run_series(options, description.name, course_file, true, 1, course_dir, width, height,
-                     report.baseline_runs, out, error))) {
+    if (!run_course_report(options, course_file, course_dir, width, height, options.suite, report,
+                           out, error)) {
       err << "error: " << error << "\n";
       return 1;
     }
     ok = ok && all_succeeded(report.runs);
-    if (!write_text_file(course_dir + "/report.json", report_json(report), error) ||
-        !write_text_file(course_dir + "/report.md", report_markdown(report), error)) {
-      err << "error: " << error << "\n";
-      return 1;
-    }
-    out << "report: " << course_dir << "/report.md (and report.json, run pictures)\n";
     stopped = interrupted(report.runs) || interrupted(report.baseline_runs);
     reports.push_back(std::move(report));
     if (stopped) {
@@ -200,7 +211,7 @@ int run_courses(const RunCommandOptions& options, const std::vector<std::string>
 
 int run_run_command(const RunCommandOptions& options, std::ostream& out, std::ostream& err) {
   int width = 0, height = 0;
-  if (!parse_size(options.size, width, height)) {
+  if (!parse_image_size(options.size, width, height)) {
     err << "error: --size " << options.size << ": expected WxH, 64x48 to 2048x2048\n";
     return 1;
   }

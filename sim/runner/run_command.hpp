@@ -10,6 +10,9 @@
 #include <cstdint>
 #include <ostream>
 #include <string>
+#include <vector>
+
+#include "sim/runner/run_report.hpp"
 
 namespace traverse::runner {
 
@@ -36,5 +39,19 @@ struct RunCommandOptions {
 // 0 when every run reached the goal, 3 when a run did not, 130 when stopped, 1 on a start-up
 // error.
 int run_run_command(const RunCommandOptions& options, std::ostream& out, std::ostream& err);
+
+// "WxH" within 64x48 .. 2048x2048 (--size).
+bool parse_image_size(const std::string& text, int& width, int& height);
+
+// One course: options.runs runs of the learning controller (or of the baseline with
+// options.baseline), each from what the run before saved, and with `with_baseline` one baseline
+// run beside them (the suite's unit, and `traverse eval`'s); report.json and report.md into
+// `course_dir`. `report.course` names the course in the lines printed. False with `error` on a
+// start-up failure, never for a run that fails on the course.
+bool run_course_report(const RunCommandOptions& options, const std::string& course_file,
+                       const std::string& course_dir, int width, int height, bool with_baseline,
+                       CourseReport& report, std::ostream& out, std::string& error);
+// The last run of `runs` was cut short by RunCommandOptions::stop.
+bool interrupted(const std::vector<RunResult>& runs);
 
 }  // namespace traverse::runner

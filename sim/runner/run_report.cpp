@@ -81,13 +81,16 @@ std::string mebibytes(std::uint64_t bytes) {
   return format("%.1f", static_cast<double>(bytes) / (1024.0 * 1024.0));
 }
 
+double scored_time_s(const RunResult& r) {
+  return r.success ? r.time_s : std::max(r.time_s, r.time_limit_s);
+}
+
 double mean_time_s(const std::vector<RunResult>& runs) {
   if (runs.empty())
     return 0.0;
   double total = 0.0;
-  // A run that did not reach the goal scores the time limit: stopping early must not look fast.
   for (const RunResult& r : runs)
-    total += r.success ? r.time_s : std::max(r.time_s, r.time_limit_s);
+    total += scored_time_s(r);
   return total / static_cast<double>(runs.size());
 }
 

@@ -41,7 +41,10 @@ struct SeedReports {
 std::string seeds_markdown(const std::vector<SeedReports>& seeds);
 std::string seeds_json(const std::vector<SeedReports>& seeds);
 
-// Mean mission time; a run that failed counts as the course's time limit (or its time, if longer).
+// A run's time as scored: a run that did not reach the goal counts as the course's time limit (or
+// its time, if longer), so stopping early never looks fast.
+double scored_time_s(const RunResult& run);
+// Mean scored time.
 double mean_time_s(const std::vector<RunResult>& runs);
 // Bytes as mebibytes with one decimal, for the reports and the progress lines: "12.3".
 std::string mebibytes(std::uint64_t bytes);

@@ -195,6 +195,21 @@ traverse_add_program_test(traverse_course_generate_help TARGET traverse EXIT 0
   ARGS course generate --help
   OUTPUT "Families: pocket, path, grass, forest, fence, ditch, slope, dusk, mixed")
 
+# `traverse eval`: mistakes named before anything runs; a worker that fails (here: no comms.toml
+# in the config folder) is reported with its family, seed and reason, and the exit status is 1.
+traverse_add_program_test(traverse_eval_unknown_family TARGET traverse EXIT 1
+  ARGS eval --family swamp --from 0 --out ${CMAKE_CURRENT_BINARY_DIR}/eval_swamp
+  OUTPUT "error: --family swamp: unknown family \\(one of pocket path grass forest fence ditch slope dusk mixed\\)")
+traverse_add_program_test(traverse_eval_bad_count TARGET traverse EXIT 1
+  ARGS eval --family pocket --from 0 --count 0 --out ${CMAKE_CURRENT_BINARY_DIR}/eval_none
+  OUTPUT "error: --count 0: 1 to 1000")
+traverse_add_program_test(traverse_eval_worker_fails TARGET traverse EXIT 1
+  ARGS eval --family pocket --from 7 --count 1 --jobs 1 --out ${CMAKE_CURRENT_BINARY_DIR}/eval_fail
+       --config ${CMAKE_CURRENT_BINARY_DIR}/no_such_config --quiet
+  OUTPUT "error: pocket seed 7: [^\n]*no_such_config/comms.toml")
+traverse_add_program_test(traverse_eval_help TARGET traverse EXIT 0 ARGS eval --help
+  OUTPUT "--family.*--from.*--count.*--jobs.*--out")
+
 # `traverse run --course PATH`: the report goes to OUT/<the course's name>/, never to OUT + the
 # path; --world-seed writes the course as run there. A name that would leave OUT is refused.
 traverse_add_program_test(traverse_run_course_by_path TARGET traverse EXIT 0 TIMEOUT 900
