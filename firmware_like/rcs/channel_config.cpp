@@ -186,6 +186,56 @@ bool read_placement(const ConfigDocument& document, std::span<const MessageTypeI
 
 }  // namespace
 
+bool valid_share_instance(std::string_view instance) {
+  if (instance.empty() || instance.size() > kMaxShareInstanceLength)
+    return false;
+  for (char c : instance) {
+    if (!is_alnum(c) && c != '_' && c != '-')
+      return false;
+  }
+  return true;
+}
+
+std::string shared_channel_endpoint(std::string_view channel, std::string_view instance) {
+  if (!valid_channel_name(channel) || (!instance.empty() && !valid_share_instance(instance)))
+    return {};
+  std::string endpoint(kSharedChannelPrefix);
+  endpoint += channel;
+  if (!instance.empty()) {
+    endpoint += '.';
+    endpoint += instance;
+  }
+  return endpoint;  // at most 18 + 31 + 1 + 64 characters: always a valid shm name
+}
+
+bool share_channels(ChannelPlacement& placement, std::string_view instance, std::string& error) {
+  if (!instance.empty() && !valid_share_instance(instance)) {
+    error = "shared channels: instance " + quoted(std::string(instance)) + " must be 1.." +
+            std::to_string(kMaxShareInstanceLength) + " characters of [A-Za-z0-9_-]";
+    return false;
+  }
+  std::vector<std::string> endpoints(placement.channels.size());
+  for (std::size_t i = 0; i < placement.channels.size(); ++i) {
+    const ChannelSpec& spec = placement.channels[i];
+    if (spec.storage == ChannelStorage::kUdp)
+      continue;
+    endpoints[i] = shared_channel_endpoint(spec.name, instance);
+    if (endpoints[i].empty()) {
+      error = placement.source_file + ":" + std::to_string(spec.line) + ": channel " +
+              quoted(spec.name) + ": cannot be shared: a shared channel's name must be 1.." +
+              std::to_string(kMaxChannelNameLength) + " characters of [a-z0-9_.]";
+      return false;
+    }
+  }
+  for (std::size_t i = 0; i < placement.channels.size(); ++i) {
+    if (endpoints[i].empty())
+      continue;
+    placement.channels[i].storage = ChannelStorage::kShm;
+    placement.channels[i].endpoint = std::move(endpoints[i]);
+  }
+  return true;
+}
+
 bool load_channel_placement(const std::string& path, std::span<const MessageTypeInfo> types,
                             ChannelPlacement& out, ConfigError& error) {
   ConfigDocument document;

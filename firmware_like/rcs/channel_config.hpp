@@ -30,4 +30,27 @@ bool parse_channel_placement(std::string_view text, const std::string& source_na
                              std::span<const MessageTypeInfo> types, ChannelPlacement& out,
                              ConfigError& error);
 
+// ---- sharing a placement with other processes (docs/channels.md "Sharing every channel") ----
+//
+// The one rule by which a program puts every channel of its placement into shared memory, so a
+// separate process (the operator station, a diagnostics tool) can attach read-only and never
+// stall a cycle (paper section 6; DESIGN.md section 4). The channel named C becomes storage shm
+// with endpoint "/traverse-vehicle.C", or "/traverse-vehicle.C.I" with instance I. A channel name
+// is already made of shm-name characters ([a-z0-9_.]), so the mapping is the identity; a name
+// with any other character (only a placement built in code can have one) is refused, never
+// rewritten, so two channels can never map to one segment. The instance tells apart two vehicle
+// images on one machine (hardware-in-the-loop runs, the board split's processes).
+constexpr std::string_view kSharedChannelPrefix = "/traverse-vehicle.";
+constexpr std::size_t kMaxShareInstanceLength = 64;
+
+// An instance is 1..kMaxShareInstanceLength of [A-Za-z0-9_-] (no '.', which separates it).
+bool valid_share_instance(std::string_view instance);
+// The endpoint of `channel` by the rule above, or "" when the channel name or the instance
+// cannot be mapped (instance "" is none).
+std::string shared_channel_endpoint(std::string_view channel, std::string_view instance);
+// Every local or shm channel of `placement` becomes shm at shared_channel_endpoint(); udp
+// channels keep their storage (their endpoint names the peer board). On failure `placement` is
+// unchanged and `error` names the channel (or the instance) and why.
+bool share_channels(ChannelPlacement& placement, std::string_view instance, std::string& error);
+
 }  // namespace traverse::rcs

@@ -6,3 +6,6 @@ traverse_add_test(channel_threads_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/channel
 traverse_add_test(channel_shm_process_test
                   SOURCES ${CMAKE_CURRENT_LIST_DIR}/channel_shm_process_test.cpp
                   LIBS traverse_rcs_channel LABELS concurrency TIMEOUT 120)
+# The rule that shares a placement (rcs::share_channels) and a second store attaching to it.
+traverse_add_test(share_channels_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/share_channels_test.cpp
+                  LIBS traverse_rcs_channel traverse_rcs_config TIMEOUT 60)
