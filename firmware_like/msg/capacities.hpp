@@ -18,6 +18,10 @@ constexpr std::size_t kWaypointCapacity = 512;  // WaypointList::points, 0.6 m a
 constexpr int kLocalGridSize = 200;             // WM1: 200 x 200 cells of 0.2 m
 constexpr int kPlannerGridSize = 201;  // WM2's enumerated grid for A*: 201 x 201 cells of 0.6 m
 constexpr int kMapLayerCount = 6;      // MapLayers: the fused cost and one layer per cost source
+// CameraImage::pixels: the operator's view of one eye, RGB8 up to 640 x 480 (900 KiB); larger
+// frames are decimated by a whole factor to fit.
+constexpr int kCameraImageMaxWidth = 640;
+constexpr int kCameraImageMaxHeight = 480;
 // PoseHistory::samples: 32 poses at POSE's 50 Hz cover 0.64 s, three times the oldest pair SP1
 // can take at 5 Hz (a 0.2 s cycle plus a camera's exposure-to-dequeue delay of up to 0.1 s).
 constexpr std::size_t kPoseHistoryLength = 32;

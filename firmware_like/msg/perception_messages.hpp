@@ -105,4 +105,43 @@ struct MessageFields<LabelledPoints> {
 };
 static_assert(layout_complete<LabelledPoints>());
 
+// One eye's left image for the operator (paper section 6: "the OCU shows the cameras"; issue 27),
+// written by the SP1 node at most every image_period_s: the rectified left frame as SP1 matched it,
+// in colour when rectification keeps the grabbed geometry (the colour frame is then the
+// rectified one), else the rectified grey image with r = g = b. RGB8, row-major, row 0 at the top,
+// width x height pixels at the front of `pixels` (3 bytes each, no row padding).
+struct CameraImage {
+  static constexpr std::uint16_t kTypeId = 172;
+  static constexpr const char* kTypeName = "CameraImage";
+  std::int64_t stamp_ns = 0;         // the SP1 cycle that took the frame (executive clock)
+  std::uint64_t frame_sequence = 0;  // the camera pair's sequence number
+  std::uint64_t generation = 0;      // increments with every image written
+  std::uint16_t width = 0;           // <= kCameraImageMaxWidth
+  std::uint16_t height = 0;          // <= kCameraImageMaxHeight
+  std::uint8_t decimation = 1;       // each pixel is every decimation-th of the frame, both ways
+  std::uint8_t colour = 0;           // 1: colour; 0: grey copied into r, g and b
+  std::uint8_t reserved[2] = {};
+  std::uint8_t pixels[kCameraImageMaxWidth * kCameraImageMaxHeight * 3] = {};
+};
+static_assert(sizeof(CameraImage) == 32 + 3 * kCameraImageMaxWidth * kCameraImageMaxHeight);
+
+template <>
+struct MessageFields<CameraImage> {
+  static constexpr const char* kName = CameraImage::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(CameraImage, stamp_ns, "ns", "the SP1 cycle that took the frame"),
+      TRAVERSE_MSG_FIELD(CameraImage, frame_sequence, "", "the camera pair sequence number"),
+      TRAVERSE_MSG_FIELD(CameraImage, generation, "", "increments with every image written"),
+      TRAVERSE_MSG_FIELD(CameraImage, width, "px", "image width, at most 640"),
+      TRAVERSE_MSG_FIELD(CameraImage, height, "px", "image height, at most 480"),
+      TRAVERSE_MSG_FIELD(CameraImage, decimation, "",
+                         "every decimation-th pixel of the frame in both directions"),
+      TRAVERSE_MSG_FIELD(CameraImage, colour, "", "1 colour, 0 grey copied into r, g and b"),
+      TRAVERSE_MSG_FIELD(CameraImage, reserved, "", "zero"),
+      TRAVERSE_MSG_FIELD(CameraImage, pixels, "",
+                         "RGB8 row-major from the top row, width x height x 3 bytes in use"),
+  };
+};
+static_assert(layout_complete<CameraImage>());
+
 }  // namespace traverse::msg

@@ -1,5 +1,6 @@
 #include "perception/sp1/sp1_node.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 namespace traverse::perception {
@@ -34,6 +35,11 @@ void bgr_to_grey(const camera::Image& in, std::uint8_t* out) {
     for (int x = 0; x < in.width; ++x, s += 3)
       d[x] = static_cast<std::uint8_t>((s[0] * 1868 + s[1] * 9617 + s[2] * 4899 + 8192) >> 14);
   }
+}
+
+// The whole factor by which `size` must be divided (rounding up) to fit `limit`.
+int decimation_for(int size, int limit) {
+  return (size + limit - 1) / limit;
 }
 
 }  // namespace
@@ -135,6 +141,55 @@ void Sp1Node::publish(rcs::ChannelWriter<msg::CostCellBatch>& out,
   }
 }
 
+void Sp1Node::bind_image(rcs::ChannelWriter<msg::CameraImage> image) {
+  image_out_ = image;
+  image_ = std::make_unique<msg::CameraImage>();
+}
+
+void Sp1Node::publish_image(const camera::StereoFrame& frame, rcs::Nanos now) {
+  if (!image_out_.valid() || (image_written_ && now - last_image_ < config_.image_period))
+    return;
+  const int step = std::max(decimation_for(width_, msg::kCameraImageMaxWidth),
+                            decimation_for(height_, msg::kCameraImageMaxHeight));
+  const int w = (width_ + step - 1) / step;
+  const int h = (height_ + step - 1) / step;
+  msg::CameraImage& m = *image_;
+  // The grabbed colour frame is the rectified image only when rectification keeps its geometry
+  // (pass-through); otherwise the rectified grey image is what SP1 matched.
+  const bool colour =
+      ring_.format().format == camera::PixelFormat::kBgr8 && rectify_->keeps_geometry();
+  std::uint8_t* out = m.pixels;
+  if (colour) {
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* row = frame.left.row(y * step);
+      for (int x = 0; x < w; ++x, out += 3) {
+        const std::uint8_t* bgr = row + static_cast<std::ptrdiff_t>(x) * step * 3;
+        out[0] = bgr[2];
+        out[1] = bgr[1];
+        out[2] = bgr[0];
+      }
+    }
+  } else {
+    const GreyView grey = rectify_->left();
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* row = grey.row(y * step);
+      for (int x = 0; x < w; ++x, out += 3)
+        out[0] = out[1] = out[2] = row[x * step];
+    }
+  }
+  m.stamp_ns = now;
+  m.frame_sequence = frame.sequence;
+  ++m.generation;
+  m.width = static_cast<std::uint16_t>(w);
+  m.height = static_cast<std::uint16_t>(h);
+  m.decimation = static_cast<std::uint8_t>(step);
+  m.colour = colour ? 1 : 0;
+  image_out_.write(m);
+  ++counters_.images;
+  last_image_ = now;
+  image_written_ = true;
+}
+
 Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, rcs::Nanos now) {
   const camera::ImageFormat& format = ring_.format();
   if (!frame.left.matches(format) || !frame.right.matches(format))
@@ -155,6 +210,7 @@ Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, rcs::Nanos now)
   }
   if (!rectify_->rectify(left, right))
     return Sp1FrameError::kRectify;
+  publish_image(frame, now);
   MatchStats stats;
   if (matcher_->match(rectify_->left(), rectify_->right(), disparity_, &stats) != MatchStatus::kOk)
     return Sp1FrameError::kMatch;

@@ -60,6 +60,9 @@ struct Sp1Config {
   // at. False (recordings, stamped with the time they were recorded): such frames take the
   // latest pose, as before.
   bool drop_stale_frames = false;
+  // The operator's left image (bind_image): at most one this often (stereo.toml
+  // operator.image_period_s).
+  rcs::Nanos image_period = 200 * rcs::kNanosPerMilli;
 };
 
 // Why a frame was bad (the most recent one is kept).
@@ -89,6 +92,7 @@ struct Sp1Counters {
   std::uint64_t batches = 0;          // CostCellBatch messages written (all sources)
   std::uint64_t point_batches = 0;    // LabelledPoints messages written
   std::uint64_t labelled_points = 0;  // points in them
+  std::uint64_t images = 0;           // CameraImage messages written (bind_image)
 };
 
 // What the last good frame gave, for status and tests.
@@ -141,6 +145,11 @@ class Sp1Node : public rcs::Node {
   const Reprojector& reprojector() const { return *reprojector_; }
   // Optional: the labelled points of every placed frame, for SP2 (one message per frame).
   void bind_points(rcs::ChannelWriter<msg::LabelledPoints> points) { points_out_ = points; }
+  // Optional, start-up (takes the 900 KiB message buffer): the rectified left image for the
+  // operator (msg::CameraImage), at most once every config.image_period of cycle time, decimated
+  // by a whole factor to fit 640 x 480. The copy is a bounded loop over the image, no allocation.
+  void bind_image(rcs::ChannelWriter<msg::CameraImage> image);
+  const msg::CameraImage* last_image() const { return image_.get(); }
 
   const ObstacleLabeler& labeler() const { return *labeler_; }
   const msg::CostCellBatch& last_stereo_batch() const { return *stereo_batch_; }
@@ -161,6 +170,8 @@ class Sp1Node : public rcs::Node {
                                   std::int64_t& stamp_ns);
   void bad(Sp1FrameError error);
   void publish(rcs::ChannelWriter<msg::CostCellBatch>& out, const msg::CostCellBatch& batch);
+  // The image for the operator when its period has passed (after a successful rectification).
+  void publish_image(const drivers::camera::StereoFrame& frame, rcs::Nanos now);
 
   Sp1Config config_;
   const char* why_ = nullptr;
@@ -192,6 +203,10 @@ class Sp1Node : public rcs::Node {
   rcs::ChannelWriter<msg::CostCellBatch> negative_out_;
   rcs::ChannelWriter<msg::CostCellBatch> colour_out_;
   rcs::ChannelWriter<msg::LabelledPoints> points_out_;
+  rcs::ChannelWriter<msg::CameraImage> image_out_;
+  std::unique_ptr<msg::CameraImage> image_;
+  rcs::Nanos last_image_ = 0;
+  bool image_written_ = false;
   msg::LocalPose pose_;
   bool have_pose_ = false;
 

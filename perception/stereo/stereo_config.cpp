@@ -72,11 +72,18 @@ constexpr rcs::Param<StereoConfig> kCalibrationParams[] = {
         "file", "OpenCV FileStorage file, relative to the config file"),
 };
 
+constexpr rcs::Param<StereoConfig> kOperatorParams[] = {
+    rcs::param<&StereoConfig::image_period_s>(
+        "image_period_s", "s", 0.05, 60.0,
+        "shortest time between two left images for the operator (sp1_*.image)"),
+};
+
 constexpr rcs::Section<StereoConfig> kStereoParams[] = {
     rcs::section<&StereoConfig::matcher, check_matcher>("matcher", kMatcherParams),
     rcs::section<&StereoConfig::mount>("mount", kMountParams),
     rcs::section<StereoConfig>("range", kRangeParams),
     rcs::section<StereoConfig>("calibration", kCalibrationParams),
+    rcs::section<StereoConfig>("operator", kOperatorParams),
 };
 
 }  // namespace

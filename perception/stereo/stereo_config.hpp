@@ -18,6 +18,8 @@ struct StereoConfig {
   MountingPose mount;  // angles in radians here, degrees in the file
   double max_range_m = 15.0;
   std::string calibration;  // OpenCV FileStorage file (docs/stereo.md); relative to the config
+  // The operator's camera view (msg::CameraImage, issue 27): at most one left image this often.
+  double image_period_s = 0.2;
 };
 
 // The descriptor rows of config/stereo.toml (docs/config.md).

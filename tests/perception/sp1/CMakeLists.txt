@@ -8,3 +8,5 @@ traverse_add_test(sp1_colour_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp1_colour
                   LIBS traverse_sp1_colour LABELS perception TIMEOUT 300)
 traverse_add_test(sp1_pose_at_time_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/pose_at_time_test.cpp
                   LIBS traverse_sp1_node LABELS perception TIMEOUT 60)
+traverse_add_test(sp1_image_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sp1_image_test.cpp
+                  LIBS traverse_sp1_node LABELS perception TIMEOUT 120)
