@@ -14,8 +14,8 @@
 
 namespace traverse::msg {
 
-using CatalogTypes =
-    TypeList<DriveCommand, VehicleStatus, LocalPose, GlobalPose, PoseHistory, CostCellBatch,
-             LocalCostGrid, PlannerGrid, MapLayers, WaypointList, LabelledPoints, ExecutiveTiming>;
+using CatalogTypes = TypeList<DriveCommand, VehicleStatus, LocalPose, GlobalPose, PoseHistory,
+                              CostCellBatch, LocalCostGrid, PlannerGrid, MapLayers, WaypointList,
+                              LabelledPoints, ExecutiveTiming, CameraImage, MapSurface>;
 
 }  // namespace traverse::msg

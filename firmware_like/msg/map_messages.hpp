@@ -192,4 +192,52 @@ struct MessageFields<MapLayers> {
 };
 static_assert(layout_complete<MapLayers>());
 
+// What MapLayers leaves out, for the operator (paper section 6; issue 27): per cell the fused
+// confidence and the ground elevation of WM1 or WM2, written with each MapLayers message (same
+// generation, stamp and origin) on the sibling channel ("wm1.surface" beside "wm1.layers").
+constexpr std::int16_t kElevationUnknown = -32768;  // MapSurface::elevation_cm: no ground seen
+
+struct MapSurface {
+  static constexpr std::uint16_t kTypeId = 173;
+  static constexpr const char* kTypeName = "MapSurface";
+  std::int64_t stamp_ns = 0;
+  std::uint64_t generation = 0;  // the MapLayers message written with it
+  double origin_x_m = 0.0;       // western edge of column 0 (easting for WM2)
+  double origin_y_m = 0.0;       // southern edge of row 0 (northing for WM2)
+  double cell_size_m = 0.0;
+  MapLevel level = MapLevel::kWm1;
+  MapFrame frame = MapFrame::kLocal;
+  std::uint8_t utm_zone = 0;  // WM2 only
+  std::uint8_t north = 1;
+  std::uint8_t reserved[4] = {};
+  // The firmest evidence in the cell: the highest confidence of any source (0 none .. the fusion
+  // parameters' max_confidence, at most 255).
+  std::uint8_t confidence[kLocalGridSize * kLocalGridSize] = {};
+  // Mean height of the ground points in the cell, centimetres in the map's frame (clamped to
+  // +-32767), or kElevationUnknown.
+  std::int16_t elevation_cm[kLocalGridSize * kLocalGridSize] = {};
+};
+
+template <>
+struct MessageFields<MapSurface> {
+  static constexpr const char* kName = MapSurface::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(MapSurface, stamp_ns, "ns", "cycle of the world model that wrote it"),
+      TRAVERSE_MSG_FIELD(MapSurface, generation, "", "the MapLayers message written with it"),
+      TRAVERSE_MSG_FIELD(MapSurface, origin_x_m, "m", "western edge of column 0 (easting for WM2)"),
+      TRAVERSE_MSG_FIELD(MapSurface, origin_y_m, "m", "southern edge of row 0 (northing for WM2)"),
+      TRAVERSE_MSG_FIELD(MapSurface, cell_size_m, "m", "cell side"),
+      TRAVERSE_MSG_FIELD(MapSurface, level, "", "MapLevel: 1 WM1, 2 WM2"),
+      TRAVERSE_MSG_FIELD(MapSurface, frame, "", "MapFrame: 0 local, 1 global"),
+      TRAVERSE_MSG_FIELD(MapSurface, utm_zone, "", "UTM zone 1..60, WM2 only"),
+      TRAVERSE_MSG_FIELD(MapSurface, north, "", "1 northern hemisphere, 0 southern"),
+      TRAVERSE_MSG_FIELD(MapSurface, reserved, "", "zero"),
+      TRAVERSE_MSG_FIELD(MapSurface, confidence, "",
+                         "highest source confidence per cell (0 none), 200 x 200 row-major"),
+      TRAVERSE_MSG_FIELD(MapSurface, elevation_cm, "cm",
+                         "mean ground height per cell, -32768 unknown, 200 x 200 row-major"),
+  };
+};
+static_assert(layout_complete<MapSurface>());
+
 }  // namespace traverse::msg

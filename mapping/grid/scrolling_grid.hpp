@@ -219,16 +219,23 @@ class ScrollingGrid {
   // `project(const Cell&) -> Cost`, and returns the view of it.
   template <class Project>
   CostGridView write_raster(std::span<Cost, kCells> out, Project&& project) const {
+    write_raster_as<Cost>(out, project);
+    return CostGridView{out.data(), kSize, kSize, cell_size_, origin_x(), origin_y()};
+  }
+
+  // The same north-up raster in any element type, through `project(const Cell&) -> T` (the
+  // operator's confidence and elevation layers, mapping/world_model/map_layers.hpp).
+  template <class T, class Project>
+  void write_raster_as(std::span<T, kCells> out, Project&& project) const {
     const int sc0 = wrap(origin_col_);
     for (int r = 0; r < kSize; ++r) {
       const Cell* src = cells_.get() + static_cast<std::ptrdiff_t>(wrap(origin_row_ + r)) * kSize;
-      Cost* dst = out.data() + static_cast<std::ptrdiff_t>(r) * kSize;
+      T* dst = out.data() + static_cast<std::ptrdiff_t>(r) * kSize;
       for (int c = sc0; c < kSize; ++c)
         *dst++ = project(src[c]);
       for (int c = 0; c < sc0; ++c)
         *dst++ = project(src[c]);
     }
-    return CostGridView{out.data(), kSize, kSize, cell_size_, origin_x(), origin_y()};
   }
 
  private:

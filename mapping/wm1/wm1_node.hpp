@@ -55,6 +55,9 @@ class Wm1Node : public rcs::Node {
   void bind_layers(rcs::ChannelWriter<msg::MapLayers> layers, int every_n_cycles) {
     layers_.bind(layers, every_n_cycles, msg::MapLevel::kWm1, msg::MapFrame::kLocal);
   }
+  // Optional, after bind_layers(): the fused confidence and ground elevation with every layers
+  // message (msg::MapSurface, the sibling channel "wm1.surface").
+  void bind_surface(rcs::ChannelWriter<msg::MapSurface> surface) { layers_.bind_surface(surface); }
   // False when kMaxBatchInputs are already bound or the reader is not bound to a channel.
   bool add_batch_input(rcs::ChannelReader<msg::CostCellBatch> batches);
 

@@ -80,6 +80,9 @@ class Wm2Node : public rcs::Node {
   void bind_layers(rcs::ChannelWriter<msg::MapLayers> layers, int every_n_cycles) {
     layers_.bind(layers, every_n_cycles, msg::MapLevel::kWm2, msg::MapFrame::kGlobal);
   }
+  // Optional, after bind_layers(): the fused confidence and ground elevation with every layers
+  // message (msg::MapSurface, the sibling channel "wm2.surface").
+  void bind_surface(rcs::ChannelWriter<msg::MapSurface> surface) { layers_.bind_surface(surface); }
   bool add_batch_input(rcs::ChannelReader<msg::CostCellBatch> batches);
   // Start-up, before saver.start(): saves and checkpoints go through `saver` (two slots of the
   // map memory's payload size). False when the saver has no slot left.

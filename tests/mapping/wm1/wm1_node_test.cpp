@@ -31,6 +31,7 @@ class Wm1Lockstep : public ::testing::Test {
     node_->bind_command(commands_.reader());
     node_->bind(pose_.reader(), grid_.writer());
     node_->bind_layers(layers_.writer(), 1);  // every cycle, so the allocation test covers it
+    node_->bind_surface(surface_.writer());
     ASSERT_TRUE(node_->add_batch_input(stereo_.reader()));
     ASSERT_TRUE(node_->add_batch_input(colour_.reader()));
     grid_reader_ = grid_.reader();
@@ -84,6 +85,7 @@ class Wm1Lockstep : public ::testing::Test {
   test::LocalChannel<msg::CostCellBatch> colour_{rcs::ChannelMode::kQueued, 8};
   test::LocalChannel<msg::LocalCostGrid> grid_;
   test::LocalChannel<msg::MapLayers> layers_;
+  test::LocalChannel<msg::MapSurface> surface_;
   rcs::ChannelReader<msg::LocalCostGrid> grid_reader_;
   std::unique_ptr<msg::LocalCostGrid> received_ = std::make_unique<msg::LocalCostGrid>();
   rcs::Nanos now_ = rcs::kNanosPerSecond;
@@ -163,6 +165,46 @@ TEST_F(Wm1Lockstep, OperatorLayersShowEachSourceApart) {
   EXPECT_EQ(at(msg::kMapLayerFused, 125, 100), v.at(125, 100));
   EXPECT_EQ(at(msg::kMapLayerFused, 84, 100), v.at(84, 100));
   EXPECT_EQ(at(msg::map_layer_of(msg::CostSource::kContact), 125, 100), kCostUnknown);
+}
+
+TEST_F(Wm1Lockstep, OperatorSurfaceShowsConfidenceAndGroundElevation) {
+  set_pose(0.1, 0.1, 0.0);
+  const auto send_heights = [&](std::initializer_list<msg::CostCell> cells) {
+    auto batch = std::make_unique<msg::CostCellBatch>();
+    batch->source = msg::CostSource::kStereo;
+    for (const msg::CostCell& c : cells)
+      batch->cells[batch->count++] = c;
+    stereo_.writer().write(*batch);
+  };
+  // Ground (cost 10 < height_obstacle_cost 128) 0.37 m high at world cell 25; an obstacle cell
+  // (cost 200) 0.5 m high at world cell 26: its points are obstacle heights, not ground.
+  send_heights({{5.1f, 0.1f, 0.37f, 10, 5, 0, 0}, {5.3f, 0.1f, 0.5f, 200, 5, 0, 0}});
+  cycle();
+  auto surface = std::make_unique<msg::MapSurface>();
+  ASSERT_TRUE(surface_.reader().read(*surface).is_new());
+  auto layers = std::make_unique<msg::MapLayers>();
+  ASSERT_TRUE(layers_.reader().read(*layers).is_new());
+  EXPECT_EQ(surface->generation, layers->generation);
+  EXPECT_EQ(surface->stamp_ns, layers->stamp_ns);
+  EXPECT_EQ(surface->level, msg::MapLevel::kWm1);
+  EXPECT_DOUBLE_EQ(surface->origin_x_m, -20.0);
+  const auto at = [](const auto& layer, int col, int row) {
+    return layer[row * msg::kLocalGridSize + col];
+  };
+  // One stereo vote: confidence 40 (FusionParams::vote) in both cells, none beside them.
+  EXPECT_EQ(at(surface->confidence, 125, 100), 40);
+  EXPECT_EQ(at(surface->confidence, 126, 100), 40);
+  EXPECT_EQ(at(surface->confidence, 127, 100), 0);
+  EXPECT_EQ(at(surface->elevation_cm, 125, 100), 37);
+  EXPECT_EQ(at(surface->elevation_cm, 126, 100), msg::kElevationUnknown);
+  EXPECT_EQ(at(surface->elevation_cm, 127, 100), msg::kElevationUnknown);
+
+  // A second agreeing vote 0.41 m high: confidence 80, mean ground height 0.39 m.
+  send_heights({{5.1f, 0.1f, 0.41f, 20, 5, 0, 0}});
+  cycle();
+  ASSERT_TRUE(surface_.reader().read(*surface).is_new());
+  EXPECT_EQ(at(surface->confidence, 125, 100), 80);
+  EXPECT_EQ(at(surface->elevation_cm, 125, 100), 39);
 }
 
 TEST_F(Wm1Lockstep, ScrollKeepsObstacleAtItsWorldPosition) {
