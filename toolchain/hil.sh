@@ -72,6 +72,7 @@ seconds=${seconds:-$(( ${limit%.*} + 30 ))}
 sed -e "s|/tmp/traverse-sim|$links|g" -e "s|shm:/traverse-sim-eye|shm:$shm|g" \
     -e "s|^config_dir = .*|config_dir = \"$root/config\"|" \
     -e "s|^rate_groups = \"\.\./|rate_groups = \"$root/config/|" \
+    -e "s|^instance = \"\"|instance = \"hil-$$\"|" \
     config/vehicle/sim.toml > "$out/vehicle.toml"
 
 "$sim_bin" --course "$course" --config config --links "$links" --camera-shm "$shm" \

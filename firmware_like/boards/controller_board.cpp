@@ -88,6 +88,8 @@ bool ControllerBoard::init(const ControllerOptions& options, const VehicleLinks&
   rcs::ConfigError config_error;
   if (!rcs::load_channel_placement(channels, known_message_types(), placement_, config_error))
     return fail(error, config_error);
+  if (options.share_channels && !rcs::share_channels(placement_, options.share_instance, error))
+    return false;
   if (!store_.init(placement_, rcs::ShmRole::kCreate, &error))
     return false;
   if (!options.learning.state_dir.empty()) {
@@ -154,6 +156,8 @@ bool ControllerBoard::build_nodes(std::string& error) {
     sp1.max_range_m = stereo.max_range_m;
     sp1.obstacles = obstacles;
     sp1.drop_stale_frames = links_.frames_on_executive_clock[eye];
+    sp1.image_period =
+        static_cast<rcs::Nanos>(stereo.image_period_s * static_cast<double>(rcs::kNanosPerSecond));
     perception::RectifyStage* rectify = links_.rectify[eye];
     if (rectify == nullptr) {
       rectify_[eye] = std::make_unique<perception::PassThroughRectifyStage>(g.width, g.height);
@@ -342,6 +346,14 @@ bool ControllerBoard::bind_nodes(std::string& error) {
       if (sp1)
         sp1->bind_points(points);
     }
+    // The operator's view of the eye (msg::CameraImage): bound when the placement has it.
+    if (store_.spec(name + ".image") != nullptr) {
+      rcs::ChannelWriter<msg::CameraImage> image;
+      if (!store_.writer(name + ".image", image, e))
+        return false;
+      if (sp1)
+        sp1->bind_image(image);
+    }
     // The colour stage runs wherever the eye does, when colour learning is on.
     if (options_.learning.colour) {
       if (!store_.writer(name + ".colour", colour, e))
@@ -442,6 +454,14 @@ bool ControllerBoard::bind_nodes(std::string& error) {
     wm1_->bind(pose_for_wm1, wm1_grid);
     wm1_->bind_layers(wm1_layers, kLayersEveryNCycles);
   }
+  // Confidence and elevation beside the layers, for the operator: bound when the placement has it.
+  if (store_.spec("wm1.surface") != nullptr) {
+    rcs::ChannelWriter<msg::MapSurface> surface;
+    if (!store_.writer("wm1.surface", surface, e))
+      return false;
+    if (wm1_)
+      wm1_->bind_surface(surface);
+  }
   rcs::ChannelReader<msg::GlobalPose> pose_for_wm2;
   rcs::ChannelWriter<msg::PlannerGrid> wm2_grid;
   rcs::ChannelWriter<msg::MapLayers> wm2_layers;
@@ -452,6 +472,14 @@ bool ControllerBoard::bind_nodes(std::string& error) {
   if (wm2_) {
     wm2_->bind(pose_for_wm2, wm2_grid);
     wm2_->bind_layers(wm2_layers, kLayersEveryNCycles);
+  }
+  // Confidence and elevation beside the layers, for the operator: bound when the placement has it.
+  if (store_.spec("wm2.surface") != nullptr) {
+    rcs::ChannelWriter<msg::MapSurface> surface;
+    if (!store_.writer("wm2.surface", surface, e))
+      return false;
+    if (wm2_)
+      wm2_->bind_surface(surface);
   }
 
   rcs::ChannelReader<msg::PlannerGrid> planner_grid;

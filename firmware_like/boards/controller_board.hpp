@@ -135,6 +135,11 @@ struct ControllerOptions {
   std::string goal_file;
   LearningOptions learning;
   BoardSplit split;
+  // The operator station's view (docs/vehicle.md "Shared memory for the operator station"): every
+  // channel of the placement in shared memory by rcs::share_channels, with this instance name
+  // ("" none). Off in the lockstep runner, whose channels stay local.
+  bool share_channels = false;
+  std::string share_instance;
 };
 
 // Counts the runner reports, read after a lockstep step (the board's nodes are not shared).

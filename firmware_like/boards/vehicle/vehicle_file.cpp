@@ -6,6 +6,7 @@
 
 #include "drivers/serial/serial_port.hpp"
 #include "drivers/udp/udp_socket.hpp"
+#include "firmware_like/rcs/channel_config.hpp"
 
 namespace traverse::boards {
 namespace {
@@ -194,8 +195,8 @@ bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigErr
   if (!doc.load_file(path, error))
     return false;
   const rcs::ConfigTable root = doc.root();
-  constexpr std::string_view kRootKeys[] = {"vehicle", "can",    "gps",  "imu",
-                                            "camera",  "timing", "board"};
+  constexpr std::string_view kRootKeys[] = {"vehicle", "can",    "gps",   "imu",
+                                            "camera",  "timing", "board", "ocu"};
   rcs::ConfigTable vehicle, can, timing, cameras;
   constexpr std::string_view kVehicleKeys[] = {"name", "config_dir", "rate_groups", "state_dir"};
   constexpr std::string_view kCanKeys[] = {"interface"};
@@ -238,7 +239,27 @@ bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigErr
         !timing.optional_number("status_period_s", 0.5, 3600.0, out.status_period_s, error))
       return false;
   }
+  if (root.has("ocu")) {
+    constexpr std::string_view kOcuKeys[] = {"share_channels", "instance"};
+    rcs::ConfigTable ocu;
+    if (!root.required_table("ocu", ocu, error) || !ocu.check_keys(kOcuKeys, error) ||
+        !ocu.optional_bool("share_channels", out.share_channels, error) ||
+        !ocu.optional_string("instance", out.share_instance, error))
+      return false;
+    // At most 32, so that "-BOARD" (a board of the split) still fits rcs::share_channels' 64.
+    if (!out.share_instance.empty() &&
+        (out.share_instance.size() > 32 || !rcs::valid_share_instance(out.share_instance))) {
+      error = ocu.error_at("instance", "an instance is \"\" or 1 to 32 of [A-Za-z0-9_-]");
+      return false;
+    }
+  }
   return read_boards(root, out.boards, error);
+}
+
+std::string share_instance_for(const VehicleFile& file, const std::string& board) {
+  if (board.empty())
+    return file.share_instance;
+  return file.share_instance.empty() ? board : file.share_instance + "-" + board;
 }
 
 }  // namespace traverse::boards

@@ -50,7 +50,17 @@ struct VehicleFile {
   // The board split ([[board]] tables, docs/vehicle.md "The board split"): empty when the file
   // has none. Used only with --board NAME; without it one process runs every node.
   std::vector<BoardSpec> boards;
+  // [ocu] (docs/vehicle.md "Shared memory for the operator station"): every channel in shared
+  // memory by rcs::share_channels, so traverse-ocu attaches read-only; `instance` ("" none) tells
+  // two vehicle images on one machine apart. Off when the file has no [ocu] table.
+  bool share_channels = false;
+  std::string share_instance;
 };
+
+// The instance the vehicle image shares its channels under: the file's, with "-BOARD" appended
+// (or BOARD alone) when it runs one board of the split, since each board process makes every
+// channel of the placement. The operator station attaches with the same value.
+std::string share_instance_for(const VehicleFile& file, const std::string& board);
 
 // The board named `name` in the file's split, or null.
 const BoardSpec* find_board(const VehicleFile& file, const std::string& name);

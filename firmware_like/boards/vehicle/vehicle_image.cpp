@@ -615,6 +615,8 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   controller.rate_groups = file.rate_groups;
   controller.goal_file = options.goal_file;
   controller.learning.state_dir = file.state_dir;
+  controller.share_channels = file.share_channels;
+  controller.share_instance = share_instance_for(file, options.board);
   if (board_spec != nullptr) {
     controller.split.board = board_spec->name;
     controller.split.boards = file.boards;
@@ -645,6 +647,11 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   std::fprintf(out, "vehicle %s (%s)\ncan %s\ngps %s\nimu %s\nstate %s\n", file.name.c_str(),
                options.vehicle_file.c_str(), file.can.c_str(), file.gps.port.c_str(),
                file.imu.port.c_str(), file.state_dir.c_str());
+  if (file.share_channels)
+    std::fprintf(out, "shared memory: %zu channels as %sNAME%s%s (%zu bytes)\n",
+                 board->store().channel_count(), std::string(rcs::kSharedChannelPrefix).c_str(),
+                 controller.share_instance.empty() ? "" : ".", controller.share_instance.c_str(),
+                 board->store().shm_bytes());
   if (const drivers::udp::BridgeLink* link = board->bridges(); link != nullptr)
     std::fprintf(out, "board %s at %s: %zu channels sent, %zu received over UDP\n",
                  board_spec->name.c_str(), board_spec->address.c_str(), link->senders(),

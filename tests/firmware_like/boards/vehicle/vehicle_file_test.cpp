@@ -11,6 +11,7 @@
 
 #include "firmware_like/boards/rate_group_table.hpp"
 #include "firmware_like/boards/vehicle/vehicle_file.hpp"
+#include "firmware_like/rcs/channel_config.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace traverse::boards {
@@ -53,6 +54,48 @@ TEST(VehicleFile, TheSimulatorsFileSplitsTheNodesOverTwoEyeBoardsAndAPlanner) {
   for (const BoardSpec& b : f.boards)
     placed += b.nodes.size();
   EXPECT_EQ(placed, std::size(kBoardNodeNames));  // every node on exactly one board
+}
+
+TEST(VehicleFile, TheShippedFilesShareEveryChannelForTheOperatorStation) {
+  for (const char* name : {"/vehicle/sim.toml", "/vehicle/lagr.toml"}) {
+    VehicleFile f;
+    rcs::ConfigError e;
+    ASSERT_TRUE(load_vehicle_file(kConfig + name, f, e)) << e.to_string();
+    EXPECT_TRUE(f.share_channels) << name;
+    EXPECT_EQ(f.share_instance, "") << name;
+  }
+}
+
+TEST(VehicleFile, TheShareInstanceTellsImagesAndBoardsApart) {
+  VehicleFile f;
+  EXPECT_EQ(share_instance_for(f, ""), "");
+  EXPECT_EQ(share_instance_for(f, "eye0"), "eye0");
+  f.share_instance = "hil-4242";
+  EXPECT_EQ(share_instance_for(f, ""), "hil-4242");
+  EXPECT_EQ(share_instance_for(f, "planner"), "hil-4242-planner");
+  // The longest file instance and board name still make a valid instance.
+  f.share_instance = std::string(32, 'x');
+  EXPECT_TRUE(rcs::valid_share_instance(share_instance_for(f, std::string(31, 'b'))));
+}
+
+TEST(VehicleFile, WithoutAnOcuTableNothingIsShared) {
+  test::TempDir dir;
+  const std::string path = dir.write("vehicle.toml", R"([vehicle]
+name = "bare"
+config_dir = "."
+rate_groups = "rg.toml"
+state_dir = "state"
+[can]
+interface = "can0"
+[gps]
+port = "/dev/null"
+[imu]
+port = "/dev/null"
+)");
+  VehicleFile f;
+  rcs::ConfigError e;
+  ASSERT_TRUE(load_vehicle_file(path, f, e)) << e.to_string();
+  EXPECT_FALSE(f.share_channels);
 }
 
 TEST(VehicleFile, TheLagrExampleNamesSocketCanAndV4l2Pairs) {
@@ -122,6 +165,12 @@ TEST(VehicleFile, MistakesAreRefusedWithTheLineAndTheKey) {
       {"a board name with capitals", "name = \"eye1\"", "name = \"Eye1\"", 0, "[a-z0-9_]"},
       {"a misspelt board key", "address = \"127.0.0.1:47102\"", "adress = \"127.0.0.1:47102\"", 0,
        "adress"},
+      // The operator station's shared memory ([ocu]).
+      {"an instance with a dot", "instance = \"\"", "instance = \"a.b\"", 0, "[A-Za-z0-9_-]"},
+      {"an instance too long for a board suffix", "instance = \"\"",
+       "instance = \"xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx\"", 0, "1 to 32"},
+      {"share_channels not a boolean", "share_channels = true", "share_channels = 1", 0,
+       "share_channels"},
   };
   for (const Refused& c : cases) {
     std::string text = shipped;
