@@ -14,6 +14,7 @@ mkdir -p "$out"
 links=$out/links
 shm=/traverse-loss-$$-eye
 sed -e "s|/tmp/traverse-sim|$links|g" -e "s|shm:/traverse-sim-eye|shm:$shm|g" \
+    -e "s|^instance = \"\"|instance = \"device-loss-$$\"|" \
     -e "s|^config_dir = .*|config_dir = \"$root/config\"|" \
     -e "s|^rate_groups = \"\.\./|rate_groups = \"$root/config/|" \
     config/vehicle/sim.toml > "$out/vehicle.toml"

@@ -17,6 +17,7 @@ shm=/traverse-restart-$$-eye
 cp -r config "$out/config"
 sed -i 's/^checkpoint_period_s = .*/checkpoint_period_s = 2.0/' "$out/config/world_model.toml"
 sed -e "s|/tmp/traverse-sim|$links|g" -e "s|shm:/traverse-sim-eye|shm:$shm|g" \
+    -e "s|^instance = \"\"|instance = \"restart-$$\"|" \
     config/vehicle/sim.toml > "$out/config/vehicle/restart.toml"
 state=$out/state
 
