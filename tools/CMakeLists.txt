@@ -51,10 +51,15 @@ target_compile_definitions(traverse_sim_snapshot_command
 
 # `traverse`: the host program, one subcommand per job (run, course generate, sim snapshot, demo,
 # watch, nmea, can, plan, stereo, calibrate stereo, classify).
+# `traverse peek` (docs/vehicle.md "Shared memory for the operator station"): one shared channel of
+# a running vehicle image, read from another process.
+traverse_add_library(traverse_peek_command SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_peek_command.cpp
+                     LIBS traverse_vehicle_image)
 traverse_add_executable(traverse SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/traverse_main.cpp
   LIBS traverse_demo_board traverse_nmea_command traverse_can_commands traverse_plan_command
        traverse_stereo_command traverse_classify_command traverse_sim_snapshot_command
-       traverse_run_command traverse_course_generate traverse_stereo_calibrate_command)
+       traverse_run_command traverse_course_generate traverse_stereo_calibrate_command
+       traverse_peek_command)
 
 # Writes the a priori model files of config/color_models/ from synthetic colour samples
 # (docs/color-model.md has the command lines).

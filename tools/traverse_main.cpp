@@ -1,7 +1,8 @@
 // `traverse`: the host program, with a subcommand per job: `run` (the main job: the controller and
 // the simulator in closed loop, with reports), `course generate` (a course of a generated
 // family, its floor checked), `demo` (the demo controller), `watch`
-// (another process attaching to its shared-memory channels), `nmea` (decode a GPS log),
+// (another process attaching to its shared-memory channels), `peek` (one shared channel of a
+// running vehicle image), `nmea` (decode a GPS log),
 // `can decode` (a candump log through a DBC), `can dump` (live frames from an interface), `plan`
 // (the A* planner on a benchmark or a cost image), `stereo` (an image pair to a PFM disparity,
 // ours or OpenCV's matchers), `calibrate stereo` (chessboard pairs to a stereo calibration),
@@ -27,6 +28,7 @@
 #include "tools/sim_snapshot_command.hpp"
 #include "tools/stereo_calibrate_command.hpp"
 #include "tools/stereo_command.hpp"
+#include "tools/vehicle_peek_command.hpp"
 
 namespace {
 
@@ -77,6 +79,18 @@ int main(int argc, char** argv) {
   watch_cmd->add_option("--channel", watch.channel, "Name of the hierarchy channel")
       ->capture_default_str();
   watch_cmd->add_option("--instance", watch.instance, "The demo's --instance");
+
+  traverse::tools::PeekCommandOptions peek;
+  CLI::App* peek_cmd = app.add_subcommand(
+      "peek",
+      "Attach to one channel a running traverse-vehicle shares ([ocu] share_channels) and print "
+      "its generation once a second, read-only (docs/vehicle.md)");
+  peek_cmd->add_option("--vehicle", peek.vehicle_file, "The running image's vehicle file")
+      ->required();
+  peek_cmd->add_option("--channel", peek.channel, "The channel (config/controller/channels.toml)")
+      ->required();
+  peek_cmd->add_option("--board", peek.board, "The image's --board, for one board of the split");
+  peek_cmd->add_option("--seconds", peek.seconds, "How long to watch")->capture_default_str();
 
   traverse::drivers::gps::NmeaCommandOptions nmea;
   std::string nmea_file;
@@ -249,6 +263,8 @@ int main(int argc, char** argv) {
     return traverse::boards::run_demo_command(demo, g_stop, std::cout, std::cerr);
   if (*watch_cmd)
     return traverse::boards::run_watch_command(watch, g_stop, std::cout, std::cerr);
+  if (*peek_cmd)
+    return traverse::tools::run_peek_command(peek, g_stop, std::cout, std::cerr);
   if (*nmea_cmd) {
     if (!nmea_date.empty())
       nmea.date = nmea_date;

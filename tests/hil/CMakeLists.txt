@@ -3,7 +3,8 @@
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME hil_smoke
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_smoke_test.sh $<TARGET_FILE:traverse-sim>
-                   $<TARGET_FILE:traverse-vehicle> ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+                   $<TARGET_FILE:traverse-vehicle> ${CMAKE_CURRENT_BINARY_DIR}/smoke
+                   $<TARGET_FILE:traverse>)
   add_test(NAME hil_device_loss
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_device_loss_test.sh
                    $<TARGET_FILE:traverse-sim> $<TARGET_FILE:traverse-vehicle>

@@ -214,3 +214,12 @@ add_test(NAME traverse_run_filesystem_errors
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/filesystem_errors
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/filesystem_errors.cmake)
 set_tests_properties(traverse_run_filesystem_errors PROPERTIES TIMEOUT 900 LABELS sim)
+# `traverse peek` (docs/vehicle.md "Shared memory for the operator station"): refusals; the HIL
+# smoke test shows it reading a running vehicle image.
+traverse_add_program_test(traverse_peek_unknown_channel TARGET traverse EXIT 1
+  ARGS peek --vehicle ${PROJECT_SOURCE_DIR}/config/vehicle/sim.toml --channel no.such --seconds 0
+  OUTPUT "channels.toml: no shared channel named 'no.such'")
+traverse_add_program_test(traverse_peek_no_vehicle_running TARGET traverse EXIT 1
+  ARGS peek --vehicle ${PROJECT_SOURCE_DIR}/config/vehicle/lagr.toml --board planner
+       --channel wm1.surface --seconds 0
+  OUTPUT "/traverse-vehicle.wm1.surface.planner.*is traverse-vehicle running")
