@@ -249,3 +249,13 @@ add_test(NAME hostile_inputs
                  --work ${CMAKE_CURRENT_BINARY_DIR}/hostile_inputs
                  --time-factor ${hostile_time_factor})
 set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 1800 LABELS tools)
+
+# `traverse peek` (docs/vehicle.md "Shared memory for the operator station"): refusals; the HIL
+# smoke test shows it reading a running vehicle image.
+traverse_add_program_test(traverse_peek_unknown_channel TARGET traverse EXIT 1
+  ARGS peek --vehicle ${PROJECT_SOURCE_DIR}/config/vehicle/sim.toml --channel no.such --seconds 0
+  OUTPUT "channels.toml: no shared channel named 'no.such'")
+traverse_add_program_test(traverse_peek_no_vehicle_running TARGET traverse EXIT 1
+  ARGS peek --vehicle ${PROJECT_SOURCE_DIR}/config/vehicle/lagr.toml --board planner
+       --channel wm1.surface --seconds 0
+  OUTPUT "/traverse-vehicle.wm1.surface.planner.*is traverse-vehicle running")
