@@ -160,6 +160,8 @@ def commands(t, sim, veh, src, scratch):
         ("vehicle_file", os.path.join(cfg, "vehicle", "sim.toml"),
          [veh, "--vehicle", "{}", "--goal", goal, "--seconds", "0.1",
           "--state", os.path.join(scratch, "state")]),
+        ("peek_vehicle", os.path.join(cfg, "vehicle", "sim.toml"),
+         [t, "peek", "--vehicle", "{}", "--channel", "wm1.surface", "--seconds", "0"]),
         ("vehicle_goal", None, [veh, "--vehicle", os.path.join(cfg, "vehicle", "sim.toml"),
                                 "--goal", "{}", "--seconds", "0.1",
                                 "--state", os.path.join(scratch, "state")]),
