@@ -17,6 +17,7 @@ include(TraverseOptions)
 include(TraverseGeographicLib)
 
 find_package(Threads REQUIRED)
+include(TraverseSodium)
 
 # Everything includes from the repository root: #include "firmware_like/rcs/channel.hpp".
 include_directories(${PROJECT_SOURCE_DIR})

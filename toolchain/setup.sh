@@ -32,27 +32,37 @@ packages=(
 # GeographicLib is not multi-arch co-installable, so the boards' static library is unpacked from
 # Debian's arm64 and armhf packages into /opt/traverse-cross/<triple> (see toolchain/cross-common.cmake).
 cross_libs() {
-  local arch triple root
+  # Libraries the boards link that have no multiarch package installed on the host: unpacked from
+  # Debian's arm packages (dpkg-deb -x, no install) into /opt/traverse-cross/<triple>, which
+  # toolchain/cross-common.cmake searches. libsodium: operator command MACs (docs/security.md).
+  local arch triple root pkg marker
   for arch in arm64 armhf; do
     case $arch in arm64) triple=aarch64-linux-gnu ;; armhf) triple=arm-linux-gnueabihf ;; esac
     root=/opt/traverse-cross/$triple
-    [ -f "$root/usr/lib/$triple/libGeographicLib.a" ] && continue
-    echo "setup: unpacking libgeographiclib-dev:$arch into $root"
-    if ! dpkg --print-foreign-architectures | grep -qx "$arch"; then
-      $SUDO dpkg --add-architecture "$arch"
-      need_update=1
-    fi
-    if [ "${need_update:-0}" = 1 ]; then
-      $SUDO apt-get update -qq
-      need_update=0
-    fi
-    local tmp
-    tmp=$(mktemp -d)
-    chmod 777 "$tmp"
-    (cd "$tmp" && apt-get download -qq "libgeographiclib-dev:$arch")
-    $SUDO mkdir -p "$root"
-    $SUDO dpkg-deb -x "$tmp"/libgeographiclib-dev_*_"$arch".deb "$root"
-    rm -rf "$tmp"
+    for pkg in libgeographiclib-dev libsodium-dev libsodium23; do
+      case $pkg in
+        libgeographiclib-dev) marker=libGeographicLib.a ;;
+        libsodium-dev) marker=libsodium.a ;;
+        libsodium23) marker=libsodium.so.23 ;;
+      esac
+      [ -e "$root/usr/lib/$triple/$marker" ] && continue
+      echo "setup: unpacking $pkg:$arch into $root"
+      if ! dpkg --print-foreign-architectures | grep -qx "$arch"; then
+        $SUDO dpkg --add-architecture "$arch"
+        need_update=1
+      fi
+      if [ "${need_update:-0}" = 1 ]; then
+        $SUDO apt-get update -qq
+        need_update=0
+      fi
+      local tmp
+      tmp=$(mktemp -d)
+      chmod 777 "$tmp"
+      (cd "$tmp" && apt-get download -qq "$pkg:$arch")
+      $SUDO mkdir -p "$root"
+      $SUDO dpkg-deb -x "$tmp"/"$pkg"_*_"$arch".deb "$root"
+      rm -rf "$tmp"
+    done
   done
 }
 

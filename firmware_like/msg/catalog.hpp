@@ -5,6 +5,7 @@
 #pragma once
 
 #include "firmware_like/msg/map_messages.hpp"
+#include "firmware_like/msg/operator_messages.hpp"
 #include "firmware_like/msg/perception_messages.hpp"
 #include "firmware_like/msg/plan_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
@@ -16,6 +17,7 @@ namespace traverse::msg {
 
 using CatalogTypes =
     TypeList<DriveCommand, VehicleStatus, LocalPose, GlobalPose, PoseHistory, CostCellBatch,
-             LocalCostGrid, PlannerGrid, MapLayers, WaypointList, LabelledPoints, ExecutiveTiming>;
+             LocalCostGrid, PlannerGrid, MapLayers, WaypointList, LabelledPoints, ExecutiveTiming,
+             OperatorCommand, OperatorLinkStatus, OperatorState>;
 
 }  // namespace traverse::msg

@@ -12,5 +12,5 @@ list(APPEND TRAVERSE_RCS_PARTS traverse_rcs_config)
 
 traverse_add_library(traverse_rcs_wire
                      SOURCES ${CMAKE_CURRENT_LIST_DIR}/wire.cpp ${CMAKE_CURRENT_LIST_DIR}/crc32c.cpp
-                     LIBS traverse_rcs_base)
+                     LIBS traverse_rcs_base traverse::sodium)
 list(APPEND TRAVERSE_RCS_PARTS traverse_rcs_wire)

@@ -1,6 +1,9 @@
 // The wire encoding for channels that leave the board: one message per UDP datagram, a fixed
 // little-endian header (magic, version, type, channel, sequence, timestamp, length) and a CRC-32C
-// over header and payload (DESIGN.md section 4; the NML role, paper section 2.1). See docs/wire.md.
+// over header and payload (DESIGN.md section 4; the NML role, paper section 2.1). Operator commands
+// carry a trailer after the CRC with a key id, a counter and an HMAC-SHA-256 over everything before
+// it (DESIGN.md section 4: "commands from the OCU also carry an HMAC and a monotonic counter";
+// docs/security.md). See docs/wire.md.
 #pragma once
 
 #include <array>
@@ -27,8 +30,11 @@ constexpr std::size_t kWireHeaderSize = 36;
 // Largest UDP payload over IPv4. Anything above 1472 bytes is fragmented by IP on Ethernet.
 constexpr std::size_t kWireMaxDatagram = 65507;
 constexpr std::size_t kWireMaxPayload = kWireMaxDatagram - kWireHeaderSize;
-// No flag bits are defined yet; a datagram with an unknown flag is refused, not guessed at.
+// The plain path (decode_datagram, the bridges) knows no flag bits: a datagram with a flag it does
+// not know is refused, not guessed at. decode_authenticated knows kWireFlagAuthenticated alone.
 constexpr std::uint16_t kWireKnownFlags = 0;
+// Set on an authenticated datagram: the 44-byte trailer below follows the payload.
+constexpr std::uint16_t kWireFlagAuthenticated = 0x0001;
 
 // Byte offsets of the header fields (docs/wire.md has the table).
 constexpr std::size_t kWireOffsetMagic = 0;
@@ -167,5 +173,74 @@ class WireRejectCounters {
  private:
   std::array<std::uint64_t, static_cast<std::size_t>(WireError::kCount)> counts_{};
 };
+
+// ---- Authenticated datagrams (operator commands; docs/wire.md "The authentication trailer") ----
+//
+// header (flags = kWireFlagAuthenticated, CRC as above) | payload | key_id u32 LE | counter u64 LE
+// | mac[32] = HMAC-SHA-256(key, every byte before the mac).
+constexpr std::size_t kWireKeyBytes = 32;
+constexpr std::size_t kWireMacBytes = 32;
+constexpr std::size_t kWireTrailerSize = 4 + 8 + kWireMacBytes;
+static_assert(kWireTrailerSize == 44);
+// Offsets from the end of the payload.
+constexpr std::size_t kWireTrailerOffsetKeyId = 0;
+constexpr std::size_t kWireTrailerOffsetCounter = 4;
+constexpr std::size_t kWireTrailerOffsetMac = 12;
+constexpr std::size_t kWireMaxAuthenticatedPayload = kWireMaxPayload - kWireTrailerSize;
+
+// A pre-shared key and the id that names it on the wire (docs/security.md, "The key file").
+struct WireKey {
+  std::uint32_t id = 0;  // 1..2^32-1; 0 is never a key
+  std::array<std::byte, kWireKeyBytes> bytes{};
+};
+
+// HMAC-SHA-256 of `message` under a key of any length (libsodium's crypto_auth_hmacsha256 with
+// its init/update/final, so RFC 4231's test keys of other lengths work too). No allocation.
+void hmac_sha256(std::span<const std::byte> key, std::span<const std::byte> message,
+                 std::span<std::byte, kWireMacBytes> mac);
+
+// Writes header (its flags with kWireFlagAuthenticated added), payload and trailer into `out`.
+// Returns the datagram size, or 0 when `out` is too small, the payload is over
+// kWireMaxAuthenticatedPayload or the key id is 0.
+std::size_t encode_authenticated(const WireHeader& header, std::span<const std::byte> payload,
+                                 const WireKey& key, std::uint64_t counter,
+                                 std::span<std::byte> out);
+
+template <Message T>
+std::size_t encode_authenticated_message(WireHeader header, const T& message, const WireKey& key,
+                                         std::uint64_t counter, std::span<std::byte> out) {
+  header.type_id = T::kTypeId;
+  return encode_authenticated(header, std::as_bytes(std::span<const T, 1>(&message, 1)), key,
+                              counter, out);
+}
+
+// Why an authenticated datagram was refused, in the order decode_authenticated checks.
+enum class AuthError : std::uint8_t {
+  kNone,              // the MAC is right and the datagram decoded (see DecodeResult)
+  kMalformed,         // a wire error (AuthResult::wire.error says which), or too short for the
+                      // trailer
+  kNotAuthenticated,  // a well-formed header without kWireFlagAuthenticated
+  kUnknownKey,        // the trailer's key id is none of the keys given
+  kBadMac,            // the MAC does not match (forged, damaged or another key)
+  kCount,
+};
+const char* to_string(AuthError error);
+
+struct AuthResult {
+  AuthError error = AuthError::kNone;
+  DecodeResult wire;  // header always when a whole header arrived; payload and type when kNone
+  std::uint32_t key_id = 0;      // from the trailer, once the datagram is long enough to hold one
+  std::uint64_t counter = 0;     // from the trailer; trustworthy only when error is kNone
+  const WireKey* key = nullptr;  // the matching key, once found
+};
+
+// Checks, in order: a whole header with the right magic and version (else kMalformed), flags
+// (unknown bits: kMalformed; kWireFlagAuthenticated clear: kNotAuthenticated), room for the
+// trailer (kMalformed), the key id among `keys` (kUnknownKey), the MAC in constant time (kBadMac),
+// then the rest as decode_datagram does over header and payload (kMalformed with the wire error).
+// The MAC is checked before any field it covers is trusted. No allocation.
+AuthResult decode_authenticated(std::span<const std::byte> datagram,
+                                std::span<const MessageTypeInfo> known_types,
+                                std::span<const WireKey> keys);
 
 }  // namespace traverse::rcs
