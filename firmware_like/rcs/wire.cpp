@@ -184,6 +184,13 @@ AuthResult decode_authenticated(std::span<const std::byte> datagram,
   }
   if (datagram.size() < kWireHeaderSize + kWireTrailerSize)
     return malformed(WireError::kShort);
+  // The header's length says where the trailer starts: a datagram cut or padded is malformed,
+  // not a wrong key or MAC read from the wrong place. (Only a length check, before the MAC.)
+  const std::size_t available = datagram.size() - kWireHeaderSize - kWireTrailerSize;
+  if (h.payload_length > kWireMaxAuthenticatedPayload || h.payload_length < available)
+    return malformed(WireError::kLong);
+  if (h.payload_length > available)
+    return malformed(WireError::kShort);
   const std::size_t body = datagram.size() - kWireTrailerSize;
   const std::byte* trailer = p + body;
   result.key_id = load_le32(trailer + kWireTrailerOffsetKeyId);
