@@ -11,6 +11,7 @@ traverse_add_library(traverse_controller_board
        traverse_pose_node traverse_pose traverse_wm1_node traverse_wm2_node traverse_wm_config
        traverse_map_cells traverse_planner_node traverse_follower_node traverse_supervisor_node
        traverse_comms_node traverse_comms_interface traverse_stereo_config traverse_obstacles
+       traverse_operator_link_node
        traverse_color_model traverse_contact traverse_cost_table traverse_follower
        traverse_behaviours traverse_supervisor traverse_vehicle_protocol traverse_rcs traverse_udp)
 add_subdirectory(vehicle)

@@ -9,6 +9,7 @@
 #include "drivers/udp/bridge_link.hpp"
 #include "drivers/vehicle/dbc.hpp"
 #include "drivers/vehicle/signal_map.hpp"
+#include "firmware_like/msg/kernel_message_fields.hpp"
 #include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/rcs/background_saver.hpp"
 #include "firmware_like/rcs/wire.hpp"
@@ -33,6 +34,7 @@
 #include "planning/behaviours/behaviours_config.hpp"
 #include "planning/bg0_comms/comms_node.hpp"
 #include "planning/bg1_follower/follower_node.hpp"
+#include "planning/bg2_operator/operator_link_node.hpp"
 #include "planning/bg2_planner/planner_node.hpp"
 #include "planning/bg2_supervisor/supervisor_node.hpp"
 #include "planning/comms/comms_config.hpp"
@@ -73,7 +75,40 @@ bool saved_file_present(const std::string& path, const char* without) {
   return present && !ec;
 }
 
+// The field table of a kernel or catalog message by its type id (empty when none is described).
+template <class... T>
+std::span<const msg::FieldInfo> fields_by_id(std::uint16_t id, msg::TypeList<T...>) {
+  std::span<const msg::FieldInfo> out;
+  ((T::kTypeId == id ? (out = msg::fields<T>(), true) : false) || ...);
+  return out;
+}
+std::span<const msg::FieldInfo> message_fields(std::uint16_t id) {
+  const std::span<const msg::FieldInfo> kernel =
+      fields_by_id(id, msg::TypeList<rcs::NodeCommand, rcs::NodeStatus, rcs::HierarchyStatus>{});
+  return kernel.empty() ? fields_by_id(id, msg::CatalogTypes{}) : kernel;
+}
+
 }  // namespace
+
+// The supervisor's operator commands as the operator link gives them (one writer, shared).
+class ControllerBoard::OperatorCommands final : public planning::nodes::SupervisorCommands {
+ public:
+  explicit OperatorCommands(ControllerBoard& board) : board_(board) {}
+  bool start() override {
+    return board_.write_operator_command(rcs::CommandVerb::kStart, nullptr, false);
+  }
+  bool stop() override {
+    return board_.write_operator_command(rcs::CommandVerb::kStop, nullptr, false);
+  }
+  bool set_goal(const msg::GoalArgs& goal) override {
+    const rcs::NodeCommand c = msg::make_goal_command(0, goal);
+    const std::int32_t args[4] = {c.args[0], c.args[1], c.args[2], c.args[3]};
+    return board_.write_operator_command(msg::kSetGoal, &args, false);
+  }
+
+ private:
+  ControllerBoard& board_;
+};
 
 ControllerBoard::ControllerBoard() = default;
 ControllerBoard::~ControllerBoard() = default;
@@ -234,8 +269,11 @@ bool ControllerBoard::build_nodes(std::string& error) {
   planner.checkpoint_period_s = wm.memory.checkpoint_period_s;
   if (runs_here("planner"))
     planner_ = std::make_unique<planning::nodes::PlannerNode>(planner);
+  if (!build_operator_link(error))
+    return false;
   saver_ = std::make_unique<rcs::BackgroundSaver>();
-  if ((wm2_ && !wm2_->use_saver(*saver_)) || (planner_ && !planner_->use_saver(*saver_))) {
+  if ((wm2_ && !wm2_->use_saver(*saver_)) || (planner_ && !planner_->use_saver(*saver_)) ||
+      (operator_link_ && !operator_link_->use_saver(*saver_))) {
     error = "controller: the background saver has no slot left";
     return false;
   }
@@ -497,8 +535,83 @@ bool ControllerBoard::bind_nodes(std::string& error) {
     return false;
   if (supervisor_)
     supervisor_->bind_pose(pose_for_supervisor);
+  if (!bind_operator_link(error))
+    return false;
   store_.set_binder("");
   return build_bridges(error);
+}
+
+bool ControllerBoard::build_operator_link(std::string& error) {
+  const OperatorLinkOptions& o = options_.operator_link;
+  if (!o.enabled)
+    return true;
+  if (!runs_here("comms") || !runs_here("supervisor")) {
+    error = "operator link: needs comms and the supervisor on this board";
+    return false;
+  }
+  planning::nodes::OperatorLinkConfig config;
+  config.listen = o.listen;
+  config.gate.control_lease_s = o.control_lease_s;
+  config.gate.stop_on_link_loss_s = o.stop_on_link_loss_s;
+  config.gate.behaviour_count = static_cast<int>(planning::behaviours::kBehaviourCount);
+  config.counter_file = saved_path(options_, "operator_counter.trvs");
+  operator_link_ =
+      std::make_unique<planning::nodes::OperatorLinkNode>(o.key, config, known_message_types());
+  return operator_link_->open(error);
+}
+
+// The link writes operator.state (read by comms and the follower) and operator.link; it knows
+// every channel by name for write_buffer and is the writer of the ones listed as writable.
+bool ControllerBoard::bind_operator_link(std::string& error) {
+  if (!operator_link_)
+    return true;
+  std::string* e = &error;
+  rcs::ChannelWriter<msg::OperatorState> state;
+  rcs::ChannelWriter<msg::OperatorLinkStatus> link;
+  rcs::ChannelReader<msg::OperatorState> for_comms;
+  rcs::ChannelReader<msg::OperatorState> for_follower;
+  // On a board split the link is the supervisor board's operator interface: recorded under the
+  // supervisor's name, so the bridges know the board its channels are written on.
+  store_.set_binder(options_.split.boards.empty() ? "operator" : "supervisor");
+  if (!store_.writer("operator.state", state, e) || !store_.writer("operator.link", link, e))
+    return false;
+  store_.set_binder("comms");
+  if (!store_.reader("operator.state", for_comms, e))
+    return false;
+  store_.set_binder("follower");
+  if (!store_.reader("operator.state", for_follower, e))
+    return false;
+  if (comms_)
+    comms_->bind_operator(for_comms);
+  if (follower_)
+    follower_->bind_operator(for_follower);
+  const std::vector<std::string>& writable = options_.operator_link.writable;
+  for (const std::string& name : writable) {
+    if (store_.spec(name) == nullptr) {
+      error = "operator.writable: no channel named " + name;
+      return false;
+    }
+  }
+  for (std::size_t i = 0; i < store_.channel_count(); ++i) {
+    const std::string& name = store_.spec_at(i).name;
+    rcs::ChannelCore& core = store_.core_at(i);
+    const bool listed = std::find(writable.begin(), writable.end(), name) != writable.end();
+    if (listed && !store_.use(i).writer.empty()) {
+      error = "operator.writable: channel " + name + " is written by " + store_.use(i).writer +
+              " (a channel has one writer; the operator may write only channels no node writes)";
+      return false;
+    }
+    if (name.size() >= msg::kOperatorChannelChars)
+      continue;  // cannot be named in a command
+    if (!operator_link_->add_channel(name, core.type_id(), message_fields(core.type_id()),
+                                     listed ? &core : nullptr)) {
+      error = "operator link: cannot add channel " + name + " (too many channels or writable ones)";
+      return false;
+    }
+  }
+  operator_commands_ = std::make_unique<OperatorCommands>(*this);
+  operator_link_->bind(state, link, operator_commands_.get());
+  return true;
 }
 
 int ControllerBoard::board_of(std::string_view node) const {
@@ -659,6 +772,13 @@ bool ControllerBoard::add_to_executive(std::string& error) {
     const std::size_t g = groups[k];
     for (const std::string& name : rows[g].nodes) {
       rcs::Periodic* node = node_of(name);
+      // The operator link just before comms, in its group: an e-stop received in a cycle is
+      // obeyed by comms in that same cycle.
+      if (name == "comms" && operator_link_ && node != nullptr &&
+          !executive_->add(k, *operator_link_)) {
+        error = path + ": rate group " + rows[g].name + " refused the operator link";
+        return false;
+      }
       if (node != nullptr && !executive_->add(k, *node)) {
         error = path + ": rate group " + rows[g].name + " refused node " + name;
         return false;
@@ -684,16 +804,30 @@ bool ControllerBoard::start_real_time(rcs::Clock& clock,
   return executive_->start_real_time(clock, options, warnings);
 }
 
+bool ControllerBoard::write_operator_command(rcs::CommandVerb verb, const std::int32_t (*args)[4],
+                                             bool wait) {
+  while (operator_command_busy_.test_and_set(std::memory_order_acquire)) {
+    if (!wait)
+      return false;
+  }
+  rcs::NodeCommand command{++operator_serial_, verb, 0, {}};
+  if (args != nullptr)
+    std::copy(std::begin(*args), std::end(*args), std::begin(command.args));
+  operator_command_.write(command);
+  operator_command_busy_.clear(std::memory_order_release);
+  return true;
+}
+
 void ControllerBoard::command_start() {
   if (!supervisor_)
     return;  // the operator talks to the supervisor's board
-  operator_command_.write(rcs::NodeCommand{++operator_serial_, rcs::CommandVerb::kStart, 0, {}});
+  write_operator_command(rcs::CommandVerb::kStart, nullptr, true);
 }
 
 void ControllerBoard::command_stop() {
   if (!supervisor_)
     return;
-  operator_command_.write(rcs::NodeCommand{++operator_serial_, rcs::CommandVerb::kStop, 0, {}});
+  write_operator_command(rcs::CommandVerb::kStop, nullptr, true);
 }
 
 drivers::can::CanSocket* ControllerBoard::can_socket() {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -21,6 +22,7 @@
 #include "firmware_like/rcs/clock.hpp"
 #include "firmware_like/rcs/executive.hpp"
 #include "firmware_like/rcs/kernel_messages.hpp"
+#include "firmware_like/rcs/wire.hpp"
 #include "perception/stereo/reprojection.hpp"
 
 namespace traverse::drivers::can {
@@ -59,6 +61,9 @@ class SupervisorNode;
 }  // namespace traverse::planning::nodes
 namespace traverse::planning::comms {
 class CommsNode;
+}
+namespace traverse::planning::nodes {
+class OperatorLinkNode;
 }
 
 namespace traverse::boards {
@@ -125,6 +130,19 @@ struct BoardSplit {
   rcs::Nanos bridge_repeat = rcs::kNanosPerSecond;
 };
 
+// The operator link (the vehicle file's [operator]; docs/security.md): authenticated operator
+// commands by UDP, checked by the operator gate, run just before BG0 comms in its rate group. Off
+// unless enabled: the lockstep runner has none. Needs comms and the supervisor on this board.
+struct OperatorLinkOptions {
+  bool enabled = false;
+  rcs::WireKey key;
+  std::string listen = "127.0.0.1:47200";
+  double control_lease_s = 10.0;
+  double stop_on_link_loss_s = 0.0;
+  // Channels write_buffer may change: each must have no other writer (the link becomes it).
+  std::vector<std::string> writable;
+};
+
 struct ControllerOptions {
   std::string config_dir = "config";
   std::string channels;  // "": config_dir/controller/channels.toml
@@ -135,6 +153,7 @@ struct ControllerOptions {
   std::string goal_file;
   LearningOptions learning;
   BoardSplit split;
+  OperatorLinkOptions operator_link;
 };
 
 // Counts the runner reports, read after a lockstep step (the board's nodes are not shared).
@@ -217,6 +236,8 @@ class ControllerBoard {
   const mapping::PoseNode& pose() const { return *pose_; }
   const perception::Sp1Node* sp1(std::size_t eye) const { return sp1_[eye].get(); }
   const perception::Sp2Node* sp2() const { return sp2_.get(); }  // null when SP2 is off
+  // Null unless options.operator_link.enabled.
+  const planning::nodes::OperatorLinkNode* operator_link() const { return operator_link_.get(); }
 
  private:
   bool build_nodes(std::string& error);
@@ -224,6 +245,13 @@ class ControllerBoard {
   bool add_to_executive(std::string& error);
   bool build_bridges(std::string& error);
   int board_of(std::string_view node) const;  // index in options_.split.boards, or -1
+  bool build_operator_link(std::string& error);
+  bool bind_operator_link(std::string& error);
+  // The one writer of "supervisor.command" is shared by the caller's thread (command_start,
+  // command_stop) and the operator link's cycle: a try-lock, so the cycle never waits (it tries
+  // again next cycle) while the caller's thread spins the few nanoseconds of a write.
+  bool write_operator_command(rcs::CommandVerb verb, const std::int32_t (*args)[4], bool wait);
+  class OperatorCommands;
 
   ControllerOptions options_;
   VehicleLinks links_;
@@ -254,6 +282,9 @@ class ControllerBoard {
 
   rcs::ChannelWriter<rcs::NodeCommand> operator_command_;
   std::uint32_t operator_serial_ = 0;
+  std::atomic_flag operator_command_busy_ = ATOMIC_FLAG_INIT;
+  std::unique_ptr<OperatorCommands> operator_commands_;
+  std::unique_ptr<planning::nodes::OperatorLinkNode> operator_link_;
   rcs::VirtualClock clock_;
   // WM2's and the planner's saves and checkpoints, written outside every rate group (stopped,
   // after a bounded flush, before the nodes go, but after the executive's threads have).

@@ -20,8 +20,8 @@ enum class OperatorVerb : std::uint16_t {
   kReleaseControl = 2,
   kHeartbeat = 3,  // keeps the control lease (and the link) alive
   kStart = 4,
-  kSetGoal = 5,
-  kPause = 6,  // wheels held at zero, the mission goes on
+  kSetMissionGoal = 5,  // "set_goal" (msg::kSetGoal is the planner's verb)
+  kPause = 6,           // wheels held at zero, the mission goes on
   kResume = 7,
   kStop = 8,   // the supervisor's kStop: the mission ends with the vehicle stopped
   kEstop = 9,  // wheels at zero within 2 comms cycles, latched; obeyed from any operator

@@ -46,6 +46,7 @@ enum class CommsState : std::uint8_t {
   kStoppingSupervisor = 2,  // the supervisor stopped the node
   kFaultNoStatus = 3,       // no vehicle status within the timeout
   kEstop = 4,               // e-stop engaged, or released but not yet re-commanded
+  kOperatorPause = 5,       // the operator paused the vehicle (operator.state): wheels at zero
 };
 
 // Bits of VehicleStatus::bumper_bits.
@@ -135,7 +136,8 @@ struct MessageFields<VehicleStatus> {
       TRAVERSE_MSG_FIELD(VehicleStatus, estop_source, "", "as the DBC"),
       TRAVERSE_MSG_FIELD(
           VehicleStatus, comms_state, "",
-          "CommsState: 0 driving, 1 watchdog stop, 2 supervisor stop, 3 no status, 4 e-stop"),
+          "CommsState: 0 driving, 1 watchdog stop, 2 supervisor stop, 3 no status, 4 e-stop, "
+          "5 operator pause"),
       TRAVERSE_MSG_FIELD(VehicleStatus, base_state, "", "drive-base heartbeat BaseState"),
       TRAVERSE_MSG_FIELD(VehicleStatus, reserved, "", "zero"),
       TRAVERSE_MSG_FIELD(VehicleStatus, base_fault_code, "", "drive-base fault code"),

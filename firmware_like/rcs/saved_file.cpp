@@ -127,6 +127,8 @@ const char* to_string(SavedKind kind) {
       return "a priori colour model";
     case SavedKind::kTerrainModels:
       return "terrain models";
+    case SavedKind::kOperatorCounter:
+      return "operator counter";
   }
   return "unknown kind";
 }

@@ -37,9 +37,10 @@ constexpr std::size_t kSavedMaxParts = 8;
 enum class SavedKind : std::uint16_t {
   kMapMemory = 1,
   kRoute = 2,
-  kColourModels = 16,   // SP1's learned ground and background colour models
-  kColourPrior = 17,    // an a priori colour model (mulch, white lime, orange fence)
-  kTerrainModels = 18,  // SP2's learned terrain models (appearance and traversability)
+  kColourModels = 16,     // SP1's learned ground and background colour models
+  kColourPrior = 17,      // an a priori colour model (mulch, white lime, orange fence)
+  kTerrainModels = 18,    // SP2's learned terrain models (appearance and traversability)
+  kOperatorCounter = 32,  // the operator link's highest accepted counter (docs/security.md)
 };
 
 const char* to_string(SavedKind kind);

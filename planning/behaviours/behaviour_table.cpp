@@ -63,6 +63,8 @@ const char* to_string(TransitionReason r) {
       return "corridor_entered";
     case TransitionReason::kCorridorLeft:
       return "corridor_left";
+    case TransitionReason::kOperatorOverride:
+      return "operator_override";
   }
   return "?";
 }
@@ -277,6 +279,13 @@ BehaviourOutput BehaviourTable::step(const BehaviourInputs& in) {
     track_wedge(in);
   }
 
+  if (in.operator_behaviour >= 0 && in.operator_behaviour < static_cast<int>(kBehaviourCount)) {
+    // The operator's choice holds until released: no condition moves the table meanwhile.
+    const auto forced = static_cast<Behaviour>(in.operator_behaviour);
+    if (status_.current != forced)
+      enter(forced, TransitionReason::kOperatorOverride, in);
+    return drive(in);
+  }
   const Conditions c = detect(in);
   TransitionReason reason = TransitionReason::kStart;
   Behaviour next = status_.current;

@@ -42,6 +42,7 @@ enum class TransitionReason : std::uint8_t {
   kBurstDone,
   kCorridorEntered,
   kCorridorLeft,
+  kOperatorOverride,  // the operator's behaviour_override (docs/security.md)
 };
 const char* to_string(TransitionReason r);
 
@@ -122,6 +123,9 @@ struct BehaviourInputs {
   double follower_speed_mps = 0.0;
   double follower_turn_rate_rad_s = 0.0;
   double follower_rejected_fraction = 0.0;
+  // The operator's behaviour_override: -1 automatic, else the behaviour held whatever the
+  // conditions say (checked against kBehaviourCount by the operator gate).
+  int operator_behaviour = -1;
 };
 
 void set_vehicle_status(const msg::VehicleStatus& status, BehaviourInputs& in);

@@ -217,6 +217,9 @@ void CommsNode::always(const rcs::CycleContext& context) {
     inputs_.command_received = now;
     ++counters_.commands_received;
   }
+  operator_in_.read(operator_);  // latest value: an e-stop stays until the link node clears it
+  inputs_.operator_estop = operator_.estop != 0;
+  inputs_.operator_pause = operator_.paused != 0;
   inputs_.now = now;
   inputs_.stop_requested = state() != rcs::NodeState::kExec;
   inputs_.status.fault_flags = 0;

@@ -12,6 +12,7 @@
 #include "drivers/vehicle/dbc.hpp"
 #include "drivers/vehicle/frame_integrity.hpp"
 #include "drivers/vehicle/signal_map.hpp"
+#include "firmware_like/msg/operator_messages.hpp"
 #include "firmware_like/msg/vehicle_messages.hpp"
 #include "firmware_like/rcs/channel.hpp"
 #include "firmware_like/rcs/node.hpp"
@@ -48,6 +49,9 @@ class CommsNode : public rcs::Node {
     commands_in_ = commands;
     status_out_ = status;
   }
+  // Optional (the vehicle image's operator link): the operator's e-stop and pause, read every
+  // cycle (docs/security.md).
+  void bind_operator(rcs::ChannelReader<msg::OperatorState> state) { operator_in_ = state; }
   drivers::can::CanSocket& socket() { return socket_; }
 
   const CommsInterface& interface() const { return interface_; }
@@ -89,6 +93,8 @@ class CommsNode : public rcs::Node {
   drivers::can::CanTxQueue tx_;
   rcs::ChannelReader<msg::DriveCommand> commands_in_;
   rcs::ChannelWriter<msg::VehicleStatus> status_out_;
+  rcs::ChannelReader<msg::OperatorState> operator_in_;
+  msg::OperatorState operator_;
 
   CommsInputs inputs_;
   bool bad_frame_this_cycle_ = false;

@@ -45,6 +45,7 @@ rcs::NodeState FollowerNode::on_command(const rcs::NodeCommand& command) {
 }
 
 void FollowerNode::read_inputs(rcs::Nanos now) {
+  operator_in_.read(operator_);  // latest value; unbound: stays automatic
   if (grid_in_.read(grid_).is_new())
     grid_at_ = now;
   msg::LocalPose pose;
@@ -105,6 +106,7 @@ void FollowerNode::drive(rcs::Nanos now) {
   in.clearance_left_m = side.left_m;
   in.clearance_right_m = side.right_m;
   behaviours::set_follower_result(result_, in);
+  in.operator_behaviour = operator_.behaviour_override;
   behaviour_out_ = table_.step(in);
 }
 

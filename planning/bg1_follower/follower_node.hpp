@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "firmware_like/msg/map_messages.hpp"
+#include "firmware_like/msg/operator_messages.hpp"
 #include "firmware_like/msg/plan_messages.hpp"
 #include "firmware_like/msg/pose_messages.hpp"
 #include "firmware_like/msg/vehicle_messages.hpp"
@@ -65,6 +66,9 @@ class FollowerNode : public rcs::Node {
     drive_out_ = drive;
   }
 
+  // Optional (the vehicle image's operator link): the operator's behaviour override.
+  void bind_operator(rcs::ChannelReader<msg::OperatorState> state) { operator_in_ = state; }
+
   const msg::DriveCommand& last_command() const { return command_; }
   StopReason stop_reason() const { return stop_reason_; }
   const follower::FollowerResult& last_follower() const { return result_; }
@@ -93,6 +97,8 @@ class FollowerNode : public rcs::Node {
   rcs::ChannelReader<msg::LocalPose> pose_in_;
   rcs::ChannelReader<msg::VehicleStatus> vehicle_in_;
   rcs::ChannelWriter<msg::DriveCommand> drive_out_;
+  rcs::ChannelReader<msg::OperatorState> operator_in_;
+  msg::OperatorState operator_;
 
   bool running_ = false;
   msg::LocalCostGrid grid_;

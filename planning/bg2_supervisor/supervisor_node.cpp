@@ -76,6 +76,14 @@ rcs::NodeState SupervisorNode::on_command(const rcs::NodeCommand& command) {
     stop_requested_ = true;
     return rcs::NodeState::kDone;
   }
+  if (command.verb == msg::kSetGoal) {
+    // The operator's new goal (checked by the operator gate): the mission takes it and sends it
+    // to the planner; the supervisor's own state does not change.
+    const msg::GoalArgs goal = msg::goal_of(command);
+    if (!mission_.set_goal(goal.easting_m, goal.northing_m, goal.utm_zone, goal.north))
+      return rcs::NodeState::kError;
+    return state();
+  }
   return Node::on_command(command);
 }
 

@@ -14,14 +14,18 @@ const char* to_string(msg::CommsState state) {
       return "fault (no vehicle status)";
     case msg::CommsState::kEstop:
       return "e-stop";
+    case msg::CommsState::kOperatorPause:
+      return "paused (operator)";
   }
   return "?";
 }
 
 msg::CommsState CommsInterface::decide(const CommsInputs& in) {
   // E-stop first: it latches, and only a command received after the release clears it, so a
-  // released e-stop never restarts the wheels on a command the planner sent before it.
-  if (in.estop) {
+  // released e-stop never restarts the wheels on a command the planner sent before it. The
+  // operator's e-stop is one more source of the same e-stop.
+  const bool estop = in.estop || in.operator_estop;
+  if (estop) {
     if (!estop_was_engaged_)
       ++counters_.estops;
     estop_was_engaged_ = true;
@@ -30,12 +34,14 @@ msg::CommsState CommsInterface::decide(const CommsInputs& in) {
     estop_was_engaged_ = false;
     estop_released_at_ = in.now;
   }
-  if (estop_latched_ && !in.estop && in.has_command && in.command_received > estop_released_at_) {
+  if (estop_latched_ && !estop && in.has_command && in.command_received > estop_released_at_) {
     estop_latched_ = false;
     ++counters_.estop_clears;
   }
   if (estop_latched_)
     return msg::CommsState::kEstop;
+  if (in.operator_pause)
+    return msg::CommsState::kOperatorPause;
 
   // Silence counts from the first cycle, so a base that never answers faults too.
   const rcs::Nanos status_since = in.has_status ? in.status_received : first_cycle_;
@@ -73,6 +79,7 @@ CommsOutput CommsInterface::cycle(const CommsInputs& in) {
   out.state = state_;
   switch (state_) {
     case msg::CommsState::kEstop:
+    case msg::CommsState::kOperatorPause:
       limiter_.halt();
       break;
     case msg::CommsState::kDriving:

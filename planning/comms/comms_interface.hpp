@@ -38,6 +38,11 @@ struct CommsInputs {
   msg::VehicleStatus status;  // decoded fields; the interface fills stamps, state and flags
   rcs::Nanos status_received = 0;
   bool estop = false;  // e-stop engaged (or in fault) as the drive base reports it
+  // The operator's e-stop and pause (operator.state, docs/security.md): both hold the wheels at
+  // zero at once. The e-stop latches like the drive base's; a pause ends with the operator's
+  // resume.
+  bool operator_estop = false;
+  bool operator_pause = false;
 };
 
 struct CommsOutput {

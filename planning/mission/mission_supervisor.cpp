@@ -79,6 +79,19 @@ bool MissionSupervisor::request_stop() {
   return true;
 }
 
+bool MissionSupervisor::set_goal(double easting_m, double northing_m, int utm_zone, bool north) {
+  if (is_final(state_))
+    return false;
+  goal_.easting_m = easting_m;
+  goal_.northing_m = northing_m;
+  goal_.utm_zone = utm_zone;
+  goal_.north = north;
+  // Progress toward the old goal says nothing about the new one.
+  have_anchor_ = false;
+  goal_pending_ = state_ == MissionState::kRunning;
+  return true;
+}
+
 void MissionSupervisor::emit(CommandType type, rcs::Nanos now, SupervisorOutput& out) {
   // Eight slots; a cycle emits at most six (clear, start, goal, pose mode, stop, save).
   out.commands.push_back({type, next_serial_++, now});
@@ -102,6 +115,11 @@ SupervisorOutput MissionSupervisor::cycle(const SupervisorInputs& in) {
       if (config_.clear_maps_at_start)
         emit(CommandType::kClearMaps, in.now, out);
       emit(CommandType::kStart, in.now, out);
+      emit(CommandType::kSendGoal, in.now, out);
+      goal_pending_ = false;
+    }
+    if (goal_pending_) {
+      goal_pending_ = false;
       emit(CommandType::kSendGoal, in.now, out);
     }
 

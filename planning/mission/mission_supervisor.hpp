@@ -133,6 +133,10 @@ class MissionSupervisor {
   // RUNNING -> STOPPED at the next cycle(): the vehicle is stopped and the world map saved (as
   // after a failed run; the way so far is no route to keep). False when not RUNNING.
   bool request_stop();
+  // A new goal from the operator (paper section 6): replaces the goal's position (tolerance and
+  // time limit stay); while RUNNING the next cycle() sends it to the waypoint generator and the
+  // stuck check starts over. False (nothing changed) once the mission has ended.
+  bool set_goal(double easting_m, double northing_m, int utm_zone, bool north);
   SupervisorOutput cycle(const SupervisorInputs& in);
 
   MissionState state() const { return state_; }
@@ -147,6 +151,7 @@ class MissionSupervisor {
   MissionState state_ = MissionState::kIdle;
   bool start_pending_ = false;
   bool stop_pending_ = false;
+  bool goal_pending_ = false;  // set_goal while running: sent at the next cycle
   rcs::Nanos started_at_ = 0;
   std::uint32_t next_serial_ = 1;
   bool on_local_pose_ = false;

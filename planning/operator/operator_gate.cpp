@@ -165,7 +165,7 @@ msg::OperatorRefusal OperatorGate::check_command(const msg::OperatorCommand& c,
     return OperatorRefusal::kNotInControl;
   }
   switch (c.verb) {
-    case OperatorVerb::kSetGoal:
+    case OperatorVerb::kSetMissionGoal:
       if (c.utm_zone < 1 || c.utm_zone > 60 || (c.north != 0 && c.north != 1) ||
           !std::isfinite(c.easting_m) || !std::isfinite(c.northing_m) || c.easting_m < 0.0 ||
           c.easting_m > kUtmMaxEasting || c.northing_m < 0.0 || c.northing_m > kUtmMaxNorthing)

@@ -164,6 +164,35 @@ bool read_boards(const rcs::ConfigTable& root, std::vector<BoardSpec>& out,
   return true;
 }
 
+// [operator]: the key file is only named here (the vehicle image reads it at start-up).
+bool read_operator(const rcs::ConfigTable& root, const std::string& file, OperatorLinkFile& out,
+                   rcs::ConfigError& error) {
+  if (!root.has("operator"))
+    return true;
+  rcs::ConfigTable t;
+  constexpr std::string_view kKeys[] = {"listen", "key_file", "control_lease_s",
+                                        "stop_on_link_loss_s", "writable"};
+  if (!root.required_table("operator", t, error) || !t.check_keys(kKeys, error) ||
+      !t.optional_string("listen", out.listen, error) ||
+      !t.required_string("key_file", out.key_file, error) ||
+      !t.optional_number("control_lease_s", 0.5, 3600.0, out.control_lease_s, error) ||
+      !t.optional_number("stop_on_link_loss_s", 0.0, 3600.0, out.stop_on_link_loss_s, error) ||
+      !t.string_array("writable", false, out.writable, error))
+    return false;
+  drivers::udp::UdpEndpoint endpoint;
+  if (!drivers::udp::parse_endpoint(out.listen, endpoint)) {
+    error = t.error_at("listen", "not a.b.c.d:port");
+    return false;
+  }
+  if (out.key_file.empty()) {
+    error = t.error_at("key_file", "empty: the key file's path (traverse-ocu keygen makes one)");
+    return false;
+  }
+  out.key_file = resolve(file, out.key_file);
+  out.present = true;
+  return true;
+}
+
 }  // namespace
 
 const BoardSpec* find_board(const VehicleFile& file, const std::string& name) {
@@ -194,8 +223,8 @@ bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigErr
   if (!doc.load_file(path, error))
     return false;
   const rcs::ConfigTable root = doc.root();
-  constexpr std::string_view kRootKeys[] = {"vehicle", "can",    "gps",  "imu",
-                                            "camera",  "timing", "board"};
+  constexpr std::string_view kRootKeys[] = {"vehicle", "can",    "gps",   "imu",
+                                            "camera",  "timing", "board", "operator"};
   rcs::ConfigTable vehicle, can, timing, cameras;
   constexpr std::string_view kVehicleKeys[] = {"name", "config_dir", "rate_groups", "state_dir"};
   constexpr std::string_view kCanKeys[] = {"interface"};
@@ -238,7 +267,8 @@ bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigErr
         !timing.optional_number("status_period_s", 0.5, 3600.0, out.status_period_s, error))
       return false;
   }
-  return read_boards(root, out.boards, error);
+  return read_operator(root, path, out.operator_link, error) &&
+         read_boards(root, out.boards, error);
 }
 
 }  // namespace traverse::boards

@@ -34,6 +34,17 @@ struct SerialDevice {
   std::uint32_t baud = 115200;
 };
 
+// [operator] (docs/vehicle.md "The operator link"; docs/security.md): authenticated operator
+// commands by UDP. Absent: the vehicle takes no operator commands.
+struct OperatorLinkFile {
+  bool present = false;
+  std::string listen = "127.0.0.1:47200";  // a.b.c.d:port
+  std::string key_file;                    // read by the vehicle image at start-up
+  double control_lease_s = 10.0;
+  double stop_on_link_loss_s = 0.0;   // 0: a lost link never stops the vehicle
+  std::vector<std::string> writable;  // channels write_buffer may change (none by default)
+};
+
 struct VehicleFile {
   std::string path;  // as given
   std::string name;
@@ -50,6 +61,7 @@ struct VehicleFile {
   // The board split ([[board]] tables, docs/vehicle.md "The board split"): empty when the file
   // has none. Used only with --board NAME; without it one process runs every node.
   std::vector<BoardSpec> boards;
+  OperatorLinkFile operator_link;
 };
 
 // The board named `name` in the file's split, or null.

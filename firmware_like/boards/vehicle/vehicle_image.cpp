@@ -30,6 +30,7 @@
 #include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/msg/timing_messages.hpp"
 #include "firmware_like/rcs/allocation_counter.hpp"
+#include "firmware_like/rcs/operator_key.hpp"
 #include "firmware_like/rcs/sd_notify.hpp"
 #include "perception/rectify/map_rectify_stage.hpp"
 #include "planning/mission/mission_supervisor.hpp"
@@ -615,6 +616,21 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   controller.rate_groups = file.rate_groups;
   controller.goal_file = options.goal_file;
   controller.learning.state_dir = file.state_dir;
+  // The operator link on the board with comms and the supervisor (the whole vehicle unsplit).
+  if (file.operator_link.present && runs_on(board_spec, "comms") &&
+      runs_on(board_spec, "supervisor")) {
+    OperatorLinkOptions& link = controller.operator_link;
+    rcs::ConfigError key_error;
+    if (!rcs::load_operator_key(file.operator_link.key_file, link.key, key_error)) {
+      std::fprintf(err, "traverse-vehicle: operator key: %s\n", key_error.to_string().c_str());
+      return 1;
+    }
+    link.enabled = true;
+    link.listen = file.operator_link.listen;
+    link.control_lease_s = file.operator_link.control_lease_s;
+    link.stop_on_link_loss_s = file.operator_link.stop_on_link_loss_s;
+    link.writable = file.operator_link.writable;
+  }
   if (board_spec != nullptr) {
     controller.split.board = board_spec->name;
     controller.split.boards = file.boards;
@@ -645,6 +661,10 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   std::fprintf(out, "vehicle %s (%s)\ncan %s\ngps %s\nimu %s\nstate %s\n", file.name.c_str(),
                options.vehicle_file.c_str(), file.can.c_str(), file.gps.port.c_str(),
                file.imu.port.c_str(), file.state_dir.c_str());
+  if (controller.operator_link.enabled)
+    std::fprintf(out, "operator link on udp %s, key id %u (%s)\n",
+                 controller.operator_link.listen.c_str(), controller.operator_link.key.id,
+                 file.operator_link.key_file.c_str());
   if (const drivers::udp::BridgeLink* link = board->bridges(); link != nullptr)
     std::fprintf(out, "board %s at %s: %zu channels sent, %zu received over UDP\n",
                  board_spec->name.c_str(), board_spec->address.c_str(), link->senders(),

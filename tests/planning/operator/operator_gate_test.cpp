@@ -94,7 +94,7 @@ TEST_F(OperatorGateTest, TakeControlThenCommandsAreObeyed) {
   EXPECT_TRUE(gate_.paused());
   EXPECT_TRUE(send(command(kAlice, OperatorVerb::kResume), 2 * kSecond).accepted());
   EXPECT_FALSE(gate_.paused());
-  OperatorCommand goal = command(kAlice, OperatorVerb::kSetGoal);
+  OperatorCommand goal = command(kAlice, OperatorVerb::kSetMissionGoal);
   goal.easting_m = 500000.0;
   goal.northing_m = 4400000.0;
   goal.utm_zone = 17;
@@ -102,7 +102,7 @@ TEST_F(OperatorGateTest, TakeControlThenCommandsAreObeyed) {
   EXPECT_TRUE(send(goal, 3 * kSecond).accepted());
   EXPECT_EQ(gate_.status().accepted, 4u);
   EXPECT_EQ(gate_.status().last_counter, 4u);
-  EXPECT_EQ(gate_.status().last_verb, OperatorVerb::kSetGoal);
+  EXPECT_EQ(gate_.status().last_verb, OperatorVerb::kSetMissionGoal);
 }
 
 TEST_F(OperatorGateTest, WrongMacIsRefused) {
@@ -222,7 +222,7 @@ TEST_F(OperatorGateTest, ValueOutOfRangeIsRefused) {
   EXPECT_EQ(send(write_buffer(kAlice, "drive.command", "sequence", 2.5), 1).refusal,
             OperatorRefusal::kOutOfRange);
   EXPECT_TRUE(send(write_buffer(kAlice, "drive.command", "sequence", 12.0), 1).accepted());
-  OperatorCommand goal = command(kAlice, OperatorVerb::kSetGoal);
+  OperatorCommand goal = command(kAlice, OperatorVerb::kSetMissionGoal);
   goal.easting_m = 500000.0;
   goal.northing_m = 4400000.0;
   goal.north = 1;
