@@ -70,9 +70,13 @@ seconds=${seconds:-$(( ${limit%.*} + 30 ))}
 
 # The shipped vehicle file, pointed at this run's links and segments.
 sed -e "s|/tmp/traverse-sim|$links|g" -e "s|shm:/traverse-sim-eye|shm:$shm|g" \
+    -e "s|^key_file = .*|key_file = \"$out/operator.key\"|" \
     -e "s|^config_dir = .*|config_dir = \"$root/config\"|" \
     -e "s|^rate_groups = \"\.\./|rate_groups = \"$root/config/|" \
     config/vehicle/sim.toml > "$out/vehicle.toml"
+# The operator link's key for this run (config/vehicle/sim.toml [operator]; docs/security.md).
+(umask 077 && printf '# Traverse operator key (docs/security.md), for this run only.\nkey_id = 1\nkey = "%s"\n' \
+  "$(od -An -N32 -tx1 /dev/urandom | tr -d ' \n')" > "$out/operator.key")
 
 "$sim_bin" --course "$course" --config config --links "$links" --camera-shm "$shm" \
   --image-size "$size" --summary "$out/sim.json" --status 5 --rt-priority 60 \

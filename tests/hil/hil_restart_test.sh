@@ -17,7 +17,11 @@ shm=/traverse-restart-$$-eye
 cp -r config "$out/config"
 sed -i 's/^checkpoint_period_s = .*/checkpoint_period_s = 2.0/' "$out/config/world_model.toml"
 sed -e "s|/tmp/traverse-sim|$links|g" -e "s|shm:/traverse-sim-eye|shm:$shm|g" \
+    -e "s|^key_file = .*|key_file = \"$out/operator.key\"|" \
     config/vehicle/sim.toml > "$out/config/vehicle/restart.toml"
+# The operator link's key for this run (config/vehicle/sim.toml [operator]; docs/security.md).
+(umask 077 && printf '# Traverse operator key (docs/security.md), for this run only.\nkey_id = 1\nkey = "%s"\n' \
+  "$(od -An -N32 -tx1 /dev/urandom | tr -d ' \n')" > "$out/operator.key")
 state=$out/state
 
 "$sim" --course smoke --config config --links "$links" --camera-shm "$shm" \

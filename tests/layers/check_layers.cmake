@@ -11,7 +11,7 @@ endif()
 # mapping/world_model holds what the WM1 and WM2 nodes share (the layer publisher) and is node-side.
 set(node_folders perception/sp1 perception/sp2 perception/spc mapping/pose mapping/wm1 mapping/wm2
     mapping/world_model planning/bg0_comms planning/bg1_follower planning/bg2_planner
-    planning/bg2_supervisor)
+    planning/bg2_supervisor planning/bg2_operator)
 
 set(violations "")
 # check(FOLDER PATTERN WHY): every include in FOLDER matching PATTERN is a violation.

@@ -601,6 +601,24 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     }
   }
 
+  // The key first, before any device is opened: a missing or bad key is one line and exit 1.
+  OperatorLinkOptions operator_link;
+  // The operator link on the board with comms and the supervisor (the whole vehicle unsplit).
+  if (file.operator_link.present && runs_on(board_spec, "comms") &&
+      runs_on(board_spec, "supervisor")) {
+    OperatorLinkOptions& link = operator_link;
+    rcs::ConfigError key_error;
+    if (!rcs::load_operator_key(file.operator_link.key_file, link.key, key_error)) {
+      std::fprintf(err, "traverse-vehicle: operator key: %s\n", key_error.to_string().c_str());
+      return 1;
+    }
+    link.enabled = true;
+    link.listen = file.operator_link.listen;
+    link.control_lease_s = file.operator_link.control_lease_s;
+    link.stop_on_link_loss_s = file.operator_link.stop_on_link_loss_s;
+    link.writable = file.operator_link.writable;
+  }
+
   auto devices = std::make_unique<Devices>();
   VehicleLinks links;
   std::string error;
@@ -616,21 +634,7 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   controller.rate_groups = file.rate_groups;
   controller.goal_file = options.goal_file;
   controller.learning.state_dir = file.state_dir;
-  // The operator link on the board with comms and the supervisor (the whole vehicle unsplit).
-  if (file.operator_link.present && runs_on(board_spec, "comms") &&
-      runs_on(board_spec, "supervisor")) {
-    OperatorLinkOptions& link = controller.operator_link;
-    rcs::ConfigError key_error;
-    if (!rcs::load_operator_key(file.operator_link.key_file, link.key, key_error)) {
-      std::fprintf(err, "traverse-vehicle: operator key: %s\n", key_error.to_string().c_str());
-      return 1;
-    }
-    link.enabled = true;
-    link.listen = file.operator_link.listen;
-    link.control_lease_s = file.operator_link.control_lease_s;
-    link.stop_on_link_loss_s = file.operator_link.stop_on_link_loss_s;
-    link.writable = file.operator_link.writable;
-  }
+  controller.operator_link = operator_link;
   if (board_spec != nullptr) {
     controller.split.board = board_spec->name;
     controller.split.boards = file.boards;

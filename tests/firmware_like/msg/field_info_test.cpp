@@ -76,7 +76,7 @@ TEST(FieldInfo, EveryCatalogAndKernelMessageIsFullyDescribed) {
   expect_layout_matches<rcs::HierarchyEntry>(checked);
   expect_layout_matches<GroupTiming>(checked);
   expect_layout_matches<NodeTiming>(checked);
-  EXPECT_EQ(checked.size(), 12u + 3u + 6u);
+  EXPECT_EQ(checked.size(), 15u + 3u + 6u);  // catalog, kernel, element structs
 }
 
 TEST(FieldInfo, KindsCountsAndOffsetsComeFromTheMembers) {

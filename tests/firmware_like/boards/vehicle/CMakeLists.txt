@@ -22,3 +22,8 @@ traverse_add_program_test(traverse_vehicle_usage TARGET traverse-vehicle ARGS --
 traverse_add_test(vehicle_devices_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_devices_test.cpp
                   LIBS traverse_vehicle_image TIMEOUT 120)
 target_compile_definitions(vehicle_devices_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# A missing operator key file: one line naming it, exit 1, before any device is opened.
+traverse_add_program_test(traverse_vehicle_missing_operator_key TARGET traverse-vehicle
+  ARGS --vehicle ${PROJECT_SOURCE_DIR}/tests/fixtures/vehicle_missing_operator_key.toml
+       --goal /nonexistent/goal.toml EXIT 1
+  OUTPUT "operator key: /nonexistent/traverse/operator.key:0:0: cannot open key file")

@@ -55,6 +55,30 @@ TEST(VehicleFile, TheSimulatorsFileSplitsTheNodesOverTwoEyeBoardsAndAPlanner) {
   EXPECT_EQ(placed, std::size(kBoardNodeNames));  // every node on exactly one board
 }
 
+TEST(VehicleFile, TheSimulatorsFileHasTheOperatorLink) {
+  VehicleFile f;
+  rcs::ConfigError e;
+  ASSERT_TRUE(load_vehicle_file(kConfig + "/vehicle/sim.toml", f, e)) << e.to_string();
+  const OperatorLinkFile& o = f.operator_link;
+  EXPECT_TRUE(o.present);
+  EXPECT_EQ(o.listen, "127.0.0.1:47200");
+  EXPECT_EQ(o.key_file, "/tmp/traverse-vehicle-sim/operator.key");
+  EXPECT_EQ(o.control_lease_s, 10.0);
+  EXPECT_EQ(o.stop_on_link_loss_s, 0.0);  // a lost link never stops the vehicle
+  EXPECT_TRUE(o.writable.empty());
+  // Without the table: no operator link.
+  test::TempDir dir;
+  VehicleFile without;
+  ASSERT_TRUE(load_vehicle_file(dir.write("v.toml",
+                                          "[vehicle]\nname = \"x\"\nconfig_dir = \".\"\n"
+                                          "rate_groups = \"r\"\nstate_dir = \"s\"\n"
+                                          "[can]\ninterface = \"can0\"\n"
+                                          "[gps]\nport = \"g\"\n[imu]\nport = \"i\"\n"),
+                                without, e))
+      << e.to_string();
+  EXPECT_FALSE(without.operator_link.present);
+}
+
 TEST(VehicleFile, TheLagrExampleNamesSocketCanAndV4l2Pairs) {
   VehicleFile f;
   rcs::ConfigError e;
@@ -122,6 +146,16 @@ TEST(VehicleFile, MistakesAreRefusedWithTheLineAndTheKey) {
       {"a board name with capitals", "name = \"eye1\"", "name = \"Eye1\"", 0, "[a-z0-9_]"},
       {"a misspelt board key", "address = \"127.0.0.1:47102\"", "adress = \"127.0.0.1:47102\"", 0,
        "adress"},
+      // The operator link ([operator]).
+      {"an operator listen address with a host name", "listen = \"127.0.0.1:47200\"",
+       "listen = \"robot.local:47200\"", 0, "a.b.c.d:port"},
+      {"an empty key file", "key_file = \"/tmp/traverse-vehicle-sim/operator.key\"",
+       "key_file = \"\"", 0, "key_file"},
+      {"a lease below half a second", "control_lease_s = 10.0", "control_lease_s = 0.1", 0,
+       "control_lease_s"},
+      {"a negative link-loss time", "stop_on_link_loss_s = 0", "stop_on_link_loss_s = -1", 0,
+       "stop_on_link_loss_s"},
+      {"a misspelt operator key", "writable = []", "writeable = []", 0, "writeable"},
   };
   for (const Refused& c : cases) {
     std::string text = shipped;
