@@ -77,6 +77,25 @@ TEST_F(Lockstep, NormalFollowsTheFollower) {
   EXPECT_EQ(cmd.stamp_ns, 7);
 }
 
+// The operator's behaviour_override (docs/security.md): the behaviour is held whatever the
+// conditions say, until released (-1); then the table decides again.
+TEST_F(Lockstep, OperatorOverrideHoldsABehaviourUntilReleased) {
+  tick();
+  in_.operator_behaviour = static_cast<int>(Behaviour::kHillClimb);
+  BehaviourOutput out = tick();
+  EXPECT_EQ(out.behaviour, Behaviour::kHillClimb);
+  EXPECT_EQ(table_.status().reason, TransitionReason::kOperatorOverride);
+  // A bumper hit would enter the reverse behaviour: not while overridden.
+  in_.bumper_bits = msg::kBumperFront;
+  EXPECT_EQ(run_until(ms(2000), Behaviour::kHillClimb), -1);
+  EXPECT_EQ(table_.status().transitions, 1u);
+  in_.bumper_bits = 0;
+  in_.operator_behaviour = -1;
+  out = tick();
+  EXPECT_EQ(out.behaviour, Behaviour::kNormal);  // the hill is not there: back to normal
+  EXPECT_STREQ(to_string(TransitionReason::kOperatorOverride), "operator_override");
+}
+
 TEST_F(Lockstep, ReverseFromBumperBacksUpTheSetDistance) {
   EXPECT_EQ(run_until(ms(1000), Behaviour::kNormal), -1);
   in_.bumper_bits = msg::kBumperFront;

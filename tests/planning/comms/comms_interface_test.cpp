@@ -117,6 +117,40 @@ TEST_F(Comms, EstopZeroesInTheSameCycleAndLatches) {
   EXPECT_EQ(iface_.counters().estop_clears, 1u);
 }
 
+// The operator's e-stop (operator.state, docs/security.md): zero in the same cycle, latched as the
+// drive base's is, until a command received after the release.
+TEST_F(Comms, OperatorEstopZeroesInTheSameCycleAndLatches) {
+  drive_to(1.0);
+  in_.operator_estop = true;
+  CommsOutput out = tick();
+  EXPECT_EQ(out.state, CommsState::kEstop);
+  EXPECT_EQ(out.wheels.left_mps, 0.0);
+  EXPECT_EQ(out.wheels.right_mps, 0.0);
+  EXPECT_NE(out.status.fault_flags & msg::kFaultEstop, 0u);
+  EXPECT_EQ(tick(true).state, CommsState::kEstop);  // commands do not clear it while engaged
+  in_.operator_estop = false;
+  EXPECT_EQ(tick(false).state, CommsState::kEstop);
+  out = tick(true);
+  EXPECT_EQ(out.state, CommsState::kDriving);
+  EXPECT_NEAR(out.wheels.left_mps, 0.02, 1e-9);
+}
+
+TEST_F(Comms, OperatorPauseHoldsZeroAndResumesWithoutANewCommand) {
+  drive_to(1.0);
+  in_.operator_pause = true;
+  CommsOutput out = tick(true);
+  EXPECT_EQ(out.state, CommsState::kOperatorPause);
+  EXPECT_EQ(out.wheels.left_mps, 0.0);
+  EXPECT_EQ(out.status.comms_state, CommsState::kOperatorPause);
+  for (int i = 0; i < 10; ++i)
+    EXPECT_EQ(tick(true).wheels.left_mps, 0.0);
+  in_.operator_pause = false;
+  out = tick(true);
+  EXPECT_EQ(out.state, CommsState::kDriving);
+  EXPECT_NEAR(out.wheels.left_mps, 0.02, 1e-9);
+  EXPECT_STREQ(to_string(CommsState::kOperatorPause), "paused (operator)");
+}
+
 TEST_F(Comms, StatusTimeoutFaultsAndStops) {
   drive_to(1.0);
   for (int i = 0; i < 5; ++i)

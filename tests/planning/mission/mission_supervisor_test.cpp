@@ -88,6 +88,27 @@ TEST_F(Mission, IdleUntilStartedThenStartAndGoalCommands) {
   EXPECT_TRUE(tick().commands.empty());
 }
 
+// The operator's set_goal (docs/security.md): idle, the goal is replaced and sent at the start;
+// running, it is sent at the next cycle; the mission then succeeds at the new goal, not the old.
+TEST_F(Mission, OperatorGoalIsSentAtTheNextCycleAndDecidesSuccess) {
+  ASSERT_TRUE(sup_.set_goal(500'010.0, 4'000'000.0, 17, true));
+  EXPECT_TRUE(tick().commands.empty());  // idle: nothing sent yet
+  sup_.start(now_);
+  EXPECT_EQ(types(tick()), (std::vector{CommandType::kStart, CommandType::kSendGoal}));
+  EXPECT_EQ(sup_.goal().easting_m, 500'010.0);
+  EXPECT_EQ(sup_.goal().tolerance_m, 2.0);                       // tolerance and time limit stay
+  ASSERT_TRUE(sup_.set_goal(499'950.0, 4'000'000.0, 17, true));  // 50 m west of the old goal
+  const SupervisorOutput sent = tick();
+  EXPECT_EQ(types(sent), (std::vector{CommandType::kSendGoal}));
+  EXPECT_TRUE(tick().commands.empty());  // once
+  // The vehicle starts 100 m west of 500 000 at 1 m/s: within the 2 m tolerance of 499 950 at
+  // 48 s (the old goal would have taken 98 s).
+  const rcs::Nanos end = run_to_end();
+  EXPECT_EQ(last_.state, MissionState::kSucceeded);
+  EXPECT_EQ(rcs::to_seconds(end), 48.0);
+  EXPECT_FALSE(sup_.set_goal(500'000.0, 4'000'000.0, 17, true));  // the mission has ended
+}
+
 TEST_F(Mission, SucceedsWithinToleranceAndSavesMaps) {
   sup_.start(0);
   // 100 m at 1 m/s: 2 m from the goal at 98 s.
