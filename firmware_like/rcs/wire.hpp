@@ -236,9 +236,10 @@ struct AuthResult {
 
 // Checks, in order: a whole header with the right magic and version (else kMalformed), flags
 // (unknown bits: kMalformed; kWireFlagAuthenticated clear: kNotAuthenticated), the datagram's
-// size against header + payload length + trailer (kMalformed), the key id among `keys` (kUnknownKey), the MAC in constant time (kBadMac),
-// then the rest as decode_datagram does over header and payload (kMalformed with the wire error).
-// The MAC is checked before any field it covers is trusted. No allocation.
+// size against header + payload length + trailer (kMalformed), the key id among `keys`
+// (kUnknownKey), the MAC in constant time (kBadMac), then the rest as decode_datagram does over
+// header and payload (kMalformed with the wire error). The MAC is checked before any field it
+// covers is trusted. No allocation.
 AuthResult decode_authenticated(std::span<const std::byte> datagram,
                                 std::span<const MessageTypeInfo> known_types,
                                 std::span<const WireKey> keys);
