@@ -30,6 +30,7 @@
 #include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/msg/timing_messages.hpp"
 #include "firmware_like/rcs/allocation_counter.hpp"
+#include "firmware_like/rcs/operator_key.hpp"
 #include "firmware_like/rcs/sd_notify.hpp"
 #include "perception/rectify/map_rectify_stage.hpp"
 #include "planning/mission/goal_file.hpp"
@@ -608,6 +609,24 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     }
   }
 
+  // The key first, before any device is opened: a missing or bad key is one line and exit 1.
+  OperatorLinkOptions operator_link;
+  // The operator link on the board with comms and the supervisor (the whole vehicle unsplit).
+  if (file.operator_link.present && runs_on(board_spec, "comms") &&
+      runs_on(board_spec, "supervisor")) {
+    OperatorLinkOptions& link = operator_link;
+    rcs::ConfigError key_error;
+    if (!rcs::load_operator_key(file.operator_link.key_file, link.key, key_error)) {
+      std::fprintf(err, "traverse-vehicle: operator key: %s\n", key_error.to_string().c_str());
+      return 1;
+    }
+    link.enabled = true;
+    link.listen = file.operator_link.listen;
+    link.control_lease_s = file.operator_link.control_lease_s;
+    link.stop_on_link_loss_s = file.operator_link.stop_on_link_loss_s;
+    link.writable = file.operator_link.writable;
+  }
+
   auto devices = std::make_unique<Devices>();
   VehicleLinks links;
   std::string error;
@@ -625,6 +644,7 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   controller.learning.state_dir = file.state_dir;
   controller.share_channels = file.share_channels;
   controller.share_instance = share_instance_for(file, options.board);
+  controller.operator_link = operator_link;
   if (board_spec != nullptr) {
     controller.split.board = board_spec->name;
     controller.split.boards = file.boards;
@@ -660,6 +680,10 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
                  board->store().channel_count(), std::string(rcs::kSharedChannelPrefix).c_str(),
                  controller.share_instance.empty() ? "" : ".", controller.share_instance.c_str(),
                  board->store().shm_bytes());
+  if (controller.operator_link.enabled)
+    std::fprintf(out, "operator link on udp %s, key id %u (%s)\n",
+                 controller.operator_link.listen.c_str(), controller.operator_link.key.id,
+                 file.operator_link.key_file.c_str());
   if (const drivers::udp::BridgeLink* link = board->bridges(); link != nullptr)
     std::fprintf(out, "board %s at %s: %zu channels sent, %zu received over UDP\n",
                  board_spec->name.c_str(), board_spec->address.c_str(), link->senders(),
