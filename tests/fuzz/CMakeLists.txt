@@ -34,6 +34,8 @@ function(traverse_add_fuzzer name)
 endfunction()
 
 traverse_add_fuzzer(fuzz_wire SOURCES fuzz_wire.cpp LIBS traverse_rcs_wire)
+# The operator gate: raw, sealed (the right key) and replayed commands (docs/security.md).
+traverse_add_fuzzer(fuzz_operator_gate SOURCES fuzz_operator_gate.cpp LIBS traverse_operator_gate)
 traverse_add_fuzzer(fuzz_imu SOURCES fuzz_imu.cpp LIBS traverse_imu)
 traverse_add_fuzzer(fuzz_candump SOURCES fuzz_candump.cpp LIBS traverse_can)
 traverse_add_fuzzer(fuzz_nmea SOURCES fuzz_nmea.cpp LIBS traverse_nmea)
