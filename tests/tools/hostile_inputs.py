@@ -117,7 +117,7 @@ def commands(t, sim, veh, src, scratch):
     goal = os.path.join(scratch, "goal.toml")
     with open(goal, "w") as f:
         f.write("# a good goal file for the cases that break the vehicle file\n"
-                "[goal]\nutm_zone = 18\nnorth = true\neasting_m = 500000.0\nnorthing_m = 4400000.0\n"
+                "[goal]\nutm_zone = 18\nhemisphere = \"north\"\neasting = 500000.0\nnorthing = 4400000.0\n"
                 "tolerance_m = 2.0\ntime_limit_s = 60.0\n")
     out = lambda n: os.path.join(scratch, "out_" + n)
     return [

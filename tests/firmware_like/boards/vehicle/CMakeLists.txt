@@ -23,7 +23,10 @@ traverse_add_test(vehicle_devices_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehic
                   LIBS traverse_vehicle_image TIMEOUT 120)
 target_compile_definitions(vehicle_devices_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # A missing operator key file: one line naming it, exit 1, before any device is opened.
+# (A good goal: the goal file is read before anything else the vehicle file names.)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/operator_key_goal.toml
+     "[goal]\nutm_zone = 18\nhemisphere = \"north\"\neasting = 308100.0\nnorthing = 4333500.0\n")
 traverse_add_program_test(traverse_vehicle_missing_operator_key TARGET traverse-vehicle
   ARGS --vehicle ${PROJECT_SOURCE_DIR}/tests/fixtures/vehicle_missing_operator_key.toml
-       --goal /nonexistent/goal.toml EXIT 1
+       --goal ${CMAKE_CURRENT_BINARY_DIR}/operator_key_goal.toml EXIT 1
   OUTPUT "operator key: /nonexistent/traverse/operator.key:0:0: cannot open key file")
