@@ -9,22 +9,20 @@ target_link_libraries(traverse_civetweb INTERFACE ${CIVETWEB_LIBRARY})
 target_include_directories(traverse_civetweb SYSTEM INTERFACE ${CIVETWEB_INCLUDE_DIR})
 find_package(nlohmann_json REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
 # The Foxglove protocol, the schemas, the channel taps and the server, as a library the tests
 # link too.
 traverse_add_library(traverse_ocu
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_protocol.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/message_catalog.cpp
-          ${CMAKE_CURRENT_SOURCE_DIR}/operator_key.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/keygen.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/parameters.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/server.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/station.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_link.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/well_known.cpp
   LIBS traverse_vehicle_image traverse_msg_schema traverse_rcs nlohmann_json::nlohmann_json
-       traverse_civetweb PkgConfig::SODIUM opencv_core opencv_imgproc opencv_imgcodecs
+       traverse_civetweb opencv_core opencv_imgproc opencv_imgcodecs
        Threads::Threads)
 
 traverse_add_executable(traverse-ocu SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/traverse_ocu_main.cpp

@@ -3,10 +3,10 @@
 #include <arpa/inet.h>
 #include <civetweb.h>
 #include <netinet/in.h>
-#include <sodium.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
@@ -92,15 +92,13 @@ std::uint64_t monotonic_ns() {
 
 }  // namespace
 
-std::string view_token(std::span<const std::uint8_t> key) {
-  static constexpr char kLabel[] = "traverse-ocu view";
-  std::uint8_t mac[crypto_auth_hmacsha256_BYTES];
-  crypto_auth_hmacsha256_state state;
-  crypto_auth_hmacsha256_init(&state, key.data(), key.size());
-  crypto_auth_hmacsha256_update(&state, reinterpret_cast<const unsigned char*>(kLabel),
-                                sizeof(kLabel) - 1);
-  crypto_auth_hmacsha256_final(&state, mac);
-  return hex(mac);
+std::string view_token(std::span<const std::byte> key) {
+  static constexpr std::string_view kLabel = "traverse-ocu view";
+  std::array<std::byte, rcs::kWireMacBytes> mac{};
+  rcs::hmac_sha256(key, std::as_bytes(std::span(kLabel.data(), kLabel.size())), mac);
+  std::array<std::uint8_t, rcs::kWireMacBytes> bytes{};
+  std::memcpy(bytes.data(), mac.data(), mac.size());
+  return hex(bytes);
 }
 
 struct Server::Client {
@@ -136,10 +134,6 @@ Server::~Server() {
 
 bool Server::start(const ServerOptions& options, std::string& error) {
   options_ = options;
-  if (sodium_init() < 0) {
-    error = "libsodium failed to initialise";
-    return false;
-  }
   if (!options_.operator_listen.empty()) {
     rcs::Ipv4Endpoint endpoint;
     if (!rcs::parse_ipv4_endpoint(options_.operator_listen, endpoint) || endpoint.port == 0) {

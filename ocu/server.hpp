@@ -93,6 +93,6 @@ class Server final : public Sink {
 };
 
 // The hex token a viewer shows when viewing needs the key: HMAC-SHA-256(key, "traverse-ocu view").
-std::string view_token(std::span<const std::uint8_t> key);
+std::string view_token(std::span<const std::byte> key);
 
 }  // namespace traverse::ocu

@@ -146,6 +146,7 @@ struct Station::Tap {
   bool needed = false;
   // Events: the last state seen per node (NodeStatus) or per hierarchy entry.
   std::vector<std::pair<int, std::uint32_t>> seen;  // (state or health, deadline misses)
+  std::vector<std::string> endpoints;  // where it may be: the whole vehicle's, the split's
 };
 
 Station::Station() = default;
@@ -157,11 +158,15 @@ bool Station::init(const StationOptions& options, std::string& error) {
     error = "the station's rate must be 1..50 Hz";
     return false;
   }
-  if (!load_ocu_vehicle(options.vehicle_file, options.instance, vehicle_, error))
+  if (!load_ocu_vehicle(options.vehicle_file, options.instance, options.board, vehicle_, error))
     return false;
-  for (const rcs::ChannelSpec& spec : vehicle_.placement.channels) {
+  for (std::size_t i = 0; i < vehicle_.placement.channels.size(); ++i) {
+    const rcs::ChannelSpec& spec = vehicle_.placement.channels[i];
     auto tap = std::make_unique<Tap>();
     tap->spec = spec;
+    tap->endpoints = {spec.endpoint};
+    if (i < vehicle_.split_endpoints.size() && !vehicle_.split_endpoints[i].empty())
+      tap->endpoints.push_back(vehicle_.split_endpoints[i]);
     tap->type = find_described_type(spec.type_id);
     if (tap->type == nullptr || tap->type->size != spec.message_size) {
       log(LogLevel::kWarning, "channel " + spec.name + ": type " + spec.type_name +
@@ -233,6 +238,18 @@ void Station::build_topics() {
           .layer = layer;
     }
   }
+  for (const auto& [channel, prefix] :
+       {std::pair{"wm1.surface", "/wm1/"}, std::pair{"wm2.surface", "/wm2/"}}) {
+    const int tap = find_tap(channel);
+    if (tap < 0 || taps_[static_cast<std::size_t>(tap)]->spec.type_id != msg::MapSurface::kTypeId)
+      continue;
+    add(std::string(prefix) + "confidence", kGridName, grid_schema(), TopicKind::kGridSurface, tap,
+        true)
+        .layer = 0;
+    add(std::string(prefix) + "elevation", kGridName, grid_schema(), TopicKind::kGridSurface, tap,
+        true)
+        .layer = 1;
+  }
   if (const int tap = find_tap("waypoints");
       tap >= 0 && taps_[static_cast<std::size_t>(tap)]->spec.type_id == msg::WaypointList::kTypeId)
     add("/plan", kPosesInFrameName, poses_in_frame_schema(), TopicKind::kPlan, tap, false);
@@ -283,9 +300,21 @@ bool Station::attach(Tap& tap, std::int64_t now_ns) {
   rcs::ChannelPlacement one;
   one.source_file = vehicle_.placement.source_file;
   one.channels.push_back(tap.spec);
-  auto store = std::make_unique<rcs::ChannelStore>();
+  std::unique_ptr<rcs::ChannelStore> store;
   std::string error;
-  if (!store->init(one, rcs::ShmRole::kAttach, &error)) {
+  bool attached = false;
+  for (const std::string& endpoint : tap.endpoints) {
+    one.channels.front().endpoint = endpoint;
+    store = std::make_unique<rcs::ChannelStore>();
+    std::string why;
+    if (store->init(one, rcs::ShmRole::kAttach, &why)) {
+      tap.spec.endpoint = endpoint;
+      attached = true;
+      break;
+    }
+    error += (error.empty() ? "" : "; ") + why;
+  }
+  if (!attached) {
     if (error != tap.attach_error && !tap.attach_error.empty())
       log(LogLevel::kWarning, "channel " + tap.spec.name + ": " + error);
     tap.attach_error = error;
@@ -450,6 +479,36 @@ void Station::publish_derived(Sink& sink, const Topic& topic, std::int64_t now_n
       g.field_name = "cost";
       g.type = NumericType::kUint8;
       g.cells = std::as_bytes(std::span(layers->cells[topic.layer]));
+      publish(sink, id, static_cast<std::uint64_t>(std::max<std::int64_t>(g.stamp_ns, 0)),
+              grid_json(g));
+      return;
+    }
+    case TopicKind::kGridSurface: {
+      if (!fresh)
+        return;
+      static thread_local std::unique_ptr<msg::MapSurface> surface =
+          std::make_unique<msg::MapSurface>();
+      if (!as_message(tap->latest, *surface))
+        return;
+      published_generation_[id - 1] = tap->latest_generation;
+      GridLayer g;
+      g.stamp_ns = surface->stamp_ns;
+      g.frame_id = surface->frame == msg::MapFrame::kGlobal ? kFrameUtm : kFrameLocal;
+      g.origin_x_m = surface->origin_x_m;
+      g.origin_y_m = surface->origin_y_m;
+      g.cell_size_m = surface->cell_size_m;
+      g.columns = msg::kLocalGridSize;
+      g.rows = msg::kLocalGridSize;
+      if (topic.layer == 0) {
+        g.field_name = "confidence";
+        g.type = NumericType::kUint8;
+        g.cells = std::as_bytes(std::span(surface->confidence));
+      } else {
+        // -32768 (msg::kElevationUnknown) where no ground was seen.
+        g.field_name = "elevation_cm";
+        g.type = NumericType::kInt16;
+        g.cells = std::as_bytes(std::span(surface->elevation_cm));
+      }
       publish(sink, id, static_cast<std::uint64_t>(std::max<std::int64_t>(g.stamp_ns, 0)),
               grid_json(g));
       return;
@@ -653,7 +712,7 @@ void Station::step(std::int64_t now_ns, Sink& sink) {
       continue;
     const Topic& t = topics_[i];
     double period = 1.0 / options_.rate_hz;
-    if (t.kind == TopicKind::kGridLayer)
+    if (t.kind == TopicKind::kGridLayer || t.kind == TopicKind::kGridSurface)
       period = options_.grid_period_s;
     else if (t.kind == TopicKind::kCameraImage)
       period = options_.image_period_s;

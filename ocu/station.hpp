@@ -26,7 +26,8 @@ namespace traverse::ocu {
 
 struct StationOptions {
   std::string vehicle_file;
-  std::string instance;
+  std::string instance;         // "" the vehicle file's
+  std::string board;            // one board of the vehicle file's split, "" the whole vehicle
   double rate_hz = 10.0;        // channel reads per second (5-10 Hz: the OCU link's rate)
   double big_period_s = 2.0;    // generic channels larger than kBigMessageBytes, as JSON
   double grid_period_s = 1.0;   // map layers as foxglove.Grid
@@ -42,7 +43,8 @@ inline constexpr std::size_t kBigMessageBytes = 64 * 1024;
 enum class TopicKind : std::uint8_t {
   kChannel,       // /traverse/<channel>: the message as JSON, field by field
   kCameraImage,   // /camera/left|right: foxglove.CompressedImage (JPEG)
-  kGridLayer,     // /wm1/<layer>, /wm2/<layer>: foxglove.Grid
+  kGridLayer,     // /wm1/<layer>, /wm2/<layer>: foxglove.Grid (MapLayers' cost layers)
+  kGridSurface,   // /wm1/confidence, /wm1/elevation and WM2's: foxglove.Grid (MapSurface)
   kPlan,          // /plan: foxglove.PosesInFrame, the waypoints in the local frame
   kDrivenPath,    // /driven_path: foxglove.PosesInFrame, where the vehicle has been (local frame)
   kPose,          // /pose: foxglove.PoseInFrame, the local pose

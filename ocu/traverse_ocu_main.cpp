@@ -8,7 +8,8 @@
 #include <cstdio>
 #include <thread>
 
-#include "ocu/operator_key.hpp"
+#include "firmware_like/rcs/operator_key.hpp"
+#include "ocu/keygen.hpp"
 #include "ocu/server.hpp"
 #include "ocu/station.hpp"
 
@@ -44,7 +45,9 @@ int main(int argc, char** argv) {
   app.add_option("--bind", server_options.bind,
                  "address to listen on (127.0.0.1; the robot's address to serve the field)");
   app.add_option("--instance", station_options.instance,
-                 "the vehicle image's instance name, when it runs with one (shared-memory names)");
+                 "the shared-memory names' instance (default: the vehicle file's [ocu] instance)");
+  app.add_option("--board", station_options.board,
+                 "watch one board of the vehicle file's split (as traverse-vehicle --board NAME)");
   app.add_option("--web", server_options.web_dir, "the page's folder (default: ocu/web)");
   app.add_option("--vendor", server_options.vendor_dir,
                  "the @noble/hashes package served as /vendor/noble-hashes/ (default: "
@@ -54,12 +57,12 @@ int main(int argc, char** argv) {
                "need it)");
   app.add_option("--rate", station_options.rate_hz, "channel reads per second (5-10 Hz)")
       ->check(CLI::Range(1.0, 50.0));
-  CLI::App* keygen =
+  CLI::App* keygen_command =
       app.add_subcommand("keygen", "write a new operator key file (mode 0600; docs/security.md)");
-  keygen->add_option("--out", key_out, "the key file to write")->required();
-  keygen->add_option("--key-id", key_id, "the key's id, 1..4294967295 (default 1)")
+  keygen_command->add_option("--out", key_out, "the key file to write")->required();
+  keygen_command->add_option("--key-id", key_id, "the key's id, 1..4294967295 (default 1)")
       ->check(CLI::Range(1u, 4294967295u));
-  keygen->add_flag("--force", key_force, "replace an existing key file");
+  keygen_command->add_flag("--force", key_force, "replace an existing key file");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -67,21 +70,13 @@ int main(int argc, char** argv) {
   }
 
   std::string error;
-  if (keygen->parsed()) {
-    OperatorKey key;
-    if (!write_new_key_file(key_out, key_id, key_force, key, error)) {
+  if (keygen_command->parsed()) {
+    traverse::rcs::WireKey key;
+    if (!keygen(key_out, key_id, key_force, key, error)) {
       std::fprintf(stderr, "traverse-ocu keygen: %s\n", error.c_str());
       return 1;
     }
-    OperatorKey check;
-    if (!read_key_file(key_out, check, error) || check.key != key.key ||
-        check.key_id != key.key_id) {
-      std::fprintf(stderr, "traverse-ocu keygen: %s: does not read back: %s\n", key_out.c_str(),
-                   error.c_str());
-      return 1;
-    }
-    std::printf("traverse-ocu keygen: wrote key %u to %s (mode 0600)\n", key.key_id,
-                key_out.c_str());
+    std::printf("traverse-ocu keygen: wrote key %u to %s (mode 0600)\n", key.id, key_out.c_str());
     return 0;
   }
   if (station_options.vehicle_file.empty()) {
@@ -97,15 +92,16 @@ int main(int argc, char** argv) {
   server_options.operator_listen = station.vehicle().operator_listen;
   server_options.name = "traverse-ocu (" + station.vehicle().file.name + ")";
   if (server_options.view_needs_key) {
-    OperatorKey key;
+    traverse::rcs::WireKey key;
+    traverse::rcs::ConfigError key_error;
     if (station.vehicle().key_file.empty() ||
-        !read_key_file(station.vehicle().key_file, key, error)) {
-      std::fprintf(
-          stderr, "traverse-ocu: --view-needs-key needs the vehicle's key file: %s\n",
-          station.vehicle().key_file.empty() ? "the vehicle file names none" : error.c_str());
+        !traverse::rcs::load_operator_key(station.vehicle().key_file, key, key_error)) {
+      std::fprintf(stderr, "traverse-ocu: --view-needs-key needs the vehicle's key file: %s\n",
+                   station.vehicle().key_file.empty() ? "the vehicle file names none"
+                                                      : key_error.to_string().c_str());
       return 1;
     }
-    server_options.view_token = view_token(key.key);
+    server_options.view_token = view_token(key.bytes);
   }
   Server server(station);
   if (!server.start(server_options, error)) {

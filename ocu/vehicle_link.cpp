@@ -2,63 +2,47 @@
 
 #include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/rcs/channel_config.hpp"
-#include "firmware_like/rcs/config_file.hpp"
-#include "firmware_like/rcs/endpoint.hpp"
 
 namespace traverse::ocu {
 namespace {
 
-std::string resolve(const std::string& file, const std::string& path) {
-  if (path.empty() || path.front() == '/')
-    return path;
-  const std::size_t slash = file.find_last_of('/');
-  return slash == std::string::npos ? path : file.substr(0, slash + 1) + path;
-}
-
-// [operator] and [ocu], read here until the vehicle file's loader knows them: the loader
-// refuses unknown tables, so a file that has them is read by both.
-bool read_operator_tables(const std::string& path, OcuVehicle& out, rcs::ConfigError& error) {
-  rcs::ConfigDocument doc;
-  if (!doc.load_file(path, error))
-    return false;
-  const rcs::ConfigTable root = doc.root();
-  if (root.has("operator")) {
-    rcs::ConfigTable t;
-    if (!root.required_table("operator", t, error) ||
-        !t.optional_string("listen", out.operator_listen, error) ||
-        !t.optional_string("key_file", out.key_file, error))
-      return false;
-    rcs::Ipv4Endpoint endpoint;
-    if (!out.operator_listen.empty() &&
-        (!rcs::parse_ipv4_endpoint(out.operator_listen, endpoint) || endpoint.port == 0)) {
-      error = t.error_at("listen", "must be \"a.b.c.d:port\" with port 1..65535");
-      return false;
+// The board whose process writes `channel`: channels are named after the node that writes them
+// ("wm1.layers" is WM1's, "sp1_left.image" the left SP1's); any other (vehicle.status,
+// executive.timing, operator.link) is read on the supervisor's board, where the bridges bring
+// what it reads and the mission is run.
+const boards::BoardSpec* writer_board(const boards::VehicleFile& file, const std::string& channel) {
+  const std::string node = channel.substr(0, channel.find('.'));
+  const boards::BoardSpec* supervisor = nullptr;
+  for (const boards::BoardSpec& b : file.boards) {
+    for (const std::string& n : b.nodes) {
+      if (n == node)
+        return &b;
+      if (n == "supervisor")
+        supervisor = &b;
     }
-    out.key_file = resolve(path, out.key_file);
   }
-  if (root.has("ocu")) {
-    rcs::ConfigTable t;
-    if (!root.required_table("ocu", t, error) ||
-        !t.optional_bool("share_channels", out.share_channels, error))
-      return false;
-  }
-  return true;
+  return supervisor;
 }
 
 }  // namespace
 
-std::string shared_endpoint(const std::string& channel, const std::string& instance) {
-  return "/traverse-vehicle." + channel + (instance.empty() ? "" : "." + instance);
-}
-
-bool load_ocu_vehicle(const std::string& path, const std::string& instance, OcuVehicle& out,
-                      std::string& error) {
+bool load_ocu_vehicle(const std::string& path, const std::string& instance,
+                      const std::string& board, OcuVehicle& out, std::string& error) {
   out = OcuVehicle{};
   rcs::ConfigError config_error;
-  if (!boards::load_vehicle_file(path, out.file, config_error) ||
-      !read_operator_tables(path, out, config_error)) {
+  if (!boards::load_vehicle_file(path, out.file, config_error)) {
     error = config_error.to_string();
     return false;
+  }
+  if (!board.empty() && boards::find_board(out.file, board) == nullptr) {
+    error = path + ": no board " + board + " in the vehicle file's split";
+    return false;
+  }
+  out.share_channels = out.file.share_channels;
+  out.instance = instance.empty() ? boards::share_instance_for(out.file, board) : instance;
+  if (out.file.operator_link.present) {
+    out.operator_listen = out.file.operator_link.listen;
+    out.key_file = out.file.operator_link.key_file;
   }
   const std::string channels = out.file.config_dir + "/controller/channels.toml";
   rcs::ChannelPlacement placement;
@@ -67,16 +51,32 @@ bool load_ocu_vehicle(const std::string& path, const std::string& instance, OcuV
     error = config_error.to_string();
     return false;
   }
-  out.placement.source_file = placement.source_file;
-  for (rcs::ChannelSpec spec : placement.channels) {
-    if (out.share_channels) {
-      spec.storage = rcs::ChannelStorage::kShm;
-      spec.endpoint = shared_endpoint(spec.name, instance);
-    } else if (spec.storage == rcs::ChannelStorage::kShm) {
-      spec.endpoint += instance.empty() ? "" : "." + instance;
-    } else {
-      continue;
+  if (out.share_channels) {
+    // The vehicle image's own rule, so the names can never differ.
+    if (!rcs::share_channels(placement, out.instance, error))
+      return false;
+    // A file with a board split may run whole or split: for the split, each channel also at
+    // the board process that writes it, under that board's instance, so the eyes' images are
+    // seen as well as the planner's maps. Whichever the running vehicle made is attached.
+    out.split_endpoints.assign(placement.channels.size(), "");
+    if (!out.file.boards.empty() && board.empty() && instance.empty()) {
+      for (std::size_t i = 0; i < placement.channels.size(); ++i) {
+        const rcs::ChannelSpec& spec = placement.channels[i];
+        const boards::BoardSpec* b = writer_board(out.file, spec.name);
+        if (b != nullptr && spec.storage == rcs::ChannelStorage::kShm)
+          out.split_endpoints[i] = rcs::shared_channel_endpoint(
+              spec.name, boards::share_instance_for(out.file, b->name));
+      }
     }
+    out.placement = std::move(placement);
+    return true;
+  }
+  // Not shared: only what the placement itself puts in shared memory can be seen.
+  out.placement.source_file = placement.source_file;
+  for (rcs::ChannelSpec& spec : placement.channels) {
+    if (spec.storage != rcs::ChannelStorage::kShm)
+      continue;
+    spec.endpoint += out.instance.empty() ? "" : "." + out.instance;
     out.placement.channels.push_back(std::move(spec));
   }
   return true;

@@ -23,6 +23,7 @@ const TREE = [
 const STATES = ["done", "exec", "error"];
 const HEALTH = ["not connected", "ok", "late", "dead", "error"];
 // OperatorRefusal, in the contract's order (docs/security.md has the vehicle's table).
+const VERBS = ["none", "take_control", "release_control", "heartbeat", "start", "set_goal", "pause", "resume", "stop", "estop", "release_estop", "behaviour_override", "write_buffer"];
 const REFUSALS = ["none", "malformed", "not_authenticated", "unknown_key", "bad_mac", "replayed", "wrong_type", "bad_verb", "not_in_control", "out_of_range", "unknown_channel", "not_writable"];
 
 // Topics whose every message the page keeps for a while (the e-stop's cycle count, plots).
@@ -47,7 +48,8 @@ const state = {
   driven: null,
   pose: null,
   utmFromLocal: null, // {x, y, yaw}: utm = R(yaw) * local + (x, y)
-  goal: null, // {easting, northing}
+  goal: null, // {easting, northing}: the goal last sent
+  picked: null, // {easting, northing}: a point clicked on the map, not sent yet
   key: null,
   operatorId: 0,
   vehicleLastCounter: 0n,
@@ -292,7 +294,9 @@ function decodeGrid(grid) {
       default: return view.getFloat64(o, true);
     }
   };
-  return { cols, rows, at, cost: field.name === "cost" };
+  // Elevation's -32768 is msg::kElevationUnknown: no ground seen there.
+  const unknown = field.name === "elevation_cm" ? -32768 : null;
+  return { cols, rows, at, cost: field.name === "cost", unknown };
 }
 
 // World (the grid's frame) <-> canvas pixels.
@@ -339,14 +343,15 @@ function drawMap() {
     $("map-info").textContent = state.topics.has(topic) ? "waiting for the layer" : "no such layer";
     return;
   }
-  const { cols, rows, at, cost } = decodeGrid(grid);
+  const { cols, rows, at, cost, unknown } = decodeGrid(grid);
   const image = ctx.createImageData(cols, rows);
   let lo = Infinity, hi = -Infinity;
-  if (!cost) for (let r = 0; r < rows; r++) for (let col = 0; col < cols; col++) { const v = at(col, r); lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  if (!cost) for (let r = 0; r < rows; r++) for (let col = 0; col < cols; col++) { const v = at(col, r); if (v !== unknown) { lo = Math.min(lo, v); hi = Math.max(hi, v); } }
   for (let r = 0; r < rows; r++) {
     for (let col = 0; col < cols; col++) {
       const v = at(col, r);
-      const rgb = cost ? costColour(v) : [0, 1, 2].map(() => (hi > lo ? (255 * (v - lo)) / (hi - lo) : 128));
+      const grey = v === unknown ? 51 : hi > lo ? 40 + (215 * (v - lo)) / (hi - lo) : 128;
+      const rgb = cost ? costColour(v) : [grey, grey, grey];
       const o = ((rows - 1 - r) * cols + col) * 4; // row 0 is south: the bottom of the picture
       image.data[o] = rgb[0];
       image.data[o + 1] = rgb[1];
@@ -392,18 +397,21 @@ function drawMap() {
       ctx.fill();
     }
   }
-  if (state.goal) {
-    const w = utmToFrame(g.frame, state.goal.easting, state.goal.northing);
-    if (w) {
-      const [px, py] = g.toPixel(w[0], w[1]);
-      ctx.strokeStyle = "#f80";
-      ctx.lineWidth = 2;
-      ctx.beginPath();
-      ctx.arc(px, py, 6, 0, 2 * Math.PI);
-      ctx.stroke();
-    }
+  // The goal sent (solid), and a point picked but not sent (dashed).
+  for (const [goal, dash] of [[state.goal, []], [state.picked, [3, 3]]]) {
+    const w = goal && utmToFrame(g.frame, goal.easting, goal.northing);
+    if (!w) continue;
+    const [px, py] = g.toPixel(w[0], w[1]);
+    ctx.strokeStyle = "#f80";
+    ctx.lineWidth = 2;
+    ctx.setLineDash(dash);
+    ctx.beginPath();
+    ctx.arc(px, py, 6, 0, 2 * Math.PI);
+    ctx.stroke();
+    ctx.setLineDash([]);
   }
-  $("map-info").textContent = `${grid.frame_id} frame, ${cols} x ${rows} x ${grid.cell_size.x} m`;
+  const range = cost ? "" : hi >= lo ? `, ${grid.fields[0]?.name} ${lo}..${hi} (dark..light)` : ", nothing measured yet";
+  $("map-info").textContent = `${grid.frame_id} frame, ${cols} x ${rows} x ${grid.cell_size.x} m${range}`;
 }
 
 function onTransforms(value) {
@@ -428,7 +436,7 @@ function onMapClick(event) {
   if (!utm) return addEvent("warn", "no UTM transform yet (no global pose): type the goal instead");
   $("goal-easting").value = utm[0].toFixed(2);
   $("goal-northing").value = utm[1].toFixed(2);
-  state.goal = { easting: utm[0], northing: utm[1] };
+  state.picked = { easting: utm[0], northing: utm[1] };
   drawMap();
 }
 
@@ -484,7 +492,7 @@ function nodeView(name) {
   return {
     colour,
     text: `${stateName}${health !== "ok" ? ", " + health : ""}`,
-    detail: `beat ${beat} · ${(mean / 1e6).toFixed(2)}/${(max / 1e6).toFixed(2)} ms · ${misses} missed${s?.state === 2 ? " · error " + s.error_code : ""}`,
+    detail: `beat ${beat} · cycle ${us(mean)}/${us(max)} µs · ${misses} missed${s?.state === 2 ? " · error " + s.error_code : ""}`,
   };
 }
 
@@ -504,11 +512,12 @@ function showHierarchy() {
   $("hierarchy").innerHTML = html;
 }
 
+const us = (ns) => (ns / 1e3).toFixed(ns < 1e5 ? 1 : 0);
 function showTiming(t) {
-  const ms = (ns) => (ns / 1e6).toFixed(2);
+  const ms = us;
   const rows = t.nodes.slice(0, t.node_count).map((n) => `<tr class="${n.deadline_misses ? "miss" : ""}" data-node="${n.name}"><td>${n.name}</td><td class="num">${ms(n.compute_p50_ns)}</td><td class="num">${ms(n.compute_p99_ns)}</td><td class="num">${ms(n.compute_max_ns)}</td><td class="num">${n.deadline_misses}</td></tr>`);
   $("timing").querySelector("tbody").innerHTML = rows.join("");
-  const groups = t.groups.slice(0, t.group_count).map((g) => `${g.name}: wake p99 ${ms(g.wake_p99_ns)} ms, ${g.slips} slips`).join(" · ");
+  const groups = t.groups.slice(0, t.group_count).map((g) => `${g.name}: wake p99 ${ms(g.wake_p99_ns)} µs, ${g.slips} slips`).join(" · ");
   $("timing-summary").textContent = `${t.deadline_misses} deadline misses, ${t.allocations_after_start} allocations after start. ${groups}`;
 }
 
@@ -516,18 +525,23 @@ function showLink(value, text) {
   // last_counter may pass 2^53: read its digits, not the parsed Number.
   const m = /"last_counter":(\d+)/.exec(text);
   if (m) state.vehicleLastCounter = BigInt(m[1]);
-  const holder = value.holder ?? value.holder_operator_id ?? 0;
+  const holder = value.holder_id ?? 0;
   state.holding = holder !== 0 && holder === state.operatorId;
   const control = $("control-state");
   control.textContent = state.holding ? "in control" : holder ? `operator ${holder} in control` : "nobody in control";
   control.className = "badge " + (state.holding ? "ok" : holder ? "warn" : "");
-  const flags = [];
-  for (const [k, v] of Object.entries(value)) {
-    if (Array.isArray(v)) continue;
-    if (typeof v === "object") continue;
-    flags.push(`${k} ${v}`);
-  }
-  $("link-summary").textContent = flags.join(" · ");
+  const refusedTotal = (value.refused ?? []).reduce((a, b) => a + b, 0);
+  $("link-summary").textContent = [
+    `${value.accepted} accepted, ${refusedTotal} refused`,
+    holder ? `control: operator ${holder}${state.holding ? " (this page)" : ""}` : "nobody in control",
+    `e-stop ${value.estop ? "LATCHED" : "off"}`,
+    `paused ${value.paused ? "yes" : "no"}${value.link_lost ? " (link lost)" : ""}`,
+    `behaviour ${value.behaviour_override < 0 ? "automatic" : value.behaviour_override}`,
+    `last accepted ${VERBS[value.last_verb] ?? value.last_verb}`,
+    refusedTotal ? `last refused: ${REFUSALS[value.last_refusal] ?? value.last_refusal}` : "",
+    `key ${value.key_id}, counter ${m ? m[1] : value.last_counter}`,
+  ].filter(Boolean).join(" · ");
+  $("link-summary").className = value.estop ? "estop-on" : "";
   const counts = Object.values(value).find((v) => Array.isArray(v) && v.length >= 8 && v.every((x) => typeof x === "number"));
   if (counts) {
     $("link-refusals").querySelector("tbody").innerHTML = counts
@@ -721,6 +735,7 @@ function bindControls() {
     const easting = Number($("goal-easting").value), northing = Number($("goal-northing").value);
     if (!$("goal-easting").value || !$("goal-northing").value) return result("set goal: give easting and northing");
     state.goal = { easting, northing };
+    state.picked = null;
     drawMap();
     sendCommand("set_goal", { easting, northing, zone: Number($("goal-zone").value), north: Number($("goal-north").value) });
   });

@@ -6,7 +6,7 @@ traverse_add_test(ocu_unit_test
           ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_protocol_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/well_known_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/parameters_test.cpp
-          ${CMAKE_CURRENT_SOURCE_DIR}/operator_key_test.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/keygen_test.cpp
   LIBS traverse_ocu
   LABELS ocu)
 target_compile_definitions(ocu_unit_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

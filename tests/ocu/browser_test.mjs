@@ -49,7 +49,7 @@ page.on("console", (m) => m.type() === "error" && log("console error:", m.text()
 async function until(what, fn, ms = 30000, arg = null) {
   const end = Math.min(Date.now() + ms, deadline);
   while (Date.now() < end) {
-    const v = await page.evaluate(fn, arg).catch(() => null);
+    const v = await (typeof fn === "string" ? page.evaluate(fn) : page.evaluate(fn, arg)).catch(() => null);
     if (v) return v;
     await page.waitForTimeout(200);
   }
@@ -65,17 +65,48 @@ try {
   await page.click("#key-use");
   await until("the key in the page", () => window.ocu.key && window.ocu.connected && window.ocu.topics.size > 0);
 
-  // The hierarchy: every node with a status channel listed and coloured.
-  const nodes = await until("every node's status", () => {
+  // The hierarchy: every node with a status channel listed with a status colour; grey ("no
+  // status") only for a node that never wrote one (SP2 is off as shipped), coloured by state
+  // for every other.
+  const hierarchy = () => {
     const expected = [...window.ocu.topics.values()].filter((c) => c.schemaName === "NodeStatus").map((c) => c.topic.slice(10, -7));
     const listed = [...document.querySelectorAll("#hierarchy [data-node]")].map((e) => ({ node: e.dataset.node, colour: e.dataset.colour, css: getComputedStyle(e).borderLeftColor }));
     const byName = new Map(listed.map((l) => [l.node, l]));
-    const ok = expected.length > 0 && expected.every((n) => byName.has(n) && byName.get(n).colour !== "grey");
-    return ok ? { expected, listed } : null;
-  }, 40000);
-  log(`hierarchy: ${nodes.listed.map((l) => `${l.node}=${l.colour}`).join(" ")}`);
-  for (const n of nodes.expected) if (!nodes.listed.some((l) => l.node === n)) problems.push(`node ${n} not listed`);
+    const reported = expected.filter((n) => window.ocu.latest.has(`/traverse/${n}.status`));
+    const allListed = expected.length > 0 && expected.every((n) => byName.has(n) && byName.get(n).css !== "");
+    const colouredByState = reported.every((n) => byName.get(n)?.colour !== "grey");
+    return { expected, listed, reported, ok: allListed && colouredByState && reported.length >= expected.length - 1 };
+  };
+  const nodes = await until("every node's status", `(() => { const h = (${hierarchy})(); return h.ok ? h : null; })()`, 40000).catch(async (e) => {
+    problems.push(`${e.message}: ${JSON.stringify(await page.evaluate(`(${hierarchy})()`))}`);
+    return null;
+  });
+  if (nodes) log(`hierarchy: ${nodes.listed.map((l) => `${l.node}=${l.colour}`).join(" ")} (${nodes.reported.length} of ${nodes.expected.length} nodes reporting)`);
 
+  // Control, then a goal typed into the page.
+  await page.click("#take-control");
+  await until("control held", () => window.ocu.holding, 15000);
+  const start = await until("a global pose", () => {
+    const g = window.ocu.latest.get("/traverse/pose.global")?.value;
+    return g?.valid ? { e: g.easting_m, n: g.northing_m, stamp: Number(window.ocu.latest.get("/traverse/pose.global").stamp) } : null;
+  });
+  const goal = { e: start.e + goalEast, n: start.n + goalNorth };
+  await page.fill("#goal-easting", goal.e.toFixed(2));
+  await page.fill("#goal-northing", goal.n.toFixed(2));
+  await page.click("#set-goal");
+  await until("the goal accepted", () => {
+    const l = window.ocu.latest.get("/traverse/operator.link")?.value;
+    return l && l.last_verb === 5;
+  }, 10000);
+  // The vehicle waits for an operator's start (hil.sh --no-start), as on the robot.
+  await page.click("#start");
+  // Started: the nodes the mission runs turn from done (blue) to executing (green).
+  const running = await until("the hierarchy executing", `(() => { const h = (${hierarchy})(); return h.ok && h.listed.filter((l) => l.colour === "green").length >= 5 ? h : null; })()`, 20000).catch((e) => (problems.push(e.message), null));
+  if (running) log(`hierarchy after start: ${running.listed.map((l) => `${l.node}=${l.colour}`).join(" ")}`);
+  // A plot of the left wheel's commanded speed, chosen as an operator would.
+  await page.selectOption("#plot-channel", "/traverse/vehicle.status");
+  await until("the plot's fields", () => [...document.querySelectorAll("#plot-field option")].some((o) => o.value === "commanded_left_mps"), 10000);
+  await page.selectOption("#plot-field", "commanded_left_mps");
   // The map: WM1's fused layer drawn, not one flat colour.
   const map = await until("a drawn map", () => {
     const c = document.getElementById("map");
@@ -89,28 +120,13 @@ try {
     return window.ocu.grids.size > 0 && colours.size >= 3 && lit > 100 ? { colours: colours.size, lit } : null;
   });
   log(`map: ${map.colours} colours, ${map.lit} lit samples`);
-
-  // Control, then a goal typed into the page.
-  await page.click("#take-control");
-  await until("control held", () => window.ocu.holding, 15000);
-  const start = await until("a global pose", () => {
-    const g = window.ocu.latest.get("/traverse/pose.global")?.value;
-    return g?.valid ? { e: g.easting_m, n: g.northing_m, stamp: Number(window.ocu.latest.get("/traverse/pose.global").stamp) } : null;
-  });
-  const goal = { e: start.e + goalEast, n: start.n + goalNorth };
-  // A click on the map fills the goal fields with that point (the operator's other way).
+  // A click on the map fills the goal fields with that point in UTM (the operator's other way to
+  // give a goal): WM1's map is 40 m across, centred on the vehicle.
   await page.click("#map", { position: { x: 300, y: 120 } });
-  const clicked = await page.evaluate(() => [document.getElementById("goal-easting").value, document.getElementById("goal-northing").value]);
-  if (!clicked[0] || !clicked[1]) problems.push("a click on the map did not fill the goal fields");
-  await page.fill("#goal-easting", goal.e.toFixed(2));
-  await page.fill("#goal-northing", goal.n.toFixed(2));
-  await page.click("#set-goal");
-  await until("the goal accepted", () => {
-    const l = window.ocu.latest.get("/traverse/operator.link")?.value;
-    return l && l.last_verb === 5;
-  }, 10000);
-  // The vehicle waits for an operator's start (hil.sh --no-start), as on the robot.
-  await page.click("#start");
+  const clicked = await page.evaluate(() => [Number(document.getElementById("goal-easting").value), Number(document.getElementById("goal-northing").value)]);
+  const fromVehicle = Math.hypot(clicked[0] - start.e, clicked[1] - start.n);
+  if (!(fromVehicle > 1 && fromVehicle < 40)) problems.push(`a click on the map gave ${clicked}, ${fromVehicle.toFixed(1)} m from the vehicle`);
+
   const d0 = Math.hypot(goal.e - start.e, goal.n - start.n);
   // Toward it: 3 m closer on the vehicle's own clock, within 40 s of it.
   const moved = await until("the vehicle moving toward the page's goal", (g) => {
@@ -121,8 +137,34 @@ try {
     return d < g.d0 - 3 ? { d, stamp: Number(last.stamp) } : null;
   }, 60000, { ...goal, d0 }).catch((e) => (problems.push(e.message), null));
   if (moved) log(`goal: ${d0.toFixed(1)} m away when set, ${moved.d.toFixed(1)} m now`);
+
+  // The other controls, each judged by the vehicle and shown back by the page.
+  const link = (field, value) => `(() => window.ocu.latest.get("/traverse/operator.link")?.value?.${field} === ${value})()`;
+  await page.selectOption("#behaviour", "1");
+  await page.click("#set-behaviour");
+  await until("the behaviour override", link("behaviour_override", 1), 10000).catch((e) => problems.push(e.message));
+  await page.selectOption("#behaviour", "-1");
+  await page.click("#set-behaviour");
+  await until("the behaviour back to automatic", link("behaviour_override", -1), 10000).catch((e) => problems.push(e.message));
+  // No channel is writable as shipped (sim.toml [operator] writable = []): refused, and the
+  // page's refusal table shows it.
+  await page.fill("#write-channel", "follower.status");
+  await page.fill("#write-field", "heartbeat");
+  await page.fill("#write-value", "1");
+  await page.click("#write-buffer");
+  await until("the write refused as not writable", () => Number(document.querySelector('#link-refusals [data-reason="not_writable"] td.num')?.textContent ?? 0) > 0, 10000).catch((e) => problems.push(e.message));
+  await page.click("#pause");
+  await until("paused", link("paused", 1), 10000).catch((e) => problems.push(e.message));
+  await page.click("#resume");
+  await until("resumed", link("paused", 0), 10000).catch((e) => problems.push(e.message));
+  await until("the wheels driven again", () => {
+    const s = window.ocu.latest.get("/traverse/vehicle.status")?.value;
+    return s && Math.abs(s.commanded_left_mps) + Math.abs(s.commanded_right_mps) > 0.1;
+  }, 10000).catch((e) => problems.push(e.message));
+  const plotted = await page.evaluate(() => window.ocu.plot.points.length);
+  if (plotted < 5) problems.push(`the plot has ${plotted} points`);
   mkdirSync(dirname(args.screenshot), { recursive: true });
-  await page.screenshot({ path: args.screenshot });
+  await page.screenshot({ path: args.screenshot, fullPage: true });
   log(`screenshot: ${args.screenshot}`);
 
   // The e-stop, from the header button.

@@ -51,6 +51,8 @@ function sourceOf(topic) {
   if (topic.startsWith("/traverse/")) return topic.slice("/traverse/".length);
   if (topic === "/camera/left") return "sp1_left.image";
   if (topic === "/camera/right") return "sp1_right.image";
+  if (topic === "/wm1/confidence" || topic === "/wm1/elevation") return "wm1.surface";
+  if (topic === "/wm2/confidence" || topic === "/wm2/elevation") return "wm2.surface";
   if (topic.startsWith("/wm1/")) return "wm1.layers";
   if (topic.startsWith("/wm2/")) return "wm2.layers";
   if (topic === "/plan") return "waypoints";
@@ -160,9 +162,11 @@ if (!statuses.slice(before).some((s) => s.level === 2 && /read-only/.test(s.mess
 if (secondAdvertised !== channels.size) problems.push(`the second client saw ${secondAdvertised} channels, not ${channels.size}`);
 
 // Bad commands through the station: with the vehicle's key at hand (--key-file), a third each of
-// forged (a wrong key's MAC), malformed (a byte changed after the MAC: the CRC fails) and replayed
-// (a command already obeyed, byte for byte), between two good commands in the page's format that
-// must be obeyed; without it, forged ones only.
+// forged (a wrong key's MAC), malformed (another wire version, or cut short: refused before the
+// MAC is looked at) and replayed (a command already obeyed, byte for byte), between two good
+// commands in the page's format that must be obeyed; without it, forged ones only. Sent at 500 a
+// second, within what the vehicle's link takes (16 a 20 ms cycle): a faster flood is dropped by
+// the kernel's socket buffer, uncounted, which is what a flood should get.
 if (forged > 0) {
   const commandChannel = client.advertise({ topic: "/traverse/operator_command", encoding: "traverse.wire", schemaName: "traverse.OperatorDatagram" });
   const realKey = args["key-file"] && existsSync(args["key-file"]) ? parseKeyFile(readFileSync(args["key-file"], "utf8")) : null;
@@ -189,13 +193,14 @@ if (forged > 0) {
       datagram = encodeCommandDatagram({ operatorId: 0x5eed0001, verb: i % 2 === 0 ? "estop" : "take_control" }, { keyId, counter: counter + BigInt(i), key: randomBytes(32), hmac });
     } else if (kind === "malformed") {
       datagram = encodeCommandDatagram({ operatorId: me, verb: "estop" }, { keyId, counter: counter + BigInt(i), key: realKey.key, hmac });
-      datagram[40 + (i % 100)] ^= 0x01; // inside the payload, after the CRC and MAC were made
+      if (i % 2 === 0) datagram[4] = 2; // wire version 2
+      else datagram = datagram.subarray(0, datagram.length - 1 - (i % 40)); // the trailer cut short
     } else {
       datagram = obeyed;
     }
     sent[kind]++;
     client.sendMessage(commandChannel, datagram);
-    if (i % 50 === 49) await sleep(20);
+    if (i % 10 === 9) await sleep(20);
   }
   counter += BigInt(forged);
   await sleep(2500);

@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
 
   ocu::OcuVehicle vehicle;
   std::string error;
-  if (!ocu::load_ocu_vehicle(vehicle_file, instance, vehicle, error)) {
+  if (!ocu::load_ocu_vehicle(vehicle_file, instance, "", vehicle, error)) {
     std::fprintf(stderr, "ocu_fake_vehicle: %s\n", error.c_str());
     return 1;
   }
@@ -91,6 +91,8 @@ int main(int argc, char** argv) {
   rcs::MonotonicClock clock;
   const rcs::Nanos start = clock.now();
   auto layers = std::make_unique<msg::MapLayers>();
+  auto surface = std::make_unique<msg::MapSurface>();
+  auto image = std::make_unique<msg::CameraImage>();
   std::uint64_t cycle = 0;
   for (rcs::Nanos next = start; !g_stop.load() && static_cast<double>(next - start) < seconds * 1e9;
        next += 50'000'000) {
@@ -166,6 +168,35 @@ int main(int argc, char** argv) {
       layers->origin_y_m = 4400000.0 - 60.0;
       layers->cell_size_m = 0.6;
       write_if(*store, "wm2.layers", *layers);
+      // WM1's surface: confidence rising northward, a ground 1 m higher in the east half, unknown
+      // in the south-west quarter.
+      surface->stamp_ns = now;
+      surface->generation = cycle;
+      surface->origin_x_m = -20.0;
+      surface->origin_y_m = -20.0;
+      surface->cell_size_m = 0.2;
+      for (int i = 0; i < msg::kLocalGridSize * msg::kLocalGridSize; ++i) {
+        const int row = i / msg::kLocalGridSize, col = i % msg::kLocalGridSize;
+        surface->confidence[i] = static_cast<std::uint8_t>(row);
+        surface->elevation_cm[i] = row < 100 && col < 100
+                                       ? msg::kElevationUnknown
+                                       : static_cast<std::int16_t>(col >= 100 ? 100 : 0);
+      }
+      write_if(*store, "wm1.surface", *surface);
+      // The left eye: a 64 x 48 gradient, red across, green down.
+      image->stamp_ns = now;
+      image->generation = cycle;
+      image->width = 64;
+      image->height = 48;
+      image->colour = 1;
+      for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 64; ++x) {
+          std::uint8_t* p = image->pixels + 3 * (y * 64 + x);
+          p[0] = static_cast<std::uint8_t>(4 * x);
+          p[1] = static_cast<std::uint8_t>(5 * y);
+          p[2] = 128;
+        }
+      write_if(*store, "sp1_left.image", *image);
       msg::ExecutiveTiming timing;
       timing.stamp_ns = now;
       timing.node_count = 2;

@@ -12,6 +12,10 @@ foreach(test can_decode_command_test can_dump_decoded_test)
 endforeach()
 
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+# The tools' image reader: header sizes of every format, bombs and non-files refused unread.
+traverse_add_test(image_file_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/image_file_test.cpp
+                  LIBS traverse_image_file LABELS tools TIMEOUT 60)
+target_compile_definitions(image_file_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 traverse_add_test(stereo_command_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stereo_command_test.cpp
                   LIBS traverse_stereo_command traverse_camera_pnm LABELS perception TIMEOUT 120)
 traverse_add_test(classify_command_test
@@ -191,6 +195,21 @@ traverse_add_program_test(traverse_course_generate_help TARGET traverse EXIT 0
   ARGS course generate --help
   OUTPUT "Families: pocket, path, grass, forest, fence, ditch, slope, dusk, mixed")
 
+# `traverse eval`: mistakes named before anything runs; a worker that fails (here: no comms.toml
+# in the config folder) is reported with its family, seed and reason, and the exit status is 1.
+traverse_add_program_test(traverse_eval_unknown_family TARGET traverse EXIT 1
+  ARGS eval --family swamp --from 0 --out ${CMAKE_CURRENT_BINARY_DIR}/eval_swamp
+  OUTPUT "error: --family swamp: unknown family \\(one of pocket path grass forest fence ditch slope dusk mixed\\)")
+traverse_add_program_test(traverse_eval_bad_count TARGET traverse EXIT 1
+  ARGS eval --family pocket --from 0 --count 0 --out ${CMAKE_CURRENT_BINARY_DIR}/eval_none
+  OUTPUT "error: --count 0: 1 to 1000")
+traverse_add_program_test(traverse_eval_worker_fails TARGET traverse EXIT 1
+  ARGS eval --family pocket --from 7 --count 1 --jobs 1 --out ${CMAKE_CURRENT_BINARY_DIR}/eval_fail
+       --config ${CMAKE_CURRENT_BINARY_DIR}/no_such_config --quiet
+  OUTPUT "error: pocket seed 7: [^\n]*no_such_config/comms.toml")
+traverse_add_program_test(traverse_eval_help TARGET traverse EXIT 0 ARGS eval --help
+  OUTPUT "--family.*--from.*--count.*--jobs.*--out")
+
 # `traverse run --course PATH`: the report goes to OUT/<the course's name>/, never to OUT + the
 # path; --world-seed writes the course as run there. A name that would leave OUT is refused.
 traverse_add_program_test(traverse_run_course_by_path TARGET traverse EXIT 0 TIMEOUT 900
@@ -214,3 +233,29 @@ add_test(NAME traverse_run_filesystem_errors
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/filesystem_errors
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/filesystem_errors.cmake)
 set_tests_properties(traverse_run_filesystem_errors PROPERTIES TIMEOUT 900 LABELS sim)
+
+# Every program and subcommand against hostile inputs (issue 29's must-show; the cases are in
+# hostile_inputs.py): no abort, no crash, no hang, every refusal naming the input. The sanitizer
+# builds run slower, so their hang limit is three times the 10 s.
+if(TRAVERSE_SANITIZE)
+  set(hostile_time_factor 3)
+else()
+  set(hostile_time_factor 1)
+endif()
+add_test(NAME hostile_inputs
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_inputs.py
+                 --traverse $<TARGET_FILE:traverse> --sim $<TARGET_FILE:traverse-sim>
+                 --vehicle $<TARGET_FILE:traverse-vehicle> --source ${PROJECT_SOURCE_DIR}
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/hostile_inputs
+                 --time-factor ${hostile_time_factor})
+set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 1800 LABELS tools)
+
+# `traverse peek` (docs/vehicle.md "Shared memory for the operator station"): refusals; the HIL
+# smoke test shows it reading a running vehicle image.
+traverse_add_program_test(traverse_peek_unknown_channel TARGET traverse EXIT 1
+  ARGS peek --vehicle ${PROJECT_SOURCE_DIR}/config/vehicle/sim.toml --channel no.such --seconds 0
+  OUTPUT "channels.toml: no shared channel named 'no.such'")
+traverse_add_program_test(traverse_peek_no_vehicle_running TARGET traverse EXIT 1
+  ARGS peek --vehicle ${PROJECT_SOURCE_DIR}/config/vehicle/lagr.toml --board planner
+       --channel wm1.surface --seconds 0
+  OUTPUT "/traverse-vehicle.wm1.surface.planner.*is traverse-vehicle running")

@@ -34,6 +34,17 @@ struct SerialDevice {
   std::uint32_t baud = 115200;
 };
 
+// [operator] (docs/vehicle.md "The operator link"; docs/security.md): authenticated operator
+// commands by UDP. Absent: the vehicle takes no operator commands.
+struct OperatorLinkFile {
+  bool present = false;
+  std::string listen = "127.0.0.1:47200";  // a.b.c.d:port
+  std::string key_file;                    // read by the vehicle image at start-up
+  double control_lease_s = 10.0;
+  double stop_on_link_loss_s = 0.0;   // 0: a lost link never stops the vehicle
+  std::vector<std::string> writable;  // channels write_buffer may change (none by default)
+};
+
 struct VehicleFile {
   std::string path;  // as given
   std::string name;
@@ -50,7 +61,18 @@ struct VehicleFile {
   // The board split ([[board]] tables, docs/vehicle.md "The board split"): empty when the file
   // has none. Used only with --board NAME; without it one process runs every node.
   std::vector<BoardSpec> boards;
+  // [ocu] (docs/vehicle.md "Shared memory for the operator station"): every channel in shared
+  // memory by rcs::share_channels, so traverse-ocu attaches read-only; `instance` ("" none) tells
+  // two vehicle images on one machine apart. Off when the file has no [ocu] table.
+  bool share_channels = false;
+  std::string share_instance;
+  OperatorLinkFile operator_link;
 };
+
+// The instance the vehicle image shares its channels under: the file's, with "-BOARD" appended
+// (or BOARD alone) when it runs one board of the split, since each board process makes every
+// channel of the placement. The operator station attaches with the same value.
+std::string share_instance_for(const VehicleFile& file, const std::string& board);
 
 // The board named `name` in the file's split, or null.
 const BoardSpec* find_board(const VehicleFile& file, const std::string& name);

@@ -30,8 +30,10 @@
 #include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/msg/timing_messages.hpp"
 #include "firmware_like/rcs/allocation_counter.hpp"
+#include "firmware_like/rcs/operator_key.hpp"
 #include "firmware_like/rcs/sd_notify.hpp"
 #include "perception/rectify/map_rectify_stage.hpp"
+#include "planning/mission/goal_file.hpp"
 #include "planning/mission/mission_supervisor.hpp"
 
 namespace traverse::boards {
@@ -574,6 +576,13 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     std::fprintf(err, "traverse-vehicle: %s\n", config_error.to_string().c_str());
     return 1;
   }
+  // The goal is read again by the supervisor; read here first, a mistake in it is named before
+  // any device is opened (a missing device would otherwise hide it).
+  planning::supervisor::MissionGoal goal;
+  if (!planning::supervisor::load_goal_file(options.goal_file, goal, config_error)) {
+    std::fprintf(err, "traverse-vehicle: %s\n", config_error.to_string().c_str());
+    return 1;
+  }
   if (!options.state_dir.empty())
     file.state_dir = options.state_dir;
   std::error_code ec;
@@ -600,6 +609,24 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     }
   }
 
+  // The key first, before any device is opened: a missing or bad key is one line and exit 1.
+  OperatorLinkOptions operator_link;
+  // The operator link on the board with comms and the supervisor (the whole vehicle unsplit).
+  if (file.operator_link.present && runs_on(board_spec, "comms") &&
+      runs_on(board_spec, "supervisor")) {
+    OperatorLinkOptions& link = operator_link;
+    rcs::ConfigError key_error;
+    if (!rcs::load_operator_key(file.operator_link.key_file, link.key, key_error)) {
+      std::fprintf(err, "traverse-vehicle: operator key: %s\n", key_error.to_string().c_str());
+      return 1;
+    }
+    link.enabled = true;
+    link.listen = file.operator_link.listen;
+    link.control_lease_s = file.operator_link.control_lease_s;
+    link.stop_on_link_loss_s = file.operator_link.stop_on_link_loss_s;
+    link.writable = file.operator_link.writable;
+  }
+
   auto devices = std::make_unique<Devices>();
   VehicleLinks links;
   std::string error;
@@ -615,6 +642,9 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   controller.rate_groups = file.rate_groups;
   controller.goal_file = options.goal_file;
   controller.learning.state_dir = file.state_dir;
+  controller.share_channels = file.share_channels;
+  controller.share_instance = share_instance_for(file, options.board);
+  controller.operator_link = operator_link;
   if (board_spec != nullptr) {
     controller.split.board = board_spec->name;
     controller.split.boards = file.boards;
@@ -645,6 +675,15 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   std::fprintf(out, "vehicle %s (%s)\ncan %s\ngps %s\nimu %s\nstate %s\n", file.name.c_str(),
                options.vehicle_file.c_str(), file.can.c_str(), file.gps.port.c_str(),
                file.imu.port.c_str(), file.state_dir.c_str());
+  if (file.share_channels)
+    std::fprintf(out, "shared memory: %zu channels as %sNAME%s%s (%zu bytes)\n",
+                 board->store().channel_count(), std::string(rcs::kSharedChannelPrefix).c_str(),
+                 controller.share_instance.empty() ? "" : ".", controller.share_instance.c_str(),
+                 board->store().shm_bytes());
+  if (controller.operator_link.enabled)
+    std::fprintf(out, "operator link on udp %s, key id %u (%s)\n",
+                 controller.operator_link.listen.c_str(), controller.operator_link.key.id,
+                 file.operator_link.key_file.c_str());
   if (const drivers::udp::BridgeLink* link = board->bridges(); link != nullptr)
     std::fprintf(out, "board %s at %s: %zu channels sent, %zu received over UDP\n",
                  board_spec->name.c_str(), board_spec->address.c_str(), link->senders(),
