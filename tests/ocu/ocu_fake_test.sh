@@ -9,17 +9,12 @@ ocu=$1 fake=$2 out=$3
 root=$(cd "$(dirname "$0")/../.." && pwd)
 rm -rf "$out" && mkdir -p "$out"
 instance=ocutest$$
-# The shipped test vehicle file, with an [operator] address of this run's own when the vehicle
-# file's loader knows the table.
+# The test vehicle file, with an [operator] address and key of this run's own.
 cp "$root/tests/ocu/fake_vehicle.toml" "$out/vehicle.toml"
 sed -i "s|\.\./\.\./config|$root/config|g" "$out/vehicle.toml"
 port=$(python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
-forged_args=()
-if grep -q '"operator"' "$root/firmware_like/boards/vehicle/vehicle_file.cpp"; then
-  printf '\n[operator]\nlisten = "127.0.0.1:%s"\nkey_file = "%s/operator.key"\n' "$port" "$out" >> "$out/vehicle.toml"
-  "$ocu" keygen --out "$out/operator.key" > /dev/null
-  forged_args=(--forged 200 --datagrams-file "$out/datagrams.txt" --key-file "$out/operator.key")
-fi
+printf '\n[operator]\nlisten = "127.0.0.1:%s"\nkey_file = "%s/operator.key"\n' "$port" "$out" >> "$out/vehicle.toml"
+"$ocu" keygen --out "$out/operator.key" > /dev/null
 
 "$fake" --vehicle "$out/vehicle.toml" --instance "$instance" --seconds 120 \
   --datagrams-out "$out/datagrams.txt" > "$out/fake.log" 2>&1 &
@@ -43,4 +38,5 @@ for _ in $(seq 100); do
   sleep 0.1
 done
 [ -n "$url" ] || { echo "traverse-ocu did not start" >&2; cat "$out/ocu.err" >&2; exit 1; }
-node "$root/tests/ocu/foxglove_client_test.mjs" --url "$url" --seconds 20 "${forged_args[@]}"
+node "$root/tests/ocu/foxglove_client_test.mjs" --url "$url" --seconds 20 --forged 200 \
+  --datagrams-file "$out/datagrams.txt"
