@@ -2,7 +2,8 @@
 # The station against the stand-in vehicle (tests/ocu/ocu_fake_vehicle.cpp), with a real
 # Foxglove client (tests/ocu/foxglove_client_test.mjs): every advertised channel decoded with its
 # schema, parameters read-only, and forged commands forwarded to the vehicle's [operator] address
-# byte for byte (the vehicle, not the station, judges them). Fast, no simulator.
+# byte for byte (the vehicle, not the station, judges them); then a station whose viewers need
+# the key (--view-needs-key). Fast, no simulator.
 #   ocu_fake_test.sh TRAVERSE_OCU OCU_FAKE_VEHICLE OUT_DIR
 set -euo pipefail
 ocu=$1 fake=$2 out=$3
@@ -40,3 +41,17 @@ done
 [ -n "$url" ] || { echo "traverse-ocu did not start" >&2; cat "$out/ocu.err" >&2; exit 1; }
 node "$root/tests/ocu/foxglove_client_test.mjs" --url "$url" --seconds 20 --forged 200 \
   --datagrams-file "$out/datagrams.txt"
+
+# A second station on the same vehicle whose viewers need the key.
+"$ocu" --vehicle "$out/vehicle.toml" --instance "$instance" --port 0 --view-needs-key \
+  > "$out/ocu-key.log" 2> "$out/ocu-key.err" &
+key_pid=$!
+trap 'kill -INT "$key_pid" 2>/dev/null || true; cleanup' EXIT
+url=""
+for _ in $(seq 100); do
+  url=$(sed -n 's|^traverse-ocu: serving http://\([0-9.:]*\)/.*|ws://\1|p' "$out/ocu-key.log")
+  [ -n "$url" ] && break
+  kill -0 "$key_pid" 2>/dev/null || { cat "$out/ocu-key.err" >&2; exit 1; }
+  sleep 0.1
+done
+node "$root/tests/ocu/view_key_test.mjs" --url "$url" --key-file "$out/operator.key"
