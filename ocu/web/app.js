@@ -222,7 +222,7 @@ function onAdvertised() {
     const c = state.topics.get(t);
     if (c.schemaName === "NodeStatus" || c.schemaName === "HierarchyStatus" || c.schemaName === "OperatorLinkStatus") subscribe(t);
   }
-  for (const t of ["/traverse/executive.timing", "/traverse/operator.link", "/traverse/pose.global", "/traverse/vehicle.status", "/traverse/drive.command",
+  for (const t of ["/traverse/executive.timing", "/traverse/operator.link", "/traverse/pose.global", "/traverse/vehicle.status", "/traverse/drive.command", "/traverse/waypoints",
     "/pose", "/plan", "/driven_path", "/tf", "/log", "/camera/left", "/camera/right"]) subscribe(t);
   fillPickers(names);
   selectMapLayer();
@@ -612,7 +612,7 @@ function selectChannel() {
 }
 
 function alwaysShown(topic) {
-  return state.topics.get(topic)?.schemaName === "NodeStatus" || ["/traverse/executive.timing", "/traverse/operator.link", "/traverse/pose.global", "/traverse/vehicle.status", "/traverse/drive.command"].includes(topic);
+  return state.topics.get(topic)?.schemaName === "NodeStatus" || ["/traverse/executive.timing", "/traverse/operator.link", "/traverse/pose.global", "/traverse/vehicle.status", "/traverse/drive.command", "/traverse/waypoints"].includes(topic);
 }
 
 function showChannel(topic, value) {

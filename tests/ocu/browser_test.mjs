@@ -94,12 +94,20 @@ try {
   await page.fill("#goal-easting", goal.e.toFixed(2));
   await page.fill("#goal-northing", goal.n.toFixed(2));
   await page.click("#set-goal");
-  await until("the goal accepted", () => {
-    const l = window.ocu.latest.get("/traverse/operator.link")?.value;
-    return l && l.last_verb === 5;
-  }, 10000);
   // The vehicle waits for an operator's start (hil.sh --no-start), as on the robot.
   await page.click("#start");
+  // The planner plans to the page's goal: the plan's goal (local frame) is at it in UTM. (The
+  // link's last_verb cannot show it: the page's heartbeat may follow within one of its cycles.)
+  const planned = await until("a plan to the page's goal", (g) => {
+    const w = window.ocu.latest.get("/traverse/waypoints")?.value;
+    const t = window.ocu.utmFromLocal;
+    if (!w || !t || w.count === 0) return null;
+    const c = Math.cos(t.yaw), s = Math.sin(t.yaw);
+    const e = t.x + c * w.goal_x_m - s * w.goal_y_m, n = t.y + s * w.goal_x_m + c * w.goal_y_m;
+    const off = Math.hypot(e - g.e, n - g.n);
+    return off < 2 ? { off, waypoints: w.count } : null;
+  }, 20000, goal).catch((e) => (problems.push(e.message), null));
+  if (planned) log(`plan: ${planned.waypoints} waypoints to within ${planned.off.toFixed(2)} m of the page's goal`);
   // Started: the nodes the mission runs turn from done (blue) to executing (green).
   const running = await until("the hierarchy executing", `(() => { const h = (${hierarchy})(); return h.ok && h.listed.filter((l) => l.colour === "green").length >= 5 ? h : null; })()`, 20000).catch((e) => (problems.push(e.message), null));
   if (running) log(`hierarchy after start: ${running.listed.map((l) => `${l.node}=${l.colour}`).join(" ")}`);
