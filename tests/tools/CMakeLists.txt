@@ -245,7 +245,8 @@ endif()
 add_test(NAME hostile_inputs
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_inputs.py
                  --traverse $<TARGET_FILE:traverse> --sim $<TARGET_FILE:traverse-sim>
-                 --vehicle $<TARGET_FILE:traverse-vehicle> --source ${PROJECT_SOURCE_DIR}
+                 --vehicle $<TARGET_FILE:traverse-vehicle> --ocu $<TARGET_FILE:traverse-ocu>
+                 --source ${PROJECT_SOURCE_DIR}
                  --work ${CMAKE_CURRENT_BINARY_DIR}/hostile_inputs
                  --time-factor ${hostile_time_factor})
 set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 1800 LABELS tools)

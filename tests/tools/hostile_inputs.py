@@ -10,7 +10,8 @@ itself with an exit code (no signal: 134 is an abort, 139 a crash), within the l
 sanitizer report, and, when it refuses (exit code not 0), says why in a line that names the
 input (its path or its file name).
 
-  hostile_inputs.py --traverse PATH --sim PATH --vehicle PATH --source SOURCE_DIR --work SCRATCH
+  hostile_inputs.py --traverse PATH --sim PATH --vehicle PATH --ocu PATH --source SOURCE_DIR
+                    --work SCRATCH
                     [--time-factor K] [-k NAME]
 """
 import argparse
@@ -102,7 +103,7 @@ def run_case(name, argv, hostile_path, limit_s, cwd):
 STREAMS = {"nmea", "can_decode_log"}
 
 
-def commands(t, sim, veh, src, scratch):
+def commands(t, sim, veh, ocu, src, scratch):
     """(name, good input, [argv with {} for the input]) for every program and subcommand."""
     cfg = os.path.join(src, "config")
     fx = os.path.join(src, "tests", "fixtures")
@@ -162,6 +163,9 @@ def commands(t, sim, veh, src, scratch):
           "--state", os.path.join(scratch, "state")]),
         ("peek_vehicle", os.path.join(cfg, "vehicle", "sim.toml"),
          [t, "peek", "--vehicle", "{}", "--channel", "wm1.surface", "--seconds", "0"]),
+        ("ocu_vehicle", os.path.join(cfg, "vehicle", "sim.toml"),
+         [ocu, "--vehicle", "{}", "--port", "0"]),
+        ("ocu_keygen_out", None, [ocu, "keygen", "--out", "{}"]),
         ("vehicle_goal", None, [veh, "--vehicle", os.path.join(cfg, "vehicle", "sim.toml"),
                                 "--goal", "{}", "--seconds", "0.1",
                                 "--state", os.path.join(scratch, "state")]),
@@ -173,6 +177,7 @@ def main():
     ap.add_argument("--traverse", required=True, help="the traverse program")
     ap.add_argument("--sim", required=True, help="the traverse-sim program")
     ap.add_argument("--vehicle", required=True, help="the traverse-vehicle program")
+    ap.add_argument("--ocu", required=True, help="the traverse-ocu program")
     ap.add_argument("--source", required=True, help="the source folder")
     ap.add_argument("--work", required=True, help="a scratch folder (emptied first)")
     ap.add_argument("--time-factor", type=float, default=1.0,
@@ -185,7 +190,7 @@ def main():
     failures = []
     passed = 0
     work = os.path.abspath(args.work)
-    programs = [os.path.abspath(p) for p in (args.traverse, args.sim, args.vehicle)]
+    programs = [os.path.abspath(p) for p in (args.traverse, args.sim, args.vehicle, args.ocu)]
     for name, good, argv in commands(*programs, os.path.abspath(args.source), work):
         if args.k and args.k not in name:
             continue
