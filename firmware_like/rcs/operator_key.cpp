@@ -79,8 +79,11 @@ bool load_operator_key(const std::string& path, WireKey& out, ConfigError& error
   for (std::size_t i = 0; i < kWireKeyBytes; ++i) {
     const int hi = hex_value(hex[2 * i]), lo = hex_value(hex[2 * i + 1]);
     if (hi < 0 || lo < 0) {
-      error = root.error_at("key", "character " + std::to_string(2 * i + (hi < 0 ? 1 : 2)) +
-                                       " is not a lowercase hex digit");
+      // Built by appending: GCC 12's -Wrestrict misfires on "literal" + std::string&& for armhf.
+      std::string why = "character ";
+      why += std::to_string(2 * i + (hi < 0 ? 1 : 2));
+      why += " is not a lowercase hex digit";
+      error = root.error_at("key", why);
       sodium_memzero(hex.data(), hex.size());
       return false;
     }
