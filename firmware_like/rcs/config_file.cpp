@@ -228,6 +228,10 @@ bool refuse_non_ascii_where_whitespace_is_asked(std::string_view text,
   In in = In::kNothing;
   int line = 1;
   int column = 0;
+  // The last character outside strings on this line that was not a space: a quote opens a string
+  // only where TOML has one (a key at the line's start or after '.', a value after '=', '[', ','
+  // or '{'); inside a bare token (`1'979`) it is no string to toml++, and neither is what follows.
+  char before = '\n';
   auto at = [&](std::size_t i, char c) { return i < text.size() && text[i] == c; };
   for (std::size_t i = 0; i < text.size(); ++i) {
     const auto byte = static_cast<unsigned char>(text[i]);
@@ -245,11 +249,14 @@ bool refuse_non_ascii_where_whitespace_is_asked(std::string_view text,
                               : "non-ASCII character after a multi-line string's backslash"};
       return true;
     }
+    const In was = in;
     switch (in) {
       case In::kNothing:
         if (byte == '#') {
           in = In::kComment;
-        } else if (byte == '"' || byte == '\'') {
+        } else if ((byte == '"' || byte == '\'') &&
+                   (before == '\n' || before == '=' || before == '[' || before == ',' ||
+                    before == '{' || before == '.')) {
           const bool multi = at(i + 1, text[i]) && at(i + 2, text[i]);
           in = byte == '"' ? (multi ? In::kMultiBasic : In::kBasic)
                            : (multi ? In::kMultiLiteral : In::kLiteral);
@@ -301,6 +308,13 @@ bool refuse_non_ascii_where_whitespace_is_asked(std::string_view text,
         break;
       }
     }
+    if (byte == '\n')
+      before = '\n';
+    else if (was == In::kNothing && in == In::kNothing && byte != ' ' && byte != '\t' &&
+             byte != '\r')
+      before = static_cast<char>(byte);
+    else if (was != In::kNothing && in == In::kNothing)
+      before = '"';  // a string just ended: a value, no place for another string to start
   }
   return false;
 }

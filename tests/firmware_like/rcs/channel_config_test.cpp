@@ -573,6 +573,10 @@ TEST(ConfigDocument, NonAsciiWhereTomlExpectsWhitespaceIsRefusedWithItsPlace) {
       {"a = 1 \xc2\xa7\n", 1, 7},                  // U+00A7 after a value
       {"[t]\nb = 2\n\xe3\x80\x81 = 1\n", 3, 1},    // U+3001 as a key
       {"s = \"\"\"\\\n  \xc2\xa7\"\"\"\n", 2, 3},  // U+00A7 after a line-ending backslash
+      // fuzz-long's find: a quote inside a bare value opens no string, so U+0244 is outside one.
+      {" s=1'979-05-2Tz07:3\xc9\x84"
+       "979",
+       1, 20},
   };
   for (const Case& c : cases) {
     ConfigDocument doc;
@@ -586,7 +590,9 @@ TEST(ConfigDocument, NonAsciiWhereTomlExpectsWhitespaceIsRefusedWithItsPlace) {
   ConfigError error;
   const std::string fine =
       "# heading 10\xc2\xb0\nname = \"caf\xc3\xa9\" # \xc2\xa7\nlit = '\xd1\xa0'\n"
-      "ml = \"\"\"\n\xc2\xa7 \\\"\"\" \xd1\xa0\"\"\"\nmll = \'\'\'\xc2\xa7\'\'\'\n";
+      "ml = \"\"\"\n\xc2\xa7 \\\"\"\" \xd1\xa0\"\"\"\nmll = \'\'\'\xc2\xa7\'\'\'\n"
+      "arr = [\"a\", \"\xc3\xa9\",\n  '\xd1\xa0']\ninl = { k = \"\xc3\xa9\" }\n"
+      "\"q\xc3\xa9\" = 1\nd.\"\xc3\xa9\" = 2\n";
   ASSERT_TRUE(doc.parse(fine, "unicode.toml", error)) << error.to_string();
   std::string name;
   ASSERT_TRUE(doc.root().required_string("name", name, error));
