@@ -33,5 +33,5 @@ traverse_add_library(
 # after a loss (capture_thread.hpp). OpenCV-free.
 traverse_add_library(traverse_camera_capture
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/capture_thread.cpp
-                     LIBS traverse_camera_frame traverse_rcs_executive Threads::Threads)
+                     LIBS traverse_camera_frame traverse_rcs_executive traverse_rcs_thread_start Threads::Threads)
 

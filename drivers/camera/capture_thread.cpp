@@ -8,6 +8,7 @@
 // pixels written before publishing are visible after taking.
 #include "drivers/camera/capture_thread.hpp"
 #include "firmware_like/rcs/clock.hpp"
+#include "firmware_like/rcs/thread_start.hpp"
 
 #include <pthread.h>
 #include <time.h>
@@ -15,6 +16,7 @@
 
 #include <cstdarg>
 #include <cstdio>
+#include <cstring>
 
 namespace traverse::drivers::camera {
 namespace {
@@ -126,20 +128,37 @@ bool ThreadedFrameSource::open(OpenError& error) {
   }
   state_.store(opened ? CaptureState::kStreaming : CaptureState::kLost, std::memory_order_release);
   stop_.store(false, std::memory_order_release);
-  thread_ = std::thread([this] { run(); });
+  const int rc =
+      rcs::start_thread_and_wait(thread_, nullptr, &ThreadedFrameSource::thread_entry, this);
+  if (rc != 0) {
+    error = OpenError{source_error.source, 0,
+                      name_ + ": cannot start the capture thread: " + std::strerror(rc)};
+    if (source_open_)
+      source_->close();
+    source_open_ = false;
+    state_.store(CaptureState::kStopped, std::memory_order_release);
+    return false;
+  }
+  thread_running_ = true;
   open_ = true;
   // Thread names are at most 15 characters: "cap " and the start of ours.
   char thread_name[16];
   std::snprintf(thread_name, sizeof thread_name, "cap %s", name_.c_str());
-  ::pthread_setname_np(thread_.native_handle(), thread_name);
+  ::pthread_setname_np(thread_, thread_name);
   return true;
+}
+
+void* ThreadedFrameSource::thread_entry(void* self) {
+  static_cast<ThreadedFrameSource*>(self)->run();
+  return nullptr;
 }
 
 void ThreadedFrameSource::close() {
   open_ = false;
-  if (thread_.joinable()) {
+  if (thread_running_) {
     stop_.store(true, std::memory_order_release);
-    thread_.join();
+    pthread_join(thread_, nullptr);
+    thread_running_ = false;
   }
   if (source_open_)
     source_->close();

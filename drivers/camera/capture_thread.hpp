@@ -12,10 +12,11 @@
 // "Capture thread".
 #pragma once
 
+#include <pthread.h>
+
 #include <atomic>
 #include <cstdint>
 #include <string>
-#include <thread>
 
 #include "drivers/camera/frame.hpp"
 #include "drivers/camera/frame_source.hpp"
@@ -93,6 +94,7 @@ class ThreadedFrameSource final : public FrameSource {
   const std::string& name() const { return name_; }
 
  private:
+  static void* thread_entry(void* self);
   void run();
   bool try_open(const char* why);
   void lose(const char* reason);
@@ -110,7 +112,8 @@ class ThreadedFrameSource final : public FrameSource {
   std::atomic<std::uint32_t> middle_{1};
   std::uint32_t back_ = 0;   // the thread's
   std::uint32_t front_ = 2;  // the consumer's
-  std::thread thread_;
+  pthread_t thread_{};
+  bool thread_running_ = false;
   std::atomic<bool> stop_{false};
   bool open_ = false;  // the owner's: between a successful open() and close()
 

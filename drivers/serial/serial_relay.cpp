@@ -10,6 +10,7 @@
 #include <ctime>
 
 #include "firmware_like/rcs/clock.hpp"
+#include "firmware_like/rcs/thread_start.hpp"
 
 namespace traverse::drivers::serial {
 namespace {
@@ -43,7 +44,7 @@ bool SerialRelay::start(const char* what, std::string_view path, std::uint32_t b
   ::fcntl(node_fd_, F_SETFL, ::fcntl(node_fd_, F_GETFL) | O_NONBLOCK);
   connected_.store(true, std::memory_order_release);
   stop_.store(false, std::memory_order_release);
-  const int rc = ::pthread_create(&thread_, nullptr, &SerialRelay::thread_entry, this);
+  const int rc = rcs::start_thread_and_wait(thread_, nullptr, &SerialRelay::thread_entry, this);
   if (rc != 0) {
     error = std::string(what) + ": cannot start the relay thread: " + std::strerror(rc);
     return false;

@@ -4,5 +4,5 @@
 traverse_add_library(
   traverse_rcs_background_saver
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/background_saver.cpp ${CMAKE_CURRENT_LIST_DIR}/save_job.cpp
-  LIBS traverse_rcs_saved_file traverse_rcs_base Threads::Threads)
+  LIBS traverse_rcs_saved_file traverse_rcs_base traverse_rcs_thread_start Threads::Threads)
 list(APPEND TRAVERSE_RCS_PARTS traverse_rcs_background_saver)

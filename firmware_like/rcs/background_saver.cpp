@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cstring>
 
+#include "firmware_like/rcs/thread_start.hpp"
+
 namespace traverse::rcs {
 
 const char* to_string(SaveSubmit submit) {
@@ -61,7 +63,7 @@ bool BackgroundSaver::start(std::string& error) {
     if (rc == 0)
       rc = pthread_attr_setschedparam(&attr, &param);
     if (rc == 0)
-      rc = pthread_create(&thread_, &attr, &BackgroundSaver::thread_entry, shared_.get());
+      rc = start_thread_and_wait(thread_, &attr, &BackgroundSaver::thread_entry, shared_.get());
     pthread_attr_destroy(&attr);
   }
   if (rc != 0) {

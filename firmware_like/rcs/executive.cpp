@@ -10,6 +10,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "firmware_like/rcs/thread_start.hpp"
+
 namespace traverse::rcs {
 
 namespace {
@@ -321,7 +323,7 @@ int Executive::create_thread(Group& group, bool sched_fifo, std::size_t stack_by
   }
   group.owner = this;
   if (rc == 0)
-    rc = pthread_create(&group.thread, &attr, &Executive::thread_entry, &group);
+    rc = start_thread_and_wait(group.thread, &attr, &Executive::thread_entry, &group);
   pthread_attr_destroy(&attr);
   group.thread_running = rc == 0;
   return rc;
