@@ -4,9 +4,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <utility>
 
 #include <toml++/toml.h>
@@ -221,102 +223,226 @@ namespace {
 // with one there is refused with its place before toml++ sees it; so is one right after a
 // multi-line string's backslash or its trimmed whitespace, a corner no config of ours needs.
 // Columns count characters, as toml++'s do.
-bool refuse_non_ascii_where_whitespace_is_asked(std::string_view text,
-                                                const std::string& source_name,
-                                                ConfigError& error) {
-  enum class In { kNothing, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral, kTrim };
-  In in = In::kNothing;
-  int line = 1;
-  int column = 0;
-  // The last character outside strings on this line that was not a space: a quote opens a string
-  // only where TOML has one (a key at the line's start or after '.', a value after '=', '[', ','
-  // or '{'); inside a bare token (`1'979`) it is no string to toml++, and neither is what follows.
-  char before = '\n';
-  auto at = [&](std::size_t i, char c) { return i < text.size() && text[i] == c; };
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const auto byte = static_cast<unsigned char>(text[i]);
-    if ((byte & 0xC0) != 0x80)
-      ++column;  // not a UTF-8 continuation byte: a new character
-    if (byte == '\n') {
-      ++line;
-      column = 0;
+//
+// Where a string is is TOML's grammar, so this tokenizes as TOML does: a quote opens a string
+// only where a key part may start (a line's start, after '.' or a header's '[', or after '{' or
+// ',' in an inline table) or a value may start (after '=', or after '[' or ',' in an array).
+// Anywhere else (inside a bare value such as `1'979` or `3:=="`, or after a complete value) toml++
+// reads no string, so neither does this. When unsure it takes a quote for no string: that only refuses a non-ASCII character
+// in text toml++ refuses anyway.
+class TomlStringScanner {
+ public:
+  TomlStringScanner(std::string_view text, const std::string& source_name)
+      : text_(text), source_name_(source_name) {}
+
+  // True with `error` set when a non-ASCII character is where toml++ would ask about whitespace.
+  bool refuse(ConfigError& error) {
+    for (i_ = 0; i_ < text_.size(); ++i_) {
+      const auto byte = static_cast<unsigned char>(text_[i_]);
+      if ((byte & 0xC0) != 0x80)
+        ++column_;  // not a UTF-8 continuation byte: a new character
+      if (byte >= 0x80 && !in_string()) {
+        error = ConfigError{source_name_, line_, column_, "",
+                            in_ == In::kTrim
+                                ? "non-ASCII character after a multi-line string's backslash"
+                                : "non-ASCII character outside a string or comment"};
+        return true;
+      }
+      step(byte);
+      if (nested_too_deep_) {
+        error = ConfigError{
+            source_name_, line_, column_, "",
+            "arrays or inline tables nested deeper than " + std::to_string(kMaxNesting)};
+        return true;
+      }
+      if (byte == '\n') {
+        ++line_;
+        column_ = 0;
+      }
     }
-    const bool non_ascii = byte >= 0x80;
-    if (non_ascii && (in == In::kNothing || in == In::kTrim)) {
-      error = ConfigError{source_name, line, column, "",
-                          in == In::kNothing
-                              ? "non-ASCII character outside a string or comment"
-                              : "non-ASCII character after a multi-line string's backslash"};
-      return true;
-    }
-    const In was = in;
-    switch (in) {
-      case In::kNothing:
-        if (byte == '#') {
-          in = In::kComment;
-        } else if ((byte == '"' || byte == '\'') &&
-                   (before == '\n' || before == '=' || before == '[' || before == ',' ||
-                    before == '{' || before == '.')) {
-          const bool multi = at(i + 1, text[i]) && at(i + 2, text[i]);
-          in = byte == '"' ? (multi ? In::kMultiBasic : In::kBasic)
-                           : (multi ? In::kMultiLiteral : In::kLiteral);
-          i += multi ? 2 : 0;
-          column += multi ? 2 : 0;
+    return false;
+  }
+
+ private:
+  // kKey: where a key may start (or goes on); kValue: where a value may start; kBare: inside a
+  // bare value (number, date, boolean, or garbage); kAfter: after a complete value.
+  enum class In {
+    kKey,
+    kValue,
+    kBare,
+    kAfter,
+    kComment,
+    kBasic,
+    kLiteral,
+    kMultiBasic,
+    kMultiLiteral,
+    kTrim
+  };
+  static constexpr int kMaxNesting = 256;  // toml++'s own limit on nested arrays and tables
+
+  bool in_string() const {
+    return in_ == In::kComment || in_ == In::kBasic || in_ == In::kLiteral ||
+           in_ == In::kMultiBasic || in_ == In::kMultiLiteral;
+  }
+  bool at(std::size_t i, char c) const { return i < text_.size() && text_[i] == c; }
+  bool in_array() const { return depth_ > 0 && nesting_[depth_ - 1] == '['; }
+  bool in_inline_table() const { return depth_ > 0 && nesting_[depth_ - 1] == '{'; }
+  void push(char opener) {
+    if (depth_ == kMaxNesting)
+      nested_too_deep_ = true;
+    else
+      nesting_[depth_++] = opener;
+  }
+
+  // A quote where a key or value may start: the string and where the scan goes after it.
+  void open_string(unsigned char quote, In after) {
+    const bool multi = at(i_ + 1, static_cast<char>(quote)) && at(i_ + 2, static_cast<char>(quote));
+    in_ = quote == '"' ? (multi ? In::kMultiBasic : In::kBasic)
+                       : (multi ? In::kMultiLiteral : In::kLiteral);
+    i_ += multi ? 2 : 0;
+    column_ += multi ? 2 : 0;
+    after_string_ = after;
+  }
+  // A newline outside strings: a new key-value line, unless an array goes on over lines.
+  In after_newline() {
+    key_part_may_start_ = true;
+    return in_array() ? In::kValue : In::kKey;
+  }
+
+  void step(unsigned char byte) {
+    switch (in_) {
+      case In::kKey:
+        if (byte == '\n') {
+          in_ = after_newline();
+        } else if (byte == '#') {
+          in_ = In::kComment;
+        } else if ((byte == '"' || byte == '\'') && key_part_may_start_) {
+          open_string(byte, In::kKey);
+          key_part_may_start_ = false;
+        } else if (byte == '=') {
+          in_ = In::kValue;
+        } else if (byte == '}' && in_inline_table()) {
+          --depth_;  // `{}` or a trailing comma
+          in_ = In::kAfter;
+        } else if (byte == '.' || byte == '[') {
+          key_part_may_start_ = true;  // a dotted key's next part, or a table header's first
+        } else if (byte != ' ' && byte != '\t' && byte != '\r' && byte != ']') {
+          key_part_may_start_ = false;  // inside a bare key: a quote here is no string
         }
         break;
+      case In::kValue:
+        if (byte == '\n') {
+          in_ = after_newline();
+        } else if (byte == '#') {
+          in_ = In::kComment;
+        } else if (byte == '"' || byte == '\'') {
+          open_string(byte, In::kAfter);
+        } else if (byte == '[') {
+          push('[');
+        } else if (byte == '{') {
+          push('{');
+          in_ = In::kKey;
+          key_part_may_start_ = true;
+        } else if (byte == ']' && in_array()) {
+          --depth_;  // `[]` or a trailing comma
+          in_ = In::kAfter;
+        } else if (byte != ' ' && byte != '\t' && byte != '\r') {
+          in_ = In::kBare;
+        }
+        break;
+      case In::kBare:
+      case In::kAfter:
+        after_value(byte);
+        break;
       case In::kComment:
-        in = byte == '\n' ? In::kNothing : in;
+        if (byte == '\n')
+          in_ = after_newline();
         break;
       case In::kBasic:
       case In::kLiteral:
-        if (byte == '\\' && in == In::kBasic) {
-          if (i + 1 < text.size() && static_cast<unsigned char>(text[i + 1]) < 0x80) {
-            ++i;
-            ++column;
+        if (byte == '\\' && in_ == In::kBasic) {
+          if (i_ + 1 < text_.size() && static_cast<unsigned char>(text_[i_ + 1]) < 0x80) {
+            ++i_;
+            ++column_;
           }
-        } else if (byte == '\n' || byte == (in == In::kBasic ? '"' : '\'')) {
-          in = In::kNothing;
+        } else if (byte == '\n') {
+          in_ = after_newline();  // an unterminated string: toml++ refuses the line
+        } else if (byte == (in_ == In::kBasic ? '"' : '\'')) {
+          in_ = after_string_;
         }
         break;
       case In::kTrim:
         if (byte == ' ' || byte == '\t' || byte == '\r' || byte == '\n')
           break;
-        in = In::kMultiBasic;
+        in_ = In::kMultiBasic;
         [[fallthrough]];
       case In::kMultiBasic:
-      case In::kMultiLiteral: {
-        const char quote = in == In::kMultiBasic ? '"' : '\'';
-        if (byte == '\\' && in == In::kMultiBasic) {
-          if (i + 1 < text.size() &&
-              (static_cast<unsigned char>(text[i + 1]) >= 0x80 || text[i + 1] == ' ' ||
-               text[i + 1] == '\t' || text[i + 1] == '\r' || text[i + 1] == '\n')) {
-            in = In::kTrim;
-          } else if (i + 1 < text.size()) {
-            ++i;
-            ++column;
-          }
-        } else if (byte == static_cast<unsigned char>(quote) && at(i + 1, quote) &&
-                   at(i + 2, quote)) {
-          // The closing delimiter; up to two more quotes before it belong to the string.
-          std::size_t end = i + 2;
-          while (end + 1 < text.size() && end < i + 4 && text[end + 1] == quote)
-            ++end;
-          column += static_cast<int>(end - i);
-          i = end;
-          in = In::kNothing;
-        }
+      case In::kMultiLiteral:
+        multi_line_string(byte);
         break;
-      }
     }
-    if (byte == '\n')
-      before = '\n';
-    else if (was == In::kNothing && in == In::kNothing && byte != ' ' && byte != '\t' &&
-             byte != '\r')
-      before = static_cast<char>(byte);
-    else if (was != In::kNothing && in == In::kNothing)
-      before = '"';  // a string just ended: a value, no place for another string to start
   }
-  return false;
+
+  // After a value or inside a bare one: what ends it, and what may come next.
+  void after_value(unsigned char byte) {
+    if (byte == '\n') {
+      in_ = after_newline();
+    } else if (byte == '#') {
+      in_ = In::kComment;
+    } else if (byte == ',' && (in_array() || in_inline_table())) {
+      in_ = in_array() ? In::kValue : In::kKey;
+      key_part_may_start_ = true;
+    } else if ((byte == ']' && in_array()) || (byte == '}' && in_inline_table())) {
+      --depth_;
+      in_ = In::kAfter;
+    } else if (byte == ' ' || byte == '\t' || byte == '\r') {
+      in_ = In::kAfter;
+    } else {
+      in_ = In::kBare;  // a quote here opens no string to toml++
+    }
+  }
+
+  void multi_line_string(unsigned char byte) {
+    const char quote = in_ == In::kMultiBasic ? '"' : '\'';
+    if (byte == '\\' && in_ == In::kMultiBasic) {
+      if (i_ + 1 < text_.size() &&
+          (static_cast<unsigned char>(text_[i_ + 1]) >= 0x80 || text_[i_ + 1] == ' ' ||
+           text_[i_ + 1] == '\t' || text_[i_ + 1] == '\r' || text_[i_ + 1] == '\n')) {
+        in_ = In::kTrim;
+      } else if (i_ + 1 < text_.size()) {
+        ++i_;
+        ++column_;
+      }
+    } else if (byte == static_cast<unsigned char>(quote) && at(i_ + 1, quote) &&
+               at(i_ + 2, quote)) {
+      // The closing delimiter; up to two more quotes before it belong to the string.
+      std::size_t end = i_ + 2;
+      while (end + 1 < text_.size() && end < i_ + 4 && text_[end + 1] == quote)
+        ++end;
+      column_ += static_cast<int>(end - i_);
+      i_ = end;
+      in_ = after_string_;
+    }
+  }
+
+  std::string_view text_;
+  const std::string& source_name_;
+  std::size_t i_ = 0;
+  int line_ = 1;
+  int column_ = 0;
+  In in_ = In::kKey;
+  In after_string_ = In::kAfter;
+  std::array<char, kMaxNesting> nesting_{};
+  int depth_ = 0;
+  bool nested_too_deep_ = false;
+  bool key_part_may_start_ = true;
+};
+
+bool refuse_non_ascii_where_whitespace_is_asked(std::string_view text,
+                                                const std::string& source_name,
+                                                ConfigError& error) {
+  TomlStringScanner scanner(text, source_name);
+  return scanner.refuse(error);
 }
 
 }  // namespace

@@ -577,6 +577,12 @@ TEST(ConfigDocument, NonAsciiWhereTomlExpectsWhitespaceIsRefusedWithItsPlace) {
       {" s=1'979-05-2Tz07:3\xc9\x84"
        "979",
        1, 20},
+      // fuzz-long's second find: '=' inside a bare value is no place for a value to start.
+      {"e = 3:==\"=\xc2\xa7\"", 1, 11},
+      // After a complete value, and inside a bare key, a quote opens nothing either.
+      {"a = \"x\"\"\xc2\xa7\"\n", 1, 9},
+      {"ab\"\xc2\xa7\" = 1\n", 1, 4},
+      {"arr = [1 \"\xc2\xa7\"]\n", 1, 11},
   };
   for (const Case& c : cases) {
     ConfigDocument doc;
@@ -592,7 +598,10 @@ TEST(ConfigDocument, NonAsciiWhereTomlExpectsWhitespaceIsRefusedWithItsPlace) {
       "# heading 10\xc2\xb0\nname = \"caf\xc3\xa9\" # \xc2\xa7\nlit = '\xd1\xa0'\n"
       "ml = \"\"\"\n\xc2\xa7 \\\"\"\" \xd1\xa0\"\"\"\nmll = \'\'\'\xc2\xa7\'\'\'\n"
       "arr = [\"a\", \"\xc3\xa9\",\n  '\xd1\xa0']\ninl = { k = \"\xc3\xa9\" }\n"
-      "\"q\xc3\xa9\" = 1\nd.\"\xc3\xa9\" = 2\n";
+      "\"q\xc3\xa9\" = 1\nd.\"\xc3\xa9\" = 2\n"
+      "nested = [[\"\xc3\xa9\", { k = '\xd1\xa0', \"\xc3\xa9\" = [\"\xc2\xa7\"] }],\n"
+      "  # \xc2\xa7 a comment inside an array\n  \"\xd1\xa0\",\n]\n"
+      "[\"t\xc3\xa9\".\"u\xc3\xa9\"]\nv = \"\xc3\xa9\"\n";
   ASSERT_TRUE(doc.parse(fine, "unicode.toml", error)) << error.to_string();
   std::string name;
   ASSERT_TRUE(doc.root().required_string("name", name, error));
