@@ -89,15 +89,19 @@ seconds=${seconds:-$(( ${limit%.*} + 30 ))}
 # own for operator commands (two runs at once, or another vehicle, must not meet on 47200).
 operator_port=$(python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 sed -e "s|/tmp/traverse-sim|$links|g" -e "s|shm:/traverse-sim-eye|shm:$shm|g" \
-    -e "s|^key_file = .*|key_file = \"$out/operator.key\"|" \
+    -e "s|^key_file = \"/tmp/traverse-vehicle-sim/operator.key\"|key_file = \"$out/operator.key\"|" \
+    -e "s|^key_file = \"/tmp/traverse-vehicle-sim/bridge.key\"|key_file = \"$out/bridge.key\"|" \
     -e "s|^listen = \"127.0.0.1:[0-9]*\"|listen = \"127.0.0.1:$operator_port\"|" \
     -e "s|^config_dir = .*|config_dir = \"$root/config\"|" \
     -e "s|^rate_groups = \"\.\./|rate_groups = \"$root/config/|" \
     -e "s|^instance = \"\"|instance = \"hil-$$\"|" \
     config/vehicle/sim.toml > "$out/vehicle.toml"
-# The operator link's key for this run (config/vehicle/sim.toml [operator]; docs/security.md).
-(umask 077 && printf '# Traverse operator key (docs/security.md), for this run only.\nkey_id = 1\nkey = "%s"\n' \
-  "$(od -An -N32 -tx1 /dev/urandom | tr -d ' \n')" > "$out/operator.key")
+# The operator link's and the board split's keys for this run (config/vehicle/sim.toml
+# [operator] and [bridge]; docs/security.md).
+for key in operator bridge; do
+  (umask 077 && printf '# Traverse %s key (docs/security.md), for this run only.\nkey_id = 1\nkey = "%s"\n' \
+    "$key" "$(od -An -N32 -tx1 /dev/urandom | tr -d ' \n')" > "$out/$key.key")
+done
 
 "$sim_bin" --course "$course" --config config --links "$links" --camera-shm "$shm" \
   --image-size "$size" --summary "$out/sim.json" --status 5 --rt-priority 60 \

@@ -128,7 +128,7 @@ std::uint64_t BridgeLink::refused() const {
 
 std::string BridgeLink::report() const {
   std::string out;
-  char line[256];
+  char line[384];
   for (const auto& s : senders_) {
     const BridgeSenderCounters& c = s->bridge.counters();
     std::snprintf(line, sizeof line, "bridge send %-20s sent %llu repeated %llu dropped %llu\n",
@@ -143,13 +143,18 @@ std::string BridgeLink::report() const {
     std::snprintf(
         line, sizeof line,
         "bridge recv %-20s accepted %llu repeats %llu peer restarts %llu lost %llu refused: "
-        "wrong peer %llu, bad format %llu, wrong channel/type %llu, stale %llu\n",
+        "wrong peer %llu, bad format %llu, wrong channel/type %llu, stale %llu, "
+        "not authenticated %llu, unknown key %llu, bad MAC %llu, replayed %llu\n",
         r->name.c_str(), static_cast<unsigned long long>(c.accepted),
         static_cast<unsigned long long>(c.repeated),
-        static_cast<unsigned long long>(r->peer_restarts), static_cast<unsigned long long>(c.lost),
-        static_cast<unsigned long long>(c.wrong_peer), static_cast<unsigned long long>(bad_format),
+        static_cast<unsigned long long>(r->peer_restarts + c.peer_restarts),
+        static_cast<unsigned long long>(c.lost), static_cast<unsigned long long>(c.wrong_peer),
+        static_cast<unsigned long long>(bad_format),
         static_cast<unsigned long long>(c.wrong_channel + c.wrong_type),
-        static_cast<unsigned long long>(c.stale));
+        static_cast<unsigned long long>(c.stale),
+        static_cast<unsigned long long>(c.not_authenticated),
+        static_cast<unsigned long long>(c.unknown_key), static_cast<unsigned long long>(c.bad_mac),
+        static_cast<unsigned long long>(c.replayed));
     out += line;
   }
   std::snprintf(line, sizeof line, "bridge link: unrouted %llu, truncated %llu, errors %llu\n",

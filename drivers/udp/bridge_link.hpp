@@ -3,9 +3,9 @@
 // address, a ChannelBridgeSender for every channel written here and read on another board, and a
 // ChannelBridgeReceiver for every channel read here and written on another board. Datagrams are
 // routed to their receiver by the wire header's channel id; each receiver refuses every peer but
-// the board that writes its channel (the authenticated datagram format is issue 29's: until it
-// lands, the configured peer address is the only check). Built at start-up; cycle() never
-// allocates, blocks or throws. See docs/udp.md "Board links".
+// the board that writes its channel and, with the split's key (docs/security.md "The channel
+// bridge"), every datagram without a right MAC and a new counter. Built at start-up; cycle()
+// never allocates, blocks or throws. See docs/udp.md "Board links".
 #pragma once
 
 #include <cstdint>
@@ -36,10 +36,12 @@ class BridgeLink {
                     const BridgeReceiverConfig& config, std::string& error);
 
   // Cycle path: drains the socket (at most max_datagrams) into the receivers, then sends what is
-  // new in the sent channels. A receiver that has accepted nothing for kPeerRestartQuiet and
-  // then gets an older sequence from its writer board takes it as that board's restart (its
-  // channels begin again at the first generation): it resets the sequence, accepts, and counts a
-  // peer restart. Within the quiet time an older sequence stays refused as stale.
+  // new in the sent channels. Authenticated receivers see the writer board's restart in its
+  // counter's epoch. A plain receiver that has accepted nothing for kPeerRestartQuiet and then
+  // gets an older sequence from its writer board takes it as that board's restart (its channels
+  // begin again at the first generation): it resets the sequence, accepts, and counts a peer
+  // restart. Within the quiet time an older sequence stays refused as stale. (A replay could
+  // trigger that rule: which is why the split always runs authenticated.)
   void cycle(rcs::Nanos now, std::uint32_t max_datagrams = 256);
   static constexpr rcs::Nanos kPeerRestartQuiet = rcs::kNanosPerSecond;
 
@@ -48,12 +50,15 @@ class BridgeLink {
   const ChannelBridgeReceiver& receiver(std::size_t i) const { return receivers_[i]->bridge; }
   const ChannelBridgeSender& sender(std::size_t i) const { return senders_[i]->bridge; }
   const std::string& receiver_name(std::size_t i) const { return receivers_[i]->name; }
-  std::uint64_t peer_restarts(std::size_t i) const { return receivers_[i]->peer_restarts; }
+  std::uint64_t peer_restarts(std::size_t i) const {
+    return receivers_[i]->peer_restarts + receivers_[i]->bridge.counters().peer_restarts;
+  }
   const std::string& sender_name(std::size_t i) const { return senders_[i]->name; }
   const BridgeLinkCounters& counters() const { return counters_; }
   const UdpSocket& socket() const { return socket_; }
   // Every datagram refused here, over all receivers (wrong peer, bad format, wrong channel or
-  // type, stale) plus the unrouted and truncated ones.
+  // type, stale; not authenticated, unknown key, bad MAC, replayed) plus the unrouted and
+  // truncated ones.
   std::uint64_t refused() const;
   // Shut-down: one line per channel with something to say (sent, accepted, lost, refused by
   // reason), for the vehicle image's report. May allocate.

@@ -6,8 +6,11 @@ namespace traverse::drivers::udp {
 
 bool ChannelBridgeSender::start(const rcs::ChannelCore& core, UdpSocket& socket,
                                 const BridgeSenderConfig& config) {
-  if (!core.valid() || !socket.is_open() || core.message_size() > rcs::kWireMaxPayload ||
-      config.rate.burst < 1 || config.rate.burst > kBridgeMaxBurst) {
+  const std::size_t max_payload =
+      config.key != nullptr ? rcs::kWireMaxAuthenticatedPayload : rcs::kWireMaxPayload;
+  if (!core.valid() || !socket.is_open() || core.message_size() > max_payload ||
+      config.rate.burst < 1 || config.rate.burst > kBridgeMaxBurst ||
+      (config.key != nullptr && config.key->id == 0)) {
     return false;
   }
   core_ = core;
@@ -18,10 +21,12 @@ bool ChannelBridgeSender::start(const rcs::ChannelCore& core, UdpSocket& socket,
       (core.message_size() + sizeof(std::uintptr_t) - 1) / sizeof(std::uintptr_t);
   message_ = std::make_unique<std::uintptr_t[]>(std::max<std::size_t>(words, 1));
   scratch_ = std::make_unique<std::uintptr_t[]>(std::max<std::size_t>(core.scratch_words(), 1));
-  datagram_capacity_ = rcs::kWireHeaderSize + core.message_size();
+  datagram_capacity_ = rcs::kWireHeaderSize + core.message_size() +
+                       (config.key != nullptr ? rcs::kWireTrailerSize : 0);
   datagram_ = std::make_unique<std::byte[]>(datagram_capacity_);
   next_ = core.first_generation();
   last_datagram_bytes_ = 0;
+  encoded_ = 0;
   last_sent_at_ = 0;
   capacity_ = static_cast<std::int64_t>(config.rate.burst) * rcs::kNanosPerSecond;
   tokens_ = capacity_;
@@ -80,10 +85,21 @@ std::uint32_t ChannelBridgeSender::cycle(rcs::Nanos now) {
     header.channel_id = config_.channel_id;
     header.sequence = r.generation;
     header.timestamp = now;
-    const std::size_t n = rcs::encode_datagram(
-        header,
-        std::span<const std::byte>(reinterpret_cast<const std::byte*>(message_.get()), size),
-        std::span<std::byte>(datagram_.get(), datagram_capacity_));
+    const std::span<const std::byte> payload(reinterpret_cast<const std::byte*>(message_.get()),
+                                             size);
+    const std::span<std::byte> out(datagram_.get(), datagram_capacity_);
+    std::size_t n = 0;
+    if (config_.key == nullptr) {
+      n = rcs::encode_datagram(header, payload, out);
+    } else if (encoded_ < kBridgeCountersPerEpoch) {
+      ++encoded_;
+      const std::uint64_t counter =
+          (static_cast<std::uint64_t>(config_.counter_epoch) << 32) + encoded_;
+      n = rcs::encode_authenticated(header, payload, *config_.key, counter, out);
+    } else {
+      ++counters_.counters_exhausted;
+      continue;  // never reuse a counter: the message is dropped, counted
+    }
     if (limited)
       tokens_ -= rcs::kNanosPerSecond;
     const UdpIoResult io =
@@ -125,6 +141,7 @@ bool ChannelBridgeReceiver::start(const rcs::ChannelCore& core, UdpSocket& socke
   buffer_ = std::make_unique<std::byte[]>(rcs::kWireMaxDatagram);
   have_sequence_ = false;
   last_sequence_ = 0;
+  last_counter_ = 0;
   wire_rejects_.reset();
   counters_ = BridgeReceiverCounters{};
   socket_ = &socket;
@@ -154,15 +171,7 @@ std::uint32_t ChannelBridgeReceiver::cycle() {
   return accepted;
 }
 
-bool ChannelBridgeReceiver::accept(std::span<const std::byte> datagram, const UdpEndpoint& peer) {
-  if (config_.expected_peer.port != 0 && peer != config_.expected_peer) {
-    ++counters_.wrong_peer;
-    return false;
-  }
-  const rcs::DecodeResult d = rcs::decode_datagram(datagram, config_.known_types);
-  wire_rejects_.record(d.error);
-  if (d.error != rcs::WireError::kNone)
-    return false;
+bool ChannelBridgeReceiver::right_channel_and_type(const rcs::DecodeResult& d) {
   if (d.header.channel_id != config_.channel_id) {
     ++counters_.wrong_channel;
     return false;
@@ -171,6 +180,66 @@ bool ChannelBridgeReceiver::accept(std::span<const std::byte> datagram, const Ud
     ++counters_.wrong_type;
     return false;
   }
+  return true;
+}
+
+bool ChannelBridgeReceiver::counter_is_new(std::uint64_t counter, std::uint64_t sequence) {
+  if (have_sequence_ && counter == last_counter_) {
+    ++counters_.repeated;  // the sender's repeat_after: already in the channel
+    return false;
+  }
+  if (have_sequence_ && counter < last_counter_) {
+    ++counters_.replayed;
+    return false;
+  }
+  // A newer epoch is the sender's restart: its channels begin again at their first generation,
+  // so the sequence says nothing about loss across it.
+  if (have_sequence_ && (counter >> 32) != (last_counter_ >> 32))
+    ++counters_.peer_restarts;
+  else if (have_sequence_ && sequence > last_sequence_)
+    counters_.lost += sequence - last_sequence_ - 1;
+  have_sequence_ = true;
+  last_counter_ = counter;
+  last_sequence_ = sequence;
+  return true;
+}
+
+bool ChannelBridgeReceiver::accept(std::span<const std::byte> datagram, const UdpEndpoint& peer) {
+  if (config_.expected_peer.port != 0 && peer != config_.expected_peer) {
+    ++counters_.wrong_peer;
+    return false;
+  }
+  if (!config_.keys.empty()) {
+    const rcs::AuthResult a =
+        rcs::decode_authenticated(datagram, config_.known_types, config_.keys);
+    switch (a.error) {
+      case rcs::AuthError::kNone:
+        break;
+      case rcs::AuthError::kMalformed:
+        wire_rejects_.record(a.wire.error);
+        return false;
+      case rcs::AuthError::kNotAuthenticated:
+        ++counters_.not_authenticated;
+        return false;
+      case rcs::AuthError::kUnknownKey:
+        ++counters_.unknown_key;
+        return false;
+      case rcs::AuthError::kBadMac:
+      case rcs::AuthError::kCount:
+        ++counters_.bad_mac;
+        return false;
+    }
+    wire_rejects_.record(rcs::WireError::kNone);
+    if (!right_channel_and_type(a.wire) || !counter_is_new(a.counter, a.wire.header.sequence))
+      return false;
+    core_.write(a.wire.payload.data());
+    ++counters_.accepted;
+    return true;
+  }
+  const rcs::DecodeResult d = rcs::decode_datagram(datagram, config_.known_types);
+  wire_rejects_.record(d.error);
+  if (d.error != rcs::WireError::kNone || !right_channel_and_type(d))
+    return false;
   const std::uint64_t sequence = d.header.sequence;
   if (have_sequence_ && sequence == last_sequence_) {
     ++counters_.repeated;  // already in the channel: not written again

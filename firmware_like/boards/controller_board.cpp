@@ -717,6 +717,8 @@ bool ControllerBoard::build_bridges(std::string& error) {
         drivers::udp::BridgeSenderConfig config;
         config.channel_id = id;
         config.repeat_after = split.bridge_repeat;
+        config.key = split.bridge_key.id != 0 ? &split.bridge_key : nullptr;
+        config.counter_epoch = split.bridge_counter_epoch;
         if (!endpoint(reader, config.destination) ||
             !bridges_->add_sender(name, store_.core_at(i), config, error)) {
           error = "board " + split.board + ": " + error + " (written by " + use.writer +
@@ -730,6 +732,8 @@ bool ControllerBoard::build_bridges(std::string& error) {
         drivers::udp::BridgeReceiverConfig config;
         config.channel_id = id;
         config.known_types = known_message_types();
+        if (split.bridge_key.id != 0)
+          config.keys = std::span<const rcs::WireKey>(&split.bridge_key, 1);
         if (!endpoint(writer, config.expected_peer) ||
             !bridges_->add_receiver(name, store_.core_at(i), config, error))
           return false;

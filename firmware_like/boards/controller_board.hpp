@@ -128,6 +128,11 @@ struct BoardSplit {
   // A channel with nothing new for this long sends its last message again, so a board that
   // starts late (or restarts) still gets the supervisor's last command and every latest value.
   rcs::Nanos bridge_repeat = rcs::kNanosPerSecond;
+  // The split's key (id 0: none, plain datagrams, for tests on a loopback only; the vehicle image
+  // always sets one) and this board's counter epoch (rcs::next_counter_epoch): every datagram
+  // between boards then carries the authentication trailer (docs/security.md).
+  rcs::WireKey bridge_key{};
+  std::uint32_t bridge_counter_epoch = 0;
 };
 
 // The operator link (the vehicle file's [operator]; docs/security.md): authenticated operator

@@ -129,6 +129,8 @@ const char* to_string(SavedKind kind) {
       return "terrain models";
     case SavedKind::kOperatorCounter:
       return "operator counter";
+    case SavedKind::kCounterEpoch:
+      return "counter epoch";
   }
   return "unknown kind";
 }

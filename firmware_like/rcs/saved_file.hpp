@@ -41,6 +41,7 @@ enum class SavedKind : std::uint16_t {
   kColourPrior = 17,      // an a priori colour model (mulch, white lime, orange fence)
   kTerrainModels = 18,    // SP2's learned terrain models (appearance and traversability)
   kOperatorCounter = 32,  // the operator link's highest accepted counter (docs/security.md)
+  kCounterEpoch = 33,     // a bridge sender's last counter epoch (docs/security.md)
 };
 
 const char* to_string(SavedKind kind);

@@ -53,7 +53,13 @@ def make_hostiles(work, good):
     if good and os.path.isfile(good):
         with open(good, "rb") as f:
             data = f.read()
-        write("truncated_" + os.path.basename(good), data[: len(data) // 2])
+        # Cut at the middle; a text file just after the next opening quote past it, so the cut
+        # copy can never be a shorter valid file (half of a TOML file may end between tables).
+        cut = len(data) // 2
+        if good.endswith(".toml"):
+            quote = data.find(b'= "', cut)
+            cut = quote + 3 if quote >= 0 else cut
+        write("truncated_" + os.path.basename(good), data[:cut])
     folder = os.path.join(work, "a_folder")
     os.makedirs(folder, exist_ok=True)
     h["a_folder"] = folder

@@ -194,6 +194,25 @@ bool read_operator(const rcs::ConfigTable& root, const std::string& file, Operat
   return true;
 }
 
+// [bridge]: the board split's key file, named only (the vehicle image reads it with --board).
+bool read_bridge(const rcs::ConfigTable& root, const std::string& file, VehicleFile& out,
+                 rcs::ConfigError& error) {
+  if (out.boards.empty() && !root.has("bridge"))
+    return true;
+  rcs::ConfigTable t;
+  constexpr std::string_view kKeys[] = {"key_file"};
+  // A split without one is refused: its datagrams must be authenticated (docs/security.md).
+  if (!root.required_table("bridge", t, error) || !t.check_keys(kKeys, error) ||
+      !t.required_string("key_file", out.bridge_key_file, error))
+    return false;
+  if (out.bridge_key_file.empty()) {
+    error = t.error_at("key_file", "empty: the board split's key (traverse-ocu keygen makes one)");
+    return false;
+  }
+  out.bridge_key_file = resolve(file, out.bridge_key_file);
+  return true;
+}
+
 }  // namespace
 
 const BoardSpec* find_board(const VehicleFile& file, const std::string& name) {
@@ -224,8 +243,8 @@ bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigErr
   if (!doc.load_file(path, error))
     return false;
   const rcs::ConfigTable root = doc.root();
-  constexpr std::string_view kRootKeys[] = {"vehicle", "can",   "gps", "imu",     "camera",
-                                            "timing",  "board", "ocu", "operator"};
+  constexpr std::string_view kRootKeys[] = {"vehicle", "can",   "gps", "imu",      "camera",
+                                            "timing",  "board", "ocu", "operator", "bridge"};
   rcs::ConfigTable vehicle, can, timing, cameras;
   constexpr std::string_view kVehicleKeys[] = {"name", "config_dir", "rate_groups", "state_dir"};
   constexpr std::string_view kCanKeys[] = {"interface"};
@@ -283,7 +302,7 @@ bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigErr
     }
   }
   return read_operator(root, path, out.operator_link, error) &&
-         read_boards(root, out.boards, error);
+         read_boards(root, out.boards, error) && read_bridge(root, path, out, error);
 }
 
 std::string share_instance_for(const VehicleFile& file, const std::string& board) {

@@ -61,6 +61,10 @@ struct VehicleFile {
   // The board split ([[board]] tables, docs/vehicle.md "The board split"): empty when the file
   // has none. Used only with --board NAME; without it one process runs every node.
   std::vector<BoardSpec> boards;
+  // [bridge] key_file (docs/security.md "The channel bridge"): the split's pre-shared key, in the
+  // operator key file's format; required when the file has a split, since every datagram between
+  // boards is authenticated.
+  std::string bridge_key_file;
   // [ocu] (docs/vehicle.md "Shared memory for the operator station"): every channel in shared
   // memory by rcs::share_channels, so traverse-ocu attaches read-only; `instance` ("" none) tells
   // two vehicle images on one machine apart. Off when the file has no [ocu] table.

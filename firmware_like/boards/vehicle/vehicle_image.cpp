@@ -30,6 +30,7 @@
 #include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/msg/timing_messages.hpp"
 #include "firmware_like/rcs/allocation_counter.hpp"
+#include "firmware_like/rcs/counter_epoch.hpp"
 #include "firmware_like/rcs/operator_key.hpp"
 #include "firmware_like/rcs/sd_notify.hpp"
 #include "perception/rectify/map_rectify_stage.hpp"
@@ -627,6 +628,29 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     link.writable = file.operator_link.writable;
   }
 
+  // A board of the split: the bridges' key and this board's counter epoch, also before any device.
+  rcs::WireKey bridge_key{};
+  std::uint32_t bridge_epoch = 0;
+  if (board_spec != nullptr) {
+    rcs::ConfigError key_error;
+    if (!rcs::load_operator_key(file.bridge_key_file, bridge_key, key_error)) {
+      std::fprintf(err, "traverse-vehicle: bridge key: %s\n", key_error.to_string().c_str());
+      return 1;
+    }
+    timespec realtime{};
+    ::clock_gettime(CLOCK_REALTIME, &realtime);
+    rcs::CounterEpoch epoch;
+    std::string epoch_error;
+    if (!rcs::next_counter_epoch(file.state_dir + "/bridge_epoch.trvs", realtime.tv_sec, epoch,
+                                 epoch_error)) {
+      std::fprintf(err, "traverse-vehicle: bridge: %s\n", epoch_error.c_str());
+      return 1;
+    }
+    if (!epoch.warning.empty())
+      std::fprintf(err, "traverse-vehicle: warning: bridge: %s\n", epoch.warning.c_str());
+    bridge_epoch = epoch.epoch;
+  }
+
   auto devices = std::make_unique<Devices>();
   VehicleLinks links;
   std::string error;
@@ -648,6 +672,8 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   if (board_spec != nullptr) {
     controller.split.board = board_spec->name;
     controller.split.boards = file.boards;
+    controller.split.bridge_key = bridge_key;
+    controller.split.bridge_counter_epoch = bridge_epoch;
     for (std::size_t eye = 0; eye < kEyes; ++eye)
       controller.split.eyes_elsewhere[eye] =
           file.eyes[eye].kind != CameraKind::kNone &&

@@ -5,3 +5,5 @@ traverse_add_test(channel_bridge_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/channe
                   LIBS traverse_udp TIMEOUT 120)
 traverse_add_test(bridge_link_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bridge_link_test.cpp
                   LIBS traverse_udp TIMEOUT 60)
+traverse_add_test(bridge_auth_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bridge_auth_test.cpp
+                  LIBS traverse_udp TIMEOUT 60)

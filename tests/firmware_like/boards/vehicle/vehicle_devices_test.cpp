@@ -7,6 +7,7 @@
 // the GPS and IMU.
 #include <gtest/gtest.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -20,6 +21,7 @@
 #include "drivers/udp/udp_socket.hpp"
 #include "firmware_like/boards/vehicle/vehicle_image.hpp"
 #include "tests/support/pty_pair.hpp"
+#include "tests/support/shipped_params.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace traverse::boards {
@@ -217,8 +219,16 @@ TEST(VehicleDevices, WithEveryDevicePresentItStartsIdleNotifiesReadyAndStopsClea
 
 // The board split (docs/vehicle.md "The board split"): an eye board and a planner board. No
 // camera here, so the eye board has no SP1 to run; what it shows is that a board opens only its
-// own nodes' devices.
-std::string split_tables(const char* sp2_board) {
+// own nodes' devices. Every split names the bridges' key ([bridge] key_file).
+std::string bridge_key_file(test::TempDir& dir) {
+  const std::string path = dir.write(
+      "bridge.key",
+      "key_id = 9\nkey = \"00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff\"\n");
+  ::chmod(path.c_str(), 0600);
+  return path;
+}
+
+std::string split_tables(const char* sp2_board, const std::string& key_file) {
   std::string eye =
       "[[board]]\nname = \"eye0\"\naddress = \"127.0.0.1:0\"\nnodes = [\"sp1_left\", "
       "\"sp1_right\"";
@@ -227,7 +237,7 @@ std::string split_tables(const char* sp2_board) {
       "[\"comms\", \"pose\", \"spc\", \"wm1\", \"follower\", \"wm2\", "
       "\"planner\", \"supervisor\"";
   (std::string(sp2_board) == "eye0" ? eye : planner) += ", \"sp2\"";
-  return eye + "]\n" + planner + "]\n";
+  return eye + "]\n" + planner + "]\n[bridge]\nkey_file = \"" + key_file + "\"\n";
 }
 
 std::string with_ports(std::string text, int eye_port, int planner_port) {
@@ -260,18 +270,15 @@ TEST(VehicleSplit, AnEyeBoardOpensNeitherTheCanLinkNorTheSerialPorts) {
   const std::string vehicle =
       vehicle_file(dir, "unix:" + (dir.path() / "no-can.sock").string(),
                    (dir.path() / "no-gps").string(), (dir.path() / "no-imu").string());
-  std::string text;
-  {
-    std::FILE* f = std::fopen(vehicle.c_str(), "r");
-    ASSERT_NE(f, nullptr);
-    char buffer[4096];
-    text.assign(buffer, std::fread(buffer, 1, sizeof buffer, f));
-    std::fclose(f);
-  }
+  std::string text = test::read_text(vehicle);
+  ASSERT_FALSE(text.empty());
+  const std::string key = bridge_key_file(dir);
   const std::string split =
-      dir.write("split.toml", text + with_ports(split_tables("planner"), ports[0], ports[1]));
+      dir.write("split.toml", text + with_ports(split_tables("planner", key), ports[0], ports[1]));
   const Result eye = run(split, goal_file(dir), 1.0, "eye0");
   EXPECT_EQ(eye.exit_code, 0) << eye.out << eye.err;
+  // Its counter epoch is kept in its state folder (counter_epoch_test: it grows at each start).
+  EXPECT_TRUE(std::filesystem::is_regular_file(dir.path() / "state" / "bridge_epoch.trvs"));
   EXPECT_EQ(eye.err.find("can.interface"), std::string::npos) << eye.err;
   EXPECT_NE(eye.out.find("board eye0 at 127.0.0.1:" + std::to_string(ports[0])), std::string::npos)
       << eye.out;
@@ -282,6 +289,11 @@ TEST(VehicleSplit, AnEyeBoardOpensNeitherTheCanLinkNorTheSerialPorts) {
   EXPECT_EQ(unknown.exit_code, 1);
   EXPECT_NE(unknown.err.find("--board eye7"), std::string::npos) << unknown.err;
   EXPECT_NE(unknown.err.find("only the boards eye0, planner"), std::string::npos) << unknown.err;
+  // A key others may read is refused before anything opens, naming the file.
+  ::chmod(key.c_str(), 0644);
+  const Result open_key = run(split, goal_file(dir), 1.0, "eye0");
+  EXPECT_EQ(open_key.exit_code, 1);
+  EXPECT_NE(open_key.err.find("bridge key: " + key), std::string::npos) << open_key.err;
 }
 
 // SP2 needs the labelled points of an eye beside it (about 393 KB a frame: more than a datagram).
@@ -294,14 +306,8 @@ TEST(VehicleSplit, Sp2OnABoardWithNoEyeIsRefusedSayingWhy) {
   std::filesystem::copy(TRAVERSE_SOURCE_DIR "/config", config,
                         std::filesystem::copy_options::recursive);
   const std::string terrain = (config / "terrain_learning.toml").string();
-  std::string text;
-  {
-    std::FILE* f = std::fopen(terrain.c_str(), "r");
-    ASSERT_NE(f, nullptr);
-    char buffer[16384];
-    text.assign(buffer, std::fread(buffer, 1, sizeof buffer, f));
-    std::fclose(f);
-  }
+  std::string text = test::read_text(terrain);
+  ASSERT_FALSE(text.empty());
   const std::size_t at = text.find("enabled = false");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 15, "enabled = true");
@@ -317,7 +323,7 @@ TEST(VehicleSplit, Sp2OnABoardWithNoEyeIsRefusedSayingWhy) {
           (dir.path() / "state").string() + "\"\n[can]\ninterface = \"unix:" + can +
           "\"\n[gps]\nport = \"" + gps.slave_path() + "\"\n[imu]\nport = \"" + imu.slave_path() +
           "\"\n[timing]\nsched_fifo = false\nlock_memory = false\n" +
-          with_ports(split_tables("planner"), ports[0], ports[1]));
+          with_ports(split_tables("planner", bridge_key_file(dir)), ports[0], ports[1]));
   const Result r = run(vehicle, goal_file(dir), 1.0, "planner");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.err.find("sp2 runs on a board with no SP1 eye"), std::string::npos) << r.err;

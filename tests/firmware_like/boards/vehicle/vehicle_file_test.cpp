@@ -12,6 +12,7 @@
 #include "firmware_like/boards/rate_group_table.hpp"
 #include "firmware_like/boards/vehicle/vehicle_file.hpp"
 #include "firmware_like/rcs/channel_config.hpp"
+#include "tests/support/shipped_params.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace traverse::boards {
@@ -54,6 +55,26 @@ TEST(VehicleFile, TheSimulatorsFileSplitsTheNodesOverTwoEyeBoardsAndAPlanner) {
   for (const BoardSpec& b : f.boards)
     placed += b.nodes.size();
   EXPECT_EQ(placed, std::size(kBoardNodeNames));  // every node on exactly one board
+}
+
+// Every datagram between boards is authenticated (docs/security.md "The channel bridge"): a split
+// names its key, and a split without one is refused.
+TEST(VehicleFile, ASplitNamesTheBridgesKeyAndOneWithoutIsRefused) {
+  VehicleFile f;
+  rcs::ConfigError e;
+  ASSERT_TRUE(load_vehicle_file(kConfig + "/vehicle/sim.toml", f, e)) << e.to_string();
+  EXPECT_EQ(f.bridge_key_file, "/tmp/traverse-vehicle-sim/bridge.key");
+  ASSERT_TRUE(load_vehicle_file(kConfig + "/vehicle/lagr.toml", f, e)) << e.to_string();
+  EXPECT_EQ(f.bridge_key_file, "/etc/traverse/bridge.key");
+  std::string text = test::read_text(kConfig + "/vehicle/sim.toml");
+  ASSERT_FALSE(text.empty());
+  const std::size_t at = text.find("\n[bridge]\n");
+  ASSERT_NE(at, std::string::npos);
+  test::TempDir dir;
+  const std::string path = dir.write("vehicle.toml", text.substr(0, at));
+  EXPECT_FALSE(load_vehicle_file(path, f, e));
+  EXPECT_NE(e.to_string().find(path), std::string::npos) << e.to_string();
+  EXPECT_NE(e.to_string().find("bridge"), std::string::npos) << e.to_string();
 }
 
 TEST(VehicleFile, TheShippedFilesShareEveryChannelForTheOperatorStation) {
@@ -148,14 +169,8 @@ struct Refused {
 
 TEST(VehicleFile, MistakesAreRefusedWithTheLineAndTheKey) {
   test::TempDir dir;
-  std::string shipped;
-  {
-    std::FILE* f = std::fopen((kConfig + "/vehicle/sim.toml").c_str(), "r");
-    ASSERT_NE(f, nullptr);
-    char buffer[16384];
-    shipped.assign(buffer, std::fread(buffer, 1, sizeof buffer, f));
-    std::fclose(f);
-  }
+  std::string shipped = test::read_text(kConfig + "/vehicle/sim.toml");
+  ASSERT_FALSE(shipped.empty());
   const auto line_of = [&](const std::string& needle) {
     const std::size_t at = shipped.find(needle);
     return at == std::string::npos
@@ -189,6 +204,10 @@ TEST(VehicleFile, MistakesAreRefusedWithTheLineAndTheKey) {
       {"a board name with capitals", "name = \"eye1\"", "name = \"Eye1\"", 0, "[a-z0-9_]"},
       {"a misspelt board key", "address = \"127.0.0.1:47102\"", "adress = \"127.0.0.1:47102\"", 0,
        "adress"},
+      {"an empty bridge key file", "key_file = \"/tmp/traverse-vehicle-sim/bridge.key\"",
+       "key_file = \"\"", 0, "the board split's key"},
+      {"a misspelt bridge key", "key_file = \"/tmp/traverse-vehicle-sim/bridge.key\"",
+       "keyfile = \"/tmp/k\"", 0, "keyfile"},
       // The operator station's shared memory ([ocu]).
       {"an instance with a dot", "instance = \"\"", "instance = \"a.b\"", 0, "[A-Za-z0-9_-]"},
       {"an instance too long for a board suffix", "instance = \"\"",
