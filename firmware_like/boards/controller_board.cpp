@@ -65,13 +65,13 @@ std::string saved_path(const ControllerOptions& options, const char* file) {
 
 // Whether a saved file is there to load. The throwing std::filesystem::exists would end the
 // program (std::terminate) on a symlink loop or a folder it may not search; such a file is
-// reported in one line and treated as absent, like a damaged one.
-bool saved_file_present(const std::string& path, const char* without) {
+// reported in one line (into `warnings`) and treated as absent, like a damaged one.
+bool saved_file_present(const std::string& path, const char* without,
+                        std::vector<std::string>& warnings) {
   std::error_code ec;
   const bool present = std::filesystem::exists(path, ec);
   if (ec)
-    std::fprintf(stderr, "warning: %s: cannot check: %s (%s)\n", path.c_str(), ec.message().c_str(),
-                 without);
+    warnings.push_back(path + ": cannot check: " + ec.message() + " (" + without + ")");
   return present && !ec;
 }
 
@@ -219,7 +219,10 @@ bool ControllerBoard::build_nodes(std::string& error) {
           saved_path(options_, (std::string("color_models_") + kEyeSuffix[eye] + ".trvs").c_str());
       c.saved_models = colour_model_files_[eye];
       classifiers_[eye] = std::make_unique<perception::ColourClassifier>(c);
-      perception::load_configured_models(c, classifiers_[eye]->models());
+      const perception::ModelLoadReport loaded =
+          perception::load_configured_models(c, classifiers_[eye]->models());
+      for (const std::string& message : loaded.messages)
+        load_warnings_.push_back(message);
       colour_stages_[eye] = std::make_unique<perception::ClassifierColourStage>(*classifiers_[eye]);
     }
   }
@@ -232,11 +235,11 @@ bool ControllerBoard::build_nodes(std::string& error) {
   if (sp2_present_ && runs_here("sp2")) {
     sp2_ = std::make_unique<perception::Sp2Node>(terrain.params);
     terrain_model_file_ = saved_path(options_, "terrain_models.trvs");
-    if (saved_file_present(terrain_model_file_, "learning terrain from nothing")) {
+    if (saved_file_present(terrain_model_file_, "learning terrain from nothing", load_warnings_)) {
       const rcs::SavedResult loaded =
           perception::load_terrain_models(terrain_model_file_, sp2_->learner().models());
       if (!loaded.ok())
-        std::fprintf(stderr, "warning: %s (learning terrain from nothing)\n", loaded.what());
+        load_warnings_.push_back(std::string(loaded.what()) + " (learning terrain from nothing)");
     }
   }
 
@@ -283,12 +286,13 @@ bool ControllerBoard::build_nodes(std::string& error) {
   }
   if (!saver_->start(error))
     return false;
-  if (planner_ && saved_file_present(planner.route_file, "planning without the remembered route")) {
+  if (planner_ && saved_file_present(planner.route_file, "planning without the remembered route",
+                                     load_warnings_)) {
     const rcs::SavedResult loaded =
         planner_->load_route(planner.route_file, goal.utm_zone, goal.north);
     if (!loaded.ok())
-      std::fprintf(stderr, "warning: %s: %s (planning without the remembered route)\n",
-                   planner.route_file.c_str(), loaded.what());
+      load_warnings_.push_back(std::string(loaded.what()) +
+                               " (planning without the remembered route)");
   }
 
   planning::nodes::FollowerNodeConfig follower;
@@ -917,7 +921,7 @@ bool ControllerBoard::save_learned(std::string& error) {
     const rcs::SavedResult saved =
         perception::save_model_set(colour_model_files_[eye], classifiers_[eye]->models());
     if (!saved.ok()) {
-      error += colour_model_files_[eye] + ": " + saved.what() + "\n";
+      error += std::string(saved.what()) + "\n";
       ok = false;
     }
   }
@@ -934,6 +938,36 @@ bool ControllerBoard::save_learned(std::string& error) {
 
 bool ControllerBoard::flush_saves(rcs::Nanos timeout) {
   return saver_ == nullptr || saver_->flush(timeout);
+}
+
+std::vector<std::string> ControllerBoard::learning_warnings() const {
+  std::vector<std::string> out = load_warnings_;
+  if (wm2_) {
+    const auto& wm = *wm2_;
+    const rcs::SavedResult& remembered = wm.remembered_load();
+    if (!remembered.ok() && remembered.error != rcs::SavedError::kMissing)
+      out.push_back(std::string(remembered.what()) + " (the map memory starts empty)");
+    const rcs::SavedResult& used = wm.last_load();
+    // The a priori map's refusal, or the remembered map found to be of another place.
+    if (!used.ok() && used.error != rcs::SavedError::kMissing &&
+        std::string_view(used.what()) != remembered.what())
+      out.push_back(used.what());
+    if (wm.counters().save_failures > 0)
+      out.push_back(std::string("map memory not saved: ") + wm.last_save().what());
+    if (wm.counters().saves_withheld > 0)
+      out.push_back("map memory not saved: the remembered file is of another place and is kept");
+    if (wm.counters().checkpoint_failures > 0)
+      out.push_back(std::to_string(wm.counters().checkpoint_failures) +
+                    " map memory checkpoint(s) not written: " + wm.last_checkpoint().what());
+  }
+  if (planner_) {
+    if (planner_->counters().save_failures > 0)
+      out.push_back(std::string("route not saved: ") + planner_->last_save().what());
+    if (planner_->counters().checkpoint_failures > 0)
+      out.push_back(std::to_string(planner_->counters().checkpoint_failures) +
+                    " route checkpoint(s) not written: " + planner_->last_checkpoint().what());
+  }
+  return out;
 }
 
 std::string ControllerBoard::timing_summary() const {

@@ -230,6 +230,13 @@ class ControllerBoard {
   // every save and checkpoint handed to it, so the next run reads the files complete. False on
   // timeout.
   bool flush_saves(rcs::Nanos timeout);
+  // Everything learnt that was refused or not saved (issue 29 item 2: nothing lost silently), one
+  // line each naming the file, the reason and what the run does without it: the start-up loads
+  // (colour models and priors, terrain models, route, WM2's map memory, its placement), then,
+  // after flush_saves, WM2's and the route's failed or withheld saves and checkpoints. The runner
+  // prints them and puts them in report.json; the vehicle image prints them at shut-down.
+  // Shut-down code, may allocate.
+  std::vector<std::string> learning_warnings() const;
 
   ControllerSnapshot snapshot() const;
   bool mission_finished() const;
@@ -281,6 +288,7 @@ class ControllerBoard {
   std::array<bool, kEyes> sp1_present_{};
   bool sp2_present_ = false;
   std::string terrain_model_file_;
+  std::vector<std::string> load_warnings_;  // start-up's, for learning_warnings()
   std::unique_ptr<perception::SpcNode> spc_;
   std::unique_ptr<mapping::PoseNode> pose_;
   std::unique_ptr<mapping::wm::Wm1Node> wm1_;

@@ -85,6 +85,7 @@ enum class WmError : std::uint32_t {
   kNoPoseYet = 2,   // kSaveMap before the first valid global pose: no map to save
   kSaveFailed = 3,  // the file could not be written (see Wm2Node::last_save())
   kNotSupported = 4,
+  kMapOfAnotherPlace = 5,  // kSaveMap withheld: the remembered map is of another place
 };
 
 // NodeStatus::error_code of the planner's refused or failed verbs.

@@ -83,6 +83,45 @@ RememberedCell MapMemory::lookup(std::int32_t world_col, std::int32_t world_row)
   return {cost_[i], confidence_[i]};
 }
 
+bool MapMemory::contains_with_margin(std::int32_t world_col, std::int32_t world_row,
+                                     std::int32_t margin) const {
+  const std::int64_t c = static_cast<std::int64_t>(world_col) - origin_.origin_col;
+  const std::int64_t r = static_cast<std::int64_t>(world_row) - origin_.origin_row;
+  return c >= margin && r >= margin && c < kMapMemoryCols - margin && r < kMapMemoryRows - margin;
+}
+
+bool MapMemory::same_frame(const MapOrigin& other) const {
+  return origin_.utm_zone == other.utm_zone && origin_.north == other.north &&
+         same_cell_size(origin_.cell_size_m, other.cell_size_m);
+}
+
+std::size_t MapMemory::copy_overlap(const MapMemory& from) {
+  if (!same_frame(from.origin_))
+    return 0;
+  // The overlap in this raster's columns and rows, in 64 bits (origins may be far apart).
+  const std::int64_t dc = static_cast<std::int64_t>(from.origin_.origin_col) - origin_.origin_col;
+  const std::int64_t dr = static_cast<std::int64_t>(from.origin_.origin_row) - origin_.origin_row;
+  const std::int64_t col0 = std::max<std::int64_t>(0, dc);
+  const std::int64_t col1 = std::min<std::int64_t>(kMapMemoryCols, dc + kMapMemoryCols);
+  const std::int64_t row0 = std::max<std::int64_t>(0, dr);
+  const std::int64_t row1 = std::min<std::int64_t>(kMapMemoryRows, dr + kMapMemoryRows);
+  std::size_t known = 0;
+  for (std::int64_t row = row0; row < row1 && col0 < col1; ++row) {
+    const auto to = static_cast<std::size_t>(row * kMapMemoryCols + col0);
+    const auto at = static_cast<std::size_t>((row - dr) * kMapMemoryCols + (col0 - dc));
+    const auto n = static_cast<std::size_t>(col1 - col0);
+    std::copy_n(from.cost_.begin() + static_cast<std::ptrdiff_t>(at), n,
+                cost_.begin() + static_cast<std::ptrdiff_t>(to));
+    std::copy_n(from.confidence_.begin() + static_cast<std::ptrdiff_t>(at), n,
+                confidence_.begin() + static_cast<std::ptrdiff_t>(to));
+    known +=
+        static_cast<std::size_t>(std::count_if(cost_.begin() + static_cast<std::ptrdiff_t>(to),
+                                               cost_.begin() + static_cast<std::ptrdiff_t>(to + n),
+                                               [](Cost c) { return c != kCostUnknown; }));
+  }
+  return known;
+}
+
 void MapMemory::clear() {
   cost_.fill(kCostUnknown);
   confidence_.fill(0);
@@ -156,7 +195,9 @@ rcs::SavedResult MapMemory::check_meta(const std::array<std::byte, kMapMemoryMet
     return r.fail(SavedError::kBadPayload, "%.*s: refused: invalid UTM zone %d (hemisphere %u)", n,
                   p, file_origin.utm_zone, hemisphere);
   }
-  if (file_origin.utm_zone != origin_.utm_zone || file_origin.north != origin_.north) {
+  // Zone 0: a memory not placed yet (read at start-up, before any pose) takes any zone.
+  if (origin_.utm_zone != 0 &&
+      (file_origin.utm_zone != origin_.utm_zone || file_origin.north != origin_.north)) {
     return r.fail(SavedError::kBadPayload, "%.*s: refused: UTM zone %d%c, this map is in zone %d%c",
                   n, p, file_origin.utm_zone, file_origin.north ? 'N' : 'S', origin_.utm_zone,
                   origin_.north ? 'N' : 'S');
@@ -189,6 +230,7 @@ rcs::SavedResult MapMemory::load(std::string_view path) {
   }
   // The checksum proves the bytes are what was saved, not that a hand-made file is sane.
   std::size_t known = 0;
+  std::size_t lethal = 0;
   for (std::size_t i = 0; i < kMapMemoryCells; ++i) {
     if (!valid_cost(cost_[i])) {
       checked.fail(rcs::SavedError::kBadPayload,
@@ -199,11 +241,20 @@ rcs::SavedResult MapMemory::load(std::string_view path) {
       return checked;
     }
     known += cost_[i] != kCostUnknown ? 1u : 0u;
+    lethal += cost_[i] == kCostLethal ? 1u : 0u;
   }
   const std::uint32_t recorded = rcs::load_le32(&meta[kMetaKnownCells]);
   if (known != recorded) {
     checked.fail(rcs::SavedError::kBadPayload, "%.*s: refused: %zu known cells, the header says %u",
                  path_length(path), path.data(), known, static_cast<unsigned>(recorded));
+    clear();
+    return checked;
+  }
+  if (known > 0 && lethal == known) {
+    checked.fail(rcs::SavedError::kBadPayload,
+                 "%.*s: refused: every one of its %zu known cells is lethal (no map a vehicle "
+                 "learns)",
+                 path_length(path), path.data(), known);
     clear();
     return checked;
   }

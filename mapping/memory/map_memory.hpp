@@ -78,10 +78,21 @@ class MapMemory {
   // The payload save() writes, into `out` (a background saver's buffer; docs/map-memory.md):
   // kMapMemoryPayloadSize bytes, or 0 when `out` is smaller. No allocation.
   std::size_t encode(std::span<std::byte> out) const;
-  // Refuses a file of another UTM zone or hemisphere, cell size or raster size, or with a cost
-  // outside the scale. On success the file's origin is adopted (same zone and cell size, so the
-  // world cells agree); on any refusal the memory is left empty, so the run goes on without it.
+  // Refuses a file of another UTM zone or hemisphere, cell size or raster size, with a cost
+  // outside the scale, or whose every known cell is lethal (no map a vehicle learns: it could
+  // never drive anywhere in it). On success the memory takes the file's own origin (its
+  // placement); on any refusal the memory is left empty, so the run goes on without it. A memory
+  // of zone 0 (not placed yet: read at start-up, before any pose) takes a file of any zone.
   rcs::SavedResult load(std::string_view path);
+
+  // Whether world cell (col, row) lies at least `margin` cells inside every edge of the raster.
+  bool contains_with_margin(std::int32_t world_col, std::int32_t world_row,
+                            std::int32_t margin) const;
+  // Whether `other` is in the same frame (UTM zone, hemisphere, cell size): then world cells agree.
+  bool same_frame(const MapOrigin& other) const;
+  // Copies every cell of `from` that falls inside this raster (by world cell; nothing when the
+  // frames differ), replacing what was there. Returns the known cells copied. No allocation.
+  std::size_t copy_overlap(const MapMemory& from);
 
  private:
   std::size_t index(std::int32_t world_col, std::int32_t world_row) const;

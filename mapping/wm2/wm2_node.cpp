@@ -58,10 +58,31 @@ Wm2Node::Wm2Node(const WmCommonConfig& config, const Wm2Config& memory_config,
       out_(std::make_unique<msg::PlannerGrid>()),
       raster_(std::make_unique<std::array<Cost, Wm2Grid::kCells>>()),
       load_(std::make_unique<rcs::SavedResult>()),
-      remembered_load_(std::make_unique<rcs::SavedResult>()) {
+      remembered_load_(std::make_unique<rcs::SavedResult>()),
+      loaded_(std::make_unique<memory::MapMemory>(memory::MapOrigin{})) {
   grid_->set_filler(&filler_);
   out_->cell_size_m = kWm2CellSize;
   std::memset(out_->cells, kCostUnknown, sizeof(out_->cells));
+  load_remembered();
+}
+
+// Start-up: the files are read here, never in a cycle; place() then only copies memory. The
+// remembered map first, the a priori map when there is none (or it was refused).
+void Wm2Node::load_remembered() {
+  if (!memory_config_.map_file.empty()) {
+    *remembered_load_ = loaded_->load(memory_config_.map_file);
+    *load_ = *remembered_load_;
+    if (!remembered_load_->ok())
+      ++counters_.load_failures;
+  }
+  if ((memory_config_.map_file.empty() || !remembered_load_->ok()) &&
+      !memory_config_.a_priori_map.empty()) {
+    *load_ = loaded_->load(memory_config_.a_priori_map);
+    if (!load_->ok())
+      ++counters_.load_failures;
+  }
+  have_loaded_ =
+      (!memory_config_.map_file.empty() || !memory_config_.a_priori_map.empty()) && load_->ok();
 }
 
 void Wm2Node::bind(rcs::ChannelReader<msg::GlobalPose> pose,
@@ -96,24 +117,38 @@ bool Wm2Node::use_saver(rcs::BackgroundSaver& saver) {
 // The first valid pose fixes the UTM zone: the memory is laid out around the vehicle (in place, no
 // allocation), the remembered map (or the a priori one) replaces it when a file loads, and the
 // whole window is filled from it.
+// The remembered map keeps its own placement while the vehicle is well inside it (so that runs from
+// one start share one raster); otherwise the raster is centred on the vehicle and takes the cells
+// of the remembered one where they overlap. A remembered map that overlaps nothing around here is
+// another place's: unused, reported, and never saved over (map_of_another_place()).
 void Wm2Node::place(const msg::GlobalPose& pose) {
-  const memory::MapOrigin origin = memory::map_origin_centred_on(
+  const memory::MapOrigin here = memory::map_origin_centred_on(
       pose.utm_zone, pose.north != 0, kWm2CellSize, pose.easting_m, pose.northing_m);
-  std::destroy_at(memory_.get());
-  std::construct_at(memory_.get(), origin);
-  *load_ = rcs::SavedResult{};
-  *remembered_load_ = rcs::SavedResult{};
-  if (!memory_config_.map_file.empty()) {
-    *remembered_load_ = memory_->load(memory_config_.map_file);
-    *load_ = *remembered_load_;
-    if (!remembered_load_->ok())
+  const std::int32_t col = memory::world_cell(pose.easting_m, kWm2CellSize);
+  const std::int32_t row = memory::world_cell(pose.northing_m, kWm2CellSize);
+  // Room for WM2's window (half of it either way) and a strip beyond, before a scroll leaves it.
+  constexpr std::int32_t kPlacementMargin = kWm2Size / 2 + 50;
+  if (have_loaded_ && loaded_->same_frame(here) &&
+      loaded_->contains_with_margin(col, row, kPlacementMargin)) {
+    *memory_ = *loaded_;
+  } else {
+    std::destroy_at(memory_.get());
+    std::construct_at(memory_.get(), here);
+    if (have_loaded_ && memory_->copy_overlap(*loaded_) == 0 && loaded_->known_cells() > 0) {
+      const memory::MapOrigin& file = loaded_->origin();
+      const double centre_e = file.easting() + 0.5 * memory::kMapMemoryCols * file.cell_size_m;
+      const double centre_n = file.northing() + 0.5 * memory::kMapMemoryRows * file.cell_size_m;
+      const std::string_view path =
+          remembered_load_->ok() ? memory_config_.map_file : memory_config_.a_priori_map;
+      load_->fail(rcs::SavedError::kBadPayload,
+                  "%.*s: a map of another place (UTM zone %d%s, centre %.0f m E, %.0f m N; here "
+                  "zone %d, %.0f m E, %.0f m N): not used, and left as it is on disk (this run's "
+                  "map is not saved over it)",
+                  static_cast<int>(path.size()), path.data(), file.utm_zone, file.north ? "N" : "S",
+                  centre_e, centre_n, pose.utm_zone, pose.easting_m, pose.northing_m);
+      map_of_another_place_ = true;
       ++counters_.load_failures;
-  }
-  if ((memory_config_.map_file.empty() || !remembered_load_->ok()) &&
-      !memory_config_.a_priori_map.empty()) {
-    *load_ = memory_->load(memory_config_.a_priori_map);
-    if (!load_->ok())
-      ++counters_.load_failures;
+    }
   }
   const std::uint64_t before = filler_.filled();
   grid_->reset(pose.easting_m, pose.northing_m);
@@ -174,6 +209,11 @@ rcs::NodeState Wm2Node::save_map() {
     set_error_code(static_cast<std::uint32_t>(msg::WmError::kNoPoseYet));
     return rcs::NodeState::kError;
   }
+  if (map_of_another_place_) {
+    ++counters_.saves_withheld;
+    set_error_code(static_cast<std::uint32_t>(msg::WmError::kMapOfAnotherPlace));
+    return rcs::NodeState::kError;
+  }
   if (save_.attached()) {
     count_saves(save_.command());
     return rcs::NodeState::kExec;
@@ -216,6 +256,8 @@ void Wm2Node::count_checkpoints(const rcs::SaveTally& tally) {
 }
 
 void Wm2Node::checkpoint(rcs::Nanos now) {
+  if (map_of_another_place_)
+    return;  // its checkpoint would be adopted over it after an unclean end
   if (checkpoint_.due(now))
     count_checkpoints(checkpoint_.submit(now));
 }

@@ -67,6 +67,7 @@ struct Wm2Counters : WmCounters {
   std::uint32_t checkpoints = 0;          // written
   std::uint32_t checkpoint_failures = 0;  // the write failed
   std::uint32_t checkpoints_skipped = 0;  // the last one was still being written
+  std::uint32_t saves_withheld = 0;       // not written over a map of another place
 };
 
 class Wm2Node : public rcs::Node {
@@ -94,10 +95,10 @@ class Wm2Node : public rcs::Node {
   const msg::PlannerGrid& last_grid() const { return *out_; }
   // False until the first valid global pose has placed the map (and the remembered map loaded).
   bool placed() const { return placed_; }
-  // Of the load at the first valid pose: ok, or which file was refused and why (the board prints
-  // it; a refused file leaves an empty map and the run goes on). With an a priori map configured
-  // and the remembered one refused, this is the a priori map's result and remembered_load() the
-  // other.
+  // Of the load (read at start-up, placed at the first valid pose): ok, or which file was refused
+  // and why (the board reports it; a refused file leaves an empty map and the run goes on). With
+  // an a priori map configured and the remembered one refused, this is the a priori map's result
+  // and remembered_load() the other. A map of another place fails here once placed.
   const rcs::SavedResult& last_load() const { return *load_; }
   const rcs::SavedResult& remembered_load() const { return *remembered_load_; }
   // Of the last commanded save (with a saver: once the thread has written it).
@@ -106,6 +107,9 @@ class Wm2Node : public rcs::Node {
   const rcs::SavedResult& last_checkpoint() const { return checkpoint_.result(); }
   // A commanded save is queued or waiting for its slot.
   bool save_in_flight() const { return save_.in_flight(); }
+  // The remembered map overlaps nothing around the vehicle: it is left as it is on disk, and
+  // saves and checkpoints are withheld (WmError::kMapOfAnotherPlace).
+  bool map_of_another_place() const { return map_of_another_place_; }
 
  protected:
   rcs::NodeState on_command(const rcs::NodeCommand& command) override;
@@ -114,6 +118,7 @@ class Wm2Node : public rcs::Node {
   void fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) override;
 
  private:
+  void load_remembered();
   void place(const msg::GlobalPose& pose);
   void store_cell(int col, int row, const cells::MapCell& cell);
   void store_leaving(const CellRect& next);
@@ -140,6 +145,9 @@ class Wm2Node : public rcs::Node {
   std::unique_ptr<std::array<Cost, Wm2Grid::kCells>> raster_;
   std::unique_ptr<rcs::SavedResult> load_;
   std::unique_ptr<rcs::SavedResult> remembered_load_;
+  std::unique_ptr<memory::MapMemory> loaded_;  // the files as read at start-up, in their placement
+  bool have_loaded_ = false;
+  bool map_of_another_place_ = false;
   // The checkpoint's copy of the memory with the window's cells stored in, so that a checkpoint
   // leaves memory_ (and so what the run computes) exactly as it was.
   std::unique_ptr<memory::MapMemory> checkpoint_memory_;

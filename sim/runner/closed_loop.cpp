@@ -1,5 +1,6 @@
 #include "sim/runner/closed_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -223,6 +224,10 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   if (!board->init(controller, links, error))
     return false;
   const std::uint64_t heap_after_board = rcs::heap_bytes_in_use();
+  // What start-up refused, at once (the rest after the run).
+  const std::vector<std::string> start_warnings = board->learning_warnings();
+  for (const std::string& w : start_warnings)
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
   result.goal = board->supervisor().goal();
   result.controller_memory_bytes =
       heap_after_board > heap_before_board ? heap_after_board - heap_before_board : 0;
@@ -365,13 +370,25 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
     result.last_plan.push_back({plan.points[i].x_m, plan.points[i].y_m});
 
   // The goal's map and route are written by the board's saver thread: the next run reads them.
-  if (!board->flush_saves(kSaveFlushWait))
-    std::fprintf(stderr, "warning: the map and route saves did not finish in %.0f s\n",
-                 rcs::to_seconds(kSaveFlushWait));
+  const bool flushed = board->flush_saves(kSaveFlushWait);
+  result.warnings = board->learning_warnings();
+  if (!flushed)
+    result.warnings.push_back("the map and route saves did not finish in " +
+                              std::to_string(static_cast<int>(rcs::to_seconds(kSaveFlushWait))) +
+                              " s: the next run may start without them");
   // A run cut short keeps what the last whole run saved: the next run starts from that.
   std::string save_error;
-  if (!result.interrupted && !board->save_learned(save_error))
-    std::fprintf(stderr, "warning: %s", save_error.c_str());
+  if (!result.interrupted && !board->save_learned(save_error)) {
+    for (std::size_t at = 0; at < save_error.size();) {
+      const std::size_t end = std::min(save_error.find('\n', at), save_error.size());
+      if (end > at)
+        result.warnings.push_back(save_error.substr(at, end - at) + " (not saved)");
+      at = end + 1;
+    }
+  }
+  for (const std::string& w : result.warnings)
+    if (std::find(start_warnings.begin(), start_warnings.end(), w) == start_warnings.end())
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
   const sim::VehicleParams& vehicle = rig->vehicle_params();
   const CourseFloor floor =
       course_floor(rig->world(), course, vehicle.body_radius_m, vehicle.max_wheel_speed_mps);

@@ -112,6 +112,10 @@ struct RunResult {
   std::uint64_t sp1_frames = 0;
   double wall_s = 0.0;
   std::string timing;  // the board's per-node timing table
+  // Learning refused or not saved (ControllerBoard::learning_warnings, the colour and terrain
+  // saves, a save that did not finish), one line each naming the file: printed as they are
+  // found and written to report.json (issue 29 item 2).
+  std::vector<std::string> warnings;
   std::vector<NodeTiming> node_timing;
   std::vector<TraceSample> trace;
   std::vector<std::array<float, 2>> last_plan;  // the last waypoint list, local frame

@@ -87,7 +87,11 @@ bool run_series(const RunCommandOptions& options, const std::string& course,
         << result.bumper_hits << " bumps, " << result.deadline_misses << " deadline misses, "
         << result.allocations_after_start << " allocations after start, controller start-up "
         << "memory " << mebibytes(result.controller_memory_bytes) << " MiB; wall "
-        << static_cast<int>(result.wall_s) << " s\n";
+        << static_cast<int>(result.wall_s) << " s";
+    if (!result.warnings.empty())
+      out << "; " << result.warnings.size()
+          << " warning(s): learning refused or not saved (above, and in report.json)";
+    out << "\n";
     out.flush();
     result.trace.clear();
     result.trace.shrink_to_fit();

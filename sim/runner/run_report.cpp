@@ -42,10 +42,23 @@ std::string run_json(const RunResult& r) {
                   r.behaviour_cycles[b]);
   out += format(
       "}, \"deadline_misses\": %u, \"allocations_after_start\": %llu, "
-      "\"controller_memory_bytes\": %llu, \"sim_hash\": \"%016llx\"}",
+      "\"controller_memory_bytes\": %llu, \"sim_hash\": \"%016llx\", \"warnings\": [",
       r.deadline_misses, static_cast<unsigned long long>(r.allocations_after_start),
       static_cast<unsigned long long>(r.controller_memory_bytes),
       static_cast<unsigned long long>(r.sim_hash));
+  for (std::size_t i = 0; i < r.warnings.size(); ++i)
+    out += (i == 0 ? "" : ", ") + json_string(r.warnings[i]);
+  return out + "]}";
+}
+
+// Every run's warnings, each with its run: "run 2: FILE: reason".
+std::vector<std::string> all_warnings(const CourseReport& report) {
+  std::vector<std::string> out;
+  for (const auto* runs : {&report.runs, &report.baseline_runs})
+    for (const RunResult& r : *runs)
+      for (const std::string& w : r.warnings)
+        out.push_back((runs == &report.runs ? "run " : "baseline run ") + std::to_string(r.run) +
+                      ": " + w);
   return out;
 }
 
@@ -105,7 +118,11 @@ std::string report_json(const CourseReport& report) {
       runs_json(report.runs);
   if (!report.baseline_runs.empty())
     out += ",\n  \"baseline_runs\": " + runs_json(report.baseline_runs);
-  return out + "}\n";
+  out += ",\n  \"warnings\": [";
+  const std::vector<std::string> warnings = all_warnings(report);
+  for (std::size_t i = 0; i < warnings.size(); ++i)
+    out += (i == 0 ? "\n    " : ",\n    ") + json_string(warnings[i]);
+  return out + (warnings.empty() ? "]}\n" : "\n  ]}\n");
 }
 
 std::string report_markdown(const CourseReport& report) {
@@ -114,6 +131,11 @@ std::string report_markdown(const CourseReport& report) {
       report.description + "\n\n" +
       format("Seed %u. Times are mission times on the simulated clock.\n\n", report.seed) +
       runs_table(report.runs);
+  if (const std::vector<std::string> warnings = all_warnings(report); !warnings.empty()) {
+    out += "\n## Warnings (learning refused or not saved)\n\n";
+    for (const std::string& w : warnings)
+      out += "- " + w + "\n";
+  }
   if (floor_time_s(report) > 0.0)
     out += format(
         "\nThe floor: the shortest path from the start to the goal circle that keeps the body "

@@ -104,6 +104,53 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
   EXPECT_NE(json.find("\"floor_path_m\": 18.50"), std::string::npos) << json;
 }
 
+// Issue 29 item 2: nothing learnt is lost without a word. A damaged map memory and colour model
+// are refused and named at start-up; saves that cannot be written (the targets are folders) are
+// named after the run; both reach the run's warnings and report.json, and the run goes on.
+TEST(ClosedLoop, RefusedLoadsAndFailedSavesAreEachReportedByFileAndReason) {
+  traverse::test::TempDir dir;
+  const fs::path state = dir.path() / "state";
+  {
+    RunResult first;
+    std::string error;
+    ASSERT_TRUE(run_closed_loop(smoke_options(dir), first, error)) << error;
+    EXPECT_TRUE(first.warnings.empty()) << first.warnings.front();
+  }
+  // Damage two files, and put folders where the route and the right eye's models are saved.
+  for (const char* file : {"wm2_memory.trvs", "color_models_left.trvs"}) {
+    std::fstream f(state / file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.write("damaged", 7);
+  }
+  for (const char* file : {"route.trvs", "color_models_right.trvs"}) {
+    fs::remove(state / file);
+    fs::create_directory(state / file);
+  }
+  RunResult second;
+  std::string error;
+  ASSERT_TRUE(run_closed_loop(smoke_options(dir), second, error)) << error;
+  EXPECT_TRUE(second.success) << second.end_reason;
+  std::string all;
+  for (const std::string& w : second.warnings)
+    all += w + "\n";
+  const std::string s = state.string();
+  for (const std::string& expected :
+       {s + "/wm2_memory.trvs: payload checksum mismatch (the map memory starts empty)",
+        s + "/color_models_left.trvs: payload checksum mismatch",
+        s + "/route.trvs: cannot open (not a regular file) (planning without the remembered route)",
+        "route not saved: " + s + "/route.trvs: save failed",
+        s + "/color_models_right.trvs: save failed"})
+    EXPECT_NE(all.find(expected), std::string::npos) << expected << " not in:\n" << all;
+  // The map memory saved over the damaged one is good again.
+  EXPECT_EQ(all.find("map memory not saved"), std::string::npos) << all;
+  CourseReport report;
+  report.course = "smoke";
+  report.runs.push_back(second);
+  const std::string json = report_json(report);
+  EXPECT_NE(json.find("\"warnings\": [\n    \"run 1: " + s + "/"), std::string::npos) << json;
+  EXPECT_NE(report_markdown(report).find("## Warnings"), std::string::npos);
+}
+
 // The vehicle waits idle for the operator's start: a start one supervisor cycle late (and later)
 // must make the same kind of run. It did not while POSE ran only from the mission's start: its
 // pose lagged the vehicle and the 19 s smoke run timed out.

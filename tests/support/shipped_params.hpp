@@ -9,21 +9,9 @@
 #include <string>
 
 #include "firmware_like/rcs/config_params.hpp"
+#include "tests/support/read_text.hpp"
 
 namespace traverse::test {
-
-// The whole file, or "" when it cannot be read (the check then reports what is missing).
-inline std::string read_text(const std::string& path) {
-  std::string text;
-  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
-    char buffer[4096];
-    std::size_t n = 0;
-    while ((n = std::fread(buffer, 1, sizeof(buffer), f)) > 0)
-      text.append(buffer, n);
-    std::fclose(f);
-  }
-  return text;
-}
 
 inline std::string shipped_config_path(const std::string& stem) {
   return std::string(TRAVERSE_SOURCE_DIR) + "/config/" + stem + ".toml";

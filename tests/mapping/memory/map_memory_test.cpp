@@ -147,6 +147,60 @@ TEST(MapMemory, OtherZoneHemisphereOrCellSizeIsRefusedAndLeavesItEmpty) {
   }
 }
 
+// Issue 29 item 5: a remembered map is placed by its own origin and its cells reach another
+// raster only where the two overlap, by world cell; frames that differ share nothing.
+TEST(MapMemory, CopyOverlapMovesCellsByWorldCellAndOnlyWhereTheRastersMeet) {
+  auto from = std::make_unique<MapMemory>(course_origin());
+  const MapOrigin& o = from->origin();
+  ASSERT_TRUE(from->store(o.origin_col + 400, o.origin_row + 300, 77, 9));  // in the overlap
+  ASSERT_TRUE(from->store(o.origin_col + 10, o.origin_row + 10, 88, 9));    // outside it
+  // A raster 200 cells east and 100 north of the first.
+  MapOrigin shifted = o;
+  shifted.origin_col += 200;
+  shifted.origin_row += 100;
+  auto to = std::make_unique<MapMemory>(shifted);
+  ASSERT_TRUE(to->store(shifted.origin_col + 500, shifted.origin_row + 500, 5, 5));  // kept
+  EXPECT_EQ(to->copy_overlap(*from), 1u);
+  EXPECT_EQ(to->lookup(o.origin_col + 400, o.origin_row + 300).cost, 77);
+  EXPECT_EQ(to->lookup(o.origin_col + 400, o.origin_row + 300).confidence, 9);
+  EXPECT_EQ(to->lookup(o.origin_col + 10, o.origin_row + 10).cost, kCostUnknown);
+  EXPECT_EQ(to->lookup(shifted.origin_col + 500, shifted.origin_row + 500).cost, 5);
+  EXPECT_EQ(to->known_cells(), 2u);
+  // Far away, or another zone: nothing copied.
+  MapOrigin far = o;
+  far.origin_col += 100000;
+  auto distant = std::make_unique<MapMemory>(far);
+  EXPECT_EQ(distant->copy_overlap(*from), 0u);
+  auto other_zone = std::make_unique<MapMemory>(course_origin(19));
+  EXPECT_EQ(other_zone->copy_overlap(*from), 0u);
+  EXPECT_EQ(other_zone->known_cells(), 0u);
+  EXPECT_TRUE(to->contains_with_margin(o.origin_col + 456, o.origin_row + 356, 0));
+  EXPECT_FALSE(to->contains_with_margin(shifted.origin_col + 20, shifted.origin_row + 256, 50));
+}
+
+TEST(MapMemory, AnAllLethalMapIsRefusedAndAMemoryNotYetPlacedTakesAnyZone) {
+  test::TempDir dir;
+  const std::string path = (dir.path() / "lethal.trvs").string();
+  auto lethal = std::make_unique<MapMemory>(course_origin());
+  for (int c = 0; c < 50; ++c)
+    ASSERT_TRUE(lethal->store(lethal->origin().origin_col + c, lethal->origin().origin_row,
+                              kCostLethal, 200));
+  ASSERT_TRUE(lethal->save(path).ok());
+  auto m = std::make_unique<MapMemory>(MapOrigin{});
+  const rcs::SavedResult r = m->load(path);
+  EXPECT_EQ(r.error, rcs::SavedError::kBadPayload);
+  EXPECT_NE(std::string(r.what()).find("every one of its 50 known cells is lethal"),
+            std::string::npos)
+      << r.what();
+  EXPECT_EQ(m->known_cells(), 0u);
+  // One free cell among them: a map a vehicle could have learnt, taken in its own zone.
+  ASSERT_TRUE(lethal->store(lethal->origin().origin_col, lethal->origin().origin_row + 1, 0, 50));
+  ASSERT_TRUE(lethal->save(path).ok());
+  ASSERT_TRUE(m->load(path).ok());
+  EXPECT_EQ(m->origin().utm_zone, 18);
+  EXPECT_EQ(m->known_cells(), 51u);
+}
+
 TEST(MapMemory, DamagedFilesAreRefusedAndLeaveItEmpty) {
   test::TempDir dir;
   const std::string path = (dir.path() / "wm2.trvs").string();

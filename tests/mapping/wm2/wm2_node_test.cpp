@@ -22,6 +22,7 @@
 #include "mapping/world_model/wm_status.hpp"
 #include "tests/support/alloc_guard.hpp"
 #include "tests/support/local_channel.hpp"
+#include "tests/support/read_text.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace traverse::mapping::wm {
@@ -286,6 +287,58 @@ TEST(Wm2Node, APrioriMapIsUsedWhenTheRememberedOneIsMissing) {
   EXPECT_EQ(h.node().remembered_load().error, rcs::SavedError::kMissing);
   EXPECT_TRUE(h.node().last_load().ok()) << h.node().last_load().what();
   EXPECT_EQ(h.view().at_point(kEast, kNorth + 6.0), 200);  // the whole first window is filled
+}
+
+// Issue 29 item 5: a remembered map of another place is not adopted (WM2 could never write into
+// it, and would save the foreign origin again): it is reported, unused, and left as it is on
+// disk. One that only partly overlaps is re-centred on the vehicle and used where it overlaps.
+TEST(Wm2Node, AMapOfAnotherPlaceIsReportedUnusedAndNeverSavedOver) {
+  test::TempDir dir;
+  Wm2Config config;
+  config.map_file = (dir.path() / "wm2.trvs").string();
+  {
+    Harness a(config);
+    a.set_pose(kEast + 5000.0, kNorth, kEast + 5000.0, kNorth);  // 5 km east
+    a.send({{6.0f, 0.0f, 200}});
+    a.cycle();
+    a.command(msg::kSaveMap);
+    a.cycle();
+    ASSERT_EQ(a.node().last_status().state, rcs::NodeState::kDone) << a.node().last_save().what();
+  }
+  const std::string before = test::read_text(config.map_file);
+  Harness b(config);
+  b.set_pose(kEast, kNorth);
+  b.cycle();
+  EXPECT_TRUE(b.node().remembered_load().ok());  // a good file...
+  EXPECT_FALSE(b.node().last_load().ok());       // ...of another place
+  EXPECT_TRUE(b.node().map_of_another_place());
+  EXPECT_NE(std::string(b.node().last_load().what()).find(config.map_file + ": a map of another"),
+            std::string::npos)
+      << b.node().last_load().what();
+  EXPECT_EQ(b.node().map_memory().known_cells(), 0u);
+  EXPECT_EQ(b.node().map_memory().origin().utm_zone, 31);  // placed here, not there
+  // It still maps here, and its goal's save is withheld, not written over the other place's.
+  b.send({{6.0f, 0.0f, 150}});
+  b.cycle();
+  EXPECT_EQ(b.view().at_point(kEast, kNorth + 6.0), 150);
+  b.command(msg::kSaveMap);
+  b.cycle();
+  EXPECT_EQ(b.node().last_status().state, rcs::NodeState::kError);
+  EXPECT_EQ(b.node().last_status().error_code,
+            static_cast<std::uint32_t>(msg::WmError::kMapOfAnotherPlace));
+  EXPECT_EQ(b.node().counters().saves_withheld, 1u);
+  EXPECT_EQ(test::read_text(config.map_file), before);
+
+  // 120 m east: the rasters (307 m) overlap; the new one is centred here and keeps the overlap.
+  Harness c(config);
+  c.set_pose(kEast + 4880.0, kNorth, kEast + 4880.0, kNorth);
+  c.cycle();
+  ASSERT_TRUE(c.node().last_load().ok()) << c.node().last_load().what();
+  EXPECT_FALSE(c.node().map_of_another_place());
+  EXPECT_EQ(c.node().map_memory().lookup(memory::world_cell(kEast + 5000.0, 0.6), kRow + 10).cost,
+            200);
+  EXPECT_EQ(c.node().map_memory().origin().origin_col,
+            memory::world_cell(kEast + 4880.0, 0.6) - memory::kMapMemoryCols / 2);
 }
 
 TEST(Wm2Node, DamagedMapFileIsReportedAndTheRunGoesOn) {

@@ -21,7 +21,7 @@
 #include "drivers/udp/udp_socket.hpp"
 #include "firmware_like/boards/vehicle/vehicle_image.hpp"
 #include "tests/support/pty_pair.hpp"
-#include "tests/support/shipped_params.hpp"
+#include "tests/support/read_text.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace traverse::boards {

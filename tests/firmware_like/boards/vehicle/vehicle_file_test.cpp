@@ -12,7 +12,7 @@
 #include "firmware_like/boards/rate_group_table.hpp"
 #include "firmware_like/boards/vehicle/vehicle_file.hpp"
 #include "firmware_like/rcs/channel_config.hpp"
-#include "tests/support/shipped_params.hpp"
+#include "tests/support/read_text.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace traverse::boards {
