@@ -684,6 +684,10 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     std::fprintf(err, "traverse-vehicle: %s\n", error.c_str());
     return 1;
   }
+  // What start-up refused of what was learnt, at once; the rest (saves) at shut-down.
+  const std::vector<std::string> start_warnings = board->learning_warnings();
+  for (const std::string& w : start_warnings)
+    std::fprintf(err, "traverse-vehicle: warning: %s\n", w.c_str());
   if (drivers::can::CanSocket* can = board->can_socket(); can != nullptr)
     can->set_reopen_hook(&reopen_can, &devices->can);
   auto watch = std::make_unique<Watch>();
@@ -855,6 +859,13 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     std::fprintf(err, "traverse-vehicle: saving the learnt models failed: %s", error.c_str());
     exit_code = 1;
   }
+  std::size_t learning_warnings = start_warnings.size();
+  for (const std::string& w : board->learning_warnings()) {
+    if (std::find(start_warnings.begin(), start_warnings.end(), w) != start_warnings.end())
+      continue;
+    std::fprintf(err, "traverse-vehicle: warning: %s\n", w.c_str());
+    ++learning_warnings;
+  }
   const Figures f = figures_of(board->executive());
   std::fprintf(out, "%s", f.table.c_str());
   const drivers::udp::BridgeLink* link = board->bridges();
@@ -872,12 +883,13 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     std::snprintf(head, sizeof head,
                   "{\"mission\":\"%s\",\"mission_time_s\":%.2f,\"distance_to_goal_m\":%.2f,"
                   "\"deadline_misses\":%u,\"allocations_after_start\":%llu,\"stop_reason\":\"%s\","
-                  "\"gps_reopens\":%llu,\"imu_reopens\":%llu,\"camera_frames_dropped\":%llu,",
+                  "\"gps_reopens\":%llu,\"imu_reopens\":%llu,\"camera_frames_dropped\":%llu,"
+                  "\"learning_warnings\":%zu,",
                   planning::supervisor::to_string(final_state), elapsed, distance,
                   f.deadline_misses, static_cast<unsigned long long>(allocations), stop_reason,
                   static_cast<unsigned long long>(devices->gps.reopens()),
                   static_cast<unsigned long long>(devices->imu.reopens()),
-                  static_cast<unsigned long long>(frames_dropped(*devices)));
+                  static_cast<unsigned long long>(frames_dropped(*devices)), learning_warnings);
     std::string bridge_json;
     if (link != nullptr) {
       std::uint64_t lost = 0, wrong_peer = 0;
