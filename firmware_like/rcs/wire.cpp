@@ -43,33 +43,36 @@ std::size_t encode_datagram(const WireHeader& header, std::span<const std::byte>
 
 namespace {
 
-// decode_datagram with the flag bits it accepts as a parameter: the plain path knows none, the
-// authenticated one kWireFlagAuthenticated (its trailer already cut off by the caller).
-DecodeResult decode_with_flags(std::span<const std::byte> datagram,
-                               std::span<const MessageTypeInfo> known_types,
-                               std::uint16_t known_flags) {
-  DecodeResult result;
-  if (datagram.size() < kWireHeaderSize) {
-    result.error = WireError::kShort;
-    return result;
-  }
+// The header's fields into `h` and the checks every datagram gets first, plain or authenticated:
+// a whole header, our magic, our version.
+WireError read_header(std::span<const std::byte> datagram, WireHeader& h) {
+  if (datagram.size() < kWireHeaderSize)
+    return WireError::kShort;
   const std::byte* p = datagram.data();
-  WireHeader& h = result.header;
   h.type_id = load_le16(p + kWireOffsetTypeId);
   h.channel_id = load_le16(p + kWireOffsetChannelId);
   h.flags = load_le16(p + kWireOffsetFlags);
   h.sequence = load_le64(p + kWireOffsetSequence);
   h.timestamp = static_cast<Nanos>(load_le64(p + kWireOffsetTimestamp));
   h.payload_length = load_le32(p + kWireOffsetLength);
+  if (load_le32(p + kWireOffsetMagic) != kWireMagic)
+    return WireError::kBadMagic;
+  if (load_le16(p + kWireOffsetVersion) != kWireVersion)
+    return WireError::kBadVersion;
+  return WireError::kNone;
+}
 
-  if (load_le32(p + kWireOffsetMagic) != kWireMagic) {
-    result.error = WireError::kBadMagic;
+// decode_datagram with the flag bits it accepts as a parameter: the plain path knows none, the
+// authenticated one kWireFlagAuthenticated (its trailer already cut off by the caller).
+DecodeResult decode_with_flags(std::span<const std::byte> datagram,
+                               std::span<const MessageTypeInfo> known_types,
+                               std::uint16_t known_flags) {
+  DecodeResult result;
+  result.error = read_header(datagram, result.header);
+  if (result.error != WireError::kNone)
     return result;
-  }
-  if (load_le16(p + kWireOffsetVersion) != kWireVersion) {
-    result.error = WireError::kBadVersion;
-    return result;
-  }
+  const std::byte* p = datagram.data();
+  const WireHeader& h = result.header;
   // Compared without adding to the header size, so a huge length cannot wrap on 32-bit size_t.
   const std::size_t available = datagram.size() - kWireHeaderSize;
   if (h.payload_length > kWireMaxPayload) {
@@ -162,20 +165,11 @@ AuthResult decode_authenticated(std::span<const std::byte> datagram,
     result.wire.error = why;
     return result;
   };
-  if (datagram.size() < kWireHeaderSize)
-    return malformed(WireError::kShort);
+  if (const WireError header = read_header(datagram, result.wire.header);
+      header != WireError::kNone)
+    return malformed(header);
   const std::byte* p = datagram.data();
-  WireHeader& h = result.wire.header;
-  h.type_id = load_le16(p + kWireOffsetTypeId);
-  h.channel_id = load_le16(p + kWireOffsetChannelId);
-  h.flags = load_le16(p + kWireOffsetFlags);
-  h.sequence = load_le64(p + kWireOffsetSequence);
-  h.timestamp = static_cast<Nanos>(load_le64(p + kWireOffsetTimestamp));
-  h.payload_length = load_le32(p + kWireOffsetLength);
-  if (load_le32(p + kWireOffsetMagic) != kWireMagic)
-    return malformed(WireError::kBadMagic);
-  if (load_le16(p + kWireOffsetVersion) != kWireVersion)
-    return malformed(WireError::kBadVersion);
+  const WireHeader& h = result.wire.header;
   if ((h.flags & ~kWireFlagAuthenticated) != 0)
     return malformed(WireError::kBadFlags);
   if ((h.flags & kWireFlagAuthenticated) == 0) {
