@@ -18,6 +18,7 @@ include(TraverseGeographicLib)
 
 find_package(Threads REQUIRED)
 include(TraverseSodium)
+include(TraverseCompression)
 
 # Everything includes from the repository root: #include "firmware_like/rcs/channel.hpp".
 include_directories(${PROJECT_SOURCE_DIR})

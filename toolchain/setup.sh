@@ -21,6 +21,7 @@ packages=(
   opencv-doc                            # OpenCV's sample data: all 13 stereo_calib chessboard pairs (tests/tools)
   zlib1g-dev                            # `traverse sim snapshot` writes palette PNGs (OpenCV cannot)
   libsodium-dev                         # operator command MACs (docs/security.md); boards link it too
+  libzstd-dev liblz4-dev                # the recorder's chunk compression (docs/recording.md); boards too
   # the operator station (ocu/, host only): HTTP and WebSocket, JSON, and the browser its tests drive
   libcivetweb-dev nlohmann-json3-dev chromium
   # fuzzing the parsers (tests/fuzz): clang with libFuzzer and the sanitizer runtimes
@@ -34,16 +35,19 @@ packages=(
 cross_libs() {
   # Libraries the boards link that have no multiarch package installed on the host: unpacked from
   # Debian's arm packages (dpkg-deb -x, no install) into /opt/traverse-cross/<triple>, which
-  # toolchain/cross-common.cmake searches. libsodium: operator command MACs (docs/security.md).
+  # toolchain/cross-common.cmake searches. libsodium: operator command MACs (docs/security.md);
+  # libzstd and liblz4: the recorder's chunk compression (docs/recording.md).
   local arch triple root pkg marker
   for arch in arm64 armhf; do
     case $arch in arm64) triple=aarch64-linux-gnu ;; armhf) triple=arm-linux-gnueabihf ;; esac
     root=/opt/traverse-cross/$triple
-    for pkg in libgeographiclib-dev libsodium-dev libsodium23; do
+    for pkg in libgeographiclib-dev libsodium-dev libsodium23 libzstd-dev liblz4-dev; do
       case $pkg in
         libgeographiclib-dev) marker=libGeographicLib.a ;;
         libsodium-dev) marker=libsodium.a ;;
         libsodium23) marker=libsodium.so.23 ;;
+        libzstd-dev) marker=libzstd.a ;;
+        liblz4-dev) marker=liblz4.a ;;
       esac
       [ -e "$root/usr/lib/$triple/$marker" ] && continue
       echo "setup: unpacking $pkg:$arch into $root"

@@ -1,3 +1,4 @@
 add_subdirectory(rcs)
 add_subdirectory(msg)
+add_subdirectory(record)
 add_subdirectory(boards)

@@ -73,6 +73,9 @@ traverse_add_fuzzer(fuzz_course SOURCES fuzz_course.cpp DICT toml.dict LIBS trav
 traverse_add_fuzzer(fuzz_movingai SOURCES fuzz_movingai.cpp DICT numbers.dict LIBS traverse_movingai
                     ${loader_seconds})
 traverse_add_fuzzer(fuzz_pnm SOURCES fuzz_pnm.cpp LIBS traverse_camera_recorded ${loader_seconds})
+# Recordings (docs/recording.md): our MCAP reader, for replay.
+traverse_add_fuzzer(fuzz_mcap_reader SOURCES fuzz_mcap_reader.cpp
+                    LIBS traverse_mcap traverse_rcs_saved_file traverse_rcs_wire ${loader_seconds})
 traverse_add_fuzzer(fuzz_recorded_index SOURCES fuzz_recorded_index.cpp LIBS traverse_camera_frame
                     ${loader_seconds})
 traverse_add_fuzzer(fuzz_stereo_calibration SOURCES fuzz_stereo_calibration.cpp DICT numbers.dict
