@@ -109,4 +109,15 @@ if [ "$(cat "$ocu_dir/node_modules/.traverse-lock-sha256" 2>/dev/null)" != "$loc
 else
   echo "setup: ocu/node_modules matches ocu/package-lock.json"
 fi
+# The recorder tests' independent MCAP reader (tests/record/js/package.json, pinned by its lock
+# file): Foxglove's @mcap/core and @mcap/support, installed the same way.
+record_js=$(cd "$(dirname "$0")/../tests/record/js" && pwd)
+lock_hash=$(sha256sum "$record_js/package-lock.json" | cut -d' ' -f1)
+if [ "$(cat "$record_js/node_modules/.traverse-lock-sha256" 2>/dev/null)" != "$lock_hash" ]; then
+  echo "setup: npm ci in tests/record/js/ (node $(node --version))"
+  (cd "$record_js" && npm ci --no-audit --no-fund --loglevel=error)
+  echo "$lock_hash" > "$record_js/node_modules/.traverse-lock-sha256"
+else
+  echo "setup: tests/record/js/node_modules matches its package-lock.json"
+fi
 echo "setup: done"

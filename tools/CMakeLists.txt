@@ -60,11 +60,15 @@ target_compile_definitions(traverse_sim_snapshot_command
 # a running vehicle image, read from another process.
 traverse_add_library(traverse_peek_command SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_peek_command.cpp
                      LIBS traverse_vehicle_image)
+# `traverse record-info` (docs/recording.md): a recording as our reader finds it.
+traverse_add_library(traverse_record_info_command
+                     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/record_info_command.cpp
+                     LIBS traverse_mcap traverse_msg_schema)
 traverse_add_executable(traverse SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/traverse_main.cpp
   LIBS traverse_demo_board traverse_nmea_command traverse_can_commands traverse_plan_command
        traverse_stereo_command traverse_classify_command traverse_sim_snapshot_command
        traverse_run_command traverse_course_generate traverse_eval_command
-       traverse_stereo_calibrate_command traverse_peek_command)
+       traverse_stereo_calibrate_command traverse_peek_command traverse_record_info_command)
 
 # Writes the a priori model files of config/color_models/ from synthetic colour samples
 # (docs/color-model.md has the command lines).

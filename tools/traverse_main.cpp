@@ -27,6 +27,7 @@
 #include "tools/classify_command.hpp"
 #include "tools/nmea_command.hpp"
 #include "tools/plan_command.hpp"
+#include "tools/record_info_command.hpp"
 #include "tools/sim_snapshot_command.hpp"
 #include "tools/stereo_calibrate_command.hpp"
 #include "tools/stereo_command.hpp"
@@ -199,6 +200,14 @@ int main(int argc, char** argv) {
   snapshot_cmd->add_option("--cameras", snapshot.cameras,
                            "Camera rig file (e.g. config/sim_cameras.toml); default: built in");
 
+  std::string record_info_file;
+  CLI::App* record_info_cmd = app.add_subcommand(
+      "record-info",
+      "A recording (traverse run --record) as our reader finds it, as JSON: complete or cut "
+      "short (and why), chunks, each channel's schema and message count. Exit 0 when complete, "
+      "3 when read only up to a cut or damage, 1 when it is no MCAP file");
+  record_info_cmd->add_option("file", record_info_file, "The MCAP file")->required();
+
   traverse::runner::RunCommandOptions run;
   CLI::App* run_cmd = app.add_subcommand(
       "run",
@@ -236,6 +245,12 @@ int main(int argc, char** argv) {
                    "then OUT/seeds.md: means over seeds, the figures to compare changes by")
       ->capture_default_str();
   run_cmd->add_flag("--quiet", run.quiet, "No progress lines, only each run's result");
+  run_cmd->add_option("--record", run.record,
+                      "Record every channel into this MCAP file (FILE_run<N>.mcap for several "
+                      "runs; docs/recording.md)");
+  run_cmd->add_option("--record-compression", run.record_compression, "zstd, lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+      ->capture_default_str();
 
   traverse::runner::CourseGenerateOptions generate;
   CLI::App* course_cmd = app.add_subcommand("course", "Course tools");
@@ -311,6 +326,8 @@ int main(int argc, char** argv) {
     eval.stop = &g_stop;
     return traverse::runner::run_eval_command(eval, std::cout, std::cerr);
   }
+  if (*record_info_cmd)
+    return traverse::tools::run_record_info_command(record_info_file, std::cout, std::cerr);
   if (*run_cmd) {
     run.stop = &g_stop;
     run.world_seed_set = run_cmd->count("--world-seed") > 0;

@@ -13,5 +13,6 @@ traverse_add_library(traverse_controller_board
        traverse_comms_node traverse_comms_interface traverse_stereo_config traverse_obstacles
        traverse_operator_link_node
        traverse_color_model traverse_contact traverse_cost_table traverse_follower
-       traverse_behaviours traverse_supervisor traverse_vehicle_protocol traverse_rcs traverse_udp)
+       traverse_behaviours traverse_supervisor traverse_vehicle_protocol traverse_rcs traverse_udp
+       traverse_recorder)
 add_subdirectory(vehicle)

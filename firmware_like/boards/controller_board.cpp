@@ -787,6 +787,26 @@ bool ControllerBoard::add_to_executive(std::string& error) {
     bridge.priority = options_.split.bridge_priority;
     group_specs_.push_back(bridge);
   }
+  if (!options_.record.path.empty()) {
+    recorder_ = std::make_unique<record::Recorder>();
+    if (!recorder_->init(store_, options_.record, error))
+      return false;
+    // At the fastest group's rate, so that no latest-value channel is written twice between two
+    // of its reads; half a period after that group, so each release of the others is recorded
+    // in the next recorder cycle; the lowest priority, as it serves no deadline.
+    rcs::RateGroupSpec fastest = group_specs_.front();
+    for (const rcs::RateGroupSpec& g : group_specs_) {
+      if (g.period * fastest.period_divisor < fastest.period * g.period_divisor)
+        fastest = g;
+    }
+    rcs::RateGroupSpec spec{};
+    spec.name = "record";
+    spec.period = fastest.period;
+    spec.period_divisor = fastest.period_divisor;
+    spec.offset = fastest.offset + fastest.period / fastest.period_divisor / 2;
+    spec.priority = 1;
+    group_specs_.push_back(spec);
+  }
   executive_ = std::make_unique<rcs::Executive>(group_specs_);
   if (!executive_->valid()) {
     error = path + ": the executive refused the rate-group table" +
@@ -817,10 +837,24 @@ bool ControllerBoard::add_to_executive(std::string& error) {
     error = "the bridge rate group refused its node";
     return false;
   }
+  if (recorder_ && !executive_->add(group_specs_.size() - 1, *recorder_)) {
+    error = "the record rate group refused the recorder";
+    return false;
+  }
   return true;
 }
 
+const record::Recorder* ControllerBoard::finish_recording() {
+  if (!recorder_)
+    return nullptr;
+  recorder_->stop();
+  return recorder_.get();
+}
+
 void ControllerBoard::start_lockstep(rcs::Nanos start_time, bool send_start) {
+  std::string error;
+  if (recorder_ && !recorder_->start(error))
+    std::fprintf(stderr, "warning: %s (not recording)\n", error.c_str());
   executive_->start_lockstep(clock_, start_time);
   if (send_start)
     command_start();
@@ -829,6 +863,9 @@ void ControllerBoard::start_lockstep(rcs::Nanos start_time, bool send_start) {
 bool ControllerBoard::start_real_time(rcs::Clock& clock,
                                       const rcs::Executive::RealTimeOptions& options,
                                       std::string* warnings) {
+  std::string error;
+  if (recorder_ && !recorder_->start(error) && warnings != nullptr)
+    *warnings += error + " (not recording)\n";
   return executive_->start_real_time(clock, options, warnings);
 }
 

@@ -23,6 +23,7 @@
 #include "firmware_like/rcs/executive.hpp"
 #include "firmware_like/rcs/kernel_messages.hpp"
 #include "firmware_like/rcs/wire.hpp"
+#include "firmware_like/record/recorder.hpp"
 #include "perception/stereo/reprojection.hpp"
 
 namespace traverse::drivers::can {
@@ -159,6 +160,9 @@ struct ControllerOptions {
   bool share_channels = false;
   std::string share_instance;
   OperatorLinkOptions operator_link;
+  // The channel recorder (docs/recording.md): record.path "" is off. Run in a rate group of its
+  // own at the fastest group's rate, half a period after it, below every other group.
+  record::RecorderOptions record;
 };
 
 // Counts the runner reports, read after a lockstep step (the board's nodes are not shared).
@@ -232,6 +236,9 @@ class ControllerBoard {
   rcs::ChannelStore& store() { return store_; }
   // One line per node: cycles, mean and max compute time, deadline misses.
   std::string timing_summary() const;
+  // Ends the recording (its last chunk, summary and footer) once the cycles have stopped (after
+  // join() in real time); null when there is none. Shut-down code.
+  const record::Recorder* finish_recording();
 
   const mapping::wm::Wm1Node& wm1() const { return *wm1_; }
   const mapping::wm::Wm2Node& wm2() const { return *wm2_; }
@@ -298,6 +305,8 @@ class ControllerBoard {
   std::unique_ptr<drivers::udp::BridgeLink> bridges_;
   std::unique_ptr<rcs::Periodic> bridge_node_;
   std::vector<rcs::RateGroupSpec> group_specs_;  // this board's groups (those with nodes here)
+  // Before the executive: its group threads stop before the recorder's writer drains.
+  std::unique_ptr<record::Recorder> recorder_;
   // Built from rate_groups_ by init(); declared last, so its threads are joined first.
   std::unique_ptr<rcs::Executive> executive_;
 };

@@ -57,6 +57,10 @@ struct ClosedLoopOptions {
   // Set (by Ctrl-C / SIGTERM) to end the run at the next physics step: end_reason
   // "interrupted", and nothing is saved for the next run. Null: never.
   const std::atomic<bool>* stop = nullptr;
+  // record.path set: the controller records its channels into MCAP files (docs/recording.md),
+  // losslessly (the lockstep loop waits for the writer), with the recorder's counts written
+  // beside them as <stem>.counts.json.
+  record::RecorderOptions record;
 };
 
 // One sample of the trace, taken every 100 ms of simulated time.
@@ -118,6 +122,9 @@ struct RunResult {
   // The goal file the runner wrote, and the goal as the board's supervisor read it from there.
   std::string goal_file;
   planning::supervisor::MissionGoal goal;
+  // With ClosedLoopOptions::record: the files written and the counts file.
+  std::vector<std::string> record_files;
+  std::string record_counts_file;
 };
 
 // Runs one run; false with `error` for a start-up failure (a config file, a course), never for

@@ -75,6 +75,19 @@ bool run_series(const RunCommandOptions& options, const std::string& course,
     loop.learning.colour = !baseline;
     loop.learning.terrain = !baseline;
     loop.learning.state_dir = state_dir;
+    if (!options.record.empty()) {
+      const std::string& path = options.record;
+      const bool mcap = path.size() > 5 && path.compare(path.size() - 5, 5, ".mcap") == 0;
+      const std::string stem = mcap ? path.substr(0, path.size() - 5) : path;
+      loop.record.path =
+          runs == 1 && !baseline && !options.suite
+              ? path
+              : stem + (baseline ? "_baseline" : "") + "_run" + std::to_string(run) + ".mcap";
+      const std::string& c = options.record_compression;
+      loop.record.compression = c == "lz4"    ? record::Compression::kLz4
+                                : c == "none" ? record::Compression::kNone
+                                              : record::Compression::kZstd;
+    }
     loop.progress = options.quiet ? nullptr : stdout;
     loop.stop = options.stop;
     RunResult result;
@@ -88,6 +101,8 @@ bool run_series(const RunCommandOptions& options, const std::string& course,
         << result.allocations_after_start << " allocations after start, controller start-up "
         << "memory " << mebibytes(result.controller_memory_bytes) << " MiB; wall "
         << static_cast<int>(result.wall_s) << " s\n";
+    for (const std::string& file : result.record_files)
+      out << "  recorded " << file << " (counts: " << result.record_counts_file << ")\n";
     out.flush();
     result.trace.clear();
     result.trace.shrink_to_fit();

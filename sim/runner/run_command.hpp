@@ -33,6 +33,10 @@ struct RunCommandOptions {
   std::uint32_t world_seed = 0;
   int seeds = 1;  // > 1: seeds seed .. seed + seeds - 1, each into OUT/seed-S, then OUT/seeds.md
   bool quiet = false;
+  // --record FILE.mcap: each run's channels into FILE.mcap (one run) or FILE_run<N>.mcap
+  // (FILE_baseline_run<N>.mcap for the baseline), docs/recording.md.
+  std::string record;
+  std::string record_compression = "zstd";
   const std::atomic<bool>* stop = nullptr;  // set: end the current run, report what ran, exit 130
 };
 

@@ -1,0 +1,10 @@
+# Recordings end to end (docs/recording.md; issue 28): `traverse run --record` on smoke read by
+# @mcap/core (tests/record/js, installed by toolchain/setup.sh) and by ours, cut at every chunk
+# boundary, and killed with SIGKILL mid-run.
+add_test(NAME record_smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_smoke_test.sh $<TARGET_FILE:traverse>
+                 ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+add_test(NAME record_sigkill
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_sigkill_test.sh $<TARGET_FILE:traverse>
+                 ${CMAKE_CURRENT_BINARY_DIR}/sigkill)
+set_tests_properties(record_smoke record_sigkill PROPERTIES LABELS "record;integration" TIMEOUT 600)
