@@ -8,6 +8,10 @@
 #   bash toolchain/hil.sh --course NAME [--boards 1|3] [--seconds S] [--size WxH] [--out DIR]
 #                         [--sim BIN --vehicle-bin BIN]   (prebuilt binaries: no build)
 #                         [--ocu PORT [--ocu-bin BIN]] [--keep-running] [--no-start]
+#                         [--record FILE.mcap]
+#
+# --record FILE.mcap records the vehicle's channels (docs/recording.md): a [record] table with
+# that path in this run's copy of the vehicle file; the counts go to FILE.counts.json.
 #
 # --ocu PORT starts the operator station (docs/ocu.md) beside the run, on 127.0.0.1:PORT, until
 # the run ends: open http://127.0.0.1:PORT/ or connect Foxglove to ws://127.0.0.1:PORT. The key
@@ -30,8 +34,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 
-course="" seconds="" size="256x192" out="" sim_bin="" vehicle_bin="" boards=1 ocu_port="" ocu_bin="" until_done=--until-done start=--start
-usage() { sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; }
+course="" seconds="" size="256x192" out="" sim_bin="" vehicle_bin="" boards=1 ocu_port="" ocu_bin="" until_done=--until-done start=--start record=""
+usage() { sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case $1 in
     --course) course=$2; shift 2 ;;
@@ -45,6 +49,7 @@ while [ $# -gt 0 ]; do
     --ocu-bin) ocu_bin=$2; shift 2 ;;
     --keep-running) until_done=""; shift ;;
     --no-start) start=""; shift ;;
+    --record) record=$2; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "hil.sh: unknown option: $1" >&2; usage >&2; exit 2 ;;
   esac
@@ -95,6 +100,7 @@ sed -e "s|/tmp/traverse-sim|$links|g" -e "s|shm:/traverse-sim-eye|shm:$shm|g" \
     -e "s|^rate_groups = \"\.\./|rate_groups = \"$root/config/|" \
     -e "s|^instance = \"\"|instance = \"hil-$$\"|" \
     config/vehicle/sim.toml > "$out/vehicle.toml"
+[ -z "$record" ] || printf '\n[record]\npath = "%s"\n' "$record" >> "$out/vehicle.toml"
 # The operator link's key for this run (config/vehicle/sim.toml [operator]; docs/security.md).
 (umask 077 && printf '# Traverse operator key (docs/security.md), for this run only.\nkey_id = 1\nkey = "%s"\n' \
   "$(od -An -N32 -tx1 /dev/urandom | tr -d ' \n')" > "$out/operator.key")

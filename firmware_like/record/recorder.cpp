@@ -341,4 +341,14 @@ std::string Recorder::counts_json() const {
   return out;
 }
 
+std::string Recorder::write_counts_file() const {
+  const std::string path = stem_ + ".counts.json";
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr)
+    return "";
+  const std::string json = counts_json();
+  const bool ok = std::fwrite(json.data(), 1, json.size(), f) == json.size();
+  return std::fclose(f) == 0 && ok ? path : "";
+}
+
 }  // namespace traverse::record

@@ -83,6 +83,9 @@ class Recorder final : public rcs::Periodic {
   std::uint64_t write_errors() const { return write_errors_.load(std::memory_order_relaxed); }
   // The counts as JSON (channels, files, errors), for tests and reports. Shut-down code.
   std::string counts_json() const;
+  // Writes counts_json() beside the recording as STEM.counts.json (STEM: the path without
+  // .mcap); returns that path, "" when it cannot be written. Shut-down code.
+  std::string write_counts_file() const;
 
  private:
   struct Source {

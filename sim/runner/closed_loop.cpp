@@ -328,14 +328,7 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   result.allocations_after_start = rcs::allocation_count() - allocations_before;
   if (const record::Recorder* recorder = board->finish_recording()) {
     result.record_files = recorder->files();
-    const std::string& path = options.record.path;
-    const bool mcap = path.size() > 5 && path.compare(path.size() - 5, 5, ".mcap") == 0;
-    result.record_counts_file = (mcap ? path.substr(0, path.size() - 5) : path) + ".counts.json";
-    if (std::FILE* f = std::fopen(result.record_counts_file.c_str(), "w"); f != nullptr) {
-      const std::string json = recorder->counts_json();
-      std::fwrite(json.data(), 1, json.size(), f);
-      std::fclose(f);
-    }
+    result.record_counts_file = recorder->write_counts_file();
     if (recorder->write_errors() > 0)
       std::fprintf(stderr, "warning: the recorder had %llu write errors\n",
                    static_cast<unsigned long long>(recorder->write_errors()));

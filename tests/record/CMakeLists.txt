@@ -8,3 +8,9 @@ add_test(NAME record_sigkill
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_sigkill_test.sh $<TARGET_FILE:traverse>
                  ${CMAKE_CURRENT_BINARY_DIR}/sigkill)
 set_tests_properties(record_smoke record_sigkill PROPERTIES LABELS "record;integration" TIMEOUT 600)
+# The vehicle image recording in a hardware-in-the-loop run (toolchain/hil.sh --record).
+add_test(NAME record_hil
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_hil_test.sh $<TARGET_FILE:traverse-sim>
+                 $<TARGET_FILE:traverse-vehicle> ${CMAKE_CURRENT_BINARY_DIR}/hil)
+set_tests_properties(record_hil PROPERTIES LABELS "record;integration;hil" TIMEOUT 300
+                     RESOURCE_LOCK hil)

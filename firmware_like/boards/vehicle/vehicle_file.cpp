@@ -194,6 +194,52 @@ bool read_operator(const rcs::ConfigTable& root, const std::string& file, Operat
   return true;
 }
 
+// [record]: sizes in MiB (ring, rotation, budget) and KiB (chunk), as an operator thinks of them.
+bool read_record(const rcs::ConfigTable& root, const std::string& file,
+                 record::RecorderOptions& out, rcs::ConfigError& error) {
+  if (!root.has("record"))
+    return true;
+  rcs::ConfigTable t;
+  constexpr std::string_view kKeys[] = {"path",     "channels",        "compression",
+                                        "ring_mib", "chunk_kib",       "rotate_mib",
+                                        "rotate_s", "disk_budget_mib", "image_period_s"};
+  std::string compression = "zstd";
+  double ring_mib = 64, chunk_kib = 1024, rotate_mib = 0, budget_mib = 0;
+  if (!root.required_table("record", t, error) || !t.check_keys(kKeys, error) ||
+      !t.required_string("path", out.path, error) ||
+      !t.string_array("channels", false, out.channels, error) ||
+      !t.optional_string("compression", compression, error) ||
+      !t.optional_number("ring_mib", 1.0, 4096.0, ring_mib, error) ||
+      !t.optional_number("chunk_kib", 4.0, 65536.0, chunk_kib, error) ||
+      !t.optional_number("rotate_mib", 0.0, 1048576.0, rotate_mib, error) ||
+      !t.optional_number("rotate_s", 0.0, 86400.0, out.rotate_s, error) ||
+      !t.optional_number("disk_budget_mib", 0.0, 16777216.0, budget_mib, error) ||
+      !t.optional_number("image_period_s", 0.0, 3600.0, out.image_period_s, error))
+    return false;
+  if (out.path.empty()) {
+    error = t.error_at("path", "empty: the recording's file (NAME.mcap)");
+    return false;
+  }
+  if (compression == "zstd")
+    out.compression = record::Compression::kZstd;
+  else if (compression == "lz4")
+    out.compression = record::Compression::kLz4;
+  else if (compression == "none")
+    out.compression = record::Compression::kNone;
+  else {
+    error = t.error_at("compression", "zstd, lz4 or none");
+    return false;
+  }
+  out.path = resolve(file, out.path);
+  constexpr double kMiB = 1024.0 * 1024.0;
+  out.ring_bytes = static_cast<std::size_t>(ring_mib * kMiB);
+  out.chunk_bytes = static_cast<std::size_t>(chunk_kib * 1024.0);
+  out.rotate_bytes = static_cast<std::uint64_t>(rotate_mib * kMiB);
+  out.disk_budget_bytes = static_cast<std::uint64_t>(budget_mib * kMiB);
+  out.wait_for_room = false;  // real time: drop and count, never wait
+  return true;
+}
+
 }  // namespace
 
 const BoardSpec* find_board(const VehicleFile& file, const std::string& name) {
@@ -224,8 +270,8 @@ bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigErr
   if (!doc.load_file(path, error))
     return false;
   const rcs::ConfigTable root = doc.root();
-  constexpr std::string_view kRootKeys[] = {"vehicle", "can",   "gps", "imu",     "camera",
-                                            "timing",  "board", "ocu", "operator"};
+  constexpr std::string_view kRootKeys[] = {"vehicle", "can",   "gps", "imu",      "camera",
+                                            "timing",  "board", "ocu", "operator", "record"};
   rcs::ConfigTable vehicle, can, timing, cameras;
   constexpr std::string_view kVehicleKeys[] = {"name", "config_dir", "rate_groups", "state_dir"};
   constexpr std::string_view kCanKeys[] = {"interface"};
@@ -283,7 +329,7 @@ bool load_vehicle_file(const std::string& path, VehicleFile& out, rcs::ConfigErr
     }
   }
   return read_operator(root, path, out.operator_link, error) &&
-         read_boards(root, out.boards, error);
+         read_record(root, path, out.record, error) && read_boards(root, out.boards, error);
 }
 
 std::string share_instance_for(const VehicleFile& file, const std::string& board) {

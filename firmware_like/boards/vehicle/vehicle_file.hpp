@@ -67,6 +67,9 @@ struct VehicleFile {
   bool share_channels = false;
   std::string share_instance;
   OperatorLinkFile operator_link;
+  // [record] (docs/recording.md): the channel recorder; record.path "" (no table) is off. With
+  // --board NAME the files are PATH-stem_NAME.mcap, one recording per board.
+  record::RecorderOptions record;
 };
 
 // The instance the vehicle image shares its channels under: the file's, with "-BOARD" appended

@@ -645,6 +645,12 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   controller.share_channels = file.share_channels;
   controller.share_instance = share_instance_for(file, options.board);
   controller.operator_link = operator_link;
+  controller.record = file.record;
+  if (board_spec != nullptr && !controller.record.path.empty()) {
+    std::string& path = controller.record.path;
+    const bool mcap = path.size() > 5 && path.compare(path.size() - 5, 5, ".mcap") == 0;
+    path = (mcap ? path.substr(0, path.size() - 5) : path) + "_" + board_spec->name + ".mcap";
+  }
   if (board_spec != nullptr) {
     controller.split.board = board_spec->name;
     controller.split.boards = file.boards;
@@ -684,6 +690,8 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     std::fprintf(out, "operator link on udp %s, key id %u (%s)\n",
                  controller.operator_link.listen.c_str(), controller.operator_link.key.id,
                  file.operator_link.key_file.c_str());
+  if (!controller.record.path.empty())
+    std::fprintf(out, "recording into %s (docs/recording.md)\n", controller.record.path.c_str());
   if (const drivers::udp::BridgeLink* link = board->bridges(); link != nullptr)
     std::fprintf(out, "board %s at %s: %zu channels sent, %zu received over UDP\n",
                  board_spec->name.c_str(), board_spec->address.c_str(), link->senders(),
@@ -819,6 +827,23 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   const float distance = watch->distance_to_goal_m();
   board->request_stop();
   board->join();
+  if (const record::Recorder* recorder = board->finish_recording(); recorder != nullptr) {
+    std::uint64_t recorded = 0, dropped = 0, missed = 0;
+    for (const record::RecordedChannel& c : recorder->channels()) {
+      recorded += c.recorded;
+      dropped += c.dropped;
+      missed += c.missed;
+    }
+    const std::vector<std::string> files = recorder->files();
+    const std::string counts = recorder->write_counts_file();
+    std::fprintf(out,
+                 "recorded %llu messages into %zu file(s) ending %s (counts: %s); dropped %llu "
+                 "(ring full), missed %llu (overwritten before read), write errors %llu\n",
+                 static_cast<unsigned long long>(recorded), files.size(),
+                 files.empty() ? "-" : files.back().c_str(), counts.empty() ? "-" : counts.c_str(),
+                 static_cast<unsigned long long>(dropped), static_cast<unsigned long long>(missed),
+                 static_cast<unsigned long long>(recorder->write_errors()));
+  }
   if (!board->flush_saves(kSaveFlushWait)) {
     std::fprintf(err, "traverse-vehicle: the map or route save did not finish in %.0f s\n",
                  rcs::to_seconds(kSaveFlushWait));

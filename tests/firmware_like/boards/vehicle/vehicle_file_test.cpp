@@ -98,6 +98,57 @@ port = "/dev/null"
   EXPECT_FALSE(f.share_channels);
 }
 
+// [record] (docs/recording.md): off without the table (the shipped files have it commented
+// out); with it, sizes in MiB and KiB, the path from the file's folder, and mistakes refused.
+TEST(VehicleFile, TheRecordTableSetsTheRecorder) {
+  VehicleFile shipped;
+  rcs::ConfigError e;
+  ASSERT_TRUE(load_vehicle_file(kConfig + "/vehicle/sim.toml", shipped, e)) << e.to_string();
+  EXPECT_TRUE(shipped.record.path.empty());
+  test::TempDir dir;
+  const std::string head = R"([vehicle]
+name = "bare"
+config_dir = "."
+rate_groups = "rg.toml"
+state_dir = "state"
+[can]
+interface = "can0"
+[gps]
+port = "/dev/null"
+[imu]
+port = "/dev/null"
+)";
+  const std::string path = dir.write("vehicle.toml", head + R"([record]
+path = "rec/bare.mcap"
+channels = ["pose.local", "drive.command"]
+compression = "lz4"
+ring_mib = 16
+chunk_kib = 512
+rotate_mib = 100
+disk_budget_mib = 1000
+image_period_s = 0.5
+)");
+  VehicleFile f;
+  ASSERT_TRUE(load_vehicle_file(path, f, e)) << e.to_string();
+  EXPECT_EQ(f.record.path, (dir.path() / "rec/bare.mcap").string());
+  EXPECT_EQ(f.record.channels.size(), 2u);
+  EXPECT_EQ(f.record.compression, record::Compression::kLz4);
+  EXPECT_EQ(f.record.ring_bytes, 16u << 20);
+  EXPECT_EQ(f.record.chunk_bytes, 512u << 10);
+  EXPECT_EQ(f.record.rotate_bytes, 100u << 20);
+  EXPECT_EQ(f.record.disk_budget_bytes, 1000ull << 20);
+  EXPECT_EQ(f.record.image_period_s, 0.5);
+  EXPECT_FALSE(f.record.wait_for_room);
+  const std::string bad =
+      dir.write("bad.toml", head + "[record]\npath = \"x.mcap\"\ncompression = \"gzip\"\n");
+  EXPECT_FALSE(load_vehicle_file(bad, f, e));
+  EXPECT_NE(e.to_string().find("zstd, lz4 or none"), std::string::npos) << e.to_string();
+  const std::string unknown =
+      dir.write("unknown.toml", head + "[record]\npath = \"x.mcap\"\nrotate = 1\n");
+  EXPECT_FALSE(load_vehicle_file(unknown, f, e));
+  EXPECT_NE(e.to_string().find("rotate"), std::string::npos) << e.to_string();
+}
+
 TEST(VehicleFile, TheSimulatorsFileHasTheOperatorLink) {
   VehicleFile f;
   rcs::ConfigError e;
