@@ -64,11 +64,17 @@ traverse_add_library(traverse_peek_command SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/v
 traverse_add_library(traverse_record_info_command
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/record_info_command.cpp
                      LIBS traverse_mcap traverse_msg_schema)
+# `traverse replay` (docs/recording.md): a recording fed back to the controller board's nodes in
+# lockstep, compared with what they wrote when recorded.
+traverse_add_library(traverse_replay_command
+                     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/replay_command.cpp
+                     LIBS traverse_controller_board traverse_recorder)
 traverse_add_executable(traverse SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/traverse_main.cpp
   LIBS traverse_demo_board traverse_nmea_command traverse_can_commands traverse_plan_command
        traverse_stereo_command traverse_classify_command traverse_sim_snapshot_command
        traverse_run_command traverse_course_generate traverse_eval_command
-       traverse_stereo_calibrate_command traverse_peek_command traverse_record_info_command)
+       traverse_stereo_calibrate_command traverse_peek_command traverse_record_info_command
+       traverse_replay_command)
 
 # Writes the a priori model files of config/color_models/ from synthetic colour samples
 # (docs/color-model.md has the command lines).

@@ -17,6 +17,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "firmware_like/boards/demo/demo_command.hpp"
 #include "sim/runner/course_generate.hpp"
@@ -28,6 +29,7 @@
 #include "tools/nmea_command.hpp"
 #include "tools/plan_command.hpp"
 #include "tools/record_info_command.hpp"
+#include "tools/replay_command.hpp"
 #include "tools/sim_snapshot_command.hpp"
 #include "tools/stereo_calibrate_command.hpp"
 #include "tools/stereo_command.hpp"
@@ -208,6 +210,30 @@ int main(int argc, char** argv) {
       "3 when read only up to a cut or damage, 1 when it is no MCAP file");
   record_info_cmd->add_option("file", record_info_file, "The MCAP file")->required();
 
+  traverse::tools::ReplayOptions replay;
+  std::string replay_nodes;
+  CLI::App* replay_cmd = app.add_subcommand(
+      "replay",
+      "A recording of `traverse run --record` fed back to the controller's nodes in lockstep on "
+      "the recorded clock: every node not replayed (and POSE, comms, SP1, which read devices) "
+      "is stood in for by the messages it wrote. --check compares every output with the "
+      "recording and reports the first cycle, channel and field that differ (exit 4). "
+      "docs/recording.md");
+  replay_cmd->add_option("file", replay.file, "The MCAP file")->required();
+  replay_cmd->add_option("--nodes", replay_nodes,
+                         "Nodes to run, comma-separated (default: spc,wm1,follower,sp2,wm2,"
+                         "planner,supervisor)");
+  replay_cmd->add_option("--from", replay.from_s, "Check and step from this recorded time (s)");
+  replay_cmd->add_option("--to", replay.to_s, "Stop at this recorded time (s)");
+  replay_cmd->add_flag("--step", replay.step,
+                       "One release per Enter, printing the channels it changed ('q' quits)");
+  replay_cmd->add_flag("--check", replay.check,
+                       "Compare every output with the recorded one; the first difference");
+  replay_cmd->add_option("--config", replay.config,
+                         "Config folder to replay with (default: the recording's)");
+  replay_cmd->add_option("--state", replay.state,
+                         "State folder the nodes start from (default: an empty one)");
+
   traverse::runner::RunCommandOptions run;
   CLI::App* run_cmd = app.add_subcommand(
       "run",
@@ -325,6 +351,13 @@ int main(int argc, char** argv) {
   if (*eval_cmd) {
     eval.stop = &g_stop;
     return traverse::runner::run_eval_command(eval, std::cout, std::cerr);
+  }
+  if (*replay_cmd) {
+    std::stringstream list(replay_nodes);
+    for (std::string n; std::getline(list, n, ',');)
+      if (!n.empty())
+        replay.nodes.push_back(n);
+    return traverse::tools::run_replay_command(replay, std::cin, std::cout, std::cerr);
   }
   if (*record_info_cmd)
     return traverse::tools::run_record_info_command(record_info_file, std::cout, std::cerr);

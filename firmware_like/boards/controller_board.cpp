@@ -791,6 +791,8 @@ bool ControllerBoard::add_to_executive(std::string& error) {
     recorder_ = std::make_unique<record::Recorder>();
     if (!recorder_->init(store_, options_.record, error))
       return false;
+  }
+  if (recorder_ && !options_.record_after_every_group) {
     // At the fastest group's rate, so that no latest-value channel is written twice between two
     // of its reads; half a period after that group, so each release of the others is recorded
     // in the next recorder cycle; the lowest priority, as it serves no deadline.
@@ -816,9 +818,25 @@ bool ControllerBoard::add_to_executive(std::string& error) {
                  : "");
     return false;
   }
+  const ReplayHooks& replay = options_.replay;
+  const bool replaying = !replay.nodes.empty();
+  const auto add_or_fail = [&](std::size_t k, rcs::Periodic* member, const char* what) {
+    if (member == nullptr || executive_->add(k, *member))
+      return true;
+    error = path + ": rate group " + rows[groups[k]].name + " refused " + what;
+    return false;
+  };
   for (std::size_t k = 0; k < groups.size(); ++k) {
     const std::size_t g = groups[k];
+    if (replaying && !add_or_fail(k, replay.before_group, "the replay's feeder"))
+      return false;
     for (const std::string& name : rows[g].nodes) {
+      if (replaying &&
+          std::find(replay.nodes.begin(), replay.nodes.end(), name) == replay.nodes.end()) {
+        if (replay.stand_in && !add_or_fail(k, replay.stand_in(name), "a replay stand-in"))
+          return false;
+        continue;
+      }
       rcs::Periodic* node = node_of(name);
       // The operator link just before comms, in its group: an e-stop received in a cycle is
       // obeyed by comms in that same cycle.
@@ -832,12 +850,18 @@ bool ControllerBoard::add_to_executive(std::string& error) {
         return false;
       }
     }
+    if (replaying && !add_or_fail(k, replay.after_group, "the replay's checker"))
+      return false;
+    if (recorder_ && options_.record_after_every_group &&
+        !add_or_fail(k, recorder_.get(), "the recorder"))
+      return false;
   }
   if (bridge_node_ && !executive_->add(groups.size(), *bridge_node_)) {
     error = "the bridge rate group refused its node";
     return false;
   }
-  if (recorder_ && !executive_->add(group_specs_.size() - 1, *recorder_)) {
+  if (recorder_ && !options_.record_after_every_group &&
+      !executive_->add(group_specs_.size() - 1, *recorder_)) {
     error = "the record rate group refused the recorder";
     return false;
   }

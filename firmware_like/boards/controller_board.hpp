@@ -10,6 +10,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -144,6 +145,17 @@ struct OperatorLinkOptions {
   std::vector<std::string> writable;
 };
 
+// Replay (`traverse replay`, tools/replay_command.hpp; docs/recording.md): only `nodes` run;
+// in every other node's place in its rate group runs what stand_in gives for it (the recorded
+// messages it wrote, or nothing for null), so each replayed node reads what it read when
+// recorded. before_group and after_group, when set, run first and last in every group.
+struct ReplayHooks {
+  std::vector<std::string> nodes;  // empty: no replay
+  std::function<rcs::Periodic*(const std::string& node)> stand_in;
+  rcs::Periodic* before_group = nullptr;
+  rcs::Periodic* after_group = nullptr;
+};
+
 struct ControllerOptions {
   std::string config_dir = "config";
   std::string channels;  // "": config_dir/controller/channels.toml
@@ -163,6 +175,10 @@ struct ControllerOptions {
   // The channel recorder (docs/recording.md): record.path "" is off. Run in a rate group of its
   // own at the fastest group's rate, half a period after it, below every other group.
   record::RecorderOptions record;
+  // Lockstep: the recorder runs last in every rate group instead of in a group of its own, so
+  // each message's log time is the release of the cycle that wrote it (what replay needs).
+  bool record_after_every_group = false;
+  ReplayHooks replay;
 };
 
 // Counts the runner reports, read after a lockstep step (the board's nodes are not shared).
@@ -209,6 +225,9 @@ class ControllerBoard {
   // the mission; stop ends it with the vehicle stopped (supervisor "stopped").
   void command_start();
   void command_stop();
+  // The channel command_start() and command_stop() write ("supervisor.command", recorded as the
+  // supervisor's for the board split): replay feeds it as an input. Null without a supervisor.
+  const rcs::ChannelCore* operator_command_channel() const { return operator_command_.core(); }
   // Async-signal-safe; then join() waits for the group threads.
   void request_stop() { executive_->request_stop(); }
   void join() { executive_->join(); }

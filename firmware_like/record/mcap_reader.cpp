@@ -65,6 +65,19 @@ bool parse_schema(std::span<const std::byte> content, McapSchema& s) {
   return !c.bad() && s.id != 0;
 }
 
+bool parse_metadata(std::span<const std::byte> content, McapMetadata& out) {
+  Cursor c(content);
+  out.name = c.string();
+  Cursor map(c.take(c.le<std::uint32_t>()));
+  while (!c.bad() && !map.bad() && map.left() > 0) {
+    std::string key = map.string();
+    std::string value = map.string();
+    if (!map.bad())
+      out.pairs.emplace_back(std::move(key), std::move(value));
+  }
+  return !c.bad() && !map.bad();
+}
+
 bool parse_channel(std::span<const std::byte> content, McapChannel& ch) {
   Cursor c(content);
   ch.id = c.le<std::uint16_t>();
@@ -292,6 +305,7 @@ class Reader {
   void read_linear() {
     out_.schemas.clear();
     out_.channels.clear();
+    out_.metadata.clear();
     out_.messages.clear();
     out_.payload.clear();
     out_.chunks = 0;
@@ -353,6 +367,14 @@ class Reader {
         case Opcode::kChunk:
           ok = read_chunk(content, c.at(), why);
           break;
+        case Opcode::kMetadata: {
+          McapMetadata m;
+          ok = parse_metadata(content, m);
+          why = "a Metadata record is malformed";
+          if (ok)
+            out_.metadata.push_back(std::move(m));
+          break;
+        }
         case Opcode::kDataEnd:
           // The data section is whole; what follows is the summary, unusable if we are here.
           out_.good_bytes = c.at();
@@ -427,6 +449,16 @@ class Reader {
     if (head.bad() || header.bad()) {
       why = "the Header record is malformed";
       return false;
+    }
+    // Metadata records sit in the data section, before the first chunk: read from the front.
+    for (;;) {
+      const auto rop = static_cast<Opcode>(head.le<std::uint8_t>());
+      const auto content = head.take(head.le<std::uint64_t>());
+      if (head.bad() || rop == Opcode::kChunk || rop == Opcode::kDataEnd)
+        break;
+      McapMetadata m;
+      if (rop == Opcode::kMetadata && parse_metadata(content, m))
+        out_.metadata.push_back(std::move(m));
     }
     const std::size_t summary_end =
         summary_offset_start != 0 ? static_cast<std::size_t>(summary_offset_start) : footer_at;
@@ -509,6 +541,13 @@ const McapChannel* McapRecording::channel(std::uint16_t id) const {
   for (const McapChannel& c : channels)
     if (c.id == id)
       return &c;
+  return nullptr;
+}
+
+const McapMetadata* McapRecording::find_metadata(const std::string& name) const {
+  for (const McapMetadata& m : metadata)
+    if (m.name == name)
+      return &m;
   return nullptr;
 }
 

@@ -39,6 +39,17 @@ struct McapMessage {
   std::size_t data_size = 0;
 };
 
+struct McapMetadata {
+  std::string name;
+  std::vector<std::pair<std::string, std::string>> pairs;
+  const std::string* find(const std::string& key) const {
+    for (const auto& [k, v] : pairs)
+      if (k == key)
+        return &v;
+    return nullptr;
+  }
+};
+
 struct McapReadLimits {
   std::size_t max_chunk_bytes = std::size_t{512} << 20;  // a larger chunk is refused
   // Messages kept in all: 16 GiB on a 64-bit host, 1 GiB on a 32-bit board.
@@ -50,6 +61,7 @@ struct McapRecording {
   std::vector<McapSchema> schemas;
   std::vector<McapChannel> channels;
   std::vector<McapMessage> messages;  // in file order (chunk by chunk)
+  std::vector<McapMetadata> metadata;  // Metadata records of the data section
   std::vector<std::byte> payload;
   std::string profile;
   std::string library;
@@ -68,6 +80,7 @@ struct McapRecording {
   }
   const McapChannel* channel(std::uint16_t id) const;
   const McapSchema* schema(std::uint16_t id) const;
+  const McapMetadata* find_metadata(const std::string& name) const;
   std::uint64_t count(std::uint16_t channel) const;
 };
 

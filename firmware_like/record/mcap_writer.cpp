@@ -113,6 +113,20 @@ std::uint16_t McapWriter::add_channel(
   return id;
 }
 
+void McapWriter::add_metadata(std::string_view name,
+                              std::span<const std::pair<std::string, std::string>> pairs) {
+  std::vector<std::byte> c;
+  put_string(c, name);
+  std::vector<std::byte> map;
+  for (const auto& [key, value] : pairs) {
+    put_string(map, key);
+    put_string(map, value);
+  }
+  put_le<std::uint32_t>(c, static_cast<std::uint32_t>(map.size()));
+  put(c, map.data(), map.size());
+  metadata_records_.push_back(make_record(Opcode::kMetadata, c));
+}
+
 bool McapWriter::open(const McapWriterOptions& options, std::string& error) {
   options_ = options;
   opened_ = false;
@@ -270,6 +284,10 @@ WriteStatus McapWriter::begin_file(const char* path) {
       s = emit(r.data(), r.size());
   }
   for (const std::vector<std::byte>& r : channel_records_) {
+    if (s == WriteStatus::kOk)
+      s = emit(r.data(), r.size());
+  }
+  for (const std::vector<std::byte>& r : metadata_records_) {
     if (s == WriteStatus::kOk)
       s = emit(r.data(), r.size());
   }

@@ -63,6 +63,10 @@ class McapWriter {
                             std::string_view message_encoding,
                             std::span<const std::pair<std::string, std::string>> metadata = {});
   std::size_t channel_count() const { return channels_.size(); }
+  // Start-up, before open(): a Metadata record (a name and key-value pairs: what was recorded,
+  // with which settings) written after the channels at the front of every file.
+  void add_metadata(std::string_view name,
+                    std::span<const std::pair<std::string, std::string>> pairs);
 
   // Start-up: every buffer and the compression context; false with `error` when a size is out of
   // range or the compressor cannot be set up.
@@ -120,6 +124,7 @@ class McapWriter {
   bool opened_ = false;
   std::vector<std::vector<std::byte>> schema_records_;  // whole records, encoded at start-up
   std::vector<std::vector<std::byte>> channel_records_;
+  std::vector<std::vector<std::byte>> metadata_records_;
   std::vector<std::uint16_t> channels_;  // schema id of each channel
   std::uint16_t next_schema_id_ = 1;
 

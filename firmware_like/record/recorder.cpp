@@ -83,7 +83,9 @@ bool Recorder::init(rcs::ChannelStore& store, const RecorderOptions& options, st
         {"type_id", std::to_string(spec.type_id)},
         {"mode", rcs::to_string(spec.mode)},
         {"slots", std::to_string(core.slot_count())},
-        {"storage", rcs::to_string(spec.storage)}};
+        {"storage", rcs::to_string(spec.storage)},
+        // The node that writes it (replay stands in for it by this name), "" for none.
+        {"writer", store.use(i).writer}};
     // A type outside the catalog (a board's own) is recorded as raw bytes without a schema.
     writer_->add_channel(schema, spec.name,
                          type != nullptr ? kMessageEncoding : "application/octet-stream", metadata);
@@ -105,6 +107,8 @@ bool Recorder::init(rcs::ChannelStore& store, const RecorderOptions& options, st
     error = "recorder: no channel to record";
     return false;
   }
+  if (!options.metadata.empty())
+    writer_->add_metadata("traverse.run", options.metadata);
   McapWriterOptions w;
   w.compression = options.compression;
   w.zstd_level = options.zstd_level;

@@ -16,6 +16,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "firmware_like/rcs/channel.hpp"
@@ -46,6 +47,9 @@ struct RecorderOptions {
   // Lockstep: the cycle waits for room instead of dropping (there is no deadline to miss, and the
   // file is then the same on every run). Real time: false.
   bool wait_for_room = false;
+  // Written as the Metadata record "traverse.run" at the front of every file: what replay needs
+  // to build the same controller (the runner's config folder, goal, learning switches).
+  std::vector<std::pair<std::string, std::string>> metadata;
 };
 
 // Per recorded channel, what happened to its messages.

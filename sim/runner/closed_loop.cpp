@@ -198,6 +198,44 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
   controller.learning = options.learning;
   controller.record = options.record;
   controller.record.wait_for_room = true;
+  controller.record_after_every_group = true;
+  if (!options.record.path.empty()) {
+    // What `traverse replay` needs to build the same controller (docs/recording.md).
+    std::string goal;
+    if (std::FILE* f = std::fopen(controller.goal_file.c_str(), "r"); f != nullptr) {
+      char buffer[4096];
+      for (std::size_t n; (n = std::fread(buffer, 1, sizeof(buffer), f)) > 0;)
+        goal.append(buffer, n);
+      std::fclose(f);
+    }
+    const auto flag = [](bool b) { return std::string(b ? "true" : "false"); };
+    controller.record.metadata = {
+        {"recorder", "traverse run (lockstep)"},
+        {"config_dir", std::filesystem::absolute(options.config_dir).string()},
+        {"rate_groups", options.rate_groups.empty()
+                            ? std::string()
+                            : std::filesystem::absolute(options.rate_groups).string()},
+        {"course", options.course},
+        {"run", std::to_string(options.run_number)},
+        {"seed", std::to_string(options.seed)},
+        {"image_width", std::to_string(options.image_width)},
+        {"image_height", std::to_string(options.image_height)},
+        {"stereo", flag(controller.learning.stereo)},
+        {"colour", flag(controller.learning.colour)},
+        {"terrain", flag(controller.learning.terrain)},
+        {"goal_toml", goal},
+        {"physics_step_ns", std::to_string(rig_options.physics_step)}};
+    const std::array<EyeGeometry, kEyes> eyes = eye_geometry_of(*rig);
+    for (std::size_t eye = 0; eye < kEyes; ++eye) {
+      const EyeGeometry& g = eyes[eye];
+      char text[512];
+      std::snprintf(text, sizeof(text), "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g",
+                    g.width, g.height, g.camera.focal_px, g.camera.cx, g.camera.cy,
+                    g.camera.baseline_m, g.mount.x_m, g.mount.y_m, g.mount.z_m, g.mount.roll_rad,
+                    g.mount.pitch_rad, g.mount.yaw_rad);
+      controller.record.metadata.emplace_back("eye" + std::to_string(eye), text);
+    }
+  }
   controller.learning.stereo = options.learning.stereo && course.stereo;
   VehicleLinks links;
   links.can_fd = ::dup(rig->controller_links().can_fd);
@@ -260,6 +298,11 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
       start_sent = true;
     }
     board->run_until(now + step);
+    // A save handed to the board's saver thread (WM2's map, the planner's route) is finished
+    // before the next physics step, so the cycle that sees it done depends on simulated time
+    // alone, not on the machine: the run stays bit-for-bit repeatable, and `traverse replay`
+    // (which waits the same way) sees the same node statuses. Nothing pending: one lock.
+    board->flush_saves(kSaveFlushWait);
     now += step;
     const sim::VehicleState& truth = rig->truth();
     if (now >= next_trace) {

@@ -14,3 +14,9 @@ add_test(NAME record_hil
                  $<TARGET_FILE:traverse-vehicle> ${CMAKE_CURRENT_BINARY_DIR}/hil)
 set_tests_properties(record_hil PROPERTIES LABELS "record;integration;hil" TIMEOUT 300
                      RESOURCE_LOCK hil)
+# `traverse replay --check` on a smoke recording: identical, then the first difference with one
+# node's config changed; --step.
+add_test(NAME record_replay
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_replay_test.sh $<TARGET_FILE:traverse>
+                 ${CMAKE_CURRENT_BINARY_DIR}/replay)
+set_tests_properties(record_replay PROPERTIES LABELS "record;integration" TIMEOUT 600)

@@ -177,6 +177,33 @@ TEST(McapReader, RefusesWhatIsNotMcap) {
   EXPECT_NE(r.problem.find("cannot open"), std::string::npos);
 }
 
+// Metadata records (the recorder's "traverse.run") come back through the summary path and the
+// record-by-record path alike.
+TEST(McapReader, MetadataReadsBackCompleteAndCut) {
+  test::TempDir dir;
+  McapWriter w;
+  w.add_channel(0, "x", "raw");
+  const std::pair<std::string, std::string> pairs[] = {{"config_dir", "/c"}, {"run", "2"}};
+  w.add_metadata("traverse.run", pairs);
+  std::string error;
+  ASSERT_TRUE(w.open(McapWriterOptions{}, error)) << error;
+  const std::string path = (dir.path() / "m.mcap").string();
+  ASSERT_EQ(w.begin_file(path.c_str()), WriteStatus::kOk);
+  const std::byte b[4] = {std::byte{1}, std::byte{2}, std::byte{3}, std::byte{4}};
+  ASSERT_EQ(w.write_message(0, 0, 5, 5, b), WriteStatus::kOk);
+  ASSERT_EQ(w.end_file(), WriteStatus::kOk);
+  const std::vector<std::byte> bytes = file_bytes(path);
+  for (const std::size_t size : {bytes.size(), bytes.size() - 40}) {
+    McapRecording r;
+    EXPECT_EQ(read_mcap(std::span(bytes).first(size), r), size == bytes.size());
+    const McapMetadata* m = r.find_metadata("traverse.run");
+    ASSERT_NE(m, nullptr) << size;
+    ASSERT_NE(m->find("run"), nullptr);
+    EXPECT_EQ(*m->find("run"), "2");
+    EXPECT_EQ(m->find("nothing"), nullptr);
+  }
+}
+
 TEST(McapCrc, MatchesZlibsCheckValue) {
   const std::string check = "123456789";
   EXPECT_EQ(crc32_update(0, std::as_bytes(std::span(check))), 0xCBF43926u);

@@ -1,0 +1,465 @@
+#include "tools/replay_command.hpp"
+
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include "drivers/camera/frame_source.hpp"
+#include "firmware_like/boards/controller_board.hpp"
+#include "firmware_like/msg/json_value.hpp"
+#include "firmware_like/record/mcap_reader.hpp"
+#include "firmware_like/record/message_schema.hpp"
+
+namespace traverse::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using boards::ControllerBoard;
+using boards::ControllerOptions;
+using boards::VehicleLinks;
+
+// SP1's cameras in a replay: open, and never a frame (SP1 is stood in for).
+class NoFrames final : public drivers::camera::FrameSource {
+ public:
+  NoFrames(int width, int height) { format_.width = width, format_.height = height; }
+  bool open(drivers::camera::OpenError&) override { return true; }
+  drivers::camera::GrabResult grab(drivers::camera::StereoFrame&) override { return {}; }
+  void close() override {}
+  const drivers::camera::ImageFormat& format() const override { return format_; }
+  const drivers::camera::FrameCounters& counters() const override { return counters_; }
+
+ private:
+  drivers::camera::ImageFormat format_;
+  drivers::camera::FrameCounters counters_;
+};
+
+// One recorded channel as replay uses it.
+struct Track {
+  std::uint16_t mcap_id = 0;
+  std::string topic;
+  std::string writer;  // the node that wrote it when recorded
+  rcs::ChannelCore* core = nullptr;
+  const record::RecordedType* type = nullptr;
+  std::vector<std::size_t> messages;  // indices into the recording, in order
+  std::size_t next = 0;               // the next to feed, or to compare with
+  std::uint64_t cursor = 0;           // --check: our read position in the replayed channel
+  std::uint64_t compared = 0;
+};
+
+struct Difference {
+  bool found = false;
+  std::string text;
+};
+
+// "cells[123]" or "points[5].z_m" for the byte at `at` of a struct laid out as `rows`.
+bool field_at(std::span<const msg::FieldInfo> rows, std::size_t at, std::string& path,
+              msg::FieldInfo& element) {
+  for (const msg::FieldInfo& f : rows) {
+    if (at < f.offset || at >= f.offset + f.size)
+      continue;
+    const std::size_t stride = f.size / f.count;
+    const std::size_t index = (at - f.offset) / stride;
+    path += f.name;
+    if (f.count > 1 && f.kind != msg::FieldKind::kChar) {
+      // Appended piece by piece: GCC 12's -Wrestrict misreads "[" + std::string here.
+      path += '[';
+      path += std::to_string(index);
+      path += ']';
+    }
+    element = f;
+    if (f.kind != msg::FieldKind::kChar) {
+      element.offset = static_cast<std::uint32_t>(f.offset + index * stride);
+      element.size = static_cast<std::uint32_t>(stride);
+      element.count = 1;
+    }
+    if (f.kind == msg::FieldKind::kStruct) {
+      path += ".";
+      msg::FieldInfo inner;
+      if (field_at(f.struct_fields, (at - f.offset) % stride, path, inner)) {
+        inner.offset += element.offset;
+        element = inner;
+      }
+    }
+    return true;
+  }
+  return false;
+}
+
+// Fields whose values are measured time, not computed: they differ between any two runs.
+bool measured(const record::RecordedType& type, const std::string& path) {
+  if (std::string_view(type.type_name) == "ExecutiveTiming")
+    return true;
+  if (std::string_view(type.type_name) == "NodeStatus")
+    return path.starts_with("cycle_") || path == "deadline_misses";
+  return false;
+}
+
+std::string value_of(const msg::FieldInfo& f, std::span<const std::byte> message) {
+  std::string json;
+  msg::append_json_value(json, std::span<const msg::FieldInfo>(&f, 1), message);
+  const std::size_t colon = json.find(':');
+  return colon == std::string::npos ? json : json.substr(colon + 1, json.size() - colon - 2);
+}
+
+// The stand-in for a node, or the feeder of channels no node wrote: writes each recorded
+// message of its tracks whose log time has come.
+class Feeder final : public rcs::Periodic {
+ public:
+  Feeder(std::string name, const record::McapRecording& recording)
+      : name_(std::move(name)), recording_(recording) {}
+  const char* name() const override { return name_.c_str(); }
+  void add(Track& track) { tracks_.push_back(&track); }
+  bool empty() const { return tracks_.empty(); }
+  void run_cycle(const rcs::CycleContext& context) override {
+    for (Track* t : tracks_) {
+      while (t->next < t->messages.size()) {
+        const record::McapMessage& m = recording_.messages[t->messages[t->next]];
+        if (static_cast<rcs::Nanos>(m.log_time) > context.now)
+          break;
+        buffer_.assign(t->core->message_size(), std::byte{0});
+        const auto data = recording_.data(m);
+        std::memcpy(buffer_.data(), data.data(), std::min(data.size(), buffer_.size()));
+        t->core->write(buffer_.data());
+        ++t->next;
+      }
+    }
+  }
+
+ private:
+  std::string name_;
+  const record::McapRecording& recording_;
+  std::vector<Track*> tracks_;
+  std::vector<std::byte> buffer_;
+};
+
+// Last in every group: reads what the replayed nodes wrote and compares it with the recording.
+class Checker final : public rcs::Periodic {
+ public:
+  Checker(const record::McapRecording& recording, rcs::Nanos from)
+      : recording_(recording), from_(from) {}
+  const char* name() const override { return "replay-check"; }
+  void add(Track& track) {
+    track.cursor = track.core->first_generation();
+    tracks_.push_back(&track);
+    scratch_.resize(std::max(scratch_.size(), track.core->scratch_words()));
+  }
+  const Difference& first() const { return first_; }
+  std::uint64_t compared() const { return compared_; }
+  void run_cycle(const rcs::CycleContext& context) override {
+    for (Track* t : tracks_) {
+      for (;;) {
+        replayed_.assign(t->core->message_size(), std::byte{0});
+        const rcs::ReadResult r = t->core->read(t->cursor, replayed_.data(), scratch_.data());
+        if (!r.is_new())
+          break;
+        compare(*t, context.now);
+        ++t->next;
+      }
+    }
+  }
+  // After the run: a replayed channel that wrote fewer messages than recorded.
+  void finish(rcs::Nanos end) {
+    for (Track* t : tracks_) {
+      if (first_.found || t->next >= t->messages.size())
+        continue;
+      const record::McapMessage& m = recording_.messages[t->messages[t->next]];
+      if (static_cast<rcs::Nanos>(m.log_time) < from_ || static_cast<rcs::Nanos>(m.log_time) >= end)
+        continue;
+      report(static_cast<rcs::Nanos>(m.log_time), *t,
+             "recorded message " + std::to_string(t->next) + " was never written in the replay");
+    }
+  }
+
+ private:
+  void report(rcs::Nanos t, const Track& track, const std::string& what) {
+    if (first_.found)
+      return;
+    first_.found = true;
+    char when[64];
+    std::snprintf(when, sizeof(when), "t %.3f s", static_cast<double>(t) * 1e-9);
+    first_.text = std::string(when) + ", channel " + track.topic + " (" +
+                  (track.type ? track.type->type_name : "?") + ", written by " + track.writer +
+                  "): " + what;
+  }
+
+  void compare(Track& t, rcs::Nanos now) {
+    if (now < from_)
+      return;
+    ++compared_;
+    if (t.next >= t.messages.size()) {
+      report(now, t, "the replay wrote message " + std::to_string(t.next) +
+                         ", the recording has only " + std::to_string(t.messages.size()));
+      return;
+    }
+    const record::McapMessage& m = recording_.messages[t.messages[t.next]];
+    if (static_cast<rcs::Nanos>(m.log_time) != now) {
+      char text[160];
+      std::snprintf(text, sizeof(text), "message %zu written at %.3f s, recorded at %.3f s", t.next,
+                    static_cast<double>(now) * 1e-9, static_cast<double>(m.log_time) * 1e-9);
+      report(now, t, text);
+      return;
+    }
+    recorded_.assign(replayed_.size(), std::byte{0});
+    const auto data = recording_.data(m);
+    std::memcpy(recorded_.data(), data.data(), std::min(data.size(), recorded_.size()));
+    for (std::size_t i = 0; i < replayed_.size(); ++i) {
+      if (replayed_[i] == recorded_[i])
+        continue;
+      std::string path;
+      msg::FieldInfo f{};
+      if (t.type == nullptr || !field_at(t.type->fields, i, path, f)) {
+        report(now, t, "byte " + std::to_string(i) + " of message " + std::to_string(t.next));
+        return;
+      }
+      if (measured(*t.type, path)) {
+        i = f.offset + f.size - 1;  // the rest of this field is measured too
+        continue;
+      }
+      report(now, t,
+             "message " + std::to_string(t.next) + ", field " + path + ": recorded " +
+                 value_of(f, recorded_) + ", replayed " + value_of(f, replayed_));
+      return;
+    }
+  }
+
+  const record::McapRecording& recording_;
+  rcs::Nanos from_;
+  std::vector<Track*> tracks_;
+  std::vector<std::uintptr_t> scratch_;
+  std::vector<std::byte> replayed_, recorded_;
+  Difference first_;
+  std::uint64_t compared_ = 0;
+};
+
+bool parse_eye(const std::string& text, boards::EyeGeometry& g) {
+  return std::sscanf(text.c_str(), "%d %d %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &g.width,
+                     &g.height, &g.camera.focal_px, &g.camera.cx, &g.camera.cy,
+                     &g.camera.baseline_m, &g.mount.x_m, &g.mount.y_m, &g.mount.z_m,
+                     &g.mount.roll_rad, &g.mount.pitch_rad, &g.mount.yaw_rad) == 12;
+}
+
+}  // namespace
+
+const std::vector<std::string>& replayable_nodes() {
+  static const std::vector<std::string> kNodes = {"spc", "wm1",     "follower",  "sp2",
+                                                  "wm2", "planner", "supervisor"};
+  return kNodes;
+}
+
+int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostream& out,
+                       std::ostream& err) {
+  record::McapRecording recording;
+  if (!record::read_mcap_file(options.file, recording)) {
+    if (recording.messages.empty()) {
+      err << "error: " << recording.problem << "\n";
+      return 1;
+    }
+    err << "warning: " << recording.problem << "; replaying the " << recording.messages.size()
+        << " messages before it\n";
+  }
+  const record::McapMetadata* run = recording.find_metadata("traverse.run");
+  if (run == nullptr || run->find("goal_toml") == nullptr || run->find("config_dir") == nullptr) {
+    err << "error: " << options.file
+        << ": no traverse.run metadata (replay needs a recording of `traverse run --record`)\n";
+    return 1;
+  }
+  std::vector<std::string> nodes = options.nodes.empty() ? replayable_nodes() : options.nodes;
+  for (const std::string& n : nodes) {
+    const auto& ok = replayable_nodes();
+    if (std::find(ok.begin(), ok.end(), n) == ok.end()) {
+      err << "error: --nodes: " << n
+          << " cannot be replayed (it reads devices, not channels; replayable: spc, wm1, "
+             "follower, sp2, wm2, planner, supervisor)\n";
+      return 1;
+    }
+  }
+
+  // The folder the replay's goal and state live in.
+  const fs::path scratch = fs::temp_directory_path() /
+                           ("traverse-replay-" + std::to_string(static_cast<long long>(::getpid())));
+  std::error_code ec;
+  fs::remove_all(scratch, ec);
+  fs::create_directories(scratch / "state", ec);
+  struct Cleanup {
+    fs::path path;
+    ~Cleanup() {
+      std::error_code ignored;
+      fs::remove_all(path, ignored);
+    }
+  } cleanup{scratch};
+  const std::string goal_file = (scratch / "goal.toml").string();
+  std::ofstream(goal_file) << *run->find("goal_toml");
+
+  ControllerOptions controller;
+  controller.config_dir = options.config.empty() ? *run->find("config_dir") : options.config;
+  if (const std::string* rg = run->find("rate_groups"); rg != nullptr && !rg->empty())
+    controller.rate_groups = *rg;
+  controller.goal_file = goal_file;
+  const auto flag = [&](const char* key) {
+    const std::string* v = run->find(key);
+    return v == nullptr || *v == "true";
+  };
+  controller.learning.stereo = flag("stereo");
+  controller.learning.colour = flag("colour");
+  controller.learning.terrain = flag("terrain");
+  controller.learning.state_dir =
+      options.state.empty() ? (scratch / "state").string() : options.state;
+
+  VehicleLinks links;
+  int can[2] = {-1, -1};
+  if (::socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, can) != 0) {
+    err << "error: socketpair: " << std::strerror(errno) << "\n";
+    return 1;
+  }
+  int gps[2] = {-1, -1}, imu[2] = {-1, -1};
+  if (::pipe(gps) != 0 || ::pipe(imu) != 0) {
+    err << "error: pipe: " << std::strerror(errno) << "\n";
+    return 1;
+  }
+  links.can_fd = can[0];
+  links.gps_fd = gps[0];
+  links.imu_fd = imu[0];
+  std::array<std::unique_ptr<NoFrames>, boards::kEyes> cameras;
+  for (std::size_t eye = 0; eye < boards::kEyes; ++eye) {
+    const std::string* text = run->find("eye" + std::to_string(eye));
+    if (text == nullptr || !parse_eye(*text, links.eyes[eye])) {
+      err << "error: " << options.file << ": no eye" << eye << " geometry in traverse.run\n";
+      return 1;
+    }
+    cameras[eye] = std::make_unique<NoFrames>(links.eyes[eye].width, links.eyes[eye].height);
+    links.cameras[eye] = cameras[eye].get();
+  }
+
+  // The tracks, bound to the board's channels once it exists; the stand-ins by node name.
+  std::vector<Track> tracks(recording.channels.size());
+  std::map<std::string, std::unique_ptr<Feeder>> stand_ins;
+  Feeder feeder("replay-feed", recording);
+  const rcs::Nanos from = static_cast<rcs::Nanos>(std::llround(options.from_s * 1e9));
+  Checker checker(recording, from);
+  for (std::size_t i = 0; i < recording.channels.size(); ++i) {
+    const record::McapChannel& c = recording.channels[i];
+    Track& t = tracks[i];
+    t.mcap_id = c.id;
+    t.topic = c.topic;
+    for (const auto& [k, v] : c.metadata)
+      if (k == "writer")
+        t.writer = v;
+  }
+  for (std::size_t m = 0; m < recording.messages.size(); ++m) {
+    for (Track& t : tracks)
+      if (t.mcap_id == recording.messages[m].channel) {
+        t.messages.push_back(m);
+        break;
+      }
+  }
+  const auto replayed = [&](const std::string& node) {
+    return std::find(nodes.begin(), nodes.end(), node) != nodes.end();
+  };
+  controller.replay.nodes = nodes;
+  controller.replay.stand_in = [&](const std::string& node) -> rcs::Periodic* {
+    auto& s = stand_ins[node];
+    if (!s)
+      s = std::make_unique<Feeder>(node + "-recorded", recording);
+    return s.get();
+  };
+  controller.replay.before_group = &feeder;
+  controller.replay.after_group = &checker;
+
+  auto board = std::make_unique<ControllerBoard>();
+  std::string error;
+  if (!board->init(controller, links, error)) {
+    err << "error: " << error << "\n";
+    return 1;
+  }
+  rcs::ChannelStore& store = board->store();
+  rcs::Nanos last = 0;
+  for (Track& t : tracks) {
+    t.core = store.find(t.topic);
+    if (t.core == nullptr) {
+      err << "warning: " << t.topic << ": no such channel in " << controller.config_dir
+          << "; not replayed\n";
+      continue;
+    }
+    t.type = record::find_recorded_type(t.core->type_id());
+    if (!t.messages.empty())
+      last = std::max(last, static_cast<rcs::Nanos>(recording.messages[t.messages.back()].log_time));
+    // The operator's commands (command_start in the recorded run) are an input, whoever the
+    // store names as their writer.
+    if (t.core == board->operator_command_channel())
+      t.writer = "operator";
+    if (replayed(t.writer)) {
+      if (options.check)
+        checker.add(t);
+    } else if (stand_ins.count(t.writer) != 0) {
+      stand_ins[t.writer]->add(t);
+    } else {
+      feeder.add(t);  // the operator's commands and any channel no node of the table writes
+    }
+  }
+  const rcs::Nanos end =
+      options.to_s >= 0.0 ? static_cast<rcs::Nanos>(std::llround(options.to_s * 1e9)) : last + 1;
+
+  out << "replaying " << options.file << " (" << recording.messages.size() << " messages, "
+      << std::fixed;
+  out.precision(1);
+  out << static_cast<double>(last) * 1e-9 << " s): nodes";
+  for (const std::string& n : nodes)
+    out << " " << n;
+  out << "; config " << controller.config_dir << "\n";
+  const std::string* step_text = run->find("physics_step_ns");
+  const rcs::Nanos window = step_text != nullptr && std::atoll(step_text->c_str()) > 0
+                                ? std::atoll(step_text->c_str())
+                                : 10 * rcs::kNanosPerMilli;
+  board->start_lockstep(0, /*send_start=*/false);
+  if (options.step) {
+    std::vector<std::uint64_t> generations(store.channel_count());
+    for (;;) {
+      const rcs::Nanos t = board->executive().next_release_time();
+      if (t == rcs::Executive::kNoCycle || t >= end)
+        break;
+      for (std::size_t i = 0; i < store.channel_count(); ++i)
+        generations[i] = store.core_at(i).generation();
+      board->run_until(t + 1);
+      board->flush_saves(30 * rcs::kNanosPerSecond);
+      if (t < from)
+        continue;
+      char when[32];
+      std::snprintf(when, sizeof(when), "t %.3f s:", static_cast<double>(t) * 1e-9);
+      out << when;
+      for (std::size_t i = 0; i < store.channel_count(); ++i)
+        if (store.core_at(i).generation() != generations[i])
+          out << " " << store.spec_at(i).name;
+      out << "\n[Enter: next release, q: quit] " << std::flush;
+      std::string line;
+      if (!std::getline(in, line) || line == "q")
+        break;
+    }
+  } else {
+    // In the recorded run's windows (its physics steps), with its pending saves finished after
+    // each, as the lockstep runner does: the nodes see their saves done in the same cycles.
+    for (rcs::Nanos t = 0; t < end; t += window) {
+      board->run_until(std::min(t + window, end));
+      board->flush_saves(30 * rcs::kNanosPerSecond);
+    }
+  }
+  checker.finish(end);
+  if (!options.check)
+    return 0;
+  if (checker.first().found) {
+    out << "first difference: " << checker.first().text << "\n";
+    return 4;
+  }
+  out << "every output identical: " << checker.compared() << " messages compared\n";
+  return 0;
+}
+
+}  // namespace traverse::tools
