@@ -795,6 +795,28 @@ bool ControllerBoard::add_to_executive(std::string& error) {
     bridge.priority = options_.split.bridge_priority;
     group_specs_.push_back(bridge);
   }
+  if (!options_.record.path.empty()) {
+    recorder_ = std::make_unique<record::Recorder>();
+    if (!recorder_->init(store_, options_.record, error))
+      return false;
+  }
+  if (recorder_ && !options_.record_after_every_group) {
+    // At the fastest group's rate, so that no latest-value channel is written twice between two
+    // of its reads; half a period after that group, so each release of the others is recorded
+    // in the next recorder cycle; the lowest priority, as it serves no deadline.
+    rcs::RateGroupSpec fastest = group_specs_.front();
+    for (const rcs::RateGroupSpec& g : group_specs_) {
+      if (g.period * fastest.period_divisor < fastest.period * g.period_divisor)
+        fastest = g;
+    }
+    rcs::RateGroupSpec spec{};
+    spec.name = "record";
+    spec.period = fastest.period;
+    spec.period_divisor = fastest.period_divisor;
+    spec.offset = fastest.offset + fastest.period / fastest.period_divisor / 2;
+    spec.priority = 1;
+    group_specs_.push_back(spec);
+  }
   executive_ = std::make_unique<rcs::Executive>(group_specs_);
   if (!executive_->valid()) {
     error = path + ": the executive refused the rate-group table" +
@@ -804,9 +826,25 @@ bool ControllerBoard::add_to_executive(std::string& error) {
                  : "");
     return false;
   }
+  const ReplayHooks& replay = options_.replay;
+  const bool replaying = !replay.nodes.empty();
+  const auto add_or_fail = [&](std::size_t k, rcs::Periodic* member, const char* what) {
+    if (member == nullptr || executive_->add(k, *member))
+      return true;
+    error = path + ": rate group " + rows[groups[k]].name + " refused " + what;
+    return false;
+  };
   for (std::size_t k = 0; k < groups.size(); ++k) {
     const std::size_t g = groups[k];
+    if (replaying && !add_or_fail(k, replay.before_group, "the replay's feeder"))
+      return false;
     for (const std::string& name : rows[g].nodes) {
+      if (replaying &&
+          std::find(replay.nodes.begin(), replay.nodes.end(), name) == replay.nodes.end()) {
+        if (replay.stand_in && !add_or_fail(k, replay.stand_in(name), "a replay stand-in"))
+          return false;
+        continue;
+      }
       rcs::Periodic* node = node_of(name);
       // The operator link just before comms, in its group: an e-stop received in a cycle is
       // obeyed by comms in that same cycle.
@@ -820,15 +858,35 @@ bool ControllerBoard::add_to_executive(std::string& error) {
         return false;
       }
     }
+    if (replaying && !add_or_fail(k, replay.after_group, "the replay's checker"))
+      return false;
+    if (recorder_ && options_.record_after_every_group &&
+        !add_or_fail(k, recorder_.get(), "the recorder"))
+      return false;
   }
   if (bridge_node_ && !executive_->add(groups.size(), *bridge_node_)) {
     error = "the bridge rate group refused its node";
     return false;
   }
+  if (recorder_ && !options_.record_after_every_group &&
+      !executive_->add(group_specs_.size() - 1, *recorder_)) {
+    error = "the record rate group refused the recorder";
+    return false;
+  }
   return true;
 }
 
+const record::Recorder* ControllerBoard::finish_recording() {
+  if (!recorder_)
+    return nullptr;
+  recorder_->stop();
+  return recorder_.get();
+}
+
 void ControllerBoard::start_lockstep(rcs::Nanos start_time, bool send_start) {
+  std::string error;
+  if (recorder_ && !recorder_->start(error))
+    std::fprintf(stderr, "warning: %s (not recording)\n", error.c_str());
   executive_->start_lockstep(clock_, start_time);
   if (send_start)
     command_start();
@@ -837,6 +895,9 @@ void ControllerBoard::start_lockstep(rcs::Nanos start_time, bool send_start) {
 bool ControllerBoard::start_real_time(rcs::Clock& clock,
                                       const rcs::Executive::RealTimeOptions& options,
                                       std::string* warnings) {
+  std::string error;
+  if (recorder_ && !recorder_->start(error) && warnings != nullptr)
+    *warnings += error + " (not recording)\n";
   return executive_->start_real_time(clock, options, warnings);
 }
 

@@ -10,6 +10,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -23,6 +24,7 @@
 #include "firmware_like/rcs/executive.hpp"
 #include "firmware_like/rcs/kernel_messages.hpp"
 #include "firmware_like/rcs/wire.hpp"
+#include "firmware_like/record/recorder.hpp"
 #include "perception/stereo/reprojection.hpp"
 
 namespace traverse::drivers::can {
@@ -148,6 +150,17 @@ struct OperatorLinkOptions {
   std::vector<std::string> writable;
 };
 
+// Replay (`traverse replay`, tools/replay_command.hpp; docs/recording.md): only `nodes` run;
+// in every other node's place in its rate group runs what stand_in gives for it (the recorded
+// messages it wrote, or nothing for null), so each replayed node reads what it read when
+// recorded. before_group and after_group, when set, run first and last in every group.
+struct ReplayHooks {
+  std::vector<std::string> nodes;  // empty: no replay
+  std::function<rcs::Periodic*(const std::string& node)> stand_in;
+  rcs::Periodic* before_group = nullptr;
+  rcs::Periodic* after_group = nullptr;
+};
+
 struct ControllerOptions {
   std::string config_dir = "config";
   std::string channels;  // "": config_dir/controller/channels.toml
@@ -164,6 +177,13 @@ struct ControllerOptions {
   bool share_channels = false;
   std::string share_instance;
   OperatorLinkOptions operator_link;
+  // The channel recorder (docs/recording.md): record.path "" is off. Run in a rate group of its
+  // own at the fastest group's rate, half a period after it, below every other group.
+  record::RecorderOptions record;
+  // Lockstep: the recorder runs last in every rate group instead of in a group of its own, so
+  // each message's log time is the release of the cycle that wrote it (what replay needs).
+  bool record_after_every_group = false;
+  ReplayHooks replay;
 };
 
 // Counts the runner reports, read after a lockstep step (the board's nodes are not shared).
@@ -210,6 +230,9 @@ class ControllerBoard {
   // the mission; stop ends it with the vehicle stopped (supervisor "stopped").
   void command_start();
   void command_stop();
+  // The channel command_start() and command_stop() write ("supervisor.command", recorded as the
+  // supervisor's for the board split): replay feeds it as an input. Null without a supervisor.
+  const rcs::ChannelCore* operator_command_channel() const { return operator_command_.core(); }
   // Async-signal-safe; then join() waits for the group threads.
   void request_stop() { executive_->request_stop(); }
   void join() { executive_->join(); }
@@ -244,6 +267,9 @@ class ControllerBoard {
   rcs::ChannelStore& store() { return store_; }
   // One line per node: cycles, mean and max compute time, deadline misses.
   std::string timing_summary() const;
+  // Ends the recording (its last chunk, summary and footer) once the cycles have stopped (after
+  // join() in real time); null when there is none. Shut-down code.
+  const record::Recorder* finish_recording();
 
   const mapping::wm::Wm1Node& wm1() const { return *wm1_; }
   const mapping::wm::Wm2Node& wm2() const { return *wm2_; }
@@ -311,6 +337,8 @@ class ControllerBoard {
   std::unique_ptr<drivers::udp::BridgeLink> bridges_;
   std::unique_ptr<rcs::Periodic> bridge_node_;
   std::vector<rcs::RateGroupSpec> group_specs_;  // this board's groups (those with nodes here)
+  // Before the executive: its group threads stop before the recorder's writer drains.
+  std::unique_ptr<record::Recorder> recorder_;
   // Built from rate_groups_ by init(); declared last, so its threads are joined first.
   std::unique_ptr<rcs::Executive> executive_;
 };

@@ -1,0 +1,22 @@
+# Recordings end to end (docs/recording.md; issue 28): `traverse run --record` on smoke read by
+# @mcap/core (tests/record/js, installed by toolchain/setup.sh) and by ours, cut at every chunk
+# boundary, and killed with SIGKILL mid-run.
+add_test(NAME record_smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_smoke_test.sh $<TARGET_FILE:traverse>
+                 ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+add_test(NAME record_sigkill
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_sigkill_test.sh $<TARGET_FILE:traverse>
+                 ${CMAKE_CURRENT_BINARY_DIR}/sigkill)
+set_tests_properties(record_smoke record_sigkill PROPERTIES LABELS "record;integration" TIMEOUT 600)
+# The vehicle image recording in a hardware-in-the-loop run (toolchain/hil.sh --record).
+add_test(NAME record_hil
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_hil_test.sh $<TARGET_FILE:traverse-sim>
+                 $<TARGET_FILE:traverse-vehicle> ${CMAKE_CURRENT_BINARY_DIR}/hil)
+set_tests_properties(record_hil PROPERTIES LABELS "record;integration;hil" TIMEOUT 300
+                     RESOURCE_LOCK hil)
+# `traverse replay --check` on a smoke recording: identical, then the first difference with one
+# node's config changed; --step.
+add_test(NAME record_replay
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_replay_test.sh $<TARGET_FILE:traverse>
+                 ${CMAKE_CURRENT_BINARY_DIR}/replay)
+set_tests_properties(record_replay PROPERTIES LABELS "record;integration" TIMEOUT 600)
