@@ -100,24 +100,21 @@ if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
   $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq --no-install-recommends nodejs npm
 fi
-ocu_dir=$(cd "$(dirname "$0")/../ocu" && pwd)
-lock_hash=$(sha256sum "$ocu_dir/package-lock.json" | cut -d' ' -f1)
-if [ "$(cat "$ocu_dir/node_modules/.traverse-lock-sha256" 2>/dev/null)" != "$lock_hash" ]; then
-  echo "setup: npm ci in ocu/ (node $(node --version))"
-  (cd "$ocu_dir" && npm ci --no-audit --no-fund --loglevel=error)
-  echo "$lock_hash" > "$ocu_dir/node_modules/.traverse-lock-sha256"
-else
-  echo "setup: ocu/node_modules matches ocu/package-lock.json"
-fi
+# npm ci in FOLDER (relative to the checkout) unless its node_modules came from this lock file.
+npm_install() {
+  local dir lock_hash
+  dir=$(cd "$(dirname "$0")/../$1" && pwd)
+  lock_hash=$(sha256sum "$dir/package-lock.json" | cut -d' ' -f1)
+  if [ "$(cat "$dir/node_modules/.traverse-lock-sha256" 2>/dev/null)" != "$lock_hash" ]; then
+    echo "setup: npm ci in $1/ (node $(node --version))"
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+    echo "$lock_hash" > "$dir/node_modules/.traverse-lock-sha256"
+  else
+    echo "setup: $1/node_modules matches its package-lock.json"
+  fi
+}
+npm_install ocu
 # The recorder tests' independent MCAP reader (tests/record/js/package.json, pinned by its lock
-# file): Foxglove's @mcap/core and @mcap/support, installed the same way.
-record_js=$(cd "$(dirname "$0")/../tests/record/js" && pwd)
-lock_hash=$(sha256sum "$record_js/package-lock.json" | cut -d' ' -f1)
-if [ "$(cat "$record_js/node_modules/.traverse-lock-sha256" 2>/dev/null)" != "$lock_hash" ]; then
-  echo "setup: npm ci in tests/record/js/ (node $(node --version))"
-  (cd "$record_js" && npm ci --no-audit --no-fund --loglevel=error)
-  echo "$lock_hash" > "$record_js/node_modules/.traverse-lock-sha256"
-else
-  echo "setup: tests/record/js/node_modules matches its package-lock.json"
-fi
+# file): Foxglove's @mcap/core and @mcap/support.
+npm_install tests/record/js
 echo "setup: done"
