@@ -12,6 +12,7 @@
 #include "firmware_like/msg/kernel_message_fields.hpp"
 #include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/rcs/background_saver.hpp"
+#include "firmware_like/rcs/saved_set.hpp"
 #include "firmware_like/rcs/wire.hpp"
 #include "mapping/cells/fusion_config.hpp"
 #include "mapping/pose/pose_node.hpp"
@@ -134,8 +135,35 @@ bool ControllerBoard::init(const ControllerOptions& options, const VehicleLinks&
       error = options.learning.state_dir + ": cannot create: " + ec.message();
       return false;
     }
+    // Before anything learnt is read: all old or all new after a crash between a run's saves.
+    learned_files_ = learned_file_names();
+    std::string set_error;
+    if (!rcs::restore_saved_set(options.learning.state_dir, learned_files_, load_warnings_,
+                                set_error))
+      load_warnings_.push_back(set_error + " (the learnt files are used as they are)");
   }
   return build_nodes(error) && bind_nodes(error) && add_to_executive(error);
+}
+
+// The learnt files this board writes, so the ones one set holds (rcs/saved_set.hpp).
+std::vector<std::string> ControllerBoard::learned_file_names() const {
+  std::vector<std::string> names;
+  if (runs_here("wm2"))
+    names.emplace_back("wm2_memory.trvs");
+  if (runs_here("planner"))
+    names.emplace_back("route.trvs");
+  for (std::size_t eye = 0; eye < kEyes; ++eye)
+    if (options_.learning.colour && runs_here(eye == 0 ? "sp1_left" : "sp1_right"))
+      names.push_back(std::string("color_models_") + kEyeSuffix[eye] + ".trvs");
+  if (options_.learning.terrain && runs_here("sp2"))
+    names.emplace_back("terrain_models.trvs");
+  return names;
+}
+
+bool ControllerBoard::commit_learned(std::string& error) {
+  if (options_.learning.state_dir.empty())
+    return true;
+  return rcs::commit_saved_set(options_.learning.state_dir, learned_files_, error);
 }
 
 bool ControllerBoard::build_nodes(std::string& error) {

@@ -249,6 +249,10 @@ class ControllerBoard {
   // its map and the planner its route when the goal was reached). Start-up/shut-down code, may
   // allocate.
   bool save_learned(std::string& error);
+  // After save_learned (and flush_saves): the learnt files as they are now become the committed
+  // set (rcs/saved_set.hpp), so that a crash in the next run's saves leaves these whole. Not
+  // called for a run cut short. False with `error` naming the manifest.
+  bool commit_learned(std::string& error);
   // End of a run or shut-down: waits (at most `timeout`) until the background saver has written
   // every save and checkpoint handed to it, so the next run reads the files complete. False on
   // timeout.
@@ -315,6 +319,8 @@ class ControllerBoard {
   bool sp2_present_ = false;
   std::string terrain_model_file_;
   std::vector<std::string> load_warnings_;  // start-up's, for learning_warnings()
+  std::vector<std::string> learned_files_;  // the files of one committed set
+  std::vector<std::string> learned_file_names() const;
   std::unique_ptr<perception::SpcNode> spc_;
   std::unique_ptr<mapping::PoseNode> pose_;
   std::unique_ptr<mapping::wm::Wm1Node> wm1_;

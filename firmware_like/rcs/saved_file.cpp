@@ -131,6 +131,8 @@ const char* to_string(SavedKind kind) {
       return "operator counter";
     case SavedKind::kCounterEpoch:
       return "counter epoch";
+    case SavedKind::kSavedSet:
+      return "saved set";
   }
   return "unknown kind";
 }

@@ -42,6 +42,7 @@ enum class SavedKind : std::uint16_t {
   kTerrainModels = 18,    // SP2's learned terrain models (appearance and traversability)
   kOperatorCounter = 32,  // the operator link's highest accepted counter (docs/security.md)
   kCounterEpoch = 33,     // a bridge sender's last counter epoch (docs/security.md)
+  kSavedSet = 34,         // which versions of the learnt files make one set (saved_set.hpp)
 };
 
 const char* to_string(SavedKind kind);

@@ -230,10 +230,11 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
     for (std::size_t eye = 0; eye < kEyes; ++eye) {
       const EyeGeometry& g = eyes[eye];
       char text[512];
-      std::snprintf(text, sizeof(text), "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g",
-                    g.width, g.height, g.camera.focal_px, g.camera.cx, g.camera.cy,
-                    g.camera.baseline_m, g.mount.x_m, g.mount.y_m, g.mount.z_m, g.mount.roll_rad,
-                    g.mount.pitch_rad, g.mount.yaw_rad);
+      std::snprintf(text, sizeof(text),
+                    "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g", g.width,
+                    g.height, g.camera.focal_px, g.camera.cx, g.camera.cy, g.camera.baseline_m,
+                    g.mount.x_m, g.mount.y_m, g.mount.z_m, g.mount.roll_rad, g.mount.pitch_rad,
+                    g.mount.yaw_rad);
       controller.record.metadata.emplace_back("eye" + std::to_string(eye), text);
     }
   }
@@ -438,6 +439,9 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
       at = end + 1;
     }
   }
+  // What this run saved becomes the set the next one starts from, all of it or none.
+  if (std::string commit_error; !result.interrupted && !board->commit_learned(commit_error))
+    result.warnings.push_back(commit_error + " (the learnt files are not committed as a set)");
   for (const std::string& w : result.warnings)
     if (std::find(start_warnings.begin(), start_warnings.end(), w) == start_warnings.end())
       std::fprintf(stderr, "warning: %s\n", w.c_str());

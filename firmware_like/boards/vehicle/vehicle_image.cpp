@@ -32,6 +32,7 @@
 #include "firmware_like/rcs/allocation_counter.hpp"
 #include "firmware_like/rcs/counter_epoch.hpp"
 #include "firmware_like/rcs/operator_key.hpp"
+#include "firmware_like/rcs/saved_set.hpp"
 #include "firmware_like/rcs/sd_notify.hpp"
 #include "perception/rectify/map_rectify_stage.hpp"
 #include "planning/mission/goal_file.hpp"
@@ -256,9 +257,15 @@ void adopt_checkpoint(const std::string& file, std::FILE* out) {
                       taken.st_mtim.tv_nsec > saved.st_mtim.tv_nsec);
   if (!newer)
     return;
-  if (::rename(checkpoint.c_str(), file.c_str()) == 0)
+  if (::rename(checkpoint.c_str(), file.c_str()) == 0) {
     std::fprintf(out, "restarted: map memory from the last checkpoint (%s)\n", checkpoint.c_str());
-  else
+    // Adopted on purpose: the committed set now holds it (or the next start would restore the
+    // map the checkpoint replaced).
+    const std::string dir = file.substr(0, file.rfind('/'));
+    if (std::string set_error;
+        !rcs::accept_into_saved_set(dir, file.substr(file.rfind('/') + 1), set_error))
+      std::fprintf(out, "restarted: warning: %s\n", set_error.c_str());
+  } else
     std::fprintf(out, "restarted: cannot use the checkpoint %s: %s\n", checkpoint.c_str(),
                  std::strerror(errno));
 }
@@ -884,6 +891,10 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     std::fprintf(err, "traverse-vehicle: saving the learnt models failed: %s", error.c_str());
     exit_code = 1;
   }
+  if (std::string commit_error; !board->commit_learned(commit_error))
+    std::fprintf(err,
+                 "traverse-vehicle: warning: %s (the learnt files are not committed as a set)\n",
+                 commit_error.c_str());
   std::size_t learning_warnings = start_warnings.size();
   for (const std::string& w : board->learning_warnings()) {
     if (std::find(start_warnings.begin(), start_warnings.end(), w) != start_warnings.end())
