@@ -7,9 +7,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "tests/support/alloc_guard.hpp"
@@ -59,6 +61,88 @@ double polyline_length(const std::vector<GridCell>& cells) {
   for (std::size_t i = 1; i < cells.size(); ++i)
     sum += std::hypot(cells[i].x - cells[i - 1].x, cells[i].y - cells[i - 1].y);
   return sum;
+}
+
+// The distance from the segment between the centres of a and b to the nearest blocked cell
+// (a unit square) no more than a cell beyond the segment's box, worked independently of the
+// planner: zero when they meet (Liang-Barsky clipping), else the least of the endpoints'
+// distances to the square and the square's corners' distances to the segment.
+double clearance(const TestGrid& g, GridCell a, GridCell b) {
+  const double ax = a.x + 0.5, ay = a.y + 0.5, bx = b.x + 0.5, by = b.y + 0.5;
+  const double vx = bx - ax, vy = by - ay;
+  const auto point_to_square = [](double px, double py, int x, int y) {
+    const double dx = std::max({x - px, 0.0, px - (x + 1)});
+    const double dy = std::max({y - py, 0.0, py - (y + 1)});
+    return std::hypot(dx, dy);
+  };
+  const auto point_to_segment = [&](double px, double py) {
+    const double len2 = vx * vx + vy * vy;
+    const double t =
+        len2 > 0.0 ? std::clamp(((px - ax) * vx + (py - ay) * vy) / len2, 0.0, 1.0) : 0.0;
+    return std::hypot(px - (ax + t * vx), py - (ay + t * vy));
+  };
+  const auto meets = [&](int x, int y) {
+    const double p[4] = {-vx, vx, -vy, vy};
+    const double q[4] = {ax - x, x + 1 - ax, ay - y, y + 1 - ay};
+    double t0 = 0.0, t1 = 1.0;
+    for (int i = 0; i < 4; ++i) {
+      if (p[i] == 0.0) {
+        if (q[i] < 0.0)
+          return false;
+      } else if (p[i] < 0.0) {
+        t0 = std::max(t0, q[i] / p[i]);
+      } else {
+        t1 = std::min(t1, q[i] / p[i]);
+      }
+    }
+    return t0 <= t1;
+  };
+  double best = 1e9;
+  for (int y = std::max(0, std::min(a.y, b.y) - 1);
+       y <= std::min(g.height - 1, std::max(a.y, b.y) + 1); ++y) {
+    for (int x = std::max(0, std::min(a.x, b.x) - 1);
+         x <= std::min(g.width - 1, std::max(a.x, b.x) + 1); ++x) {
+      if (is_passable(g.factors[static_cast<std::size_t>(y * g.width + x)]))
+        continue;
+      double d = meets(x, y)
+                     ? 0.0
+                     : std::min(point_to_square(ax, ay, x, y), point_to_square(bx, by, x, y));
+      for (const auto& [cx, cy] : {std::pair{x, y}, {x + 1, y}, {x, y + 1}, {x + 1, y + 1}})
+        d = std::min(d, point_to_segment(cx, cy));
+      best = std::min(best, d);
+    }
+  }
+  return best;
+}
+
+TEST(TautPath, AShortcutKeepsHalfACellFromBlockedCellsAsTheGridPathDoes) {
+  // One blocked cell at (11,3) beside the line from (1,1) to (21,3): the line misses it by
+  // 0.45 cell up (0.448 square to it), less than the grid path's steps keep. Refused: the path
+  // bends to keep half a cell.
+  const TestGrid open(24, 8);
+  EXPECT_TRUE(TautPath::clear_of_blocked(open.costs(), {1, 1}, {21, 3}));
+  TestGrid g(24, 8);
+  g.at(11, 3) = kBlocked;
+  EXPECT_FALSE(std::isinf(TautPath::line_cost(g.costs(), {1, 1}, {21, 3})));
+  EXPECT_NEAR(clearance(g, {1, 1}, {21, 3}), 0.45 / std::sqrt(1.01), 1e-9);  // slope 0.1
+  EXPECT_FALSE(TautPath::clear_of_blocked(g.costs(), {1, 1}, {21, 3}));
+  // Alongside a blocked cell at exactly half a cell, as a straight grid step is: allowed.
+  EXPECT_TRUE(TautPath::clear_of_blocked(g.costs(), {1, 2}, {21, 2}));
+  EXPECT_NEAR(clearance(g, {1, 2}, {21, 2}), 0.5, 1e-9);
+  // Between two rows of blocked cells one cell apart: refused (a grid path steps through).
+  TestGrid corridor(24, 8);
+  for (int x = 5; x < 10; ++x) {
+    corridor.at(x, 1) = kBlocked;
+    corridor.at(x, 3) = kBlocked;
+  }
+  EXPECT_FALSE(TautPath::clear_of_blocked(corridor.costs(), {2, 2}, {12, 2}));
+  EXPECT_TRUE(TautPath::clear_of_blocked(corridor.costs(), {2, 4}, {12, 4}));
+  auto planner = std::make_unique<Planner>();
+  const Pulled p = plan_and_pull(*planner, g, {1, 1}, {21, 3});
+  ASSERT_EQ(p.search.status, PlanStatus::kFound);
+  ASSERT_GE(p.kept.size(), 3U);
+  for (std::size_t i = 1; i < p.kept.size(); ++i)
+    EXPECT_GE(clearance(g, p.kept[i - 1], p.kept[i]), 0.5 - 1e-9) << "segment " << i;
 }
 
 TEST(TautPath, LineCostIsTheMultiplierIntegratedAlongTheSegment) {
@@ -157,6 +241,40 @@ TEST(TautPath, ACheapStripThePathCrossesIsCrossedStraight) {
   EXPECT_LT(p.taut.cost_after, p.taut.cost_before);
 }
 
+TEST(TautPath, CornersLeftByImpatienceAreDropped) {
+  // With no patience the greedy pass stops at the first refusal and leaves corners the line past
+  // them beats; dropping them never costs more, and on uneven grids it often has work to do.
+  std::mt19937 rng(77);
+  auto planner = std::make_unique<Planner>();
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::uniform_real_distribution<float> m(1.0f, 6.0f);
+  int fewer = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    TestGrid g(48, 48);
+    for (float& f : g.factors)
+      f = u(rng) < 0.1 ? kBlocked : (u(rng) < 0.2 ? m(rng) : 1.0f);
+    const GridCell s{1, 1};
+    const GridCell t{46, 30};
+    g.at(s.x, s.y) = 1.0f;
+    g.at(t.x, t.y) = 1.0f;
+    std::vector<GridCell> path(Planner::kCells);
+    const PlanResult r = planner->search(g.costs(), s, t, path);
+    if (r.status != PlanStatus::kFound)
+      continue;
+    path.resize(r.path_cells);
+    std::vector<GridCell> kept = path;
+    const TautResult greedy = TautPath(0, false).pull(g.costs(), kept);
+    kept = path;
+    const TautResult dropped = TautPath(0, true).pull(g.costs(), kept);
+    EXPECT_LE(dropped.points, greedy.points);
+    EXPECT_LE(dropped.cost_after, greedy.cost_after * (1.0 + 1e-12));
+    EXPECT_NEAR(dropped.cost_before, greedy.cost_before, 1e-9 * greedy.cost_before);
+    if (dropped.points < greedy.points)
+      ++fewer;
+  }
+  EXPECT_GT(fewer, 40);
+}
+
 TEST(TautPath, RandomGridsKeepEndsClearSegmentsAndNeverCostMore) {
   std::mt19937 rng(20261225);
   auto planner = std::make_unique<Planner>();
@@ -186,12 +304,6 @@ TEST(TautPath, RandomGridsKeepEndsClearSegmentsAndNeverCostMore) {
     ASSERT_FALSE(p.kept.empty());
     EXPECT_EQ(p.kept.front(), s);
     EXPECT_EQ(p.kept.back(), t);
-    // The kept cells are a subsequence of the grid path, in order.
-    std::size_t k = 0;
-    for (const GridCell& c : p.grid_path)
-      if (k < p.kept.size() && c == p.kept[k])
-        ++k;
-    EXPECT_EQ(k, p.kept.size());
     double before = 0.0;
     for (std::size_t i = 1; i < p.grid_path.size(); ++i)
       before += TautPath::line_cost(g.costs(), p.grid_path[i - 1], p.grid_path[i]);
@@ -199,11 +311,20 @@ TEST(TautPath, RandomGridsKeepEndsClearSegmentsAndNeverCostMore) {
     for (std::size_t i = 1; i < p.kept.size(); ++i) {
       const double c = TautPath::line_cost(g.costs(), p.kept[i - 1], p.kept[i]);
       ASSERT_FALSE(std::isinf(c)) << "segment " << i << " touches a blocked cell";
+      EXPECT_GE(clearance(g, p.kept[i - 1], p.kept[i]), 0.5 - 1e-9) << "segment " << i;
       after += c;
     }
     EXPECT_NEAR(p.taut.cost_before, before, 1e-9 * std::max(1.0, before));
     EXPECT_NEAR(p.taut.cost_after, after, 1e-9 * std::max(1.0, after));
     EXPECT_LE(after, before * (1.0 + 1e-9));
+    for (std::size_t k = 1; k + 1 < p.kept.size(); ++k) {
+      const double legs = TautPath::line_cost(g.costs(), p.kept[k - 1], p.kept[k]) +
+                          TautPath::line_cost(g.costs(), p.kept[k], p.kept[k + 1]);
+      EXPECT_TRUE(!TautPath::clear_of_blocked(g.costs(), p.kept[k - 1], p.kept[k + 1]) ||
+                  TautPath::line_cost(g.costs(), p.kept[k - 1], p.kept[k + 1]) >
+                      legs * (1.0 + 1e-12))
+          << "corner " << k << " could go";
+    }
     if (p.kept.size() < p.grid_path.size())
       ++shortened;
   }
