@@ -248,8 +248,17 @@ void PlannerNode::plan(rcs::Nanos now) {
     if (search_result_.status == astar::PlanStatus::kFound)
       ++counters_.unblocked_plans;
   }
+  taut_result_ = astar::TautResult{};
   if (search_result_.status == astar::PlanStatus::kFound) {
     path_points = search_result_.path_cells;
+    if (config_.cost_table.taut_path) {
+      // Against the multipliers this path was found on (the second table's when it was unblocked):
+      // a shortcut never costs more than the cells it replaces, on the search's own terms.
+      taut_result_ = taut_.pull(astar::StepCosts{b.factors.data(), kSize, kSize, 0.0f},
+                                std::span<astar::GridCell>(b.cells.data(), path_points));
+      counters_.taut_cells_removed += path_points - taut_result_.points;
+      path_points = taut_result_.points;
+    }
     for (std::size_t i = 0; i < path_points; ++i)
       b.path[i] = {view.center_x(b.cells[i].x), view.center_y(b.cells[i].y)};
     // The last waypoint is the goal itself when it lies in the goal cell.

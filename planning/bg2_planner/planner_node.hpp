@@ -2,14 +2,15 @@
 // or on map change): WM2's enumerated 201x201 grid becomes step multipliers through the cost table
 // (heading bias, and lower costs near the remembered route as guidance), A* plans from the vehicle
 // cell to the goal cell (when no path avoids every blocked cell, and unblock_if_no_path is set,
-// once more with only lethal cells blocked), the waypoint generator keeps the plan or the route,
-// whichever is cheaper, and publishes it in local coordinates. It also records the driven route
-// and, on kSaveRoute, cleans and saves it for the next run. With a background saver (use_saver;
-// the board always gives one) the save and the periodic checkpoints of the recorded route only
-// encode the route into the saver's buffer in the cycle and are reported in a later cycle; without
-// one (tests, tools) kSaveRoute writes the file in the cycle. See docs/bg-nodes.md and
-// docs/route-memory.md. Start-up (constructor, configure, load_route, use_saver) may allocate;
-// run_cycle does not.
+// once more with only lethal cells blocked), the path is pulled taut against the same multipliers
+// (path.taut; planning/astar/taut_path.hpp) so it heads at any angle, the waypoint generator keeps
+// the plan or the route, whichever is cheaper, and publishes it in local coordinates. It also
+// records the driven route and, on kSaveRoute, cleans and saves it for the next run. With a
+// background saver (use_saver; the board always gives one) the save and the periodic checkpoints of
+// the recorded route only encode the route into the saver's buffer in the cycle and are reported in
+// a later cycle; without one (tests, tools) kSaveRoute writes the file in the cycle. See
+// docs/bg-nodes.md and docs/route-memory.md. Start-up (constructor, configure, load_route,
+// use_saver) may allocate; run_cycle does not.
 #pragma once
 
 #include <array>
@@ -29,6 +30,7 @@
 #include "firmware_like/rcs/save_job.hpp"
 #include "firmware_like/rcs/saved_file.hpp"
 #include "planning/astar/grid_astar.hpp"
+#include "planning/astar/taut_path.hpp"
 #include "planning/cost_table/cost_table.hpp"
 #include "planning/route/route.hpp"
 #include "planning/route/route_clean.hpp"
@@ -82,6 +84,7 @@ struct PlannerCounters {
   std::uint32_t checkpoints_skipped = 0;  // the last one was still being written
   std::uint32_t goal_clipped = 0;         // plans whose goal was outside the grid
   std::uint32_t unblocked_plans = 0;      // paths found only with just the lethal cells blocked
+  std::uint64_t taut_cells_removed = 0;   // grid path cells the taut pass replaced by segments
 };
 
 class PlannerNode : public rcs::Node {
@@ -111,6 +114,8 @@ class PlannerNode : public rcs::Node {
   const msg::WaypointList& last_published() const { return buffers_->message; }
   PlanOutcome last_outcome() const { return outcome_; }
   astar::PlanResult last_search() const { return search_result_; }
+  // Of the last plan's taut pass (points = the corners published; zero when it was off).
+  astar::TautResult last_taut() const { return taut_result_; }
   astar::GridCell last_goal_cell() const { return goal_cell_; }
   waypoints::ReplanReason last_reason() const { return reason_; }
   const PlannerCounters& counters() const { return counters_; }
@@ -166,6 +171,7 @@ class PlannerNode : public rcs::Node {
   cost_table::CostTable unblocked_table_;
   waypoints::WaypointGenerator generator_;
   waypoints::ReplanPolicy policy_;
+  astar::TautPath taut_;
   std::unique_ptr<PlannerSearch> search_;
   std::unique_ptr<Buffers> buffers_;
   std::array<char, rcs::kSavedMaxPath> route_file_{};
@@ -187,6 +193,7 @@ class PlannerNode : public rcs::Node {
   std::uint64_t generation_ = 0;
   PlanOutcome outcome_ = PlanOutcome::kNone;
   astar::PlanResult search_result_;
+  astar::TautResult taut_result_;
   astar::GridCell goal_cell_;
   waypoints::ReplanReason reason_ = waypoints::ReplanReason::kNone;
   route::CleanStats clean_stats_;

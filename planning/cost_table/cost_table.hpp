@@ -30,6 +30,11 @@ struct CostTableConfig {
   // stopping for good: a false wall (stereo on white lime reads drops) can close the last metres
   // to the goal (planning/bg2_planner/planner_node.hpp). The follower and the bumper still guard.
   bool unblock_if_no_path = false;
+  // The planner node pulls each A* path taut against the step multipliers it was planned on
+  // (planning/astar/taut_path.hpp): straight segments wherever they cost no more than the grid
+  // path they replace, so a goal at 22.5 degrees is driven straight, not straight-then-diagonal.
+  // Off by default so that every search (and `traverse plan`) stays the plain grid problem.
+  bool taut_path = false;
   int bias_radius_cells = 8;            // the window around the vehicle (0 turns the bias off)
   double ahead_half_angle_deg = 30.0;   // cone around the heading that is made cheaper
   double ahead_scale = 0.8;             // multiplier scale inside that cone (0 < s <= 1)

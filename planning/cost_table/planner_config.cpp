@@ -34,9 +34,15 @@ constexpr rcs::Param<CostTableConfig> kBiasParams[] = {
                                                "...cost this much more"),
 };
 
+constexpr rcs::Param<CostTableConfig> kPathParams[] = {
+    rcs::param<&CostTableConfig::taut_path>(
+        "taut", "pull the A* path taut: straight wherever that costs no more"),
+};
+
 constexpr rcs::Section<CostTableConfig> kPlannerParams[] = {
     rcs::section<CostTableConfig>("cost_table", kTableParams),
     rcs::section<CostTableConfig>("heading_bias", kBiasParams),
+    rcs::section<CostTableConfig>("path", kPathParams),
 };
 
 }  // namespace

@@ -1,5 +1,5 @@
-// The planner's settings from config/planner.toml: the cost table and the heading bias (BG2,
-// paper section 5; DESIGN.md section 7). Start-up only.
+// The planner's settings from config/planner.toml: the cost table, the heading bias and the taut
+// path post-pass (BG2, paper section 5; DESIGN.md section 7). Start-up only.
 #pragma once
 
 #include <span>

@@ -65,9 +65,9 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
   EXPECT_TRUE(result.success) << result.end_reason << ", " << result.final_distance_to_goal_m
                               << " m from the goal";
   EXPECT_EQ(result.end_reason, "goal");
-  // The same run, to the bit, as recorded (since POSE runs from boot rather than from the
-  // mission's start: a change of what the controller computes, so a new value).
-  EXPECT_EQ(result.sim_hash, 0x94c52c4ac554cfa0ull);
+  // The same run, to the bit, as recorded (since the planner's path is pulled taut, path.taut
+  // in config/planner.toml: a change of what the controller computes, so a new value).
+  EXPECT_EQ(result.sim_hash, 0xef73cb76caa3b6bcull);
   EXPECT_LT(result.time_s, 60.0);
   // 20 m as the crow flies: the driven distance is at least that and not absurdly more.
   EXPECT_GE(result.distance_m, 18.0);

@@ -539,6 +539,78 @@ TEST_F(PlannerLockstep, GoalCommandSetsTheGoal) {
   EXPECT_NEAR(last.y, cy(150), 1e-3);
 }
 
+// The largest distance of a waypoint from the straight line through the first and the last.
+double off_line_m(const msg::WaypointList& list) {
+  const msg::Waypoint a = list.points[0];
+  const msg::Waypoint b = list.points[list.count - 1];
+  const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m;
+  const double length = std::hypot(dx, dy);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < list.count; ++i)
+    worst = std::max(
+        worst,
+        std::abs((list.points[i].x_m - a.x_m) * dy - (list.points[i].y_m - a.y_m) * dx) / length);
+  return worst;
+}
+
+// Issue 30 item 3: toward a goal at 22.5 degrees (29 cells east, 12 north) the grid path runs
+// straight, then diagonal, metres off the line where it bends; pulled taut it is the line itself,
+// heading bias and all, and the waypoints lie on it every 0.6 m.
+TEST_F(PlannerLockstep, AGoalAt22Point5DegreesIsPlannedStraightWhenTaut) {
+  for (const bool taut : {false, true}) {
+    SCOPED_TRACE(taut ? "taut" : "grid path");
+    PlannerNodeConfig config;
+    config.cost_table.taut_path = taut;
+    make_node(config);
+    ASSERT_TRUE(node_->set_goal(msg::GoalArgs{cx(129), cy(112), 17, true}));
+    wall(0, kN);  // no wall
+    const msg::WaypointList list = plan_once();
+    ASSERT_EQ(node_->last_search().status, astar::PlanStatus::kFound);
+    ASSERT_GE(list.count, 2u);
+    const double length = 0.6 * std::hypot(29.0, 12.0);
+    if (taut) {
+      EXPECT_EQ(node_->last_taut().points, 2u);
+      EXPECT_LT(off_line_m(list), 1e-3);
+      EXPECT_EQ(list.count, static_cast<std::size_t>(std::ceil(length / 0.6)) + 1);
+      EXPECT_EQ(node_->counters().taut_cells_removed, node_->last_search().path_cells - 2);
+    } else {
+      EXPECT_EQ(node_->last_taut().points, 0u);
+      EXPECT_GT(off_line_m(list), 1.5);
+      EXPECT_GT(list.count, static_cast<std::size_t>(std::ceil(length / 0.6)) + 2);
+    }
+  }
+}
+
+// Taut round the wall: still through the gap, never over a lethal cell, in fewer waypoints.
+TEST_F(PlannerLockstep, ATautPathStillPassesTheWallThroughItsGap) {
+  wall(140, 142);
+  const std::uint16_t grid_count = plan_once().count;
+  PlannerNodeConfig config;
+  config.cost_table.taut_path = true;
+  make_node(config);
+  wall(140, 142);
+  const msg::WaypointList list = plan_once();
+  EXPECT_LT(list.count, grid_count);
+  EXPECT_GE(node_->last_taut().points, 3u);
+  EXPECT_LE(node_->last_taut().cost_after, node_->last_taut().cost_before);
+  for (std::size_t i = 0; i < list.count; ++i)
+    EXPECT_LT(cost_at(global_of(list.points[i])), mapping::kCostLethal) << "waypoint " << i;
+  const double y = crossing_y(list);
+  EXPECT_GE(y, kOy + 140 * kCell);
+  EXPECT_LT(y, kOy + 143 * kCell);
+}
+
+TEST_F(PlannerLockstep, NoAllocationsPerCycleWhenTaut) {
+  PlannerNodeConfig config;
+  config.cost_table.taut_path = true;
+  make_node(config);
+  wall(140, 142);
+  start();
+  EXPECT_EQ(steady_state_allocations(), 0u);
+  EXPECT_GT(node_->counters().plans, 15u);
+  EXPECT_GT(node_->counters().taut_cells_removed, 1000u);
+}
+
 TEST_F(PlannerLockstep, NoAllocationsPerCycleWhenUnblocking) {
   make_node_blocking_at_200(true);
   seen_wall(kN, kN);
