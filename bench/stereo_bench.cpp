@@ -1,9 +1,12 @@
-// SP1 stereo: our block matcher (vector and scalar kernels) against OpenCV's StereoBM and
-// StereoSGBM with the same parameters and disparity range on the same 512x384 pair, Middlebury
-// Aloe scaled from the test fixtures (DESIGN.md sections 3 and 10; docs/stereo.md; issue 5's
-// targets: time at most 1.0x StereoBM's, bad-2 at most StereoBM's + 1 point). Prints time ratios
-// from the fastest of interleaved calls (thread CPU time: all run on this thread, one OpenCV
-// thread), bad-1 and bad-2 against ground truth on Aloe and on simulator frames, and the heap
+// SP1 stereo: our matchers (block matcher and semi-global matcher, vector and scalar kernels)
+// against OpenCV's StereoBM and StereoSGBM with the same disparity range on the same pairs
+// (DESIGN.md sections 3 and 10; docs/stereo.md). Issue 5's targets for the block matcher (time at
+// most 1.0x StereoBM's, bad-2 at most StereoBM's + 1 point) and issue 31's for the semi-global one
+// (time at most 1.5x StereoBM's at 512x384; bad-2 with invalid pixels counted as bad within 1 point
+// of StereoSGBM's best of block sizes 3, 5, 7 with P1 = 8 b^2, P2 = 32 b^2 in MODE_SGBM and
+// MODE_HH). Prints time ratios at 256x192, 512x384 and 1024x768 from the fastest of interleaved
+// calls (thread CPU time: all run on this thread, one OpenCV thread), bad-1, bad-2 and density
+// against ground truth on Aloe and on simulator frames at 256x192 and 512x384, and the heap
 // allocations per call.
 #include <benchmark/benchmark.h>
 
@@ -22,6 +25,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "perception/stereo/disparity_matcher.hpp"
+#include "perception/stereo/sgm_matcher.hpp"
 #include "sim/camera/stereo_renderer.hpp"
 #include "sim/course/course.hpp"
 #include "sim/world/world_builder.hpp"
@@ -105,6 +109,27 @@ void bm_ours(benchmark::State& state, MatcherKernel kernel) {
     return;
   }
   DisparityMatcher matcher(kWidth, kHeight, our_params(kernel));
+  std::vector<std::int16_t> out(static_cast<std::size_t>(kWidth) * kHeight);
+  MatchStats stats;
+  for (auto _ : state) {
+    matcher.match(view_of(in.left), view_of(in.right), {out.data(), kWidth, kHeight, kWidth},
+                  &stats);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["valid"] = stats.valid;
+}
+
+void bm_sgm(benchmark::State& state) {
+  const Inputs& in = inputs();
+  if (!in.ok) {
+    state.SkipWithError("fixture images missing");
+    return;
+  }
+  MatcherParams p = our_params(MatcherKernel::kVector);
+  p.method = MatcherMethod::kSemiGlobal;
+  p.subpixel = SubpixelFit::kParabola;
+  SgmMatcher matcher(kWidth, kHeight, p);
   std::vector<std::int16_t> out(static_cast<std::size_t>(kWidth) * kHeight);
   MatchStats stats;
   for (auto _ : state) {
@@ -304,6 +329,266 @@ void print_sim_accuracy() {
               worst_margin >= 0.0 ? "met" : "NOT met");
 }
 
+// ---- The semi-global matcher (issue 31) at several sizes ----
+
+int disparities_for(int width) {
+  return std::max(16, (96 * width / 512 + 15) / 16 * 16);  // Aloe needs about 84 at 512 wide
+}
+
+MatcherParams sgm_params(int num_disparities, MatcherKernel kernel = MatcherKernel::kVector) {
+  MatcherParams p;
+  p.method = MatcherMethod::kSemiGlobal;
+  p.num_disparities = num_disparities;
+  p.subpixel = SubpixelFit::kParabola;
+  p.kernel = kernel;
+  return p;
+}
+
+MatcherParams block_params(int num_disparities) {
+  MatcherParams p;
+  p.num_disparities = num_disparities;
+  p.window_size = kWindow;
+  return p;
+}
+
+cv::Ptr<cv::StereoBM> stereo_bm_for(int num_disparities) {
+  cv::Ptr<cv::StereoBM> bm = make_stereo_bm();
+  bm->setNumDisparities(num_disparities);
+  return bm;
+}
+
+// StereoSGBM as issue 31 asks for it: block b, P1 = 8 b^2, P2 = 32 b^2, the other settings as
+// `traverse stereo --matcher opencv-sgbm` (cap 31, uniqueness 15, left-right 1 px, no speckle
+// filter).
+struct SgbmSetting {
+  int block;
+  int mode;
+  const char* name;
+};
+constexpr SgbmSetting kSgbmSettings[] = {
+    {3, cv::StereoSGBM::MODE_SGBM, "SGBM b3"}, {5, cv::StereoSGBM::MODE_SGBM, "SGBM b5"},
+    {7, cv::StereoSGBM::MODE_SGBM, "SGBM b7"}, {3, cv::StereoSGBM::MODE_HH, "HH b3"},
+    {5, cv::StereoSGBM::MODE_HH, "HH b5"},     {7, cv::StereoSGBM::MODE_HH, "HH b7"},
+};
+cv::Ptr<cv::StereoSGBM> stereo_sgbm_for(int num_disparities, const SgbmSetting& s) {
+  const int area = s.block * s.block;
+  return cv::StereoSGBM::create(0, num_disparities, s.block, 8 * area, 32 * area, 1, 31, 15, 0, 0,
+                                s.mode);
+}
+
+struct Scene {
+  std::string name;
+  cv::Mat left, right, truth;  // grey, grey, CV_32F disparity in pixels (0: unknown)
+};
+
+Scene aloe_scene(int w, int h) {
+  Scene s;
+  const std::string dir = std::string(TRAVERSE_SOURCE_DIR) + "/tests/fixtures/stereo/";
+  const cv::Mat l = cv::imread(dir + "aloeL.jpg", cv::IMREAD_GRAYSCALE);
+  const cv::Mat r = cv::imread(dir + "aloeR.jpg", cv::IMREAD_GRAYSCALE);
+  const cv::Mat t = cv::imread(dir + "aloeGT.png", cv::IMREAD_GRAYSCALE);
+  if (l.empty() || r.empty() || t.empty())
+    return s;
+  char name[64];
+  std::snprintf(name, sizeof(name), "aloe %dx%d", w, h);
+  s.name = name;
+  cv::resize(l, s.left, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  cv::resize(r, s.right, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  cv::Mat scaled;
+  cv::resize(t, scaled, cv::Size(w, h), 0, 0, cv::INTER_NEAREST);
+  scaled.convertTo(s.truth, CV_32F, static_cast<double>(w) / t.cols);
+  return s;
+}
+
+// Eye 0 on open_field at the start pose and 15 and 30 m along the start heading: exact depth per
+// pixel, undistorted rectified rig.
+std::vector<Scene> sim_scenes(int w, int h) {
+  using namespace traverse::sim;
+  std::vector<Scene> scenes;
+  Course course;
+  traverse::rcs::ConfigError error;
+  if (!load_course(TRAVERSE_SOURCE_DIR "/config/courses/open_field.toml", course, error))
+    return scenes;
+  auto world = std::make_unique<World>();
+  build_world(course.world, *world);
+  CameraRigConfig config = default_camera_rig();
+  config.width = w;
+  config.height = h;
+  config.k1 = config.k2 = 0.0;
+  const CameraRig rig(config);
+  StereoRenderer renderer;
+  std::string why;
+  if (!renderer.open(*world, rig, why))
+    return scenes;
+  const double f_b = rig.focal_px() * config.eyes[0].baseline_m;
+  for (double ahead : {0.0, 15.0, 30.0}) {
+    const double x = course.start_x + ahead * std::cos(course.start_yaw_rad);
+    const double y = course.start_y + ahead * std::sin(course.start_yaw_rad);
+    renderer.render({x, y, world->height(x, y), course.start_yaw_rad, 0.0, 0.0}, 0.0, 0);
+    Scene s;
+    char name[64];
+    std::snprintf(name, sizeof(name), "sim +%.0f m %dx%d", ahead, w, h);
+    s.name = name;
+    cv::Mat grey[2];
+    for (std::size_t side = 0; side < 2; ++side) {
+      const auto& im = renderer.image(side);
+      const cv::Mat bgr(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data),
+                        static_cast<std::size_t>(im.stride));
+      cv::cvtColor(bgr, grey[side], cv::COLOR_BGR2GRAY);
+    }
+    s.left = grey[0];
+    s.right = grey[1];
+    s.truth = cv::Mat(h, w, CV_32F);
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const float z = renderer.truth(0).depth_at(u, v, w);
+        s.truth.at<float>(v, u) = z > 0.0F ? static_cast<float>(f_b / z) : 0.0F;
+      }
+    }
+    scenes.push_back(std::move(s));
+  }
+  return scenes;
+}
+
+// Over every pixel with truth: bad-1 / bad-2 of the valid ones, bad-2 with invalid pixels counted
+// as bad, density. Disparities below 0 (OpenCV's -16, our -32768) are invalid.
+struct FullScore {
+  double bad1 = 0, bad2 = 0, bad2_all = 0, density = 0;
+};
+FullScore full_score(const cv::Mat& disparity, const cv::Mat& truth) {
+  long known = 0, valid = 0, bad1 = 0, bad2 = 0;
+  for (int y = 0; y < truth.rows; ++y) {
+    for (int x = 0; x < truth.cols; ++x) {
+      const float t = truth.at<float>(y, x);
+      if (!(t > 0.0F))
+        continue;
+      ++known;
+      const std::int16_t d = disparity.at<std::int16_t>(y, x);
+      if (d < 0)
+        continue;
+      ++valid;
+      const double e = std::fabs(d / static_cast<double>(kDisparityScale) - t);
+      bad1 += e > 1.0;
+      bad2 += e > 2.0;
+    }
+  }
+  FullScore f;
+  auto pct = [](long a, long b) {
+    return b > 0 ? 100.0 * static_cast<double>(a) / static_cast<double>(b) : 0.0;
+  };
+  f.bad1 = pct(bad1, valid);
+  f.bad2 = pct(bad2, valid);
+  f.bad2_all = pct(bad2 + (known - valid), known);
+  f.density = pct(valid, known);
+  return f;
+}
+
+cv::Mat run_ours(const Scene& s, const MatcherParams& p) {
+  cv::Mat out(s.left.rows, s.left.cols, CV_16SC1);
+  const DisparityView view{out.ptr<std::int16_t>(), out.cols, out.rows,
+                           static_cast<int>(out.step[0] / 2)};
+  if (p.method == MatcherMethod::kSemiGlobal) {
+    SgmMatcher m(out.cols, out.rows, p);
+    m.match(view_of(s.left), view_of(s.right), view);
+  } else {
+    DisparityMatcher m(out.cols, out.rows, p);
+    m.match(view_of(s.left), view_of(s.right), view);
+  }
+  return out;
+}
+
+void print_row(const char* who, const FullScore& f) {
+  std::printf(
+      "    %-12s bad-1 %5.2f %%  bad-2 %5.2f %%  bad-2 (invalid bad) %5.2f %%  density %5.1f %%\n",
+      who, f.bad1, f.bad2, f.bad2_all, f.density);
+}
+
+// Every scene at 256x192 and 512x384: ours (semi-global and block), StereoBM, and each StereoSGBM
+// setting; the target compares ours with the best of them on bad-2 with invalid pixels as bad.
+void print_sgm_accuracy() {
+  double worst_margin = 1e9;
+  for (const cv::Size size : {cv::Size(256, 192), cv::Size(512, 384)}) {
+    std::vector<Scene> scenes;
+    scenes.push_back(aloe_scene(size.width, size.height));
+    for (Scene& s : sim_scenes(size.width, size.height))
+      scenes.push_back(std::move(s));
+    const int nd = disparities_for(size.width);
+    for (const Scene& s : scenes) {
+      if (s.left.empty())
+        continue;
+      std::printf("%s, %d disparities, every pixel with truth:\n", s.name.c_str(), nd);
+      const FullScore sgm = full_score(run_ours(s, sgm_params(nd)), s.truth);
+      print_row("ours sgm", sgm);
+      print_row("ours block", full_score(run_ours(s, block_params(nd)), s.truth));
+      cv::Mat bm_out;
+      stereo_bm_for(nd)->compute(s.left, s.right, bm_out);
+      print_row("StereoBM", full_score(bm_out, s.truth));
+      FullScore best;
+      best.bad2_all = 1e9;
+      const char* best_name = "";
+      for (const SgbmSetting& setting : kSgbmSettings) {
+        cv::Mat out;
+        stereo_sgbm_for(nd, setting)->compute(s.left, s.right, out);
+        const FullScore f = full_score(out, s.truth);
+        print_row(setting.name, f);
+        if (f.bad2_all < best.bad2_all) {
+          best = f;
+          best_name = setting.name;
+        }
+      }
+      std::printf(
+          "    bad-2 (invalid bad): ours %.2f %%, StereoSGBM's best (%s) %.2f %%, margin %+.2f\n",
+          sgm.bad2_all, best_name, best.bad2_all, best.bad2_all + 1.0 - sgm.bad2_all);
+      worst_margin = std::min(worst_margin, best.bad2_all + 1.0 - sgm.bad2_all);
+    }
+  }
+  std::printf("target sgm bad-2 (invalid bad) <= StereoSGBM's best + 1 on every scene: %s\n",
+              worst_margin >= 0.0 ? "met" : "NOT met");
+}
+
+// Interleaved calls at each size: the semi-global matcher's time against StereoBM's (issue 31:
+// at most 1.5x at 512x384), StereoSGBM's (MODE_SGBM, block 5) and our block matcher's.
+void print_sgm_timing() {
+  for (const cv::Size size : {cv::Size(256, 192), cv::Size(512, 384), cv::Size(1024, 768)}) {
+    const Scene s = aloe_scene(size.width, size.height);
+    if (s.left.empty())
+      return;
+    const int nd = disparities_for(size.width);
+    const int w = size.width, h = size.height;
+    SgmMatcher sgm(w, h, sgm_params(nd));
+    DisparityMatcher block(w, h, block_params(nd));
+    cv::Ptr<cv::StereoBM> bm = stereo_bm_for(nd);
+    cv::Ptr<cv::StereoSGBM> sgbm = stereo_sgbm_for(nd, kSgbmSettings[1]);
+    std::vector<std::int16_t> out(static_cast<std::size_t>(w) * h);
+    const DisparityView view{out.data(), w, h, w};
+    cv::Mat cv_out(h, w, CV_16SC1);
+    const int rounds = w <= 256 ? 24 : w <= 512 ? 12 : 5;
+    double best[4] = {1e30, 1e30, 1e30, 1e30};
+    for (int i = 0; i < rounds; ++i) {
+      best[0] =
+          std::min(best[0], cpu_ns([&] { sgm.match(view_of(s.left), view_of(s.right), view); }));
+      best[1] = std::min(best[1], cpu_ns([&] { bm->compute(s.left, s.right, cv_out); }));
+      best[2] =
+          std::min(best[2], cpu_ns([&] { block.match(view_of(s.left), view_of(s.right), view); }));
+      if (i % 3 == 0)
+        best[3] = std::min(best[3], cpu_ns([&] { sgbm->compute(s.left, s.right, cv_out); }));
+    }
+    std::printf(
+        "%dx%d, %d disparities, fastest of %d interleaved calls: ours sgm %.2f ms, StereoBM %.2f "
+        "ms, ours block %.2f ms, StereoSGBM (b5) %.2f ms\n",
+        w, h, nd, rounds, best[0] / 1e6, best[1] / 1e6, best[2] / 1e6, best[3] / 1e6);
+    std::printf("ratio stereo_sgm_vs_stereo_bm_%dx%d = %.2f (ours/peer, lower is better)\n", w, h,
+                best[0] / best[1]);
+    std::printf("ratio stereo_sgm_vs_stereo_sgbm_%dx%d = %.2f (ours/peer, lower is better)\n", w, h,
+                best[0] / best[3]);
+    std::printf("ratio stereo_sgm_vs_block_%dx%d = %.2f (ours/ours, lower is better)\n", w, h,
+                best[0] / best[2]);
+    if (w == 512)
+      std::printf("target sgm time <= 1.5x StereoBM at 512x384: %s\n",
+                  best[0] <= 1.5 * best[1] ? "met" : "NOT met");
+  }
+}
+
 void print_allocations() {
   const Inputs& in = inputs();
   if (!in.ok)
@@ -316,11 +601,19 @@ void print_allocations() {
   cv::Ptr<cv::StereoBM> bm = make_stereo_bm();
   cv::Mat bm_out(kHeight, kWidth, CV_16SC1);
   const double peer = allocations_per_call([&] { bm->compute(in.left, in.right, bm_out); });
+  SgmMatcher sgm(kWidth, kHeight, sgm_params(kDisparities));
+  const double ours_sgm = allocations_per_call([&] {
+    sgm.match(view_of(in.left), view_of(in.right), {out.data(), kWidth, kHeight, kWidth});
+  });
+  cv::Ptr<cv::StereoSGBM> sgbm = stereo_sgbm_for(kDisparities, kSgbmSettings[1]);
+  const double peer_sgbm = allocations_per_call([&] { sgbm->compute(in.left, in.right, bm_out); });
   if (ours < 0) {
     std::printf("allocations per call: not counted in this build (configure with tests on)\n");
     return;
   }
-  std::printf("allocations per call: ours %.1f, StereoBM %.1f\n", ours, peer);
+  std::printf(
+      "allocations per call: ours block %.1f, StereoBM %.1f, ours sgm %.1f, StereoSGBM %.1f\n",
+      ours, peer, ours_sgm, peer_sgbm);
 }
 
 }  // namespace
@@ -332,6 +625,7 @@ int main(int argc, char** argv) {
   benchmark::RegisterBenchmark("stereo_ours_vector", bm_ours, MatcherKernel::kVector);
   benchmark::RegisterBenchmark("stereo_ours_scalar", bm_ours, MatcherKernel::kScalar);
   benchmark::RegisterBenchmark("opencv_stereo_bm", bm_stereo_bm);
+  benchmark::RegisterBenchmark("stereo_ours_sgm", bm_sgm);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv))
     return 1;
@@ -351,6 +645,10 @@ int main(int argc, char** argv) {
                 a.bad2 <= b.bad2 + 1.0 ? "met" : "NOT met");
   }
   print_sim_accuracy();
+  std::printf("\n");
+  print_sgm_timing();
+  std::printf("\n");
+  print_sgm_accuracy();
   print_allocations();
   return 0;
 }

@@ -2,7 +2,8 @@
 # reprojection and the config loader are OpenCV-free and build for every board. Rectification
 # needs OpenCV, which only host builds have (drivers/camera's pattern).
 traverse_add_library(traverse_stereo_matcher
-                     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/disparity_matcher.cpp)
+                     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/disparity_matcher.cpp
+                             ${CMAKE_CURRENT_SOURCE_DIR}/sgm_matcher.cpp)
 traverse_add_library(traverse_stereo_reprojection
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/reprojection.cpp
                      LIBS traverse_stereo_matcher)

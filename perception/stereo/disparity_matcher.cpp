@@ -329,6 +329,16 @@ const char* check_matcher_params(const MatcherParams& p) {
     return "uniqueness_ratio must be in 0..100";
   if (p.lr_max_diff < -1 || p.lr_max_diff > 256)
     return "lr_max_diff must be in -1..256";
+  if (p.sgm_p1 < 1 || p.sgm_p1 > 50)
+    return "sgm_p1 must be in 1..50";
+  if (p.sgm_p2 < p.sgm_p1 || p.sgm_p2 > 115)
+    return "sgm_p2 must be in sgm_p1..115 (8-bit path costs)";
+  if (p.sgm_p2_gradient < 0 || p.sgm_p2_gradient > 255)
+    return "sgm_p2_gradient must be in 0..255";
+  if (p.sgm_speckle_window < 0 || p.sgm_speckle_window > 1'000'000)
+    return "sgm_speckle_window must be in 0..1000000";
+  if (p.sgm_speckle_range < 0 || p.sgm_speckle_range > 16)
+    return "sgm_speckle_range must be in 0..16";
   return nullptr;
 }
 

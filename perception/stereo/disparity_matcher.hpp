@@ -37,6 +37,12 @@ struct DisparityView {
   std::int16_t* row(int y) const { return data + static_cast<std::ptrdiff_t>(y) * stride; }
 };
 
+// Which matcher SP1 runs (stereo.toml `[matcher] method`).
+enum class MatcherMethod : std::uint8_t {
+  kBlock,       // DisparityMatcher: SAD block matching (below)
+  kSemiGlobal,  // SgmMatcher: census costs aggregated along five paths (sgm_matcher.hpp)
+};
+
 enum class MatcherKernel : std::uint8_t {
   kScalar,  // plain loops: the reference the vectorised kernel is tested against
   kVector,  // one fused pass per row, 16 disparities per step (vector types: SSE2, NEON)
@@ -50,6 +56,7 @@ enum class SubpixelFit : std::uint8_t {
 };
 
 struct MatcherParams {
+  MatcherMethod method = MatcherMethod::kBlock;
   int min_disparity = 0;     // >= 0
   int num_disparities = 64;  // multiple of 16 (as StereoBM; the vector kernel takes 8 at a time)
   int window_size = 9;       // odd, 5..21
@@ -63,6 +70,18 @@ struct MatcherParams {
   int lr_max_diff = 1;
   SubpixelFit subpixel = SubpixelFit::kEquiangular;
   MatcherKernel kernel = MatcherKernel::kVector;
+  // Semi-global matching only (method kSemiGlobal; the block matcher ignores them). Penalties on
+  // the census cost scale (0..24): P1 for a disparity change of one pixel between neighbours, P2
+  // for a larger jump. P2 shrinks across intensity edges, P2 * g0 / (g0 + |grey difference|),
+  // never below P1 (sgm_p2_gradient = g0; 0 keeps P2 constant). 24 + 2 * P2 <= 255 keeps the
+  // 8-bit path costs exact.
+  int sgm_p1 = 3;
+  int sgm_p2 = 40;
+  int sgm_p2_gradient = 16;
+  // Connected regions (4-neighbours differing by at most sgm_speckle_range px) smaller than
+  // sgm_speckle_window pixels are removed; 0 switches the filter off.
+  int sgm_speckle_window = 100;
+  int sgm_speckle_range = 1;
 };
 
 // Why parameters cannot be used; nullptr when they can. Checked again by the matcher.
@@ -76,6 +95,7 @@ struct MatchStats {
   int low_texture = 0;      // rejected by the texture filter
   int not_unique = 0;       // rejected by the uniqueness filter
   int lr_inconsistent = 0;  // rejected by the left-right check
+  int speckles = 0;         // removed by the speckle filter (semi-global matcher only)
 };
 
 class DisparityMatcher {

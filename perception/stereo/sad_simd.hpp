@@ -158,4 +158,46 @@ inline unsigned mask_bits(I16x8 lo, I16x8 hi) {
 #endif
 }
 
+inline U8x16 min_u8(U8x16 a, U8x16 b) {
+  return a < b ? a : b;
+}
+
+// Bits set in each byte (census Hamming distances). NEON counts bytes in one instruction; SSE2
+// has no byte shuffle, so the classic halving sums, with 16-bit shifts masked back to bytes.
+inline U8x16 popcount_u8(U8x16 v) {
+#if defined(__aarch64__) && defined(__ARM_NEON)
+  return reinterpret_cast<U8x16>(vcntq_u8(reinterpret_cast<uint8x16_t>(v)));
+#elif defined(__SSE2__)
+  const U16x8 w = reinterpret_cast<U16x8>(v);
+  v -= reinterpret_cast<U8x16>(w >> 1) & 0x55;
+  const U16x8 w2 = reinterpret_cast<U16x8>(v);
+  v = (v & 0x33) + (reinterpret_cast<U8x16>(w2 >> 2) & 0x33);
+  const U16x8 w4 = reinterpret_cast<U16x8>(v);
+  return (v + reinterpret_cast<U8x16>(w4 >> 4)) & 0x0F;
+#else
+  U8x16 r;
+  for (int i = 0; i < 16; ++i)
+    r[i] = static_cast<std::uint8_t>(__builtin_popcount(v[i]));
+  return r;
+#endif
+}
+
+inline int horizontal_min_u8(U8x16 v) {
+#if defined(__SSE2__)
+  __m128i m = reinterpret_cast<__m128i>(v);
+  m = _mm_min_epu8(m, _mm_srli_si128(m, 8));
+  m = _mm_min_epu8(m, _mm_srli_si128(m, 4));
+  m = _mm_min_epu8(m, _mm_srli_si128(m, 2));
+  m = _mm_min_epu8(m, _mm_srli_si128(m, 1));
+  return _mm_cvtsi128_si32(m) & 0xFF;
+#elif defined(__aarch64__) && defined(__ARM_NEON)
+  return vminvq_u8(reinterpret_cast<uint8x16_t>(v));
+#else
+  int m = v[0];
+  for (int i = 1; i < 16; ++i)
+    m = v[i] < m ? v[i] : m;
+  return m;
+#endif
+}
+
 }  // namespace traverse::perception::simd

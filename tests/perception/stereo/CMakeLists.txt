@@ -3,6 +3,9 @@
 # fixtures (tests/fixtures/stereo, README there) are copied from opencv-doc's sample data.
 traverse_add_test(stereo_matcher_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/disparity_matcher_test.cpp
                   LIBS traverse_stereo_matcher LABELS perception TIMEOUT 300)
+traverse_add_test(stereo_sgm_matcher_test
+                  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sgm_matcher_test.cpp
+                  LIBS traverse_stereo_matcher LABELS perception TIMEOUT 300)
 traverse_add_test(stereo_sad_simd_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sad_simd_test.cpp
                   LIBS traverse_stereo_matcher LABELS perception TIMEOUT 60)
 traverse_add_test(stereo_reprojection_test

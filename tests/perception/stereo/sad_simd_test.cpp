@@ -74,5 +74,34 @@ TEST(SadSimd, MinimaNarrowingAndMasksMatchLaneLoops) {
   }
 }
 
+// The semi-global matcher's byte helpers: census Hamming counts, byte minima.
+TEST(SadSimd, BytePopcountAndMinimaMatchLaneLoops) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 1000; ++trial) {
+    const Bytes a = random_bytes(rng), b = random_bytes(rng);
+    const U8x16 va = load_u8x16(a.v), vb = load_u8x16(b.v);
+    const U8x16 count = popcount_u8(va);
+    const U8x16 mn = min_u8(va, vb);
+    int least = 255;
+    for (int i = 0; i < 16; ++i) {
+      ASSERT_EQ(count[i], __builtin_popcount(a.v[i]));
+      ASSERT_EQ(mn[i], a.v[i] < b.v[i] ? a.v[i] : b.v[i]);
+      least = a.v[i] < least ? a.v[i] : least;
+    }
+    ASSERT_EQ(horizontal_min_u8(va), least);
+  }
+  // The extremes: all bits, no bits, the least in the first and in the last lane.
+  const U8x16 ones = splat_u8(0xFF), zeros = splat_u8(0);
+  for (int i = 0; i < 16; ++i) {
+    ASSERT_EQ(popcount_u8(ones)[i], 8);
+    ASSERT_EQ(popcount_u8(zeros)[i], 0);
+  }
+  U8x16 v = splat_u8(200);
+  v[15] = 3;
+  EXPECT_EQ(horizontal_min_u8(v), 3);
+  v[0] = 1;
+  EXPECT_EQ(horizontal_min_u8(v), 1);
+}
+
 }  // namespace
 }  // namespace traverse::perception::simd

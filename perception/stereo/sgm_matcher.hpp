@@ -1,0 +1,93 @@
+// SP1 stereo correlation at semi-global accuracy (paper section 3.1.1; DESIGN.md sections 1 and
+// 3; docs/stereo.md): H. Hirschmüller, "Stereo processing by semiglobal matching and mutual
+// information", IEEE TPAMI 30(2), 2008, section 3.2 (cost aggregation along 1D paths, P1/P2 with P2
+// adapted to the intensity gradient) and 3.3-3.4 (winner, sub-pixel, left-right check, speckle
+// removal), over the census transform of R. Zabih and J. Woodfill, "Non-parametric local
+// transforms for computing visual correspondence", ECCV 1994 (5x5 window, 24 bits, Hamming
+// costs). Five paths in one top-down pass, as OpenCV's StereoSGBM MODE_SGBM: left to right, right
+// to left along the row, and the three from the row above. Every buffer is taken at construction
+// for one image size and disparity range, so match() allocates nothing, throws nothing and needs no
+// OpenCV (it builds and runs on every board).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+#include "perception/stereo/disparity_matcher.hpp"
+
+namespace traverse::perception {
+
+class SgmMatcher {
+ public:
+  // Start-up: takes every buffer. ready() is false for bad parameters or sizes; why() says why.
+  // Uses min_disparity, num_disparities, uniqueness_ratio, lr_max_diff, subpixel, kernel and the
+  // sgm_* fields of `params`.
+  SgmMatcher(int width, int height, const MatcherParams& params);
+  ~SgmMatcher();
+  SgmMatcher(const SgmMatcher&) = delete;
+  SgmMatcher& operator=(const SgmMatcher&) = delete;
+
+  bool ready() const { return why_ == nullptr; }
+  const char* why() const { return why_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const MatcherParams& params() const { return params_; }
+  // Switches between the scalar reference and the vector kernel (results are identical).
+  void set_kernel(MatcherKernel kernel) { params_.kernel = kernel; }
+  std::size_t bytes() const { return bytes_; }
+
+  // Left is the reference image. Pixels without a disparity (the leftmost min_disparity columns,
+  // rejected matches, removed speckles) get kInvalidDisparity; near the left edge only the
+  // disparities that stay inside the right image are searched. Allocation-free.
+  MatchStatus match(const GreyView& left, const GreyView& right, DisparityView out,
+                    MatchStats* stats = nullptr);
+
+  // The largest census Hamming cost (24 bits in a 5x5 window).
+  static constexpr int kMaxCost = 24;
+
+ private:
+  void census(const GreyView& image, std::uint8_t* planes, int stride, bool reversed) const;
+  void cost_row(int y);
+  void backward_row(const GreyView& left, int y);
+  void forward_row(const GreyView& left, int y);
+  void select(int x, std::uint16_t* s, int least);
+  void finish_row(int y, DisparityView out, MatchStats& stats);
+  int speckle_filter(DisparityView out);
+  std::uint8_t* slot(std::uint8_t* buffer, int x) const {
+    return buffer + static_cast<std::ptrdiff_t>(x + 1) * slot_ + kSlotPad;
+  }
+
+  static constexpr int kSlotPad = 16;  // bytes before and after one pixel's D path costs
+  static constexpr std::int16_t kRejected = -1;
+  static constexpr std::int16_t kNotUnique = -2;
+
+  int width_ = 0;
+  int height_ = 0;
+  MatcherParams params_;
+  const char* why_ = nullptr;
+  int nd_ = 0;
+  int slot_ = 0;          // bytes per pixel in the path buffers: D + 2 pads
+  int right_stride_ = 0;  // bytes per reversed right census row
+  std::size_t bytes_ = 0;
+  std::uint8_t p2_table_[256] = {};  // P2 by |grey difference| along the path
+
+  std::unique_ptr<std::uint8_t[]> memory_;
+  std::uint8_t* census_left_ = nullptr;   // 3 planes of height x width (bits 0-7, 8-15, 16-23)
+  std::uint8_t* census_right_ = nullptr;  // 3 planes of height x right_stride_, rows reversed
+  std::uint8_t* costs_ = nullptr;         // width x D: the row's census costs
+  std::uint8_t* backward_ = nullptr;      // (width + 2) slots: the right-to-left path
+  std::uint8_t* paths_[2][4] = {};        // (width + 2) slots, previous/current row: the forward
+                                          // paths from the left, top-left, top, top-right
+  std::uint8_t* minima_[2][4] = {};       // width + 2: each slot's least path cost
+  std::uint16_t* sums_ = nullptr;         // D: one pixel's aggregated cost
+  std::int16_t* left_best_ = nullptr;     // width: the row's winners, or kRejected/kNotUnique
+  std::int16_t* left_value_ = nullptr;    // width: their sub-pixel disparities
+  // The right image's winners among the left winners, indexed width - 1 - xr.
+  std::uint16_t* right_best_cost_ = nullptr;
+  std::uint16_t* right_best_d_ = nullptr;
+  std::uint8_t* visited_ = nullptr;  // width x height: speckle filter
+  std::int32_t* region_ = nullptr;   // width x height: the region being grown (pixel indices)
+};
+
+}  // namespace traverse::perception
