@@ -73,10 +73,18 @@ Sp1Node::Sp1Node(const char* name, const Sp1Config& config, camera::FrameSource&
   }
   if (format.format == camera::PixelFormat::kBgr8)
     grey_ = std::make_unique<std::uint8_t[]>(2 * static_cast<std::size_t>(width_) * height_);
-  matcher_ = std::make_unique<DisparityMatcher>(width_, height_, config.matcher);
-  if (!matcher_->ready()) {
-    why_ = matcher_->why();
-    return;
+  if (config.matcher.method == MatcherMethod::kSemiGlobal) {
+    sgm_ = std::make_unique<SgmMatcher>(width_, height_, config.matcher);
+    if (!sgm_->ready()) {
+      why_ = sgm_->why();
+      return;
+    }
+  } else {
+    matcher_ = std::make_unique<DisparityMatcher>(width_, height_, config.matcher);
+    if (!matcher_->ready()) {
+      why_ = matcher_->why();
+      return;
+    }
   }
   disparity_memory_ = std::make_unique<std::int16_t[]>(static_cast<std::size_t>(width_) * height_);
   disparity_ = DisparityView{disparity_memory_.get(), width_, height_, width_};
@@ -212,7 +220,10 @@ Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, rcs::Nanos now)
     return Sp1FrameError::kRectify;
   publish_image(frame, now);
   MatchStats stats;
-  if (matcher_->match(rectify_->left(), rectify_->right(), disparity_, &stats) != MatchStatus::kOk)
+  const MatchStatus matched =
+      sgm_ ? sgm_->match(rectify_->left(), rectify_->right(), disparity_, &stats)
+           : matcher_->match(rectify_->left(), rectify_->right(), disparity_, &stats);
+  if (matched != MatchStatus::kOk)
     return Sp1FrameError::kMatch;
 
   Sp1FrameReport& r = report_;

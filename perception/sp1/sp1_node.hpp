@@ -1,15 +1,15 @@
 // The SP1 node, one per eye (stereo pair), every frame at 5 Hz or faster (paper section 3.1.1;
 // DESIGN.md sections 1 and 3): grabs a pair from a FrameSource, rectifies it (RectifyStage),
-// matches it (DisparityMatcher), reprojects into the vehicle frame (Reprojector), labels obstacles
-// column by column (ObstacleLabeler), finds negative-obstacle borders, and publishes stereo and
-// negative-obstacle CostCellBatch messages in the local frame, placed with the local pose at the
-// frame's exposure time (looked up in POSE's PoseHistory when bound, pose_at_time.hpp; the latest
-// LocalPose otherwise or when the stamp is outside the history), and, when bound, the labelled 3D
-// points with colour and pixel for SP2 (msg::LabelledPoints,
-// paper sections 3.1.1 and 3.2). The labeler's stereo noise model gets the camera's focal length,
-// baseline and mount from this node's config.
-// Colour classification (paper section 3.1.2) plugs in through ColourStage. Everything is taken in
-// the constructor; a cycle allocates nothing and throws nothing.
+// matches it (DisparityMatcher, or SgmMatcher with stereo.toml's method = "sgm"), reprojects into
+// the vehicle frame (Reprojector), labels obstacles column by column (ObstacleLabeler), finds
+// negative-obstacle borders, and publishes stereo and negative-obstacle CostCellBatch messages in
+// the local frame, placed with the local pose at the frame's exposure time (looked up in POSE's
+// PoseHistory when bound, pose_at_time.hpp; the latest LocalPose otherwise or when the stamp is
+// outside the history), and, when bound, the labelled 3D points with colour and pixel for SP2
+// (msg::LabelledPoints, paper sections 3.1.1 and 3.2). The labeler's stereo noise model gets the
+// camera's focal length, baseline and mount from this node's config. Colour classification (paper
+// section 3.1.2) plugs in through ColourStage. Everything is taken in the constructor; a cycle
+// allocates nothing and throws nothing.
 #pragma once
 
 #include <cstdint>
@@ -30,6 +30,7 @@
 #include "perception/sp1/rectify_stage.hpp"
 #include "perception/stereo/disparity_matcher.hpp"
 #include "perception/stereo/reprojection.hpp"
+#include "perception/stereo/sgm_matcher.hpp"
 
 namespace traverse::perception {
 
@@ -182,8 +183,9 @@ class Sp1Node : public rcs::Node {
   int height_ = 0;
 
   drivers::camera::FrameRing ring_;
-  std::unique_ptr<std::uint8_t[]> grey_;  // 2 x width x height: BGR frames converted
-  std::unique_ptr<DisparityMatcher> matcher_;
+  std::unique_ptr<std::uint8_t[]> grey_;       // 2 x width x height: BGR frames converted
+  std::unique_ptr<DisparityMatcher> matcher_;  // config.matcher.method: one of these two
+  std::unique_ptr<SgmMatcher> sgm_;
   std::unique_ptr<std::int16_t[]> disparity_memory_;
   DisparityView disparity_;
   std::unique_ptr<Reprojector> reprojector_;

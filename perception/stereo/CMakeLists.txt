@@ -4,6 +4,14 @@
 traverse_add_library(traverse_stereo_matcher
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/disparity_matcher.cpp
                              ${CMAKE_CURRENT_SOURCE_DIR}/sgm_matcher.cpp)
+# x86-64: the semi-global matcher's AVX2 kernels, chosen at run time when the CPU has AVX2 (the
+# rest of the build stays at the SSE2 baseline). The boards use the NEON / plain kernels.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(traverse_stereo_matcher PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sgm_avx2.cpp)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sgm_avx2.cpp PROPERTIES COMPILE_OPTIONS
+                                                                                  -mavx2)
+  target_compile_definitions(traverse_stereo_matcher PRIVATE TRAVERSE_SGM_AVX2=1)
+endif()
 traverse_add_library(traverse_stereo_reprojection
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/reprojection.cpp
                      LIBS traverse_stereo_matcher)

@@ -75,8 +75,8 @@ struct MatcherParams {
   // for a larger jump. P2 shrinks across intensity edges, P2 * g0 / (g0 + |grey difference|),
   // never below P1 (sgm_p2_gradient = g0; 0 keeps P2 constant). 24 + 2 * P2 <= 255 keeps the
   // 8-bit path costs exact.
-  int sgm_p1 = 3;
-  int sgm_p2 = 40;
+  int sgm_p1 = 8;
+  int sgm_p2 = 100;
   int sgm_p2_gradient = 16;
   // Connected regions (4-neighbours differing by at most sgm_speckle_range px) smaller than
   // sgm_speckle_window pixels are removed; 0 switches the filter off.

@@ -5,6 +5,7 @@
 #include <new>
 
 #include "perception/stereo/sad_simd.hpp"
+#include "perception/stereo/sgm_kernels.hpp"
 
 namespace traverse::perception {
 
@@ -121,17 +122,20 @@ void costs_vector(std::uint8_t* __restrict c, std::uint8_t l0, std::uint8_t l1, 
 // L(p - r, d +- 1) + P1, min_k L(p - r, k) + P2) - min_k L(p - r, k). `prev` is the previous
 // pixel's D costs, with pads at prev[-1] and prev[D] that exceed any cost once P1 is added; `m`
 // their least. Returns the new least. With C <= 24 and P2 <= 115 every term stays below 256.
-TRAVERSE_SCALAR_KERNEL int path_scalar(const std::uint8_t* __restrict c,
-                                       const std::uint8_t* __restrict prev, int m, int p1, int p2,
-                                       std::uint8_t* __restrict out, int nd) {
+// `out` may be `prev` (the forward paths update their predecessor's slot in place): each old
+// value is read before it is replaced.
+TRAVERSE_SCALAR_KERNEL int path_scalar(const std::uint8_t* c, const std::uint8_t* prev, int m,
+                                       int p1, int p2, std::uint8_t* out, int nd) {
   int least = 255;
   const int jump = m + p2;
+  int below = prev[-1];
   for (int d = 0; d < nd; ++d) {
-    const int best =
-        std::min(std::min<int>(prev[d], prev[d - 1] + p1), std::min<int>(prev[d + 1] + p1, jump));
+    const int same = prev[d];
+    const int best = std::min(std::min(same, below + p1), std::min(prev[d + 1] + p1, jump));
     const int l = c[d] + best - m;
     out[d] = static_cast<std::uint8_t>(l);
     least = std::min(least, l);
+    below = same;
   }
   return least;
 }
@@ -157,19 +161,7 @@ int path_vector(const std::uint8_t* __restrict c, const std::uint8_t* __restrict
   return simd::horizontal_min_u8(least);
 }
 
-// The four forward paths of one pixel and the sum of all five: `back` is the right-to-left path
-// at this pixel, prev[k] the predecessor on path k, m[k] its least, p2[k] the path's P2; writes
-// out[k] and least[k], and sums[d].
-struct ForwardPixel {
-  const std::uint8_t* c;
-  const std::uint8_t* back;
-  const std::uint8_t* prev[4];
-  int m[4];
-  int p2[4];
-  std::uint8_t* out[4];
-  int least[4];
-  int least_sum;  // the vector kernel's least of sums[]
-};
+using sgm::ForwardPixel;
 
 TRAVERSE_SCALAR_KERNEL void forward_scalar(ForwardPixel& f, int p1, std::uint16_t* sums, int nd) {
   for (int k = 0; k < 4; ++k)
@@ -181,14 +173,16 @@ TRAVERSE_SCALAR_KERNEL void forward_scalar(ForwardPixel& f, int p1, std::uint16_
 }
 
 // All four paths and the sums in one pass over the disparities, so each block of 16 stays in
-// registers from its cost to its sum.
+// registers from its cost to its sum. A path may write over its predecessor (out == prev): the
+// next block's shifted predecessor is loaded before this block is stored.
 void forward_vector(ForwardPixel& f, int p1, std::uint16_t* sums, int nd) {
   const U8x16 vp1 = simd::splat_u8(static_cast<std::uint8_t>(p1));
-  U8x16 jump[4], vm[4], least[4];
+  U8x16 jump[4], vm[4], least[4], below[4];
   for (int k = 0; k < 4; ++k) {
     jump[k] = simd::splat_u8(static_cast<std::uint8_t>(f.m[k] + f.p2[k]));
     vm[k] = simd::splat_u8(static_cast<std::uint8_t>(f.m[k]));
     least[k] = simd::splat_u8(255);
+    below[k] = simd::load_u8x16(f.prev[k] - 1);
   }
   I16x8 least_sum = simd::splat_i16(0x7FFF);
   for (int d = 0; d < nd; d += kStep) {
@@ -197,8 +191,15 @@ void forward_vector(ForwardPixel& f, int p1, std::uint16_t* sums, int nd) {
     U16x8 s0 = simd::widen_lo(back);
     U16x8 s1 = simd::widen_hi(back);
     for (int k = 0; k < 4; ++k) {
-      const U8x16 l = path_block(f.prev[k] + d, c, vp1, jump[k], vm[k]);
+      const std::uint8_t* prev = f.prev[k] + d;
+      const U8x16 same = simd::load_u8x16(prev);
+      const U8x16 above = simd::load_u8x16(prev + 1) + vp1;
+      const U8x16 next_below = simd::load_u8x16(prev + kStep - 1);  // pads cover the last block
+      const U8x16 l =
+          c +
+          (simd::min_u8(simd::min_u8(same, below[k] + vp1), simd::min_u8(above, jump[k])) - vm[k]);
       simd::store(f.out[k] + d, l);
+      below[k] = next_below;
       least[k] = simd::min_u8(least[k], l);
       s0 += simd::widen_lo(l);
       s1 += simd::widen_hi(l);
@@ -238,10 +239,24 @@ TRAVERSE_SCALAR_KERNEL Winner winner_scalar(const std::uint16_t* __restrict s, i
   return w;
 }
 
+// Lanes of an 8-lane block that the uniqueness test looks at, by t = best - (block's first d) + 2
+// clamped to 0..11: all but best - 1 .. best + 1 (t 0 and 11: the block does not touch them).
+struct KeepMasks {
+  std::int16_t lanes[12][8];
+};
+constexpr KeepMasks make_keep_masks() {
+  KeepMasks m{};
+  for (int t = 0; t < 12; ++t)
+    for (int i = 0; i < 8; ++i)
+      m.lanes[t][i] = static_cast<std::int16_t>((i - (t - 2) >= -1 && i - (t - 2) <= 1) ? 0 : -1);
+  return m;
+}
+constexpr KeepMasks kKeepMasks = make_keep_masks();
+
 // The same answer with vector compares: the first lane equal to the least sum (known from the
-// forward pass), then whether any sum outside best - 1 .. best + 1 is within the uniqueness limit
-// (those three are hidden meanwhile). The sums are below 0x8000, so signed compares order them.
-Winner winner_vector(std::uint16_t* __restrict s, int least, int unique_scale, int nd) {
+// forward pass), then whether any sum outside best - 1 .. best + 1 is within the uniqueness limit.
+// The sums are below 0x8000, so signed compares order them.
+Winner winner_vector(const std::uint16_t* __restrict s, int least, int unique_scale, int nd) {
   Winner w{0, least, false};
   const I16x8 lv = simd::splat_i16(static_cast<std::int16_t>(least));
   for (int d = 0;; d += kStep) {  // the least is in some lane
@@ -252,21 +267,15 @@ Winner winner_vector(std::uint16_t* __restrict s, int least, int unique_scale, i
       break;
     }
   }
-  const int lo = std::max(0, w.best - 1);
-  const int hi = std::min(nd - 1, w.best + 1);
-  std::uint16_t saved[3];
-  for (int k = lo; k <= hi; ++k) {
-    saved[k - lo] = s[k];
-    s[k] = kNoCost;
-  }
-  // c * 100 <= best * scale  <=>  c <= floor(best * scale / 100).
-  const I16x8 limit = simd::splat_i16(static_cast<std::int16_t>(w.cost * unique_scale / 100));
+  // c * 100 <= best * scale  <=>  c < floor(best * scale / 100) + 1.
+  const I16x8 limit = simd::splat_i16(static_cast<std::int16_t>(w.cost * unique_scale / 100 + 1));
   I16x8 close = I16x8{};
-  for (int d = 0; d < nd; d += simd::kLanes16)
-    close |= as_i16(simd::load_u16x8(s + d)) <= limit;
+  for (int d = 0; d < nd; d += simd::kLanes16) {
+    const int t = std::clamp(w.best - d + 2, 0, 11);
+    const I16x8 keep = simd::load_i16x8(kKeepMasks.lanes[t]);
+    close |= (limit > as_i16(simd::load_u16x8(s + d))) & keep;
+  }
   w.unique = simd::mask_bits(close) == 0;
-  for (int k = lo; k <= hi; ++k)
-    s[k] = saved[k - lo];
   return w;
 }
 
@@ -305,8 +314,9 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
     why_ = "image too small for the census window and disparity range";
     return;
   }
+  set_avx2(true);
   nd_ = params.num_disparities;
-  slot_ = nd_ + 2 * kSlotPad;
+  slot_ = (nd_ + kSlotPad + 31) / 32 * 32;  // 32-byte loads stay inside fewer cache lines
   right_stride_ = width + params.min_disparity + nd_ + kStep;
   // P2 across an intensity step g: P2 * g0 / (g0 + g), at least P1 (Hirschmüller 2008, eq. 12).
   for (int g = 0; g < 256; ++g) {
@@ -318,12 +328,14 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
   const auto w = static_cast<std::size_t>(width);
   const auto h = static_cast<std::size_t>(height);
   const auto nd = static_cast<std::size_t>(nd_);
-  const auto slots = (w + 2) * static_cast<std::size_t>(slot_);
+  const auto slot_bytes = static_cast<std::size_t>(slot_);
+  const auto slots = (w + 1 + kExtraSlots) * slot_bytes;
+  const auto along = (3 + kExtraSlots) * slot_bytes;
   auto rounded = [](std::size_t b) { return (b + 63) / 64 * 64; };
   bytes_ = rounded(3 * w * h) + rounded(3 * h * static_cast<std::size_t>(right_stride_)) +
-           rounded(w * nd) + rounded(slots) * 9 + rounded(w + 2) * 8 + rounded(nd * 2) +
-           rounded(w * 2) * 2 + rounded((w + nd + kStep) * 2) * 2 + rounded(w * h) +
-           rounded(w * h * 4) + rounded(3 * w) + 64;
+           rounded(w * nd) + rounded(slots) * 4 + rounded(along) + rounded(w + 1) * 3 +
+           rounded(nd * 2) + rounded(w * 2) * 2 + rounded((w + nd + kStep) * 2) * 2 +
+           rounded(w * h) + rounded(w * h * 4) + rounded(3 * w) + 64;
   memory_.reset(new (std::nothrow) std::uint8_t[bytes_]);
   if (!memory_) {
     why_ = "out of memory";
@@ -336,12 +348,11 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
   census_right_ = carve<std::uint8_t>(cursor, 3 * h * static_cast<std::size_t>(right_stride_));
   costs_ = carve<std::uint8_t>(cursor, w * nd);
   backward_ = carve<std::uint8_t>(cursor, slots);
-  for (auto& row : paths_)
-    for (auto& p : row)
-      p = carve<std::uint8_t>(cursor, slots);
-  for (auto& row : minima_)
-    for (auto& m : row)
-      m = carve<std::uint8_t>(cursor, w + 2);
+  along_ = carve<std::uint8_t>(cursor, along);
+  for (auto& ring : rings_)
+    ring = carve<std::uint8_t>(cursor, slots);
+  for (auto& minima : ring_minima_)
+    minima = carve<std::uint8_t>(cursor, w + 1);
   sums_ = carve<std::uint16_t>(cursor, nd);
   left_best_ = carve<std::int16_t>(cursor, w);
   left_value_ = carve<std::int16_t>(cursor, w);
@@ -352,6 +363,16 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
 }
 
 SgmMatcher::~SgmMatcher() = default;
+
+bool SgmMatcher::set_avx2(bool on) {
+#if defined(TRAVERSE_SGM_AVX2)
+  avx2_ = on && sgm::avx2_available();
+#else
+  (void)on;
+  avx2_ = false;
+#endif
+  return avx2_;
+}
 
 // Census bits of a whole image into three planes; the right image's rows are stored reversed so
 // that one left pixel's disparities read ascending addresses.
@@ -390,7 +411,10 @@ void SgmMatcher::cost_row(int y) {
   for (int x = 0; x < width_; ++x) {
     const int base = width_ - 1 - x + min_d;
     std::uint8_t* c = costs_ + static_cast<std::ptrdiff_t>(x) * nd;
-    if (vec)
+    if (vec && avx2_)
+      sgm::costs_avx2(c, l0[x], l0[x + lp], l0[x + 2 * lp], r0 + base, r0 + rp + base,
+                      r0 + 2 * rp + base, nd);
+    else if (vec)
       costs_vector(c, l0[x], l0[x + lp], l0[x + 2 * lp], r0 + base, r0 + rp + base,
                    r0 + 2 * rp + base, nd);
     else
@@ -412,35 +436,55 @@ void SgmMatcher::backward_row(const GreyView& left, int y) {
     const std::uint8_t* c = costs_ + static_cast<std::ptrdiff_t>(x) * nd_;
     std::uint8_t* out = slot(backward_, x);
     const std::uint8_t* prev = slot(backward_, x + 1);
-    m = vec ? path_vector(c, prev, m, p1, p2, out, nd_) : path_scalar(c, prev, m, p1, p2, out, nd_);
+    m = vec && avx2_ ? sgm::path_avx2(c, prev, m, p1, p2, out, nd_)
+        : vec        ? path_vector(c, prev, m, p1, p2, out, nd_)
+                     : path_scalar(c, prev, m, p1, p2, out, nd_);
   }
 }
 
 void SgmMatcher::forward_row(const GreyView& left, int y) {
-  const int cur = y & 1;
-  const int old = cur ^ 1;
   const int p1 = params_.sgm_p1;
   const bool vec = params_.kernel == MatcherKernel::kVector;
-  // Path k's predecessor is (x + dx[k], y + dy[k]); path 0 runs along the row being built.
+  // Path 0 comes from the left, paths 1-3 from the row above: (x + dx, y - 1).
   constexpr int kDx[4] = {-1, -1, 0, 1};
-  constexpr int kDy[4] = {0, -1, -1, -1};
+  // The top-left path of pixel 0 and the top-right path of the last pixel start at the border:
+  // their slots hold a pixel of two rows up, so they start this row at zero.
+  auto start = [&](int k, int x) {
+    const int i = ring_index(k, x, y);
+    std::memset(slot(rings_[k], i), 0, static_cast<std::size_t>(nd_));
+    ring_minima_[k][i] = 0;
+  };
+  start(0, 0);
+  start(2, width_ - 1);
+  int index[3] = {ring_index(0, 0, y), ring_index(1, 0, y), ring_index(2, 0, y)};
+  int along_least = 0;
   ForwardPixel f{};
   for (int x = 0; x < width_; ++x) {
     f.c = costs_ + static_cast<std::ptrdiff_t>(x) * nd_;
     f.back = slot(backward_, x);
-    for (int k = 0; k < 4; ++k) {
-      const int row = kDy[k] == 0 ? cur : old;
-      f.prev[k] = slot(paths_[row][k], x + kDx[k]);
-      f.m[k] = minima_[row][k][x + kDx[k] + 1];
-      f.p2[k] = p2_table_[grey_step(left, x, y, x + kDx[k], y + kDy[k])];
-      f.out[k] = slot(paths_[cur][k], x);
+    f.prev[0] = slot(along_, x == 0 ? 0 : 1 + ((x - 1) & 1));
+    f.out[0] = slot(along_, 1 + (x & 1));
+    f.m[0] = along_least;
+    for (int k = 0; k < 3; ++k) {
+      std::uint8_t* s = slot(rings_[k], index[k]);
+      f.prev[k + 1] = s;
+      f.out[k + 1] = s;  // in place: the kernels read each old value before replacing it
+      f.m[k + 1] = ring_minima_[k][index[k]];
     }
-    if (vec)
+    for (int k = 0; k < 4; ++k)
+      f.p2[k] = p2_table_[grey_step(left, x, y, x + kDx[k], k == 0 ? y : y - 1)];
+    if (vec && avx2_)
+      sgm::forward_avx2(f, p1, sums_, nd_);
+    else if (vec)
       forward_vector(f, p1, sums_, nd_);
     else
       forward_scalar(f, p1, sums_, nd_);
-    for (int k = 0; k < 4; ++k)
-      minima_[cur][k][x + 1] = static_cast<std::uint8_t>(f.least[k]);
+    along_least = f.least[0];
+    for (int k = 0; k < 3; ++k) {
+      ring_minima_[k][index[k]] = static_cast<std::uint8_t>(f.least[k + 1]);
+      if (++index[k] == width_ + 1)
+        index[k] = 0;
+    }
     select(x, sums_, f.least_sum);
   }
 }
@@ -580,21 +624,17 @@ MatchStatus SgmMatcher::match(const GreyView& left, const GreyView& right, Dispa
   // Every path starts at the image border with L = C: zero predecessors, least 0. The pads either
   // side of each pixel's costs exceed any real cost once P1 is added, and never wrap.
   const auto pad = static_cast<std::uint8_t>(255 - params_.sgm_p1);
-  auto reset = [&](std::uint8_t* buffer) {
-    for (int x = -1; x <= width_; ++x) {
-      std::uint8_t* s = slot(buffer, x);
-      s[-1] = pad;
-      std::memset(s, 0, static_cast<std::size_t>(nd_));
-      s[nd_] = pad;
-    }
+  auto reset = [&](std::uint8_t* buffer, int slots) {
+    std::memset(buffer, pad, static_cast<std::size_t>(slots + kExtraSlots) * slot_);
+    for (int i = 0; i < slots; ++i)
+      std::memset(slot(buffer, i), 0, static_cast<std::size_t>(nd_));
   };
-  reset(backward_);
-  for (auto& row : paths_)
-    for (std::uint8_t* p : row)
-      reset(p);
-  for (auto& row : minima_)
-    for (std::uint8_t* m : row)
-      std::memset(m, 0, static_cast<std::size_t>(width_) + 2);
+  reset(backward_, width_ + 1);
+  reset(along_, 3);
+  for (int k = 0; k < 3; ++k) {
+    reset(rings_[k], width_ + 1);
+    std::memset(ring_minima_[k], 0, static_cast<std::size_t>(width_) + 1);
+  }
 
   MatchStats local;
   const bool lr = params_.lr_max_diff >= 0;

@@ -35,6 +35,10 @@ class SgmMatcher {
   const MatcherParams& params() const { return params_; }
   // Switches between the scalar reference and the vector kernel (results are identical).
   void set_kernel(MatcherKernel kernel) { params_.kernel = kernel; }
+  // x86-64: the vector kernel takes 32 disparities per step with AVX2 when the CPU has it (the
+  // default), 16 with SSE2 otherwise; false forces SSE2 (the tests compare both with the scalar
+  // reference). Returns whether AVX2 is now used; always false on other processors.
+  bool set_avx2(bool on);
   std::size_t bytes() const { return bytes_; }
 
   // Left is the reference image. Pixels without a disparity (the leftmost min_disparity columns,
@@ -54,11 +58,20 @@ class SgmMatcher {
   void select(int x, std::uint16_t* s, int least);
   void finish_row(int y, DisparityView out, MatchStats& stats);
   int speckle_filter(DisparityView out);
-  std::uint8_t* slot(std::uint8_t* buffer, int x) const {
-    return buffer + static_cast<std::ptrdiff_t>(x + 1) * slot_ + kSlotPad;
+  // Slot i of a path buffer: D costs after kSlotPad pad bytes; the next slot's pad follows.
+  std::uint8_t* slot(std::uint8_t* buffer, int i) const {
+    return buffer + static_cast<std::ptrdiff_t>(i) * slot_ + kSlotPad;
+  }
+  // The ring slot of path k (top-left, top, top-right) for pixel (x, y): skewed by -y, 0, +y
+  // modulo width + 1, so that a pixel's predecessor on the row above sits in the slot the pixel
+  // writes, and one buffer per path serves both rows.
+  int ring_index(int k, int x, int y) const {
+    const int r = width_ + 1;
+    return ((x + (k - 1) * y) % r + r) % r;
   }
 
-  static constexpr int kSlotPad = 16;  // bytes before and after one pixel's D path costs
+  static constexpr int kSlotPad = 16;    // pad bytes between two pixels' D path costs
+  static constexpr int kExtraSlots = 2;  // after a buffer's last slot: room for wide loads
   static constexpr std::int16_t kRejected = -1;
   static constexpr std::int16_t kNotUnique = -2;
 
@@ -66,6 +79,7 @@ class SgmMatcher {
   int height_ = 0;
   MatcherParams params_;
   const char* why_ = nullptr;
+  bool avx2_ = false;
   int nd_ = 0;
   int slot_ = 0;          // bytes per pixel in the path buffers: D + 2 pads
   int right_stride_ = 0;  // bytes per reversed right census row
@@ -76,10 +90,11 @@ class SgmMatcher {
   std::uint8_t* census_left_ = nullptr;   // 3 planes of height x width (bits 0-7, 8-15, 16-23)
   std::uint8_t* census_right_ = nullptr;  // 3 planes of height x right_stride_, rows reversed
   std::uint8_t* costs_ = nullptr;         // width x D: the row's census costs
-  std::uint8_t* backward_ = nullptr;      // (width + 2) slots: the right-to-left path
-  std::uint8_t* paths_[2][4] = {};        // (width + 2) slots, previous/current row: the forward
-                                          // paths from the left, top-left, top, top-right
-  std::uint8_t* minima_[2][4] = {};       // width + 2: each slot's least path cost
+  std::uint8_t* backward_ = nullptr;      // width + 1 slots: the right-to-left path, then a border
+  std::uint8_t* along_ = nullptr;         // 3 slots: a zero border and two alternating for the
+                                          // path from the left
+  std::uint8_t* rings_[3] = {};           // width + 1 slots each (ring_index)
+  std::uint8_t* ring_minima_[3] = {};     // width + 1: each ring slot's least path cost
   std::uint16_t* sums_ = nullptr;         // D: one pixel's aggregated cost
   std::int16_t* left_best_ = nullptr;     // width: the row's winners, or kRejected/kNotUnique
   std::int16_t* left_value_ = nullptr;    // width: their sub-pixel disparities

@@ -8,12 +8,16 @@ namespace {
 
 namespace rows = config_rows;
 
-// In MatcherKernel and SubpixelFit order.
+// In MatcherMethod, MatcherKernel and SubpixelFit order.
+constexpr std::string_view kMethods[] = {"block", "sgm"};
 constexpr std::string_view kKernels[] = {"scalar", "vector"};
 constexpr std::string_view kFits[] = {"none", "parabola", "equiangular"};
 
 // 2 * cap * window^2 <= 2 * 63 * 21^2 = 55566: these ranges keep the SAD costs in 16 bits.
 constexpr rcs::Param<MatcherParams> kMatcherParams[] = {
+    rcs::param<&MatcherParams::method>("method", kMethods,
+                                       "block: SAD block matcher; sgm: census + semi-global "
+                                       "matching (docs/stereo.md)"),
     rcs::param<&MatcherParams::min_disparity>("min_disparity", "px", 0, 1024,
                                               "smallest disparity searched"),
     rcs::param<&MatcherParams::num_disparities>("num_disparities", "px", 16, 256,
@@ -35,6 +39,20 @@ constexpr rcs::Param<MatcherParams> kMatcherParams[] = {
     rcs::param<&MatcherParams::kernel>("kernel", kKernels,
                                        "vector: 16 disparities per operation; scalar: the "
                                        "reference"),
+    rcs::param<&MatcherParams::sgm_p1>("sgm_p1", "", 1, 50,
+                                       "sgm: penalty for a 1 px disparity change between "
+                                       "neighbours (census costs are 0..24)"),
+    rcs::param<&MatcherParams::sgm_p2>("sgm_p2", "", 1, 115,
+                                       "sgm: penalty for a larger jump; >= sgm_p1"),
+    rcs::param<&MatcherParams::sgm_p2_gradient>("sgm_p2_gradient", "grey", 0, 255,
+                                                "sgm: P2 * g / (g + grey step) across edges; "
+                                                "0: constant P2"),
+    rcs::param<&MatcherParams::sgm_speckle_window>("sgm_speckle_window", "px", 0, 1'000'000,
+                                                   "sgm: smaller connected regions are removed; "
+                                                   "0: no speckle filter"),
+    rcs::param<&MatcherParams::sgm_speckle_range>("sgm_speckle_range", "px", 0, 16,
+                                                  "sgm: largest step between neighbours of one "
+                                                  "region"),
 };
 
 // Rules between fields, reported at the field a reader would change.
@@ -46,6 +64,10 @@ bool check_matcher(const MatcherParams& m, const StereoConfig&, const rcs::Confi
   }
   if (m.window_size % 2 == 0) {
     error = t.error_at("window_size", "must be odd");
+    return false;
+  }
+  if (m.sgm_p2 < m.sgm_p1) {
+    error = t.error_at("sgm_p2", "must not be below sgm_p1");
     return false;
   }
   return true;

@@ -18,6 +18,7 @@
 #include "drivers/camera/frame.hpp"
 #include "perception/stereo/disparity_matcher.hpp"
 #include "perception/stereo/reprojection.hpp"
+#include "perception/stereo/sgm_matcher.hpp"
 #include "sim/camera/camera_rig.hpp"
 #include "sim/camera/stereo_renderer.hpp"
 #include "sim/world/world.hpp"
@@ -89,8 +90,11 @@ class SimScene {
     return true;
   }
 
-  // The frame's points. With the matcher, `error` (if given) receives its disparity error.
-  std::vector<VehiclePoint> points(Source source, DisparityError* error = nullptr) const {
+  // The frame's points. With the matcher, `error` (if given) receives its disparity error;
+  // `matcher` (if given) replaces the block matcher's defaults below, and its method picks the
+  // block or the semi-global matcher.
+  std::vector<VehiclePoint> points(Source source, DisparityError* error = nullptr,
+                                   const MatcherParams* matcher = nullptr) const {
     const int w = width(), h = height();
     std::vector<VehiclePoint> points;
     if (source == Source::kTrueDepth) {
@@ -119,11 +123,19 @@ class SimScene {
     MatcherParams mp;
     mp.num_disparities = w >= 512 ? 64 : (w >= 256 ? 32 : 16);
     mp.window_size = w >= 512 ? 9 : (w >= 256 ? 7 : 5);
-    DisparityMatcher matcher(w, h, mp);
-    EXPECT_TRUE(matcher.ready()) << matcher.why();
+    if (matcher != nullptr)
+      mp = *matcher;
     std::vector<std::int16_t> disparity(static_cast<std::size_t>(w) * h);
-    matcher.match(GreyView{grey[0].data(), w, h, w}, GreyView{grey[1].data(), w, h, w},
-                  DisparityView{disparity.data(), w, h, w});
+    const GreyView left{grey[0].data(), w, h, w}, right{grey[1].data(), w, h, w};
+    if (mp.method == MatcherMethod::kSemiGlobal) {
+      SgmMatcher sgm(w, h, mp);
+      EXPECT_TRUE(sgm.ready()) << sgm.why();
+      sgm.match(left, right, DisparityView{disparity.data(), w, h, w});
+    } else {
+      DisparityMatcher block(w, h, mp);
+      EXPECT_TRUE(block.ready()) << block.why();
+      block.match(left, right, DisparityView{disparity.data(), w, h, w});
+    }
     const int n = reprojector_->reproject(DisparityView{disparity.data(), w, h, w});
     points.assign(reprojector_->points().begin(), reprojector_->points().begin() + n);
     if (error != nullptr)

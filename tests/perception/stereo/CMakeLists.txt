@@ -29,4 +29,10 @@ if(NOT CMAKE_CROSSCOMPILING)
                     LABELS perception TIMEOUT 120)
   target_compile_definitions(stereo_middlebury_test
                              PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  traverse_add_test(stereo_flat_ground_test
+                    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/flat_ground_test.cpp
+                    LIBS traverse_obstacles traverse_stereo_reprojection traverse_sim_camera
+                    LABELS perception sim TIMEOUT 300)
+  target_compile_definitions(stereo_flat_ground_test
+                             PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -161,6 +161,8 @@ TEST(SgmMatcher, SpeckleFilterRemovesRegionsSmallerThanItsWindow) {
   const BoxScene scene{100, 106, 50, 56, 8, 24};
   const Pair p = box_pair(200, 120, scene);
   MatcherParams params = sgm_params(32);
+  params.sgm_p1 = 3;  // light smoothing, so that the matcher keeps most of so small a patch
+  params.sgm_p2 = 40;
   params.sgm_speckle_window = 0;
   SgmMatcher unfiltered(p.width, p.height, params);
   params.sgm_speckle_window = 100;
@@ -206,6 +208,7 @@ TEST(SgmMatcher, VectorKernelEqualsScalarBitForBit) {
       {2, 64, 50, 115, 4, 40, 3, 100, SubpixelFit::kParabola},
       {0, 128, 3, 60, 16, 10, 256, 0, SubpixelFit::kParabola},
   };
+  int compared = 0;
   for (const Pair& p : pairs) {
     for (const Setting& s : settings) {
       MatcherParams params = sgm_params(s.nd);
@@ -223,15 +226,25 @@ TEST(SgmMatcher, VectorKernelEqualsScalarBitForBit) {
       Disparity scalar(p.width, p.height), vector(p.width, p.height);
       MatchStats a, b;
       ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), scalar.view(), &a), MatchStatus::kOk);
-      matcher.set_kernel(MatcherKernel::kVector);
-      ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), vector.view(), &b), MatchStatus::kOk);
       EXPECT_GT(a.valid, 0) << p.width << "x" << p.height << " nd " << s.nd;
-      expect_same(a, b);
-      EXPECT_EQ(std::memcmp(scalar.data.data(), vector.data.data(), scalar.data.size() * 2), 0)
-          << p.width << "x" << p.height << " min_d " << s.min_d << " nd " << s.nd << " p1 " << s.p1
-          << " p2 " << s.p2;
+      matcher.set_kernel(MatcherKernel::kVector);
+      // SSE2 / NEON / plain lanes, then (x86-64 CPUs that have it) AVX2.
+      for (bool avx2 : {false, true}) {
+        if (matcher.set_avx2(avx2) != avx2)
+          continue;
+        ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), vector.view(), &b),
+                  MatchStatus::kOk);
+        expect_same(a, b);
+        EXPECT_EQ(std::memcmp(scalar.data.data(), vector.data.data(), scalar.data.size() * 2), 0)
+            << p.width << "x" << p.height << " min_d " << s.min_d << " nd " << s.nd << " p1 "
+            << s.p1 << " p2 " << s.p2 << " avx2 " << avx2;
+        ++compared;
+      }
     }
   }
+  std::printf("%d vector runs compared with the scalar reference (AVX2: %s)\n", compared,
+              SgmMatcher(64, 32, sgm_params(16)).set_avx2(true) ? "yes" : "not on this CPU");
+  EXPECT_GE(compared, 15);
 }
 
 TEST(SgmMatcher, MatchAllocatesNothing) {

@@ -17,6 +17,7 @@ TEST(StereoConfig, ShippedFileLoads) {
   ASSERT_TRUE(
       load_stereo_config(std::string(TRAVERSE_SOURCE_DIR) + "/config/stereo.toml", config, error))
       << error.to_string();
+  EXPECT_EQ(config.matcher.method, MatcherMethod::kBlock);  // the semi-global one is opt-in
   EXPECT_EQ(config.matcher.min_disparity, 0);
   EXPECT_EQ(config.matcher.num_disparities, 64);
   EXPECT_EQ(config.matcher.window_size, 9);
@@ -45,7 +46,13 @@ TEST(StereoConfig, KeysLeftOutKeepTheDefaults) {
   EXPECT_EQ(config.matcher.kernel, MatcherKernel::kScalar);
   EXPECT_EQ(config.matcher.subpixel, SubpixelFit::kParabola);
   EXPECT_EQ(config.matcher.num_disparities, MatcherParams{}.num_disparities);
+  EXPECT_EQ(config.matcher.method, MatcherMethod::kBlock);
   EXPECT_TRUE(config.calibration.empty());
+  // The one line that switches SP1 to the semi-global matcher.
+  ASSERT_TRUE(parse_stereo_config("[matcher]\nmethod = \"sgm\"\n", "s.toml", config, error))
+      << error.to_string();
+  EXPECT_EQ(config.matcher.method, MatcherMethod::kSemiGlobal);
+  EXPECT_EQ(config.matcher.sgm_p2, MatcherParams{}.sgm_p2);
   ASSERT_TRUE(parse_stereo_config("", "empty.toml", config, error));
 }
 
@@ -56,9 +63,15 @@ TEST(StereoConfig, MistakesNameFileLineAndKeyAndChangeNothing) {
   };
   const Case cases[] = {
       {"[matcher]\nwindow = 9\n",
-       "s.toml:2:1: key 'window': unknown key (allowed: min_disparity, num_disparities, "
+       "s.toml:2:1: key 'window': unknown key (allowed: method, min_disparity, num_disparities, "
        "window_size, prefilter_cap, texture_threshold, uniqueness_ratio, lr_max_diff, subpixel, "
-       "kernel)"},
+       "kernel, sgm_p1, sgm_p2, sgm_p2_gradient, sgm_speckle_window, sgm_speckle_range)"},
+      {"[matcher]\nmethod = \"census\"\n", "s.toml:2:10: key 'method': must be one of"},
+      {"[matcher]\nsgm_p1 = 20\nsgm_p2 = 10\n",
+       "s.toml:3:10: key 'sgm_p2': must not be below sgm_p1"},
+      {"[matcher]\nsgm_p2 = 116\n", "s.toml:2:10: key 'sgm_p2': must be in 1..115 (got 116)"},
+      {"[matcher]\nsgm_speckle_range = 17\n",
+       "s.toml:2:21: key 'sgm_speckle_range': must be in 0..16 (got 17)"},
       {"[matcher]\nnum_disparities = 40\n",
        "s.toml:2:19: key 'num_disparities': must be a multiple of 16"},
       {"[matcher]\nnum_disparities = 512\n",
