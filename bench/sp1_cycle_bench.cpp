@@ -5,7 +5,8 @@
 // (ground truth = grey value / 3), bad-1 and bad-2 of our matcher against cv::StereoBM and
 // cv::StereoSGBM with the same disparity range, one thread each, and their time ratios from the
 // fastest of interleaved calls (thread CPU time). The cycle is timed without and with colour
-// classification (BGR frames, turned grey for the matcher; docs/sp1-nodes.md).
+// classification (BGR frames, turned grey for the matcher; docs/sp1-nodes.md), and with the
+// semi-global matcher (issue 31: at most 28 ms per eye).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -106,8 +107,9 @@ struct Cycle {
   std::uint64_t cycle = 0;
   bool ok = false;
 
-  // With `colour`, BGR frames (turned grey for the matcher) and the colour classifier.
-  explicit Cycle(bool colour) {
+  // With `colour`, BGR frames (turned grey for the matcher) and the colour classifier; `method`
+  // picks the block or the semi-global matcher (stereo.toml [matcher] method).
+  explicit Cycle(bool colour, MatcherMethod method = MatcherMethod::kBlock) {
     const int mode = colour ? cv::IMREAD_COLOR : cv::IMREAD_GRAYSCALE;
     const cv::Mat l = cv::imread(kFixtures + "aloeL.jpg", mode);
     const cv::Mat r = cv::imread(kFixtures + "aloeR.jpg", mode);
@@ -125,6 +127,9 @@ struct Cycle {
     Sp1Config config;
     config.matcher.num_disparities = kDisparities;
     config.matcher.window_size = kWindow;
+    config.matcher.method = method;
+    if (method == MatcherMethod::kSemiGlobal)
+      config.matcher.subpixel = SubpixelFit::kParabola;
     config.camera = rectify.camera();
     config.mount = {0.2, 0.0, 1.0, 0.0, 0.3, 0.0};  // 1 m up, pitched 17 degrees down
     node = std::make_unique<Sp1Node>("sp1_left", config, *source, rectify);
@@ -164,8 +169,8 @@ struct Cycle {
   }
 };
 
-void bm_sp1_cycle(benchmark::State& state, bool colour) {
-  Cycle c(colour);
+void bm_sp1_cycle(benchmark::State& state, bool colour, MatcherMethod method) {
+  Cycle c(colour, method);
   if (!c.ok) {
     state.SkipWithError("fixtures or calibration missing");
     return;
@@ -175,8 +180,8 @@ void bm_sp1_cycle(benchmark::State& state, bool colour) {
   state.counters["cells"] = c.node->last_report().cells;
 }
 
-void print_cycle(int rounds, bool colour) {
-  Cycle c(colour);
+void print_cycle(int rounds, bool colour, MatcherMethod method = MatcherMethod::kBlock) {
+  Cycle c(colour, method);
   if (!c.ok)
     return;
   c.run();  // warm-up
@@ -187,19 +192,23 @@ void print_cycle(int rounds, bool colour) {
     total += t;
   }
   const Sp1FrameReport& r = c.node->last_report();
+  const bool sgm = method == MatcherMethod::kSemiGlobal;
   std::printf(
-      "sp1 cycle%s %dx%d, %d disparities, window %d: fastest %.2f ms, mean %.2f ms of %d "
+      "sp1 cycle%s%s %dx%d, %d disparities, window %d: fastest %.2f ms, mean %.2f ms of %d "
       "(valid %.1f %%, %d points, %d obstacle, %d cells, %d negative, %d colour)\n",
-      colour ? " with colour" : "", kWidth, kHeight, kDisparities, kWindow, best / 1e6,
-      total / rounds / 1e6, rounds, 100.0 * r.valid_fraction, r.points, r.labels.obstacle, r.cells,
-      r.negative_cells, r.colour_cells);
-  const char* tag = colour ? "sp1_cycle_colour" : "sp1_cycle";
+      sgm ? " (semi-global matcher)" : "", colour ? " with colour" : "", kWidth, kHeight,
+      kDisparities, kWindow, best / 1e6, total / rounds / 1e6, rounds, 100.0 * r.valid_fraction,
+      r.points, r.labels.obstacle, r.cells, r.negative_cells, r.colour_cells);
+  const char* tag = sgm ? (colour ? "sp1_cycle_sgm_colour" : "sp1_cycle_sgm")
+                        : (colour ? "sp1_cycle_colour" : "sp1_cycle");
   std::printf(
       "%s share of the 200 ms (5 Hz) budget: %.1f %%, of the 66 ms (15 Hz) budget: %.1f %%\n", tag,
       100.0 * best / 200e6, 100.0 * best / 66.7e6);
   std::printf("ratio %s_vs_5hz_budget = %.2f (cycle/budget, lower is better)\n", tag, best / 200e6);
   std::printf("ratio %s_vs_15hz_budget = %.2f (cycle/budget, lower is better)\n", tag,
               best / 66.7e6);
+  if (sgm)
+    std::printf("target %s <= 28 ms per eye: %s\n", tag, best <= 28e6 ? "met" : "NOT met");
 }
 
 struct BadScore {
@@ -314,9 +323,13 @@ void print_accuracy(int rounds) {
 int main(int argc, char** argv) {
   using namespace traverse::perception;
   cv::setNumThreads(0);  // one core: the executive owns every thread
-  benchmark::RegisterBenchmark("sp1_cycle_512x384", bm_sp1_cycle, false)
+  benchmark::RegisterBenchmark("sp1_cycle_512x384", bm_sp1_cycle, false, MatcherMethod::kBlock)
       ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("sp1_cycle_512x384_colour", bm_sp1_cycle, true)
+  benchmark::RegisterBenchmark("sp1_cycle_512x384_colour", bm_sp1_cycle, true,
+                               MatcherMethod::kBlock)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("sp1_cycle_512x384_sgm", bm_sp1_cycle, false,
+                               MatcherMethod::kSemiGlobal)
       ->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv))
@@ -327,6 +340,8 @@ int main(int argc, char** argv) {
   std::printf("\n");
   print_cycle(20, false);
   print_cycle(20, true);
+  print_cycle(20, false, MatcherMethod::kSemiGlobal);
+  print_cycle(20, true, MatcherMethod::kSemiGlobal);
   print_accuracy(5);
   return 0;
 }

@@ -452,24 +452,30 @@ std::vector<Scene> sim_scenes(int w, int h) {
 
 // Over every pixel with truth: bad-1 / bad-2 of the valid ones, bad-2 with invalid pixels counted
 // as bad, density. Disparities below 0 (OpenCV's -16, our -32768) are invalid.
+// bad2_right: the same as bad2_all over the columns x >= x_full only, where every matcher searches
+// the whole range (OpenCV's matchers give no disparity left of them, ours search part of it).
 struct FullScore {
-  double bad1 = 0, bad2 = 0, bad2_all = 0, density = 0;
+  double bad1 = 0, bad2 = 0, bad2_all = 0, density = 0, bad2_right = 0;
 };
-FullScore full_score(const cv::Mat& disparity, const cv::Mat& truth) {
-  long known = 0, valid = 0, bad1 = 0, bad2 = 0;
+FullScore full_score(const cv::Mat& disparity, const cv::Mat& truth, int x_full) {
+  long known = 0, valid = 0, bad1 = 0, bad2 = 0, known_right = 0, bad_right = 0;
   for (int y = 0; y < truth.rows; ++y) {
     for (int x = 0; x < truth.cols; ++x) {
       const float t = truth.at<float>(y, x);
       if (!(t > 0.0F))
         continue;
       ++known;
+      known_right += x >= x_full;
       const std::int16_t d = disparity.at<std::int16_t>(y, x);
-      if (d < 0)
+      if (d < 0) {
+        bad_right += x >= x_full;
         continue;
+      }
       ++valid;
       const double e = std::fabs(d / static_cast<double>(kDisparityScale) - t);
       bad1 += e > 1.0;
       bad2 += e > 2.0;
+      bad_right += x >= x_full && e > 2.0;
     }
   }
   FullScore f;
@@ -480,6 +486,7 @@ FullScore full_score(const cv::Mat& disparity, const cv::Mat& truth) {
   f.bad2 = pct(bad2, valid);
   f.bad2_all = pct(bad2 + (known - valid), known);
   f.density = pct(valid, known);
+  f.bad2_right = pct(bad_right, known_right);
   return f;
 }
 
@@ -499,8 +506,9 @@ cv::Mat run_ours(const Scene& s, const MatcherParams& p) {
 
 void print_row(const char* who, const FullScore& f) {
   std::printf(
-      "    %-12s bad-1 %5.2f %%  bad-2 %5.2f %%  bad-2 (invalid bad) %5.2f %%  density %5.1f %%\n",
-      who, f.bad1, f.bad2, f.bad2_all, f.density);
+      "    %-12s bad-1 %5.2f %%  bad-2 %5.2f %%  bad-2 (invalid bad) %5.2f %%, right of the "
+      "range %5.2f %%  density %5.1f %%\n",
+      who, f.bad1, f.bad2, f.bad2_all, f.bad2_right, f.density);
 }
 
 // Every scene at 256x192 and 512x384: ours (semi-global and block), StereoBM, and each StereoSGBM
@@ -516,26 +524,31 @@ void print_sgm_accuracy() {
     for (const Scene& s : scenes) {
       if (s.left.empty())
         continue;
+      const int x_full = nd - 1 + kWindow / 2;
       std::printf("%s, %d disparities, every pixel with truth:\n", s.name.c_str(), nd);
-      const FullScore sgm = full_score(run_ours(s, sgm_params(nd)), s.truth);
+      const FullScore sgm = full_score(run_ours(s, sgm_params(nd)), s.truth, x_full);
       print_row("ours sgm", sgm);
-      print_row("ours block", full_score(run_ours(s, block_params(nd)), s.truth));
+      print_row("ours block", full_score(run_ours(s, block_params(nd)), s.truth, x_full));
       cv::Mat bm_out;
       stereo_bm_for(nd)->compute(s.left, s.right, bm_out);
-      print_row("StereoBM", full_score(bm_out, s.truth));
+      print_row("StereoBM", full_score(bm_out, s.truth, x_full));
       FullScore best;
       best.bad2_all = 1e9;
       const char* best_name = "";
+      double best_right = 1e9;
       for (const SgbmSetting& setting : kSgbmSettings) {
         cv::Mat out;
         stereo_sgbm_for(nd, setting)->compute(s.left, s.right, out);
-        const FullScore f = full_score(out, s.truth);
+        const FullScore f = full_score(out, s.truth, x_full);
         print_row(setting.name, f);
         if (f.bad2_all < best.bad2_all) {
           best = f;
           best_name = setting.name;
         }
+        best_right = std::min(best_right, f.bad2_right);
       }
+      std::printf("    right of the range: ours %.2f %%, StereoSGBM's best %.2f %%\n",
+                  sgm.bad2_right, best_right);
       std::printf(
           "    bad-2 (invalid bad): ours %.2f %%, StereoSGBM's best (%s) %.2f %%, margin %+.2f\n",
           sgm.bad2_all, best_name, best.bad2_all, best.bad2_all + 1.0 - sgm.bad2_all);
@@ -556,6 +569,9 @@ void print_sgm_timing() {
     const int nd = disparities_for(size.width);
     const int w = size.width, h = size.height;
     SgmMatcher sgm(w, h, sgm_params(nd));
+    SgmMatcher sgm_sse2(w, h, sgm_params(nd));  // the 16-lane kernel, as NEON runs it
+    const bool avx2 = sgm.set_avx2(true);
+    sgm_sse2.set_avx2(false);
     DisparityMatcher block(w, h, block_params(nd));
     cv::Ptr<cv::StereoBM> bm = stereo_bm_for(nd);
     cv::Ptr<cv::StereoSGBM> sgbm = stereo_sgbm_for(nd, kSgbmSettings[1]);
@@ -563,10 +579,12 @@ void print_sgm_timing() {
     const DisparityView view{out.data(), w, h, w};
     cv::Mat cv_out(h, w, CV_16SC1);
     const int rounds = w <= 256 ? 24 : w <= 512 ? 12 : 5;
-    double best[4] = {1e30, 1e30, 1e30, 1e30};
+    double best[5] = {1e30, 1e30, 1e30, 1e30, 1e30};
     for (int i = 0; i < rounds; ++i) {
       best[0] =
           std::min(best[0], cpu_ns([&] { sgm.match(view_of(s.left), view_of(s.right), view); }));
+      best[4] = std::min(best[4],
+                         cpu_ns([&] { sgm_sse2.match(view_of(s.left), view_of(s.right), view); }));
       best[1] = std::min(best[1], cpu_ns([&] { bm->compute(s.left, s.right, cv_out); }));
       best[2] =
           std::min(best[2], cpu_ns([&] { block.match(view_of(s.left), view_of(s.right), view); }));
@@ -574,9 +592,12 @@ void print_sgm_timing() {
         best[3] = std::min(best[3], cpu_ns([&] { sgbm->compute(s.left, s.right, cv_out); }));
     }
     std::printf(
-        "%dx%d, %d disparities, fastest of %d interleaved calls: ours sgm %.2f ms, StereoBM %.2f "
-        "ms, ours block %.2f ms, StereoSGBM (b5) %.2f ms\n",
-        w, h, nd, rounds, best[0] / 1e6, best[1] / 1e6, best[2] / 1e6, best[3] / 1e6);
+        "%dx%d, %d disparities, fastest of %d interleaved calls: ours sgm %.2f ms (%s), 16-lane "
+        "%.2f ms, StereoBM %.2f ms, ours block %.2f ms, StereoSGBM (b5) %.2f ms\n",
+        w, h, nd, rounds, best[0] / 1e6, avx2 ? "AVX2" : "16-lane", best[4] / 1e6, best[1] / 1e6,
+        best[2] / 1e6, best[3] / 1e6);
+    std::printf("ratio stereo_sgm16_vs_stereo_bm_%dx%d = %.2f (16-lane kernel/peer)\n", w, h,
+                best[4] / best[1]);
     std::printf("ratio stereo_sgm_vs_stereo_bm_%dx%d = %.2f (ours/peer, lower is better)\n", w, h,
                 best[0] / best[1]);
     std::printf("ratio stereo_sgm_vs_stereo_sgbm_%dx%d = %.2f (ours/peer, lower is better)\n", w, h,

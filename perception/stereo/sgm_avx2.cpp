@@ -1,7 +1,9 @@
 // The semi-global matcher's heaviest kernels with AVX2 (sgm_kernels.hpp): census costs, one path
 // step and the fused forward step, 32 disparities per operation and a 16-wide tail when D is an odd
 // multiple of 16. Built with -mavx2 on x86-64 only; SgmMatcher calls them only when the CPU has
-// AVX2 (the baseline stays SSE2). Same arithmetic, same results as the SSE2 kernels.
+// AVX2 (the baseline stays SSE2). Same arithmetic, same results as the SSE2 kernels. Each ends
+// with vzeroupper: the rest of the program is SSE2 code, and a dirty upper half of the AVX
+// registers made it (OpenCV's StereoBM, our block matcher) two to three times slower.
 #include <immintrin.h>
 
 #include "perception/stereo/sgm_kernels.hpp"
@@ -94,6 +96,7 @@ void costs_avx2(std::uint8_t* c, std::uint8_t l0, std::uint8_t l1, std::uint8_t 
         popcount16(_mm_xor_si128(_mm256_castsi256_si128(a2), load16(r2 + d))));
     store16(c + d, h);
   }
+  _mm256_zeroupper();  // the callers run SSE code: no AVX-to-SSE transition penalty
 }
 
 int path_avx2(const std::uint8_t* c, const std::uint8_t* prev, int m, int p1, int p2,
@@ -115,7 +118,9 @@ int path_avx2(const std::uint8_t* c, const std::uint8_t* prev, int m, int p1, in
     store16(out + d, l);
     least16 = _mm_min_epu8(least16, l);
   }
-  return hmin_u8(least16);
+  const int least_value = hmin_u8(least16);
+  _mm256_zeroupper();
+  return least_value;
 }
 
 // Paths `first` and `first + 1` over all disparities, their costs added to the sums: started from
@@ -210,6 +215,7 @@ void forward_avx2(ForwardPixel& f, int p1, std::uint16_t* sums, int nd) {
   two_paths<2>(f, vp1, sums, nd, sum_min);
   // The sums are below 0x8000, so the unsigned minpos finds the signed least.
   f.least_sum = _mm_cvtsi128_si32(_mm_minpos_epu16(sum_min)) & 0xFFFF;
+  _mm256_zeroupper();
 }
 
 }  // namespace traverse::perception::sgm

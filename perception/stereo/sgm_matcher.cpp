@@ -79,7 +79,7 @@ void census_row(const GreyView& image, int y, bool vector, std::uint8_t* p0, std
             continue;
           const U8x16 n = simd::load_u8x16(rows[k] + x + dx);
           const U8x16 darker = reinterpret_cast<U8x16>(n < centre);
-          planes[b >> 3] |= darker & static_cast<std::uint8_t>(1U << (b & 7));
+          planes[b >> 3] |= darker & simd::splat_u8(static_cast<std::uint8_t>(1U << (b & 7)));
           ++b;
         }
       }
@@ -239,20 +239,6 @@ TRAVERSE_SCALAR_KERNEL Winner winner_scalar(const std::uint16_t* __restrict s, i
   return w;
 }
 
-// Lanes of an 8-lane block that the uniqueness test looks at, by t = best - (block's first d) + 2
-// clamped to 0..11: all but best - 1 .. best + 1 (t 0 and 11: the block does not touch them).
-struct KeepMasks {
-  std::int16_t lanes[12][8];
-};
-constexpr KeepMasks make_keep_masks() {
-  KeepMasks m{};
-  for (int t = 0; t < 12; ++t)
-    for (int i = 0; i < 8; ++i)
-      m.lanes[t][i] = static_cast<std::int16_t>((i - (t - 2) >= -1 && i - (t - 2) <= 1) ? 0 : -1);
-  return m;
-}
-constexpr KeepMasks kKeepMasks = make_keep_masks();
-
 // The same answer with vector compares: the first lane equal to the least sum (known from the
 // forward pass), then whether any sum outside best - 1 .. best + 1 is within the uniqueness limit.
 // The sums are below 0x8000, so signed compares order them.
@@ -267,15 +253,19 @@ Winner winner_vector(const std::uint16_t* __restrict s, int least, int unique_sc
       break;
     }
   }
-  // c * 100 <= best * scale  <=>  c < floor(best * scale / 100) + 1.
-  const I16x8 limit = simd::splat_i16(static_cast<std::int16_t>(w.cost * unique_scale / 100 + 1));
-  I16x8 close = I16x8{};
-  for (int d = 0; d < nd; d += simd::kLanes16) {
-    const int t = std::clamp(w.best - d + 2, 0, 11);
-    const I16x8 keep = simd::load_i16x8(kKeepMasks.lanes[t]);
-    close |= (limit > as_i16(simd::load_u16x8(s + d))) & keep;
-  }
-  w.unique = simd::mask_bits(close) == 0;
+  // c * 100 <= best * scale  <=>  c < floor(best * scale / 100) + 1. Counts the sums within the
+  // limit (each lane's compare is -1 or 0), then takes out best - 1 .. best + 1.
+  const int limit = w.cost * unique_scale / 100 + 1;
+  const I16x8 lv_limit = simd::splat_i16(static_cast<std::int16_t>(limit));
+  I16x8 count = I16x8{};
+  for (int d = 0; d < nd; d += simd::kLanes16)
+    count += lv_limit > as_i16(simd::load_u16x8(s + d));
+  int close = 0;
+  for (int i = 0; i < simd::kLanes16; ++i)
+    close -= count[i];
+  for (int k = std::max(0, w.best - 1); k <= std::min(nd - 1, w.best + 1); ++k)
+    close -= s[k] < limit;
+  w.unique = close == 0;
   return w;
 }
 

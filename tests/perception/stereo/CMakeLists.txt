@@ -26,6 +26,7 @@ if(NOT CMAKE_CROSSCOMPILING)
                              PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   traverse_add_test(stereo_middlebury_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/middlebury_test.cpp
                     LIBS traverse_stereo_matcher opencv_core opencv_imgproc opencv_imgcodecs
+                         opencv_calib3d
                     LABELS perception TIMEOUT 120)
   target_compile_definitions(stereo_middlebury_test
                              PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
