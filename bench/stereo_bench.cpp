@@ -571,6 +571,8 @@ void print_sgm_timing() {
     SgmMatcher sgm(w, h, sgm_params(nd));
     SgmMatcher sgm_sse2(w, h, sgm_params(nd));  // the 16-lane kernel, as NEON runs it
     const bool avx2 = sgm.set_avx2(true);
+    std::printf("%dx%d: the semi-global matcher takes %.2f MB at start-up\n", w, h,
+                static_cast<double>(sgm.bytes()) / 1e6);
     sgm_sse2.set_avx2(false);
     DisparityMatcher block(w, h, block_params(nd));
     cv::Ptr<cv::StereoBM> bm = stereo_bm_for(nd);

@@ -354,6 +354,35 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
 
 SgmMatcher::~SgmMatcher() = default;
 
+// The per-disparity kernels of each kind; the rest of the matcher branches on params_.kernel.
+struct SgmMatcher::Kernels {
+  void (*costs)(std::uint8_t*, std::uint8_t, std::uint8_t, std::uint8_t, const std::uint8_t*,
+                const std::uint8_t*, const std::uint8_t*, int);
+  int (*path)(const std::uint8_t*, const std::uint8_t*, int, int, int, std::uint8_t*, int);
+  void (*forward)(ForwardPixel&, int, std::uint16_t*, int);
+};
+
+namespace {
+constexpr SgmMatcher::Kernels kScalarKernels{costs_scalar, path_scalar, forward_scalar};
+constexpr SgmMatcher::Kernels kVectorKernels{costs_vector, path_vector, forward_vector};
+#if defined(TRAVERSE_SGM_AVX2)
+constexpr SgmMatcher::Kernels kAvx2Kernels{sgm::costs_avx2, sgm::path_avx2, sgm::forward_avx2};
+#endif
+}  // namespace
+
+void SgmMatcher::choose_kernels() {
+  kernels_ = params_.kernel == MatcherKernel::kScalar ? &kScalarKernels : &kVectorKernels;
+#if defined(TRAVERSE_SGM_AVX2)
+  if (params_.kernel == MatcherKernel::kVector && avx2_)
+    kernels_ = &kAvx2Kernels;
+#endif
+}
+
+void SgmMatcher::set_kernel(MatcherKernel kernel) {
+  params_.kernel = kernel;
+  choose_kernels();
+}
+
 bool SgmMatcher::set_avx2(bool on) {
 #if defined(TRAVERSE_SGM_AVX2)
   avx2_ = on && sgm::avx2_available();
@@ -361,6 +390,7 @@ bool SgmMatcher::set_avx2(bool on) {
   (void)on;
   avx2_ = false;
 #endif
+  choose_kernels();
   return avx2_;
 }
 
@@ -397,19 +427,11 @@ void SgmMatcher::cost_row(int y) {
   const std::ptrdiff_t rp = static_cast<std::ptrdiff_t>(right_stride_) * height_;
   const std::uint8_t* l0 = census_left_ + static_cast<std::ptrdiff_t>(y) * width_;
   const std::uint8_t* r0 = census_right_ + static_cast<std::ptrdiff_t>(y) * right_stride_;
-  const bool vec = params_.kernel == MatcherKernel::kVector;
   for (int x = 0; x < width_; ++x) {
     const int base = width_ - 1 - x + min_d;
     std::uint8_t* c = costs_ + static_cast<std::ptrdiff_t>(x) * nd;
-    if (vec && avx2_)
-      sgm::costs_avx2(c, l0[x], l0[x + lp], l0[x + 2 * lp], r0 + base, r0 + rp + base,
-                      r0 + 2 * rp + base, nd);
-    else if (vec)
-      costs_vector(c, l0[x], l0[x + lp], l0[x + 2 * lp], r0 + base, r0 + rp + base,
-                   r0 + 2 * rp + base, nd);
-    else
-      costs_scalar(c, l0[x], l0[x + lp], l0[x + 2 * lp], r0 + base, r0 + rp + base,
-                   r0 + 2 * rp + base, nd);
+    kernels_->costs(c, l0[x], l0[x + lp], l0[x + 2 * lp], r0 + base, r0 + rp + base,
+                    r0 + 2 * rp + base, nd);
     // Disparities that would leave the right image: the largest cost, as if every bit differed.
     for (int d = std::max(0, x - min_d + 1); d < nd; ++d)
       c[d] = kMaxCost;
@@ -419,22 +441,18 @@ void SgmMatcher::cost_row(int y) {
 // The right-to-left path of row y, kept for the forward pass.
 void SgmMatcher::backward_row(const GreyView& left, int y) {
   const int p1 = params_.sgm_p1;
-  const bool vec = params_.kernel == MatcherKernel::kVector;
   int m = 0;  // the border slot (x = width) holds zeros: the path starts with L = C
   for (int x = width_ - 1; x >= 0; --x) {
     const int p2 = p2_table_[grey_step(left, x, y, x + 1, y)];
     const std::uint8_t* c = costs_ + static_cast<std::ptrdiff_t>(x) * nd_;
     std::uint8_t* out = slot(backward_, x);
     const std::uint8_t* prev = slot(backward_, x + 1);
-    m = vec && avx2_ ? sgm::path_avx2(c, prev, m, p1, p2, out, nd_)
-        : vec        ? path_vector(c, prev, m, p1, p2, out, nd_)
-                     : path_scalar(c, prev, m, p1, p2, out, nd_);
+    m = kernels_->path(c, prev, m, p1, p2, out, nd_);
   }
 }
 
 void SgmMatcher::forward_row(const GreyView& left, int y) {
   const int p1 = params_.sgm_p1;
-  const bool vec = params_.kernel == MatcherKernel::kVector;
   // Path 0 comes from the left, paths 1-3 from the row above: (x + dx, y - 1).
   constexpr int kDx[4] = {-1, -1, 0, 1};
   // The top-left path of pixel 0 and the top-right path of the last pixel start at the border:
@@ -463,12 +481,7 @@ void SgmMatcher::forward_row(const GreyView& left, int y) {
     }
     for (int k = 0; k < 4; ++k)
       f.p2[k] = p2_table_[grey_step(left, x, y, x + kDx[k], k == 0 ? y : y - 1)];
-    if (vec && avx2_)
-      sgm::forward_avx2(f, p1, sums_, nd_);
-    else if (vec)
-      forward_vector(f, p1, sums_, nd_);
-    else
-      forward_scalar(f, p1, sums_, nd_);
+    kernels_->forward(f, p1, sums_, nd_);
     along_least = f.least[0];
     for (int k = 0; k < 3; ++k) {
       ring_minima_[k][index[k]] = static_cast<std::uint8_t>(f.least[k + 1]);

@@ -34,7 +34,7 @@ class SgmMatcher {
   int height() const { return height_; }
   const MatcherParams& params() const { return params_; }
   // Switches between the scalar reference and the vector kernel (results are identical).
-  void set_kernel(MatcherKernel kernel) { params_.kernel = kernel; }
+  void set_kernel(MatcherKernel kernel);
   // x86-64: the vector kernel takes 32 disparities per step with AVX2 when the CPU has it (the
   // default), 16 with SSE2 otherwise; false forces SSE2 (the tests compare both with the scalar
   // reference). Returns whether AVX2 is now used; always false on other processors.
@@ -49,6 +49,8 @@ class SgmMatcher {
 
   // The largest census Hamming cost (24 bits in a 5x5 window).
   static constexpr int kMaxCost = 24;
+  // The per-disparity loops of one kernel (sgm_matcher.cpp).
+  struct Kernels;
 
  private:
   void census(const GreyView& image, std::uint8_t* planes, int stride, bool reversed) const;
@@ -70,6 +72,8 @@ class SgmMatcher {
     return ((x + (k - 1) * y) % r + r) % r;
   }
 
+  void choose_kernels();
+
   static constexpr int kSlotPad = 16;    // pad bytes between two pixels' D path costs
   static constexpr int kExtraSlots = 2;  // after a buffer's last slot: room for wide loads
   static constexpr std::int16_t kRejected = -1;
@@ -80,6 +84,7 @@ class SgmMatcher {
   MatcherParams params_;
   const char* why_ = nullptr;
   bool avx2_ = false;
+  const Kernels* kernels_ = nullptr;
   int nd_ = 0;
   int slot_ = 0;          // bytes per pixel in the path buffers: D + 2 pads
   int right_stride_ = 0;  // bytes per reversed right census row
