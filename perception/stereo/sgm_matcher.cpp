@@ -273,14 +273,6 @@ inline int round_div(int num, int den) {
   return num >= 0 ? (2 * num + den) / (2 * den) : -((-2 * num + den) / (2 * den));
 }
 
-inline int grey_step(const GreyView& image, int x, int y, int px, int py) {
-  if (px < 0 || px >= image.width || py < 0)
-    return 0;
-  const int a = image.row(y)[x];
-  const int b = image.row(py)[px];
-  return a > b ? a - b : b - a;
-}
-
 template <class T>
 T* carve(std::uint8_t*& cursor, std::size_t count) {
   T* p = reinterpret_cast<T*>(cursor);
@@ -325,7 +317,7 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
   bytes_ = rounded(3 * w * h) + rounded(3 * h * static_cast<std::size_t>(right_stride_)) +
            rounded(w * nd) + rounded(slots) * 4 + rounded(along) + rounded(w + 1) * 3 +
            rounded(nd * 2) + rounded(w * 2) * 2 + rounded((w + nd + kStep) * 2) * 2 +
-           rounded(w * h) + rounded(w * h * 4) + rounded(3 * w) + 64;
+           rounded(w * h) + rounded(w * h * 4) + rounded(5 * w) + 64;
   memory_.reset(new (std::nothrow) std::uint8_t[bytes_]);
   if (!memory_) {
     why_ = "out of memory";
@@ -350,6 +342,7 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
   right_best_d_ = carve<std::uint16_t>(cursor, w + nd + kStep);
   visited_ = carve<std::uint8_t>(cursor, w * h);
   region_ = carve<std::int32_t>(cursor, w * h);
+  penalties_ = carve<std::uint8_t>(cursor, 5 * w);
 }
 
 SgmMatcher::~SgmMatcher() = default;
@@ -438,12 +431,39 @@ void SgmMatcher::cost_row(int y) {
   }
 }
 
+// P2 of every pixel of row y on each path, from the grey step to its predecessor: 0 (left), 1-3
+// (top-left, top, top-right), 4 (right, the backward path). A path's first pixel has no
+// predecessor: step 0 (its P2 does not matter, the path starts there).
+void SgmMatcher::row_penalties(const GreyView& left, int y) {
+  const std::uint8_t* row = left.row(y);
+  const std::uint8_t* up = left.row(y > 0 ? y - 1 : 0);
+  const int w = width_;
+  auto p2 = [&](int a, int b) { return p2_table_[a > b ? a - b : b - a]; };
+  std::uint8_t* p[5];
+  for (int k = 0; k < 5; ++k)
+    p[k] = penalties_ + static_cast<std::ptrdiff_t>(k) * w;
+  const std::uint8_t p2_start = p2_table_[0];
+  for (int x = 0; x < w; ++x) {
+    const int c = row[x];
+    const bool has_left = x > 0, has_right = x + 1 < w;
+    p[0][x] = has_left ? p2(c, row[x - 1]) : p2_start;
+    p[4][x] = has_right ? p2(c, row[x + 1]) : p2_start;
+    if (y == 0) {
+      p[1][x] = p[2][x] = p[3][x] = p2_start;
+      continue;
+    }
+    p[1][x] = has_left ? p2(c, up[x - 1]) : p2_start;
+    p[2][x] = p2(c, up[x]);
+    p[3][x] = has_right ? p2(c, up[x + 1]) : p2_start;
+  }
+}
+
 // The right-to-left path of row y, kept for the forward pass.
-void SgmMatcher::backward_row(const GreyView& left, int y) {
+void SgmMatcher::backward_row() {
   const int p1 = params_.sgm_p1;
   int m = 0;  // the border slot (x = width) holds zeros: the path starts with L = C
   for (int x = width_ - 1; x >= 0; --x) {
-    const int p2 = p2_table_[grey_step(left, x, y, x + 1, y)];
+    const int p2 = penalties_[4 * width_ + x];
     const std::uint8_t* c = costs_ + static_cast<std::ptrdiff_t>(x) * nd_;
     std::uint8_t* out = slot(backward_, x);
     const std::uint8_t* prev = slot(backward_, x + 1);
@@ -451,10 +471,9 @@ void SgmMatcher::backward_row(const GreyView& left, int y) {
   }
 }
 
-void SgmMatcher::forward_row(const GreyView& left, int y) {
+void SgmMatcher::forward_row(int y) {
   const int p1 = params_.sgm_p1;
-  // Path 0 comes from the left, paths 1-3 from the row above: (x + dx, y - 1).
-  constexpr int kDx[4] = {-1, -1, 0, 1};
+  // Path 0 comes from the left, paths 1-3 from the row above: (x - 1, x, x + 1 at y - 1).
   // The top-left path of pixel 0 and the top-right path of the last pixel start at the border:
   // their slots hold a pixel of two rows up, so they start this row at zero.
   auto start = [&](int k, int x) {
@@ -480,7 +499,7 @@ void SgmMatcher::forward_row(const GreyView& left, int y) {
       f.m[k + 1] = ring_minima_[k][index[k]];
     }
     for (int k = 0; k < 4; ++k)
-      f.p2[k] = p2_table_[grey_step(left, x, y, x + kDx[k], k == 0 ? y : y - 1)];
+      f.p2[k] = penalties_[k * width_ + x];
     kernels_->forward(f, p1, sums_, nd_);
     along_least = f.least[0];
     for (int k = 0; k < 3; ++k) {
@@ -647,8 +666,9 @@ MatchStatus SgmMatcher::match(const GreyView& left, const GreyView& right, Dispa
       std::fill(right_best_d_, right_best_d_ + width_, std::uint16_t{0xFFFF});
     }
     cost_row(y);
-    backward_row(left, y);
-    forward_row(left, y);
+    row_penalties(left, y);
+    backward_row();
+    forward_row(y);
     finish_row(y, out, local);
   }
   if (params_.sgm_speckle_window > 0) {

@@ -55,8 +55,9 @@ class SgmMatcher {
  private:
   void census(const GreyView& image, std::uint8_t* planes, int stride, bool reversed) const;
   void cost_row(int y);
-  void backward_row(const GreyView& left, int y);
-  void forward_row(const GreyView& left, int y);
+  void row_penalties(const GreyView& left, int y);
+  void backward_row();
+  void forward_row(int y);
   void select(int x, std::uint16_t* s, int least);
   void finish_row(int y, DisparityView out, MatchStats& stats);
   int speckle_filter(DisparityView out);
@@ -106,8 +107,9 @@ class SgmMatcher {
   // The right image's winners among the left winners, indexed width - 1 - xr.
   std::uint16_t* right_best_cost_ = nullptr;
   std::uint16_t* right_best_d_ = nullptr;
-  std::uint8_t* visited_ = nullptr;  // width x height: speckle filter
-  std::int32_t* region_ = nullptr;   // width x height: the region being grown (pixel indices)
+  std::uint8_t* visited_ = nullptr;    // width x height: speckle filter
+  std::int32_t* region_ = nullptr;     // width x height: the region being grown (pixel indices)
+  std::uint8_t* penalties_ = nullptr;  // 5 x width: the row's P2 per path (row_penalties)
 };
 
 }  // namespace traverse::perception
