@@ -317,7 +317,7 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
   bytes_ = rounded(3 * w * h) + rounded(3 * h * static_cast<std::size_t>(right_stride_)) +
            rounded(w * nd) + rounded(slots) * 4 + rounded(along) + rounded(w + 1) * 3 +
            rounded(nd * 2) + rounded(w * 2) * 2 + rounded((w + nd + kStep) * 2) * 2 +
-           rounded(w * h) + rounded(w * h * 4) + rounded(5 * w) + 64;
+           rounded((w + 2) * (h + 2)) * 3 + rounded(w * h * 4) + rounded(5 * w) + 64;
   memory_.reset(new (std::nothrow) std::uint8_t[bytes_]);
   if (!memory_) {
     why_ = "out of memory";
@@ -340,7 +340,9 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
   left_value_ = carve<std::int16_t>(cursor, w);
   right_best_cost_ = carve<std::uint16_t>(cursor, w + nd + kStep);
   right_best_d_ = carve<std::uint16_t>(cursor, w + nd + kStep);
-  visited_ = carve<std::uint8_t>(cursor, w * h);
+  visited_ = carve<std::uint8_t>(cursor, (w + 2) * (h + 2));
+  padded_ = carve<std::int16_t>(cursor, (w + 2) * (h + 2));
+  std::fill(padded_, padded_ + (w + 2) * (h + 2), kInvalidDisparity);  // the border stays so
   region_ = carve<std::int32_t>(cursor, w * h);
   penalties_ = carve<std::uint8_t>(cursor, 5 * w);
 }
@@ -591,29 +593,27 @@ void SgmMatcher::finish_row(int y, DisparityView out, MatchStats& stats) {
 int SgmMatcher::speckle_filter(DisparityView out) {
   const int window = params_.sgm_speckle_window;
   const int range = params_.sgm_speckle_range * kDisparityScale;
-  const int w = width_;
-  std::memset(visited_, 0, static_cast<std::size_t>(w) * height_);
+  // On a copy with a border of invalid pixels, so neighbours need no bounds checks.
+  const int pw = width_ + 2;
+  const auto row_bytes = static_cast<std::size_t>(width_) * sizeof(std::int16_t);
+  for (int y = 0; y < height_; ++y)
+    std::memcpy(padded_ + (y + 1) * pw + 1, out.row(y), row_bytes);
+  std::memset(visited_, 0, static_cast<std::size_t>(pw) * (height_ + 2));
   int removed = 0;
-  auto at = [&](int i) -> std::int16_t& { return out.row(i / w)[i % w]; };
   for (int y = 0; y < height_; ++y) {
-    for (int x = 0; x < w; ++x) {
-      const int seed = y * w + x;
-      if (visited_[seed] != 0 || out.row(y)[x] == kInvalidDisparity)
+    for (int x = 0; x < width_; ++x) {
+      const int seed = (y + 1) * pw + x + 1;
+      if (visited_[seed] != 0 || padded_[seed] == kInvalidDisparity)
         continue;
       visited_[seed] = 1;
       int head = 0, tail = 0;
       region_[tail++] = seed;
       while (head < tail) {
         const int i = region_[head++];
-        const int qx = i % w, qy = i / w;
-        const int d = at(i);
-        const int next[4] = {qx > 0 ? i - 1 : -1, qx + 1 < w ? i + 1 : -1, qy > 0 ? i - w : -1,
-                             qy + 1 < height_ ? i + w : -1};
-        for (int n : next) {
-          if (n < 0 || visited_[n] != 0)
-            continue;
-          const int dn = at(n);
-          if (dn == kInvalidDisparity || (dn > d ? dn - d : d - dn) > range)
+        const int d = padded_[i];
+        for (const int n : {i - 1, i + 1, i - pw, i + pw}) {
+          const int dn = padded_[n];
+          if (visited_[n] != 0 || dn == kInvalidDisparity || (dn > d ? dn - d : d - dn) > range)
             continue;
           visited_[n] = 1;
           region_[tail++] = n;
@@ -621,10 +621,14 @@ int SgmMatcher::speckle_filter(DisparityView out) {
       }
       if (tail < window) {
         for (int k = 0; k < tail; ++k)
-          at(region_[k]) = kInvalidDisparity;
+          padded_[region_[k]] = kInvalidDisparity;
         removed += tail;
       }
     }
+  }
+  if (removed > 0) {
+    for (int y = 0; y < height_; ++y)
+      std::memcpy(out.row(y), padded_ + (y + 1) * pw + 1, row_bytes);
   }
   return removed;
 }

@@ -107,8 +107,12 @@ class SgmMatcher {
   // The right image's winners among the left winners, indexed width - 1 - xr.
   std::uint16_t* right_best_cost_ = nullptr;
   std::uint16_t* right_best_d_ = nullptr;
-  std::uint8_t* visited_ = nullptr;    // width x height: speckle filter
-  std::int32_t* region_ = nullptr;     // width x height: the region being grown (pixel indices)
+  // The speckle filter's: the output copied with a border of invalid pixels (so neighbours need
+  // no bounds checks), which pixels it has reached, and the region being grown (indices into the
+  // copy), all (width + 2) x (height + 2) but the region, width x height.
+  std::int16_t* padded_ = nullptr;
+  std::uint8_t* visited_ = nullptr;
+  std::int32_t* region_ = nullptr;
   std::uint8_t* penalties_ = nullptr;  // 5 x width: the row's P2 per path (row_penalties)
 };
 
