@@ -218,4 +218,36 @@ void forward_avx2(ForwardPixel& f, int p1, std::uint16_t* sums, int nd) {
   _mm256_zeroupper();
 }
 
+// As winner_vector in sgm_matcher.cpp, 16 sums per step (D is a multiple of 16).
+Winner winner_avx2(const std::uint16_t* sums, int least, int unique_scale, int nd) {
+  Winner w{0, least, false};
+  auto load = [&](int d) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(sums + d)); };
+  const __m256i lv = _mm256_set1_epi16(static_cast<short>(least));
+  for (int d = 0;; d += 16) {  // the least is in some lane
+    const unsigned bits =
+        static_cast<unsigned>(_mm256_movemask_epi8(_mm256_cmpeq_epi16(load(d), lv)));
+    if (bits != 0) {
+      w.best = d + __builtin_ctz(bits) / 2;
+      break;
+    }
+  }
+  // Counts the sums within the limit (c * 100 <= best * scale), then takes out best - 1 .. best
+  // + 1.
+  const int limit = least * unique_scale / 100 + 1;
+  const __m256i lim = _mm256_set1_epi16(static_cast<short>(limit));
+  __m256i count = _mm256_setzero_si256();
+  for (int d = 0; d < nd; d += 16)
+    count = _mm256_sub_epi16(count, _mm256_cmpgt_epi16(lim, load(d)));
+  __m128i c = _mm_add_epi16(_mm256_castsi256_si128(count), _mm256_extracti128_si256(count, 1));
+  c = _mm_madd_epi16(c, _mm_set1_epi16(1));
+  c = _mm_add_epi32(c, _mm_shuffle_epi32(c, _MM_SHUFFLE(1, 0, 3, 2)));
+  c = _mm_add_epi32(c, _mm_shuffle_epi32(c, _MM_SHUFFLE(2, 3, 0, 1)));
+  int close = _mm_cvtsi128_si32(c);
+  for (int k = w.best > 0 ? w.best - 1 : 0; k <= w.best + 1 && k < nd; ++k)
+    close -= sums[k] < limit;
+  w.unique = close == 0;
+  _mm256_zeroupper();
+  return w;
+}
+
 }  // namespace traverse::perception::sgm

@@ -22,6 +22,14 @@ struct ForwardPixel {
   int least_sum;
 };
 
+// One pixel's winner: the first disparity of least sum, and whether it is unique (every sum but
+// best - 1 .. best + 1 above best x unique_scale / 100).
+struct Winner {
+  int best = 0;
+  int cost = 0;
+  bool unique = false;
+};
+
 // True when this build has the AVX2 kernels and the CPU runs them.
 bool avx2_available();
 
@@ -30,5 +38,6 @@ void costs_avx2(std::uint8_t* c, std::uint8_t l0, std::uint8_t l1, std::uint8_t 
 int path_avx2(const std::uint8_t* c, const std::uint8_t* prev, int m, int p1, int p2,
               std::uint8_t* out, int nd);
 void forward_avx2(ForwardPixel& f, int p1, std::uint16_t* sums, int nd);
+Winner winner_avx2(const std::uint16_t* sums, int least, int unique_scale, int nd);
 
 }  // namespace traverse::perception::sgm

@@ -213,16 +213,12 @@ void forward_vector(ForwardPixel& f, int p1, std::uint16_t* sums, int nd) {
   f.least_sum = simd::horizontal_min(least_sum);
 }
 
-struct Winner {
-  int best = 0;
-  int cost = 0;
-  bool unique = false;
-};
+using sgm::Winner;
 
 // The first disparity of least sum, and whether every disparity other than it and its two
 // neighbours costs more than best * unique_scale / 100.
-TRAVERSE_SCALAR_KERNEL Winner winner_scalar(const std::uint16_t* __restrict s, int unique_scale,
-                                            int nd) {
+TRAVERSE_SCALAR_KERNEL Winner winner_scalar(const std::uint16_t* __restrict s, int /*least*/,
+                                            int unique_scale, int nd) {
   Winner w{0, s[0], false};
   for (int d = 1; d < nd; ++d) {
     if (s[d] < w.cost) {
@@ -355,13 +351,17 @@ struct SgmMatcher::Kernels {
                 const std::uint8_t*, const std::uint8_t*, int);
   int (*path)(const std::uint8_t*, const std::uint8_t*, int, int, int, std::uint8_t*, int);
   void (*forward)(ForwardPixel&, int, std::uint16_t*, int);
+  Winner (*winner)(const std::uint16_t*, int, int, int);
 };
 
 namespace {
-constexpr SgmMatcher::Kernels kScalarKernels{costs_scalar, path_scalar, forward_scalar};
-constexpr SgmMatcher::Kernels kVectorKernels{costs_vector, path_vector, forward_vector};
+constexpr SgmMatcher::Kernels kScalarKernels{costs_scalar, path_scalar, forward_scalar,
+                                             winner_scalar};
+constexpr SgmMatcher::Kernels kVectorKernels{costs_vector, path_vector, forward_vector,
+                                             winner_vector};
 #if defined(TRAVERSE_SGM_AVX2)
-constexpr SgmMatcher::Kernels kAvx2Kernels{sgm::costs_avx2, sgm::path_avx2, sgm::forward_avx2};
+constexpr SgmMatcher::Kernels kAvx2Kernels{sgm::costs_avx2, sgm::path_avx2, sgm::forward_avx2,
+                                           sgm::winner_avx2};
 #endif
 }  // namespace
 
@@ -530,9 +530,7 @@ void SgmMatcher::select(int x, std::uint16_t* s, int least) {
       s[d] = kNoCost;
   }
   const int unique_scale = 100 + params_.uniqueness_ratio;
-  const Winner w = params_.kernel == MatcherKernel::kVector
-                       ? winner_vector(s, least, unique_scale, nd_)
-                       : winner_scalar(s, unique_scale, nd_);
+  const Winner w = kernels_->winner(s, least, unique_scale, nd_);
   if (!w.unique) {
     left_best_[x] = kNotUnique;
     return;
