@@ -4,9 +4,11 @@
 // parameters, as the SP1 node runs them. Counts the cells the planner would block (cost >= 200,
 // planner.toml's blocked_cost) and the cells with any obstacle point, for the block matcher and
 // the semi-global one, with the labeller's disparity-space tolerance off (as shipped) and at
-// disparity_sigma_px = 0.2. The same pipeline on the objects scene (0.5 m rocks at 4, 7, 10 m, a
-// 0.3 m trunk at 6 m) checks that the tolerance hides none of them: each must still block a cell
-// within 0.3 m of its edge. Host-only (the simulator renders the frames).
+// disparity_sigma_px = 0.1 and 0.2. The same pipeline on the objects scene (0.5 m rocks at 4, 7,
+// 10 m, a 0.3 m trunk at 6 m) shows what the tolerance costs: with the semi-global matcher the
+// near rock and the trunk must block a cell within 0.3 m of their edge at every setting, and the
+// tolerance may take at most one of the obstacles found without it. Host-only (the simulator
+// renders the frames).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -138,16 +140,18 @@ const char* name(MatcherMethod m) {
 
 // Measured (docs/stereo.md has the table): blocked flat-ground cells 0.23 / 0.00 % (block, 256 /
 // 512, tolerance off), 0.05 / 0.00 % (semi-global); cells with any obstacle point 37 / 4.5 % and
-// 51 / 9.8 %, with the tolerance 6.6 / 0.6 % and 10.9 / 2.1 %. The semi-global matcher blocks the
+// 51 / 9.8 %, with the tolerance at 0.1 px 17 / 1.6 % and 26 / 4.8 %, at 0.2 px 6.6 / 0.6 % and
+// 10.9 / 2.1 %. The semi-global matcher blocks the
 // near rock and the trunk at both sizes, with and without the tolerance; it misses the rock at 7 m
 // at both sizes and the one at 10 m at 512 x 384, and at 256 x 192 the tolerance takes the 10 m
 // one (the block matcher blocks all four but for the 7 m rock at 512 x 384 with the tolerance).
 TEST(FlatGround, SemiGlobalMatcherBlocksUnderOnePercentOfFlatGroundCells) {
   for (int width : {256, 512}) {
     for (MatcherMethod method : {MatcherMethod::kBlock, MatcherMethod::kSemiGlobal}) {
-      Found found[2];
-      for (int with_sigma = 0; with_sigma < 2; ++with_sigma) {
-        const double sigma = with_sigma ? 0.2 : 0.0;
+      constexpr double kSigmas[] = {0.0, 0.1, 0.2};
+      Found found[3];
+      for (int with_sigma = 0; with_sigma < 3; ++with_sigma) {
+        const double sigma = kSigmas[with_sigma];
         const FlatResult r = flat(width, method, sigma);
         const Found f = objects(width, method, sigma);
         found[with_sigma] = f;
@@ -163,8 +167,9 @@ TEST(FlatGround, SemiGlobalMatcherBlocksUnderOnePercentOfFlatGroundCells) {
         }
       }
       if (method == MatcherMethod::kSemiGlobal) {
-        // What the tolerance costs: at 256 x 192 the rock at 10 m (measured), never more.
+        // What the tolerance costs: at 256 x 192 the rock at 10 m (at 0.1 px already), no more.
         EXPECT_GE(found[1].all(), found[0].all() - 1) << width;
+        EXPECT_GE(found[2].all(), found[0].all() - 1) << width;
       }
     }
   }
