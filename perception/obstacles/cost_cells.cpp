@@ -108,7 +108,7 @@ bool ObstacleCostMapper::window_cell(double x_m, double y_m, std::size_t& index)
 int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
                               std::span<const PointLabel> labels, const msg::LocalPose& pose,
                               std::int64_t stamp_ns, msg::CostCellBatch& out,
-                              const NegativeObstacleDetector* holes) {
+                              const NegativeObstacleDetector* holes, CostCellSink* full) {
   const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
   std::fill_n(ground_.get(), cells, std::uint16_t{0});
   std::fill_n(obstacle_.get(), cells, std::uint16_t{0});
@@ -143,6 +143,15 @@ int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
   }
 
   start_batch(out, msg::CostSource::kStereo, stamp_ns, sequence_++);
+  int emitted = 0;  // cells in the batches already handed to `full`
+  const auto push = [&](const msg::CostCell& cell) {
+    if (full != nullptr && out.count == msg::kCostCellBatchCapacity) {
+      full->emit(out);
+      emitted += static_cast<int>(out.count);
+      start_batch(out, msg::CostSource::kStereo, stamp_ns, sequence_++);
+    }
+    push_cell(out, cell);
+  };
   const VehicleToLocal to_local(pose);
   for (int iy = 0; iy < ny_; ++iy) {
     for (int ix = 0; ix < nx_; ++ix) {
@@ -152,7 +161,7 @@ int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
         if (in_hole(c)) {
           msg::CostCell cell = cell_at(ix, iy, to_local);
           cell.withdraw = 1;  // cost 0, evidence 0: takes back stereo's earlier free vote
-          push_cell(out, cell);
+          push(cell);
         }
         continue;
       }
@@ -160,10 +169,10 @@ int ObstacleCostMapper::build(std::span<const VehiclePoint> points,
       cell.height_m = sum_z_[c] / static_cast<float>(total);
       cell.cost = obstacle_fraction_cost(obstacle_[c], ground_[c]);
       cell.evidence = static_cast<std::uint8_t>(std::min(total, 255));
-      push_cell(out, cell);
+      push(cell);
     }
   }
-  return out.count;
+  return emitted + static_cast<int>(out.count);
 }
 
 int ObstacleCostMapper::build_negative(const NegativeObstacleDetector& detector,

@@ -52,6 +52,17 @@ inline std::uint16_t saturating_increment(std::uint16_t v) {
   return v == 0xffff ? v : static_cast<std::uint16_t>(v + 1);
 }
 
+// Where ObstacleCostMapper::build hands a full batch before it starts the next (SP1: the cost-cell
+// channel), so that no cell of a frame is dropped for the size of one message: at 512x384 a frame
+// fills three to four batches of 2048 cells.
+class CostCellSink {
+ public:
+  virtual void emit(const msg::CostCellBatch& batch) = 0;
+
+ protected:
+  ~CostCellSink() = default;
+};
+
 class ObstacleCostMapper {
  public:
   // `params` must pass check_cost_cell_params.
@@ -60,13 +71,15 @@ class ObstacleCostMapper {
   // One cell per window cell with at least min_points ground + obstacle points, in row-major
   // window order (x outward, then y leftward), with the cell centre moved into the local frame by
   // `pose`. kShortObstacle points count as ground (the vehicle drives over them); kCover and
-  // kInvalid points are not counted. Cells beyond the batch capacity are counted in `dropped`.
-  // Returns out.count. Allocation-free.
+  // kInvalid points are not counted. With `full`, each batch that fills is emitted to it and the
+  // next begins (same stamp, next sequence), so `out` ends with the last, partly filled one;
+  // without, cells beyond the batch capacity are counted in `dropped`. Returns the cells built
+  // over every batch. Allocation-free.
   // With holes_override_stereo and `holes` (this frame's detector), ground points in its border
   // cells are left out and those cells without obstacle points become withdrawals.
   int build(std::span<const VehiclePoint> points, std::span<const PointLabel> labels,
             const msg::LocalPose& pose, std::int64_t stamp_ns, msg::CostCellBatch& out,
-            const NegativeObstacleDetector* holes = nullptr);
+            const NegativeObstacleDetector* holes = nullptr, CostCellSink* full = nullptr);
 
   // The negative-obstacle borders as their own batch (source kNegativeObstacle), each cell at
   // negative_cost; then, with withdraw_negative, one withdrawal per window cell in which the

@@ -243,8 +243,14 @@ Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, rcs::Nanos now)
   }
   const msg::LocalPose& pose = *placed;
   r.placed_at_ns = stamp_ns;
-  r.cells =
-      mapper_->build(points, labeler_->labels(), pose, stamp_ns, *stereo_batch_, negative_.get());
+  // A frame's cells in as many batches as they fill: each full one is published as it fills.
+  struct StereoSink final : CostCellSink {
+    Sp1Node& node;
+    explicit StereoSink(Sp1Node& n) : node(n) {}
+    void emit(const msg::CostCellBatch& batch) override { node.publish(node.stereo_out_, batch); }
+  } sink(*this);
+  r.cells = mapper_->build(points, labeler_->labels(), pose, stamp_ns, *stereo_batch_,
+                           negative_.get(), &sink);
   counters_.cells += static_cast<std::uint64_t>(r.cells);
   publish(stereo_out_, *stereo_batch_);
   r.negative_cells = mapper_->build_negative(*negative_, pose, stamp_ns, *negative_batch_);

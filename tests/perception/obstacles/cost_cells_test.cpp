@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <vector>
 
@@ -135,6 +136,50 @@ TEST(CostCells, CellsBeyondTheBatchCapacityAreCounted) {
   EXPECT_EQ(mapper.build(points, labels, msg::LocalPose{}, 0, batch),
             static_cast<int>(msg::kCostCellBatchCapacity));
   EXPECT_EQ(batch.dropped, 2400u - msg::kCostCellBatchCapacity);
+}
+
+// At 512x384 a frame fills three to four batches: with a sink, every cell arrives, in order, the
+// full batches through the sink and the rest in `out`, none dropped (without one, the window's
+// left part was lost: cells go x outward, then y leftward).
+TEST(CostCells, WithASinkAFramesCellsFillAsManyBatchesAsTheyNeed) {
+  CostCellParams p = test_params();
+  p.min_points = 1;
+  std::vector<VehiclePoint> points;
+  for (int iy = 0; iy < 70; ++iy)
+    for (int ix = 0; ix < 80; ++ix)
+      points.push_back(at(0.1 + 0.2 * ix, -9.9 + 0.2 * iy, 0.0));
+  const std::vector<PointLabel> labels(points.size(), PointLabel::kGround);
+  struct Collect final : CostCellSink {
+    std::vector<msg::CostCell> cells;
+    std::vector<std::uint64_t> sequences;
+    void emit(const msg::CostCellBatch& b) override {
+      EXPECT_EQ(b.count, msg::kCostCellBatchCapacity);
+      EXPECT_EQ(b.dropped, 0u);
+      EXPECT_EQ(b.stamp_ns, 77);
+      cells.insert(cells.end(), b.cells, b.cells + b.count);
+      sequences.push_back(b.sequence);
+    }
+  } sink;
+  ObstacleCostMapper mapper(p);
+  auto batch = std::make_unique<msg::CostCellBatch>();
+  EXPECT_EQ(mapper.build(points, labels, msg::LocalPose{}, 77, *batch, nullptr, &sink), 5600);
+  ASSERT_EQ(sink.sequences.size(), 2u);  // 2 x 2048, then 1504 in the last
+  EXPECT_EQ(batch->count, 5600u - 2u * msg::kCostCellBatchCapacity);
+  EXPECT_EQ(batch->dropped, 0u);
+  EXPECT_EQ(batch->sequence, sink.sequences[1] + 1);
+  sink.cells.insert(sink.cells.end(), batch->cells, batch->cells + batch->count);
+  // Every window cell once, the leftmost row last.
+  ASSERT_EQ(sink.cells.size(), 5600u);
+  EXPECT_NEAR(sink.cells.front().y_m, -9.9, 1e-4);
+  EXPECT_NEAR(sink.cells.back().y_m, -9.9 + 0.2 * 69, 1e-4);
+  const std::uint64_t allocations = test::allocations_in_steady_state(1, 3, [&] {
+    sink.cells.clear();
+    sink.sequences.clear();
+    sink.cells.reserve(8192);
+    sink.sequences.reserve(8);
+    mapper.build(points, labels, msg::LocalPose{}, 77, *batch, nullptr, &sink);
+  });
+  EXPECT_EQ(allocations, 0u);
 }
 
 // One strip of the negative detector's fine ground map (shipped window: x 0.5..6, y -3..3, 0.1 m),
