@@ -196,8 +196,9 @@ class Checker final : public rcs::Periodic {
       return;
     ++compared_;
     if (t.next >= t.messages.size()) {
-      report(now, t, "the replay wrote message " + std::to_string(t.next) +
-                         ", the recording has only " + std::to_string(t.messages.size()));
+      report(now, t,
+             "the replay wrote message " + std::to_string(t.next) + ", the recording has only " +
+                 std::to_string(t.messages.size()));
       return;
     }
     const record::McapMessage& m = recording_.messages[t.messages[t.next]];
@@ -284,8 +285,9 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   }
 
   // The folder the replay's goal and state live in.
-  const fs::path scratch = fs::temp_directory_path() /
-                           ("traverse-replay-" + std::to_string(static_cast<long long>(::getpid())));
+  const fs::path scratch =
+      fs::temp_directory_path() /
+      ("traverse-replay-" + std::to_string(static_cast<long long>(::getpid())));
   std::error_code ec;
   fs::remove_all(scratch, ec);
   fs::create_directories(scratch / "state", ec);
@@ -313,6 +315,8 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   controller.learning.terrain = flag("terrain");
   controller.learning.state_dir =
       options.state.empty() ? (scratch / "state").string() : options.state;
+  controller.share_channels = !options.share.empty();
+  controller.share_instance = options.share;
 
   VehicleLinks links;
   int can[2] = {-1, -1};
@@ -391,7 +395,8 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
     }
     t.type = record::find_recorded_type(t.core->type_id());
     if (!t.messages.empty())
-      last = std::max(last, static_cast<rcs::Nanos>(recording.messages[t.messages.back()].log_time));
+      last =
+          std::max(last, static_cast<rcs::Nanos>(recording.messages[t.messages.back()].log_time));
     // The operator's commands (command_start in the recorded run) are an input, whoever the
     // store names as their writer.
     if (t.core == board->operator_command_channel())
@@ -415,6 +420,9 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   for (const std::string& n : nodes)
     out << " " << n;
   out << "; config " << controller.config_dir << "\n";
+  if (!options.share.empty())
+    out << "shared memory: " << store.channel_count() << " channels under instance "
+        << options.share << " (" << store.shm_bytes() << " bytes)\n";
   const std::string* step_text = run->find("physics_step_ns");
   const rcs::Nanos window = step_text != nullptr && std::atoll(step_text->c_str()) > 0
                                 ? std::atoll(step_text->c_str())

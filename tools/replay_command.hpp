@@ -28,6 +28,9 @@ struct ReplayOptions {
   bool check = false;
   std::string config;  // "": the recording's config folder
   std::string state;   // "": a fresh, empty state folder
+  // Set: every channel in shared memory under this instance (as the vehicle image's [ocu]), so
+  // the operator station and `traverse peek` attach to the replay as to a live run.
+  std::string share;
 };
 
 // The nodes replay can run: those whose every input is a channel.

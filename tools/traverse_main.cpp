@@ -233,6 +233,9 @@ int main(int argc, char** argv) {
                          "Config folder to replay with (default: the recording's)");
   replay_cmd->add_option("--state", replay.state,
                          "State folder the nodes start from (default: an empty one)");
+  replay_cmd->add_option("--share", replay.share,
+                         "Every channel in shared memory under this [ocu] instance, for the "
+                         "operator station and `traverse peek` (with --step, as it steps)");
 
   traverse::runner::RunCommandOptions run;
   CLI::App* run_cmd = app.add_subcommand(

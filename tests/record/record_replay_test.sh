@@ -3,7 +3,7 @@
 # --check reports every output of every replayable node identical (the determinism claim made
 # testable); with one node's parameter changed (--config: the follower's top speed) it reports
 # the first difference, on that node's output, exit 4; --step prints the channels each release
-# changed; a node that reads devices is refused.
+# changed; a node that reads devices is refused; with --share, `traverse peek` sees the replay.
 #   record_replay_test.sh TRAVERSE OUT_DIR
 set -euo pipefail
 traverse=$1 out=$2
@@ -34,4 +34,30 @@ status=0
 "$traverse" replay "$out/r.mcap" --nodes pose 2> "$out/refused.log" || status=$?
 [ "$status" = 1 ] && grep -q "reads devices" "$out/refused.log" ||
   { echo "FAIL: pose was not refused"; exit 1; }
+# The operator station's way in: with --share the replay's channels are in shared memory as a
+# live vehicle's, and `traverse peek` (through a vehicle file naming that instance) sees the
+# stepped replay write them.
+instance=replay$$
+sed -e "s|^instance = \"\"|instance = \"$instance\"|" -e "s|^config_dir = .*|config_dir = \"$root/config\"|" \
+    -e "s|^rate_groups = \"\.\./|rate_groups = \"$root/config/|" config/vehicle/sim.toml \
+    > "$out/vehicle.toml"
+mkfifo "$out/steps"
+"$traverse" replay "$out/r.mcap" --step --share "$instance" < "$out/steps" > "$out/share.log" 2>&1 &
+replay=$!
+exec 7> "$out/steps"
+for _ in $(seq 300); do
+  [ -e "/dev/shm/traverse-vehicle.pose.local.$instance" ] && break
+  sleep 0.1
+done
+"$traverse" peek --vehicle "$out/vehicle.toml" --channel pose.local --seconds 2 > "$out/peek.log" 2>&1 &
+peek=$!
+sleep 0.5
+for _ in $(seq 300); do echo >&7; sleep 0.005; done
+wait "$peek" || true
+echo q >&7
+exec 7>&-
+wait "$replay" || true
+cat "$out/peek.log"
+grep -q "peek: [1-9][0-9]* new messages on pose.local" "$out/peek.log" ||
+  { echo "FAIL: peek saw nothing of the shared replay"; exit 1; }
 echo "record_replay: ok"
