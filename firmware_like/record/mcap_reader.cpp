@@ -428,10 +428,10 @@ class Reader {
       why = "the footer has no summary, or points outside the file";
       return false;
     }
+    // Within the file (checked above), so it fits a size_t on a 32-bit board too.
+    const auto start = static_cast<std::size_t>(summary_start);
     if (summary_crc != 0) {
-      const auto covered =
-          file_.subspan(summary_start, footer_at + kRecordPrefixBytes + 16 -
-                                           static_cast<std::size_t>(summary_start));
+      const auto covered = file_.subspan(start, footer_at + kRecordPrefixBytes + 16 - start);
       if (crc32_update(0, covered) != summary_crc) {
         why = "the summary's CRC does not match";
         return false;
@@ -462,7 +462,7 @@ class Reader {
     }
     const std::size_t summary_end =
         summary_offset_start != 0 ? static_cast<std::size_t>(summary_offset_start) : footer_at;
-    Cursor s(file_.subspan(summary_start, summary_end - summary_start));
+    Cursor s(file_.subspan(start, summary_end - start));
     struct ChunkRef {
       std::uint64_t offset, length;
     };

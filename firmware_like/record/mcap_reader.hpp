@@ -60,7 +60,7 @@ struct McapReadLimits {
 struct McapRecording {
   std::vector<McapSchema> schemas;
   std::vector<McapChannel> channels;
-  std::vector<McapMessage> messages;  // in file order (chunk by chunk)
+  std::vector<McapMessage> messages;   // in file order (chunk by chunk)
   std::vector<McapMetadata> metadata;  // Metadata records of the data section
   std::vector<std::byte> payload;
   std::string profile;

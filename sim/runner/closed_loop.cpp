@@ -229,10 +229,11 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
     for (std::size_t eye = 0; eye < kEyes; ++eye) {
       const EyeGeometry& g = eyes[eye];
       char text[512];
-      std::snprintf(text, sizeof(text), "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g",
-                    g.width, g.height, g.camera.focal_px, g.camera.cx, g.camera.cy,
-                    g.camera.baseline_m, g.mount.x_m, g.mount.y_m, g.mount.z_m, g.mount.roll_rad,
-                    g.mount.pitch_rad, g.mount.yaw_rad);
+      std::snprintf(text, sizeof(text),
+                    "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g", g.width,
+                    g.height, g.camera.focal_px, g.camera.cx, g.camera.cy, g.camera.baseline_m,
+                    g.mount.x_m, g.mount.y_m, g.mount.z_m, g.mount.roll_rad, g.mount.pitch_rad,
+                    g.mount.yaw_rad);
       controller.record.metadata.emplace_back("eye" + std::to_string(eye), text);
     }
   }
