@@ -32,6 +32,9 @@ endfunction()
 # 1. The kernel and the message catalog depend on nothing else of ours.
 check(firmware_like/rcs "#include \"(drivers|perception|mapping|planning|sim|tools|ocu|tests|bench|firmware_like/boards|firmware_like/msg)/" "rcs depends on nothing of ours")
 check(firmware_like/msg "#include \"(drivers|perception|mapping|planning|sim|tools|ocu|tests|bench|firmware_like/boards)/" "msg depends on rcs only")
+# The recorder (docs/recording.md) runs on the boards: the kernel and the catalog only, no OpenCV.
+check(firmware_like/record "#include \"(drivers|perception|mapping|planning|sim|tools|ocu|tests|bench|firmware_like/boards)/" "the recorder depends on rcs and msg only")
+check(firmware_like/record "#include <opencv2/" "no OpenCV in the recorder")
 # 2. The vehicle images know nothing of the simulator, the tools, the OCU, the tests or OpenCV.
 check(firmware_like/boards "#include \"(sim|tools|ocu|tests|bench)/" "boards are vehicle images")
 check(firmware_like/boards "#include <opencv2/" "no OpenCV on the boards")
