@@ -175,7 +175,15 @@ bool Recorder::start(std::string& error) {
     return false;
   }
   started_ = true;
-  thread_ = std::thread([this] { writer_loop(); });
+  thread_ = std::thread([this] {
+    // What a new thread allocates on its first steps (its thread-local storage; under a
+    // sanitizer, its runtime's) happens here, before start() returns: not after start-up.
+    std::this_thread::sleep_for(std::chrono::microseconds(1));
+    writer_ready_.store(true, std::memory_order_release);
+    writer_loop();
+  });
+  while (!writer_ready_.load(std::memory_order_acquire))
+    std::this_thread::yield();
   return true;
 }
 

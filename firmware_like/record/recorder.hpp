@@ -118,6 +118,7 @@ class Recorder final : public rcs::Periodic {
   std::unique_ptr<McapWriter> writer_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
+  std::atomic<bool> writer_ready_{false};
   std::atomic<std::uint64_t> write_errors_{0};
   bool started_ = false;
   bool stopped_ = false;
