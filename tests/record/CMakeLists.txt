@@ -7,7 +7,8 @@ add_test(NAME record_smoke
 add_test(NAME record_sigkill
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_sigkill_test.sh $<TARGET_FILE:traverse>
                  ${CMAKE_CURRENT_BINARY_DIR}/sigkill)
-set_tests_properties(record_smoke record_sigkill PROPERTIES LABELS "record;integration" TIMEOUT 600)
+# Under the sanitizer preset a run of smoke takes minutes: generous time-outs.
+set_tests_properties(record_smoke record_sigkill PROPERTIES LABELS "record;integration" TIMEOUT 1800)
 # The vehicle image recording in a hardware-in-the-loop run (toolchain/hil.sh --record).
 add_test(NAME record_hil
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_hil_test.sh $<TARGET_FILE:traverse-sim>
@@ -19,4 +20,4 @@ set_tests_properties(record_hil PROPERTIES LABELS "record;integration;hil" TIMEO
 add_test(NAME record_replay
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_replay_test.sh $<TARGET_FILE:traverse>
                  ${CMAKE_CURRENT_BINARY_DIR}/replay)
-set_tests_properties(record_replay PROPERTIES LABELS "record;integration" TIMEOUT 600)
+set_tests_properties(record_replay PROPERTIES LABELS "record;integration" TIMEOUT 1800)

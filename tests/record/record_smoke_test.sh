@@ -27,5 +27,5 @@ echo "sim_hash without recording $plain_hash, with $recorded_hash; allocations a
 [ "$allocations" = 0 ] || { echo "FAIL: $allocations allocations after start with recording on"; exit 1; }
 [ "$misses" = 0 ] || { echo "FAIL: $misses deadline misses"; exit 1; }
 node "$js/check_recording.mjs" "$out/r.counts.json" "$out/r.mcap"
-node "$js/check_cuts.mjs" "$out/r.mcap" "$traverse" $((48 * 1024 * 1024))
+node "$js/check_cuts.mjs" "$out/r.mcap" "$traverse" $((32 * 1024 * 1024))
 echo "record_smoke: ok"
