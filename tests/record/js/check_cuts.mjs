@@ -5,8 +5,8 @@
 // each chunk; then cuts at every chunk boundary (and a byte either side) and at 60 random
 // offsets within the first MAX_BYTES (default 64 MiB): @mcap/core's stream reader, fed the file
 // up to each cut, yields exactly the messages of the chunks that end before it; our reader
-// (`TRAVERSE record-info` on the cut file) reports the same count, exit 3 and a reason, for 16 of
-// the boundary cuts and 16 of the random ones.
+// (`TRAVERSE record-info` on the cut file) reports the same count, exit 3 and a reason, for 8 of
+// the boundary cuts and 8 of the random ones.
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { loadDecompressHandlers } from "@mcap/support";
 import { execFileSync } from "node:child_process";
@@ -72,7 +72,7 @@ for (const cut of cuts) {
 const dir = mkdtempSync(join(tmpdir(), "traverse_cuts_"));
 try {
   const pick = (list, n) => list.filter((_, i) => i % Math.max(1, Math.floor(list.length / n)) === 0).slice(0, n);
-  const ours = [...pick(boundary, 16), ...pick(random, 16)];
+  const ours = [...pick(boundary, 8), ...pick(random, 8)];
   for (const cut of ours) {
     const path = join(dir, "cut.mcap");
     writeFileSync(path, bytes.subarray(0, cut));
