@@ -649,13 +649,8 @@ MatchStatus DisparityMatcher::match(const GreyView& left, const GreyView& right,
                                     MatchStats* stats) {
   if (!ready())
     return MatchStatus::kNotReady;
-  auto fits = [&](const GreyView& g) {
-    return g.data != nullptr && g.width == width_ && g.height == height_ && g.stride >= width_;
-  };
-  if (!fits(left) || !fits(right) || out.data == nullptr || out.width != width_ ||
-      out.height != height_ || out.stride < width_) {
+  if (!pair_fits(left, right, out, width_, height_))
     return MatchStatus::kSizeMismatch;
-  }
   prefilter(left, left_pre_, width_, false);
   prefilter(right, right_pre_, right_stride_, true);
 

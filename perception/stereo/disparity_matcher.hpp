@@ -37,6 +37,17 @@ struct DisparityView {
   std::int16_t* row(int y) const { return data + static_cast<std::ptrdiff_t>(y) * stride; }
 };
 
+// Whether a pair and the disparity image are the size a matcher was set up for (both matchers'
+// first check: a mismatch is MatchStatus::kSizeMismatch).
+inline bool pair_fits(const GreyView& left, const GreyView& right, const DisparityView& out,
+                      int width, int height) {
+  const auto fits = [&](const GreyView& g) {
+    return g.data != nullptr && g.width == width && g.height == height && g.stride >= width;
+  };
+  return fits(left) && fits(right) && out.data != nullptr && out.width == width &&
+         out.height == height && out.stride >= width;
+}
+
 // Which matcher SP1 runs (stereo.toml `[matcher] method`).
 enum class MatcherMethod : std::uint8_t {
   kBlock,       // DisparityMatcher: SAD block matching (below)

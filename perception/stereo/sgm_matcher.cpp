@@ -635,13 +635,8 @@ MatchStatus SgmMatcher::match(const GreyView& left, const GreyView& right, Dispa
                               MatchStats* stats) {
   if (!ready())
     return MatchStatus::kNotReady;
-  auto fits = [&](const GreyView& g) {
-    return g.data != nullptr && g.width == width_ && g.height == height_ && g.stride >= width_;
-  };
-  if (!fits(left) || !fits(right) || out.data == nullptr || out.width != width_ ||
-      out.height != height_ || out.stride < width_) {
+  if (!pair_fits(left, right, out, width_, height_))
     return MatchStatus::kSizeMismatch;
-  }
   census(left, census_left_, width_, false);
   census(right, census_right_, right_stride_, true);
 
