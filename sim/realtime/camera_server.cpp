@@ -50,6 +50,10 @@ void CameraServer::step(rcs::Nanos now, const VehicleState& truth, rcs::Nanos st
   // Due times stay on the 0, period, 2 period grid however late the step that reaches them.
   while (next_due_ <= now)
     next_due_ += period_;
+  if (lost_) {
+    ++withheld_;
+    return;
+  }
   if (busy_.load(std::memory_order_acquire)) {
     ++skipped_;
     return;
@@ -57,6 +61,7 @@ void CameraServer::step(rcs::Nanos now, const VehicleState& truth, rcs::Nanos st
   request_pose_ = VehiclePose{truth.x, truth.y, truth.z, truth.yaw, truth.pitch, truth.roll};
   request_time_ = now;
   request_stamp_ = stamp < 0 ? now : stamp;
+  request_eye0_frozen_ = eye0_frozen_;
   busy_.store(true, std::memory_order_release);
   wake_.release();
 }
@@ -69,10 +74,13 @@ void CameraServer::render_loop() {
     const VehiclePose pose = request_pose_;
     const rcs::Nanos time = request_time_;
     const rcs::Nanos stamp = request_stamp_;
+    const bool eye0_frozen = request_eye0_frozen_;
     const double t_s = static_cast<double>(time) * 1e-9;
     for (std::size_t eye = 0; eye < kEyeCount; ++eye) {
       drivers::camera::StereoFrame& pair = pairs_[eye].slot(0);
-      renderer_->render_into(pose, t_s, eye, pair.left, pair.right, nullptr, nullptr);
+      // A frozen eye sends the pixels it last rendered again, stamped as new.
+      if (!(eye == 0 && eye0_frozen))
+        renderer_->render_into(pose, t_s, eye, pair.left, pair.right, nullptr, nullptr);
       pair.timestamp = stamp;
       writers_[eye].publish(pair);
     }

@@ -45,6 +45,14 @@ class CameraServer {
   // `stamp` is the pair's exposure time as the controller's clock reads it (traverse-sim passes
   // CLOCK_MONOTONIC at the step, so SP1 finds the pose of that moment); -1: `now`.
   void step(rcs::Nanos now, const VehicleState& truth, rcs::Nanos stamp = -1);
+  // traverse-sim's camera faults (docs/faults.md), for the pairs handed over from now on:
+  // `eye0_frozen` republishes eye 0's last pair with fresh stamps instead of rendering it (a
+  // camera whose image stopped changing); `lost` publishes nothing on either eye (counted in
+  // withheld()). Physics thread only.
+  void set_faults(bool eye0_frozen, bool lost) {
+    eye0_frozen_ = eye0_frozen;
+    lost_ = lost;
+  }
   // Stops the render thread (after the pair in progress), marks the segments closed and removes
   // their names.
   void close();
@@ -53,6 +61,7 @@ class CameraServer {
   // Pairs published per eye, and pairs skipped because the renderer was busy (any thread).
   std::uint64_t published() const { return published_.load(std::memory_order_acquire); }
   std::uint64_t skipped() const { return skipped_; }
+  std::uint64_t withheld() const { return withheld_; }  // due while cameras-lost was active
   bool idle() const { return !busy_.load(std::memory_order_acquire); }
   const std::string& segment(std::size_t eye) const { return writers_[eye].name(); }
   const drivers::camera::ImageFormat& format() const { return format_; }
@@ -66,13 +75,17 @@ class CameraServer {
   std::array<drivers::camera::ShmFrameWriter, kEyeCount> writers_;
   rcs::Nanos period_ = 0;
   rcs::Nanos next_due_ = 0;
-  std::uint64_t skipped_ = 0;  // physics thread only
+  std::uint64_t skipped_ = 0;   // physics thread only
+  std::uint64_t withheld_ = 0;  // physics thread only
+  bool eye0_frozen_ = false;    // physics thread only
+  bool lost_ = false;           // physics thread only
 
   // The hand-over: the physics thread writes the request only while the renderer is idle, then
   // sets busy and wakes it; the renderer clears busy when both eyes are published.
   VehiclePose request_pose_;
   rcs::Nanos request_stamp_ = 0;
   rcs::Nanos request_time_ = 0;
+  bool request_eye0_frozen_ = false;
   std::atomic<bool> busy_{false};
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> published_{0};

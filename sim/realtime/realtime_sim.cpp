@@ -1,6 +1,8 @@
 #include "sim/realtime/realtime_sim.hpp"
 
 #include <fcntl.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
 #include <poll.h>
 #include <pthread.h>
 #include <sched.h>
@@ -27,6 +29,7 @@
 #include "firmware_like/rcs/shm_segment.hpp"
 #include "sim/camera/calibration_writer.hpp"
 #include "sim/course/course_goal.hpp"
+#include "sim/faults/nmea_shift.hpp"
 #include "sim/realtime/camera_server.hpp"
 #include "sim/rig/sim_rig.hpp"
 
@@ -37,7 +40,7 @@ constexpr const char* kUsage =
     "usage: traverse-sim --course NAME [--config DIR] [--can-socket PATH] [--camera-shm PREFIX]\n"
     "                    [--camera-rate HZ] [--image-size WxH] [--seconds S] [--speedup K]\n"
     "                    [--status S] [--seed N] [--links DIR] [--summary FILE]\n"
-    "                    [--rt-priority P]\n"
+    "                    [--rt-priority P] [--fault KIND@START:DURATION]...\n"
     "\n"
     "Runs the simulated vehicle on a course in real time, as its own process. The controller\n"
     "reaches it only through the vehicle-boundary links, printed at start-up:\n"
@@ -75,7 +78,28 @@ constexpr const char* kUsage =
     "  --summary FILE    at exit, the run's truth as JSON: reached_goal (within the goal radius\n"
     "                    plus 3 sigma of the course's GPS error, as traverse run judges), "
     "time_to_goal_s,\n"
-    "                    bumps, commands, camera frames published and skipped\n";
+    "                    bumps, commands, camera frames published and skipped, and per fault\n"
+    "                    how the vehicle answered (docs/faults.md)\n"
+    "  --fault KIND@START:DURATION\n"
+    "                    from START for DURATION simulated seconds, a link misbehaves (repeat\n"
+    "                    for more; docs/faults.md). KIND:\n"
+    "%s";
+
+// The usage with every fault kind and its meaning filled in.
+std::string usage_text() {
+  std::string kinds;
+  for (std::size_t i = 0; i < kFaultKindCount; ++i) {
+    const auto kind = static_cast<FaultKind>(i);
+    char line[200];
+    std::snprintf(line, sizeof line, "                      %-19s %s\n",
+                  std::string(fault_name(kind)).c_str(), std::string(fault_meaning(kind)).c_str());
+    kinds += line;
+  }
+  std::string text(std::strlen(kUsage) + kinds.size(), '\0');
+  const int n = std::snprintf(text.data(), text.size() + 1, kUsage, kinds.c_str());
+  text.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+  return text;
+}
 
 std::atomic<bool> g_stop{false};
 
@@ -194,6 +218,160 @@ bool make_links(const RealtimeOptions& options, const SimRig& rig, const std::st
   return true;
 }
 
+// Non-blocking write of one whole buffer; what the reader has no room for is dropped, as a
+// serial line drops bytes nobody reads. Returns false when something was dropped.
+bool write_all(int fd, const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0 && errno == EINTR)
+      continue;
+    if (n <= 0)
+      return false;
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+// The links a scheduled fault touches, run through this process (docs/faults.md): the rig's
+// drive base talks to one end of a socketpair and each step moves frames between its other end
+// and the client; the rig's GPS and IMU write into their own socketpairs and each step moves the
+// bytes to the ptys. A link no fault touches is not relayed (it stays as without --fault).
+// Fixed buffers: nothing here allocates after set-up.
+class FaultLinks {
+ public:
+  explicit FaultLinks(const GeoFrame& frame) : gps_shift_(frame) {}
+  ~FaultLinks() { close_fd(can_ours_); }
+  FaultLinks(const FaultLinks&) = delete;
+  FaultLinks& operator=(const FaultLinks&) = delete;
+
+  // Start-up: the drive base's CAN end goes to a socketpair of ours.
+  bool relay_can(SimRig& rig, std::string& error) {
+    int fds[2];
+    if (::socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0, fds) != 0) {
+      error = std::string("--fault: cannot create the CAN relay: ") + std::strerror(errno);
+      return false;
+    }
+    const bool attached = rig.attach_can(fds[0], error);
+    ::close(fds[0]);  // the drive base's descriptor now holds that end
+    can_ours_ = fds[1];
+    return attached;
+  }
+  bool can_relayed() const { return can_ours_ >= 0; }
+
+  // Before the rig's step: the client's frames to the drive base, unless the bus is off.
+  void can_to_base(int client, bool bus_off) {
+    if (client < 0)
+      return;
+    for (int i = 0; i < kMaxFramesPerStep; ++i) {
+      const ssize_t n = ::recv(client, frame_.data(), frame_.size(), MSG_DONTWAIT);
+      if (n <= 0)
+        return;
+      if (bus_off || ::send(can_ours_, frame_.data(), static_cast<std::size_t>(n),
+                            MSG_DONTWAIT | MSG_NOSIGNAL) != n)
+        ++can_frames_dropped_;
+    }
+  }
+  // After the rig's step: the drive base's frames to the client, unless it is silent or the bus
+  // is off (then they are drained and dropped).
+  void base_to_can(int client, bool silent) {
+    for (int i = 0; i < kMaxFramesPerStep; ++i) {
+      const ssize_t n = ::recv(can_ours_, frame_.data(), frame_.size(), MSG_DONTWAIT);
+      if (n <= 0)
+        return;
+      if (client < 0 || silent ||
+          ::send(client, frame_.data(), static_cast<std::size_t>(n), MSG_DONTWAIT | MSG_NOSIGNAL) !=
+              n)
+        ++can_frames_dropped_;
+    }
+  }
+  // An error frame to the client, as SocketCAN delivers one (CAN_ERR_FLAG, 8 data bytes).
+  static void send_error_frame(int client, canid_t error_class) {
+    if (client < 0)
+      return;
+    can_frame frame{};
+    frame.can_id = CAN_ERR_FLAG | error_class;
+    frame.len = CAN_ERR_DLC;
+    ::send(client, &frame, sizeof frame, MSG_DONTWAIT | MSG_NOSIGNAL);
+  }
+
+  // After the rig's step: GPS bytes to the pty, dropped or moved north while a fault says so.
+  void gps(int from, int to, bool silent, bool jump) {
+    for (;;) {
+      const ssize_t n = ::read(from, bytes_.data(), bytes_.size());
+      if (n <= 0)
+        return;
+      const auto size = static_cast<std::size_t>(n);
+      if (silent) {
+        serial_bytes_dropped_ += size;
+        continue;
+      }
+      if (jump) {
+        gps_shift_.set_offset(0.0, kGpsJumpNorthM);
+        const std::size_t m = gps_shift_.feed(std::span<const char>(bytes_.data(), size), moved_);
+        if (!write_all(to, moved_.data(), m))
+          ++serial_overflows_;
+        continue;
+      }
+      if (!write_all(to, bytes_.data(), size))
+        ++serial_overflows_;
+    }
+  }
+  // After the rig's step: IMU bytes to the pty, replaced by random bytes while garbled.
+  void imu(int from, int to, bool garbage) {
+    for (;;) {
+      const ssize_t n = ::read(from, bytes_.data(), bytes_.size());
+      if (n <= 0)
+        return;
+      const auto size = static_cast<std::size_t>(n);
+      if (garbage) {
+        for (std::size_t i = 0; i < size; ++i)
+          bytes_[i] = static_cast<char>(next_random() >> 24);
+        serial_bytes_garbled_ += size;
+      }
+      if (!write_all(to, bytes_.data(), size))
+        ++serial_overflows_;
+    }
+  }
+
+  std::uint64_t can_frames_dropped() const { return can_frames_dropped_; }
+  std::uint64_t serial_bytes_dropped() const { return serial_bytes_dropped_; }
+  std::uint64_t serial_bytes_garbled() const { return serial_bytes_garbled_; }
+  std::uint64_t gps_sentences_moved() const { return gps_shift_.moved(); }
+
+ private:
+  static constexpr int kMaxFramesPerStep = 256;
+  std::uint32_t next_random() {  // xorshift32: garbage needs no quality, only no allocation
+    random_ ^= random_ << 13;
+    random_ ^= random_ >> 17;
+    random_ ^= random_ << 5;
+    return random_;
+  }
+
+  int can_ours_ = -1;
+  alignas(canfd_frame) std::array<char, sizeof(canfd_frame)> frame_{};
+  std::array<char, 4096> bytes_{};
+  std::array<char, 4096 + kNmeaShiftLine> moved_{};
+  NmeaPositionShifter gps_shift_;
+  std::uint32_t random_ = 0x2545F491u;
+  std::uint64_t can_frames_dropped_ = 0;
+  std::uint64_t serial_bytes_dropped_ = 0;
+  std::uint64_t serial_bytes_garbled_ = 0;
+  std::uint64_t serial_overflows_ = 0;
+};
+
+// What the vehicle did during one fault window, from the truth and the drive base (the
+// summary's "faults" entries; docs/faults.md). Times are simulated seconds after the start.
+struct FaultTrack {
+  bool begun = false;
+  bool ended = false;
+  double speed_at_start_mps = 0.0;
+  double commanded_zero_after_s = -1.0;    // both wheels commanded zero (or the base stopped them)
+  double stopped_after_s = -1.0;           // the true speed under 0.02 m/s
+  double distance_m = 0.0;                 // driven during the window
+  double moving_again_after_end_s = -1.0;  // the true speed over 0.1 m/s again after the end
+};
+
 // Sleeps to an absolute deadline, so the schedule never drifts however long a step took.
 void sleep_until(rcs::Nanos deadline) {
   timespec ts{};
@@ -213,6 +391,75 @@ const char* bumper_name(const VehicleState& s) {
   if (s.bumper_right)
     return "right";
   return "none";
+}
+
+// Each step with --fault: a line when a window begins and when it ends, and in between what the
+// drive base was commanded and what the vehicle did. Fixed buffers: nothing allocated.
+void track_faults(std::ostream& out, const FaultSchedule& faults, rcs::Nanos now, rcs::Nanos step,
+                  std::array<FaultTrack, kMaxFaultWindows>& tracks, const SimRig& rig) {
+  const VehicleState& s = rig.truth();
+  const SimDriveBase& base = rig.drive_base();
+  const double speed = std::abs(s.speed_mps);
+  const bool commanded_zero = !base.driving() || (std::abs(base.commanded_left()) <= 1e-3 &&
+                                                  std::abs(base.commanded_right()) <= 1e-3);
+  char line[320];
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    const FaultWindow& w = faults.window(i);
+    FaultTrack& t = tracks[i];
+    const std::string_view name = fault_name(w.kind);
+    if (!t.begun && now >= w.start) {
+      t.begun = true;
+      t.speed_at_start_mps = speed;
+      const int n = std::snprintf(line, sizeof line,
+                                  "fault %.*s begins at t %.2f s (speed %.2f m/s, goal %.1f m)\n",
+                                  static_cast<int>(name.size()), name.data(), rcs::to_seconds(now),
+                                  speed, rig.distance_to_goal());
+      out.write(line, n).flush();
+    }
+    if (t.begun && !t.ended) {
+      if (now < w.end()) {
+        const double since = rcs::to_seconds(now - w.start);
+        if (commanded_zero && t.commanded_zero_after_s < 0.0)
+          t.commanded_zero_after_s = since;
+        if (speed < 0.02 && t.stopped_after_s < 0.0)
+          t.stopped_after_s = since;
+        t.distance_m += speed * rcs::to_seconds(step);
+      } else {
+        t.ended = true;
+        const int n = std::snprintf(
+            line, sizeof line,
+            "fault %.*s ends at t %.2f s: wheels commanded zero after %.2f s, stopped after "
+            "%.2f s (-1: not), %.2f m driven in it\n",
+            static_cast<int>(name.size()), name.data(), rcs::to_seconds(now),
+            t.commanded_zero_after_s, t.stopped_after_s, t.distance_m);
+        out.write(line, n).flush();
+      }
+    }
+    if (t.ended && t.moving_again_after_end_s < 0.0 && speed > 0.1)
+      t.moving_again_after_end_s = rcs::to_seconds(now - w.end());
+  }
+}
+
+// The summary's "faults" array (at exit; may allocate).
+std::string faults_json(const FaultSchedule& faults,
+                        const std::array<FaultTrack, kMaxFaultWindows>& tracks) {
+  std::string json = "[";
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    const FaultWindow& w = faults.window(i);
+    const FaultTrack& t = tracks[i];
+    char entry[512];
+    std::snprintf(entry, sizeof entry,
+                  "%s{\"kind\":\"%s\",\"start_s\":%.2f,\"duration_s\":%.2f,\"begun\":%s,"
+                  "\"ended\":%s,\"speed_at_start_mps\":%.3f,\"commanded_zero_after_s\":%.2f,"
+                  "\"stopped_after_s\":%.2f,\"distance_in_fault_m\":%.2f,"
+                  "\"moving_again_after_end_s\":%.2f}",
+                  i == 0 ? "" : ",", std::string(fault_name(w.kind)).c_str(),
+                  rcs::to_seconds(w.start), rcs::to_seconds(w.duration), t.begun ? "true" : "false",
+                  t.ended ? "true" : "false", t.speed_at_start_mps, t.commanded_zero_after_s,
+                  t.stopped_after_s, t.distance_m, t.moving_again_after_end_s);
+    json += entry;
+  }
+  return json + "]";
 }
 
 // One line, printed from a fixed buffer: the loop allocates nothing.
@@ -311,6 +558,9 @@ bool parse_realtime_options(int argc, char** argv, RealtimeOptions& options, std
         return false;
       }
       options.rt_priority = static_cast<int>(number);
+    } else if (arg == "--fault") {
+      if (!options.faults.add(value, error))
+        return false;
     } else if (arg == "--seed") {
       if (!parse_double(value, number) || number < 0.0 || number > 4294967295.0 ||
           number != std::floor(number)) {
@@ -400,10 +650,27 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
       err << "traverse-sim: warning: --rt-priority " << options.rt_priority
           << ": SCHED_FIFO refused (" << std::strerror(rc) << "); running with normal priority\n";
   }
-  SimLinks ends;
-  ends.gps_fd = gps;
-  ends.imu_fd = imu;
-  rig->use_external_links(ends);
+  // Faults: only the links a scheduled fault touches go through this process.
+  const FaultSchedule& faults = options.faults;
+  const FaultSet scheduled = faults.scheduled();
+  const bool relay_serial = scheduled.has(FaultKind::kGpsSilence) ||
+                            scheduled.has(FaultKind::kGpsJump) ||
+                            scheduled.has(FaultKind::kImuGarbage);
+  auto fault_links = std::make_unique<FaultLinks>(rig->geo_frame());
+  if ((scheduled.has(FaultKind::kCanSilence) || scheduled.has(FaultKind::kCanBusOff)) &&
+      !fault_links->relay_can(*rig, error)) {
+    err << "traverse-sim: error: " << error << "\n";
+    cleanup();
+    return 1;
+  }
+  if (!relay_serial) {
+    SimLinks ends;
+    ends.gps_fd = gps;
+    ends.imu_fd = imu;
+    rig->use_external_links(ends);
+  }
+  std::array<FaultTrack, kMaxFaultWindows> tracks{};
+  FaultSet active_faults;
 
   // A client that vanishes mid-send must not kill us; the signals only ask the loop to stop.
   std::signal(SIGPIPE, SIG_IGN);
@@ -429,6 +696,11 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     }
   } else {
     out << "cameras off\n";
+  }
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    const FaultWindow& w = faults.window(i);
+    out << "fault " << fault_name(w.kind) << " from t " << rcs::to_seconds(w.start) << " s for "
+        << rcs::to_seconds(w.duration) << " s\n";
   }
   out << "running at " << options.speedup << "x real time, physics step "
       << rcs::to_seconds(rig_options.physics_step) * 1e3 << " ms\n"
@@ -462,7 +734,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
         ::close(fd);
         continue;
       }
-      if (!rig->attach_can(fd, error)) {
+      if (!fault_links->can_relayed() && !rig->attach_can(fd, error)) {
         err << "traverse-sim: error: " << error << "\n";
         ::close(fd);
         g_stop.store(true);
@@ -476,15 +748,37 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
     if (client >= 0) {
       pollfd p{client, POLLIN | POLLRDHUP, 0};
       if (::poll(&p, 1, 0) > 0 && (p.revents & (POLLHUP | POLLRDHUP | POLLERR)) != 0) {
-        rig->attach_can(-1, error);
+        if (!fault_links->can_relayed())
+          rig->attach_can(-1, error);
         close_fd(client);
         out << "can client disconnected\n" << std::flush;
       }
     }
 
     const rcs::Nanos now = k * step;
+    const FaultSet was_active = active_faults;
+    active_faults = faults.active(now);
+    if (active_faults.has(FaultKind::kCanBusOff) != was_active.has(FaultKind::kCanBusOff))
+      FaultLinks::send_error_frame(
+          client, active_faults.has(FaultKind::kCanBusOff) ? CAN_ERR_BUSOFF : CAN_ERR_RESTARTED);
+    const bool bus_off = active_faults.has(FaultKind::kCanBusOff);
+    if (fault_links->can_relayed())
+      fault_links->can_to_base(client, bus_off);
     rig->step(now);
+    if (fault_links->can_relayed())
+      fault_links->base_to_can(client, bus_off || active_faults.has(FaultKind::kCanSilence));
+    if (relay_serial) {
+      fault_links->gps(rig->controller_links().gps_fd, gps,
+                       active_faults.has(FaultKind::kGpsSilence),
+                       active_faults.has(FaultKind::kGpsJump));
+      fault_links->imu(rig->controller_links().imu_fd, imu,
+                       active_faults.has(FaultKind::kImuGarbage));
+    }
+    camera_server->set_faults(active_faults.has(FaultKind::kCameraFrozenLeft),
+                              active_faults.has(FaultKind::kCamerasLost));
     camera_server->step(now, rig->truth(), rcs::steady_now());
+    if (!faults.empty())
+      track_faults(out, faults, now, step, tracks, *rig);
     if (!reached_goal && rig->distance_to_goal() <= goal_tolerance) {
       reached_goal = true;
       goal_time = now;
@@ -519,7 +813,7 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
         "\"start_distance_to_goal_m\":%.2f,\"final_distance_to_goal_m\":%.2f,\"bumps\":%u,"
         "\"commands_seen\":%u,"
         "\"bad_commands\":%u,\"command_timeouts\":%u,\"can_clients\":%llu,"
-        "\"overruns\":%llu,\"camera_frames\":%llu,\"camera_frames_skipped\":%llu}\n",
+        "\"overruns\":%llu,\"camera_frames\":%llu,\"camera_frames_skipped\":%llu,",
         rig->course().name.c_str(), goal_tolerance, reached_goal ? "true" : "false",
         rcs::to_seconds(goal_time), rcs::to_seconds(k * step), start_distance,
         rig->distance_to_goal(), rig->truth().bumper_hits, base.commands_seen(),
@@ -527,8 +821,19 @@ int run_realtime_sim(const RealtimeOptions& options, std::ostream& out, std::ost
         static_cast<unsigned long long>(overruns),
         static_cast<unsigned long long>(camera_server->published()),
         static_cast<unsigned long long>(camera_server->skipped()));
+    char fault_counts[256];
+    std::snprintf(fault_counts, sizeof fault_counts,
+                  "\"camera_frames_withheld\":%llu,\"can_frames_dropped\":%llu,"
+                  "\"serial_bytes_dropped\":%llu,\"serial_bytes_garbled\":%llu,"
+                  "\"gps_sentences_moved\":%llu,\"faults\":",
+                  static_cast<unsigned long long>(camera_server->withheld()),
+                  static_cast<unsigned long long>(fault_links->can_frames_dropped()),
+                  static_cast<unsigned long long>(fault_links->serial_bytes_dropped()),
+                  static_cast<unsigned long long>(fault_links->serial_bytes_garbled()),
+                  static_cast<unsigned long long>(fault_links->gps_sentences_moved()));
+    const std::string text = std::string(json) + fault_counts + faults_json(faults, tracks) + "}\n";
     std::FILE* f = std::fopen(options.summary.c_str(), "w");
-    if (f == nullptr || std::fputs(json, f) < 0 || std::fclose(f) != 0) {
+    if (f == nullptr || std::fputs(text.c_str(), f) < 0 || std::fclose(f) != 0) {
       err << "traverse-sim: error: " << options.summary
           << ": cannot write the summary: " << std::strerror(errno) << "\n";
       exit_code = 1;
@@ -542,11 +847,11 @@ int realtime_sim_main(int argc, char** argv, std::ostream& out, std::ostream& er
   RealtimeOptions options;
   std::string error;
   if (!parse_realtime_options(argc, argv, options, error)) {
-    err << "traverse-sim: " << error << "\n" << kUsage;
+    err << "traverse-sim: " << error << "\n" << usage_text();
     return 2;
   }
   if (options.help) {
-    out << kUsage;
+    out << usage_text();
     return 0;
   }
   return run_realtime_sim(options, out, err);

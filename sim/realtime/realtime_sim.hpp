@@ -8,7 +8,9 @@
 // (drivers/camera/shm_frame_layout.hpp) that the controller's ShmFrameSource grabs as it grabs
 // V4L2 or recorded frames, each pair stamped with CLOCK_MONOTONIC when the step whose world it
 // shows ran (the exposure time as the controller's clock reads it: SP1 places it with the pose of
-// then). docs/simulator.md "Real time: traverse-sim".
+// then). docs/simulator.md "Real time: traverse-sim". With --fault, links misbehave on a schedule
+// (docs/faults.md): the links a fault touches then run through the process (CAN frames, GPS and
+// IMU bytes relayed each step), so they can be silenced, garbled or moved.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +18,7 @@
 #include <string>
 
 #include "drivers/camera/shm_frame_layout.hpp"
+#include "sim/faults/fault_schedule.hpp"
 
 namespace traverse::sim {
 
@@ -42,6 +45,9 @@ struct RealtimeOptions {
   // SCHED_OTHER), so a controller on the same machine with real-time priorities cannot starve
   // the simulated world (hil.sh: above the vehicle image's groups). 0: normal scheduling.
   int rt_priority = 0;
+  // --fault KIND@START:DURATION, repeatable (docs/faults.md): what the vehicle's links do wrong,
+  // and when, in simulated seconds. Empty: every link as without the option.
+  FaultSchedule faults;
   bool help = false;
 };
 

@@ -24,3 +24,9 @@ traverse_add_program_test(traverse_sim_bad_camera_shm TARGET traverse-sim EXIT 2
   ARGS --course smoke --camera-shm no-slash OUTPUT "--camera-shm: not a shared-memory name")
 traverse_add_program_test(traverse_sim_bad_option TARGET traverse-sim EXIT 2
   ARGS --course smoke --speedup fast OUTPUT "--speedup: not a number")
+traverse_add_program_test(traverse_sim_fault_help TARGET traverse-sim EXIT 0 ARGS --help
+  OUTPUT "--fault KIND@START:DURATION.*can-silence.*can-busoff.*gps-silence.*gps-jump.*imu-garbage.*camera-frozen-left.*cameras-lost")
+traverse_add_program_test(traverse_sim_bad_fault TARGET traverse-sim EXIT 2
+  ARGS --course smoke --fault gps-silence@30 OUTPUT "--fault 'gps-silence@30': not KIND@START:DURATION")
+traverse_add_program_test(traverse_sim_bad_fault_kind TARGET traverse-sim EXIT 2
+  ARGS --course smoke --fault gps-lost@1:2 OUTPUT "unknown kind 'gps-lost' \\(one of can-silence")

@@ -147,6 +147,56 @@ TEST_F(CameraServerTest, APairDueWhileTheRendererIsBusyIsSkipped) {
   EXPECT_EQ(sources_[0]->skipped(), 1u);  // pair 0, published but never grabbed here
 }
 
+// traverse-sim's camera faults (docs/faults.md): a frozen eye 0 sends its last pixels again with
+// the new stamp while eye 1 shows the new pose; cameras-lost publishes nothing and counts it.
+TEST_F(CameraServerTest, AFrozenEyeRepeatsItsPixelsAndLostCamerasPublishNothing) {
+  VehicleState here = rig_->truth();
+  server_.step(0, here);
+  ASSERT_TRUE(wait_published(1));
+  camera::StereoFrame& first0 = rings_[0].next();
+  camera::StereoFrame& first1 = rings_[1].next();
+  ASSERT_EQ(sources_[0]->grab(first0).status, camera::GrabStatus::kFrame);
+  ASSERT_EQ(sources_[1]->grab(first1).status, camera::GrabStatus::kFrame);
+  // The ring has two slots per eye: keep eye 0's first left image for the last comparison.
+  const std::string first0_left(
+      reinterpret_cast<const char*>(first0.left.data),
+      static_cast<std::size_t>(first0.left.stride) * static_cast<std::size_t>(first0.left.height));
+
+  VehicleState moved = here;
+  moved.x += 3.0;
+  moved.yaw += 0.5;
+  server_.set_faults(true, false);
+  server_.step(200 * kMs, moved);
+  ASSERT_TRUE(wait_published(2));
+  camera::StereoFrame& frozen0 = rings_[0].next();
+  camera::StereoFrame& live1 = rings_[1].next();
+  ASSERT_EQ(sources_[0]->grab(frozen0).status, camera::GrabStatus::kFrame);
+  ASSERT_EQ(sources_[1]->grab(live1).status, camera::GrabStatus::kFrame);
+  EXPECT_EQ(frozen0.timestamp, 200 * kMs);
+  EXPECT_EQ(frozen0.sequence, 1u);
+  EXPECT_TRUE(same_pixels(frozen0.left, first0.left));
+  EXPECT_TRUE(same_pixels(frozen0.right, first0.right));
+  EXPECT_FALSE(same_pixels(live1.left, first1.left));  // the other eye saw the move
+
+  server_.set_faults(false, true);
+  server_.step(400 * kMs, moved);
+  server_.step(600 * kMs, moved);
+  sleep_ms(50);
+  EXPECT_EQ(server_.published(), 2u);
+  EXPECT_EQ(server_.withheld(), 2u);
+  EXPECT_EQ(sources_[0]->grab(rings_[0].next()).status, camera::GrabStatus::kNone);
+
+  server_.set_faults(false, false);
+  server_.step(800 * kMs, moved);
+  ASSERT_TRUE(wait_published(3));
+  camera::StereoFrame& back0 = rings_[0].next();
+  ASSERT_EQ(sources_[0]->grab(back0).status, camera::GrabStatus::kFrame);
+  EXPECT_EQ(back0.timestamp, 800 * kMs);
+  // Rendered again, at the new pose.
+  EXPECT_NE(std::string(reinterpret_cast<const char*>(back0.left.data), first0_left.size()),
+            first0_left);
+}
+
 TEST_F(CameraServerTest, CloseEndsTheReadersAndRemovesTheNames) {
   server_.step(0, rig_->truth());
   ASSERT_TRUE(wait_published(1));
