@@ -8,6 +8,14 @@
 #   bash toolchain/hil.sh --course NAME [--boards 1|3] [--seconds S] [--size WxH] [--out DIR]
 #                         [--sim BIN --vehicle-bin BIN]   (prebuilt binaries: no build)
 #                         [--ocu PORT [--ocu-bin BIN]] [--keep-running] [--no-start]
+#                         [--fault KIND@START:DURATION]... [--keep-state DIR]
+#
+# --keep-state DIR uses DIR as the vehicle's state folder and keeps what is in it (the map and
+# route memories, the colour models of runs before); without it OUT/state starts empty.
+# --fault passes a fault to traverse-sim (repeatable; docs/faults.md): a link misbehaves from
+# START for DURATION simulated seconds. The summary then carries the simulator's "faults" (how
+# the vehicle answered each) and the vehicle log's device and supervisor lines stay in
+# OUT/vehicle.log.
 #
 # --ocu PORT starts the operator station (docs/ocu.md) beside the run, on 127.0.0.1:PORT, until
 # the run ends: open http://127.0.0.1:PORT/ or connect Foxglove to ws://127.0.0.1:PORT. The key
@@ -31,7 +39,9 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 
 course="" seconds="" size="256x192" out="" sim_bin="" vehicle_bin="" boards=1 ocu_port="" ocu_bin="" until_done=--until-done start=--start
-usage() { sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,38p' "$0" | sed 's/^# \{0,1\}//'; }
+fault_args=()
+keep_state=""
 while [ $# -gt 0 ]; do
   case $1 in
     --course) course=$2; shift 2 ;;
@@ -45,6 +55,8 @@ while [ $# -gt 0 ]; do
     --ocu-bin) ocu_bin=$2; shift 2 ;;
     --keep-running) until_done=""; shift ;;
     --no-start) start=""; shift ;;
+    --fault) fault_args+=(--fault "$2"); shift 2 ;;
+    --keep-state) keep_state=$2; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "hil.sh: unknown option: $1" >&2; usage >&2; exit 2 ;;
   esac
@@ -76,6 +88,10 @@ out=$(cd "$out" && pwd)
 links=$out/links
 state=$out/state
 rm -rf "$links" "$state"
+if [ -n "$keep_state" ]; then
+  mkdir -p "$keep_state"
+  state=$(cd "$keep_state" && pwd)
+fi
 shm=/traverse-hil-$$-eye  # this run's own segments: two runs at once do not meet
 
 # The course's time limit bounds the wait, unless --seconds says otherwise.
@@ -105,7 +121,7 @@ done
 
 "$sim_bin" --course "$course" --config config --links "$links" --camera-shm "$shm" \
   --image-size "$size" --summary "$out/sim.json" --status 5 --rt-priority 60 \
-  > "$out/sim.log" 2>&1 &
+  ${fault_args[@]+"${fault_args[@]}"} > "$out/sim.log" 2>&1 &
 sim_pid=$!
 cleanup() { kill -INT "$sim_pid" 2>/dev/null || true; wait "$sim_pid" 2>/dev/null || true; }
 trap cleanup EXIT
@@ -228,6 +244,8 @@ summary = {
     "vehicle_exit": vehicle_rc,
     "sim_exit": sim_rc,
 }
+if s.get("faults"):
+    summary["faults"] = s["faults"]
 if len(boards) > 1:
     summary["boards"] = len(boards)
     summary["bridge_refused"] = sum(b.get("bridge_refused", 0) for b in boards)

@@ -755,6 +755,7 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   rcs::Nanos next_ping = started;
   rcs::Nanos next_status = started + status_period;
   bool can_was_up = true, gps_was_up = true, imu_was_up = true;
+  std::uint8_t degraded_was = 0;
   bool mission_seen_running = false;
   const char* stop_reason = "signal";
   std::uint64_t tick = 0;
@@ -795,6 +796,19 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     can_was_up = can_up;
     gps_was_up = gps_up;
     imu_was_up = imu_up;
+    // The supervisor's degraded bits (supervisor.status byte 3), said when they change: GPS
+    // stale (driving on the local pose) and a module silent or degraded (docs/faults.md).
+    const std::uint8_t degraded = watch->supervisor_status.module[3];
+    if (degraded != degraded_was)
+      std::fprintf(out, "supervisor: degraded:%s%s%s\n",
+                   (degraded & planning::supervisor::kDegradedGps) != 0
+                       ? " gps (no fresh fix: on the local pose)"
+                       : "",
+                   (degraded & planning::supervisor::kDegradedModule) != 0
+                       ? " module (one silent or degraded)"
+                       : "",
+                   degraded == 0 ? " none" : "");
+    degraded_was = degraded;
     // The watchdog hears from us only while every rate group keeps cycling.
     if (notifier.watchdog_interval() > 0 && now >= next_ping) {
       bool all_cycling = true;

@@ -1,0 +1,152 @@
+#!/usr/bin/env bash
+# The soak (issue 29 item 6; docs/faults.md "Soak"): hardware-in-the-loop courses one after the
+# other, in real time, for N minutes. Each run is toolchain/hil.sh (traverse-sim and
+# traverse-vehicle as separate processes over the vehicle's links); the vehicle's state folder
+# is kept from run to run (--keep-state), so the map memory, the route memory and the colour
+# models it saves are loaded and saved again every run, as on a robot driving day after day.
+# While each run drives, the resident memory (VmRSS) and the open descriptors of both programs
+# are sampled every few seconds. Reports, per run and over the soak: goals reached (the
+# simulator's truth), deadline misses, allocations after start, RSS and descriptors at the start
+# and at the end of each run, and the largest growth inside a run; all in OUT/summary.json.
+#
+#   bash toolchain/soak.sh --minutes N [--courses "smoke open_field"] [--out DIR]
+#                          [--sim BIN --vehicle-bin BIN]   (prebuilt binaries: no build)
+#
+# A course is started only while the time left is at least 1 minute, so the soak ends within
+# about one run of N minutes. Exit 0 when every run reached its goal with no deadline miss and no
+# allocation after start; 1 otherwise (the figures say which).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+minutes="" courses="smoke open_field" out=soak sim_bin="" vehicle_bin=""
+usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; }
+while [ $# -gt 0 ]; do
+  case $1 in
+    --minutes) minutes=$2; shift 2 ;;
+    --courses) courses=$2; shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    --sim) sim_bin=$2; shift 2 ;;
+    --vehicle-bin) vehicle_bin=$2; shift 2 ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "soak.sh: unknown option: $1" >&2; usage >&2; exit 2 ;;
+  esac
+done
+case $minutes in
+  ''|*[!0-9.]*) echo "soak.sh: --minutes N is required (a number of minutes)" >&2; exit 2 ;;
+esac
+if [ -z "$sim_bin" ] || [ -z "$vehicle_bin" ]; then
+  cmake --preset release >/dev/null
+  cmake --build --preset release -j "$(nproc)" --target traverse-sim traverse-vehicle
+  sim_bin=build/release/sim/realtime/traverse-sim
+  vehicle_bin=build/release/firmware_like/boards/vehicle/traverse-vehicle
+fi
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+rm -rf "$out"/run* "$out/state" "$out/samples.tsv"
+state=$out/state
+
+# sample PID: "rss_kib fds" of a live process, nothing when it is gone.
+sample() {
+  local rss fds
+  rss=$(sed -n 's/^VmRSS: *\([0-9]*\) kB/\1/p' "/proc/$1/status" 2>/dev/null) || return 0
+  fds=$(ls "/proc/$1/fd" 2>/dev/null | wc -l) || return 0
+  [ -n "$rss" ] && echo "$rss $fds"
+}
+
+start_s=$(date +%s)
+end_s=$(( start_s + $(awk -v m="$minutes" 'BEGIN { printf "%d", m * 60 }') ))
+run=0
+printf 'run\tcourse\tprogram\tt_s\trss_kib\tfds\n' > "$out/samples.tsv"
+while [ $(( $(date +%s) + 60 )) -le "$end_s" ] || [ "$run" = 0 ]; do
+  for course in $courses; do
+    [ $(( $(date +%s) + 60 )) -le "$end_s" ] || [ "$run" = 0 ] || break 2
+    run=$(( run + 1 ))
+    dir=$out/run$run-$course
+    bash toolchain/hil.sh --course "$course" --sim "$sim_bin" --vehicle-bin "$vehicle_bin" \
+      --out "$dir" --keep-state "$state" > "$dir.out" 2>&1 &
+    hil=$!
+    t0=$(date +%s)
+    # The two programs are hil.sh's children; sample them until the run ends.
+    while kill -0 "$hil" 2>/dev/null; do
+      for pid in $(pgrep -P "$hil" 2>/dev/null || true); do
+        name=$(cat "/proc/$pid/comm" 2>/dev/null || true)
+        case $name in
+          traverse-sim|traverse-vehic*)
+            s=$(sample "$pid")
+            [ -z "$s" ] || printf '%s\t%s\t%s\t%s\t%s\n' "$run" "$course" "${name%%-vehic*}${name#traverse-sim}" \
+              "$(( $(date +%s) - t0 ))" "$(echo "$s" | tr ' ' '\t')" >> "$out/samples.tsv" ;;
+        esac
+      done
+      sleep 5
+    done
+    rc=0
+    wait "$hil" || rc=$?
+    echo "soak: run $run $course (hil.sh exit $rc): $(tail -1 "$dir.out")" >&2
+  done
+done
+elapsed=$(( $(date +%s) - start_s ))
+
+python3 - "$out" "$run" "$elapsed" "$minutes" <<'PY'
+import csv, glob, json, os, sys
+out, runs, elapsed, minutes = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+samples = {}
+for row in csv.DictReader(open(f"{out}/samples.tsv"), delimiter="\t"):
+    program = "sim" if row["program"] == "traverse-sim" else "vehicle"
+    samples.setdefault((int(row["run"]), program), []).append(
+        (int(row["t_s"]), int(row["rss_kib"]), int(row["fds"])))
+per_run = []
+for r in range(1, runs + 1):
+    dirs = glob.glob(f"{out}/run{r}-*")
+    d = next((x for x in dirs if os.path.isdir(x)), None)
+    entry = {"run": r, "course": d.rsplit("-", 1)[-1] if d else "?"}
+    try:
+        s = json.load(open(f"{d}/summary.json"))
+        entry.update({k: s[k] for k in ("reached_goal", "time_s", "mission", "deadline_misses",
+                                        "allocations_after_start", "vehicle_exit", "sim_exit")})
+    except (OSError, TypeError, ValueError, KeyError):
+        entry.update({"reached_goal": False, "mission": "no summary", "deadline_misses": -1,
+                      "allocations_after_start": -1})
+    for program in ("vehicle", "sim"):
+        rows = samples.get((r, program), [])
+        # The first sample can catch the program still starting: from 5 s in when there is one.
+        settled = [x for x in rows if x[0] >= 5] or rows
+        if settled:
+            entry[f"{program}_rss_kib"] = [settled[0][1], settled[-1][1]]
+            entry[f"{program}_fds"] = [settled[0][2], settled[-1][2]]
+            entry[f"{program}_rss_growth_kib"] = max(x[1] for x in settled) - settled[0][1]
+    per_run.append(entry)
+ok = [e for e in per_run if e.get("reached_goal")]
+def first_last(key):
+    have = [e[key] for e in per_run if key in e]
+    return [have[0], have[-1]] if have else None
+summary = {
+    "minutes_asked": float(minutes), "elapsed_s": elapsed, "runs": runs,
+    "goals_reached": len(ok),
+    "deadline_misses": sum(max(0, e["deadline_misses"]) for e in per_run),
+    "allocations_after_start": sum(max(0, e["allocations_after_start"]) for e in per_run),
+    "failed_runs": [e["run"] for e in per_run if not e.get("reached_goal")],
+    "vehicle_rss_kib_first_run": first_last("vehicle_rss_kib") and first_last("vehicle_rss_kib")[0],
+    "vehicle_rss_kib_last_run": first_last("vehicle_rss_kib") and first_last("vehicle_rss_kib")[1],
+    "vehicle_fds_first_run": first_last("vehicle_fds") and first_last("vehicle_fds")[0],
+    "vehicle_fds_last_run": first_last("vehicle_fds") and first_last("vehicle_fds")[1],
+    "sim_rss_kib_first_run": first_last("sim_rss_kib") and first_last("sim_rss_kib")[0],
+    "sim_rss_kib_last_run": first_last("sim_rss_kib") and first_last("sim_rss_kib")[1],
+    "sim_fds_first_run": first_last("sim_fds") and first_last("sim_fds")[0],
+    "sim_fds_last_run": first_last("sim_fds") and first_last("sim_fds")[1],
+    "max_vehicle_rss_growth_in_a_run_kib": max((e.get("vehicle_rss_growth_kib", 0) for e in per_run), default=0),
+    "max_sim_rss_growth_in_a_run_kib": max((e.get("sim_rss_growth_kib", 0) for e in per_run), default=0),
+    "per_run": per_run,
+}
+json.dump(summary, open(f"{out}/summary.json", "w"), indent=1)
+print(f"soak: {elapsed / 60:.1f} min ({minutes} asked), {runs} runs, {len(ok)} goals reached, "
+      f"{summary['deadline_misses']} deadline misses, {summary['allocations_after_start']} "
+      f"allocations after start")
+for e in per_run:
+    print(f"  run {e['run']:3d} {e['course']:<11} goal {'yes' if e.get('reached_goal') else 'NO '} "
+          f"misses {e['deadline_misses']} alloc {e['allocations_after_start']} "
+          f"vehicle rss {e.get('vehicle_rss_kib')} KiB fds {e.get('vehicle_fds')} "
+          f"sim rss {e.get('sim_rss_kib')} KiB fds {e.get('sim_fds')}")
+print(json.dumps({k: v for k, v in summary.items() if k != "per_run"}))
+sys.exit(0 if len(ok) == runs and summary["deadline_misses"] == 0
+         and summary["allocations_after_start"] == 0 else 1)
+PY
