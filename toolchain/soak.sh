@@ -9,7 +9,7 @@
 # simulator's truth), deadline misses, allocations after start, RSS and descriptors at the start
 # and at the end of each run, and the largest growth inside a run; all in OUT/summary.json.
 #
-#   bash toolchain/soak.sh --minutes N [--courses "smoke open_field"] [--out DIR]
+#   bash toolchain/soak.sh --minutes N [--courses "smoke open_field"] [--out DIR (hil/soak)]
 #                          [--sim BIN --vehicle-bin BIN]   (prebuilt binaries: no build)
 #
 # A course is started only while the time left is at least 1 minute, so the soak ends within
@@ -18,7 +18,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-minutes="" courses="smoke open_field" out=soak sim_bin="" vehicle_bin=""
+minutes="" courses="smoke open_field" out=hil/soak sim_bin="" vehicle_bin=""
 usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case $1 in
@@ -45,12 +45,14 @@ out=$(cd "$out" && pwd)
 rm -rf "$out"/run* "$out/state" "$out/samples.tsv"
 state=$out/state
 
-# sample PID: "rss_kib fds" of a live process, nothing when it is gone.
+# sample PID: "rss_kib fds" of a live process, nothing when it is gone (always status 0: the
+# process may end between the two reads, and set -e must not end the soak for it).
 sample() {
   local rss fds
-  rss=$(sed -n 's/^VmRSS: *\([0-9]*\) kB/\1/p' "/proc/$1/status" 2>/dev/null) || return 0
+  rss=$(sed -n 's/^VmRSS:[[:space:]]*\([0-9]*\) kB/\1/p' "/proc/$1/status" 2>/dev/null) || return 0
   fds=$(ls "/proc/$1/fd" 2>/dev/null | wc -l) || return 0
-  [ -n "$rss" ] && echo "$rss $fds"
+  if [ -n "$rss" ]; then echo "$rss $fds"; fi
+  return 0
 }
 
 start_s=$(date +%s)
@@ -66,14 +68,19 @@ while [ $(( $(date +%s) + 60 )) -le "$end_s" ] || [ "$run" = 0 ]; do
       --out "$dir" --keep-state "$state" > "$dir.out" 2>&1 &
     hil=$!
     t0=$(date +%s)
-    # The two programs are hil.sh's children; sample them until the run ends.
+    # The two programs (found by this run's own folder in their arguments) until the run ends.
+    # Not once the vehicle is stopping: its shut-down closes descriptors and is no steady state.
     while kill -0 "$hil" 2>/dev/null; do
-      for pid in $(pgrep -P "$hil" 2>/dev/null || true); do
+      if grep -q '^stopping:' "$dir/vehicle.log" 2>/dev/null; then
+        sleep 1
+        continue
+      fi
+      for pid in $(pgrep -f -- "--[a-z]* $dir/" 2>/dev/null || true); do
         name=$(cat "/proc/$pid/comm" 2>/dev/null || true)
         case $name in
           traverse-sim|traverse-vehic*)
             s=$(sample "$pid")
-            [ -z "$s" ] || printf '%s\t%s\t%s\t%s\t%s\n' "$run" "$course" "${name%%-vehic*}${name#traverse-sim}" \
+            [ -z "$s" ] || printf '%s\t%s\t%s\t%s\t%s\n' "$run" "$course" "$name" \
               "$(( $(date +%s) - t0 ))" "$(echo "$s" | tr ' ' '\t')" >> "$out/samples.tsv" ;;
         esac
       done
@@ -91,7 +98,7 @@ import csv, glob, json, os, sys
 out, runs, elapsed, minutes = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 samples = {}
 for row in csv.DictReader(open(f"{out}/samples.tsv"), delimiter="\t"):
-    program = "sim" if row["program"] == "traverse-sim" else "vehicle"
+    program = "sim" if row["program"] == "traverse-sim" else "vehicle"  # comm: 15 characters
     samples.setdefault((int(row["run"]), program), []).append(
         (int(row["t_s"]), int(row["rss_kib"]), int(row["fds"])))
 per_run = []
