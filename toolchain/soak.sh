@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The soak (issue 29 item 6; docs/faults.md "Soak"): hardware-in-the-loop courses one after the
 # other, in real time, for N minutes. Each run is toolchain/hil.sh (traverse-sim and
-# traverse-vehicle as separate processes over the vehicle's links); the vehicle's state folder
-# is kept from run to run (--keep-state), so the map memory, the route memory and the colour
-# models it saves are loaded and saved again every run, as on a robot driving day after day.
+# traverse-vehicle as separate processes over the vehicle's links); each course's state folder
+# is kept from run to run (--keep-state OUT/state/COURSE), so the map memory, the route memory
+# and the colour models it saves are loaded and saved again every run, as on a robot that
+# drives the same course day after day (one folder for two courses would hand one course's
+# route memory to the other).
 # While each run drives, the resident memory (VmRSS) and the open descriptors of both programs
 # are sampled every few seconds. Reports, per run and over the soak: goals reached (the
 # simulator's truth), deadline misses, allocations after start, RSS and descriptors at the start
@@ -65,7 +67,7 @@ while [ $(( $(date +%s) + 60 )) -le "$end_s" ] || [ "$run" = 0 ]; do
     run=$(( run + 1 ))
     dir=$out/run$run-$course
     bash toolchain/hil.sh --course "$course" --sim "$sim_bin" --vehicle-bin "$vehicle_bin" \
-      --out "$dir" --keep-state "$state" > "$dir.out" 2>&1 &
+      --out "$dir" --keep-state "$state/$course" > "$dir.out" 2>&1 &
     hil=$!
     t0=$(date +%s)
     # The two programs (found by this run's own folder in their arguments) until the run ends.
