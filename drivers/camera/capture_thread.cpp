@@ -149,6 +149,7 @@ bool ThreadedFrameSource::open(OpenError& error) {
 }
 
 void* ThreadedFrameSource::thread_entry(void* self) {
+  rcs::mark_helper_thread();
   static_cast<ThreadedFrameSource*>(self)->run();
   return nullptr;
 }

@@ -76,6 +76,7 @@ void SerialRelay::stop() {
 }
 
 void* SerialRelay::thread_entry(void* self) {
+  rcs::mark_helper_thread();
   static_cast<SerialRelay*>(self)->loop();
   return nullptr;
 }

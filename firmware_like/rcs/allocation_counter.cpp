@@ -10,9 +10,18 @@
 #include <cstdlib>
 #include <new>
 
+namespace traverse::rcs {
+// thread_start.cpp: the flag mark_helper_thread sets.
+extern __attribute__((tls_model("initial-exec"))) thread_local bool g_helper_thread;
+}  // namespace traverse::rcs
+
 namespace {
 std::atomic<std::uint64_t> g_allocations{0};
+std::atomic<std::uint64_t> g_helper_allocations{0};
 inline void count_one() {
+  // The helper count first: control_allocation_count() reads it first, so it never goes negative.
+  if (traverse::rcs::g_helper_thread)
+    g_helper_allocations.fetch_add(1, std::memory_order_relaxed);
   g_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
@@ -20,6 +29,9 @@ inline void count_one() {
 namespace traverse::rcs {
 std::uint64_t allocation_count() {
   return g_allocations.load(std::memory_order_relaxed);
+}
+std::uint64_t helper_allocation_count() {
+  return g_helper_allocations.load(std::memory_order_relaxed);
 }
 }  // namespace traverse::rcs
 

@@ -13,6 +13,23 @@ namespace traverse::rcs {
 // started, from all threads. Never allocates or locks.
 std::uint64_t allocation_count();
 
+// Helper threads outside every cycle (the background saver, the recorder's writer, capture and
+// serial relays) mark themselves at their start (rcs::mark_helper_thread, thread_start.hpp);
+// their allocations are then also counted apart, so that a run's "allocations after start" is
+// the control loop's (DESIGN.md section 3), and a helper's lazy first-use allocations (a new
+// thread's run-time set-up under a sanitizer) can never be blamed on the cycles. The helpers' own
+// steady state is proven allocation-free by their tests, and their count is reported beside the
+// control loop's.
+// Allocations made by threads marked as helpers, since the process started.
+std::uint64_t helper_allocation_count();
+// allocation_count() less helper_allocation_count(): the cycles' threads and the main thread.
+inline std::uint64_t control_allocation_count() {
+  // Read in this order, a helper allocating in between is never counted as the control loop's.
+  const std::uint64_t helpers = helper_allocation_count();
+  const std::uint64_t all = allocation_count();
+  return all > helpers ? all - helpers : 0;
+}
+
 // Bytes the heap holds for live allocations: glibc's mallinfo2 (in-use arena chunks plus mmapped
 // blocks) or, under a sanitizer, its allocator's own count. Measured before and after start-up it
 // gives what start-up took (`traverse run` prints the controller's). Takes the allocator's locks:

@@ -184,6 +184,7 @@ std::size_t BackgroundSaver::capacity(SaverSlot slot) const {
 }
 
 void* BackgroundSaver::thread_entry(void* shared) {
+  mark_helper_thread();
   auto* s = static_cast<Shared*>(shared);
   run(*s);
   if (s->orphaned.load(std::memory_order_acquire)) {

@@ -6,6 +6,16 @@
 #include <cerrno>
 
 namespace traverse::rcs {
+
+// Initial-exec: the flag lives in the executable's static TLS block, so the allocation counter
+// reading it inside malloc never makes the dynamic linker allocate a TLS block (which would
+// recurse into malloc).
+__attribute__((tls_model("initial-exec"))) thread_local bool g_helper_thread = false;
+
+void mark_helper_thread() {
+  g_helper_thread = true;
+}
+
 namespace {
 
 struct Launch {

@@ -16,4 +16,8 @@ namespace traverse::rcs {
 int start_thread_and_wait(pthread_t& thread, const pthread_attr_t* attr, void* (*entry)(void*),
                           void* arg);
 
+// Marks the calling thread as a helper outside every cycle: the allocation counter then counts
+// its allocations apart from the control loop's (allocation_counter.hpp). Never allocates.
+void mark_helper_thread();
+
 }  // namespace traverse::rcs

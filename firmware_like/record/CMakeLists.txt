@@ -7,4 +7,5 @@ traverse_add_library(traverse_mcap
 # The recorder itself: the catalog's schemas, the ring and the writer thread.
 traverse_add_library(traverse_recorder
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/message_schema.cpp ${CMAKE_CURRENT_SOURCE_DIR}/recorder.cpp
-  LIBS traverse_mcap traverse_msg traverse_msg_schema traverse_rcs_channel Threads::Threads)
+  LIBS traverse_mcap traverse_msg traverse_msg_schema traverse_rcs_channel traverse_rcs_thread_start
+       Threads::Threads)

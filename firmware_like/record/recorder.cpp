@@ -12,6 +12,7 @@
 #include "firmware_like/msg/json_value.hpp"
 #include "firmware_like/msg/perception_messages.hpp"
 #include "firmware_like/rcs/channel_store.hpp"
+#include "firmware_like/rcs/thread_start.hpp"
 #include "firmware_like/record/byte_ring.hpp"
 #include "firmware_like/record/mcap_writer.hpp"
 #include "firmware_like/record/message_schema.hpp"
@@ -176,6 +177,7 @@ bool Recorder::start(std::string& error) {
   }
   started_ = true;
   thread_ = std::thread([this] {
+    rcs::mark_helper_thread();  // outside every cycle: counted apart (allocation_counter.hpp)
     // What a new thread allocates on its first steps (its thread-local storage; under a
     // sanitizer, its runtime's) happens here, before start() returns: not after start-up.
     std::this_thread::sleep_for(std::chrono::microseconds(1));

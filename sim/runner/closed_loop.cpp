@@ -287,7 +287,8 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
       static_cast<rcs::Nanos>(std::llround(options.start_delay_s * rcs::kNanosPerSecond));
   board->start_lockstep(0, start_at <= 0);
   bool start_sent = start_at <= 0;
-  const std::uint64_t allocations_before = rcs::allocation_count();
+  const std::uint64_t allocations_before = rcs::control_allocation_count();
+  const std::uint64_t helper_allocations_before = rcs::helper_allocation_count();
   rcs::Nanos now = 0;
   rcs::Nanos next_trace = 0;
   rcs::Nanos next_progress = 0;
@@ -374,7 +375,9 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
         (options.max_sim_s > 0.0 && static_cast<double>(now) * 1e-9 >= options.max_sim_s))
       break;
   }
-  result.allocations_after_start = rcs::allocation_count() - allocations_before;
+  result.allocations_after_start = rcs::control_allocation_count() - allocations_before;
+  result.helper_allocations_after_start =
+      rcs::helper_allocation_count() - helper_allocations_before;
   if (const record::Recorder* recorder = board->finish_recording()) {
     result.record_files = recorder->files();
     result.record_counts_file = recorder->write_counts_file();

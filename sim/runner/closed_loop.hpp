@@ -104,7 +104,9 @@ struct RunResult {
   std::uint32_t stuck_events = 0;  // 5 s spells of moving under 0.25 m while the mission ran
   std::array<std::uint32_t, 6> behaviour_cycles{};  // 10 Hz samples spent in each behaviour
   std::uint32_t deadline_misses = 0;
-  std::uint64_t allocations_after_start = 0;
+  std::uint64_t allocations_after_start = 0;  // the control loop's (rcs::control_allocation_count)
+  // The helper threads' (saver, recorder writer): reported, proven zero in their own tests.
+  std::uint64_t helper_allocations_after_start = 0;
   // Heap the controller took at start-up (rcs::heap_bytes_in_use around ControllerBoard::init):
   // its maps, pools, buffers and local channels.
   std::uint64_t controller_memory_bytes = 0;

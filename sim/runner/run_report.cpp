@@ -42,8 +42,10 @@ std::string run_json(const RunResult& r) {
                   r.behaviour_cycles[b]);
   out += format(
       "}, \"deadline_misses\": %u, \"allocations_after_start\": %llu, "
+      "\"helper_allocations_after_start\": %llu, "
       "\"controller_memory_bytes\": %llu, \"sim_hash\": \"%016llx\", \"warnings\": [",
       r.deadline_misses, static_cast<unsigned long long>(r.allocations_after_start),
+      static_cast<unsigned long long>(r.helper_allocations_after_start),
       static_cast<unsigned long long>(r.controller_memory_bytes),
       static_cast<unsigned long long>(r.sim_hash));
   for (std::size_t i = 0; i < r.warnings.size(); ++i)

@@ -758,7 +758,7 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   // on scheduling). The nodes' first cycles allocate nothing either: the lockstep runner counts
   // from before them (`traverse run`, allocations_after_start).
   wait_for_first_cycles(board->executive(), clock);
-  const std::uint64_t allocations_at_start = rcs::allocation_count();
+  const std::uint64_t allocations_at_start = rcs::control_allocation_count();
   const rcs::Nanos started = clock.now();
   notifier.notify("READY=1");
 
@@ -841,13 +841,13 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
       next_ping = now + notifier.watchdog_interval() / 2;
     }
     if (now >= next_status) {
-      const std::uint64_t allocated = rcs::allocation_count() - allocations_at_start;
+      const std::uint64_t allocated = rcs::control_allocation_count() - allocations_at_start;
       publish_timing(executive, now, allocated, *watch);
       print_progress(out, now - started, *watch, executive, *devices, now, allocated);
       next_status += status_period;
     }
   }
-  const std::uint64_t allocations = rcs::allocation_count() - allocations_at_start;
+  const std::uint64_t allocations = rcs::control_allocation_count() - allocations_at_start;
   std::fprintf(out, "stopping: %s\n", stop_reason);
   std::fflush(out);
   notifier.notify("STOPPING=1");

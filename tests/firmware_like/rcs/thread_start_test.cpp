@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <thread>
 
+#include "firmware_like/rcs/allocation_counter.hpp"
 #include "tests/support/alloc_guard.hpp"
 
 namespace traverse::rcs {
@@ -65,6 +66,35 @@ TEST(StartThreadAndWait, AnErrorFromPthreadCreateIsReturnedWithoutWaiting) {
   EXPECT_FALSE(blocked.entered.load());
   pthread_attr_destroy(&attr);
   sem_destroy(&blocked.release);
+}
+
+// ::operator new itself, which unlike a new-expression the compiler may not leave out.
+std::atomic<void*> g_allocated{nullptr};
+void allocate_one() {
+  g_allocated.store(::operator new(64));
+  ::operator delete(g_allocated.exchange(nullptr));
+}
+
+// A helper thread's allocations are counted apart: the control loop's count (the cycles' threads
+// and the main thread) does not see them, the helpers' does, and every thread's sum stays whole.
+TEST(MarkHelperThread, AHelpersAllocationsAreCountedApartFromTheControlLoops) {
+  ASSERT_TRUE(test::allocation_counting_active());
+  const std::uint64_t control_before = control_allocation_count();
+  const std::uint64_t helper_before = helper_allocation_count();
+  const std::uint64_t all_before = allocation_count();
+  std::thread helper([] {
+    mark_helper_thread();
+    for (int i = 0; i < 10; ++i)
+      allocate_one();
+  });
+  helper.join();
+  EXPECT_GE(helper_allocation_count() - helper_before, 10u);
+  const std::uint64_t control_mid = control_allocation_count();
+  EXPECT_LT(control_mid - control_before, 10u) << "the helper's ten were counted as the loop's";
+  allocate_one();  // the main thread is the control loop's
+  EXPECT_EQ(control_allocation_count() - control_mid, 1u);
+  EXPECT_EQ(allocation_count() - all_before, (control_allocation_count() - control_before) +
+                                                 (helper_allocation_count() - helper_before));
 }
 
 }  // namespace
