@@ -159,7 +159,7 @@ TEST(McapReader, AFlippedByteInAChunkStopsReadingThereWithAReason) {
   ASSERT_TRUE(read_mcap(bytes, whole));
   ASSERT_GT(whole.chunk_ends.size(), 5u);
   // A byte inside the fourth chunk's records: its CRC fails, the three before it are kept.
-  const std::uint64_t at = whole.chunk_ends[3].first - 50;
+  const auto at = static_cast<std::size_t>(whole.chunk_ends[3].first - 50);
   bytes[at] ^= std::byte{0x40};
   McapRecording r;
   EXPECT_FALSE(read_mcap(bytes, r));
