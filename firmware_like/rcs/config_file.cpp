@@ -228,8 +228,8 @@ namespace {
 // only where a key part may start (a line's start, after '.' or a header's '[', or after '{' or
 // ',' in an inline table) or a value may start (after '=', or after '[' or ',' in an array).
 // Anywhere else (inside a bare value such as `1'979` or `3:=="`, or after a complete value) toml++
-// reads no string, so neither does this. When unsure it takes a quote for no string: that only refuses a non-ASCII character
-// in text toml++ refuses anyway.
+// reads no string, so neither does this. When unsure it takes a quote for no string: that only
+// refuses a non-ASCII character in text toml++ refuses anyway.
 class TomlStringScanner {
  public:
   TomlStringScanner(std::string_view text, const std::string& source_name)
