@@ -1,4 +1,5 @@
 #include "perception/stereo/disparity_matcher.hpp"
+#include "perception/stereo/carve.hpp"
 
 #include <algorithm>
 #include <cstring>
@@ -301,13 +302,6 @@ void prefilter_row_vector(const std::uint8_t* __restrict up, const std::uint8_t*
   o[0] = pixel(0);
   for (; x < w; ++x)
     o[x] = pixel(x);
-}
-
-template <class T>
-T* carve(std::uint8_t*& cursor, std::size_t count) {
-  T* p = reinterpret_cast<T*>(cursor);
-  cursor += (count * sizeof(T) + 63) / 64 * 64;
-  return p;
 }
 
 }  // namespace

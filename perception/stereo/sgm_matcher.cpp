@@ -1,4 +1,5 @@
 #include "perception/stereo/sgm_matcher.hpp"
+#include "perception/stereo/carve.hpp"
 
 #include <algorithm>
 #include <cstring>
@@ -267,13 +268,6 @@ Winner winner_vector(const std::uint16_t* __restrict s, int least, int unique_sc
 
 inline int round_div(int num, int den) {
   return num >= 0 ? (2 * num + den) / (2 * den) : -((-2 * num + den) / (2 * den));
-}
-
-template <class T>
-T* carve(std::uint8_t*& cursor, std::size_t count) {
-  T* p = reinterpret_cast<T*>(cursor);
-  cursor += (count * sizeof(T) + 63) / 64 * 64;
-  return p;
 }
 
 }  // namespace
