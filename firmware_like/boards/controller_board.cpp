@@ -15,6 +15,7 @@
 #include "firmware_like/rcs/saved_set.hpp"
 #include "firmware_like/rcs/wire.hpp"
 #include "mapping/cells/fusion_config.hpp"
+#include "mapping/memory/map_memory.hpp"
 #include "mapping/pose/pose_node.hpp"
 #include "mapping/pose_estimation/pose_config.hpp"
 #include "mapping/wm1/wm1_node.hpp"
@@ -32,6 +33,7 @@
 #include "perception/spc/spc_node.hpp"
 #include "perception/stereo/stereo_config.hpp"
 #include "perception/terrain_learning/terrain_config.hpp"
+#include "perception/terrain_learning/terrain_learner.hpp"
 #include "planning/behaviours/behaviours_config.hpp"
 #include "planning/bg0_comms/comms_node.hpp"
 #include "planning/bg1_follower/follower_node.hpp"
@@ -42,6 +44,7 @@
 #include "planning/cost_table/planner_config.hpp"
 #include "planning/follower/follower_config.hpp"
 #include "planning/mission/supervisor_config.hpp"
+#include "planning/route/route_memory.hpp"
 
 namespace traverse::boards {
 namespace {
@@ -136,28 +139,36 @@ bool ControllerBoard::init(const ControllerOptions& options, const VehicleLinks&
       return false;
     }
     // Before anything learnt is read: all old or all new after a crash between a run's saves.
-    learned_files_ = learned_file_names();
+    const std::vector<rcs::SavedFileVersion> learned = learned_file_versions();
+    learned_files_.clear();
+    for (const rcs::SavedFileVersion& file : learned)
+      learned_files_.push_back(file.name);
     std::string set_error;
     if (!rcs::restore_saved_set(options.learning.state_dir, learned_files_, load_warnings_,
                                 set_error))
       load_warnings_.push_back(set_error + " (the learnt files are used as they are)");
+    rcs::set_aside_other_versions(options.learning.state_dir, learned, load_warnings_);
   }
   return build_nodes(error) && bind_nodes(error) && add_to_executive(error);
 }
 
-// The learnt files this board writes, so the ones one set holds (rcs/saved_set.hpp).
-std::vector<std::string> ControllerBoard::learned_file_names() const {
-  std::vector<std::string> names;
+// The learnt files this board writes, so the ones one set holds (rcs/saved_set.hpp), with the
+// kind and payload version each is written in.
+std::vector<rcs::SavedFileVersion> ControllerBoard::learned_file_versions() const {
+  std::vector<rcs::SavedFileVersion> files;
   if (runs_here("wm2"))
-    names.emplace_back("wm2_memory.trvs");
+    files.push_back(
+        {"wm2_memory.trvs", rcs::SavedKind::kMapMemory, mapping::memory::kMapMemoryPayloadVersion});
   if (runs_here("planner"))
-    names.emplace_back("route.trvs");
+    files.push_back({"route.trvs", rcs::SavedKind::kRoute, planning::route::kRoutePayloadVersion});
   for (std::size_t eye = 0; eye < kEyes; ++eye)
     if (options_.learning.colour && runs_here(eye == 0 ? "sp1_left" : "sp1_right"))
-      names.push_back(std::string("color_models_") + kEyeSuffix[eye] + ".trvs");
+      files.push_back({std::string("color_models_") + kEyeSuffix[eye] + ".trvs",
+                       rcs::SavedKind::kColourModels, perception::kColourModelsPayloadVersion});
   if (options_.learning.terrain && runs_here("sp2"))
-    names.emplace_back("terrain_models.trvs");
-  return names;
+    files.push_back({"terrain_models.trvs", rcs::SavedKind::kTerrainModels,
+                     perception::kTerrainModelsPayloadVersion});
+  return files;
 }
 
 bool ControllerBoard::commit_learned(std::string& error) {

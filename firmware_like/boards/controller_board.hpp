@@ -23,6 +23,7 @@
 #include "firmware_like/rcs/clock.hpp"
 #include "firmware_like/rcs/executive.hpp"
 #include "firmware_like/rcs/kernel_messages.hpp"
+#include "firmware_like/rcs/saved_set.hpp"
 #include "firmware_like/rcs/wire.hpp"
 #include "firmware_like/record/recorder.hpp"
 #include "perception/stereo/reprojection.hpp"
@@ -320,7 +321,7 @@ class ControllerBoard {
   std::string terrain_model_file_;
   std::vector<std::string> load_warnings_;  // start-up's, for learning_warnings()
   std::vector<std::string> learned_files_;  // the files of one committed set
-  std::vector<std::string> learned_file_names() const;
+  std::vector<rcs::SavedFileVersion> learned_file_versions() const;
   std::unique_ptr<perception::SpcNode> spc_;
   std::unique_ptr<mapping::PoseNode> pose_;
   std::unique_ptr<mapping::wm::Wm1Node> wm1_;

@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "firmware_like/rcs/crc32c.hpp"
 #include "firmware_like/rcs/saved_file.hpp"
 #include "firmware_like/rcs/wire.hpp"
 
@@ -101,7 +102,66 @@ std::string entry_name(const std::byte* entry) {
   return std::string(raw, strnlen(raw, kEntryName));
 }
 
+// A readable header's versions when they are not this build's (kind as expected), else false.
+bool other_version(const Version& v, const SavedFileVersion& expected, unsigned& format,
+                   unsigned& payload) {
+  if (!v.present || !std::equal(kSavedMagic.begin(), kSavedMagic.end(), v.header.begin(),
+                                [](char m, std::byte b) { return static_cast<std::byte>(m) == b; }))
+    return false;
+  format = load_le16(&v.header[kSavedOffsetFormatVersion]);
+  payload = 0;
+  // Another header format may lay the rest out otherwise: nothing past the version is trusted.
+  // Versions count up from 1, so one past kMaxPlausibleFormat is damage, not a version.
+  constexpr unsigned kMaxPlausibleFormat = 255;
+  if (format != kSavedFormatVersion)
+    return format != 0 && format <= kMaxPlausibleFormat;
+  const bool intact = load_le32(&v.header[kSavedOffsetHeaderCrc]) ==
+                      crc32c_update(kCrc32cEmpty, v.header.data(), kSavedOffsetHeaderCrc);
+  if (!intact || load_le16(&v.header[kSavedOffsetKind]) != static_cast<unsigned>(expected.kind))
+    return false;
+  payload = load_le16(&v.header[kSavedOffsetPayloadVersion]);
+  return payload != expected.payload_version;
+}
+
 }  // namespace
+
+void set_aside_other_versions(const std::string& dir, std::span<const SavedFileVersion> files,
+                              std::vector<std::string>& warnings) {
+  bool renamed = false;
+  for (const SavedFileVersion& file : files) {
+    const std::string path = dir + "/" + file.name;
+    const Version v = version_of(path);
+    unsigned format = 0;
+    unsigned payload = 0;
+    if (!other_version(v, file, format, payload))
+      continue;
+    const std::string versions = format == kSavedFormatVersion
+                                     ? "payload version " + std::to_string(payload)
+                                     : "header format " + std::to_string(format);
+    const std::string aside =
+        path + ".format" + std::to_string(format) + "-payload" + std::to_string(payload);
+    const std::string reads = "this build reads format " + std::to_string(kSavedFormatVersion) +
+                              ", payload " + std::to_string(file.payload_version);
+    // The same file set aside before (a run stopped before it saved a new one): keep one copy.
+    const bool already = version_of(aside) == v;
+    if (already ? ::unlink(path.c_str()) != 0 : ::rename(path.c_str(), aside.c_str()) != 0) {
+      warnings.push_back(path + ": " + to_string(file.kind) + " of another version (" + versions +
+                         "; " + reads + ") cannot be set aside: " + std::strerror(errno) +
+                         " (not loaded; this run's save may replace it)");
+      continue;
+    }
+    renamed = true;
+    ::unlink((path + ".prev").c_str());
+    std::string error;
+    if (!accept_into_saved_set(dir, file.name, error))
+      warnings.push_back(error + " (the set still names " + file.name + ")");
+    warnings.push_back(path + ": " + to_string(file.kind) + " of another version (" + versions +
+                       "; " + reads + "): set aside as " + aside +
+                       ", not loaded and never overwritten");
+  }
+  if (renamed)
+    sync_folder(dir);
+}
 
 bool accept_into_saved_set(const std::string& dir, const std::string& name, std::string& error) {
   const std::string manifest = dir + "/" + kSavedSetFile;

@@ -11,9 +11,12 @@
 // Start-up and shut-down code only: it reads, links, renames and syncs files.
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
+
+#include "firmware_like/rcs/saved_file.hpp"
 
 namespace traverse::rcs {
 
@@ -38,5 +41,22 @@ bool commit_saved_set(const std::string& dir, std::span<const std::string> names
 // map memory): the manifest's entry for `name` becomes the file as it is now, the rest stays.
 // Nothing to do without a manifest. False with `error` naming the manifest.
 bool accept_into_saved_set(const std::string& dir, const std::string& name, std::string& error);
+
+// What this build writes under a learnt file's name: the kind and payload layout it reads back.
+struct SavedFileVersion {
+  std::string name;
+  SavedKind kind;
+  std::uint16_t payload_version;
+};
+
+// Start-up, after restore_saved_set: a file of `files` written by another version of Traverse (an
+// older build's, or a newer one's after a downgrade: another header format or payload layout)
+// cannot be read here, and this run's save would replace it. It is renamed NAME.formatF-payloadP
+// (its versions), taken out of the committed set, and named in one line of `warnings`: set aside,
+// never loaded, never overwritten. A file of an older version is where a migration would read
+// from; none exists yet (every format is at version 1). Damaged files and files of another kind
+// are left to their loaders, which refuse and report them.
+void set_aside_other_versions(const std::string& dir, std::span<const SavedFileVersion> files,
+                              std::vector<std::string>& warnings);
 
 }  // namespace traverse::rcs

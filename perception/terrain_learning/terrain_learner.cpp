@@ -292,7 +292,6 @@ void TerrainLearner::clear_map() {
 
 namespace {
 
-constexpr std::uint16_t kTerrainModelsPayloadVersion = 1;
 // Appearance, contrast, class (0 or 1), examples, ground, obstacle, driven, bumped.
 constexpr std::size_t kModelFloats = kTerrainFeatureBins + 1 + 1 + 5;
 constexpr std::size_t kModelBytes = 4 * kModelFloats;

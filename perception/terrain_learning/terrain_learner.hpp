@@ -181,6 +181,7 @@ class TerrainLearner {
 
 // Saved file (rcs saved-file format, kind kTerrainModels): the models' appearance, label counts
 // and experience. Start-up / shut-down code. On failure `out` is unchanged.
+constexpr std::uint16_t kTerrainModelsPayloadVersion = 1;  // the payload layout saved here
 rcs::SavedResult save_terrain_models(std::string_view path, const TerrainModelSet& models);
 rcs::SavedResult load_terrain_models(std::string_view path, TerrainModelSet& out);
 

@@ -11,12 +11,15 @@
 #include <sstream>
 #include <thread>
 
+#include "firmware_like/rcs/saved_file.hpp"
+#include "firmware_like/rcs/wire.hpp"
 #include "mapping/cells/map_cell.hpp"
 #include "perception/terrain_learning/terrain_learner.hpp"
 #include "sim/course/course.hpp"
 #include "sim/runner/closed_loop.hpp"
 #include "sim/runner/run_command.hpp"
 #include "sim/runner/run_report.hpp"
+#include "tests/support/read_text.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace traverse::runner {
@@ -104,9 +107,10 @@ TEST(ClosedLoop, SmokeCourseReachesTheGoalAndSavesWhatTheNextRunNeeds) {
   EXPECT_NE(json.find("\"floor_path_m\": 18.50"), std::string::npos) << json;
 }
 
-// Issue 29 item 2: nothing learnt is lost without a word. A damaged map memory and colour model
-// are refused and named at start-up; saves that cannot be written (the targets are folders) are
-// named after the run; both reach the run's warnings and report.json, and the run goes on.
+// Issue 29 item 2: nothing learnt is lost without a word. A damaged map memory is refused and
+// named at start-up, an older build's colour models are set aside and named; saves that cannot be
+// written (the targets are folders) are named after the run; both reach the run's warnings and
+// report.json, and the run goes on.
 TEST(ClosedLoop, RefusedLoadsAndFailedSavesAreEachReportedByFileAndReason) {
   traverse::test::TempDir dir;
   const fs::path state = dir.path() / "state";
@@ -116,12 +120,21 @@ TEST(ClosedLoop, RefusedLoadsAndFailedSavesAreEachReportedByFileAndReason) {
     ASSERT_TRUE(run_closed_loop(smoke_options(dir), first, error)) << error;
     EXPECT_TRUE(first.warnings.empty()) << first.warnings.front();
   }
-  // Damage two files, and put folders where the route and the right eye's models are saved.
-  for (const char* file : {"wm2_memory.trvs", "color_models_left.trvs"}) {
-    std::fstream f(state / file, std::ios::in | std::ios::out | std::ios::binary);
+  // Damage the map, make the left eye's models an older build's (payload version 0), and put
+  // folders where the route and the right eye's models are saved.
+  {
+    std::fstream f(state / "wm2_memory.trvs", std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(100);
     f.write("damaged", 7);
   }
+  const fs::path models = state / "color_models_left.trvs";
+  std::string older = traverse::test::read_text(models.string());
+  const auto header = rcs::make_header(
+      rcs::SavedKind::kColourModels, 0,
+      rcs::load_le32(reinterpret_cast<const std::byte*>(&older[rcs::kSavedOffsetPayloadLength])),
+      rcs::load_le32(reinterpret_cast<const std::byte*>(&older[rcs::kSavedOffsetPayloadCrc])));
+  older.replace(0, header.size(), reinterpret_cast<const char*>(header.data()), header.size());
+  std::ofstream(models, std::ios::binary) << older;
   for (const char* file : {"route.trvs", "color_models_right.trvs"}) {
     fs::remove(state / file);
     fs::create_directory(state / file);
@@ -136,13 +149,19 @@ TEST(ClosedLoop, RefusedLoadsAndFailedSavesAreEachReportedByFileAndReason) {
   const std::string s = state.string();
   for (const std::string& expected :
        {s + "/wm2_memory.trvs: payload checksum mismatch (the map memory starts empty)",
-        s + "/color_models_left.trvs: payload checksum mismatch",
+        s +
+            "/color_models_left.trvs: colour models of another version (payload version 0; "
+            "this build reads format 1, payload 1): set aside as " +
+            s + "/color_models_left.trvs.format1-payload0, not loaded and never overwritten",
         s + "/route.trvs: cannot open (not a regular file) (planning without the remembered route)",
         "route not saved: " + s + "/route.trvs: save failed",
         s + "/color_models_right.trvs: save failed"})
     EXPECT_NE(all.find(expected), std::string::npos) << expected << " not in:\n" << all;
   // The map memory saved over the damaged one is good again.
   EXPECT_EQ(all.find("map memory not saved"), std::string::npos) << all;
+  // The older models are kept as they were, beside this run's new ones.
+  EXPECT_EQ(traverse::test::read_text(models.string() + ".format1-payload0"), older);
+  EXPECT_TRUE(fs::is_regular_file(models));
   CourseReport report;
   report.course = "smoke";
   report.runs.push_back(second);
