@@ -570,6 +570,9 @@ void print_sgm_timing() {
     const int w = size.width, h = size.height;
     SgmMatcher sgm(w, h, sgm_params(nd));
     SgmMatcher sgm_sse2(w, h, sgm_params(nd));  // the 16-lane kernel, as NEON runs it
+    MatcherParams five = sgm_params(nd);
+    five.sgm_paths = 5;  // and the two diagonal paths (MODE_SGBM's five)
+    SgmMatcher sgm5(w, h, five);
     const bool avx2 = sgm.set_avx2(true);
     std::printf("%dx%d: the semi-global matcher takes %.2f MB at start-up\n", w, h,
                 static_cast<double>(sgm.bytes()) / 1e6);
@@ -581,7 +584,7 @@ void print_sgm_timing() {
     const DisparityView view{out.data(), w, h, w};
     cv::Mat cv_out(h, w, CV_16SC1);
     const int rounds = w <= 256 ? 24 : w <= 512 ? 12 : 5;
-    double best[5] = {1e30, 1e30, 1e30, 1e30, 1e30};
+    double best[6] = {1e30, 1e30, 1e30, 1e30, 1e30, 1e30};
     for (int i = 0; i < rounds; ++i) {
       best[0] =
           std::min(best[0], cpu_ns([&] { sgm.match(view_of(s.left), view_of(s.right), view); }));
@@ -592,6 +595,9 @@ void print_sgm_timing() {
           std::min(best[2], cpu_ns([&] { block.match(view_of(s.left), view_of(s.right), view); }));
       if (i % 3 == 0)
         best[3] = std::min(best[3], cpu_ns([&] { sgbm->compute(s.left, s.right, cv_out); }));
+      if (i % 2 == 0)
+        best[5] =
+            std::min(best[5], cpu_ns([&] { sgm5.match(view_of(s.left), view_of(s.right), view); }));
     }
     std::printf(
         "%dx%d, %d disparities, fastest of %d interleaved calls: ours sgm %.2f ms (%s), 16-lane "
@@ -600,6 +606,8 @@ void print_sgm_timing() {
         best[2] / 1e6, best[3] / 1e6);
     std::printf("ratio stereo_sgm16_vs_stereo_bm_%dx%d = %.2f (16-lane kernel/peer)\n", w, h,
                 best[4] / best[1]);
+    std::printf("ratio stereo_sgm5_vs_stereo_bm_%dx%d = %.2f (five paths, %.2f ms/peer)\n", w, h,
+                best[5] / best[1], best[5] / 1e6);
     std::printf("ratio stereo_sgm_vs_stereo_bm_%dx%d = %.2f (ours/peer, lower is better)\n", w, h,
                 best[0] / best[1]);
     std::printf("ratio stereo_sgm_vs_stereo_sgbm_%dx%d = %.2f (ours/peer, lower is better)\n", w, h,

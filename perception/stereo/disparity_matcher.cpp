@@ -333,6 +333,8 @@ const char* check_matcher_params(const MatcherParams& p) {
     return "sgm_speckle_window must be in 0..1000000";
   if (p.sgm_speckle_range < 0 || p.sgm_speckle_range > 16)
     return "sgm_speckle_range must be in 0..16";
+  if (p.sgm_paths != 3 && p.sgm_paths != 5)
+    return "sgm_paths must be 3 or 5";
   return nullptr;
 }
 

@@ -51,7 +51,7 @@ inline bool pair_fits(const GreyView& left, const GreyView& right, const Dispari
 // Which matcher SP1 runs (stereo.toml `[matcher] method`).
 enum class MatcherMethod : std::uint8_t {
   kBlock,       // DisparityMatcher: SAD block matching (below)
-  kSemiGlobal,  // SgmMatcher: census costs aggregated along five paths (sgm_matcher.hpp)
+  kSemiGlobal,  // SgmMatcher: census costs aggregated along 3 or 5 paths (sgm_matcher.hpp)
 };
 
 enum class MatcherKernel : std::uint8_t {
@@ -93,6 +93,9 @@ struct MatcherParams {
   // sgm_speckle_window pixels are removed; 0 switches the filter off.
   int sgm_speckle_window = 100;
   int sgm_speckle_range = 1;
+  // Paths aggregated in the one top-down pass: 3 (left to right, right to left, top to bottom, as
+  // OpenCV's MODE_SGBM_3WAY) or 5 (and the two diagonals from the row above, as MODE_SGBM).
+  int sgm_paths = 3;
 };
 
 // Why parameters cannot be used; nullptr when they can. Checked again by the matcher.

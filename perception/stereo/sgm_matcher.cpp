@@ -23,9 +23,9 @@ using simd::I16x8;
 using simd::U16x8;
 using simd::U8x16;
 constexpr int kStep = 16;
-constexpr int kCensusRadius = 2;           // 5x5 window, 24 neighbours
-constexpr std::int16_t kOutside = -3;      // left_best_: no disparity can be searched here
-constexpr std::uint16_t kNoCost = 0x7FFF;  // larger than any aggregated cost (5 x 139)
+constexpr int kCensusRadius = 2;       // 5x5 window, 24 neighbours
+constexpr std::int16_t kOutside = -3;  // left_best_: no disparity can be searched here
+using sgm::kNoCost;                    // larger than any aggregated cost (5 x 139)
 
 inline I16x8 as_i16(U16x8 v) {
   return reinterpret_cast<I16x8>(v);
@@ -53,9 +53,10 @@ TRAVERSE_SCALAR_KERNEL std::uint32_t census_pixel(const GreyView& image, int x, 
   return bits;
 }
 
-// One row of census bits as three byte planes; the vector body takes 16 pixels per step.
-void census_row(const GreyView& image, int y, bool vector, std::uint8_t* p0, std::uint8_t* p1,
-                std::uint8_t* p2) {
+// One row of census bits as three byte planes; the vector body takes 16 pixels per step, 32 with
+// AVX2.
+void census_row(const GreyView& image, int y, bool vector, bool avx2, std::uint8_t* p0,
+                std::uint8_t* p1, std::uint8_t* p2) {
   const int w = image.width;
   auto scalar_at = [&](int x) {
     const std::uint32_t bits = census_pixel(image, x, y);
@@ -70,6 +71,12 @@ void census_row(const GreyView& image, int y, bool vector, std::uint8_t* p0, std
     const std::uint8_t* rows[5];
     for (int k = 0; k < 5; ++k)
       rows[k] = image.row(std::clamp(y + k - kCensusRadius, 0, image.height - 1));
+#if defined(TRAVERSE_SGM_AVX2)
+    if (avx2)
+      x = sgm::census_row_avx2(rows, x, w - kCensusRadius, p0, p1, p2);
+#else
+    (void)avx2;
+#endif
     for (; x + kStep + kCensusRadius <= w; x += kStep) {
       const U8x16 centre = simd::load_u8x16(rows[kCensusRadius] + x);
       U8x16 planes[3] = {};
@@ -91,6 +98,27 @@ void census_row(const GreyView& image, int y, bool vector, std::uint8_t* p0, std
   }
   for (; x < w; ++x)
     scalar_at(x);
+}
+
+// dst[n - 1 - i] = src[i]: a census row into the right image's reversed rows.
+void reverse_bytes(std::uint8_t* __restrict dst, const std::uint8_t* __restrict src, int n,
+                   bool vector) {
+  int i = 0;
+  if (vector) {
+    for (; i + kStep <= n; i += kStep) {
+      const U8x16 v = simd::load_u8x16(src + i);
+#if defined(__clang__)
+      const U8x16 r =
+          __builtin_shufflevector(v, v, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+#else
+      const U8x16 r =
+          __builtin_shuffle(v, U8x16{15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0});
+#endif
+      simd::store(dst + n - kStep - i, r);
+    }
+  }
+  for (; i < n; ++i)
+    dst[n - 1 - i] = src[i];
 }
 
 // Census costs of one pixel for D disparities: Hamming distance between the left pixel's bits and
@@ -116,6 +144,18 @@ void costs_vector(std::uint8_t* __restrict c, std::uint8_t l0, std::uint8_t l1, 
                     simd::popcount_u8(a1 ^ simd::load_u8x16(r1 + d)) +
                     simd::popcount_u8(a2 ^ simd::load_u8x16(r2 + d));
     simd::store(c + d, h);
+  }
+}
+
+// The census costs of one row (sgm_kernels.hpp, costs_row_avx2), with a per-pixel kernel.
+template <void (*kPixel)(std::uint8_t*, std::uint8_t, std::uint8_t, std::uint8_t,
+                         const std::uint8_t*, const std::uint8_t*, const std::uint8_t*, int)>
+void costs_row(std::uint8_t* costs, const std::uint8_t* left, std::ptrdiff_t lp,
+               const std::uint8_t* right, std::ptrdiff_t rp, int width, int nd) {
+  for (int x = 0; x < width; ++x) {
+    const std::uint8_t* r = right + (width - 1 - x);
+    kPixel(costs + static_cast<std::ptrdiff_t>(x) * nd, left[x], left[x + lp], left[x + 2 * lp], r,
+           r + rp, r + 2 * rp, nd);
   }
 }
 
@@ -162,64 +202,26 @@ int path_vector(const std::uint8_t* __restrict c, const std::uint8_t* __restrict
   return simd::horizontal_min_u8(least);
 }
 
-using sgm::ForwardPixel;
-
-TRAVERSE_SCALAR_KERNEL void forward_scalar(ForwardPixel& f, int p1, std::uint16_t* sums, int nd) {
-  for (int k = 0; k < 4; ++k)
-    f.least[k] = path_scalar(f.c, f.prev[k], f.m[k], p1, f.p2[k], f.out[k], nd);
-  for (int d = 0; d < nd; ++d) {
-    sums[d] = static_cast<std::uint16_t>(f.back[d] + f.out[0][d] + f.out[1][d] + f.out[2][d] +
-                                         f.out[3][d]);
-  }
-}
-
-// All four paths and the sums in one pass over the disparities, so each block of 16 stays in
-// registers from its cost to its sum. A path may write over its predecessor (out == prev): the
-// next block's shifted predecessor is loaded before this block is stored.
-void forward_vector(ForwardPixel& f, int p1, std::uint16_t* sums, int nd) {
-  const U8x16 vp1 = simd::splat_u8(static_cast<std::uint8_t>(p1));
-  U8x16 jump[4], vm[4], least[4], below[4];
-  for (int k = 0; k < 4; ++k) {
-    jump[k] = simd::splat_u8(static_cast<std::uint8_t>(f.m[k] + f.p2[k]));
-    vm[k] = simd::splat_u8(static_cast<std::uint8_t>(f.m[k]));
-    least[k] = simd::splat_u8(255);
-    below[k] = simd::load_u8x16(f.prev[k] - 1);
-  }
-  I16x8 least_sum = simd::splat_i16(0x7FFF);
-  for (int d = 0; d < nd; d += kStep) {
-    const U8x16 c = simd::load_u8x16(f.c + d);
-    const U8x16 back = simd::load_u8x16(f.back + d);
-    U16x8 s0 = simd::widen_lo(back);
-    U16x8 s1 = simd::widen_hi(back);
-    for (int k = 0; k < 4; ++k) {
-      const std::uint8_t* prev = f.prev[k] + d;
-      const U8x16 same = simd::load_u8x16(prev);
-      const U8x16 above = simd::load_u8x16(prev + 1) + vp1;
-      const U8x16 next_below = simd::load_u8x16(prev + kStep - 1);  // pads cover the last block
-      const U8x16 l =
-          c +
-          (simd::min_u8(simd::min_u8(same, below[k] + vp1), simd::min_u8(above, jump[k])) - vm[k]);
-      simd::store(f.out[k] + d, l);
-      below[k] = next_below;
-      least[k] = simd::min_u8(least[k], l);
-      s0 += simd::widen_lo(l);
-      s1 += simd::widen_hi(l);
-    }
-    simd::store(sums + d, s0);
-    simd::store(sums + d + 8, s1);
-    least_sum = simd::min_i16(least_sum, simd::min_i16(as_i16(s0), as_i16(s1)));
-  }
-  for (int k = 0; k < 4; ++k)
-    f.least[k] = simd::horizontal_min_u8(least[k]);
-  f.least_sum = simd::horizontal_min(least_sum);
-}
-
 using sgm::Winner;
+
+// Near the left edge only `searchable` disparities stay inside the right image: the rest may not
+// win (kNoCost). Returns the least of the sums that remain.
+int mask_unsearchable(std::uint16_t* s, int least, int searchable, int nd) {
+  if (searchable == nd)
+    return least;
+  least = s[0];
+  for (int d = 1; d < searchable; ++d)
+    least = std::min<int>(least, s[d]);
+  for (int d = searchable; d < nd; ++d)
+    s[d] = kNoCost;
+  return least;
+}
 
 // The first disparity of least sum, and whether every disparity other than it and its two
 // neighbours costs more than best * unique_scale / 100.
-TRAVERSE_SCALAR_KERNEL Winner winner_scalar(const std::uint16_t* __restrict s, int /*least*/,
+TRAVERSE_SCALAR_KERNEL Winner winner_scalar(std::uint16_t* __restrict s, int least, int searchable,
                                             int unique_scale, int nd) {
+  mask_unsearchable(s, least, searchable, nd);
   Winner w{0, s[0], false};
   for (int d = 1; d < nd; ++d) {
     if (s[d] < w.cost) {
@@ -239,7 +241,9 @@ TRAVERSE_SCALAR_KERNEL Winner winner_scalar(const std::uint16_t* __restrict s, i
 // The same answer with vector compares: the first lane equal to the least sum (known from the
 // forward pass), then whether any sum outside best - 1 .. best + 1 is within the uniqueness limit.
 // The sums are below 0x8000, so signed compares order them.
-Winner winner_vector(const std::uint16_t* __restrict s, int least, int unique_scale, int nd) {
+Winner winner_vector(std::uint16_t* __restrict s, int least, int searchable, int unique_scale,
+                     int nd) {
+  least = mask_unsearchable(s, least, searchable, nd);
   Winner w{0, least, false};
   const I16x8 lv = simd::splat_i16(static_cast<std::int16_t>(least));
   for (int d = 0;; d += kStep) {  // the least is in some lane
@@ -264,6 +268,82 @@ Winner winner_vector(const std::uint16_t* __restrict s, int least, int unique_sc
     close -= s[k] < limit;
   w.unique = close == 0;
   return w;
+}
+
+using sgm::ForwardPixel;
+
+// The sums either side of the winner, for the sub-pixel fit.
+Winner with_neighbours(Winner w, const std::uint16_t* sums, int nd) {
+  w.below = w.best > 0 ? sums[w.best - 1] : 0;
+  w.above = w.best + 1 < nd ? sums[w.best + 1] : 0;
+  return w;
+}
+
+TRAVERSE_SCALAR_KERNEL void forward_scalar(ForwardPixel& f, int p1, std::uint16_t* sums, int nd) {
+  for (int k = 0; k < f.paths; ++k)
+    f.least[k] = path_scalar(f.c, f.prev[k], f.m[k], p1, f.p2[k], f.out[k], nd);
+  for (int d = 0; d < nd; ++d) {
+    int sum = f.back[d];
+    for (int k = 0; k < f.paths; ++k)
+      sum += f.out[k][d];
+    sums[d] = static_cast<std::uint16_t>(sum);
+  }
+  f.winner = with_neighbours(winner_scalar(sums, 0, f.searchable, f.unique_scale, nd), sums, nd);
+  if (f.next_c != nullptr)
+    f.next_least = path_scalar(f.next_c, f.next_prev, f.next_m, p1, f.next_p2, f.next_out, nd);
+}
+
+// The kPaths forward paths and the sums in one pass over the disparities, then the winner, so each
+// block of 16 stays in registers from its cost to its sum. A path may write over its predecessor
+// (out == prev): the next block's shifted predecessor is loaded before this block is stored.
+template <int kPaths>
+void forward_paths_vector(ForwardPixel& f, int p1, std::uint16_t* sums, int nd) {
+  const U8x16 vp1 = simd::splat_u8(static_cast<std::uint8_t>(p1));
+  U8x16 jump[kPaths], vm[kPaths], least[kPaths], below[kPaths];
+  for (int k = 0; k < kPaths; ++k) {
+    jump[k] = simd::splat_u8(static_cast<std::uint8_t>(f.m[k] + f.p2[k]));
+    vm[k] = simd::splat_u8(static_cast<std::uint8_t>(f.m[k]));
+    least[k] = simd::splat_u8(255);
+    below[k] = simd::load_u8x16(f.prev[k] - 1);
+  }
+  I16x8 least_sum = simd::splat_i16(0x7FFF);
+  for (int d = 0; d < nd; d += kStep) {
+    const U8x16 c = simd::load_u8x16(f.c + d);
+    const U8x16 back = simd::load_u8x16(f.back + d);
+    U16x8 s0 = simd::widen_lo(back);
+    U16x8 s1 = simd::widen_hi(back);
+    for (int k = 0; k < kPaths; ++k) {
+      const std::uint8_t* prev = f.prev[k] + d;
+      const U8x16 same = simd::load_u8x16(prev);
+      const U8x16 above = simd::load_u8x16(prev + 1) + vp1;
+      const U8x16 next_below = simd::load_u8x16(prev + kStep - 1);  // pads cover the last block
+      const U8x16 l =
+          c +
+          (simd::min_u8(simd::min_u8(same, below[k] + vp1), simd::min_u8(above, jump[k])) - vm[k]);
+      simd::store(f.out[k] + d, l);
+      below[k] = next_below;
+      least[k] = simd::min_u8(least[k], l);
+      s0 += simd::widen_lo(l);
+      s1 += simd::widen_hi(l);
+    }
+    simd::store(sums + d, s0);
+    simd::store(sums + d + 8, s1);
+    least_sum = simd::min_i16(least_sum, simd::min_i16(as_i16(s0), as_i16(s1)));
+  }
+  for (int k = 0; k < kPaths; ++k)
+    f.least[k] = simd::horizontal_min_u8(least[k]);
+  f.winner = with_neighbours(
+      winner_vector(sums, simd::horizontal_min(least_sum), f.searchable, f.unique_scale, nd), sums,
+      nd);
+}
+
+void forward_vector(ForwardPixel& f, int p1, std::uint16_t* sums, int nd) {
+  if (f.paths == 2)
+    forward_paths_vector<2>(f, p1, sums, nd);
+  else
+    forward_paths_vector<4>(f, p1, sums, nd);
+  if (f.next_c != nullptr)
+    f.next_least = path_vector(f.next_c, f.next_prev, f.next_m, p1, f.next_p2, f.next_out, nd);
 }
 
 inline int round_div(int num, int den) {
@@ -305,9 +385,10 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
   const auto along = (3 + kExtraSlots) * slot_bytes;
   auto rounded = [](std::size_t b) { return (b + 63) / 64 * 64; };
   bytes_ = rounded(3 * w * h) + rounded(3 * h * static_cast<std::size_t>(right_stride_)) +
-           rounded(w * nd) + rounded(slots) * 4 + rounded(along) + rounded(w + 1) * 3 +
-           rounded(nd * 2) + rounded(w * 2) * 2 + rounded((w + nd + kStep) * 2) * 2 +
-           rounded((w + 2) * (h + 2)) * 3 + rounded(w * h * 4) + rounded(5 * w) + 64;
+           (rounded(w * nd) + rounded(slots) + rounded(5 * w)) * 2 + rounded(slots) * 3 +
+           rounded(along) + rounded(w + 1) * 3 + rounded(nd * 2) + rounded(w * 2) * 2 +
+           rounded((w + nd + kStep) * 2) * 2 + rounded((w + 2) * (h + 2)) * 2 + rounded(w * h * 4) +
+           64;
   memory_.reset(new (std::nothrow) std::uint8_t[bytes_]);
   if (!memory_) {
     why_ = "out of memory";
@@ -318,8 +399,11 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
   std::uint8_t* cursor = memory_.get() + ((64 - base % 64) % 64);
   census_left_ = carve<std::uint8_t>(cursor, 3 * w * h);
   census_right_ = carve<std::uint8_t>(cursor, 3 * h * static_cast<std::size_t>(right_stride_));
-  costs_ = carve<std::uint8_t>(cursor, w * nd);
-  backward_ = carve<std::uint8_t>(cursor, slots);
+  for (int i = 0; i < 2; ++i) {
+    costs_[i] = carve<std::uint8_t>(cursor, w * nd);
+    backward_[i] = carve<std::uint8_t>(cursor, slots);
+    penalties_[i] = carve<std::uint8_t>(cursor, 5 * w);
+  }
   along_ = carve<std::uint8_t>(cursor, along);
   for (auto& ring : rings_)
     ring = carve<std::uint8_t>(cursor, slots);
@@ -330,32 +414,26 @@ SgmMatcher::SgmMatcher(int width, int height, const MatcherParams& params)
   left_value_ = carve<std::int16_t>(cursor, w);
   right_best_cost_ = carve<std::uint16_t>(cursor, w + nd + kStep);
   right_best_d_ = carve<std::uint16_t>(cursor, w + nd + kStep);
-  visited_ = carve<std::uint8_t>(cursor, (w + 2) * (h + 2));
   padded_ = carve<std::int16_t>(cursor, (w + 2) * (h + 2));
   std::fill(padded_, padded_ + (w + 2) * (h + 2), kInvalidDisparity);  // the border stays so
   region_ = carve<std::int32_t>(cursor, w * h);
-  penalties_ = carve<std::uint8_t>(cursor, 5 * w);
 }
 
 SgmMatcher::~SgmMatcher() = default;
 
 // The per-disparity kernels of each kind; the rest of the matcher branches on params_.kernel.
 struct SgmMatcher::Kernels {
-  void (*costs)(std::uint8_t*, std::uint8_t, std::uint8_t, std::uint8_t, const std::uint8_t*,
-                const std::uint8_t*, const std::uint8_t*, int);
+  void (*costs_row)(std::uint8_t*, const std::uint8_t*, std::ptrdiff_t, const std::uint8_t*,
+                    std::ptrdiff_t, int, int);
   int (*path)(const std::uint8_t*, const std::uint8_t*, int, int, int, std::uint8_t*, int);
   void (*forward)(ForwardPixel&, int, std::uint16_t*, int);
-  Winner (*winner)(const std::uint16_t*, int, int, int);
 };
 
 namespace {
-constexpr SgmMatcher::Kernels kScalarKernels{costs_scalar, path_scalar, forward_scalar,
-                                             winner_scalar};
-constexpr SgmMatcher::Kernels kVectorKernels{costs_vector, path_vector, forward_vector,
-                                             winner_vector};
+constexpr SgmMatcher::Kernels kScalarKernels{costs_row<costs_scalar>, path_scalar, forward_scalar};
+constexpr SgmMatcher::Kernels kVectorKernels{costs_row<costs_vector>, path_vector, forward_vector};
 #if defined(TRAVERSE_SGM_AVX2)
-constexpr SgmMatcher::Kernels kAvx2Kernels{sgm::costs_avx2, sgm::path_avx2, sgm::forward_avx2,
-                                           sgm::winner_avx2};
+constexpr SgmMatcher::Kernels kAvx2Kernels{sgm::costs_row_avx2, sgm::path_avx2, sgm::forward_avx2};
 #endif
 }  // namespace
 
@@ -391,21 +469,19 @@ void SgmMatcher::census(const GreyView& image, std::uint8_t* planes, int stride,
   const std::ptrdiff_t plane = static_cast<std::ptrdiff_t>(stride) * height_;
   // A reversed row is built in the costs buffer (at least 16 x width bytes, unused until the
   // rows are matched) and copied backwards.
-  std::uint8_t* scratch = costs_;
+  std::uint8_t* scratch = costs_[0];
   for (int y = 0; y < height_; ++y) {
     std::uint8_t* p0 = planes + static_cast<std::ptrdiff_t>(y) * stride;
     std::uint8_t* p1 = p0 + plane;
     std::uint8_t* p2 = p1 + plane;
     if (!reversed) {
-      census_row(image, y, vec, p0, p1, p2);
+      census_row(image, y, vec, vec && avx2_, p0, p1, p2);
       continue;
     }
-    census_row(image, y, vec, scratch, scratch + width_, scratch + 2 * width_);
-    for (int x = 0; x < width_; ++x) {
-      p0[width_ - 1 - x] = scratch[x];
-      p1[width_ - 1 - x] = scratch[width_ + x];
-      p2[width_ - 1 - x] = scratch[2 * width_ + x];
-    }
+    census_row(image, y, vec, vec && avx2_, scratch, scratch + width_, scratch + 2 * width_);
+    reverse_bytes(p0, scratch, width_, vec);
+    reverse_bytes(p1, scratch + width_, width_, vec);
+    reverse_bytes(p2, scratch + 2 * width_, width_, vec);
   }
 }
 
@@ -416,14 +492,12 @@ void SgmMatcher::cost_row(int y) {
   const std::ptrdiff_t rp = static_cast<std::ptrdiff_t>(right_stride_) * height_;
   const std::uint8_t* l0 = census_left_ + static_cast<std::ptrdiff_t>(y) * width_;
   const std::uint8_t* r0 = census_right_ + static_cast<std::ptrdiff_t>(y) * right_stride_;
-  for (int x = 0; x < width_; ++x) {
-    const int base = width_ - 1 - x + min_d;
-    std::uint8_t* c = costs_ + static_cast<std::ptrdiff_t>(x) * nd;
-    kernels_->costs(c, l0[x], l0[x + lp], l0[x + 2 * lp], r0 + base, r0 + rp + base,
-                    r0 + 2 * rp + base, nd);
-    // Disparities that would leave the right image: the largest cost, as if every bit differed.
-    for (int d = std::max(0, x - min_d + 1); d < nd; ++d)
-      c[d] = kMaxCost;
+  kernels_->costs_row(costs_[y & 1], l0, lp, r0 + min_d, rp, width_, nd);
+  // Disparities that would leave the right image: the largest cost, as if every bit differed.
+  for (int x = 0; x < std::min(width_, min_d + nd - 1); ++x) {
+    const int searchable = std::max(0, x - min_d + 1);
+    std::memset(costs_[y & 1] + static_cast<std::ptrdiff_t>(x) * nd + searchable, kMaxCost,
+                static_cast<std::size_t>(nd - searchable));
   }
 }
 
@@ -437,8 +511,9 @@ void SgmMatcher::row_penalties(const GreyView& left, int y) {
   auto p2 = [&](int a, int b) { return p2_table_[a > b ? a - b : b - a]; };
   std::uint8_t* p[5];
   for (int k = 0; k < 5; ++k)
-    p[k] = penalties_ + static_cast<std::ptrdiff_t>(k) * w;
+    p[k] = penalties_[y & 1] + static_cast<std::ptrdiff_t>(k) * w;
   const std::uint8_t p2_start = p2_table_[0];
+  const bool diagonals = params_.sgm_paths == 5;
   for (int x = 0; x < w; ++x) {
     const int c = row[x];
     const bool has_left = x > 0, has_right = x + 1 < w;
@@ -448,85 +523,106 @@ void SgmMatcher::row_penalties(const GreyView& left, int y) {
       p[1][x] = p[2][x] = p[3][x] = p2_start;
       continue;
     }
-    p[1][x] = has_left ? p2(c, up[x - 1]) : p2_start;
-    p[2][x] = p2(c, up[x]);
-    p[3][x] = has_right ? p2(c, up[x + 1]) : p2_start;
+    p[1][x] = p2(c, up[x]);
+    if (diagonals) {
+      p[2][x] = has_left ? p2(c, up[x - 1]) : p2_start;
+      p[3][x] = has_right ? p2(c, up[x + 1]) : p2_start;
+    }
   }
 }
 
-// The right-to-left path of row y, kept for the forward pass.
-void SgmMatcher::backward_row() {
+// The right-to-left path of row y, kept for the forward pass (row 0's; forward_row makes the
+// others).
+void SgmMatcher::backward_row(int y) {
   const int p1 = params_.sgm_p1;
+  const std::uint8_t* penalties = penalties_[y & 1] + 4 * width_;
+  const std::uint8_t* costs = costs_[y & 1];
+  std::uint8_t* backward = backward_[y & 1];
   int m = 0;  // the border slot (x = width) holds zeros: the path starts with L = C
   for (int x = width_ - 1; x >= 0; --x) {
-    const int p2 = penalties_[4 * width_ + x];
-    const std::uint8_t* c = costs_ + static_cast<std::ptrdiff_t>(x) * nd_;
-    std::uint8_t* out = slot(backward_, x);
-    const std::uint8_t* prev = slot(backward_, x + 1);
-    m = kernels_->path(c, prev, m, p1, p2, out, nd_);
+    m = kernels_->path(costs + static_cast<std::ptrdiff_t>(x) * nd_, slot(backward, x + 1), m, p1,
+                       penalties[x], slot(backward, x), nd_);
   }
 }
 
-void SgmMatcher::forward_row(int y) {
+void SgmMatcher::forward_row(int y, bool next) {
   const int p1 = params_.sgm_p1;
-  // Path 0 comes from the left, paths 1-3 from the row above: (x - 1, x, x + 1 at y - 1).
-  // The top-left path of pixel 0 and the top-right path of the last pixel start at the border:
-  // their slots hold a pixel of two rows up, so they start this row at zero.
+  // Path 0 comes from the left, paths 1-3 from the row above: x, x - 1 and x + 1 at y - 1 (rings
+  // 1, 0, 2); three paths use ring 1 only. The top-left path of pixel 0 and the top-right path of
+  // the last pixel start at the border: their slots hold a pixel of two rows up, so they start
+  // this row at zero.
+  const bool diagonals = params_.sgm_paths == 5;
+  const int first_ring = diagonals ? 0 : 1;
+  const int last_ring = diagonals ? 2 : 1;
+  constexpr int kPathOfRing[3] = {2, 1, 3};
   auto start = [&](int k, int x) {
     const int i = ring_index(k, x, y);
     std::memset(slot(rings_[k], i), 0, static_cast<std::size_t>(nd_));
     ring_minima_[k][i] = 0;
   };
-  start(0, 0);
-  start(2, width_ - 1);
+  if (diagonals) {
+    start(0, 0);
+    start(2, width_ - 1);
+  }
   int index[3] = {ring_index(0, 0, y), ring_index(1, 0, y), ring_index(2, 0, y)};
   int along_least = 0;
+  const std::uint8_t* costs = costs_[y & 1];
+  std::uint8_t* backward = backward_[y & 1];
+  const std::uint8_t* penalties = penalties_[y & 1];
+  // Row y + 1's right-to-left path, from its border slot (zeros) leftwards.
+  const std::uint8_t* next_costs = costs_[(y + 1) & 1];
+  std::uint8_t* next_backward = backward_[(y + 1) & 1];
+  const std::uint8_t* next_penalties = penalties_[(y + 1) & 1] + 4 * width_;
+  int next_least = 0;
   ForwardPixel f{};
+  f.paths = params_.sgm_paths - 1;
+  f.pairs_fit_bytes = params_.sgm_p2 <= 103;
+  f.unique_scale = 100 + params_.uniqueness_ratio;
   for (int x = 0; x < width_; ++x) {
-    f.c = costs_ + static_cast<std::ptrdiff_t>(x) * nd_;
-    f.back = slot(backward_, x);
+    // Near the left edge only the disparities that stay inside the right image may win.
+    f.searchable = std::clamp(x - params_.min_disparity + 1, 1, nd_);
+    f.c = costs + static_cast<std::ptrdiff_t>(x) * nd_;
+    f.back = slot(backward, x);
     f.prev[0] = slot(along_, x == 0 ? 0 : 1 + ((x - 1) & 1));
     f.out[0] = slot(along_, 1 + (x & 1));
     f.m[0] = along_least;
-    for (int k = 0; k < 3; ++k) {
+    for (int k = first_ring; k <= last_ring; ++k) {
       std::uint8_t* s = slot(rings_[k], index[k]);
-      f.prev[k + 1] = s;
-      f.out[k + 1] = s;  // in place: the kernels read each old value before replacing it
-      f.m[k + 1] = ring_minima_[k][index[k]];
+      f.prev[kPathOfRing[k]] = s;
+      f.out[kPathOfRing[k]] = s;  // in place: the kernels read each old value before replacing it
+      f.m[kPathOfRing[k]] = ring_minima_[k][index[k]];
     }
-    for (int k = 0; k < 4; ++k)
-      f.p2[k] = penalties_[k * width_ + x];
+    for (int k = 0; k < f.paths; ++k)
+      f.p2[k] = penalties[k * width_ + x];
+    if (next) {
+      const int xb = width_ - 1 - x;
+      f.next_c = next_costs + static_cast<std::ptrdiff_t>(xb) * nd_;
+      f.next_prev = slot(next_backward, xb + 1);
+      f.next_m = next_least;
+      f.next_p2 = next_penalties[xb];
+      f.next_out = slot(next_backward, xb);
+    }
     kernels_->forward(f, p1, sums_, nd_);
+    next_least = f.next_least;
     along_least = f.least[0];
-    for (int k = 0; k < 3; ++k) {
-      ring_minima_[k][index[k]] = static_cast<std::uint8_t>(f.least[k + 1]);
+    for (int k = first_ring; k <= last_ring; ++k) {
+      ring_minima_[k][index[k]] = static_cast<std::uint8_t>(f.least[kPathOfRing[k]]);
       if (++index[k] == width_ + 1)
         index[k] = 0;
     }
-    select(x, sums_, f.least_sum);
+    select(x, f.winner);
   }
 }
 
-// Winner, uniqueness, sub-pixel value and the right image's winners of pixel x.
-void SgmMatcher::select(int x, std::uint16_t* s, int least) {
+// The winner's sub-pixel value and its offer to the right image's winners, pixel x. Whether a pixel
+// is unique and whether it beats the right pixel's offer so far change from pixel to pixel with no
+// pattern, so they select values instead of branching (a mispredicted branch per pixel cost more
+// than the winner search itself).
+void SgmMatcher::select(int x, const sgm::Winner& w) {
   const int min_d = params_.min_disparity;
   const int searchable = std::min(nd_, x - min_d + 1);
   if (searchable <= 0) {
     left_best_[x] = kOutside;
-    return;
-  }
-  // Near the left edge only `searchable` disparities exist: the rest may not win.
-  if (searchable < nd_) {
-    least = s[0];
-    for (int d = 1; d < searchable; ++d)
-      least = std::min<int>(least, s[d]);
-    for (int d = searchable; d < nd_; ++d)
-      s[d] = kNoCost;
-  }
-  const int unique_scale = 100 + params_.uniqueness_ratio;
-  const Winner w = kernels_->winner(s, least, unique_scale, nd_);
-  if (!w.unique) {
-    left_best_[x] = kNotUnique;
     return;
   }
   // The right image's winners, as StereoSGBM keeps them: each unique left winner offers itself
@@ -534,16 +630,17 @@ void SgmMatcher::select(int x, std::uint16_t* s, int least) {
   // x ascends). One update per pixel instead of D.
   if (params_.lr_max_diff >= 0) {
     const int xr = width_ - 1 - (x - min_d - w.best);
-    if (w.cost < right_best_cost_[xr]) {
-      right_best_cost_[xr] = static_cast<std::uint16_t>(w.cost);
-      right_best_d_[xr] = static_cast<std::uint16_t>(w.best);
-    }
+    const std::uint16_t kept_cost = right_best_cost_[xr];
+    const std::uint16_t kept_d = right_best_d_[xr];
+    const bool offer = w.unique && w.cost < kept_cost;
+    right_best_cost_[xr] = offer ? static_cast<std::uint16_t>(w.cost) : kept_cost;
+    right_best_d_[xr] = offer ? static_cast<std::uint16_t>(w.best) : kept_d;
   }
-  left_best_[x] = static_cast<std::int16_t>(w.best);
+  left_best_[x] = w.unique ? static_cast<std::int16_t>(w.best) : kNotUnique;
   int value = (min_d + w.best) * kDisparityScale;
   if (params_.subpixel != SubpixelFit::kNone && w.best > 0 && w.best < searchable - 1) {
-    const int cm = s[w.best - 1];
-    const int cp = s[w.best + 1];
+    const int cm = w.below;
+    const int cp = w.above;
     const int den = params_.subpixel == SubpixelFit::kEquiangular ? 2 * (std::max(cm, cp) - w.cost)
                                                                   : 2 * (cm + cp - 2 * w.cost);
     if (den > 0)
@@ -585,29 +682,31 @@ void SgmMatcher::finish_row(int y, DisparityView out, MatchStats& stats) {
 int SgmMatcher::speckle_filter(DisparityView out) {
   const int window = params_.sgm_speckle_window;
   const int range = params_.sgm_speckle_range * kDisparityScale;
-  // On a copy with a border of invalid pixels, so neighbours need no bounds checks.
+  // On a copy with a border of invalid pixels, so neighbours need no bounds checks. Disparities
+  // are >= 0; a pixel reached is marked by storing -1 - d (negative like kInvalidDisparity, which
+  // no disparity reaches, and d stays readable), so no separate array of marks is cleared.
   const int pw = width_ + 2;
   const auto row_bytes = static_cast<std::size_t>(width_) * sizeof(std::int16_t);
   for (int y = 0; y < height_; ++y)
     std::memcpy(padded_ + (y + 1) * pw + 1, out.row(y), row_bytes);
-  std::memset(visited_, 0, static_cast<std::size_t>(pw) * (height_ + 2));
+  auto reached = [](int d) { return static_cast<std::int16_t>(-1 - d); };
   int removed = 0;
   for (int y = 0; y < height_; ++y) {
     for (int x = 0; x < width_; ++x) {
       const int seed = (y + 1) * pw + x + 1;
-      if (visited_[seed] != 0 || padded_[seed] == kInvalidDisparity)
+      if (padded_[seed] < 0)  // invalid or already in a region
         continue;
-      visited_[seed] = 1;
+      padded_[seed] = reached(padded_[seed]);
       int head = 0, tail = 0;
       region_[tail++] = seed;
       while (head < tail) {
         const int i = region_[head++];
-        const int d = padded_[i];
+        const int d = -1 - padded_[i];
         for (const int n : {i - 1, i + 1, i - pw, i + pw}) {
           const int dn = padded_[n];
-          if (visited_[n] != 0 || dn == kInvalidDisparity || (dn > d ? dn - d : d - dn) > range)
+          if (dn < 0 || (dn > d ? dn - d : d - dn) > range)
             continue;
-          visited_[n] = 1;
+          padded_[n] = reached(dn);
           region_[tail++] = n;
         }
       }
@@ -619,8 +718,13 @@ int SgmMatcher::speckle_filter(DisparityView out) {
     }
   }
   if (removed > 0) {
-    for (int y = 0; y < height_; ++y)
-      std::memcpy(out.row(y), padded_ + (y + 1) * pw + 1, row_bytes);
+    // Every pixel is now invalid or reached.
+    for (int y = 0; y < height_; ++y) {
+      const std::int16_t* p = padded_ + (y + 1) * pw + 1;
+      std::int16_t* o = out.row(y);
+      for (int x = 0; x < width_; ++x)
+        o[x] = p[x] == kInvalidDisparity ? kInvalidDisparity : static_cast<std::int16_t>(-1 - p[x]);
+    }
   }
   return removed;
 }
@@ -642,7 +746,8 @@ MatchStatus SgmMatcher::match(const GreyView& left, const GreyView& right, Dispa
     for (int i = 0; i < slots; ++i)
       std::memset(slot(buffer, i), 0, static_cast<std::size_t>(nd_));
   };
-  reset(backward_, width_ + 1);
+  reset(backward_[0], width_ + 1);
+  reset(backward_[1], width_ + 1);
   reset(along_, 3);
   for (int k = 0; k < 3; ++k) {
     reset(rings_[k], width_ + 1);
@@ -656,10 +761,17 @@ MatchStatus SgmMatcher::match(const GreyView& left, const GreyView& right, Dispa
       std::fill(right_best_cost_, right_best_cost_ + width_, kNoCost);
       std::fill(right_best_d_, right_best_d_ + width_, std::uint16_t{0xFFFF});
     }
-    cost_row(y);
-    row_penalties(left, y);
-    backward_row();
-    forward_row(y);
+    if (y == 0) {
+      cost_row(0);
+      row_penalties(left, 0);
+      backward_row(0);
+    }
+    const bool next = y + 1 < height_;
+    if (next) {
+      cost_row(y + 1);
+      row_penalties(left, y + 1);
+    }
+    forward_row(y, next);
     finish_row(y, out, local);
   }
   if (params_.sgm_speckle_window > 0) {

@@ -4,10 +4,10 @@
 // adapted to the intensity gradient) and 3.3-3.4 (winner, sub-pixel, left-right check, speckle
 // removal), over the census transform of R. Zabih and J. Woodfill, "Non-parametric local
 // transforms for computing visual correspondence", ECCV 1994 (5x5 window, 24 bits, Hamming
-// costs). Five paths in one top-down pass, as OpenCV's StereoSGBM MODE_SGBM: left to right, right
-// to left along the row, and the three from the row above. Every buffer is taken at construction
-// for one image size and disparity range, so match() allocates nothing, throws nothing and needs no
-// OpenCV (it builds and runs on every board).
+// costs). Three paths (left to right, right to left, top to bottom; OpenCV's MODE_SGBM_3WAY) or
+// five (and the two diagonals from the row above; MODE_SGBM) in one top-down pass (sgm_paths).
+// Every buffer is taken at construction for one image size and disparity range, so match()
+// allocates nothing, throws nothing and needs no OpenCV (it builds and runs on every board).
 #pragma once
 
 #include <cstddef>
@@ -17,6 +17,10 @@
 #include "perception/stereo/disparity_matcher.hpp"
 
 namespace traverse::perception {
+
+namespace sgm {
+struct Winner;
+}  // namespace sgm
 
 class SgmMatcher {
  public:
@@ -56,9 +60,11 @@ class SgmMatcher {
   void census(const GreyView& image, std::uint8_t* planes, int stride, bool reversed) const;
   void cost_row(int y);
   void row_penalties(const GreyView& left, int y);
-  void backward_row();
-  void forward_row(int y);
-  void select(int x, std::uint16_t* s, int least);
+  void backward_row(int y);
+  // Row y's forward paths and winners; with `next`, row y + 1's right-to-left path at the same
+  // time (its one long dependency chain then overlaps row y's independent work).
+  void forward_row(int y, bool next);
+  void select(int x, const sgm::Winner& w);
   void finish_row(int y, DisparityView out, MatchStats& stats);
   int speckle_filter(DisparityView out);
   // Slot i of a path buffer: D costs after kSlotPad pad bytes; the next slot's pad follows.
@@ -95,25 +101,26 @@ class SgmMatcher {
   std::unique_ptr<std::uint8_t[]> memory_;
   std::uint8_t* census_left_ = nullptr;   // 3 planes of height x width (bits 0-7, 8-15, 16-23)
   std::uint8_t* census_right_ = nullptr;  // 3 planes of height x right_stride_, rows reversed
-  std::uint8_t* costs_ = nullptr;         // width x D: the row's census costs
-  std::uint8_t* backward_ = nullptr;      // width + 1 slots: the right-to-left path, then a border
-  std::uint8_t* along_ = nullptr;         // 3 slots: a zero border and two alternating for the
-                                          // path from the left
-  std::uint8_t* rings_[3] = {};           // width + 1 slots each (ring_index)
-  std::uint8_t* ring_minima_[3] = {};     // width + 1: each ring slot's least path cost
-  std::uint16_t* sums_ = nullptr;         // D: one pixel's aggregated cost
-  std::int16_t* left_best_ = nullptr;     // width: the row's winners, or kRejected/kNotUnique
-  std::int16_t* left_value_ = nullptr;    // width: their sub-pixel disparities
+  // Two rows of each, indexed y & 1: the census costs (width x D), the right-to-left path (width +
+  // 1 slots: the path, then a border) and the P2 per path (5 x width, row_penalties).
+  std::uint8_t* costs_[2] = {};
+  std::uint8_t* backward_[2] = {};
+  std::uint8_t* penalties_[2] = {};
+  std::uint8_t* along_ = nullptr;       // 3 slots: a zero border and two alternating for the
+                                        // path from the left
+  std::uint8_t* rings_[3] = {};         // width + 1 slots each (ring_index)
+  std::uint8_t* ring_minima_[3] = {};   // width + 1: each ring slot's least path cost
+  std::uint16_t* sums_ = nullptr;       // D: one pixel's aggregated cost
+  std::int16_t* left_best_ = nullptr;   // width: the row's winners, or kRejected/kNotUnique
+  std::int16_t* left_value_ = nullptr;  // width: their sub-pixel disparities
   // The right image's winners among the left winners, indexed width - 1 - xr.
   std::uint16_t* right_best_cost_ = nullptr;
   std::uint16_t* right_best_d_ = nullptr;
   // The speckle filter's: the output copied with a border of invalid pixels (so neighbours need
-  // no bounds checks), which pixels it has reached, and the region being grown (indices into the
-  // copy), all (width + 2) x (height + 2) but the region, width x height.
+  // no bounds checks; it also marks the pixels reached), (width + 2) x (height + 2), and the region
+  // being grown (indices into the copy), width x height.
   std::int16_t* padded_ = nullptr;
-  std::uint8_t* visited_ = nullptr;
   std::int32_t* region_ = nullptr;
-  std::uint8_t* penalties_ = nullptr;  // 5 x width: the row's P2 per path (row_penalties)
 };
 
 }  // namespace traverse::perception

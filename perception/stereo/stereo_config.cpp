@@ -53,6 +53,9 @@ constexpr rcs::Param<MatcherParams> kMatcherParams[] = {
     rcs::param<&MatcherParams::sgm_speckle_range>("sgm_speckle_range", "px", 0, 16,
                                                   "sgm: largest step between neighbours of one "
                                                   "region"),
+    rcs::param<&MatcherParams::sgm_paths>("sgm_paths", "", 3, 5,
+                                          "sgm: 3 (left, right, top) or 5 (and the two diagonals "
+                                          "from above) aggregation paths"),
 };
 
 // Rules between fields, reported at the field a reader would change.
@@ -68,6 +71,10 @@ bool check_matcher(const MatcherParams& m, const StereoConfig&, const rcs::Confi
   }
   if (m.sgm_p2 < m.sgm_p1) {
     error = t.error_at("sgm_p2", "must not be below sgm_p1");
+    return false;
+  }
+  if (m.sgm_paths != 3 && m.sgm_paths != 5) {
+    error = t.error_at("sgm_paths", "must be 3 or 5");
     return false;
   }
   return true;

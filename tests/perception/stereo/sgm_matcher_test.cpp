@@ -211,40 +211,44 @@ TEST(SgmMatcher, VectorKernelEqualsScalarBitForBit) {
   int compared = 0;
   for (const Pair& p : pairs) {
     for (const Setting& s : settings) {
-      MatcherParams params = sgm_params(s.nd);
-      params.min_disparity = s.min_d;
-      params.sgm_p1 = s.p1;
-      params.sgm_p2 = s.p2;
-      params.sgm_p2_gradient = s.gradient;
-      params.uniqueness_ratio = s.uniqueness;
-      params.lr_max_diff = s.lr;
-      params.sgm_speckle_window = s.speckle;
-      params.subpixel = s.subpixel;
-      params.kernel = MatcherKernel::kScalar;
-      SgmMatcher matcher(p.width, p.height, params);
-      ASSERT_TRUE(matcher.ready()) << matcher.why();
-      Disparity scalar(p.width, p.height), vector(p.width, p.height);
-      MatchStats a, b;
-      ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), scalar.view(), &a), MatchStatus::kOk);
-      EXPECT_GT(a.valid, 0) << p.width << "x" << p.height << " nd " << s.nd;
-      matcher.set_kernel(MatcherKernel::kVector);
-      // SSE2 / NEON / plain lanes, then (x86-64 CPUs that have it) AVX2.
-      for (bool avx2 : {false, true}) {
-        if (matcher.set_avx2(avx2) != avx2)
-          continue;
-        ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), vector.view(), &b),
+      for (const int paths : {3, 5}) {
+        MatcherParams params = sgm_params(s.nd);
+        params.sgm_paths = paths;
+        params.min_disparity = s.min_d;
+        params.sgm_p1 = s.p1;
+        params.sgm_p2 = s.p2;
+        params.sgm_p2_gradient = s.gradient;
+        params.uniqueness_ratio = s.uniqueness;
+        params.lr_max_diff = s.lr;
+        params.sgm_speckle_window = s.speckle;
+        params.subpixel = s.subpixel;
+        params.kernel = MatcherKernel::kScalar;
+        SgmMatcher matcher(p.width, p.height, params);
+        ASSERT_TRUE(matcher.ready()) << matcher.why();
+        Disparity scalar(p.width, p.height), vector(p.width, p.height);
+        MatchStats a, b;
+        ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), scalar.view(), &a),
                   MatchStatus::kOk);
-        expect_same(a, b);
-        EXPECT_EQ(std::memcmp(scalar.data.data(), vector.data.data(), scalar.data.size() * 2), 0)
-            << p.width << "x" << p.height << " min_d " << s.min_d << " nd " << s.nd << " p1 "
-            << s.p1 << " p2 " << s.p2 << " avx2 " << avx2;
-        ++compared;
+        EXPECT_GT(a.valid, 0) << p.width << "x" << p.height << " nd " << s.nd;
+        matcher.set_kernel(MatcherKernel::kVector);
+        // SSE2 / NEON / plain lanes, then (x86-64 CPUs that have it) AVX2.
+        for (bool avx2 : {false, true}) {
+          if (matcher.set_avx2(avx2) != avx2)
+            continue;
+          ASSERT_EQ(matcher.match(p.left_view(), p.right_view(), vector.view(), &b),
+                    MatchStatus::kOk);
+          expect_same(a, b);
+          EXPECT_EQ(std::memcmp(scalar.data.data(), vector.data.data(), scalar.data.size() * 2), 0)
+              << p.width << "x" << p.height << " min_d " << s.min_d << " nd " << s.nd << " p1 "
+              << s.p1 << " p2 " << s.p2 << " paths " << paths << " avx2 " << avx2;
+          ++compared;
+        }
       }
     }
   }
   std::printf("%d vector runs compared with the scalar reference (AVX2: %s)\n", compared,
               SgmMatcher(64, 32, sgm_params(16)).set_avx2(true) ? "yes" : "not on this CPU");
-  EXPECT_GE(compared, 15);
+  EXPECT_GE(compared, 30);
 }
 
 TEST(SgmMatcher, MatchAllocatesNothing) {

@@ -65,11 +65,13 @@ TEST(StereoConfig, MistakesNameFileLineAndKeyAndChangeNothing) {
       {"[matcher]\nwindow = 9\n",
        "s.toml:2:1: key 'window': unknown key (allowed: method, min_disparity, num_disparities, "
        "window_size, prefilter_cap, texture_threshold, uniqueness_ratio, lr_max_diff, subpixel, "
-       "kernel, sgm_p1, sgm_p2, sgm_p2_gradient, sgm_speckle_window, sgm_speckle_range)"},
+       "kernel, sgm_p1, sgm_p2, sgm_p2_gradient, sgm_speckle_window, sgm_speckle_range, "
+       "sgm_paths)"},
       {"[matcher]\nmethod = \"census\"\n", "s.toml:2:10: key 'method': must be one of"},
       {"[matcher]\nsgm_p1 = 20\nsgm_p2 = 10\n",
        "s.toml:3:10: key 'sgm_p2': must not be below sgm_p1"},
       {"[matcher]\nsgm_p2 = 116\n", "s.toml:2:10: key 'sgm_p2': must be in 1..115 (got 116)"},
+      {"[matcher]\nsgm_paths = 4\n", "s.toml:2:13: key 'sgm_paths': must be 3 or 5"},
       {"[matcher]\nsgm_speckle_range = 17\n",
        "s.toml:2:21: key 'sgm_speckle_range': must be in 0..16 (got 17)"},
       {"[matcher]\nnum_disparities = 40\n",
