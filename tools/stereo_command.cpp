@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "perception/stereo/disparity_matcher.hpp"
+#include "perception/stereo/sgm_matcher.hpp"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -146,9 +147,11 @@ int run_stereo_command(const StereoCommandOptions& options, std::ostream& out, s
         << kStereoMaxDisparities << "\n";
     return 1;
   }
-  if (options.matcher != "ours" && options.matcher != "opencv-bm" &&
-      options.matcher != "opencv-sgbm") {
-    err << "error: --matcher " << options.matcher << ": must be ours, opencv-bm or opencv-sgbm\n";
+  const bool ours = options.matcher == "ours" || options.matcher == "block";
+  const bool sgm = options.matcher == "sgm";
+  if (!ours && !sgm && options.matcher != "opencv-bm" && options.matcher != "opencv-sgbm") {
+    err << "error: --matcher " << options.matcher
+        << ": must be block (or ours), sgm, opencv-bm or opencv-sgbm\n";
     return 1;
   }
   cv::setNumThreads(0);
@@ -188,23 +191,37 @@ int run_stereo_command(const StereoCommandOptions& options, std::ostream& out, s
   image.width = left.cols;
   image.height = left.rows;
   image.pixels.assign(static_cast<std::size_t>(left.cols) * left.rows, kInvalid);
-  if (options.matcher == "ours") {
+  if (ours || sgm) {
     p::MatcherParams params;
     params.num_disparities = options.num_disparities;
     params.window_size = options.block;
+    if (sgm) {  // as SP1 runs it with [matcher] method = "sgm" (docs/stereo.md)
+      params.method = p::MatcherMethod::kSemiGlobal;
+      params.subpixel = p::SubpixelFit::kParabola;
+    }
     if (const char* why = p::check_matcher_params(params)) {
       err << "error: --block/--num-disp: " << why << "\n";
-      return 1;
-    }
-    p::DisparityMatcher matcher(left.cols, left.rows, params);
-    if (!matcher.ready()) {
-      err << "error: " << options.left << ": " << matcher.why() << "\n";
       return 1;
     }
     std::vector<std::int16_t> disparity(image.pixels.size());
     const p::GreyView l{left.data, left.cols, left.rows, static_cast<int>(left.step[0])};
     const p::GreyView r{right.data, right.cols, right.rows, static_cast<int>(right.step[0])};
-    matcher.match(l, r, {disparity.data(), left.cols, left.rows, left.cols});
+    const p::DisparityView d{disparity.data(), left.cols, left.rows, left.cols};
+    if (sgm) {
+      p::SgmMatcher matcher(left.cols, left.rows, params);
+      if (!matcher.ready()) {
+        err << "error: " << options.left << ": " << matcher.why() << "\n";
+        return 1;
+      }
+      matcher.match(l, r, d);
+    } else {
+      p::DisparityMatcher matcher(left.cols, left.rows, params);
+      if (!matcher.ready()) {
+        err << "error: " << options.left << ": " << matcher.why() << "\n";
+        return 1;
+      }
+      matcher.match(l, r, d);
+    }
     for (std::size_t i = 0; i < disparity.size(); ++i)
       image.pixels[i] = disparity[i] == p::kInvalidDisparity
                             ? kInvalid

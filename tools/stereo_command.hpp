@@ -15,9 +15,11 @@ struct StereoCommandOptions {
   std::string right;
   std::string calib;  // OpenCV stereo calibration: rectify the pair first (perception/stereo)
   std::string out;    // .pfm
-  int num_disparities = 64;      // multiple of 16, 16..256
-  int block = 9;                 // odd correlation window
-  std::string matcher = "ours";  // ours, opencv-bm, opencv-sgbm
+  int num_disparities = 64;  // multiple of 16, 16..256
+  int block = 9;             // odd correlation window
+  // block (or ours): SP1's block matcher; sgm: its semi-global matcher (docs/stereo.md);
+  // opencv-bm, opencv-sgbm: OpenCV's on the same pair.
+  std::string matcher = "ours";
 };
 
 constexpr int kStereoMaxSide = 2048;

@@ -157,7 +157,8 @@ int main(int argc, char** argv) {
   stereo_cmd->add_option("--num-disp", stereo.num_disparities,
                          "Disparities searched, a multiple of 16 up to 256");
   stereo_cmd->add_option("--block", stereo.block, "Correlation window, odd");
-  stereo_cmd->add_option("--matcher", stereo.matcher, "ours, opencv-bm or opencv-sgbm");
+  stereo_cmd->add_option("--matcher", stereo.matcher,
+                         "block (or ours), sgm (semi-global), opencv-bm or opencv-sgbm");
   stereo_cmd->add_option("--out", stereo.out, "PFM file to write")->required();
 
   traverse::tools::StereoCalibrateOptions calibrate_stereo;

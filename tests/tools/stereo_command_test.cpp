@@ -1,7 +1,8 @@
 // `traverse stereo` (paper section 3.1.1; DESIGN.md section 10): on a synthetic pair whose top
 // half is shifted by 8 px and bottom half by 4 px, the PFM it writes has the Middlebury header,
 // stores rows bottom to top, marks invalid pixels +infinity, and every pixel equals the matcher's
-// own output; the OpenCV matchers find the same shifts; bad options and missing files exit 1.
+// own output (the block matcher's, or with --matcher sgm the semi-global one's); the OpenCV
+// matchers find the same shifts; bad options and missing files exit 1.
 #include "tools/stereo_command.hpp"
 
 #include <gtest/gtest.h>
@@ -18,6 +19,7 @@
 
 #include "drivers/camera/pnm.hpp"
 #include "perception/stereo/disparity_matcher.hpp"
+#include "perception/stereo/sgm_matcher.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace traverse::tools {
@@ -117,6 +119,51 @@ TEST_F(StereoCommand, PfmHoldsTheMatchersOutputBottomRowFirst) {
   EXPECT_NEAR(image.pixels[20 * kW + 100], 8.0f, 0.2f);  // top half
   EXPECT_NEAR(image.pixels[70 * kW + 100], 4.0f, 0.2f);  // bottom half
   EXPECT_TRUE(std::isinf(image.pixels[20 * kW + 2]));    // left border: no full range
+}
+
+// Pixels of `image` that differ from the matcher output `d` (invalid as +infinity).
+int mismatches(const PfmImage& image, const std::vector<std::int16_t>& d) {
+  int count = 0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const float want = d[i] == perception::kInvalidDisparity
+                           ? std::numeric_limits<float>::infinity()
+                           : static_cast<float>(d[i]) / perception::kDisparityScale;
+    count += image.pixels[i] == want ? 0 : 1;
+  }
+  return count;
+}
+
+TEST_F(StereoCommand, MatcherSgmWritesTheSemiGlobalMatchersOutput) {
+  options_.matcher = "sgm";
+  std::string err;
+  ASSERT_EQ(run(err), 0) << err;
+  PfmImage image;
+  ASSERT_TRUE(read_pfm(options_.out, image, err)) << err;
+  perception::MatcherParams params;
+  params.method = perception::MatcherMethod::kSemiGlobal;
+  params.num_disparities = 16;
+  params.subpixel = perception::SubpixelFit::kParabola;
+  perception::SgmMatcher matcher(kW, kH, params);
+  ASSERT_TRUE(matcher.ready()) << matcher.why();
+  std::vector<std::int16_t> d(static_cast<std::size_t>(kW) * kH);
+  matcher.match({left_.data(), kW, kH, kW}, {right_.data(), kW, kH, kW}, {d.data(), kW, kH, kW});
+  EXPECT_EQ(mismatches(image, d), 0);
+  EXPECT_NEAR(image.pixels[20 * kW + 100], 8.0f, 0.2f);
+  EXPECT_NEAR(image.pixels[70 * kW + 100], 4.0f, 0.2f);
+  // Unlike the block matcher it searches the disparities that exist near the left edge.
+  EXPECT_NEAR(image.pixels[70 * kW + 6], 4.0f, 0.2f);
+
+  // "block" is the block matcher, as "ours".
+  options_.matcher = "block";
+  ASSERT_EQ(run(err), 0) << err;
+  PfmImage block;
+  ASSERT_TRUE(read_pfm(options_.out, block, err)) << err;
+  options_.matcher = "ours";
+  ASSERT_EQ(run(err), 0) << err;
+  PfmImage ours;
+  ASSERT_TRUE(read_pfm(options_.out, ours, err)) << err;
+  EXPECT_EQ(block.pixels, ours.pixels);
+  EXPECT_NE(block.pixels, image.pixels);
 }
 
 TEST_F(StereoCommand, OpenCvMatchersFindTheSameShifts) {
