@@ -8,6 +8,7 @@ packages=(
   # host build
   build-essential cmake ninja-build ccache clang-format pkg-config
   python3                               # toolchain/hil.sh and the HIL tests read JSON summaries
+  rt-tests                              # cyclictest: toolchain/soak.sh measures the machine's own wake-up latency
   # libraries (header-only or host-only where noted)
   libgtest-dev libgmock-dev googletest  # unit tests; /usr/src/googletest is rebuilt for cross targets
   libbenchmark-dev                      # bench/ (host only)

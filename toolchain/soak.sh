@@ -14,6 +14,12 @@
 #   bash toolchain/soak.sh --minutes N [--courses "smoke open_field"] [--out DIR (hil/soak)]
 #                          [--sim BIN --vehicle-bin BIN]   (prebuilt binaries: no build)
 #
+# The machine's own wake-up latency is measured beside it: with cyclictest (Debian rt-tests,
+# installed by setup.sh) a probe thread per core at SCHED_FIFO 99, above every Traverse thread,
+# wakes every millisecond and logs each wake-up later than 10 ms with its CLOCK_MONOTONIC time.
+# Per run the summary gives the probe's late wake-ups inside the run beside the vehicle's deadline
+# misses, so a stall of the whole machine (a virtual machine's host, a kernel path without a
+# preemption point) is told apart from a late cycle of the controller's own.
 # A course is started only while the time left is at least 1 minute, so the soak ends within
 # about one run of N minutes. Exit 0 when every run reached its goal with no deadline miss and no
 # allocation after start; 1 otherwise (the figures say which).
@@ -57,6 +63,17 @@ sample() {
   return 0
 }
 
+monotonic() { python3 -c 'import time; print(f"{time.clock_gettime(time.CLOCK_MONOTONIC):.3f}")'; }
+probe=""
+if command -v cyclictest >/dev/null; then
+  cyclictest -m -S -d 0 -p 99 -i 1000 -q --spike=10000 -D "$(awk -v m="$minutes" 'BEGIN { printf "%d", m * 60 + 600 }')" \
+    > "$out/probe.txt" 2>&1 &
+  probe=$!
+  trap '[ -z "$probe" ] || kill "$probe" 2>/dev/null || true' EXIT
+else
+  echo "soak.sh: cyclictest (rt-tests) not found: the machine's own latency is not measured" >&2
+fi
+printf 'run\tstart_monotonic_s\tend_monotonic_s\n' > "$out/run_times.tsv"
 start_s=$(date +%s)
 end_s=$(( start_s + $(awk -v m="$minutes" 'BEGIN { printf "%d", m * 60 }') ))
 run=0
@@ -70,6 +87,7 @@ while [ $(( $(date +%s) + 60 )) -le "$end_s" ] || [ "$run" = 0 ]; do
       --out "$dir" --keep-state "$state/$course" > "$dir.out" 2>&1 &
     hil=$!
     t0=$(date +%s)
+    run_start=$(monotonic)
     # The two programs (found by this run's own folder in their arguments) until the run ends.
     # Not once the vehicle is stopping: its shut-down closes descriptors and is no steady state.
     while kill -0 "$hil" 2>/dev/null; do
@@ -90,10 +108,16 @@ while [ $(( $(date +%s) + 60 )) -le "$end_s" ] || [ "$run" = 0 ]; do
     done
     rc=0
     wait "$hil" || rc=$?
+    printf '%s\t%s\t%s\n' "$run" "$run_start" "$(monotonic)" >> "$out/run_times.tsv"
     echo "soak: run $run $course (hil.sh exit $rc): $(tail -1 "$dir.out")" >&2
   done
 done
 elapsed=$(( $(date +%s) - start_s ))
+if [ -n "$probe" ]; then
+  kill -INT "$probe" 2>/dev/null || true  # cyclictest prints its per-core maxima on SIGINT
+  wait "$probe" 2>/dev/null || true
+  probe=""
+fi
 
 python3 - "$out" "$run" "$elapsed" "$minutes" <<'PY'
 import csv, glob, json, os, sys
@@ -103,6 +127,19 @@ for row in csv.DictReader(open(f"{out}/samples.tsv"), delimiter="\t"):
     program = "sim" if row["program"] == "traverse-sim" else "vehicle"  # comm: 15 characters
     samples.setdefault((int(row["run"]), program), []).append(
         (int(row["t_s"]), int(row["rss_kib"]), int(row["fds"])))
+# The probe's wake-ups later than 10 ms ("T: 0 Spike: 36412: TS: 48577966624", microseconds)
+# and the runs' CLOCK_MONOTONIC windows.
+probe_spikes, probe_max_us, probe_ran = [], None, os.path.exists(f"{out}/probe.txt")
+if probe_ran:
+    for line in open(f"{out}/probe.txt"):
+        f = line.split()
+        if len(f) >= 6 and f[2] == "Spike:" and f[4] == "TS:":
+            probe_spikes.append((int(f[5]) / 1e6, int(f[3].rstrip(":"))))
+        elif "Max:" in f:
+            probe_max_us = max(probe_max_us or 0, int(f[f.index("Max:") + 1]))
+windows = {}
+for row in csv.DictReader(open(f"{out}/run_times.tsv"), delimiter="\t"):
+    windows[int(row["run"])] = (float(row["start_monotonic_s"]), float(row["end_monotonic_s"]))
 per_run = []
 for r in range(1, runs + 1):
     dirs = glob.glob(f"{out}/run{r}-*")
@@ -115,6 +152,10 @@ for r in range(1, runs + 1):
     except (OSError, TypeError, ValueError, KeyError):
         entry.update({"reached_goal": False, "mission": "no summary", "deadline_misses": -1,
                       "allocations_after_start": -1})
+    if probe_ran and r in windows:
+        inside = [us for ts, us in probe_spikes if windows[r][0] <= ts <= windows[r][1]]
+        entry["probe_wakeups_over_10ms"] = len(inside)
+        entry["probe_worst_wakeup_ms"] = round(max(inside) / 1000, 1) if inside else None
     for program in ("vehicle", "sim"):
         rows = samples.get((r, program), [])
         # The first sample can catch the program still starting: from 5 s in when there is one.
@@ -144,6 +185,15 @@ summary = {
     "sim_fds_last_run": first_last("sim_fds") and first_last("sim_fds")[1],
     "max_vehicle_rss_growth_in_a_run_kib": max((e.get("vehicle_rss_growth_kib", 0) for e in per_run), default=0),
     "max_sim_rss_growth_in_a_run_kib": max((e.get("sim_rss_growth_kib", 0) for e in per_run), default=0),
+    "probe": None if not probe_ran else {
+        "what": "cyclictest, one SCHED_FIFO 99 thread per core, 1 ms interval",
+        "worst_wakeup_ms": None if probe_max_us is None else round(probe_max_us / 1000, 1),
+        "wakeups_over_10ms": len(probe_spikes),
+        "runs_with_misses": [e["run"] for e in per_run if e["deadline_misses"] > 0],
+        "runs_with_misses_and_a_machine_stall": [
+            e["run"] for e in per_run if e["deadline_misses"] > 0
+            and e.get("probe_wakeups_over_10ms", 0) > 0],
+    },
     "per_run": per_run,
 }
 json.dump(summary, open(f"{out}/summary.json", "w"), indent=1)
@@ -154,7 +204,9 @@ for e in per_run:
     print(f"  run {e['run']:3d} {e['course']:<11} goal {'yes' if e.get('reached_goal') else 'NO '} "
           f"misses {e['deadline_misses']} alloc {e['allocations_after_start']} "
           f"vehicle rss {e.get('vehicle_rss_kib')} KiB fds {e.get('vehicle_fds')} "
-          f"sim rss {e.get('sim_rss_kib')} KiB fds {e.get('sim_fds')}")
+          f"sim rss {e.get('sim_rss_kib')} KiB fds {e.get('sim_fds')}"
+          + (f" probe >10ms {e['probe_wakeups_over_10ms']} worst {e['probe_worst_wakeup_ms']} ms"
+             if "probe_wakeups_over_10ms" in e else ""))
 print(json.dumps({k: v for k, v in summary.items() if k != "per_run"}))
 sys.exit(0 if len(ok) == runs and summary["deadline_misses"] == 0
          and summary["allocations_after_start"] == 0 else 1)
