@@ -17,6 +17,9 @@
 
 namespace traverse::drivers::can {
 
+static_assert(kErrorClassController == CAN_ERR_CRTL && kErrorClassBusOff == CAN_ERR_BUSOFF &&
+              kErrorClassRestarted == CAN_ERR_RESTARTED);
+
 namespace {
 
 // The interface is gone or the descriptor is dead: only a new descriptor helps. EPIPE and end of
@@ -282,9 +285,14 @@ void CanSocket::handle_error_frame(const CanFrame& frame) {
   }
   if (info.bus_off) {
     ++counters_.bus_off;
-    close(CloseReason::kBusOff);
+    if (can_reopen())
+      close(CloseReason::kBusOff);
     bus_state_ = BusState::kBusOff;
   }
+}
+
+bool CanSocket::can_reopen() const {
+  return reopen_hook_ != &CanSocket::default_reopen || interface_[0] != '\0';
 }
 
 ReadResult CanSocket::read(CanFrame& out, rcs::Nanos now) {

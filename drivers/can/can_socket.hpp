@@ -25,6 +25,13 @@ constexpr rcs::Nanos kReopenMaxBackoff = 5 * rcs::kNanosPerSecond;
 constexpr int kMaxSkippedPerRead = 64;
 // All error classes (CAN_ERR_MASK): what enable_error_frames() asks for by default.
 constexpr std::uint32_t kAllErrors = kErrorClassMask;
+// The error classes of <linux/can/error.h> a driver of the drive base asks for: controller
+// problems (warning and passive levels, overflows), bus-off, and the controller's restart.
+constexpr std::uint32_t kErrorClassController = 0x004U;  // CAN_ERR_CRTL
+constexpr std::uint32_t kErrorClassBusOff = 0x040U;      // CAN_ERR_BUSOFF
+constexpr std::uint32_t kErrorClassRestarted = 0x100U;   // CAN_ERR_RESTARTED
+constexpr std::uint32_t kBusStateErrors =
+    kErrorClassController | kErrorClassBusOff | kErrorClassRestarted;
 
 // A CAN_RAW filter with the kernel's semantics: a frame passes when
 // (frame_can_id & mask) == (id & mask), can_id words including the EFF/RTR flag bits;
@@ -148,7 +155,10 @@ class CanSocket {
 
   // Non-blocking. kFrame: `out` holds a frame stamped `now` (error frames are returned too,
   // after being decoded into bus_state() and the counters). Bus-off and a lost interface close
-  // the socket; then kClosed until poll() reopens it.
+  // the socket; then kClosed until poll() reopens it. A socket that cannot reopen (adopted, with
+  // no reopen hook and no interface name: e.g. the lockstep runner's socketpair) stays open on
+  // bus-off, in BusState::kBusOff until an error frame reports the restart: closing would lose
+  // its only link for good.
   ReadResult read(CanFrame& out, rcs::Nanos now = 0);
   // Non-blocking. A full transmit queue (EAGAIN, or ENOBUFS which SocketCAN returns) is
   // kWouldBlock: the frame was not sent.
@@ -162,6 +172,8 @@ class CanSocket {
   void close(CloseReason reason = CloseReason::kByCaller);
 
   bool is_open() const { return fd_ >= 0; }
+  // Whether poll() has a way to get a new descriptor (a reopen hook, or an interface name).
+  bool can_reopen() const;
   int fd() const { return fd_; }
   bool kernel_filtering() const { return kernel_filtering_; }
   BusState bus_state() const { return bus_state_; }

@@ -47,6 +47,7 @@ enum class CommsState : std::uint8_t {
   kFaultNoStatus = 3,       // no vehicle status within the timeout
   kEstop = 4,               // e-stop engaged, or released but not yet re-commanded
   kOperatorPause = 5,       // the operator paused the vehicle (operator.state): wheels at zero
+  kFaultBusOff = 6,         // the CAN controller is bus-off: nothing reaches the base, wheels zero
 };
 
 // Bits of VehicleStatus::bumper_bits.
@@ -61,6 +62,7 @@ constexpr std::uint32_t kFaultEstop = 1u << 2;      // e-stop engaged or latched
 constexpr std::uint32_t kFaultBadFrames = 1u << 3;  // bad frames were dropped this cycle
 constexpr std::uint32_t kFaultCanClosed = 1u << 4;  // the CAN socket is closed (reopening)
 constexpr std::uint32_t kFaultTxDropped = 1u << 5;  // the wheel command could not be queued
+constexpr std::uint32_t kFaultBusOff = 1u << 6;     // bus-off seen, no restart or status since
 
 struct VehicleStatus {
   static constexpr std::uint16_t kTypeId = 111;
@@ -127,7 +129,7 @@ struct MessageFields<VehicleStatus> {
                          "right encoder counts since power-up, wrapping"),
       TRAVERSE_MSG_FIELD(VehicleStatus, fault_flags, "",
                          "kFault* bits: 1 no status, 2 no command, 4 e-stop, 8 bad frames, 16 CAN "
-                         "closed, 32 tx dropped"),
+                         "closed, 32 tx dropped, 64 bus-off"),
       TRAVERSE_MSG_FIELD(VehicleStatus, bad_frames, "count",
                          "frames dropped since start-up (checksum, counter, length, unknown id)"),
       TRAVERSE_MSG_FIELD(VehicleStatus, bumper_bits, "", "kBumper* bits: 1 left, 2 right, 4 front"),
@@ -137,7 +139,7 @@ struct MessageFields<VehicleStatus> {
       TRAVERSE_MSG_FIELD(
           VehicleStatus, comms_state, "",
           "CommsState: 0 driving, 1 watchdog stop, 2 supervisor stop, 3 no status, 4 e-stop, "
-          "5 operator pause"),
+          "5 operator pause, 6 bus-off"),
       TRAVERSE_MSG_FIELD(VehicleStatus, base_state, "", "drive-base heartbeat BaseState"),
       TRAVERSE_MSG_FIELD(VehicleStatus, reserved, "", "zero"),
       TRAVERSE_MSG_FIELD(VehicleStatus, base_fault_code, "", "drive-base fault code"),

@@ -35,6 +35,10 @@ bool CommsNode::configure(const vehicle::Dbc& dbc, const vehicle::SignalMap& map
       return false;
     integrity_[i].present = true;
   }
+  // Bus-off, the restart and the controller's error levels as error frames (they pass no
+  // filter of ours otherwise): a bus-off is its own fault, not mere silence. Kept across the
+  // socket's reopens and applied when the link is adopted.
+  socket_.enable_error_frames(drivers::can::kBusStateErrors);
   if (const vehicle::DbcMessage* heartbeat = dbc.find_message("Heartbeat")) {
     heartbeat_index_ = static_cast<std::uint16_t>(heartbeat - dbc.messages().data());
     base_state_signal_ = dbc.find_signal(*heartbeat, "BaseState");
@@ -77,6 +81,7 @@ void CommsNode::accept_frame(const CanFrame& frame, rcs::Nanos now) {
     }
   }
   ++counters_.frames_accepted;
+  bus_off_ = false;  // traffic again: the bus is back, whether or not the restart was seen
   inputs_.has_status = true;
   inputs_.status_received = now;
 
@@ -165,7 +170,15 @@ void CommsNode::receive_frames(rcs::Nanos now) {
   for (int i = 0; i < kMaxFramesPerCycle; ++i) {
     CanFrame frame;
     const drivers::can::ReadResult result = socket_.read(frame, now);
-    if (result.status == drivers::can::ReadStatus::kFrame) {
+    if (result.status == drivers::can::ReadStatus::kFrame && frame.error) {
+      // Decoded by the socket (counters, bus state, closing for a reopen); the bus-off lasts
+      // until the controller reports its restart or status comes again.
+      const drivers::can::ErrorFrameInfo& info = socket_.last_error_frame();
+      if (info.bus_off)
+        bus_off_ = true;
+      else if (info.restarted)
+        bus_off_ = false;
+    } else if (result.status == drivers::can::ReadStatus::kFrame) {
       accept_frame(frame, now);
     } else if (result.status == drivers::can::ReadStatus::kError) {
       bad_frame_this_cycle_ = true;  // malformed datagram; counted by the socket
@@ -222,6 +235,7 @@ void CommsNode::always(const rcs::CycleContext& context) {
   inputs_.operator_pause = operator_.paused != 0;
   inputs_.now = now;
   inputs_.stop_requested = state() != rcs::NodeState::kExec;
+  inputs_.bus_off = bus_off_;
   inputs_.status.fault_flags = 0;
   if (bad_frame_this_cycle_)
     inputs_.status.fault_flags |= msg::kFaultBadFrames;
@@ -245,7 +259,11 @@ void CommsNode::always(const rcs::CycleContext& context) {
 rcs::NodeState CommsNode::execute(const rcs::CycleContext&) {
   // Faults are reported in VehicleStatus and the error code; the node keeps executing so that it
   // recovers when the base answers again.
-  set_error_code(interface_.state() == msg::CommsState::kFaultNoStatus ? 1u : 0u);
+  // 1: no vehicle status, 2: bus-off (both degrade the module in the supervisor's eyes).
+  const msg::CommsState state = interface_.state();
+  set_error_code(state == msg::CommsState::kFaultNoStatus ? 1u
+                 : state == msg::CommsState::kFaultBusOff ? 2u
+                                                          : 0u);
   return rcs::NodeState::kExec;
 }
 

@@ -58,6 +58,7 @@ class CommsNode : public rcs::Node {
   const CommsNodeCounters& counters() const { return counters_; }
   const msg::VehicleStatus& last_vehicle_status() const { return last_published_; }
   const WheelCommand& last_wheels() const { return last_wheels_; }
+  bool bus_off() const { return bus_off_; }
 
  protected:
   // All work is here, whatever the node's state: a stopped node still ramps the wheels to zero
@@ -98,6 +99,7 @@ class CommsNode : public rcs::Node {
 
   CommsInputs inputs_;
   bool bad_frame_this_cycle_ = false;
+  bool bus_off_ = false;  // a bus-off error frame, and no restart or accepted status since
   CommsNodeCounters counters_;
   msg::VehicleStatus last_published_;
   WheelCommand last_wheels_;

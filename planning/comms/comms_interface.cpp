@@ -16,6 +16,8 @@ const char* to_string(msg::CommsState state) {
       return "e-stop";
     case msg::CommsState::kOperatorPause:
       return "paused (operator)";
+    case msg::CommsState::kFaultBusOff:
+      return "fault (CAN bus-off)";
   }
   return "?";
 }
@@ -42,6 +44,8 @@ msg::CommsState CommsInterface::decide(const CommsInputs& in) {
     return msg::CommsState::kEstop;
   if (in.operator_pause)
     return msg::CommsState::kOperatorPause;
+  if (in.bus_off)
+    return msg::CommsState::kFaultBusOff;
 
   // Silence counts from the first cycle, so a base that never answers faults too.
   const rcs::Nanos status_since = in.has_status ? in.status_received : first_cycle_;
@@ -73,6 +77,8 @@ CommsOutput CommsInterface::cycle(const CommsInputs& in) {
       ++counters_.supervisor_stops;
     if (state_ == msg::CommsState::kFaultNoStatus)
       ++counters_.status_faults;
+    if (state_ == msg::CommsState::kFaultBusOff)
+      ++counters_.bus_offs;
   }
 
   CommsOutput out;
@@ -80,6 +86,7 @@ CommsOutput CommsInterface::cycle(const CommsInputs& in) {
   switch (state_) {
     case msg::CommsState::kEstop:
     case msg::CommsState::kOperatorPause:
+    case msg::CommsState::kFaultBusOff:
       limiter_.halt();
       break;
     case msg::CommsState::kDriving:
@@ -115,6 +122,8 @@ CommsOutput CommsInterface::cycle(const CommsInputs& in) {
     flags |= msg::kFaultNoCommand;
   if (state_ == msg::CommsState::kEstop)
     flags |= msg::kFaultEstop;
+  if (in.bus_off)
+    flags |= msg::kFaultBusOff;
   status.fault_flags = flags;
   return out;
 }

@@ -43,6 +43,10 @@ struct CommsInputs {
   // resume.
   bool operator_estop = false;
   bool operator_pause = false;
+  // The CAN controller is bus-off (an error frame said so, and neither its restart nor a status
+  // frame has come since): no command reaches the base, whose own watchdog stops it, so the
+  // wheels are held at zero at once and the drive resumes from zero after the restart.
+  bool bus_off = false;
 };
 
 struct CommsOutput {
@@ -58,6 +62,7 @@ struct CommsCounters {
   std::uint32_t status_faults = 0;  // entries into kFaultNoStatus
   std::uint32_t estops = 0;         // e-stop engagements seen
   std::uint32_t estop_clears = 0;   // latches cleared by a fresh command
+  std::uint32_t bus_offs = 0;       // entries into kFaultBusOff
 };
 
 const char* to_string(msg::CommsState state);

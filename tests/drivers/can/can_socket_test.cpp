@@ -289,6 +289,30 @@ TEST_F(CanSocketTest, BusOffClosesAndPollReopensWithDoublingBackoff) {
   EXPECT_EQ(f.data[0], 9);
 }
 
+// The lockstep runner's socketpair (adopted, no hook, no interface name) has no way back: a
+// bus-off keeps it open in kBusOff, and the restart frame ends that state.
+TEST_F(CanSocketTest, BusOffOnASocketThatCannotReopenStaysOpenUntilTheRestart) {
+  EXPECT_FALSE(socket_.can_reopen());
+  ASSERT_TRUE(socket_.enable_error_frames(kBusStateErrors));
+  ASSERT_TRUE(peer_send(peer_, raw_frame(CAN_ERR_FLAG | CAN_ERR_BUSOFF, {})));
+  CanFrame f;
+  ASSERT_EQ(socket_.read(f).status, ReadStatus::kFrame);
+  EXPECT_TRUE(socket_.is_open());
+  EXPECT_EQ(socket_.bus_state(), BusState::kBusOff);
+  EXPECT_EQ(socket_.counters().bus_off, 1U);
+  EXPECT_EQ(socket_.poll(1000), PollStatus::kOpen);
+  ASSERT_TRUE(peer_send(peer_, raw_frame(CAN_ERR_FLAG | CAN_ERR_RESTARTED, {})));
+  ASSERT_EQ(socket_.read(f).status, ReadStatus::kFrame);
+  EXPECT_EQ(socket_.bus_state(), BusState::kActive);
+  EXPECT_EQ(socket_.counters().restarted, 1U);
+  // Not asked for: a protocol error is filtered out.
+  ASSERT_TRUE(peer_send(peer_, raw_frame(CAN_ERR_FLAG | CAN_ERR_PROT, {})));
+  EXPECT_EQ(socket_.read(f).status, ReadStatus::kNone);
+  ReopenScript script;
+  socket_.set_reopen_hook(&ReopenScript::hook, &script);
+  EXPECT_TRUE(socket_.can_reopen());
+}
+
 TEST_F(CanSocketTest, BackoffDoublesUpToFiveSeconds) {
   ReopenScript script;
   script.failures_left = 1000;

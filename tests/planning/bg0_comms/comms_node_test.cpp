@@ -5,6 +5,8 @@
 #include "planning/bg0_comms/comms_node.hpp"
 
 #include <gtest/gtest.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
 
 #include <cmath>
 #include <memory>
@@ -33,6 +35,7 @@ class CommsLockstep : public ::testing::Test {
     ASSERT_TRUE(node_.configure(*dbc_, map_, error)) << error.to_string();
     const drivers::can::test::SocketPair pair = drivers::can::test::make_socket_pair();
     ASSERT_EQ(node_.socket().adopt(pair.ours), 0);
+    peer_ = pair.peer;  // the mock owns it; the tests also send error frames into it
     ASSERT_TRUE(base_.configure(*dbc_, map_, pair.peer));
     node_.bind_command(node_commands_.reader());
     node_.bind(drive_.reader(), status_.writer());
@@ -70,6 +73,7 @@ class CommsLockstep : public ::testing::Test {
   traverse::test::LocalChannel<msg::DriveCommand> drive_;
   traverse::test::LocalChannel<msg::VehicleStatus> status_;
   rcs::ChannelReader<msg::VehicleStatus> status_reader_;
+  int peer_ = -1;
   rcs::Nanos now_ = 1 * rcs::kNanosPerSecond;
   rcs::Nanos last_command_ = 0;
   std::uint64_t cycle_ = 0;
@@ -167,6 +171,52 @@ TEST_F(CommsLockstep, SilentBaseFaultsAndStops) {
   EXPECT_EQ(base_.commanded_left(), 0.0);
   base_.set_silent(false);
   run_for(1 * rcs::kNanosPerSecond);
+  EXPECT_EQ(node_.interface().state(), CommsState::kDriving);
+}
+
+// A bus-off error frame (as the sim's can-busoff sends it): named as bus-off, not silence, the
+// wheels held at zero, and the restart frame with status again ends it. The socketpair cannot
+// reopen, so it stays open (as in the lockstep runner).
+TEST_F(CommsLockstep, BusOffFrameIsItsOwnFaultUntilTheRestart) {
+  using drivers::can::test::peer_send;
+  using drivers::can::test::raw_frame;
+  speed_ = 1.0;
+  run_for(3 * rcs::kNanosPerSecond);
+  base_.set_silent(true);  // nothing crosses a bus that is off
+  ASSERT_TRUE(peer_send(peer_, raw_frame(CAN_ERR_FLAG | CAN_ERR_BUSOFF, {})));
+  cycle();
+  EXPECT_TRUE(node_.bus_off());
+  EXPECT_EQ(node_.interface().state(), CommsState::kFaultBusOff);
+  EXPECT_EQ(node_.last_wheels().left_mps, 0.0);
+  EXPECT_NE(node_.last_vehicle_status().fault_flags & msg::kFaultBusOff, 0u);
+  EXPECT_EQ(node_.socket().counters().bus_off, 1u);
+  EXPECT_TRUE(node_.socket().is_open());
+  run_for(1 * rcs::kNanosPerSecond);
+  EXPECT_EQ(node_.interface().state(), CommsState::kFaultBusOff);  // not mere silence
+  EXPECT_EQ(node_.last_status().error_code, 2u);
+  EXPECT_EQ(base_.commanded_left(), 0.0);
+  ASSERT_TRUE(peer_send(peer_, raw_frame(CAN_ERR_FLAG | CAN_ERR_RESTARTED, {})));
+  base_.set_silent(false);
+  run_for(1 * rcs::kNanosPerSecond);
+  EXPECT_FALSE(node_.bus_off());
+  EXPECT_EQ(node_.interface().state(), CommsState::kDriving);
+  EXPECT_GT(base_.commanded_left(), 0.5);
+  EXPECT_EQ(node_.interface().counters().bus_offs, 1u);
+}
+
+// Status frames again end a bus-off whose restart frame was lost.
+TEST_F(CommsLockstep, StatusAgainEndsABusOffWithoutTheRestartFrame) {
+  using drivers::can::test::peer_send;
+  using drivers::can::test::raw_frame;
+  speed_ = 1.0;
+  run_for(1 * rcs::kNanosPerSecond);
+  ASSERT_TRUE(peer_send(peer_, raw_frame(CAN_ERR_FLAG | CAN_ERR_BUSOFF, {})));
+  base_.set_silent(true);
+  run_for(200 * rcs::kNanosPerMilli);
+  EXPECT_EQ(node_.interface().state(), CommsState::kFaultBusOff);
+  base_.set_silent(false);
+  run_for(200 * rcs::kNanosPerMilli);
+  EXPECT_FALSE(node_.bus_off());
   EXPECT_EQ(node_.interface().state(), CommsState::kDriving);
 }
 

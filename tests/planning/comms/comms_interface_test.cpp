@@ -188,6 +188,29 @@ TEST_F(Comms, SupervisorStopRampsDownAndResumes) {
   EXPECT_EQ(tick().state, CommsState::kDriving);
 }
 
+// Bus-off: no command reaches the base (its own watchdog stops it), so the wheels go to zero in
+// the same cycle, whatever the commands say, and the drive resumes from zero when it ends.
+TEST_F(Comms, BusOffHoldsZeroAtOnceAsItsOwnFaultAndResumesFromZero) {
+  drive_to(1.0);
+  in_.bus_off = true;
+  CommsOutput out = tick(true, false);
+  EXPECT_EQ(out.state, CommsState::kFaultBusOff);
+  EXPECT_EQ(out.wheels.left_mps, 0.0);
+  EXPECT_EQ(out.wheels.right_mps, 0.0);
+  EXPECT_NE(out.status.fault_flags & msg::kFaultBusOff, 0u);
+  for (int i = 0; i < 50; ++i)
+    out = tick(true, false);  // a second: still bus-off, not the no-status fault
+  EXPECT_EQ(out.state, CommsState::kFaultBusOff);
+  EXPECT_EQ(out.wheels.mode, WheelMode::kBrake);
+  EXPECT_EQ(iface_.counters().bus_offs, 1u);
+  EXPECT_EQ(iface_.counters().status_faults, 0u);
+  in_.bus_off = false;
+  out = tick();
+  EXPECT_EQ(out.state, CommsState::kDriving);
+  EXPECT_EQ(out.status.fault_flags & msg::kFaultBusOff, 0u);
+  EXPECT_NEAR(out.wheels.left_mps, 0.02, 1e-12);  // from zero, at the acceleration limit
+}
+
 TEST_F(Comms, NoAllocationsPerCycle) {
   int i = 0;
   speed_ = 1.0;
