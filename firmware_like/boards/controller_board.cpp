@@ -577,6 +577,14 @@ bool ControllerBoard::bind_nodes(std::string& error) {
     return false;
   if (follower_)
     follower_->bind(waypoints_in, follower_grid, pose_for_follower, status_for_follower, drive);
+  // BG1's perception rule: the eyes' status says when the last pair was processed.
+  std::array<rcs::ChannelReader<rcs::NodeStatus>, kEyes> eye_status;
+  for (std::size_t eye = 0; eye < kEyes; ++eye)
+    if (sp1_present_[eye] &&
+        !store_.reader(std::string(kEyeNames[eye]) + ".status", eye_status[eye], e))
+      return false;
+  if (follower_)
+    follower_->bind_perception(eye_status[0], eye_status[1]);
 
   rcs::ChannelReader<msg::DriveCommand> drive_in;
   rcs::ChannelWriter<msg::VehicleStatus> vehicle_status;

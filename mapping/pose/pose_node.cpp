@@ -178,6 +178,7 @@ void PoseNode::always(const rcs::CycleContext& context) {
       case GpsOutcome::kInitialising:
       case GpsOutcome::kReset:
         ++counters_.gps_accepted;
+        counters_.gps_resets += r.outcome == GpsOutcome::kReset ? 1u : 0u;
         last_fix_used_ns_ = context.now;
         break;
       case GpsOutcome::kRejectedGate:
@@ -276,6 +277,7 @@ void PoseNode::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]
   put(36, counters_.read_errors + counters_.port_closed);
   bytes[40] = global_out_msg_.gps_ok;
   bytes[41] = local_out_msg_.slipping;
+  put(44, counters_.gps_resets);
 }
 
 }  // namespace traverse::mapping

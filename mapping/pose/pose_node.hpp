@@ -46,7 +46,8 @@ struct PoseNodeCounters {
   std::uint64_t gps_no_position = 0;    // reporting cycles without one (receiver has no fix)
   std::uint64_t gps_accepted = 0;       // accepted or used to initialise / reset
   std::uint64_t gps_rejected_gate = 0;  // outliers
-  std::uint64_t gps_bad = 0;            // not convertible to UTM
+  std::uint64_t gps_resets = 0;  // of the accepted: resets to the fix after too many outliers
+  std::uint64_t gps_bad = 0;     // not convertible to UTM
   std::uint64_t local_input_errors = 0;
   std::uint64_t global_input_errors = 0;
   std::uint64_t read_errors = 0;  // read() failed with something other than EAGAIN

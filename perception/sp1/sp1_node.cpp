@@ -1,6 +1,7 @@
 #include "perception/sp1/sp1_node.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace traverse::perception {
@@ -21,6 +22,8 @@ const char* to_string(Sp1FrameError error) {
       return "match";
     case Sp1FrameError::kStale:
       return "stale";
+    case Sp1FrameError::kFrozen:
+      return "frozen";
   }
   return "?";
 }
@@ -35,6 +38,23 @@ void bgr_to_grey(const camera::Image& in, std::uint8_t* out) {
     for (int x = 0; x < in.width; ++x, s += 3)
       d[x] = static_cast<std::uint8_t>((s[0] * 1868 + s[1] * 9617 + s[2] * 4899 + 8192) >> 14);
   }
+}
+
+// FNV-1a over kFrozenCheckRows rows of both images, spread evenly from top to bottom: a pair
+// that repeats the previous one gives the same value, a changed image almost surely not.
+std::uint64_t sampled_rows_checksum(const camera::StereoFrame& frame) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const camera::Image* image : {&frame.left, &frame.right}) {
+    const std::size_t row_bytes = static_cast<std::size_t>(image->width) *
+                                  (image->format == camera::PixelFormat::kBgr8 ? 3 : 1);
+    for (int i = 0; i < kFrozenCheckRows; ++i) {
+      const int y = (2 * i + 1) * image->height / (2 * kFrozenCheckRows);
+      const std::uint8_t* row = image->row(y);
+      for (std::size_t x = 0; x < row_bytes; ++x)
+        h = (h ^ row[x]) * 1099511628211ull;
+    }
+  }
+  return h;
 }
 
 // The whole factor by which `size` must be divided (rounding up) to fit `limit`.
@@ -198,10 +218,40 @@ void Sp1Node::publish_image(const camera::StereoFrame& frame, rcs::Nanos now) {
   image_written_ = true;
 }
 
+bool Sp1Node::frozen_pair(const camera::StereoFrame& frame) {
+  if (!config_.frozen_check)
+    return false;
+  const std::uint64_t checksum = sampled_rows_checksum(frame);
+  const bool same = have_checksum_ && checksum == last_checksum_;
+  const double moved = std::hypot(pose_.x_m - checked_x_m_, pose_.y_m - checked_y_m_);
+  const double turned = std::abs(std::remainder(pose_.yaw_rad - checked_yaw_rad_, 2.0 * M_PI));
+  const bool moving =
+      have_pose_ && (moved >= config_.frozen_min_motion_m || turned >= config_.frozen_min_turn_rad);
+  // Frozen: the same pixels although the camera moved; it stays frozen while they stay the same.
+  // The reference pose moves on only with a changed image, so creeping slower than the motion
+  // limit per pair still adds up.
+  const bool frozen = same && (frozen_ || moving);
+  if (frozen && !frozen_)
+    ++counters_.frozen_episodes;
+  frozen_ = frozen;
+  if (!same || !have_checksum_) {
+    last_checksum_ = checksum;
+    have_checksum_ = true;
+    checked_x_m_ = pose_.x_m;
+    checked_y_m_ = pose_.y_m;
+    checked_yaw_rad_ = pose_.yaw_rad;
+  }
+  if (frozen)
+    ++counters_.frozen_pairs;
+  return frozen;
+}
+
 Sp1FrameError Sp1Node::process(const camera::StereoFrame& frame, rcs::Nanos now) {
   const camera::ImageFormat& format = ring_.format();
   if (!frame.left.matches(format) || !frame.right.matches(format))
     return Sp1FrameError::kFormat;
+  if (frozen_pair(frame))
+    return Sp1FrameError::kFrozen;  // the points it would give are the past's, at today's pose
   // Before the matcher's work: a pair that cannot be placed is not worth matching.
   if (config_.drop_stale_frames && history_in_.valid() && history_->count > 0 &&
       frame.timestamp < history_->samples[0].stamp_ns)
@@ -302,7 +352,7 @@ rcs::NodeState Sp1Node::execute(const rcs::CycleContext& context) {
 void Sp1Node::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {
   // Layout (little-endian as in memory): u32 frames, u32 bad frames, u16 valid disparity fraction
   // of the last good frame in 1/10000, u16 cells of the last frame, u32 dropped cells, u8 last
-  // error.
+  // error, u8 frozen (1 while the image is frozen), u32 frozen pairs at 20.
   std::memset(bytes, 0, sizeof bytes);
   const auto frames = static_cast<std::uint32_t>(counters_.frames);
   const auto bad_frames = static_cast<std::uint32_t>(counters_.bad_frames);
@@ -315,6 +365,9 @@ void Sp1Node::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes])
   std::memcpy(bytes + 10, &cells, 2);
   std::memcpy(bytes + 12, &dropped, 4);
   bytes[16] = static_cast<std::uint8_t>(last_error_);
+  bytes[17] = frozen_ ? 1 : 0;
+  const auto frozen_pairs = static_cast<std::uint32_t>(counters_.frozen_pairs);
+  std::memcpy(bytes + 20, &frozen_pairs, 4);
 }
 
 }  // namespace traverse::perception

@@ -64,7 +64,21 @@ struct Sp1Config {
   // The operator's left image (bind_image): at most one this often (stereo.toml
   // operator.image_period_s).
   rcs::Nanos image_period = 200 * rcs::kNanosPerMilli;
+  // The frozen-camera check (docs/faults.md "one camera frozen"): a pair whose sampled rows are
+  // identical to the previous pair's, taken after the vehicle moved, is a camera whose image
+  // stopped changing. Its points are not placed until the image changes. Off for sources that
+  // repeat a pair by design (a fixed pair in memory in tests).
+  bool frozen_check = true;
+  // What "moved" means: a camera that moved this far or turned this much since the last pair
+  // cannot see the same pixels. Standing still, a noise-free image (the simulator renders none)
+  // repeats honestly, so the check waits for motion.
+  double frozen_min_motion_m = 0.05;
+  double frozen_min_turn_rad = 0.02;
 };
+
+// Rows sampled for the frozen-camera checksum (both images of the pair): a few, spread over the
+// image, so the check costs a few kB of reads per pair and no memory.
+constexpr int kFrozenCheckRows = 8;
 
 // Why a frame was bad (the most recent one is kept).
 enum class Sp1FrameError : std::uint8_t {
@@ -74,6 +88,7 @@ enum class Sp1FrameError : std::uint8_t {
   kRectify,  // the rectification stage refused the pair
   kMatch,    // the matcher refused the pair
   kStale,    // exposed before the oldest pose in the history (drop_stale_frames)
+  kFrozen,   // the same pixels as the previous pair although the vehicle moved (frozen_check)
 };
 const char* to_string(Sp1FrameError error);
 
@@ -94,6 +109,8 @@ struct Sp1Counters {
   std::uint64_t point_batches = 0;    // LabelledPoints messages written
   std::uint64_t labelled_points = 0;  // points in them
   std::uint64_t images = 0;           // CameraImage messages written (bind_image)
+  std::uint64_t frozen_pairs = 0;     // pairs refused as frozen (kFrozen, also in bad_frames)
+  std::uint64_t frozen_episodes = 0;  // times the eye was found frozen
 };
 
 // What the last good frame gave, for status and tests.
@@ -141,6 +158,8 @@ class Sp1Node : public rcs::Node {
   const Sp1Counters& counters() const { return counters_; }
   const Sp1FrameReport& last_report() const { return report_; }
   Sp1FrameError last_error() const { return last_error_; }
+  // True while the eye's image is frozen (status byte 17).
+  bool frozen() const { return frozen_; }
   // The last good frame's disparities (fixed point, kDisparityScale) and labelled points.
   DisparityView disparity() const { return disparity_; }
   const Reprojector& reprojector() const { return *reprojector_; }
@@ -165,6 +184,8 @@ class Sp1Node : public rcs::Node {
  private:
   // One grabbed pair through the whole pipeline; kNone when its cells were published.
   // `now` is the cycle's time: the stamp when the pair is placed with the latest pose.
+  // The frozen-camera check of one pair (updates the check's state); true: refuse it.
+  bool frozen_pair(const drivers::camera::StereoFrame& frame);
   Sp1FrameError process(const drivers::camera::StereoFrame& frame, rcs::Nanos now);
   // The pose to place `frame` with and its stamp; nullptr when there is none yet.
   const msg::LocalPose* placement(const drivers::camera::StereoFrame& frame, rcs::Nanos now,
@@ -215,6 +236,11 @@ class Sp1Node : public rcs::Node {
   Sp1Counters counters_;
   Sp1FrameReport report_;
   Sp1FrameError last_error_ = Sp1FrameError::kNone;
+  // The frozen-camera check: the last pair's checksum and the pose it was taken at.
+  bool have_checksum_ = false;
+  std::uint64_t last_checksum_ = 0;
+  double checked_x_m_ = 0.0, checked_y_m_ = 0.0, checked_yaw_rad_ = 0.0;
+  bool frozen_ = false;
 };
 
 }  // namespace traverse::perception

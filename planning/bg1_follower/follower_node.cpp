@@ -20,6 +20,8 @@ const char* to_string(StopReason reason) {
       return "stale grid";
     case StopReason::kStaleStatus:
       return "stale vehicle status";
+    case StopReason::kNoPerception:
+      return "no fresh stereo pair";
   }
   return "?";
 }
@@ -55,6 +57,20 @@ void FollowerNode::read_inputs(rcs::Nanos now) {
   }
   if (vehicle_in_.read(vehicle_).is_new())
     vehicle_at_ = now;
+  // A pair counts from when the follower starts driving: an idle vehicle's eyes do not process.
+  if (running_ && !was_running_)
+    pair_at_ = now;
+  was_running_ = running_;
+  for (std::size_t eye = 0; eye < eyes_in_.size(); ++eye) {
+    rcs::NodeStatus status;
+    if (!eyes_in_[eye].valid() || !eyes_in_[eye].read(status).is_new())
+      continue;
+    std::uint32_t frames = 0;
+    std::memcpy(&frames, status.module, sizeof frames);
+    if (frames != eye_frames_[eye])
+      pair_at_ = now;
+    eye_frames_[eye] = frames;
+  }
   if (waypoints_in_.read(list_).is_new()) {
     waypoint_generation_ = list_.generation;
     waypoints_.clear();
@@ -77,6 +93,10 @@ StopReason FollowerNode::stop_check(rcs::Nanos now) const {
     return StopReason::kStaleGrid;
   if (vehicle_in_.valid() && (vehicle_at_ < 0 || now - vehicle_at_ > config_.status_timeout))
     return StopReason::kStaleStatus;
+  const double max_age_s = config_.follower.perception.max_pair_age_s;
+  if ((eyes_in_[0].valid() || eyes_in_[1].valid()) && max_age_s > 0.0 &&
+      rcs::to_seconds(now - pair_at_) > max_age_s)
+    return StopReason::kNoPerception;
   return StopReason::kNone;
 }
 

@@ -6,6 +6,7 @@
 // See docs/bg-nodes.md. Start-up may allocate; run_cycle does not.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "firmware_like/msg/map_messages.hpp"
@@ -41,6 +42,9 @@ enum class StopReason : std::uint8_t {
   kStalePose = 3,
   kStaleGrid = 4,
   kStaleStatus = 5,
+  // No fresh stereo pair from either eye for longer than [perception] max_pair_age_s: WM1 holds
+  // only what the eyes saw before, so the vehicle slows to a stop until pairs come again.
+  kNoPerception = 6,
 };
 const char* to_string(StopReason reason);
 
@@ -64,6 +68,15 @@ class FollowerNode : public rcs::Node {
     pose_in_ = pose;
     vehicle_in_ = vehicle;
     drive_out_ = drive;
+  }
+
+  // Optional: the two SP1 eyes' status (`sp1_left.status`, `sp1_right.status`); each status's
+  // frame count (module bytes 0..3, pairs processed into cells) tells a fresh pair. Unbound (no
+  // eyes on this vehicle): the perception rule is off.
+  void bind_perception(rcs::ChannelReader<rcs::NodeStatus> left,
+                       rcs::ChannelReader<rcs::NodeStatus> right) {
+    eyes_in_[0] = left;
+    eyes_in_[1] = right;
   }
 
   // Optional (the vehicle image's operator link): the operator's behaviour override.
@@ -99,6 +112,8 @@ class FollowerNode : public rcs::Node {
   rcs::ChannelWriter<msg::DriveCommand> drive_out_;
   rcs::ChannelReader<msg::OperatorState> operator_in_;
   msg::OperatorState operator_;
+  std::array<rcs::ChannelReader<rcs::NodeStatus>, 2> eyes_in_;
+  std::array<std::uint32_t, 2> eye_frames_{};
 
   bool running_ = false;
   msg::LocalCostGrid grid_;
@@ -111,6 +126,10 @@ class FollowerNode : public rcs::Node {
   rcs::Nanos grid_at_ = -1;  // arrival times; -1: never
   rcs::Nanos pose_at_ = -1;
   rcs::Nanos vehicle_at_ = -1;
+  // The last fresh pair of either eye, or the start of driving when later: the age of what WM1
+  // knows of the ground ahead.
+  rcs::Nanos pair_at_ = -1;
+  bool was_running_ = false;
 
   follower::GoalPoint goal_;
   follower::FollowerResult result_;

@@ -229,6 +229,16 @@ rcs::NodeState SupervisorNode::execute(const rcs::CycleContext&) {
   return rcs::NodeState::kError;
 }
 
+std::uint8_t SupervisorNode::degraded() const {
+  // The follower's stop reason is read from its latest status at every cycle, not only at the
+  // mission's 1 Hz cycles: the report follows the follower's own rule at once.
+  const std::size_t follower = idx(ModuleId::kFollower);
+  const bool no_perception = modules_.status_bound(follower) && modules_.seen(follower) &&
+                             modules_.status(follower).module[3] == kFollowerStopNoPerception;
+  return static_cast<std::uint8_t>(last_output_.degraded |
+                                   (no_perception ? kDegradedPerception : 0u));
+}
+
 void SupervisorNode::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {
   // Layout: mission state, fault reason, fault module, degraded bits, then little-endian as in
   // memory: distance to goal (f32 at 4, -1 before a global pose), elapsed s (f32 at 8), commands
@@ -237,7 +247,7 @@ void SupervisorNode::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatus
   bytes[0] = static_cast<std::uint8_t>(mission_.state());
   bytes[1] = static_cast<std::uint8_t>(last_output_.fault);
   bytes[2] = static_cast<std::uint8_t>(last_output_.fault_module);
-  bytes[3] = static_cast<std::uint8_t>(last_output_.degraded);
+  bytes[3] = degraded();
   const float values[2] = {static_cast<float>(last_output_.distance_to_goal_m),
                            static_cast<float>(last_output_.elapsed_s)};
   std::memcpy(bytes + 4, values, sizeof values);

@@ -21,6 +21,13 @@
 
 namespace traverse::planning::nodes {
 
+// A bit of supervisor.status byte 3 beside the mission's kDegradedGps and kDegradedModule, set by
+// the node while the follower reports that it stopped for want of perception (its stop reason,
+// follower status byte 3, is planning/bg1_follower's StopReason::kNoPerception): both cameras
+// lost, the vehicle slowing to a stop or standing (docs/faults.md).
+constexpr std::uint8_t kDegradedPerception = 1u << 2;
+constexpr std::uint8_t kFollowerStopNoPerception = 6;
+
 struct SupervisorNodeConfig {
   supervisor::SupervisorConfig supervisor;
   // The mission cycle runs at least this often (1 Hz), and also in any node cycle where a
@@ -68,6 +75,8 @@ class SupervisorNode : public rcs::Node {
   rcs::Nanos finished_at() const { return finished_at_; }  // -1 while not finished
   double elapsed_s() const { return last_output_.elapsed_s; }
   const supervisor::SupervisorOutput& last_output() const { return last_output_; }
+  // The degraded bits as published (status byte 3): the mission's and kDegradedPerception.
+  std::uint8_t degraded() const;
   const supervisor::MissionGoal& goal() const { return mission_.goal(); }
   ModuleLink link(supervisor::ModuleId id) const;
   const rcs::SubordinateTable& modules() const { return modules_; }

@@ -46,6 +46,14 @@ struct SpeedConfig {
   double slow_clearance_m = 0.0;
 };
 
+// The follower node's rule on perception (planning/bg1_follower, docs/faults.md "both cameras
+// lost"): with no fresh stereo pair from either eye for longer than this, WM1's map is only what
+// the eyes saw before, so the vehicle slows to a stop (the drive base's deceleration limit) and
+// drives on when pairs come again. 0: off.
+struct PerceptionConfig {
+  double max_pair_age_s = 1.0;
+};
+
 struct FollowerConfig {
   VehicleShape vehicle;
   TrajectorySetConfig normal;
@@ -59,6 +67,7 @@ struct FollowerConfig {
   ScoringConfig scoring;
   SpeedConfig speed;
   GoalConfig goal;
+  PerceptionConfig perception;
 };
 
 enum class FollowerMode : std::uint8_t { kNormal = 0, kCorridor = 1 };

@@ -73,6 +73,12 @@ constexpr rcs::Param<GoalConfig> kGoalParams[] = {
                                             "turns nearer than this do not count"),
 };
 
+constexpr rcs::Param<PerceptionConfig> kPerceptionParams[] = {
+    rcs::param<&PerceptionConfig::max_pair_age_s>(
+        "max_pair_age_s", "s", 0.0, 10.0,
+        "no fresh stereo pair from either eye for longer: slow to a stop; 0: off"),
+};
+
 bool check_set(const TrajectorySetConfig& s, const FollowerConfig&, const rcs::ConfigTable& t,
                rcs::ConfigError& error) {
   // Odd, so that straight ahead is one of them.
@@ -111,6 +117,7 @@ constexpr rcs::Section<FollowerConfig> kFollowerParams[] = {
     rcs::section<&FollowerConfig::scoring>("scoring", kScoringParams),
     rcs::section<&FollowerConfig::speed, check_speed>("speed", kSpeedParams),
     rcs::section<&FollowerConfig::goal>("goal", kGoalParams),
+    rcs::section<&FollowerConfig::perception>("perception", kPerceptionParams),
 };
 
 }  // namespace

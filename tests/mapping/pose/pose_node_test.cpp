@@ -132,8 +132,9 @@ class PoseLockstep : public ::testing::Test {
 
   void write_fix() {
     Geodetic g;
-    ASSERT_EQ(utm_to_geodetic(UtmPoint{kZone, true, truth_east(), truth_north(), 0.0}, g),
-              UtmError::kNone);
+    ASSERT_EQ(
+        utm_to_geodetic(UtmPoint{kZone, true, truth_east(), truth_north() + jump_north_m_, 0.0}, g),
+        UtmError::kNone);
     UtmPoint back;
     ASSERT_EQ(geodetic_to_utm_in_zone(g, kZone, true, back), UtmError::kNone);
     drivers::gps::NmeaFixData fix;
@@ -210,7 +211,8 @@ class PoseLockstep : public ::testing::Test {
   std::int32_t encoder_offset_ = 0;
   bool gps_on_ = true;
   bool garbage_ = false;
-  double slope_rad_ = 0.0;  // nose-up grade of the whole drive
+  double jump_north_m_ = 0.0;  // the fixes moved north of the truth (the sim's gps-jump)
+  double slope_rad_ = 0.0;     // nose-up grade of the whole drive
 };
 
 TEST_F(PoseLockstep, StraightDriveTracksTruth) {
@@ -279,6 +281,34 @@ TEST_F(PoseLockstep, GpsSilenceClearsGpsOkAndGlobalRidesOnOdometry) {
   run_for(1.0);
   expect_tracks(0.05, 0.5, 0.03);
   EXPECT_EQ(last_global_.gps_ok, 1);
+}
+
+// A GPS jump of 20 m (docs/faults.md): the gate refuses the moved fixes and counts them; after
+// max_consecutive_rejections (25, 5 s at 5 Hz) POSE resets to them, and counts the reset; when
+// the jump ends the same happens back. Both counts are in the module status (bytes 8 and 44),
+// where the vehicle image reads them to report the refusals and resets.
+TEST_F(PoseLockstep, AJumpOfTheFixesIsRefusedCountedThenResetToAndCounted) {
+  const auto status_u32 = [&](std::size_t offset) {
+    std::uint32_t v = 0;
+    std::memcpy(&v, node_->last_status().module + offset, sizeof v);
+    return v;
+  };
+  run_for(10.0);
+  const std::uint64_t rejected_before = node_->counters().gps_rejected_gate;
+  EXPECT_EQ(node_->counters().gps_resets, 0u);
+  jump_north_m_ = 20.0;
+  run_for(4.0);
+  EXPECT_GE(node_->counters().gps_rejected_gate - rejected_before, 19u);
+  EXPECT_EQ(node_->counters().gps_resets, 0u);
+  expect_tracks(0.05, 0.6, 0.03);  // still on the truth: the jump is refused
+  run_for(2.0);
+  EXPECT_EQ(node_->counters().gps_resets, 1u);
+  EXPECT_EQ(status_u32(44), 1u);
+  EXPECT_EQ(status_u32(8), node_->counters().gps_rejected_gate);
+  jump_north_m_ = 0.0;
+  run_for(6.0);
+  EXPECT_EQ(node_->counters().gps_resets, 2u);
+  expect_tracks(0.05, 0.6, 0.03);  // back on the truth
 }
 
 TEST_F(PoseLockstep, NoGpsYetMeansGlobalInvalid) {

@@ -298,6 +298,81 @@ TEST_F(Sp1Lockstep, NoPoseNoBatch) {
   EXPECT_EQ(stereo_.writer().generation(), 1u);
 }
 
+// Two fixed pairs, switched on demand: a camera that repeats its image, then shows a new one.
+class SwitchingSource final : public camera::FrameSource {
+ public:
+  bool open(camera::OpenError&) override { return true; }
+  camera::GrabResult grab(camera::StereoFrame& out) override {
+    return (second_ ? b_ : a_).grab(out);
+  }
+  void close() override {}
+  const camera::ImageFormat& format() const override { return a_.format(); }
+  const camera::FrameCounters& counters() const override { return a_.counters(); }
+  void show_second() { second_ = true; }
+
+ private:
+  PairSource a_{render(false, true), render(true, true)};
+  PairSource b_{render(false, false), render(true, false)};
+  bool second_ = false;
+};
+
+// One camera frozen (docs/faults.md): identical pixels while the vehicle moves are refused as
+// kFrozen and place nothing; standing still, a repeated (noise-free) image is honest and used;
+// a changed image ends it. The check allocates nothing.
+TEST(Sp1FrozenCamera, IdenticalPixelsAfterTheVehicleMovedAreRefusedUntilTheImageChanges) {
+  SwitchingSource source;
+  PassThroughRectifyStage rectify{kWidth, kHeight};
+  Sp1Config config = test_config();
+  config.frozen_check = true;
+  Sp1Node node{"sp1_left", config, source, rectify};
+  ASSERT_TRUE(node.ready()) << node.why();
+  test::LocalChannel<rcs::NodeCommand> commands;
+  test::LocalChannel<msg::LocalPose> pose;
+  test::LocalChannel<msg::CostCellBatch> stereo{rcs::ChannelMode::kQueued, 4};
+  test::LocalChannel<msg::CostCellBatch> negative{rcs::ChannelMode::kQueued, 4};
+  node.bind_command(commands.reader());
+  node.bind(pose.reader(), stereo.writer(), negative.writer());
+  commands.writer().write(rcs::NodeCommand{1, rcs::CommandVerb::kStart, 0, {}});
+  msg::LocalPose p;
+  p.x_m = 10.0;
+  p.y_m = 5.0;
+  p.valid = 1;
+  rcs::Nanos now = rcs::kNanosPerSecond;
+  std::uint64_t n = 0;
+  const auto cycle = [&] {
+    p.stamp_ns = now;
+    pose.writer().write(p);
+    node.run_cycle(rcs::CycleContext{now, kStep, now + kStep, n++});
+    now += kStep;
+  };
+  cycle();
+  cycle();  // standing still: the same pixels are what a noise-free camera sees
+  EXPECT_EQ(node.counters().frames, 2u);
+  EXPECT_FALSE(node.frozen());
+  const std::uint64_t generation = stereo.writer().generation();
+  p.y_m += 0.3;  // moved 0.3 m, and the image did not change
+  std::uint64_t allocations = test::allocations_in_steady_state(0, 1, cycle);
+  EXPECT_TRUE(node.frozen());
+  EXPECT_EQ(node.last_error(), Sp1FrameError::kFrozen);
+  EXPECT_EQ(node.counters().frames, 2u);
+  EXPECT_EQ(node.counters().bad_frames, 1u);
+  EXPECT_EQ(stereo.writer().generation(), generation);  // nothing placed
+  cycle();  // stopped now, still the same pixels: still frozen
+  EXPECT_TRUE(node.frozen());
+  EXPECT_EQ(node.counters().frozen_pairs, 2u);
+  EXPECT_EQ(node.counters().frozen_episodes, 1u);
+  EXPECT_EQ(node.last_status().module[17], 1u);
+  std::uint32_t frozen_pairs = 0;
+  std::memcpy(&frozen_pairs, node.last_status().module + 20, 4);
+  EXPECT_EQ(frozen_pairs, 2u);
+  source.show_second();
+  allocations += test::allocations_in_steady_state(0, 1, cycle);
+  EXPECT_FALSE(node.frozen());
+  EXPECT_EQ(node.counters().frames, 3u);
+  EXPECT_GT(stereo.writer().generation(), generation);
+  EXPECT_EQ(allocations, 0u);
+}
+
 TEST_F(Sp1Lockstep, NoAllocationsPerFrame) {
   int i = 0;
   EXPECT_EQ(test::allocations_in_steady_state(3, 12,

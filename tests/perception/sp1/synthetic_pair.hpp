@@ -160,6 +160,9 @@ class PairSource final : public camera::FrameSource {
 // The SP1 configuration for this scene.
 inline Sp1Config test_config() {
   Sp1Config c;
+  // PairSource repeats one pair by design: a frozen camera by construction (sp1_node_test checks
+  // the frozen-camera check itself).
+  c.frozen_check = false;
   c.matcher.num_disparities = 48;  // nearest ground (bottom row, 1.7 m deep) is 36 px
   c.matcher.window_size = 9;
   c.camera = kCamera;

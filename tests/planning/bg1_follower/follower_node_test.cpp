@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include "tests/support/alloc_guard.hpp"
@@ -234,6 +235,69 @@ TEST_F(FollowerLockstep, BumperHitReversesThenReturnsToNormal) {
   speed_ = 0.0;
   cycle();
   EXPECT_GT(last().speed_mps, 0.0);  // forward again
+}
+
+// Both cameras lost (docs/faults.md): with the eyes' status bound, no new pair from either eye
+// for longer than [perception] max_pair_age_s stops the drive (kStop: BG0 ramps down), one eye
+// is enough to go on, and pairs again drive on. The age counts from the start of driving.
+TEST_F(FollowerLockstep, NoFreshStereoPairFromEitherEyeStopsUntilPairsReturn) {
+  LocalChannel<rcs::NodeStatus> left, right;
+  node_.bind_perception(left.reader(), right.reader());
+  rcs::NodeStatus eye[2];
+  const auto pair = [&](int e) {
+    std::uint32_t frames = 0;
+    std::memcpy(&frames, eye[e].module, sizeof frames);
+    ++frames;
+    std::memcpy(eye[e].module, &frames, sizeof frames);
+    ++eye[e].heartbeat;
+    (e == 0 ? left : right).writer().write(eye[e]);
+  };
+  const auto status_only = [&](int e) {  // a heartbeat with no new pair
+    ++eye[e].heartbeat;
+    (e == 0 ? left : right).writer().write(eye[e]);
+  };
+  straight_waypoints();
+  start();
+  for (int i = 0; i < 11; ++i) {  // 0 to 1.0 s from the start with no pair: not over the limit
+    status_only(0);
+    status_only(1);
+    cycle();
+  }
+  EXPECT_EQ(node_.stop_reason(), StopReason::kNone);
+  EXPECT_EQ(last().mode, msg::DriveMode::kVelocity);
+  status_only(0);
+  cycle();  // 1.1 s
+  EXPECT_EQ(node_.stop_reason(), StopReason::kNoPerception);
+  EXPECT_EQ(last().mode, msg::DriveMode::kStop);
+  EXPECT_EQ(node_.last_status().module[3], static_cast<std::uint8_t>(StopReason::kNoPerception));
+  pair(1);  // the right eye alone is enough
+  cycle();
+  EXPECT_EQ(node_.stop_reason(), StopReason::kNone);
+  for (int i = 0; i < 10; ++i) {
+    pair(1);
+    status_only(0);
+    cycle();
+  }
+  EXPECT_EQ(node_.stop_reason(), StopReason::kNone);
+  for (int i = 0; i < 11; ++i) {  // both silent 1.1 s
+    status_only(0);
+    status_only(1);
+    cycle();
+  }
+  EXPECT_EQ(node_.stop_reason(), StopReason::kNoPerception);
+  pair(0);
+  cycle();
+  EXPECT_EQ(node_.stop_reason(), StopReason::kNone);
+  EXPECT_EQ(last().mode, msg::DriveMode::kVelocity);
+}
+
+// Without the eyes bound (a vehicle with no cameras), the rule is off.
+TEST_F(FollowerLockstep, UnboundEyesNeverStopTheDrive) {
+  straight_waypoints();
+  start();
+  for (int i = 0; i < 30; ++i)
+    cycle();
+  EXPECT_EQ(node_.stop_reason(), StopReason::kNone);
 }
 
 TEST_F(FollowerLockstep, NoAllocationsPerCycle) {

@@ -8,9 +8,11 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cstring>
 #include <memory>
 
 #include "firmware_like/msg/command_verbs.hpp"
+#include "planning/bg1_follower/follower_node.hpp"
 #include "tests/support/alloc_guard.hpp"
 #include "tests/support/local_channel.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -30,12 +32,17 @@ class FakeModule : public rcs::Node {
   std::array<rcs::NodeCommand, 16> received{};
   std::size_t count = 0;
   bool fail = false;
+  std::uint8_t status_byte3 = 0;  // module status byte 3 (the follower's stop reason)
 
  protected:
   rcs::NodeState on_command(const rcs::NodeCommand& c) override {
     if (count < received.size())
       received[count++] = c;
     return c.verb == rcs::CommandVerb::kStart ? rcs::NodeState::kExec : rcs::NodeState::kDone;
+  }
+  void fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) override {
+    std::memset(bytes, 0, sizeof bytes);
+    bytes[3] = status_byte3;
   }
   rcs::NodeState execute(const rcs::CycleContext&) override {
     if (fail) {
@@ -235,6 +242,27 @@ TEST_F(SupervisorLockstep, SavingFailuresSavesTheMapButNotTheRoute) {
   EXPECT_EQ(wm2.received[1].serial, 4u);
   EXPECT_EQ(module(ModuleId::kWaypoints).count, 2u);  // start and goal: no save_route
   EXPECT_EQ(module(ModuleId::kWm1).count, 1u);
+}
+
+static_assert(kFollowerStopNoPerception == static_cast<std::uint8_t>(StopReason::kNoPerception));
+
+// Both cameras lost: while the follower reports that it stopped for want of a fresh stereo pair,
+// the supervisor's status says degraded: perception (byte 3), in the next cycle, not at the
+// mission's next 1 Hz cycle; the mission goes on.
+TEST_F(SupervisorLockstep, FollowerStoppedForPerceptionIsReportedAsDegraded) {
+  build(240.0);
+  run_for(1500 * rcs::kNanosPerMilli);
+  EXPECT_EQ(node_->degraded() & kDegradedPerception, 0u);
+  module(ModuleId::kFollower).status_byte3 = static_cast<std::uint8_t>(StopReason::kNoPerception);
+  cycle();
+  cycle();
+  EXPECT_NE(node_->degraded() & kDegradedPerception, 0u);
+  EXPECT_NE(node_->last_status().module[3] & kDegradedPerception, 0u);
+  EXPECT_EQ(node_->mission_state(), MissionState::kRunning);
+  module(ModuleId::kFollower).status_byte3 = static_cast<std::uint8_t>(StopReason::kNone);
+  cycle();
+  cycle();
+  EXPECT_EQ(node_->degraded() & kDegradedPerception, 0u);
 }
 
 TEST_F(SupervisorLockstep, ModuleInErrorFailsAtOnceAndStops) {
