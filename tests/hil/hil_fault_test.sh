@@ -61,9 +61,10 @@ if kind in ("can-silence", "can-busoff"):
     says(r"^supervisor: degraded:.* module", "the supervisor's degraded module")
     if f["moving_again_after_end_s"] < 0:
         problems.append("the vehicle never moved again after the fault")
-    if kind == "can-busoff" and not re.search(r"bus.off", log, re.I):
-        not_met.append("bus-off is not named: BG0's socket does not ask for error frames, "
-                       "so it is handled as silence")
+    if kind == "can-busoff":
+        # BG0 asks for error frames: the bus-off is its own fault, named, and so is its end.
+        says(r"^can: BUS-OFF", "that the bus went off")
+        says(r"^can: bus-off ended", "that the bus-off ended")
 elif kind == "gps-silence":
     says(r"^supervisor: degraded: gps", "that the supervisor went to the local pose")
     says(r"^supervisor: degraded: none|^supervisor: degraded:(?!.*gps)", "that GPS came back")
@@ -74,24 +75,33 @@ elif kind == "gps-silence":
 elif kind == "gps-jump":
     if sim["gps_sentences_moved"] <= 0:
         problems.append("no GPS sentence was moved")
-    if not re.search(r"gps.*(jump|reject)", log, re.I):
-        not_met.append("the 20 m jump is neither refused nor reported (POSE takes it)")
+    # POSE's gate refuses the moved fixes and, after max_consecutive_rejections, resets to them.
+    says(r"^gps: POSE refuses fixes: \d+ rejected", "that POSE refuses the jumped fixes")
+    says(r"^gps: POSE reset to the fixes", "that POSE reset to the fixes")
+    not_met.append("the reset to the jumped fixes is by design (25 refusals): the controller "
+                   "then drives on a pose 20 m off until the jump ends and it resets back")
 elif kind == "imu-garbage":
     if sim["serial_bytes_garbled"] <= 0:
         problems.append("no IMU byte was garbled")
-    if not re.search(r"imu.*(garbage|bad|invalid)", log, re.I):
-        not_met.append("the garbage on the IMU line is not reported")
+    says(r"^imu: bad frames \d+", "that the IMU frames are refused")
+    says(r"imu BAD", "imu BAD on a progress line")
+    says(r"^imu: good frames again", "that good IMU frames came back")
 elif kind == "camera-frozen-left":
-    if not re.search(r"sp1_left.*(frozen|stale|repeat)", log, re.I):
-        not_met.append("the frozen left eye is not detected (no image-content check)")
+    says(r"^sp1_left camera: FROZEN", "that the left eye is frozen")
+    says(r"^sp1_left camera: no longer frozen", "that the left eye came back")
+    if re.search(r"^sp1_right camera: FROZEN", log, re.M):
+        problems.append("the right eye, which was not frozen, was reported frozen")
 elif kind == "cameras-lost":
     if sim["camera_frames_withheld"] <= 0:
         problems.append("no camera pair was withheld")
     says(r"^sp1_left camera: source lost", "that the left eye was lost")
     says(r"^sp1_right camera: source lost", "that the right eye was lost")
+    # BG1's perception rule: no fresh pair for max_pair_age_s (1 s), then the stop ramp.
     if f["stopped_after_s"] < 0:
-        not_met.append(f"did not slow to a stop blind: drove {f['distance_in_fault_m']} m "
-                       f"in {f['duration_s']} s without cameras")
+        problems.append(f"did not slow to a stop blind: drove {f['distance_in_fault_m']} m "
+                        f"in {f['duration_s']} s without cameras")
+    says(r"^supervisor: degraded:.* perception", "the supervisor's degraded perception")
+    says(r"eyes (?!ok )\S+ (?!ok )\S+ ", "a progress line with neither eye ok")
 print(f"{kind}: {json.dumps(f)}")
 for n in not_met:
     print(f"NOT MET (docs/faults.md): {n}")

@@ -3,6 +3,7 @@
 # links no simulator and no OpenCV.
 traverse_add_library(traverse_vehicle_image
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_file.cpp ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_image.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/fault_reports.cpp
   LIBS traverse_controller_board traverse_serial_relay traverse_camera_shm traverse_camera_recorded traverse_camera_v4l2_stream
        traverse_camera_capture traverse_rectify traverse_can
        traverse_rcs)

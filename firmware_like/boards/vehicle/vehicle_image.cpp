@@ -25,6 +25,7 @@
 #include "drivers/serial/serial_relay.hpp"
 #include "drivers/udp/bridge_link.hpp"
 #include "firmware_like/boards/controller_board.hpp"
+#include "firmware_like/boards/vehicle/fault_reports.hpp"
 #include "firmware_like/boards/vehicle/vehicle_file.hpp"
 #include "firmware_like/msg/command_verbs.hpp"
 #include "firmware_like/msg/known_types.hpp"
@@ -35,6 +36,7 @@
 #include "firmware_like/rcs/saved_set.hpp"
 #include "firmware_like/rcs/sd_notify.hpp"
 #include "perception/rectify/map_rectify_stage.hpp"
+#include "planning/bg2_supervisor/supervisor_node.hpp"
 #include "planning/mission/goal_file.hpp"
 #include "planning/mission/mission_supervisor.hpp"
 
@@ -53,6 +55,9 @@ constexpr double kStoppedSpeed_mps = 0.02;
 constexpr rcs::Nanos kSaveFlushWait = 10 * rcs::kNanosPerSecond;  // the disk, not the cycles
 // A drive-base status older than this means the CAN link is down.
 constexpr rcs::Nanos kCanStale = 500 * rcs::kNanosPerMilli;
+// An eye whose capture delivered no pair for this long is not "ok" on the progress line (the
+// shared-memory source stays open while no pair comes; docs/faults.md "both cameras lost").
+constexpr rcs::Nanos kEyeStale = 1 * rcs::kNanosPerSecond;
 
 std::atomic<int> g_signals{0};
 
@@ -400,12 +405,21 @@ bool bind_watch(ControllerBoard& board, Watch& w, std::string& error) {
   return true;
 }
 
-const char* eye_state(const EyeDevices& eye) {
+// When an eye's capture last delivered a pair (the main thread's own bookkeeping).
+struct EyeFreshness {
+  std::uint64_t published = 0;
+  rcs::Nanos changed_at = 0;
+};
+
+const char* eye_state(const EyeDevices& eye, const EyeFreshness& fresh, bool frozen,
+                      rcs::Nanos now) {
   if (!eye.capture)
     return "-";
   switch (eye.capture->stats().state) {
     case drivers::camera::CaptureState::kStreaming:
-      return "ok";
+      if (frozen)
+        return "FROZEN";
+      return now - fresh.changed_at > kEyeStale ? "NO-PAIRS" : "ok";
     case drivers::camera::CaptureState::kLost:
       return "LOST";
     default:
@@ -468,7 +482,8 @@ void publish_timing(const rcs::Executive& e, rcs::Nanos now, std::uint64_t alloc
 // The progress line: fixed buffer, one fwrite, nothing allocated.
 void print_progress(std::FILE* out, rcs::Nanos since_start, const Watch& w,
                     const rcs::Executive& executive, const Devices& d, rcs::Nanos now,
-                    std::uint64_t allocations) {
+                    std::uint64_t allocations, const FaultReports& faults,
+                    const std::array<EyeFreshness, kEyes>& eyes) {
   // The measured speed only while the drive base is heard from: a stale one would mislead.
   char speed[16] = "-";
   if (d.has_can && w.can_up(now))
@@ -485,11 +500,13 @@ void print_progress(std::FILE* out, rcs::Nanos since_start, const Watch& w,
                         !d.has_serial       ? "-"
                         : d.gps.connected() ? "ok"
                                             : "LOST",
-                        !d.has_serial       ? "-"
-                        : d.imu.connected() ? "ok"
-                                            : "LOST",
-                        eye_state(d.eyes[0]), eye_state(d.eyes[1]), w.deadline_misses(),
-                        static_cast<unsigned long long>(allocations));
+                        !d.has_serial        ? "-"
+                        : !d.imu.connected() ? "LOST"
+                        : faults.imu_bad()   ? "BAD"
+                                             : "ok",
+                        eye_state(d.eyes[0], eyes[0], faults.eye_frozen(0), now),
+                        eye_state(d.eyes[1], eyes[1], faults.eye_frozen(1), now),
+                        w.deadline_misses(), static_cast<unsigned long long>(allocations));
   for (std::size_t g = 0; g < executive.group_count() && n > 0 && n < 900; ++g)
     n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), " %s %.0f",
                        executive.group_spec(g).name, us(executive.lateness(g).percentile(99.9)));
@@ -775,6 +792,10 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
   rcs::Nanos next_status = started + status_period;
   bool can_was_up = true, gps_was_up = true, imu_was_up = true;
   std::uint8_t degraded_was = 0;
+  FaultReports fault_reports;
+  std::array<EyeFreshness, kEyes> eye_freshness{};
+  for (EyeFreshness& e : eye_freshness)
+    e.changed_at = started;
   bool mission_seen_running = false;
   const char* stop_reason = "signal";
   std::uint64_t tick = 0;
@@ -815,16 +836,45 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     can_was_up = can_up;
     gps_was_up = gps_up;
     imu_was_up = imu_up;
+    // The faults the nodes detect (bus-off, POSE refusing or resetting to GPS fixes, IMU frames
+    // refused, a frozen eye), said when they begin and end (fault_reports.hpp).
+    FaultReportInputs faults_in;
+    faults_in.can_name = file.can.c_str();
+    faults_in.has_vehicle = watch->vehicle_seen;
+    faults_in.vehicle_fault_flags = watch->vehicle_status.fault_flags;
+    const auto status_of = [&](std::string_view node) -> const std::uint8_t* {
+      for (std::size_t i = 0; i < std::size(kBoardNodeNames); ++i)
+        if (kBoardNodeNames[i] == node)
+          return watch->has_node[i] ? watch->node_status[i].module : nullptr;
+      return nullptr;
+    };
+    faults_in.pose_status = status_of("pose");
+    faults_in.eye_status = {status_of("sp1_left"), status_of("sp1_right")};
+    fault_reports.update(faults_in, out);
+    for (std::size_t eye = 0; eye < kEyes; ++eye) {
+      if (!devices->eyes[eye].capture)
+        continue;
+      // Pairs from the source, whether or not SP1 (executing only once started) took them.
+      const std::uint64_t published = devices->eyes[eye].capture->stats().published;
+      if (published != eye_freshness[eye].published) {
+        eye_freshness[eye].published = published;
+        eye_freshness[eye].changed_at = now;
+      }
+    }
     // The supervisor's degraded bits (supervisor.status byte 3), said when they change: GPS
-    // stale (driving on the local pose) and a module silent or degraded (docs/faults.md).
+    // stale (driving on the local pose), a module silent or degraded, and no fresh stereo pair
+    // (BG1 slowing to a stop; docs/faults.md).
     const std::uint8_t degraded = watch->supervisor_status.module[3];
     if (degraded != degraded_was)
-      std::fprintf(out, "supervisor: degraded:%s%s%s\n",
+      std::fprintf(out, "supervisor: degraded:%s%s%s%s\n",
                    (degraded & planning::supervisor::kDegradedGps) != 0
                        ? " gps (no fresh fix: on the local pose)"
                        : "",
                    (degraded & planning::supervisor::kDegradedModule) != 0
                        ? " module (one silent or degraded)"
+                       : "",
+                   (degraded & planning::nodes::kDegradedPerception) != 0
+                       ? " perception (no fresh stereo pair: slowing to a stop)"
                        : "",
                    degraded == 0 ? " none" : "");
     degraded_was = degraded;
@@ -843,7 +893,8 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     if (now >= next_status) {
       const std::uint64_t allocated = rcs::control_allocation_count() - allocations_at_start;
       publish_timing(executive, now, allocated, *watch);
-      print_progress(out, now - started, *watch, executive, *devices, now, allocated);
+      print_progress(out, now - started, *watch, executive, *devices, now, allocated, fault_reports,
+                     eye_freshness);
       next_status += status_period;
     }
   }

@@ -2,6 +2,9 @@
 traverse_add_test(vehicle_file_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_file_test.cpp
                   LIBS traverse_vehicle_image)
 target_compile_definitions(vehicle_file_test PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The fault reports' lines (docs/faults.md), from the nodes' published figures.
+traverse_add_test(fault_reports_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fault_reports_test.cpp
+                  LIBS traverse_vehicle_image)
 
 # The command line as the installed program answers it, and start-up failures as the operator
 # sees them. Every test here also runs in the aarch64 and armhf presets under qemu-user

@@ -1,0 +1,104 @@
+#include "firmware_like/boards/vehicle/fault_reports.hpp"
+
+#include <cstring>
+
+#include "firmware_like/msg/vehicle_messages.hpp"
+
+namespace traverse::boards {
+
+namespace {
+
+std::uint32_t u32_at(const std::uint8_t* bytes, std::size_t offset) {
+  std::uint32_t v = 0;
+  std::memcpy(&v, bytes + offset, sizeof v);
+  return v;
+}
+
+}  // namespace
+
+void FaultReports::update_gps(const std::uint8_t* pose, std::FILE* out) {
+  const std::uint32_t accepted = u32_at(pose, kPoseGpsAcceptedByte);
+  const std::uint32_t rejected = u32_at(pose, kPoseGpsRejectedByte);
+  const std::uint32_t resets = u32_at(pose, kPoseGpsResetsByte);
+  if (resets > gps_resets_) {
+    // After max_consecutive_rejections POSE takes itself to be wrong (docs/pose.md).
+    std::fprintf(out,
+                 "gps: POSE reset to the fixes after refusing them in a row (resets %u, %u "
+                 "refused in all)\n",
+                 resets, rejected);
+    gps_refusing_ = false;
+  } else if (rejected > gps_rejected_ && !gps_refusing_) {
+    std::fprintf(out,
+                 "gps: POSE refuses fixes: %u rejected so far (further from its prediction than "
+                 "the gate allows: a jump?)\n",
+                 rejected);
+    gps_refusing_ = true;
+  } else if (gps_refusing_ && accepted > gps_accepted_ && rejected == gps_rejected_) {
+    std::fprintf(out, "gps: POSE accepts fixes again (%u rejected in all)\n", rejected);
+    gps_refusing_ = false;
+  }
+  gps_accepted_ = accepted;
+  gps_rejected_ = rejected;
+  gps_resets_ = resets;
+}
+
+void FaultReports::update_imu(const std::uint8_t* pose, std::FILE* out) {
+  const std::uint32_t frames = u32_at(pose, kPoseImuFramesByte);
+  const std::uint32_t rejected = u32_at(pose, kPoseImuRejectedByte);
+  // Bad: frames refused and not one good frame since the last tick (the IMU sends at 100 Hz, a
+  // tick is 100 ms); a stray bad frame among good ones is only counted.
+  if (!imu_bad_ && rejected > imu_rejected_ && frames == imu_frames_) {
+    std::fprintf(out,
+                 "imu: bad frames %u (refused by the frame parser; POSE runs on the encoders)\n",
+                 rejected);
+    imu_bad_ = true;
+  } else if (imu_bad_ && frames > imu_frames_ && rejected == imu_rejected_) {
+    std::fprintf(out, "imu: good frames again (%u bad frames in all)\n", rejected);
+    imu_bad_ = false;
+  }
+  imu_frames_ = frames;
+  imu_rejected_ = rejected;
+}
+
+void FaultReports::update(const FaultReportInputs& in, std::FILE* out) {
+  const bool bus_off = in.has_vehicle && (in.vehicle_fault_flags & msg::kFaultBusOff) != 0;
+  if (bus_off != bus_off_)
+    std::fprintf(out,
+                 bus_off ? "can: BUS-OFF (%s): the CAN controller is off the bus; wheels held at "
+                           "zero until it restarts\n"
+                         : "can: bus-off ended (%s): restarted, drive-base status again\n",
+                 in.can_name);
+  bus_off_ = bus_off;
+
+  if (in.pose_status != nullptr) {
+    if (pose_seen_) {
+      update_gps(in.pose_status, out);
+      update_imu(in.pose_status, out);
+    } else {
+      // The counts so far are where the reports start from.
+      pose_seen_ = true;
+      gps_accepted_ = u32_at(in.pose_status, kPoseGpsAcceptedByte);
+      gps_rejected_ = u32_at(in.pose_status, kPoseGpsRejectedByte);
+      gps_resets_ = u32_at(in.pose_status, kPoseGpsResetsByte);
+      imu_frames_ = u32_at(in.pose_status, kPoseImuFramesByte);
+      imu_rejected_ = u32_at(in.pose_status, kPoseImuRejectedByte);
+    }
+  }
+
+  for (std::size_t eye = 0; eye < frozen_.size(); ++eye) {
+    const std::uint8_t* status = in.eye_status[eye];
+    const bool frozen = status != nullptr && status[kSp1FrozenByte] != 0;
+    if (frozen && !frozen_[eye])
+      std::fprintf(out,
+                   "%s camera: FROZEN (the same pixels although the vehicle moved): its points "
+                   "are not placed\n",
+                   in.eye_names[eye]);
+    else if (!frozen && frozen_[eye] && status != nullptr)
+      std::fprintf(out, "%s camera: no longer frozen (%u frozen pairs refused in all)\n",
+                   in.eye_names[eye], u32_at(status, kSp1FrozenPairsByte));
+    frozen_[eye] = frozen;
+  }
+  std::fflush(out);
+}
+
+}  // namespace traverse::boards
