@@ -45,19 +45,25 @@ void FaultReports::update_gps(const std::uint8_t* pose, std::FILE* out) {
 void FaultReports::update_imu(const std::uint8_t* pose, std::FILE* out) {
   const std::uint32_t frames = u32_at(pose, kPoseImuFramesByte);
   const std::uint32_t rejected = u32_at(pose, kPoseImuRejectedByte);
-  // Bad: frames refused and not one good frame since the last tick (the IMU sends at 100 Hz, a
-  // tick is 100 ms); a stray bad frame among good ones is only counted.
-  if (!imu_bad_ && rejected > imu_rejected_ && frames == imu_frames_) {
+  const std::uint32_t skipped = u32_at(pose, kPoseImuSkippedByte);
+  // Bad: refused frames or garbage (random bytes mostly fail the sync, so they are skipped
+  // bytes, not refused frames) and not one good frame since the last tick (the IMU sends at
+  // 100 Hz, a tick is 100 ms); a stray bad frame among good ones is only counted.
+  const bool refused = rejected > imu_rejected_ || skipped > imu_skipped_;
+  if (!imu_bad_ && refused && frames == imu_frames_) {
     std::fprintf(out,
-                 "imu: bad frames %u (refused by the frame parser; POSE runs on the encoders)\n",
-                 rejected);
+                 "imu: bad frames %u, garbage bytes %u (refused by the frame parser; POSE runs on "
+                 "the encoders)\n",
+                 rejected, skipped);
     imu_bad_ = true;
-  } else if (imu_bad_ && frames > imu_frames_ && rejected == imu_rejected_) {
-    std::fprintf(out, "imu: good frames again (%u bad frames in all)\n", rejected);
+  } else if (imu_bad_ && frames > imu_frames_ && !refused) {
+    std::fprintf(out, "imu: good frames again (%u bad frames, %u garbage bytes in all)\n", rejected,
+                 skipped);
     imu_bad_ = false;
   }
   imu_frames_ = frames;
   imu_rejected_ = rejected;
+  imu_skipped_ = skipped;
 }
 
 void FaultReports::update(const FaultReportInputs& in, std::FILE* out) {
@@ -82,6 +88,7 @@ void FaultReports::update(const FaultReportInputs& in, std::FILE* out) {
       gps_resets_ = u32_at(in.pose_status, kPoseGpsResetsByte);
       imu_frames_ = u32_at(in.pose_status, kPoseImuFramesByte);
       imu_rejected_ = u32_at(in.pose_status, kPoseImuRejectedByte);
+      imu_skipped_ = u32_at(in.pose_status, kPoseImuSkippedByte);
     }
   }
 

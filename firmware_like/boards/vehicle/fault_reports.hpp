@@ -18,6 +18,7 @@ constexpr std::size_t kPoseGpsAcceptedByte = 4;   // mapping/pose: u32 fixes acc
 constexpr std::size_t kPoseGpsRejectedByte = 8;   // u32 fixes refused by the gate
 constexpr std::size_t kPoseImuFramesByte = 20;    // u32 good IMU frames
 constexpr std::size_t kPoseImuRejectedByte = 24;  // u32 IMU frames refused by the parser
+constexpr std::size_t kPoseImuSkippedByte = 28;   // u32 bytes skipped looking for a frame
 constexpr std::size_t kPoseGpsResetsByte = 44;    // u32 resets to the fixes
 constexpr std::size_t kSp1FrozenByte = 17;        // perception/sp1: 1 while the image is frozen
 constexpr std::size_t kSp1FrozenPairsByte = 20;   // u32 pairs refused as frozen
@@ -49,7 +50,7 @@ class FaultReports {
   bool pose_seen_ = false;
   std::uint32_t gps_accepted_ = 0, gps_rejected_ = 0, gps_resets_ = 0;
   bool gps_refusing_ = false;
-  std::uint32_t imu_frames_ = 0, imu_rejected_ = 0;
+  std::uint32_t imu_frames_ = 0, imu_rejected_ = 0, imu_skipped_ = 0;
   bool imu_bad_ = false;
   std::array<bool, 2> frozen_{};
 };

@@ -84,14 +84,19 @@ TEST_F(Reports, ImuBadOnlyWhileNoGoodFrameComes) {
   put(pose_, kPoseImuFramesByte, 510);
   put(pose_, kPoseImuRejectedByte, 1);  // one bad frame among good ones: counted only
   EXPECT_EQ(update(), "");
-  put(pose_, kPoseImuRejectedByte, 9);  // refused, not one good frame
+  put(pose_, kPoseImuSkippedByte, 300);  // garbage, not one good frame
   EXPECT_EQ(update(),
-            "imu: bad frames 9 (refused by the frame parser; POSE runs on the encoders)\n");
+            "imu: bad frames 1, garbage bytes 300 (refused by the frame parser; POSE runs on the "
+            "encoders)\n");
   EXPECT_TRUE(reports_.imu_bad());
-  put(pose_, kPoseImuRejectedByte, 19);
+  put(pose_, kPoseImuRejectedByte, 2);
+  put(pose_, kPoseImuSkippedByte, 600);
+  EXPECT_EQ(update(), "");
+  put(pose_, kPoseImuFramesByte, 511);  // a good frame, but garbage still comes
+  put(pose_, kPoseImuSkippedByte, 900);
   EXPECT_EQ(update(), "");
   put(pose_, kPoseImuFramesByte, 520);
-  EXPECT_EQ(update(), "imu: good frames again (19 bad frames in all)\n");
+  EXPECT_EQ(update(), "imu: good frames again (2 bad frames, 900 garbage bytes in all)\n");
   EXPECT_FALSE(reports_.imu_bad());
 }
 
