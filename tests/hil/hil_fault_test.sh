@@ -4,7 +4,8 @@
 # docs/faults.md expects, asserted only where it does not depend on the machine's speed: the
 # goal reached by the simulator's truth after the fault, the report lines in the vehicle's log,
 # and for the CAN faults the wheels commanded to zero within a bound taken from config/comms.toml
-# (the timeout plus the stop ramp from the top speed) plus a generous slack. What the controller
+# (the timeout plus the stop ramp from the top speed) plus a generous slack; with both cameras
+# lost, a stop while blind (BG1's [perception] max_pair_age_s). What the controller
 # is expected to do but does not yet is printed as "NOT MET", never asserted (docs/faults.md
 # says which).
 #   hil_fault_test.sh TRAVERSE_SIM TRAVERSE_VEHICLE OUT_DIR KIND
