@@ -56,9 +56,12 @@ if check.returncode != 0:
 for line in reports[:6]:
     print(f"reported: {line}")
 saved = [l.split()[1][2:] for l in open(f"{out}/saved_before.sha256") if l.strip()]
+# WM2's and the route's checkpoints are written every memory.checkpoint_period_s (30 s) by the
+# background saver: a smoke run (about 15 s) attempts none, so there is no failed save to name.
+saved = [name for name in saved if not name.endswith(".checkpoint")]
 for name in saved:
     if not any(name in l for l in reports):
-        print(f"NOT MET (docs/faults.md): no report names the failed save of {name}")
+        problems.append(f"no report names the failed save of {name}")
 print(f"vehicle exit {s['vehicle_exit']} (a failed save of the learnt models exits 1)")
 if problems:
     print("FAIL: " + "; ".join(problems))
