@@ -5,6 +5,7 @@
 #include "firmware_like/msg/catalog.hpp"
 #include "firmware_like/msg/kernel_message_fields.hpp"
 #include "firmware_like/rcs/kernel_messages.hpp"
+#include "firmware_like/record/replay_control.hpp"
 
 namespace traverse::ocu {
 namespace {
@@ -18,9 +19,11 @@ constexpr DescribedType describe() {
 
 template <class... Catalog>
 constexpr auto table(msg::TypeList<Catalog...>) {
-  return std::array<DescribedType, 3 + sizeof...(Catalog)>{
+  // The replay's own state (firmware_like/record/replay_control.hpp) last: a stepped replay
+  // shares it beside the controller's channels.
+  return std::array<DescribedType, 4 + sizeof...(Catalog)>{
       describe<rcs::NodeCommand>(), describe<rcs::NodeStatus>(), describe<rcs::HierarchyStatus>(),
-      describe<Catalog>()...};
+      describe<Catalog>()..., describe<record::ReplayState>()};
 }
 
 constexpr auto kTypes = table(msg::CatalogTypes{});

@@ -2,6 +2,7 @@
 
 #include "firmware_like/msg/known_types.hpp"
 #include "firmware_like/rcs/channel_config.hpp"
+#include "firmware_like/record/replay_control.hpp"
 
 namespace traverse::ocu {
 namespace {
@@ -22,6 +23,23 @@ const boards::BoardSpec* writer_board(const boards::VehicleFile& file, const std
     }
   }
   return supervisor;
+}
+
+// A replay (`traverse replay --step --share`) shares where it stands as "replay.state" beside
+// the controller's channels; the page shows its step controls once that is attached. A live
+// vehicle has none: the channel is then never attached, like any channel not written yet.
+void add_replay_state(OcuVehicle& out) {
+  rcs::ChannelSpec spec;
+  spec.name = record::kReplayStateChannel;
+  spec.type_name = record::ReplayState::kTypeName;
+  spec.type_id = record::ReplayState::kTypeId;
+  spec.message_size = sizeof(record::ReplayState);
+  spec.storage = rcs::ChannelStorage::kShm;
+  spec.endpoint = rcs::shared_channel_endpoint(spec.name, out.instance);
+  if (spec.endpoint.empty())
+    return;
+  out.placement.channels.push_back(std::move(spec));
+  out.split_endpoints.push_back("");
 }
 
 }  // namespace
@@ -69,6 +87,7 @@ bool load_ocu_vehicle(const std::string& path, const std::string& instance,
       }
     }
     out.placement = std::move(placement);
+    add_replay_state(out);
     return true;
   }
   // Not shared: only what the placement itself puts in shared memory can be seen.

@@ -68,7 +68,8 @@ traverse_add_library(traverse_record_info_command
 # lockstep, compared with what they wrote when recorded.
 traverse_add_library(traverse_replay_command
                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/replay_command.cpp
-                     LIBS traverse_controller_board traverse_recorder)
+                     LIBS traverse_controller_board traverse_recorder traverse_vehicle_image
+                          traverse_operator_gate traverse_udp)
 traverse_add_executable(traverse SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/traverse_main.cpp
   LIBS traverse_demo_board traverse_nmea_command traverse_can_commands traverse_plan_command
        traverse_stereo_command traverse_classify_command traverse_sim_snapshot_command

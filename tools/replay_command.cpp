@@ -1,6 +1,8 @@
 #include "tools/replay_command.hpp"
 
+#include <poll.h>
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,14 +12,23 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <memory>
 
 #include "drivers/camera/frame_source.hpp"
+#include "drivers/udp/udp_socket.hpp"
 #include "firmware_like/boards/controller_board.hpp"
+#include "firmware_like/boards/vehicle/vehicle_file.hpp"
 #include "firmware_like/msg/json_value.hpp"
+#include "firmware_like/msg/known_types.hpp"
+#include "firmware_like/rcs/channel_config.hpp"
+#include "firmware_like/rcs/channel_store.hpp"
+#include "firmware_like/rcs/operator_key.hpp"
 #include "firmware_like/record/mcap_reader.hpp"
 #include "firmware_like/record/message_schema.hpp"
+#include "firmware_like/record/replay_control.hpp"
+#include "planning/operator/operator_gate.hpp"
 
 namespace traverse::tools {
 namespace {
@@ -248,6 +259,240 @@ bool parse_eye(const std::string& text, boards::EyeGeometry& g) {
                      &g.mount.roll_rad, &g.mount.pitch_rad, &g.mount.yaw_rad) == 12;
 }
 
+// What to do next while stepping: from Enter ("" one release, "t T" run to T, "c" on to the
+// end, "q" quit) or from the operator station's write to replay.control.
+struct Pace {
+  enum class Kind { kNone, kStep, kRunTo, kToEnd, kQuit } kind = Kind::kNone;
+  std::uint64_t steps = 0;
+  rcs::Nanos run_to = 0;
+};
+
+Pace pace_of_line(const std::string& line) {
+  Pace p;
+  if (line == "q") {
+    p.kind = Pace::Kind::kQuit;
+  } else if (line == "c") {
+    p.kind = Pace::Kind::kToEnd;
+  } else if (double t = 0.0; std::sscanf(line.c_str(), "t %lf", &t) == 1 && std::isfinite(t)) {
+    p.kind = Pace::Kind::kRunTo;
+    p.run_to = static_cast<rcs::Nanos>(std::llround(t * 1e9));
+  } else {
+    p.kind = Pace::Kind::kStep;
+    p.steps = 1;
+  }
+  return p;
+}
+
+rcs::Nanos monotonic_now() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<rcs::Nanos>(ts.tv_sec) * rcs::kNanosPerSecond + ts.tv_nsec;
+}
+
+// The terminal's lines. The process's own standard input is read from its descriptor, so it
+// can be waited on beside the station's socket (std::cin's buffer would hide lines from
+// poll()); any other stream (a test's) is read as it is, and its end is the end of input.
+class LineInput {
+ public:
+  explicit LineInput(std::istream& in) : in_(in), fd_(&in == &std::cin ? STDIN_FILENO : -1) {}
+  bool closed() const { return closed_; }
+  // The descriptor to wait on, -1 when there is none (closed, or a stream without one).
+  int fd() const { return closed_ ? -1 : fd_; }
+  // A whole line when there is one now; never blocks on the descriptor.
+  bool next(std::string& line) {
+    if (closed_)
+      return false;
+    if (fd_ < 0) {
+      if (std::getline(in_, line))
+        return true;
+      closed_ = true;
+      return false;
+    }
+    for (;;) {
+      if (const std::size_t nl = buffer_.find('\n'); nl != std::string::npos) {
+        line = buffer_.substr(0, nl);
+        buffer_.erase(0, nl + 1);
+        return true;
+      }
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, 0) <= 0)
+        return false;
+      char chunk[256];
+      const ssize_t n = ::read(fd_, chunk, sizeof(chunk));
+      if (n <= 0) {
+        closed_ = true;
+        if (buffer_.empty())
+          return false;
+        line.swap(buffer_);  // a last line without its newline
+        buffer_.clear();
+        return true;
+      }
+      buffer_.append(chunk, static_cast<std::size_t>(n));
+    }
+  }
+
+ private:
+  std::istream& in_;
+  int fd_;
+  std::string buffer_;
+  bool closed_ = false;
+};
+
+// The operator station's way to step a replay: datagrams at the vehicle file's [operator]
+// listen address, judged by the vehicle's own gate (planning/operator: the key, the counter,
+// control) with one writable buffer, replay.control. The lease is long: a replay has no
+// wheels to protect, and an operator stepping through a run thinks between steps.
+class StationLink {
+ public:
+  static constexpr double kLeaseS = 24.0 * 3600.0;
+
+  bool open(const std::string& vehicle_file, boards::VehicleFile& file, std::string& error) {
+    rcs::ConfigError config_error;
+    if (!boards::load_vehicle_file(vehicle_file, file, config_error)) {
+      error = config_error.to_string();
+      return false;
+    }
+    if (!file.operator_link.present || file.operator_link.key_file.empty()) {
+      error = vehicle_file + ": no [operator] listen and key_file to take the station's steps by";
+      return false;
+    }
+    rcs::WireKey key;
+    if (!rcs::load_operator_key(file.operator_link.key_file, key, config_error)) {
+      error = config_error.to_string();
+      return false;
+    }
+    planning::operator_link::GateConfig config;
+    config.control_lease_s = kLeaseS;
+    gate_ = std::make_unique<planning::operator_link::OperatorGate>(key, config,
+                                                                    boards::known_message_types());
+    gate_->add_channel(record::kReplayControlChannel, record::ReplayControl::kTypeId,
+                       msg::fields<record::ReplayControl>(), /*writable=*/true);
+    const drivers::udp::UdpOpenResult opened = socket_.open(file.operator_link.listen);
+    if (!opened.ok()) {
+      error = "operator listen " + file.operator_link.listen + ": " +
+              drivers::udp::to_string(opened.error) +
+              (opened.errno_value != 0 ? std::string(" (") + std::strerror(opened.errno_value) + ")"
+                                       : "");
+      return false;
+    }
+    listen_ = file.operator_link.listen;
+    return true;
+  }
+  bool is_open() const { return socket_.is_open(); }
+  int fd() const { return socket_.fd(); }
+  const std::string& listen() const { return listen_; }
+
+  // Every datagram waiting, up to the first that asks for something (the rest stay queued in
+  // the socket, in order). Refusals and other verbs are counted and said on `out`.
+  Pace receive(std::ostream& out) {
+    Pace pace;
+    while (pace.kind == Pace::Kind::kNone) {
+      const drivers::udp::UdpIoResult got = socket_.receive(datagram_);
+      if (got.status != drivers::udp::UdpStatus::kOk)
+        break;
+      const planning::operator_link::GateVerdict v =
+          gate_->check(std::span(datagram_.data(), got.bytes), monotonic_now());
+      if (!v.accepted()) {
+        ++refused_;
+        last_refusal_ = v.refusal;
+        out << "station: command refused (" << msg::to_string(v.refusal) << ")\n" << std::flush;
+        continue;
+      }
+      if (v.command.verb != msg::OperatorVerb::kWriteBuffer || v.field == nullptr) {
+        // take_control and the like: the gate's own state; nothing to run.
+        out << "station: " << msg::to_string(v.command.verb) << " (operator "
+            << v.command.operator_id << ")\n"
+            << std::flush;
+        continue;
+      }
+      const std::string_view field = v.field->name;
+      const double value = v.command.value;
+      if (field == "step" && value >= 1.0) {
+        pace.kind = Pace::Kind::kStep;
+        pace.steps = static_cast<std::uint64_t>(value);
+      } else if (field == "run_to_s") {
+        pace.kind = Pace::Kind::kRunTo;
+        pace.run_to = static_cast<rcs::Nanos>(std::llround(value * 1e9));
+      } else if (field == "to_end" && value >= 1.0) {
+        pace.kind = Pace::Kind::kToEnd;
+      } else {
+        continue;  // step 0, to_end 0: nothing asked
+      }
+      ++obeyed_;
+      out << "station: " << field << " " << value << "\n" << std::flush;
+    }
+    return pace;
+  }
+
+  void fill(record::ReplayState& state) const {
+    state.commands_obeyed = obeyed_;
+    state.commands_refused = refused_;
+    state.holder_id = gate_ ? gate_->holder() : 0;
+    state.last_refusal = static_cast<std::uint8_t>(last_refusal_);
+  }
+
+ private:
+  std::unique_ptr<planning::operator_link::OperatorGate> gate_;
+  drivers::udp::UdpSocket socket_;
+  std::array<std::byte, 2048> datagram_{};
+  std::string listen_;
+  std::uint64_t obeyed_ = 0, refused_ = 0;
+  msg::OperatorRefusal last_refusal_ = msg::OperatorRefusal::kNone;
+};
+
+// "replay.state" in shared memory beside the replay's channels, for the operator station.
+class StatePublisher {
+ public:
+  bool open(const std::string& instance, std::string& error) {
+    rcs::ChannelSpec spec;
+    spec.name = record::kReplayStateChannel;
+    spec.type_name = record::ReplayState::kTypeName;
+    spec.type_id = record::ReplayState::kTypeId;
+    spec.message_size = sizeof(record::ReplayState);
+    spec.storage = rcs::ChannelStorage::kShm;
+    spec.endpoint = rcs::shared_channel_endpoint(spec.name, instance);
+    rcs::ChannelPlacement placement;
+    placement.source_file = "traverse replay";
+    placement.channels.push_back(spec);
+    if (!store_.init(placement, rcs::ShmRole::kCreate, &error))
+      return false;
+    core_ = store_.find(spec.name);
+    return core_ != nullptr;
+  }
+  void write(const record::ReplayState& state) {
+    if (core_ != nullptr)
+      core_->write(&state);
+  }
+
+ private:
+  rcs::ChannelStore store_;
+  rcs::ChannelCore* core_ = nullptr;
+};
+
+// Waits for the next thing to do: a line on the terminal or a command from the station.
+Pace wait_for_pace(LineInput& input, StationLink& link, std::ostream& out) {
+  for (;;) {
+    std::string line;
+    if (input.next(line))
+      return pace_of_line(line);
+    if (link.is_open()) {
+      if (Pace p = link.receive(out); p.kind != Pace::Kind::kNone)
+        return p;
+    } else if (input.closed()) {
+      return Pace{Pace::Kind::kQuit, 0, 0};
+    }
+    std::array<pollfd, 2> fds{};
+    nfds_t n = 0;
+    if (input.fd() >= 0)
+      fds[n++] = pollfd{input.fd(), POLLIN, 0};
+    if (link.is_open())
+      fds[n++] = pollfd{link.fd(), POLLIN, 0};
+    if (n == 0)
+      continue;  // a stream without a descriptor: next() says whether it has more
+    ::poll(fds.data(), n, -1);
+  }
+}
+
 }  // namespace
 
 const std::vector<std::string>& replayable_nodes() {
@@ -284,6 +529,29 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
     }
   }
 
+  // The operator station's steps: by the vehicle file's [operator] table, its instance too.
+  StationLink link;
+  std::string share = options.share;
+  if (!options.vehicle.empty()) {
+    if (!options.step) {
+      err << "error: --vehicle takes steps from the operator station: it needs --step\n";
+      return 1;
+    }
+    boards::VehicleFile vehicle;
+    std::string why;
+    if (!link.open(options.vehicle, vehicle, why)) {
+      err << "error: --vehicle: " << why << "\n";
+      return 1;
+    }
+    if (share.empty())
+      share = vehicle.share_instance;
+    if (share.empty()) {
+      err << "error: --vehicle: " << options.vehicle
+          << " names no [ocu] instance; give --share INSTANCE\n";
+      return 1;
+    }
+  }
+
   // The folder the replay's goal and state live in.
   const fs::path scratch =
       fs::temp_directory_path() /
@@ -315,8 +583,8 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   controller.learning.terrain = flag("terrain");
   controller.learning.state_dir =
       options.state.empty() ? (scratch / "state").string() : options.state;
-  controller.share_channels = !options.share.empty();
-  controller.share_instance = options.share;
+  controller.share_channels = !share.empty();
+  controller.share_instance = share;
 
   VehicleLinks links;
   int can[2] = {-1, -1};
@@ -420,9 +688,19 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   for (const std::string& n : nodes)
     out << " " << n;
   out << "; config " << controller.config_dir << "\n";
-  if (!options.share.empty())
-    out << "shared memory: " << store.channel_count() << " channels under instance "
-        << options.share << " (" << store.shm_bytes() << " bytes)\n";
+  StatePublisher state_channel;
+  if (!share.empty()) {
+    out << "shared memory: " << store.channel_count() << " channels under instance " << share
+        << " (" << store.shm_bytes() << " bytes)\n";
+    std::string why;
+    if (!state_channel.open(share, why)) {
+      err << "error: " << record::kReplayStateChannel << ": " << why << "\n";
+      return 1;
+    }
+  }
+  if (link.is_open())
+    out << "operator station: steps by write_buffer to " << record::kReplayControlChannel << " at "
+        << link.listen() << "\n";
   const std::string* step_text = run->find("physics_step_ns");
   const rcs::Nanos window = step_text != nullptr && std::atoll(step_text->c_str()) > 0
                                 ? std::atoll(step_text->c_str())
@@ -430,14 +708,49 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   board->start_lockstep(0, /*send_start=*/false);
   if (options.step) {
     std::vector<std::uint64_t> generations(store.channel_count());
+    LineInput input(in);
+    record::ReplayState state;
+    state.end_ns = end;
+    // What is under way (kNone: wait for the next); the first release shown runs unasked.
+    Pace pace{Pace::Kind::kStep, 1, 0};
+    const auto publish = [&](record::ReplayMode mode) {
+      const rcs::Nanos next = board->executive().next_release_time();
+      state.next_release_ns = next == rcs::Executive::kNoCycle || next >= end ? -1 : next;
+      state.mode = mode;
+      state.run_to_s =
+          pace.kind == Pace::Kind::kRunTo ? static_cast<double>(pace.run_to) * 1e-9 : -1.0;
+      link.fill(state);
+      state_channel.write(state);
+    };
     for (;;) {
       const rcs::Nanos t = board->executive().next_release_time();
       if (t == rcs::Executive::kNoCycle || t >= end)
         break;
+      // Before --from the releases run unasked; then each waits for its step, unless a run to
+      // a time or on to the end is under way (a new station command replaces it).
+      if (t >= from) {
+        if (pace.kind == Pace::Kind::kRunTo && t > pace.run_to)
+          pace = Pace{};
+        if (pace.kind == Pace::Kind::kNone) {
+          publish(record::ReplayMode::kWaiting);
+          out << "[Enter: next release, t T: run to T s, c: continue, q: quit] " << std::flush;
+          pace = wait_for_pace(input, link, out);
+          if (pace.kind == Pace::Kind::kQuit)
+            break;
+          if (pace.kind == Pace::Kind::kRunTo && t > pace.run_to)
+            pace = Pace{Pace::Kind::kStep, 1, 0};  // a time already passed: one release
+          publish(record::ReplayMode::kRunning);
+        } else if (link.is_open()) {
+          if (Pace p = link.receive(out); p.kind != Pace::Kind::kNone)
+            pace = p;
+        }
+      }
       for (std::size_t i = 0; i < store.channel_count(); ++i)
         generations[i] = store.core_at(i).generation();
       board->run_until(t + 1);
       board->flush_saves(30 * rcs::kNanosPerSecond);
+      state.stamp_ns = t;
+      ++state.releases;
       if (t < from)
         continue;
       char when[32];
@@ -446,11 +759,14 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
       for (std::size_t i = 0; i < store.channel_count(); ++i)
         if (store.core_at(i).generation() != generations[i])
           out << " " << store.spec_at(i).name;
-      out << "\n[Enter: next release, q: quit] " << std::flush;
-      std::string line;
-      if (!std::getline(in, line) || line == "q")
-        break;
+      out << "\n";
+      if (pace.kind == Pace::Kind::kStep && --pace.steps == 0)
+        pace = Pace{};
+      publish(pace.kind == Pace::Kind::kNone ? record::ReplayMode::kWaiting
+                                             : record::ReplayMode::kRunning);
     }
+    pace = Pace{};
+    publish(record::ReplayMode::kFinished);
   } else {
     // In the recorded run's windows (its physics steps), with its pending saves finished after
     // each, as the lockstep runner does: the nodes see their saves done in the same cycles.

@@ -7,9 +7,13 @@
 // read when recorded, on the recorded (lockstep) clock. --check compares every message the
 // replayed nodes write with the recorded one and reports the first cycle, channel and field that
 // differ; --config DIR replays with other parameters; --step runs one release per Enter and
-// prints the channels that changed. POSE, BG0 comms and SP1 read devices, not channels: they are
-// always stood in for. The nodes start from an empty state folder: a run that began from saved
-// maps replays exactly only with --state DIR holding what it began from. Host tool.
+// prints the channels that changed; with --vehicle FILE a step (or a run to a time, or on to the
+// end) also comes from the operator station, as an authenticated write_buffer command to
+// "replay.control" checked by the vehicle's own gate with the file's [operator] key, and the
+// replay's place is shared as "replay.state" for the station's page. POSE, BG0 comms and SP1 read
+// devices, not channels: they are always stood in for. The nodes start from an empty state folder:
+// a run that began from saved maps replays exactly only with --state DIR holding what it began
+// from. Host tool.
 #pragma once
 
 #include <istream>
@@ -31,6 +35,9 @@ struct ReplayOptions {
   // Set: every channel in shared memory under this instance (as the vehicle image's [ocu]), so
   // the operator station and `traverse peek` attach to the replay as to a live run.
   std::string share;
+  // Set (with --step): take steps from the operator station too, by this vehicle file's
+  // [operator] listen address and key file; its [ocu] instance when `share` is empty.
+  std::string vehicle;
 };
 
 // The nodes replay can run: those whose every input is a channel.

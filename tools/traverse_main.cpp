@@ -236,6 +236,9 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("--share", replay.share,
                          "Every channel in shared memory under this [ocu] instance, for the "
                          "operator station and `traverse peek` (with --step, as it steps)");
+  replay_cmd->add_option("--vehicle", replay.vehicle,
+                         "With --step: steps from the operator station too, by this vehicle "
+                         "file's [operator] listen and key_file (and its [ocu] instance)");
 
   traverse::runner::RunCommandOptions run;
   CLI::App* run_cmd = app.add_subcommand(

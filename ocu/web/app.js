@@ -26,6 +26,12 @@ const HEALTH = ["not connected", "ok", "late", "dead", "error"];
 const VERBS = ["none", "take_control", "release_control", "heartbeat", "start", "set_goal", "pause", "resume", "stop", "estop", "release_estop", "behaviour_override", "write_buffer"];
 const REFUSALS = ["none", "malformed", "not_authenticated", "unknown_key", "bad_mac", "replayed", "wrong_type", "bad_verb", "not_in_control", "out_of_range", "unknown_channel", "not_writable"];
 
+// A stepped replay's place (firmware_like/record/replay_control.hpp ReplayState) and the buffer
+// the page writes to step it (ReplayControl), both judged by the replay's own gate.
+const REPLAY_TOPIC = "/traverse/replay.state";
+const REPLAY_CONTROL = "replay.control";
+const REPLAY_MODES = ["running", "waiting for a step", "finished"];
+
 // Topics whose every message the page keeps for a while (the e-stop's cycle count, plots).
 const HISTORY = new Set(["/traverse/vehicle.status", "/traverse/operator.link", "/traverse/pose.global"]);
 const HISTORY_LENGTH = 6000; // two minutes of 50 Hz vehicle status
@@ -57,6 +63,7 @@ const state = {
   commandsSent: 0,
   plot: { topic: "", field: "", points: [] },
   map: { level: "wm1", layer: "fused" },
+  replay: null, // the latest replay.state: set only when attached to a stepped replay
 };
 window.ocu = state;
 let ws = null;
@@ -223,7 +230,7 @@ function onAdvertised() {
     if (c.schemaName === "NodeStatus" || c.schemaName === "HierarchyStatus" || c.schemaName === "OperatorLinkStatus") subscribe(t);
   }
   for (const t of ["/traverse/executive.timing", "/traverse/operator.link", "/traverse/pose.global", "/traverse/vehicle.status", "/traverse/drive.command", "/traverse/waypoints",
-    "/pose", "/plan", "/driven_path", "/tf", "/log", "/camera/left", "/camera/right"]) subscribe(t);
+    "/pose", "/plan", "/driven_path", "/tf", "/log", "/camera/left", "/camera/right", REPLAY_TOPIC]) subscribe(t);
   fillPickers(names);
   selectMapLayer();
   selectChannel();
@@ -241,6 +248,7 @@ function onMessage(topic, value, text, stamp) {
   if (topic === "/pose") return (state.pose = value), drawMap();
   if (topic === "/tf") return onTransforms(value);
   if (topic === "/log") return addEvent(["", "debug", "info", "warn", "error", "error"][value.level] ?? "info", value.message);
+  if (topic === REPLAY_TOPIC) showReplay(value);
   if (topic === "/traverse/executive.timing") showTiming(value);
   if (topic === "/traverse/operator.link" || state.topics.get(topic)?.schemaName === "OperatorLinkStatus") showLink(value, text);
   if (topic === "/traverse/pose.global") showMission(value);
@@ -248,6 +256,31 @@ function onMessage(topic, value, text, stamp) {
   if (schema === "NodeStatus" || schema === "HierarchyStatus") showHierarchy();
   if (topic === $("channel-select").value) showChannel(topic, value);
   if (topic === state.plot.topic) addPlotPoint(value, stamp);
+}
+
+// ------------------------------------------------------------------------------------------------
+// Replay: where a stepped replay stands on the recorded clock, and its step controls
+function showReplay(value) {
+  state.replay = value;
+  $("replay").hidden = false;
+  const seconds = (ns) => (Number(ns) / 1e9).toFixed(3);
+  $("replay-time").textContent = `t ${seconds(value.stamp_ns)} s`;
+  const mode = $("replay-mode");
+  mode.textContent = REPLAY_MODES[value.mode] ?? `mode ${value.mode}`;
+  mode.className = "badge " + (value.mode === 1 ? "ok" : value.mode === 0 ? "warn" : "");
+  const next = Number(value.next_release_ns) >= 0 ? `next ${seconds(value.next_release_ns)} s` : "no release left";
+  const refused = value.commands_refused ? `, ${value.commands_refused} refused (last: ${REFUSALS[value.last_refusal] ?? value.last_refusal})` : "";
+  const holder = value.holder_id ? (value.holder_id === state.operatorId ? "this page" : `operator ${value.holder_id}`) : "nobody";
+  $("replay-info").textContent = `${value.releases} releases run, ${next}, end ${seconds(value.end_ns)} s; ${value.commands_obeyed} commands obeyed${refused}; control: ${holder}`;
+  for (const id of ["replay-step", "replay-run-to", "replay-continue"]) $(id).disabled = !state.key || value.mode === 2;
+}
+
+// One write to replay.control, after taking the replay's control when this page lacks it (the
+// replay's gate obeys the holder alone, as the vehicle's does).
+function replayCommand(field, value) {
+  if (!state.replay) return result("not attached to a replay");
+  if (state.replay.holder_id !== state.operatorId) sendCommand("take_control");
+  sendCommand("write_buffer", { channel: REPLAY_CONTROL, field, value });
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -741,6 +774,12 @@ function bindControls() {
   });
   on("set-behaviour", () => sendCommand("behaviour_override", { behaviour: Number($("behaviour").value) }));
   on("write-buffer", () => sendCommand("write_buffer", { channel: $("write-channel").value, field: $("write-field").value, value: Number($("write-value").value) }));
+  on("replay-step", () => replayCommand("step", 1));
+  on("replay-run-to", () => {
+    if (!$("replay-to").value) return result("run to: give a recorded time in seconds");
+    replayCommand("run_to_s", Number($("replay-to").value));
+  });
+  on("replay-continue", () => replayCommand("to_end", 1));
   on("key-use", () => {
     try {
       useKey($("key-text").value);

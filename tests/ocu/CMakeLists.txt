@@ -37,3 +37,10 @@ foreach(mode foxglove browser)
 endforeach()
 set_tests_properties(ocu_foxglove_hil ocu_browser_hil PROPERTIES LABELS "ocu;integration;hil"
                      TIMEOUT 300 RESOURCE_LOCK hil)
+
+# Stepping a replay from the station (docs/recording.md): the command path by UDP straight to
+# `traverse replay --step --vehicle`, then a real click on the page's Step through traverse-ocu.
+add_test(NAME ocu_replay
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ocu_replay_test.sh $<TARGET_FILE:traverse>
+                 $<TARGET_FILE:traverse-ocu> ${CMAKE_CURRENT_BINARY_DIR}/replay)
+set_tests_properties(ocu_replay PROPERTIES LABELS "ocu;record;integration" TIMEOUT 1800)
