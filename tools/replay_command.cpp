@@ -515,7 +515,23 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   const record::McapMetadata* run = recording.find_metadata("traverse.run");
   if (run == nullptr || run->find("goal_toml") == nullptr || run->find("config_dir") == nullptr) {
     err << "error: " << options.file
-        << ": no traverse.run metadata (replay needs a recording of `traverse run --record`)\n";
+        << ": no traverse.run metadata (replay needs a recording of `traverse run --record`, "
+           "or of traverse-vehicle's [record] from this build on)\n";
+    return 1;
+  }
+  // A recording of the vehicle image (real time): its log times are the recorder's own cycles,
+  // up to a period after the writes, and which message each node read in a cycle is not in it.
+  // Its inputs can be fed at those times, approximately; compared, they would differ for want
+  // of what was read, not for any fault of the nodes: --check is refused and says so.
+  const std::string* recorder = run->find("recorder");
+  const bool real_time = recorder != nullptr && recorder->starts_with("traverse-vehicle");
+  if (real_time && options.check) {
+    err << "error: " << options.file << ": a recording of " << *recorder
+        << ": --check needs what each node read in each cycle (the generation of every channel "
+           "it read, and when each message was written), which this recording lacks: its log "
+           "times are the recorder's own cycles, not the writes (traverse.run read_generations: "
+        << (run->find("read_generations") ? *run->find("read_generations") : "absent")
+        << "); without --check it replays approximately (each input at its log time)\n";
     return 1;
   }
   std::vector<std::string> nodes = options.nodes.empty() ? replayable_nodes() : options.nodes;
@@ -566,8 +582,10 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
       fs::remove_all(path, ignored);
     }
   } cleanup{scratch};
-  const std::string goal_file = (scratch / "goal.toml").string();
-  std::ofstream(goal_file) << *run->find("goal_toml");
+  const std::string goal_file =
+      run->find("goal_toml")->empty() ? std::string() : (scratch / "goal.toml").string();
+  if (!goal_file.empty())
+    std::ofstream(goal_file) << *run->find("goal_toml");
 
   ControllerOptions controller;
   controller.config_dir = options.config.empty() ? *run->find("config_dir") : options.config;
@@ -615,7 +633,17 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   std::vector<Track> tracks(recording.channels.size());
   std::map<std::string, std::unique_ptr<Feeder>> stand_ins;
   Feeder feeder("replay-feed", recording);
-  const rcs::Nanos from = static_cast<rcs::Nanos>(std::llround(options.from_s * 1e9));
+  // The recorded clock's zero: a lockstep run starts at 0; the vehicle image's clock is
+  // CLOCK_MONOTONIC, so its replay starts at its first message (whole milliseconds, so the rate
+  // groups' releases fall as in lockstep). --from, --to and the times printed count from it.
+  rcs::Nanos origin = 0;
+  if (real_time && !recording.messages.empty()) {
+    std::uint64_t first = recording.messages.front().log_time;
+    for (const record::McapMessage& m : recording.messages)
+      first = std::min(first, m.log_time);
+    origin = static_cast<rcs::Nanos>(first) / rcs::kNanosPerMilli * rcs::kNanosPerMilli;
+  }
+  const rcs::Nanos from = origin + static_cast<rcs::Nanos>(std::llround(options.from_s * 1e9));
   Checker checker(recording, from);
   for (std::size_t i = 0; i < recording.channels.size(); ++i) {
     const record::McapChannel& c = recording.channels[i];
@@ -678,13 +706,14 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
       feeder.add(t);  // the operator's commands and any channel no node of the table writes
     }
   }
-  const rcs::Nanos end =
-      options.to_s >= 0.0 ? static_cast<rcs::Nanos>(std::llround(options.to_s * 1e9)) : last + 1;
+  const rcs::Nanos end = options.to_s >= 0.0
+                             ? origin + static_cast<rcs::Nanos>(std::llround(options.to_s * 1e9))
+                             : last + 1;
 
   out << "replaying " << options.file << " (" << recording.messages.size() << " messages, "
       << std::fixed;
   out.precision(1);
-  out << static_cast<double>(last) * 1e-9 << " s): nodes";
+  out << static_cast<double>(last - origin) * 1e-9 << " s): nodes";
   for (const std::string& n : nodes)
     out << " " << n;
   out << "; config " << controller.config_dir << "\n";
@@ -705,17 +734,20 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   const rcs::Nanos window = step_text != nullptr && std::atoll(step_text->c_str()) > 0
                                 ? std::atoll(step_text->c_str())
                                 : 10 * rcs::kNanosPerMilli;
-  board->start_lockstep(0, /*send_start=*/false);
+  if (real_time)
+    out << "approximate: a recording of " << *recorder
+        << " (its inputs fed at the recorder's cycles, not when they were written; no --check)\n";
+  board->start_lockstep(origin, /*send_start=*/false);
   if (options.step) {
     std::vector<std::uint64_t> generations(store.channel_count());
     LineInput input(in);
     record::ReplayState state;
-    state.end_ns = end;
+    state.end_ns = end - origin;
     // What is under way (kNone: wait for the next); the first release shown runs unasked.
     Pace pace{Pace::Kind::kStep, 1, 0};
     const auto publish = [&](record::ReplayMode mode) {
       const rcs::Nanos next = board->executive().next_release_time();
-      state.next_release_ns = next == rcs::Executive::kNoCycle || next >= end ? -1 : next;
+      state.next_release_ns = next == rcs::Executive::kNoCycle || next >= end ? -1 : next - origin;
       state.mode = mode;
       state.run_to_s =
           pace.kind == Pace::Kind::kRunTo ? static_cast<double>(pace.run_to) * 1e-9 : -1.0;
@@ -729,7 +761,7 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
       // Before --from the releases run unasked; then each waits for its step, unless a run to
       // a time or on to the end is under way (a new station command replaces it).
       if (t >= from) {
-        if (pace.kind == Pace::Kind::kRunTo && t > pace.run_to)
+        if (pace.kind == Pace::Kind::kRunTo && t - origin > pace.run_to)
           pace = Pace{};
         if (pace.kind == Pace::Kind::kNone) {
           publish(record::ReplayMode::kWaiting);
@@ -737,7 +769,7 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
           pace = wait_for_pace(input, link, out);
           if (pace.kind == Pace::Kind::kQuit)
             break;
-          if (pace.kind == Pace::Kind::kRunTo && t > pace.run_to)
+          if (pace.kind == Pace::Kind::kRunTo && t - origin > pace.run_to)
             pace = Pace{Pace::Kind::kStep, 1, 0};  // a time already passed: one release
           publish(record::ReplayMode::kRunning);
         } else if (link.is_open()) {
@@ -749,12 +781,12 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
         generations[i] = store.core_at(i).generation();
       board->run_until(t + 1);
       board->flush_saves(30 * rcs::kNanosPerSecond);
-      state.stamp_ns = t;
+      state.stamp_ns = t - origin;
       ++state.releases;
       if (t < from)
         continue;
       char when[32];
-      std::snprintf(when, sizeof(when), "t %.3f s:", static_cast<double>(t) * 1e-9);
+      std::snprintf(when, sizeof(when), "t %.3f s:", static_cast<double>(t - origin) * 1e-9);
       out << when;
       for (std::size_t i = 0; i < store.channel_count(); ++i)
         if (store.core_at(i).generation() != generations[i])
@@ -770,7 +802,7 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   } else {
     // In the recorded run's windows (its physics steps), with its pending saves finished after
     // each, as the lockstep runner does: the nodes see their saves done in the same cycles.
-    for (rcs::Nanos t = 0; t < end; t += window) {
+    for (rcs::Nanos t = origin; t < end; t += window) {
       board->run_until(std::min(t + window, end));
       board->flush_saves(30 * rcs::kNanosPerSecond);
     }

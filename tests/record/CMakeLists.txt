@@ -12,7 +12,8 @@ set_tests_properties(record_smoke record_sigkill PROPERTIES LABELS "record;integ
 # The vehicle image recording in a hardware-in-the-loop run (toolchain/hil.sh --record).
 add_test(NAME record_hil
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_hil_test.sh $<TARGET_FILE:traverse-sim>
-                 $<TARGET_FILE:traverse-vehicle> ${CMAKE_CURRENT_BINARY_DIR}/hil)
+                 $<TARGET_FILE:traverse-vehicle> $<TARGET_FILE:traverse>
+                 ${CMAKE_CURRENT_BINARY_DIR}/hil)
 set_tests_properties(record_hil PROPERTIES LABELS "record;integration;hil" TIMEOUT 300
                      RESOURCE_LOCK hil)
 # `traverse replay --check` on a smoke recording: identical, then the first difference with one

@@ -575,6 +575,53 @@ void sleep_until(rcs::MonotonicClock& clock, rcs::Nanos t) {
   clock.sleep_until(t);
 }
 
+// The recording's "traverse.run" Metadata record (docs/recording.md "The vehicle image's
+// recordings"): what `traverse replay` rebuilds the controller from, as the lockstep runner
+// writes it (config folder, rate groups, goal, learning switches, each eye's geometry), and
+// what a real-time recording lacks for an exact replay: its log times are the recorder's own
+// cycles, and which generation of each channel a node read in a cycle is not recorded.
+void add_recording_metadata(const VehicleFile& file, const VehicleOptions& options,
+                            const VehicleLinks& links, const LearningOptions& learning,
+                            record::RecorderOptions& record) {
+  std::string goal;
+  if (std::FILE* f =
+          options.goal_file.empty() ? nullptr : std::fopen(options.goal_file.c_str(), "r");
+      f != nullptr) {
+    char buffer[4096];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof(buffer), f)) > 0;)
+      goal.append(buffer, n);
+    std::fclose(f);
+  }
+  std::error_code ec;
+  const auto absolute = [&](const std::string& path) {
+    return path.empty() ? path : std::filesystem::absolute(path, ec).string();
+  };
+  const auto flag = [](bool b) { return std::string(b ? "true" : "false"); };
+  record.metadata = {{"recorder", "traverse-vehicle (real time)"},
+                     {"vehicle", file.name},
+                     {"vehicle_file", absolute(options.vehicle_file)},
+                     {"board", options.board},
+                     {"config_dir", absolute(file.config_dir)},
+                     {"rate_groups", absolute(file.rate_groups)},
+                     {"course", "vehicle"},
+                     {"stereo", flag(learning.stereo)},
+                     {"colour", flag(learning.colour)},
+                     {"terrain", flag(learning.terrain)},
+                     {"goal_toml", goal},
+                     {"log_time", "the recorder's cycle (CLOCK_MONOTONIC), not the write"},
+                     {"read_generations", "not recorded"}};
+  for (std::size_t eye = 0; eye < kEyes; ++eye) {
+    const EyeGeometry& g = links.eyes[eye];
+    char text[512];
+    std::snprintf(text, sizeof(text),
+                  "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g", g.width,
+                  g.height, g.camera.focal_px, g.camera.cx, g.camera.cy, g.camera.baseline_m,
+                  g.mount.x_m, g.mount.y_m, g.mount.z_m, g.mount.roll_rad, g.mount.pitch_rad,
+                  g.mount.yaw_rad);
+    record.metadata.emplace_back("eye" + std::to_string(eye), text);
+  }
+}
+
 }  // namespace
 
 int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
@@ -682,6 +729,8 @@ int run_vehicle(const VehicleOptions& options, std::FILE* out, std::FILE* err) {
     const bool mcap = path.size() > 5 && path.compare(path.size() - 5, 5, ".mcap") == 0;
     path = (mcap ? path.substr(0, path.size() - 5) : path) + "_" + board_spec->name + ".mcap";
   }
+  if (!controller.record.path.empty())
+    add_recording_metadata(file, options, links, controller.learning, controller.record);
   if (board_spec != nullptr) {
     controller.split.board = board_spec->name;
     controller.split.boards = file.boards;
