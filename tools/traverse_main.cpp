@@ -217,8 +217,8 @@ int main(int argc, char** argv) {
       "A recording of `traverse run --record` fed back to the controller's nodes in lockstep on "
       "the recorded clock: every node not replayed (and POSE, comms, SP1, which read devices) "
       "is stood in for by the messages it wrote. --check compares every output with the "
-      "recording and reports the first cycle, channel and field that differ (exit 4). "
-      "docs/recording.md");
+      "recording and reports the first cycle, channel and field that differ (exit 4). A "
+      "traverse-vehicle recording replays approximately, without --check. docs/recording.md");
   replay_cmd->add_option("file", replay.file, "The MCAP file")->required();
   replay_cmd->add_option("--nodes", replay_nodes,
                          "Nodes to run, comma-separated (default: spc,wm1,follower,sp2,wm2,"
@@ -226,7 +226,8 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("--from", replay.from_s, "Check and step from this recorded time (s)");
   replay_cmd->add_option("--to", replay.to_s, "Stop at this recorded time (s)");
   replay_cmd->add_flag("--step", replay.step,
-                       "One release per Enter, printing the channels it changed ('q' quits)");
+                       "One release per Enter, printing the channels it changed ('t T' runs "
+                       "to T s, 'c' to the end, 'q' quits)");
   replay_cmd->add_flag("--check", replay.check,
                        "Compare every output with the recorded one; the first difference");
   replay_cmd->add_option("--config", replay.config,
