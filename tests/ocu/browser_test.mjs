@@ -64,6 +64,8 @@ try {
   await page.fill("#key-text", readFileSync(args["key-file"], "utf8"));
   await page.click("#key-use");
   await until("the key in the page", () => window.ocu.key && window.ocu.connected && window.ocu.topics.size > 0);
+  // A live vehicle shares no replay.state: the page shows no step controls.
+  if (await page.isVisible("#replay")) problems.push("the Replay panel is shown beside a live vehicle");
 
   // The hierarchy: every node with a status channel listed with a status colour; grey ("no
   // status") only for a node that never wrote one (SP2 is off as shipped), coloured by state
