@@ -30,7 +30,7 @@ sim = json.load(open(f"{out}/sim.json"))
 # The run's own folder names (e.g. .../gps-jump/links/gps) must not match a report pattern.
 log = open(f"{out}/vehicle.log").read().replace(out, "OUT")
 comms = tomllib.load(open("config/comms.toml", "rb"))
-problems, not_met = [], []
+problems, not_met, notes = [], [], []
 f = s["faults"][0]
 if not (f["begun"] and f["ended"]):
     problems.append(f"the fault window did not run whole: {f}")
@@ -79,8 +79,8 @@ elif kind == "gps-jump":
     # POSE's gate refuses the moved fixes and, after max_consecutive_rejections, resets to them.
     says(r"^gps: POSE refuses fixes: \d+ rejected", "that POSE refuses the jumped fixes")
     says(r"^gps: POSE reset to the fixes", "that POSE reset to the fixes")
-    not_met.append("the reset to the jumped fixes is by design (25 refusals): the controller "
-                   "then drives on a pose 20 m off until the jump ends and it resets back")
+    notes.append("the reset to the jumped fixes is by design (25 refusals): the controller "
+                 "then drives on a pose 20 m off until the jump ends and it resets back")
 elif kind == "imu-garbage":
     if sim["serial_bytes_garbled"] <= 0:
         problems.append("no IMU byte was garbled")
@@ -106,6 +106,8 @@ elif kind == "cameras-lost":
 print(f"{kind}: {json.dumps(f)}")
 for n in not_met:
     print(f"NOT MET (docs/faults.md): {n}")
+for n in notes:
+    print(f"NOTE (met as expected; what it costs): {n}")
 if problems:
     print("FAIL: " + "; ".join(problems))
     sys.exit(1)
