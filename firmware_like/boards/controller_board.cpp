@@ -943,7 +943,7 @@ bool ControllerBoard::start_real_time(rcs::Clock& clock,
                                       const rcs::Executive::RealTimeOptions& options,
                                       std::string* warnings) {
   std::string error;
-  if (recorder_ && !recorder_->start(error) && warnings != nullptr)
+  if (recorder_ && !recorder_->start(error, &clock) && warnings != nullptr)
     *warnings += error + " (not recording)\n";
   return executive_->start_real_time(clock, options, warnings);
 }

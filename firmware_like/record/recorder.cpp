@@ -163,7 +163,8 @@ bool Recorder::open_file(std::uint32_t index) {
   return writer_->begin_file(path) == WriteStatus::kOk;
 }
 
-bool Recorder::start(std::string& error) {
+bool Recorder::start(std::string& error, const rcs::Clock* clock) {
+  clock_ = clock;
   if (!writer_ || started_) {
     error = "recorder: not initialised, or started twice";
     return false;
@@ -243,8 +244,10 @@ void Recorder::run_cycle(const rcs::CycleContext& context) {
       s.kept_any = true;
       s.last_kept = context.now;
       const std::size_t size = encoded_size(std::span<const std::byte>(message, message_size));
+      const rcs::Nanos log_time =
+          clock_ != nullptr ? std::max(context.now, clock_->now()) : context.now;
       const EntryHeader h{static_cast<std::uint16_t>(i), 0, static_cast<std::uint32_t>(size),
-                          r.generation, context.now};
+                          r.generation, log_time};
       std::memcpy(room, &h, sizeof(h));
       ring_->commit(sizeof(EntryHeader) + size);
     }

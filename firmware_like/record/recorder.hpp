@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "firmware_like/rcs/channel.hpp"
+#include "firmware_like/rcs/clock.hpp"
 #include "firmware_like/rcs/periodic.hpp"
 #include "firmware_like/record/mcap_format.hpp"
 
@@ -72,8 +73,12 @@ class Recorder final : public rcs::Periodic {
   // Start-up: binds the channels, writes the schemas, sizes the ring and the writer.
   bool init(rcs::ChannelStore& store, const RecorderOptions& options, std::string& error);
   // Start-up: opens the first file and starts the writer thread (the only allocation after
-  // init; it must come before the executive starts).
-  bool start(std::string& error);
+  // init; it must come before the executive starts). `clock`, in real time: the executive's
+  // clock, read as each message is taken, so that its log time is when it was read. A late
+  // recorder cycle reads messages released after its own scheduled start, and a log time before
+  // the message's own stamp would be a lie. Without one (lockstep) the log time is the cycle's
+  // scheduled start, the same on every run.
+  bool start(std::string& error, const rcs::Clock* clock = nullptr);
   // Shut-down: the cycle must no longer run; the writer writes what the ring holds, ends the file
   // (summary and footer) and stops. Idempotent.
   void stop();
@@ -101,6 +106,7 @@ class Recorder final : public rcs::Periodic {
     rcs::Nanos last_kept = 0;
     bool kept_any = false;
   };
+  const rcs::Clock* clock_ = nullptr;
   void writer_loop();
   bool write_one(std::span<const std::byte> record);
   bool open_file(std::uint32_t index);

@@ -1,5 +1,6 @@
 // The recorder (firmware_like/record/recorder): what its cycle reads from the channels reaches the
-// file with the generation as the sequence and the cycle's time as the log time; queued channels
+// file with the generation as the sequence and the cycle's time as the log time (in real time the
+// time it was read); queued channels
 // lose nothing between cycles; a full ring drops and counts instead of waiting; camera images are
 // thinned to image_period_s; files rotate by size and the oldest go past the disk budget; the
 // cycle and the writer thread allocate nothing after start().
@@ -126,6 +127,38 @@ TEST(Recorder, EveryMessageReachesTheFileWithItsGenerationAndCycleTime) {
     ++k;
   }
   EXPECT_EQ(k, 50u);
+}
+
+// In real time a recorder cycle that starts late reads messages released after its own
+// scheduled start: their log time is when they were read, never before their stamps.
+TEST(Recorder, InRealTimeTheLogTimeIsWhenTheMessageWasRead) {
+  struct LateClock final : rcs::Clock {
+    rcs::Nanos t = 0;
+    rcs::Nanos now() const override { return t; }
+    void sleep_until(rcs::Nanos) override {}
+  } clock;
+  test::TempDir dir;
+  Fixture f;
+  Recorder r;
+  RecorderOptions o;
+  o.path = (dir.path() / "r.mcap").string();
+  o.channels = {"pose.local"};
+  std::string error;
+  ASSERT_TRUE(r.init(f.store, o, error)) << error;
+  ASSERT_TRUE(r.start(error, &clock)) << error;
+  msg::LocalPose pose;
+  f.pose.write(pose);
+  clock.t = 57 * rcs::kNanosPerMilli;  // the 40 ms cycle ran 17 ms late
+  r.run_cycle(at_ms(40));
+  f.pose.write(pose);
+  clock.t = 59 * rcs::kNanosPerMilli;  // a clock behind the schedule never moves a time back
+  r.run_cycle(at_ms(60));
+  r.stop();
+  McapRecording m;
+  ASSERT_TRUE(read_mcap_file(o.path, m)) << m.problem;
+  ASSERT_EQ(m.messages.size(), 2u);
+  EXPECT_EQ(m.messages[0].log_time, std::uint64_t{57} * rcs::kNanosPerMilli);
+  EXPECT_EQ(m.messages[1].log_time, std::uint64_t{60} * rcs::kNanosPerMilli);
 }
 
 TEST(Recorder, AFullRingDropsAndCountsWithoutWaiting) {
