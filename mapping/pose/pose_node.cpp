@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "firmware_like/rcs/wire.hpp"
+#include "firmware_like/msg/module_status_layouts.hpp"
 
 namespace traverse::mapping {
 
@@ -261,23 +261,20 @@ void PoseNode::publish_history() {
 }
 
 void PoseNode::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {
-  const auto put = [&](std::size_t offset, std::uint64_t v) {
-    rcs::store_le32(reinterpret_cast<std::byte*>(bytes + offset),
-                    v > 0xffffffffu ? 0xffffffffu : static_cast<std::uint32_t>(v));
-  };
-  put(0, counters_.gps_fixes);
-  put(4, counters_.gps_accepted);
-  put(8, counters_.gps_rejected_gate);
-  put(12, nmea_.counters().rejected_total());
-  put(16, nmea_.counters().garbage_bytes);
-  put(20, imu_.frames());
-  put(24, imu_.rejected_total());
-  put(28, imu_.skipped_bytes());
-  put(32, counters_.local_input_errors);
-  put(36, counters_.read_errors + counters_.port_closed);
-  bytes[40] = global_out_msg_.gps_ok;
-  bytes[41] = local_out_msg_.slipping;
-  put(44, counters_.gps_resets);
+  namespace at = msg::pose_status;
+  msg::put_status_u32(bytes, at::kGpsFixes, counters_.gps_fixes);
+  msg::put_status_u32(bytes, at::kGpsAccepted, counters_.gps_accepted);
+  msg::put_status_u32(bytes, at::kGpsRejectedGate, counters_.gps_rejected_gate);
+  msg::put_status_u32(bytes, at::kNmeaRejected, nmea_.counters().rejected_total());
+  msg::put_status_u32(bytes, at::kNmeaGarbageBytes, nmea_.counters().garbage_bytes);
+  msg::put_status_u32(bytes, at::kImuFrames, imu_.frames());
+  msg::put_status_u32(bytes, at::kImuRejected, imu_.rejected_total());
+  msg::put_status_u32(bytes, at::kImuSkippedBytes, imu_.skipped_bytes());
+  msg::put_status_u32(bytes, at::kLocalInputErrors, counters_.local_input_errors);
+  msg::put_status_u32(bytes, at::kReadErrors, counters_.read_errors + counters_.port_closed);
+  bytes[at::kGpsOk] = global_out_msg_.gps_ok;
+  bytes[at::kSlipping] = local_out_msg_.slipping;
+  msg::put_status_u32(bytes, at::kGpsResets, counters_.gps_resets);
 }
 
 }  // namespace traverse::mapping

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "firmware_like/msg/module_status_layouts.hpp"
+
 namespace traverse::perception {
 
 namespace camera = drivers::camera;
@@ -350,24 +352,17 @@ rcs::NodeState Sp1Node::execute(const rcs::CycleContext& context) {
 }
 
 void Sp1Node::fill_module_status(std::uint8_t (&bytes)[rcs::kModuleStatusBytes]) {
-  // Layout (little-endian as in memory): u32 frames, u32 bad frames, u16 valid disparity fraction
-  // of the last good frame in 1/10000, u16 cells of the last frame, u32 dropped cells, u8 last
-  // error, u8 frozen (1 while the image is frozen), u32 frozen pairs at 20.
+  namespace at = msg::sp1_status;
   std::memset(bytes, 0, sizeof bytes);
-  const auto frames = static_cast<std::uint32_t>(counters_.frames);
-  const auto bad_frames = static_cast<std::uint32_t>(counters_.bad_frames);
-  const auto valid = static_cast<std::uint16_t>(report_.valid_fraction * 10000.0 + 0.5);
-  const auto cells = static_cast<std::uint16_t>(report_.cells);
-  const auto dropped = static_cast<std::uint32_t>(counters_.dropped_cells);
-  std::memcpy(bytes + 0, &frames, 4);
-  std::memcpy(bytes + 4, &bad_frames, 4);
-  std::memcpy(bytes + 8, &valid, 2);
-  std::memcpy(bytes + 10, &cells, 2);
-  std::memcpy(bytes + 12, &dropped, 4);
-  bytes[16] = static_cast<std::uint8_t>(last_error_);
-  bytes[17] = frozen_ ? 1 : 0;
-  const auto frozen_pairs = static_cast<std::uint32_t>(counters_.frozen_pairs);
-  std::memcpy(bytes + 20, &frozen_pairs, 4);
+  msg::put_status_u32(bytes, at::kFrames, counters_.frames);
+  msg::put_status_u32(bytes, at::kBadFrames, counters_.bad_frames);
+  msg::put_status_u16(bytes, at::kValidFraction,
+                      static_cast<std::uint64_t>(report_.valid_fraction * 10000.0 + 0.5));
+  msg::put_status_u16(bytes, at::kCells, report_.cells);
+  msg::put_status_u32(bytes, at::kDroppedCells, counters_.dropped_cells);
+  bytes[at::kLastError] = static_cast<std::uint8_t>(last_error_);
+  bytes[at::kFrozen] = frozen_ ? 1 : 0;
+  msg::put_status_u32(bytes, at::kFrozenPairs, counters_.frozen_pairs);
 }
 
 }  // namespace traverse::perception

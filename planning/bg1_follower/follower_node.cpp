@@ -4,6 +4,8 @@
 #include <cstring>
 #include <span>
 
+#include "firmware_like/msg/module_status_layouts.hpp"
+
 namespace traverse::planning::nodes {
 
 const char* to_string(StopReason reason) {
@@ -65,8 +67,7 @@ void FollowerNode::read_inputs(rcs::Nanos now) {
     rcs::NodeStatus status;
     if (!eyes_in_[eye].valid() || !eyes_in_[eye].read(status).is_new())
       continue;
-    std::uint32_t frames = 0;
-    std::memcpy(&frames, status.module, sizeof frames);
+    const std::uint32_t frames = msg::status_u32(status.module, msg::sp1_status::kFrames);
     if (frames != eye_frames_[eye])
       pair_at_ = now;
     eye_frames_[eye] = frames;

@@ -1,25 +1,22 @@
 #include "firmware_like/boards/vehicle/fault_reports.hpp"
 
-#include <cstring>
-
+#include "firmware_like/msg/module_status_layouts.hpp"
 #include "firmware_like/msg/vehicle_messages.hpp"
 
 namespace traverse::boards {
 
 namespace {
 
-std::uint32_t u32_at(const std::uint8_t* bytes, std::size_t offset) {
-  std::uint32_t v = 0;
-  std::memcpy(&v, bytes + offset, sizeof v);
-  return v;
-}
+using msg::status_u32;
+namespace pose_at = msg::pose_status;
+namespace sp1_at = msg::sp1_status;
 
 }  // namespace
 
 void FaultReports::update_gps(const std::uint8_t* pose, std::FILE* out) {
-  const std::uint32_t accepted = u32_at(pose, kPoseGpsAcceptedByte);
-  const std::uint32_t rejected = u32_at(pose, kPoseGpsRejectedByte);
-  const std::uint32_t resets = u32_at(pose, kPoseGpsResetsByte);
+  const std::uint32_t accepted = status_u32(pose, pose_at::kGpsAccepted);
+  const std::uint32_t rejected = status_u32(pose, pose_at::kGpsRejectedGate);
+  const std::uint32_t resets = status_u32(pose, pose_at::kGpsResets);
   if (resets > gps_resets_) {
     // After max_consecutive_rejections POSE takes itself to be wrong (docs/pose.md).
     std::fprintf(out,
@@ -43,9 +40,9 @@ void FaultReports::update_gps(const std::uint8_t* pose, std::FILE* out) {
 }
 
 void FaultReports::update_imu(const std::uint8_t* pose, std::FILE* out) {
-  const std::uint32_t frames = u32_at(pose, kPoseImuFramesByte);
-  const std::uint32_t rejected = u32_at(pose, kPoseImuRejectedByte);
-  const std::uint32_t skipped = u32_at(pose, kPoseImuSkippedByte);
+  const std::uint32_t frames = status_u32(pose, pose_at::kImuFrames);
+  const std::uint32_t rejected = status_u32(pose, pose_at::kImuRejected);
+  const std::uint32_t skipped = status_u32(pose, pose_at::kImuSkippedBytes);
   // Bad: refused frames or garbage (random bytes mostly fail the sync, so they are skipped
   // bytes, not refused frames) and not one good frame since the last tick (the IMU sends at
   // 100 Hz, a tick is 100 ms); a stray bad frame among good ones is only counted.
@@ -83,18 +80,18 @@ void FaultReports::update(const FaultReportInputs& in, std::FILE* out) {
     } else {
       // The counts so far are where the reports start from.
       pose_seen_ = true;
-      gps_accepted_ = u32_at(in.pose_status, kPoseGpsAcceptedByte);
-      gps_rejected_ = u32_at(in.pose_status, kPoseGpsRejectedByte);
-      gps_resets_ = u32_at(in.pose_status, kPoseGpsResetsByte);
-      imu_frames_ = u32_at(in.pose_status, kPoseImuFramesByte);
-      imu_rejected_ = u32_at(in.pose_status, kPoseImuRejectedByte);
-      imu_skipped_ = u32_at(in.pose_status, kPoseImuSkippedByte);
+      gps_accepted_ = status_u32(in.pose_status, pose_at::kGpsAccepted);
+      gps_rejected_ = status_u32(in.pose_status, pose_at::kGpsRejectedGate);
+      gps_resets_ = status_u32(in.pose_status, pose_at::kGpsResets);
+      imu_frames_ = status_u32(in.pose_status, pose_at::kImuFrames);
+      imu_rejected_ = status_u32(in.pose_status, pose_at::kImuRejected);
+      imu_skipped_ = status_u32(in.pose_status, pose_at::kImuSkippedBytes);
     }
   }
 
   for (std::size_t eye = 0; eye < frozen_.size(); ++eye) {
     const std::uint8_t* status = in.eye_status[eye];
-    const bool frozen = status != nullptr && status[kSp1FrozenByte] != 0;
+    const bool frozen = status != nullptr && status[sp1_at::kFrozen] != 0;
     if (frozen && !frozen_[eye])
       std::fprintf(out,
                    "%s camera: FROZEN (the same pixels although the vehicle moved): its points "
@@ -102,7 +99,7 @@ void FaultReports::update(const FaultReportInputs& in, std::FILE* out) {
                    in.eye_names[eye]);
     else if (!frozen && frozen_[eye] && status != nullptr)
       std::fprintf(out, "%s camera: no longer frozen (%u frozen pairs refused in all)\n",
-                   in.eye_names[eye], u32_at(status, kSp1FrozenPairsByte));
+                   in.eye_names[eye], status_u32(status, sp1_at::kFrozenPairs));
     frozen_[eye] = frozen;
   }
   std::fflush(out);

@@ -13,16 +13,6 @@
 
 namespace traverse::boards {
 
-// Where the reports read the figures (the nodes' module status layouts).
-constexpr std::size_t kPoseGpsAcceptedByte = 4;   // mapping/pose: u32 fixes accepted (or reset to)
-constexpr std::size_t kPoseGpsRejectedByte = 8;   // u32 fixes refused by the gate
-constexpr std::size_t kPoseImuFramesByte = 20;    // u32 good IMU frames
-constexpr std::size_t kPoseImuRejectedByte = 24;  // u32 IMU frames refused by the parser
-constexpr std::size_t kPoseImuSkippedByte = 28;   // u32 bytes skipped looking for a frame
-constexpr std::size_t kPoseGpsResetsByte = 44;    // u32 resets to the fixes
-constexpr std::size_t kSp1FrozenByte = 17;        // perception/sp1: 1 while the image is frozen
-constexpr std::size_t kSp1FrozenPairsByte = 20;   // u32 pairs refused as frozen
-
 struct FaultReportInputs {
   const char* can_name = "";
   bool has_vehicle = false;  // vehicle.status seen

@@ -6,13 +6,16 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <cstring>
 #include <string>
 
+#include "firmware_like/msg/module_status_layouts.hpp"
 #include "firmware_like/msg/vehicle_messages.hpp"
 
 namespace traverse::boards {
 namespace {
+
+namespace pose_at = msg::pose_status;
+namespace sp1_at = msg::sp1_status;
 
 class Reports : public ::testing::Test {
  protected:
@@ -29,8 +32,8 @@ class Reports : public ::testing::Test {
     std::free(text);
     return s;
   }
-  void put(std::uint8_t* bytes, std::size_t offset, std::uint32_t v) {
-    std::memcpy(bytes + offset, &v, sizeof v);
+  void put(std::uint8_t (&bytes)[rcs::kModuleStatusBytes], std::size_t offset, std::uint32_t v) {
+    msg::put_status_u32(bytes, offset, v);
   }
 
   FaultReports reports_;
@@ -54,62 +57,62 @@ TEST_F(Reports, BusOffIsNamedOnceAndItsEndToo) {
 }
 
 TEST_F(Reports, GpsRefusalsAndResetsAreSaidWithCounts) {
-  put(pose_, kPoseGpsAcceptedByte, 100);
-  put(pose_, kPoseGpsRejectedByte, 1);  // an old refusal before the reports began
+  put(pose_, pose_at::kGpsAccepted, 100);
+  put(pose_, pose_at::kGpsRejectedGate, 1);  // an old refusal before the reports began
   EXPECT_EQ(update(), "");
-  put(pose_, kPoseGpsAcceptedByte, 101);
+  put(pose_, pose_at::kGpsAccepted, 101);
   EXPECT_EQ(update(), "");
-  put(pose_, kPoseGpsRejectedByte, 2);
+  put(pose_, pose_at::kGpsRejectedGate, 2);
   EXPECT_EQ(update(),
             "gps: POSE refuses fixes: 2 rejected so far (further from its prediction than the "
             "gate allows: a jump?)\n");
-  put(pose_, kPoseGpsRejectedByte, 26);
+  put(pose_, pose_at::kGpsRejectedGate, 26);
   EXPECT_EQ(update(), "");  // said once while it goes on
   EXPECT_TRUE(reports_.gps_refused());
-  put(pose_, kPoseGpsResetsByte, 1);
-  put(pose_, kPoseGpsAcceptedByte, 102);
+  put(pose_, pose_at::kGpsResets, 1);
+  put(pose_, pose_at::kGpsAccepted, 102);
   EXPECT_EQ(update(),
             "gps: POSE reset to the fixes after refusing them in a row (resets 1, 26 refused in "
             "all)\n");
   EXPECT_FALSE(reports_.gps_refused());
-  put(pose_, kPoseGpsRejectedByte, 27);
+  put(pose_, pose_at::kGpsRejectedGate, 27);
   EXPECT_NE(update().find("27 rejected so far"), std::string::npos);
-  put(pose_, kPoseGpsAcceptedByte, 103);
+  put(pose_, pose_at::kGpsAccepted, 103);
   EXPECT_EQ(update(), "gps: POSE accepts fixes again (27 rejected in all)\n");
 }
 
 TEST_F(Reports, ImuBadOnlyWhileNoGoodFrameComes) {
-  put(pose_, kPoseImuFramesByte, 500);
+  put(pose_, pose_at::kImuFrames, 500);
   EXPECT_EQ(update(), "");
-  put(pose_, kPoseImuFramesByte, 510);
-  put(pose_, kPoseImuRejectedByte, 1);  // one bad frame among good ones: counted only
+  put(pose_, pose_at::kImuFrames, 510);
+  put(pose_, pose_at::kImuRejected, 1);  // one bad frame among good ones: counted only
   EXPECT_EQ(update(), "");
-  put(pose_, kPoseImuSkippedByte, 300);  // garbage, not one good frame
+  put(pose_, pose_at::kImuSkippedBytes, 300);  // garbage, not one good frame
   EXPECT_EQ(update(),
             "imu: bad frames 1, garbage bytes 300 (refused by the frame parser; POSE runs on the "
             "encoders)\n");
   EXPECT_TRUE(reports_.imu_bad());
-  put(pose_, kPoseImuRejectedByte, 2);
-  put(pose_, kPoseImuSkippedByte, 600);
+  put(pose_, pose_at::kImuRejected, 2);
+  put(pose_, pose_at::kImuSkippedBytes, 600);
   EXPECT_EQ(update(), "");
-  put(pose_, kPoseImuFramesByte, 511);  // a good frame, but garbage still comes
-  put(pose_, kPoseImuSkippedByte, 900);
+  put(pose_, pose_at::kImuFrames, 511);  // a good frame, but garbage still comes
+  put(pose_, pose_at::kImuSkippedBytes, 900);
   EXPECT_EQ(update(), "");
-  put(pose_, kPoseImuFramesByte, 520);
+  put(pose_, pose_at::kImuFrames, 520);
   EXPECT_EQ(update(), "imu: good frames again (2 bad frames, 900 garbage bytes in all)\n");
   EXPECT_FALSE(reports_.imu_bad());
 }
 
 TEST_F(Reports, AFrozenEyeIsNamed) {
   EXPECT_EQ(update(), "");
-  left_[kSp1FrozenByte] = 1;
+  left_[sp1_at::kFrozen] = 1;
   EXPECT_EQ(update(),
             "sp1_left camera: FROZEN (the same pixels although the vehicle moved): its points are "
             "not placed\n");
   EXPECT_TRUE(reports_.eye_frozen(0));
   EXPECT_FALSE(reports_.eye_frozen(1));
-  left_[kSp1FrozenByte] = 0;
-  put(left_, kSp1FrozenPairsByte, 30);
+  left_[sp1_at::kFrozen] = 0;
+  put(left_, sp1_at::kFrozenPairs, 30);
   EXPECT_EQ(update(), "sp1_left camera: no longer frozen (30 frozen pairs refused in all)\n");
 }
 
