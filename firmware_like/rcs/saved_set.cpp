@@ -127,7 +127,7 @@ bool other_version(const Version& v, const SavedFileVersion& expected, unsigned&
 
 void set_aside_other_versions(const std::string& dir, std::span<const SavedFileVersion> files,
                               std::vector<std::string>& warnings) {
-  bool renamed = false;
+  std::vector<std::string> set_aside;
   for (const SavedFileVersion& file : files) {
     const std::string path = dir + "/" + file.name;
     const Version v = version_of(path);
@@ -150,20 +150,27 @@ void set_aside_other_versions(const std::string& dir, std::span<const SavedFileV
                          " (not loaded; this run's save may replace it)");
       continue;
     }
-    renamed = true;
+    set_aside.push_back(file.name);
     ::unlink((path + ".prev").c_str());
-    std::string error;
-    if (!accept_into_saved_set(dir, file.name, error))
-      warnings.push_back(error + " (the set still names " + file.name + ")");
     warnings.push_back(path + ": " + to_string(file.kind) + " of another version (" + versions +
                        "; " + reads + "): set aside as " + aside +
                        ", not loaded and never overwritten");
   }
-  if (renamed)
-    sync_folder(dir);
+  if (set_aside.empty())
+    return;
+  sync_folder(dir);
+  // One manifest update for every file set aside (each update is a load and a synced save).
+  std::string error;
+  if (!accept_into_saved_set(dir, set_aside, error))
+    warnings.push_back(error + " (the set still names the files set aside)");
 }
 
 bool accept_into_saved_set(const std::string& dir, const std::string& name, std::string& error) {
+  return accept_into_saved_set(dir, std::span(&name, 1), error);
+}
+
+bool accept_into_saved_set(const std::string& dir, std::span<const std::string> names,
+                           std::string& error) {
   const std::string manifest = dir + "/" + kSavedSetFile;
   std::array<std::byte, kSetPayloadMax> payload{};
   std::uint32_t count = 0;
@@ -172,7 +179,8 @@ bool accept_into_saved_set(const std::string& dir, const std::string& name, std:
     return true;  // no set yet: the next start makes one of the files as they are
   for (std::uint32_t i = 0; i < count; ++i) {
     std::byte* entry = payload.data() + 4 + i * kEntryBytes;
-    if (entry_name(entry) != name)
+    const std::string name = entry_name(entry);
+    if (std::find(names.begin(), names.end(), name) == names.end())
       continue;
     const Version v = version_of(dir + "/" + name);
     entry[kEntryName] = v.present ? std::byte{1} : std::byte{0};

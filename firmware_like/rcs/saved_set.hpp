@@ -41,6 +41,9 @@ bool commit_saved_set(const std::string& dir, std::span<const std::string> names
 // map memory): the manifest's entry for `name` becomes the file as it is now, the rest stays.
 // Nothing to do without a manifest. False with `error` naming the manifest.
 bool accept_into_saved_set(const std::string& dir, const std::string& name, std::string& error);
+// The same for several files, in one manifest update.
+bool accept_into_saved_set(const std::string& dir, std::span<const std::string> names,
+                           std::string& error);
 
 // What this build writes under a learnt file's name: the kind and payload layout it reads back.
 struct SavedFileVersion {
