@@ -126,7 +126,10 @@ struct Server::Client {
   int partial_opcode = 0;
 };
 
-Server::Server(Station& station) : station_(station), subscribers_(station.topics().size()) {}
+Server::Server(Station& station) : station_(station), subscribers_(station.topics().size()) {
+  for (const Topic& t : station.topics())
+    advertised_.push_back(!t.replay_only);
+}
 
 Server::~Server() {
   stop();
@@ -202,6 +205,30 @@ bool Server::wanted(std::uint32_t topic) const {
   return topic >= 1 && topic <= subscribers_.size() && subscribers_[topic - 1].load() > 0;
 }
 
+void Server::set_advertised(std::uint32_t topic, bool advertised) {
+  const Topic* t = station_.find_topic(topic);
+  const std::lock_guard lock(clients_mutex_);
+  if (t == nullptr || advertised_[topic - 1] == advertised)
+    return;
+  advertised_[topic - 1] = advertised;
+  const std::string text = advertised ? advertise_json(std::span(&t->advert, 1))
+                                      : unadvertise_json(std::span(&topic, 1));
+  for (const auto& client : clients_) {
+    if (!client->authorized)
+      continue;
+    if (!advertised) {
+      // The channel is gone: its subscriptions end with it.
+      const std::lock_guard client_lock(client->mutex);
+      if (const auto it = client->by_topic.find(topic); it != client->by_topic.end()) {
+        client->subs.erase(it->second);
+        client->by_topic.erase(it);
+        subscribers_[topic - 1].fetch_sub(1);
+      }
+    }
+    send_control(*client, text);
+  }
+}
+
 void Server::publish(const Outgoing& message) {
   const std::lock_guard lock(clients_mutex_);
   for (const auto& client : clients_) {
@@ -247,10 +274,15 @@ void Server::on_ready(mg_connection* conn) {
     server_info.supported_encodings = {kWireEncoding};
   }
   send_control(*client, server_info_json(server_info));
+  // The advertisement and the client's place in the list under one lock, so a replay-only
+  // topic advertised or taken back meanwhile is told to it exactly once.
+  std::unique_lock list_lock(clients_mutex_);
   if (client->authorized) {
     std::vector<ChannelAdvert> adverts;
-    for (const Topic& t : station_.topics())
-      adverts.push_back(t.advert);
+    for (const Topic& t : station_.topics()) {
+      if (advertised_[t.advert.id - 1])
+        adverts.push_back(t.advert);
+    }
     send_control(*client, advertise_json(adverts));
   } else {
     send_control(*client, status_json(StatusLevel::kError,
@@ -260,10 +292,8 @@ void Server::on_ready(mg_connection* conn) {
     client->close_after_control = true;
   }
   client->sender = std::thread(&Server::sender_loop, this, client.get());
-  {
-    const std::lock_guard lock(clients_mutex_);
-    clients_.push_back(client);
-  }
+  clients_.push_back(client);
+  list_lock.unlock();
   station_.log(LogLevel::kInfo, "client " + std::to_string(client->id) + " connected from " +
                                     client->address +
                                     (client->authorized ? "" : " (refused: no view key)"));
@@ -347,7 +377,9 @@ void Server::handle_text(Client& client, std::string_view text) {
     case ClientOp::kSubscribe: {
       for (const Subscription& s : request.subscriptions) {
         const Topic* topic = station_.find_topic(s.channel_id);
-        if (topic == nullptr) {
+        // Held to the end of this subscription, so a topic taken back meanwhile is not joined.
+        const std::lock_guard list_lock(clients_mutex_);
+        if (topic == nullptr || !advertised_[s.channel_id - 1]) {
           send_control(client, status_json(StatusLevel::kError, "subscribe: no channel " +
                                                                     std::to_string(s.channel_id)));
           continue;

@@ -55,6 +55,7 @@ class Server final : public Sink {
   // Sink: from the station's thread.
   bool wanted(std::uint32_t topic) const override;
   void publish(const Outgoing& message) override;
+  void set_advertised(std::uint32_t topic, bool advertised) override;
 
   // Counters for tests and the log.
   std::uint64_t commands_forwarded() const { return forwarded_.load(); }
@@ -85,6 +86,7 @@ class Server final : public Sink {
 
   mutable std::mutex clients_mutex_;
   std::vector<std::shared_ptr<Client>> clients_;
+  std::vector<bool> advertised_;               // per topic id - 1; under clients_mutex_
   std::vector<std::atomic<int>> subscribers_;  // per topic id - 1
   std::atomic<std::uint64_t> forwarded_{0};
   std::atomic<std::uint64_t> dropped_{0};

@@ -144,6 +144,7 @@ struct Station::Tap {
   std::uint64_t messages = 0;
   std::uint64_t missed = 0;
   bool needed = false;
+  bool replay_only = false;  // replay_only_channel: listed only while attached
   // Events: the last state seen per node (NodeStatus) or per hierarchy entry.
   std::vector<std::pair<int, std::uint32_t>> seen;  // (state or health, deadline misses)
   std::vector<std::string> endpoints;  // where it may be: the whole vehicle's, the split's
@@ -167,6 +168,7 @@ bool Station::init(const StationOptions& options, std::string& error) {
     tap->endpoints = {spec.endpoint};
     if (i < vehicle_.split_endpoints.size() && !vehicle_.split_endpoints[i].empty())
       tap->endpoints.push_back(vehicle_.split_endpoints[i]);
+    tap->replay_only = replay_only_channel(spec.name);
     tap->type = find_described_type(spec.type_id);
     if (tap->type == nullptr || tap->type->size != spec.message_size) {
       log(LogLevel::kWarning, "channel " + spec.name + ": type " + spec.type_name +
@@ -182,6 +184,9 @@ bool Station::init(const StationOptions& options, std::string& error) {
     log(LogLevel::kWarning, "parameters: " + w);
   next_due_ns_.assign(topics_.size(), 0);
   published_generation_.assign(topics_.size(), ~std::uint64_t{0});
+  advertised_.clear();
+  for (const Topic& t : topics_)
+    advertised_.push_back(!t.replay_only);
   last_.assign(topics_.size(), nullptr);
   last_stamp_.assign(topics_.size(), 0);
   return true;
@@ -217,7 +222,8 @@ void Station::build_topics() {
     // at start-up is still the channel's latest value an operator wants to read.
     add("/traverse/" + tap.spec.name, tap.type->schema_name,
         msg::json_schema(tap.type->schema_name, tap.type->fields), TopicKind::kChannel,
-        static_cast<int>(i), tap.spec.message_size > kBigMessageBytes);
+        static_cast<int>(i), tap.spec.message_size > kBigMessageBytes)
+        .replay_only = tap.replay_only;
   }
   // The well-known topics, each where its source channel is in the placement.
   for (const auto& [channel, topic] : {std::pair{"sp1_left.image", "/camera/left"},
@@ -273,6 +279,13 @@ std::size_t Station::attached_count() const {
   std::size_t n = 0;
   for (const auto& tap : taps_)
     n += tap->core != nullptr ? 1 : 0;
+  return n;
+}
+
+std::size_t Station::listed_count() const {
+  std::size_t n = 0;
+  for (const auto& tap : taps_)
+    n += !tap->replay_only || tap->core != nullptr ? 1 : 0;
   return n;
 }
 
@@ -586,6 +599,8 @@ void Station::publish_derived(Sink& sink, const Topic& topic, std::int64_t now_n
       last_table_ns_ = now_ns;
       nlohmann::json list = nlohmann::json::array();
       for (const auto& t : taps_) {
+        if (t->replay_only && t->core == nullptr)
+          continue;
         list.push_back(
             {{"name", t->spec.name},
              {"type", t->spec.type_name},
@@ -669,7 +684,7 @@ void Station::step(std::int64_t now_ns, Sink& sink) {
     log(LogLevel::kInfo, "attached to " + std::to_string(attached.size()) +
                              " channel(s): " + names + (attached.size() > 4 ? ", ..." : "") + " (" +
                              std::to_string(attached_count()) + " of " +
-                             std::to_string(taps_.size()) + ")");
+                             std::to_string(listed_count()) + ")");
   }
   // Which big channels are wanted this round: those a subscribed topic needs and that are due.
   std::vector<bool> due(topics_.size(), false);
@@ -689,6 +704,21 @@ void Station::step(std::int64_t now_ns, Sink& sink) {
     read(*tap, now_ns, tap->needed);
     if (tap->fresh_count > 0 || tap->spec.mode == rcs::ChannelMode::kLatest)
       watch_events(*tap);
+  }
+  // A replay's own channel is advertised while it is attached, and taken back when it goes.
+  for (std::size_t i = 0; i < topics_.size(); ++i) {
+    const Topic& t = topics_[i];
+    if (!t.replay_only)
+      continue;
+    const bool attached_now = taps_[static_cast<std::size_t>(t.tap)]->core != nullptr;
+    if (attached_now != advertised_[i]) {
+      advertised_[i] = attached_now;
+      if (!attached_now) {
+        const std::lock_guard lock(last_mutex_);
+        last_[i] = nullptr;  // a later replay's subscriber is not shown this one's end
+      }
+      sink.set_advertised(t.advert.id, attached_now);
+    }
   }
   // The driven path grows whether or not anyone watches, so a late page sees the whole run.
   if (const int p = find_tap("pose.local"); p >= 0) {

@@ -60,6 +60,8 @@ struct Topic {
   int layer = -1;         // kGridLayer: which layer of the source
   bool big = false;       // a slow client keeps only the newest
   bool keep_last = true;  // a new subscriber gets the last message at once
+  // Advertised only while its channel is attached (a replay's own, replay_only_channel).
+  bool replay_only = false;
 };
 
 // A message for every client subscribed to `topic`; the payload is shared, never copied.
@@ -76,6 +78,8 @@ class Sink {
   // Whether any client is subscribed to the topic (else it is not encoded at all).
   virtual bool wanted(std::uint32_t topic) const = 0;
   virtual void publish(const Outgoing& message) = 0;
+  // A replay-only topic's channel was attached (advertise it) or is gone (unadvertise it).
+  virtual void set_advertised(std::uint32_t /*topic*/, bool /*advertised*/) {}
 };
 
 class Station {
@@ -105,8 +109,10 @@ class Station {
   // An event for /log and stderr, from any thread.
   void log(LogLevel level, std::string message);
 
-  // Channels attached now, of all the placement's.
+  // Channels attached now, and the channels listed (the placement's, a replay-only one only
+  // while attached).
   std::size_t attached_count() const;
+  std::size_t listed_count() const;
 
  private:
   struct Tap;
@@ -129,6 +135,7 @@ class Station {
   std::vector<ParameterValue> parameters_;
   std::vector<std::int64_t> next_due_ns_;            // per topic
   std::vector<std::uint64_t> published_generation_;  // per topic: the source's, last sent
+  std::vector<bool> advertised_;                     // per topic: as last told to the sink
 
   mutable std::mutex last_mutex_;
   std::vector<std::shared_ptr<const std::string>> last_;  // per topic

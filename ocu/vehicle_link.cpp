@@ -27,7 +27,7 @@ const boards::BoardSpec* writer_board(const boards::VehicleFile& file, const std
 
 // A replay (`traverse replay --step --share`) shares where it stands as "replay.state" beside
 // the controller's channels; the page shows its step controls once that is attached. A live
-// vehicle has none: the channel is then never attached, like any channel not written yet.
+// vehicle has none: the station then neither lists nor advertises it (replay_only_channel).
 void add_replay_state(OcuVehicle& out) {
   rcs::ChannelSpec spec;
   spec.name = record::kReplayStateChannel;
@@ -43,6 +43,10 @@ void add_replay_state(OcuVehicle& out) {
 }
 
 }  // namespace
+
+bool replay_only_channel(std::string_view name) {
+  return name == record::kReplayStateChannel;
+}
 
 bool load_ocu_vehicle(const std::string& path, const std::string& instance,
                       const std::string& board, OcuVehicle& out, std::string& error) {

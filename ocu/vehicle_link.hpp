@@ -7,6 +7,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "firmware_like/boards/vehicle/vehicle_file.hpp"
@@ -36,5 +37,9 @@ struct OcuVehicle {
 // left eye's board), the rest on the supervisor's board, for a vehicle that runs split.
 bool load_ocu_vehicle(const std::string& path, const std::string& instance,
                       const std::string& board, OcuVehicle& out, std::string& error);
+
+// A channel only a replay shares (`traverse replay --share`: "replay.state"), never a live
+// vehicle: the station lists and advertises it only while it is attached.
+bool replay_only_channel(std::string_view name);
 
 }  // namespace traverse::ocu

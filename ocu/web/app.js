@@ -182,9 +182,15 @@ function onText(text) {
       onAdvertised();
       break;
     case "unadvertise":
+      // A replay that ended: the station takes its channel back, and its subscription with it.
       for (const id of m.channelIds) {
         const c = state.byId.get(id);
-        if (c) state.topics.delete(c.topic);
+        if (c) {
+          state.topics.delete(c.topic);
+          const sub = state.subByTopic.get(c.topic);
+          if (sub !== undefined) state.subs.delete(sub);
+          state.subByTopic.delete(c.topic);
+        }
         state.byId.delete(id);
       }
       break;

@@ -8,20 +8,11 @@
 // the page's screenshot.
 //   node browser_test.mjs --url http://127.0.0.1:PORT/ --key-file FILE --screenshot PNG
 //        [--seconds S] [--goal-east M --goal-north M] [--estop-cycles N]
-import { mkdtempSync, readFileSync, rmSync, mkdirSync } from "node:fs";
-import { dirname, join } from "node:path";
-import { tmpdir } from "node:os";
-import { createRequire } from "node:module";
+import { readFileSync, mkdirSync } from "node:fs";
+import { dirname } from "node:path";
+import { launchPage, parseArgs } from "./test_lib.mjs";
 
-const require = createRequire(new URL("../../ocu/package.json", import.meta.url));
-const { chromium } = require("playwright-core");
-
-const args = Object.fromEntries(
-  process.argv.slice(2).reduce((pairs, a, i, all) => {
-    if (a.startsWith("--")) pairs.push([a.slice(2), all[i + 1] && !all[i + 1].startsWith("--") ? all[i + 1] : "true"]);
-    return pairs;
-  }, []),
-);
+const args = parseArgs();
 const seconds = Number(args.seconds ?? 90);
 // The goal, relative to the vehicle when control is taken: away from the course's own goal (20 m
 // east), so driving toward it is the page's doing. Smoke's world is clear there.
@@ -35,15 +26,7 @@ const COMMS_PERIOD_NS = 20_000_000;
 const problems = [];
 const log = (...m) => console.log("browser_test:", ...m);
 const deadline = Date.now() + seconds * 1000;
-const profile = mkdtempSync(join(tmpdir(), "traverse-ocu-chromium-"));
-const context = await chromium.launchPersistentContext(profile, {
-  executablePath: "/usr/bin/chromium",
-  headless: true,
-  viewport: { width: 1500, height: 1120 },
-  args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"],
-});
-const page = context.pages()[0] ?? (await context.newPage());
-page.on("pageerror", (e) => problems.push(`page error: ${e.message}`));
+const { page, close } = await launchPage(problems);
 page.on("console", (m) => m.type() === "error" && log("console error:", m.text()));
 
 async function until(what, fn, ms = 30000, arg = null) {
@@ -209,8 +192,7 @@ try {
 } catch (e) {
   problems.push(e.message);
 } finally {
-  await context.close();
-  rmSync(profile, { recursive: true, force: true });
+  await close();
 }
 if (problems.length) {
   console.log("FAIL:\n  " + problems.join("\n  "));

@@ -119,15 +119,10 @@ function sleep(ms) {
   return new Promise((resolve) => setTimeout(resolve, ms));
 }
 
-// Shared only by a replay (`traverse replay --share`, docs/ocu.md): the station lists it for every
-// vehicle, and a live vehicle never has it.
-const REPLAY_ONLY = new Set(["replay.state"]);
-
 function unwritten() {
   const g = new Map((channelTable ?? []).map((c) => [c.name, c]));
   return [...received.keys()].filter((topic) => {
     const src = sourceOf(topic);
-    if (src && REPLAY_ONLY.has(src) && g.has(src) && !g.get(src).attached) return true;
     // Attached and never written: nothing to decode. Not attached is a failure, not an excuse.
     return src && g.has(src) && g.get(src).attached && g.get(src).generation === 0;
   });
@@ -240,7 +235,11 @@ client.close();
 const excused = unwritten();
 const missing = pending();
 for (const topic of missing) problems.push(`${topic}: no message decoded in ${seconds} s`);
-const detached = (channelTable ?? []).filter((c) => !c.attached && !REPLAY_ONLY.has(c.name));
+const detached = (channelTable ?? []).filter((c) => !c.attached);
+// Shared only by a replay (`traverse replay --share`, docs/ocu.md): a live vehicle's station neither
+// advertises nor lists it.
+if (received.has("/traverse/replay.state")) problems.push("/traverse/replay.state advertised for a live vehicle");
+if ((channelTable ?? []).some((c) => c.name === "replay.state")) problems.push("replay.state listed in /ocu/channels for a live vehicle");
 if (detached.length) problems.push(`${detached.length} channel(s) never attached: ${detached.map((c) => `${c.name} (${c.error})`).slice(0, 5).join(", ")}`);
 const decoded = [...received.values()].filter((r) => r.count > 0).length;
 console.log(`${channels.size} channels advertised, ${decoded} decoded with their schemas, ${excused.length} never written by the vehicle${excused.length ? ": " + excused.join(" ") : ""}; ${stats.nullNumbers} NaN/inf numbers as null`);

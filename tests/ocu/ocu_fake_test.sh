@@ -8,12 +8,13 @@
 set -euo pipefail
 ocu=$1 fake=$2 out=$3
 root=$(cd "$(dirname "$0")/../.." && pwd)
+. "$root/tests/ocu/ocu_lib.sh"
 rm -rf "$out" && mkdir -p "$out"
 instance=ocutest$$
 # The test vehicle file, with an [operator] address and key of this run's own.
 cp "$root/tests/ocu/fake_vehicle.toml" "$out/vehicle.toml"
 sed -i "s|\.\./\.\./config|$root/config|g" "$out/vehicle.toml"
-port=$(python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
+port=$(free_udp_port)
 printf '\n[operator]\nlisten = "127.0.0.1:%s"\nkey_file = "%s/operator.key"\n' "$port" "$out" >> "$out/vehicle.toml"
 "$ocu" keygen --out "$out/operator.key" > /dev/null
 
@@ -31,14 +32,7 @@ for _ in $(seq 50); do grep -q "channels created" "$out/fake.log" && break; slee
 
 "$ocu" --vehicle "$out/vehicle.toml" --instance "$instance" --port 0 > "$out/ocu.log" 2> "$out/ocu.err" &
 ocu_pid=$!
-url=""
-for _ in $(seq 100); do
-  url=$(sed -n 's|^traverse-ocu: serving http://\([0-9.:]*\)/.*|ws://\1|p' "$out/ocu.log")
-  [ -n "$url" ] && break
-  kill -0 "$ocu_pid" 2>/dev/null || { cat "$out/ocu.err" >&2; exit 1; }
-  sleep 0.1
-done
-[ -n "$url" ] || { echo "traverse-ocu did not start" >&2; cat "$out/ocu.err" >&2; exit 1; }
+url=ws://$(ocu_address "$out/ocu.log" "$out/ocu.err" "$ocu_pid")
 node "$root/tests/ocu/foxglove_client_test.mjs" --url "$url" --seconds 20 --forged 200 \
   --datagrams-file "$out/datagrams.txt"
 
@@ -47,11 +41,5 @@ node "$root/tests/ocu/foxglove_client_test.mjs" --url "$url" --seconds 20 --forg
   > "$out/ocu-key.log" 2> "$out/ocu-key.err" &
 key_pid=$!
 trap 'kill -INT "$key_pid" 2>/dev/null || true; cleanup' EXIT
-url=""
-for _ in $(seq 100); do
-  url=$(sed -n 's|^traverse-ocu: serving http://\([0-9.:]*\)/.*|ws://\1|p' "$out/ocu-key.log")
-  [ -n "$url" ] && break
-  kill -0 "$key_pid" 2>/dev/null || { cat "$out/ocu-key.err" >&2; exit 1; }
-  sleep 0.1
-done
+url=ws://$(ocu_address "$out/ocu-key.log" "$out/ocu-key.err" "$key_pid")
 node "$root/tests/ocu/view_key_test.mjs" --url "$url" --key-file "$out/operator.key"

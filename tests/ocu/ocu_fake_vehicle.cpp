@@ -63,6 +63,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ocu_fake_vehicle: %s\n", error.c_str());
     return 1;
   }
+  // A live vehicle never shares a replay's own channel.
+  std::erase_if(vehicle.placement.channels,
+                [](const rcs::ChannelSpec& c) { return ocu::replay_only_channel(c.name); });
   auto store = std::make_unique<rcs::ChannelStore>();
   if (!store->init(vehicle.placement, rcs::ShmRole::kCreate, &error)) {
     std::fprintf(stderr, "ocu_fake_vehicle: %s\n", error.c_str());

@@ -6,18 +6,21 @@
 # good ones step it, forged, replayed and other operators' are refused and counted and step
 # nothing); then the page (tests/ocu/replay_browser_test.mjs: chromium through playwright-core,
 # a real click on Step through traverse-ocu; the replay runs one release and the page shows
-# its time). Fast: no simulator, no real-time priority.
+# its time); last, the station's advertisement of the replay's own channel (tests/ocu/
+# replay_advertise_test.mjs: there while the replay runs, taken back once it ended). Fast: no
+# simulator, no real-time priority.
 #   ocu_replay_test.sh TRAVERSE TRAVERSE_OCU OUT_DIR
 set -euo pipefail
 traverse=$1 ocu=$2 out=$3
 root=$(cd "$(dirname "$0")/../.." && pwd)
+. "$root/tests/ocu/ocu_lib.sh"
 rm -rf "$out" && mkdir -p "$out"
 cd "$root"
 "$traverse" run --course smoke --runs 1 --fresh --quiet --out "$out/run" --record "$out/r.mcap" \
   > "$out/run.log"
 
 instance=ocureplay$$
-port=$(python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
+port=$(free_udp_port)
 sed -e "s|^instance = \"\"|instance = \"$instance\"|" -e "s|^config_dir = .*|config_dir = \"$root/config\"|" \
     -e "s|^rate_groups = \"\.\./|rate_groups = \"$root/config/|" \
     -e "s|^listen = .*|listen = \"127.0.0.1:$port\"|" -e "s|^key_file = .*|key_file = \"$out/operator.key\"|" \
@@ -50,14 +53,18 @@ node tests/ocu/replay_step_test.mjs --listen "127.0.0.1:$port" --key-file "$out/
 
 "$ocu" --vehicle "$out/vehicle.toml" --port 0 > "$out/ocu.log" 2> "$out/ocu.err" &
 ocu_pid=$!
-url=""
-for _ in $(seq 100); do
-  url=$(sed -n 's|^traverse-ocu: serving \(http://[0-9.:]*/\).*|\1|p' "$out/ocu.log")
-  [ -n "$url" ] && break
-  kill -0 "$ocu_pid" 2>/dev/null || { cat "$out/ocu.err" >&2; exit 1; }
-  sleep 0.1
-done
-[ -n "$url" ] || { echo "FAIL: traverse-ocu did not start" >&2; exit 1; }
+address=$(ocu_address "$out/ocu.log" "$out/ocu.err" "$ocu_pid")
+url=http://$address/
 node tests/ocu/replay_browser_test.mjs --url "$url" --key-file "$out/operator.key" \
   --log "$out/replay.log" --screenshot "$out/replay.png"
+
+# The replay's own channel: advertised while the replay shares it, unadvertised once it ended.
+node tests/ocu/replay_advertise_test.mjs --url "ws://$address" --seconds 30 > "$out/advertise.log" &
+advertise=$!
+for _ in $(seq 200); do grep -q "^advertised" "$out/advertise.log" && break; sleep 0.1; done
+echo q >&7
+exec 7>&-  # the replay is gone: a later write would be SIGPIPE
+wait "$replay" || true
+wait "$advertise" || { cat "$out/advertise.log"; exit 1; }
+tail -n 1 "$out/advertise.log"
 echo "ocu_replay: ok"

@@ -6,20 +6,10 @@
 // the next; "run to" runs every release up to the time typed in. Writes a screenshot.
 //   node replay_browser_test.mjs --url http://127.0.0.1:PORT/ --key-file FILE --log FILE
 //        [--screenshot PNG] [--seconds S]
-import { mkdtempSync, readFileSync, rmSync } from "node:fs";
-import { join } from "node:path";
-import { tmpdir } from "node:os";
-import { createRequire } from "node:module";
+import { readFileSync } from "node:fs";
+import { launchPage, parseArgs } from "./test_lib.mjs";
 
-const require = createRequire(new URL("../../ocu/package.json", import.meta.url));
-const { chromium } = require("playwright-core");
-
-const args = Object.fromEntries(
-  process.argv.slice(2).reduce((pairs, a, i, all) => {
-    if (a.startsWith("--")) pairs.push([a.slice(2), all[i + 1]]);
-    return pairs;
-  }, []),
-);
+const args = parseArgs();
 const seconds = Number(args.seconds ?? 90);
 const deadline = Date.now() + seconds * 1000;
 const log = (...m) => console.log("replay_browser_test:", ...m);
@@ -30,15 +20,7 @@ const problems = [];
 const releases = () => [...readFileSync(args.log, "utf8").matchAll(/(?:^|\] )t (\d+\.\d{3}) s:/gm)].map((m) => m[1]);
 const waiting = () => readFileSync(args.log, "utf8").endsWith("q: quit] ");
 
-const profile = mkdtempSync(join(tmpdir(), "traverse-ocu-chromium-"));
-const context = await chromium.launchPersistentContext(profile, {
-  executablePath: "/usr/bin/chromium",
-  headless: true,
-  viewport: { width: 1500, height: 1120 },
-  args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"],
-});
-const page = context.pages()[0] ?? (await context.newPage());
-page.on("pageerror", (e) => problems.push(`page error: ${e.message}`));
+const { page, close } = await launchPage(problems);
 
 async function until(what, fn, ms = 20000) {
   const end = Math.min(Date.now() + ms, deadline);
@@ -104,8 +86,7 @@ try {
 } catch (e) {
   problems.push(String(e.message ?? e));
 }
-await context.close();
-rmSync(profile, { recursive: true, force: true });
+await close();
 if (problems.length) {
   console.error("replay_browser_test: FAIL\n  " + problems.join("\n  "));
   exitCode = 1;
