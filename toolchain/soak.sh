@@ -7,9 +7,10 @@
 # drives the same course day after day (one folder for two courses would hand one course's
 # route memory to the other).
 # While each run drives, the resident memory (VmRSS) and the open descriptors of both programs
-# are sampled every few seconds. Reports, per run and over the soak: goals reached (the
-# simulator's truth), deadline misses, allocations after start, RSS and descriptors at the start
-# and at the end of each run, and the largest growth inside a run; all in OUT/summary.json.
+# are sampled every few seconds. Reports, per run and over the soak: goals reached (the vehicle's
+# own mission succeeded and the simulator's truth agrees), deadline misses, allocations after
+# start, RSS and descriptors at the start and at the end of each run, and the largest growth
+# inside a run; all in OUT/summary.json.
 #
 #   bash toolchain/soak.sh --minutes N [--courses "smoke open_field"] [--out DIR (hil/soak)]
 #                          [--sim BIN --vehicle-bin BIN]   (prebuilt binaries: no build)
@@ -21,13 +22,13 @@
 # misses, so a stall of the whole machine (a virtual machine's host, a kernel path without a
 # preemption point) is told apart from a late cycle of the controller's own.
 # A course is started only while the time left is at least 1 minute, so the soak ends within
-# about one run of N minutes. Exit 0 when every run reached its goal with no deadline miss and no
-# allocation after start; 1 otherwise (the figures say which).
+# about one run of N minutes. Exit 0 when every run's mission succeeded at the goal with no
+# deadline miss and no allocation after start; 1 otherwise (the figures say which).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 minutes="" courses="smoke open_field" out=hil/soak sim_bin="" vehicle_bin=""
-usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case $1 in
     --minutes) minutes=$2; shift 2 ;;
@@ -165,16 +166,22 @@ for r in range(1, runs + 1):
             entry[f"{program}_fds"] = [settled[0][2], settled[-1][2]]
             entry[f"{program}_rss_growth_kib"] = max(x[1] for x in settled) - settled[0][1]
     per_run.append(entry)
-ok = [e for e in per_run if e.get("reached_goal")]
+# A run is good when the vehicle's own mission succeeded and the simulator's truth agrees: a
+# mission that timed out near the goal (the truth's radius) is a failed run, not a goal reached.
+def good(e):
+    return e.get("reached_goal") and e.get("mission") == "SUCCEEDED"
+ok = [e for e in per_run if good(e)]
 def first_last(key):
     have = [e[key] for e in per_run if key in e]
     return [have[0], have[-1]] if have else None
 summary = {
     "minutes_asked": float(minutes), "elapsed_s": elapsed, "runs": runs,
     "goals_reached": len(ok),
+    "truth_reached_but_mission_failed": [e["run"] for e in per_run
+                                         if e.get("reached_goal") and not good(e)],
     "deadline_misses": sum(max(0, e["deadline_misses"]) for e in per_run),
     "allocations_after_start": sum(max(0, e["allocations_after_start"]) for e in per_run),
-    "failed_runs": [e["run"] for e in per_run if not e.get("reached_goal")],
+    "failed_runs": [e["run"] for e in per_run if not good(e)],
     "vehicle_rss_kib_first_run": first_last("vehicle_rss_kib") and first_last("vehicle_rss_kib")[0],
     "vehicle_rss_kib_last_run": first_last("vehicle_rss_kib") and first_last("vehicle_rss_kib")[1],
     "vehicle_fds_first_run": first_last("vehicle_fds") and first_last("vehicle_fds")[0],
@@ -201,7 +208,8 @@ print(f"soak: {elapsed / 60:.1f} min ({minutes} asked), {runs} runs, {len(ok)} g
       f"{summary['deadline_misses']} deadline misses, {summary['allocations_after_start']} "
       f"allocations after start")
 for e in per_run:
-    print(f"  run {e['run']:3d} {e['course']:<11} goal {'yes' if e.get('reached_goal') else 'NO '} "
+    print(f"  run {e['run']:3d} {e['course']:<11} goal {'yes' if good(e) else 'NO '} "
+          f"mission {e.get('mission')} "
           f"misses {e['deadline_misses']} alloc {e['allocations_after_start']} "
           f"vehicle rss {e.get('vehicle_rss_kib')} KiB fds {e.get('vehicle_fds')} "
           f"sim rss {e.get('sim_rss_kib')} KiB fds {e.get('sim_fds')}"
