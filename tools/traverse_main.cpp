@@ -285,6 +285,12 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--record-compression", run.record_compression, "zstd, lz4 or none")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}))
       ->capture_default_str();
+  run_cmd
+      ->add_option("--record-pair-period", run.record_pair_period_s,
+                   "With --record: SP1's raw camera pairs at most one per this many seconds "
+                   "(0: every pair, which replay needs to run SP1 again)")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
 
   traverse::runner::CourseGenerateOptions generate;
   CLI::App* course_cmd = app.add_subcommand("course", "Course tools");

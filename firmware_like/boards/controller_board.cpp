@@ -232,6 +232,8 @@ bool ControllerBoard::build_nodes(std::string& error) {
     sp1.drop_stale_frames = links_.frames_on_executive_clock[eye];
     sp1.image_period =
         static_cast<rcs::Nanos>(stereo.image_period_s * static_cast<double>(rcs::kNanosPerSecond));
+    sp1.pair_period = static_cast<rcs::Nanos>(
+        std::llround(options_.record.pair_period_s * static_cast<double>(rcs::kNanosPerSecond)));
     perception::RectifyStage* rectify = links_.rectify[eye];
     if (rectify == nullptr) {
       rectify_[eye] = std::make_unique<perception::PassThroughRectifyStage>(g.width, g.height);
@@ -434,6 +436,23 @@ bool ControllerBoard::bind_nodes(std::string& error) {
         return false;
       if (sp1)
         sp1->bind_image(image);
+    }
+    // The raw pairs for the recorder (docs/recording.md): bound when the placement has the
+    // channel, handed to the node only while this board records it, so a run without recording
+    // costs nothing.
+    if (store_.spec(name + ".pair") != nullptr) {
+      rcs::ChannelWriter<msg::CameraPair> pair;
+      if (!store_.writer(name + ".pair", pair, e))
+        return false;
+      const std::vector<std::string>& recorded = options_.record.channels;
+      const bool recording = !options_.record.path.empty() &&
+                             (recorded.empty() || std::find(recorded.begin(), recorded.end(),
+                                                            name + ".pair") != recorded.end());
+      const char* why = nullptr;
+      if (sp1 && recording && !sp1->bind_pair(pair, why)) {
+        error = name + ".pair: " + why + "; leave it out of [record] channels to record without it";
+        return false;
+      }
     }
     // The colour stage runs wherever the eye does, when colour learning is on.
     if (options_.learning.colour) {

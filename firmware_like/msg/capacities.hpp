@@ -22,6 +22,10 @@ constexpr int kMapLayerCount = 6;      // MapLayers: the fused cost and one laye
 // frames are decimated by a whole factor to fit.
 constexpr int kCameraImageMaxWidth = 640;
 constexpr int kCameraImageMaxHeight = 480;
+// CameraPair::pixels: one eye's raw pair as grabbed, for the recorder, left then right, each up
+// to 640 x 480 BGR8 (1800 KiB both); SP1 refuses at start-up to record larger frames.
+constexpr int kCameraPairMaxWidth = 640;
+constexpr int kCameraPairMaxHeight = 480;
 // PoseHistory::samples: 32 poses at POSE's 50 Hz cover 0.64 s, three times the oldest pair SP1
 // can take at 5 Hz (a 0.2 s cycle plus a camera's exposure-to-dequeue delay of up to 0.1 s).
 constexpr std::size_t kPoseHistoryLength = 32;

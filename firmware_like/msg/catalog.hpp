@@ -15,9 +15,9 @@
 
 namespace traverse::msg {
 
-using CatalogTypes =
-    TypeList<DriveCommand, VehicleStatus, LocalPose, GlobalPose, PoseHistory, CostCellBatch,
-             LocalCostGrid, PlannerGrid, MapLayers, WaypointList, LabelledPoints, ExecutiveTiming,
-             CameraImage, MapSurface, OperatorCommand, OperatorLinkStatus, OperatorState>;
+using CatalogTypes = TypeList<DriveCommand, VehicleStatus, LocalPose, GlobalPose, PoseHistory,
+                              CostCellBatch, LocalCostGrid, PlannerGrid, MapLayers, WaypointList,
+                              LabelledPoints, ExecutiveTiming, CameraImage, MapSurface,
+                              OperatorCommand, OperatorLinkStatus, OperatorState, CameraPair>;
 
 }  // namespace traverse::msg

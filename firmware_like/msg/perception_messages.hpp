@@ -144,4 +144,51 @@ struct MessageFields<CameraImage> {
 };
 static_assert(layout_complete<CameraImage>());
 
+// One eye's stereo pair as SP1 grabbed it, before rectification (issue 28: "camera pairs are
+// recorded"; docs/recording.md), so that `traverse replay` can feed SP1 exactly what it read:
+// written by SP1 only while a recorder records its `sp1_*.pair` channel, at most one per
+// [record] pair_period_s. A pair the source dropped (GrabStatus::kError) is written too, without
+// pixels, so a replayed SP1 sees the drop in the same cycle. `pixels` holds the left image, then
+// the right one right after it, each width x height x channels bytes, row-major from the top, no
+// row padding (so the recorder's trailing-zero trim leaves only the two images).
+struct CameraPair {
+  static constexpr std::uint16_t kTypeId = 151;
+  static constexpr const char* kTypeName = "CameraPair";
+  std::int64_t stamp_ns = 0;         // the SP1 cycle that grabbed it (executive clock)
+  std::int64_t frame_stamp_ns = 0;   // the source's stamp of the pair (its own time base)
+  std::uint64_t frame_sequence = 0;  // the source's pair sequence number
+  std::uint64_t pair_number = 0;     // 1, 2, ...: every pair SP1 grabbed, written or not
+  std::uint16_t width = 0;           // <= kCameraPairMaxWidth
+  std::uint16_t height = 0;          // <= kCameraPairMaxHeight
+  std::uint8_t channels = 0;         // bytes per pixel: 1 grey, 3 BGR
+  std::uint8_t dropped = 0;          // 1: the source dropped this pair (no pixels)
+  std::uint8_t grab_error = 0;       // with dropped: drivers::camera::GrabError
+  std::uint8_t reserved[1] = {};
+  std::uint8_t pixels[2 * kCameraPairMaxWidth * kCameraPairMaxHeight * 3] = {};
+};
+static_assert(sizeof(CameraPair) == 40 + 6 * kCameraPairMaxWidth * kCameraPairMaxHeight);
+
+template <>
+struct MessageFields<CameraPair> {
+  static constexpr const char* kName = CameraPair::kTypeName;
+  static constexpr FieldInfo kFields[] = {
+      TRAVERSE_MSG_FIELD(CameraPair, stamp_ns, "ns", "the SP1 cycle that grabbed the pair"),
+      TRAVERSE_MSG_FIELD(CameraPair, frame_stamp_ns, "ns",
+                         "the source's stamp of the pair (its own time base)"),
+      TRAVERSE_MSG_FIELD(CameraPair, frame_sequence, "", "the camera pair sequence number"),
+      TRAVERSE_MSG_FIELD(CameraPair, pair_number, "",
+                         "1, 2, ...: every pair SP1 grabbed, so a gap is a pair not written"),
+      TRAVERSE_MSG_FIELD(CameraPair, width, "px", "image width, at most 640"),
+      TRAVERSE_MSG_FIELD(CameraPair, height, "px", "image height, at most 480"),
+      TRAVERSE_MSG_FIELD(CameraPair, channels, "", "bytes per pixel: 1 grey, 3 BGR"),
+      TRAVERSE_MSG_FIELD(CameraPair, dropped, "", "1: the source dropped this pair (no pixels)"),
+      TRAVERSE_MSG_FIELD(CameraPair, grab_error, "",
+                         "with dropped: the source's GrabError (drivers/camera)"),
+      TRAVERSE_MSG_FIELD(CameraPair, reserved, "", "zero"),
+      TRAVERSE_MSG_FIELD(CameraPair, pixels, "",
+                         "left image then right image, each width x height x channels bytes"),
+  };
+};
+static_assert(layout_complete<CameraPair>());
+
 }  // namespace traverse::msg

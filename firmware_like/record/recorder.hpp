@@ -7,7 +7,7 @@
 // is dropped and counted per channel; the cycle never waits (unless told to, in lockstep, where
 // there is no deadline and a complete file is worth more). Files rotate by size or time; past a
 // disk budget the oldest this recorder wrote is deleted. Camera images are kept at most one per
-// image_period_s. docs/recording.md.
+// image_period_s; SP1's raw pairs come at most one per pair_period_s. docs/recording.md.
 #pragma once
 
 #include <atomic>
@@ -45,6 +45,11 @@ struct RecorderOptions {
   double rotate_s = 0.0;                // 0: no rotation by time (recorded clock)
   std::uint64_t disk_budget_bytes = 0;  // 0: keep every file
   double image_period_s = 1.0;          // CameraImage channels: at most one image per this (0: all)
+  // SP1's raw camera pairs (sp1_*.pair, msg::CameraPair): the recording's one rate key for them,
+  // applied by SP1 itself (the board hands it over), which writes a pair only while its channel
+  // is recorded: at most one per this many seconds of cycle time; 0: every pair SP1 grabbed, the
+  // only setting under which `traverse replay` can run SP1 again (docs/recording.md).
+  double pair_period_s = 0.0;
   // Lockstep: the cycle waits for room instead of dropping (there is no deadline to miss, and the
   // file is then the same on every run). Real time: false.
   bool wait_for_room = false;

@@ -218,6 +218,58 @@ void Sp1Node::publish_image(const camera::StereoFrame& frame, rcs::Nanos now) {
   image_written_ = true;
 }
 
+bool Sp1Node::bind_pair(rcs::ChannelWriter<msg::CameraPair> pair, const char*& why) {
+  if (width_ > msg::kCameraPairMaxWidth || height_ > msg::kCameraPairMaxHeight) {
+    why = "frames larger than a recorded CameraPair holds (640 x 480 per image)";
+    return false;
+  }
+  pair_out_ = pair;
+  pair_ = std::make_unique<msg::CameraPair>();
+  return true;
+}
+
+void Sp1Node::publish_pair(const camera::StereoFrame& frame, const camera::GrabResult& grabbed,
+                           rcs::Nanos now) {
+  if (!pair_out_.valid())
+    return;
+  ++counters_.pairs_grabbed;
+  if (pair_written_ && now - last_pair_ < config_.pair_period) {
+    ++counters_.pairs_thinned;
+    return;
+  }
+  msg::CameraPair& m = *pair_;
+  const camera::ImageFormat& format = ring_.format();
+  const bool dropped = grabbed.status == camera::GrabStatus::kError;
+  const std::size_t image_bytes = format.bytes();
+  // Only the bytes the last pair used are cleared: the rest of the buffer is zero already.
+  const std::size_t used = m.dropped != 0 || m.width == 0 ? 0 : 2 * image_bytes;
+  m.stamp_ns = now;
+  m.frame_stamp_ns = dropped ? 0 : frame.timestamp;
+  m.frame_sequence = dropped ? 0 : frame.sequence;
+  m.pair_number = counters_.pairs_grabbed;
+  m.width = static_cast<std::uint16_t>(width_);
+  m.height = static_cast<std::uint16_t>(height_);
+  m.channels = static_cast<std::uint8_t>(camera::bytes_per_pixel(format.format));
+  m.dropped = dropped ? 1 : 0;
+  m.grab_error = dropped ? static_cast<std::uint8_t>(grabbed.error) : 0;
+  if (dropped) {
+    std::memset(m.pixels, 0, used);
+  } else {
+    // Packed rows (the slot's stride may be wider than a row), left image then right image.
+    const std::size_t row_bytes = static_cast<std::size_t>(format.stride());
+    for (int side = 0; side < 2; ++side) {
+      const camera::Image& image = side == 0 ? frame.left : frame.right;
+      std::uint8_t* out = m.pixels + static_cast<std::size_t>(side) * image_bytes;
+      for (int y = 0; y < height_; ++y)
+        std::memcpy(out + static_cast<std::size_t>(y) * row_bytes, image.row(y), row_bytes);
+    }
+  }
+  pair_out_.write(m);
+  ++counters_.pairs_written;
+  last_pair_ = now;
+  pair_written_ = true;
+}
+
 bool Sp1Node::frozen_pair(const camera::StereoFrame& frame) {
   if (!config_.frozen_check)
     return false;
@@ -336,6 +388,9 @@ rcs::NodeState Sp1Node::execute(const rcs::CycleContext& context) {
   }
   camera::StereoFrame& slot = ring_.next();
   const camera::GrabResult grabbed = source_->grab(slot);
+  // Before the pipeline: the pair as grabbed (processing reads the slot, never writes it).
+  if (grabbed.status == camera::GrabStatus::kFrame || grabbed.status == camera::GrabStatus::kError)
+    publish_pair(slot, grabbed, context.now);
   if (grabbed.status == camera::GrabStatus::kError) {
     bad(Sp1FrameError::kGrab);
   } else if (grabbed.status == camera::GrabStatus::kFrame) {

@@ -64,6 +64,9 @@ struct Sp1Config {
   // The operator's left image (bind_image): at most one this often (stereo.toml
   // operator.image_period_s).
   rcs::Nanos image_period = 200 * rcs::kNanosPerMilli;
+  // The raw pairs for the recorder (bind_pair): at most one this often of cycle time (the vehicle
+  // file's [record] pair_period_s, `traverse run --record-pair-period`); 0: every pair grabbed.
+  rcs::Nanos pair_period = 0;
   // The frozen-camera check (docs/faults.md "one camera frozen"): a pair whose sampled rows are
   // identical to the previous pair's, taken after the vehicle moved, is a camera whose image
   // stopped changing. Its points are not placed until the image changes. Off for sources that
@@ -111,6 +114,11 @@ struct Sp1Counters {
   std::uint64_t images = 0;           // CameraImage messages written (bind_image)
   std::uint64_t frozen_pairs = 0;     // pairs refused as frozen (kFrozen, also in bad_frames)
   std::uint64_t frozen_episodes = 0;  // times the eye was found frozen
+  // With bind_pair: every pair grabbed (a frame or a drop), those written, those left out
+  // between pair_period.
+  std::uint64_t pairs_grabbed = 0;
+  std::uint64_t pairs_written = 0;
+  std::uint64_t pairs_thinned = 0;
 };
 
 // What the last good frame gave, for status and tests.
@@ -170,6 +178,14 @@ class Sp1Node : public rcs::Node {
   // by a whole factor to fit 640 x 480. The copy is a bounded loop over the image, no allocation.
   void bind_image(rcs::ChannelWriter<msg::CameraImage> image);
   const msg::CameraImage* last_image() const { return image_.get(); }
+  // Optional, start-up (takes the 1800 KiB message buffer): every grabbed pair as grabbed (before
+  // rectification) for the recorder (msg::CameraPair), at most once every config.pair_period of
+  // cycle time, so that a replay can feed this node what it read. Bound only while a recorder
+  // records the channel: otherwise the node writes nothing extra. False (nothing bound; why()
+  // unchanged) when the source's frames are larger than a CameraPair holds (640 x 480): `why`
+  // says so, rather than recording cut images.
+  bool bind_pair(rcs::ChannelWriter<msg::CameraPair> pair, const char*& why);
+  const msg::CameraPair* last_pair() const { return pair_.get(); }
 
   const ObstacleLabeler& labeler() const { return *labeler_; }
   const msg::CostCellBatch& last_stereo_batch() const { return *stereo_batch_; }
@@ -194,6 +210,9 @@ class Sp1Node : public rcs::Node {
   void publish(rcs::ChannelWriter<msg::CostCellBatch>& out, const msg::CostCellBatch& batch);
   // The image for the operator when its period has passed (after a successful rectification).
   void publish_image(const drivers::camera::StereoFrame& frame, rcs::Nanos now);
+  // The grabbed pair (or its drop) for the recorder, when bound and its period has passed.
+  void publish_pair(const drivers::camera::StereoFrame& frame,
+                    const drivers::camera::GrabResult& grabbed, rcs::Nanos now);
 
   Sp1Config config_;
   const char* why_ = nullptr;
@@ -230,6 +249,10 @@ class Sp1Node : public rcs::Node {
   std::unique_ptr<msg::CameraImage> image_;
   rcs::Nanos last_image_ = 0;
   bool image_written_ = false;
+  rcs::ChannelWriter<msg::CameraPair> pair_out_;
+  std::unique_ptr<msg::CameraPair> pair_;
+  rcs::Nanos last_pair_ = 0;
+  bool pair_written_ = false;
   msg::LocalPose pose_;
   bool have_pose_ = false;
 

@@ -221,11 +221,18 @@ bool run_closed_loop(const ClosedLoopOptions& options, RunResult& result, std::s
         {"seed", std::to_string(options.seed)},
         {"image_width", std::to_string(options.image_width)},
         {"image_height", std::to_string(options.image_height)},
-        {"stereo", flag(controller.learning.stereo)},
+        // As the board gets it (below): a course without stereo turns it off.
+        {"stereo", flag(controller.learning.stereo && course.stereo)},
         {"colour", flag(controller.learning.colour)},
         {"terrain", flag(controller.learning.terrain)},
         {"goal_toml", goal},
-        {"physics_step_ns", std::to_string(rig_options.physics_step)}};
+        {"physics_step_ns", std::to_string(rig_options.physics_step)},
+        // What replay needs to run SP1 on the recorded pairs (docs/recording.md): whether every
+        // pair was written, and that the board passed them through unrectified (the simulator's
+        // pinhole frames) rather than through a calibration the recording does not hold.
+        {"pair_period_s", std::to_string(controller.record.pair_period_s)},
+        {"image_period_s", std::to_string(controller.record.image_period_s)},
+        {"rectify", options.rectify_on_board ? "calibration" : "pass-through"}};
     const std::array<EyeGeometry, kEyes> eyes = eye_geometry_of(*rig);
     for (std::size_t eye = 0; eye < kEyes; ++eye) {
       const EyeGeometry& g = eyes[eye];

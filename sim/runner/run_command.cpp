@@ -87,6 +87,7 @@ bool run_series(const RunCommandOptions& options, const std::string& course,
       loop.record.compression = c == "lz4"    ? record::Compression::kLz4
                                 : c == "none" ? record::Compression::kNone
                                               : record::Compression::kZstd;
+      loop.record.pair_period_s = options.record_pair_period_s;
     }
     loop.progress = options.quiet ? nullptr : stdout;
     loop.stop = options.stop;

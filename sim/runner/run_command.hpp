@@ -37,6 +37,9 @@ struct RunCommandOptions {
   // (FILE_baseline_run<N>.mcap for the baseline), docs/recording.md.
   std::string record;
   std::string record_compression = "zstd";
+  // --record-pair-period S: SP1's raw camera pairs at most one per S seconds (RecorderOptions::
+  // pair_period_s; 0, the default: every pair, so that `traverse replay` runs SP1 again).
+  double record_pair_period_s = 0.0;
   const std::atomic<bool>* stop = nullptr;  // set: end the current run, report what ran, exit 130
 };
 

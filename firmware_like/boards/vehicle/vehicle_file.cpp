@@ -219,9 +219,9 @@ bool read_record(const rcs::ConfigTable& root, const std::string& file,
   if (!root.has("record"))
     return true;
   rcs::ConfigTable t;
-  constexpr std::string_view kKeys[] = {"path",     "channels",        "compression",
-                                        "ring_mib", "chunk_kib",       "rotate_mib",
-                                        "rotate_s", "disk_budget_mib", "image_period_s"};
+  constexpr std::string_view kKeys[] = {
+      "path",       "channels", "compression",     "ring_mib",       "chunk_kib",
+      "rotate_mib", "rotate_s", "disk_budget_mib", "image_period_s", "pair_period_s"};
   std::string compression = "zstd";
   double ring_mib = 64, chunk_kib = 1024, rotate_mib = 0, budget_mib = 0;
   if (!root.required_table("record", t, error) || !t.check_keys(kKeys, error) ||
@@ -233,7 +233,8 @@ bool read_record(const rcs::ConfigTable& root, const std::string& file,
       !t.optional_number("rotate_mib", 0.0, 1048576.0, rotate_mib, error) ||
       !t.optional_number("rotate_s", 0.0, 86400.0, out.rotate_s, error) ||
       !t.optional_number("disk_budget_mib", 0.0, 16777216.0, budget_mib, error) ||
-      !t.optional_number("image_period_s", 0.0, 3600.0, out.image_period_s, error))
+      !t.optional_number("image_period_s", 0.0, 3600.0, out.image_period_s, error) ||
+      !t.optional_number("pair_period_s", 0.0, 3600.0, out.pair_period_s, error))
     return false;
   if (out.path.empty()) {
     error = t.error_at("path", "empty: the recording's file (NAME.mcap)");

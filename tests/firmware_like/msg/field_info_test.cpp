@@ -76,7 +76,7 @@ TEST(FieldInfo, EveryCatalogAndKernelMessageIsFullyDescribed) {
   expect_layout_matches<rcs::HierarchyEntry>(checked);
   expect_layout_matches<GroupTiming>(checked);
   expect_layout_matches<NodeTiming>(checked);
-  EXPECT_EQ(checked.size(), 17u + 3u + 6u);  // the catalog, the kernel, the element structs
+  EXPECT_EQ(checked.size(), 18u + 3u + 6u);  // the catalog, the kernel, the element structs
 }
 
 TEST(FieldInfo, KindsCountsAndOffsetsComeFromTheMembers) {

@@ -229,7 +229,7 @@ TEST(Recorder, RotatesBySizeAndDeletesTheOldestPastTheBudget) {
 }
 
 TEST(MessageSchema, EveryKernelAndCatalogTypeHasASchemaAndTrailingZerosAreLeftOut) {
-  EXPECT_EQ(recorded_types().size(), 3u + 17u);
+  EXPECT_EQ(recorded_types().size(), 3u + 18u);
   for (const RecordedType& t : recorded_types()) {
     const std::string text = schema_text(t);
     EXPECT_EQ(text.rfind(std::string("struct ") + t.type_name + " " + std::to_string(t.size), 0),

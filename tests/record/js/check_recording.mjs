@@ -1,5 +1,5 @@
 // Reads recordings with Foxglove's @mcap/core (a reader no one here wrote; docs/recording.md):
-//   node check_recording.mjs COUNTS.json FILE.mcap [FILE.mcap...]
+//   node check_recording.mjs [--pairs WxH] COUNTS.json FILE.mcap [FILE.mcap...]
 // COUNTS.json is the recorder's own account (`traverse run --record` writes it). Checks, over the
 // files together: every recorded channel is listed with a schema of encoding traverse.struct;
 // each channel's message count equals the recorder's count and the file's statistics; per
@@ -12,9 +12,19 @@ import { loadDecompressHandlers } from "@mcap/support";
 import { readFileSync } from "node:fs";
 import { parseSchema, decode } from "./traverse_struct.mjs";
 
-const [countsFile, ...files] = process.argv.slice(2);
+// --pairs WxH: SP1's raw camera pairs (sp1_*.pair, CameraPair) must be there, every pair SP1
+// grabbed (pair_number 1, 2, ... without a gap), each W x H, its two images filling exactly the
+// message's used bytes, neither image blank.
+const args = process.argv.slice(2);
+let pairs = null;
+if (args[0] === "--pairs") {
+  const [w, h] = args[1].split("x").map(Number);
+  pairs = { width: w, height: h };
+  args.splice(0, 2);
+}
+const [countsFile, ...files] = args;
 if (!countsFile || files.length === 0) {
-  console.error("usage: node check_recording.mjs COUNTS.json FILE.mcap [FILE.mcap...]");
+  console.error("usage: node check_recording.mjs [--pairs WxH] COUNTS.json FILE.mcap [FILE.mcap...]");
   process.exit(2);
 }
 const fail = (why) => {
@@ -52,7 +62,7 @@ for (const file of files) {
     const topic = topics.get(m.channelId);
     const schema = schemas.get(reader.channelsById.get(m.channelId).schemaId);
     let s = seen.get(topic);
-    if (!s) seen.set(topic, (s = { count: 0, lastLogTime: -1n, lastSequence: -1 }));
+    if (!s) seen.set(topic, (s = { count: 0, lastLogTime: -1n, lastSequence: -1, pairs: 0 }));
     if (m.logTime < s.lastLogTime) fail(`${topic}: log time ${m.logTime} after ${s.lastLogTime}`);
     if (m.sequence <= s.lastSequence) fail(`${topic}: sequence ${m.sequence} after ${s.lastSequence}`);
     s.lastLogTime = m.logTime;
@@ -69,6 +79,20 @@ for (const file of files) {
       fail(`${topic}: stamp_ns ${value.stamp_ns} after the log time ${m.logTime}`);
     if (schema.root.name === "NodeStatus" && topic.endsWith(".status") && value.name !== topic.slice(0, -7))
       fail(`${topic}: the status names "${value.name}"`);
+    if (pairs && schema.root.name === "CameraPair") {
+      const number = Number(value.pair_number);
+      if (number !== (s.lastPair ?? 0) + 1) fail(`${topic}: pair ${number} after ${s.lastPair ?? 0}`);
+      s.lastPair = number;
+      if (value.dropped === 0) {
+        if (value.width !== pairs.width || value.height !== pairs.height)
+          fail(`${topic}: a ${value.width} x ${value.height} pair, expected ${pairs.width} x ${pairs.height}`);
+        const image = value.width * value.height * value.channels;
+        if (m.data.length > 40 + 2 * image) fail(`${topic}: ${m.data.length} bytes for two ${image}-byte images`);
+        const left = value.pixels.subarray(0, image), right = value.pixels.subarray(image, 2 * image);
+        if (!left.some((b) => b !== 0) || !right.some((b) => b !== 0)) fail(`${topic}: pair ${number} has a blank image`);
+        ++s.pairs;
+      }
+    }
   }
   const stats = reader.statistics;
   if (!stats || stats.messageCount !== BigInt(messages)) fail(`${file}: statistics count ${stats?.messageCount}, read ${messages}`);
@@ -86,6 +110,13 @@ for (const file of files) {
 for (const c of counts.channels) {
   const got = seen.get(c.topic)?.count ?? 0;
   if (got !== c.recorded) fail(`${c.topic}: ${got} messages in the files, the recorder counted ${c.recorded}`);
+}
+if (pairs) {
+  for (const topic of ["sp1_left.pair", "sp1_right.pair"]) {
+    const n = seen.get(topic)?.pairs ?? 0;
+    if (n === 0) fail(`${topic}: no camera pair recorded`);
+    console.log(`${topic}: ${n} pairs of ${pairs.width} x ${pairs.height}, every one SP1 grabbed`);
+  }
 }
 const total = counts.channels.reduce((n, c) => n + c.recorded, 0);
 console.log(`ok: ${counts.channels.length} channels, ${total} messages, counts equal the recorder's`);

@@ -148,6 +148,7 @@ chunk_kib = 512
 rotate_mib = 100
 disk_budget_mib = 1000
 image_period_s = 0.5
+pair_period_s = 2
 )");
   VehicleFile f;
   ASSERT_TRUE(load_vehicle_file(path, f, e)) << e.to_string();
@@ -159,6 +160,8 @@ image_period_s = 0.5
   EXPECT_EQ(f.record.rotate_bytes, 100u << 20);
   EXPECT_EQ(f.record.disk_budget_bytes, 1000ull << 20);
   EXPECT_EQ(f.record.image_period_s, 0.5);
+  EXPECT_EQ(f.record.pair_period_s, 2.0);
+  EXPECT_EQ(record::RecorderOptions{}.pair_period_s, 0.0) << "by default every camera pair";
   EXPECT_FALSE(f.record.wait_for_room);
   const std::string bad =
       dir.write("bad.toml", head + "[record]\npath = \"x.mcap\"\ncompression = \"gzip\"\n");
