@@ -8,13 +8,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <utility>
 
 #include "drivers/camera/frame_source.hpp"
 #include "drivers/udp/udp_socket.hpp"
@@ -22,6 +25,7 @@
 #include "firmware_like/boards/vehicle/vehicle_file.hpp"
 #include "firmware_like/msg/json_value.hpp"
 #include "firmware_like/msg/known_types.hpp"
+#include "firmware_like/msg/perception_messages.hpp"
 #include "firmware_like/rcs/channel_config.hpp"
 #include "firmware_like/rcs/channel_store.hpp"
 #include "firmware_like/rcs/operator_key.hpp"
@@ -38,7 +42,10 @@ using boards::ControllerBoard;
 using boards::ControllerOptions;
 using boards::VehicleLinks;
 
-// SP1's cameras in a replay: open, and never a frame (SP1 is stood in for).
+// The SP1 nodes by eye, as the board names them.
+constexpr const char* kSp1Names[boards::kEyes] = {"sp1_left", "sp1_right"};
+
+// SP1's cameras in a replay that stands in for SP1: open, and never a frame.
 class NoFrames final : public drivers::camera::FrameSource {
  public:
   NoFrames(int width, int height) { format_.width = width, format_.height = height; }
@@ -53,6 +60,151 @@ class NoFrames final : public drivers::camera::FrameSource {
   drivers::camera::FrameCounters counters_;
 };
 
+// SP1's cameras in a replay of a recording that holds every pair the eye grabbed
+// (sp1_*.pair, msg::CameraPair): in each cycle the pair recorded in it (in lockstep its log time
+// is the release of the SP1 cycle that grabbed it; in real time the recorder's next cycle, so the
+// first SP1 cycle at or after it), kNone in a cycle that had none, kError where the source
+// dropped one. So the replayed SP1 reads exactly what it read.
+class RecordedPairs final : public drivers::camera::FrameSource {
+ public:
+  RecordedPairs(const record::McapRecording& recording, std::vector<std::size_t> messages,
+                const drivers::camera::ImageFormat& format, const rcs::Nanos& now)
+      : recording_(recording),
+        messages_(std::move(messages)),
+        format_(format),
+        now_(now),
+        pair_(std::make_unique<msg::CameraPair>()) {}
+  bool open(drivers::camera::OpenError&) override { return true; }
+  drivers::camera::GrabResult grab(drivers::camera::StereoFrame& out) override {
+    namespace camera = drivers::camera;
+    if (next_ >= messages_.size())
+      return {};
+    const record::McapMessage& m = recording_.messages[messages_[next_]];
+    if (static_cast<rcs::Nanos>(m.log_time) > now_)
+      return {};
+    ++next_;
+    const auto data = recording_.data(m);
+    const std::size_t image = format_.bytes();
+    const std::size_t used = offsetof(msg::CameraPair, pixels) + 2 * image;
+    // The recording left the trailing zeros out: they are put back up to the two images.
+    auto* bytes = reinterpret_cast<std::byte*>(pair_.get());
+    std::memset(bytes, 0, used);
+    std::memcpy(bytes, data.data(), std::min(data.size(), used));
+    const msg::CameraPair& p = *pair_;
+    if (p.dropped != 0) {
+      ++counters_.dropped;
+      return {camera::GrabStatus::kError, static_cast<camera::GrabError>(p.grab_error)};
+    }
+    if (p.width != format_.width || p.height != format_.height ||
+        p.channels != camera::bytes_per_pixel(format_.format) ||
+        !camera::copy_into(p.pixels, format_.stride(), p.width, p.height, format_.format,
+                           out.left) ||
+        !camera::copy_into(p.pixels + image, format_.stride(), p.width, p.height, format_.format,
+                           out.right)) {
+      ++counters_.dropped;
+      ++counters_.size_errors;
+      return {camera::GrabStatus::kError, camera::GrabError::kSizeMismatch};
+    }
+    out.timestamp = p.frame_stamp_ns;
+    out.sequence = p.frame_sequence;
+    ++counters_.frames;
+    return {camera::GrabStatus::kFrame, camera::GrabError::kNone};
+  }
+  void close() override {}
+  const drivers::camera::ImageFormat& format() const override { return format_; }
+  const drivers::camera::FrameCounters& counters() const override { return counters_; }
+  std::size_t fed() const { return next_; }
+
+ private:
+  const record::McapRecording& recording_;
+  std::vector<std::size_t> messages_;  // the eye's pairs, in order
+  std::size_t next_ = 0;
+  drivers::camera::ImageFormat format_;
+  const rcs::Nanos& now_;  // the release being run (set by the replay's first member of a group)
+  std::unique_ptr<msg::CameraPair> pair_;
+  drivers::camera::FrameCounters counters_;
+};
+
+// Whether one eye's SP1 can run on the recorded pairs: the eye's pair messages (in order) and
+// their format when every pair it grabbed is there, else why not (in one line).
+struct EyePairs {
+  std::vector<std::size_t> messages;
+  drivers::camera::ImageFormat format;
+  std::string why_not;  // "": SP1 of this eye can be replayed
+};
+
+EyePairs eye_pairs(const record::McapRecording& recording, const record::McapMetadata& run,
+                   const std::string& eye, const boards::EyeGeometry& geometry) {
+  EyePairs out;
+  const std::string topic = eye + ".pair";
+  const record::McapChannel* channel = nullptr;
+  for (const record::McapChannel& c : recording.channels)
+    if (c.topic == topic)
+      channel = &c;
+  if (channel == nullptr) {
+    out.why_not =
+        "the recording holds no camera pairs (sp1_*.pair: recorded before they were, "
+        "or left out of [record] channels)";
+    return out;
+  }
+  const std::string* rectify = run.find("rectify");
+  if (rectify == nullptr || *rectify != "pass-through") {
+    out.why_not =
+        "its pairs were rectified on the board with the eyes' calibration files, which "
+        "the recording does not hold (traverse.run rectify: " +
+        (rectify != nullptr ? *rectify : std::string("absent")) + ")";
+    return out;
+  }
+  const std::string* period = run.find("pair_period_s");
+  if (period == nullptr || std::atof(period->c_str()) != 0.0) {
+    char text[128] = "an unknown rate (traverse.run has no pair_period_s)";
+    if (period != nullptr)
+      std::snprintf(text, sizeof(text), "at most one pair per %g s (pair_period_s)",
+                    std::atof(period->c_str()));
+    out.why_not = std::string("the recording holds ") + text + ", not every pair SP1 grabbed";
+    return out;
+  }
+  // Only the fields before the pixels are read (the message is too large for the stack).
+  const auto pair = std::make_unique<msg::CameraPair>();
+  const msg::CameraPair& header = *pair;
+  constexpr std::size_t kHeader = offsetof(msg::CameraPair, pixels);
+  auto* bytes = reinterpret_cast<std::byte*>(pair.get());
+  for (std::size_t i = 0; i < recording.messages.size(); ++i) {
+    const record::McapMessage& m = recording.messages[i];
+    if (m.channel != channel->id)
+      continue;
+    const auto data = recording.data(m);
+    std::memset(bytes, 0, kHeader);
+    std::memcpy(bytes, data.data(), std::min(data.size(), kHeader));
+    if (header.pair_number != out.messages.size() + 1) {
+      out.why_not = "pair " + std::to_string(out.messages.size() + 1) + " of " + topic +
+                    " is not in the recording (dropped or missed by the recorder)";
+      return out;
+    }
+    if (header.dropped == 0 && out.format.width == 0) {
+      out.format.width = header.width;
+      out.format.height = header.height;
+      out.format.format = header.channels == 1 ? drivers::camera::PixelFormat::kGrey8
+                                               : drivers::camera::PixelFormat::kBgr8;
+      if (header.width != geometry.width || header.height != geometry.height ||
+          (header.channels != 1 && header.channels != 3)) {
+        out.why_not = topic + " holds " + std::to_string(header.width) + " x " +
+                      std::to_string(header.height) + " x " + std::to_string(header.channels) +
+                      " pairs, the eye is " + std::to_string(geometry.width) + " x " +
+                      std::to_string(geometry.height);
+        return out;
+      }
+    }
+    out.messages.push_back(i);
+  }
+  if (out.format.width == 0) {
+    // No pair at all: a SP1 that never grabbed one reads nothing in the replay either.
+    out.format.width = geometry.width;
+    out.format.height = geometry.height;
+  }
+  return out;
+}
+
 // One recorded channel as replay uses it.
 struct Track {
   std::uint16_t mcap_id = 0;
@@ -64,6 +216,9 @@ struct Track {
   std::size_t next = 0;               // the next to feed, or to compare with
   std::uint64_t cursor = 0;           // --check: our read position in the replayed channel
   std::uint64_t compared = 0;
+  // The recorder kept only some of the channel's messages (camera images, one per
+  // image_period_s): a replayed message is compared only with one recorded in its cycle.
+  bool thinned = false;
 };
 
 struct Difference {
@@ -130,7 +285,11 @@ class Feeder final : public rcs::Periodic {
   const char* name() const override { return name_.c_str(); }
   void add(Track& track) { tracks_.push_back(&track); }
   bool empty() const { return tracks_.empty(); }
+  // The release being run, for the recorded cameras (set first in every group).
+  void tell_time(rcs::Nanos* now) { now_ = now; }
   void run_cycle(const rcs::CycleContext& context) override {
+    if (now_ != nullptr)
+      *now_ = context.now;
     for (Track* t : tracks_) {
       while (t->next < t->messages.size()) {
         const record::McapMessage& m = recording_.messages[t->messages[t->next]];
@@ -150,6 +309,7 @@ class Feeder final : public rcs::Periodic {
   const record::McapRecording& recording_;
   std::vector<Track*> tracks_;
   std::vector<std::byte> buffer_;
+  rcs::Nanos* now_ = nullptr;
 };
 
 // Last in every group: reads what the replayed nodes wrote and compares it with the recording.
@@ -165,6 +325,10 @@ class Checker final : public rcs::Periodic {
   }
   const Difference& first() const { return first_; }
   std::uint64_t compared() const { return compared_; }
+  // Messages compared per writer (node), in the order the writers first came.
+  const std::vector<std::pair<std::string, std::uint64_t>>& compared_by_writer() const {
+    return by_writer_;
+  }
   void run_cycle(const rcs::CycleContext& context) override {
     for (Track* t : tracks_) {
       for (;;) {
@@ -172,6 +336,8 @@ class Checker final : public rcs::Periodic {
         const rcs::ReadResult r = t->core->read(t->cursor, replayed_.data(), scratch_.data());
         if (!r.is_new())
           break;
+        if (t->thinned && !recorded_in(*t, context.now))
+          continue;  // the recorder left this one out: nothing to compare it with
         compare(*t, context.now);
         ++t->next;
       }
@@ -202,10 +368,22 @@ class Checker final : public rcs::Periodic {
                   "): " + what;
   }
 
+  // A thinned track: whether a message was recorded in this cycle (one recorded in an earlier
+  // cycle that the replay never wrote is compared, and reported, as a difference).
+  bool recorded_in(const Track& t, rcs::Nanos now) const {
+    return t.next < t.messages.size() &&
+           static_cast<rcs::Nanos>(recording_.messages[t.messages[t.next]].log_time) <= now;
+  }
+
   void compare(Track& t, rcs::Nanos now) {
     if (now < from_)
       return;
     ++compared_;
+    auto counted = std::find_if(by_writer_.begin(), by_writer_.end(),
+                                [&](const auto& w) { return w.first == t.writer; });
+    if (counted == by_writer_.end())
+      counted = by_writer_.emplace(by_writer_.end(), t.writer, 0);
+    ++counted->second;
     if (t.next >= t.messages.size()) {
       report(now, t,
              "the replay wrote message " + std::to_string(t.next) + ", the recording has only " +
@@ -250,6 +428,7 @@ class Checker final : public rcs::Periodic {
   std::vector<std::byte> replayed_, recorded_;
   Difference first_;
   std::uint64_t compared_ = 0;
+  std::vector<std::pair<std::string, std::uint64_t>> by_writer_;
 };
 
 bool parse_eye(const std::string& text, boards::EyeGeometry& g) {
@@ -534,15 +713,36 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
         << "); without --check it replays approximately (each input at its log time)\n";
     return 1;
   }
-  std::vector<std::string> nodes = options.nodes.empty() ? replayable_nodes() : options.nodes;
-  for (const std::string& n : nodes) {
-    const auto& ok = replayable_nodes();
-    if (std::find(ok.begin(), ok.end(), n) == ok.end()) {
-      err << "error: --nodes: " << n
-          << " cannot be replayed (it reads devices, not channels; replayable: spc, wm1, "
-             "follower, sp2, wm2, planner, supervisor)\n";
+  // SP1 reads cameras: it runs again only on a recording of every pair it grabbed.
+  std::array<boards::EyeGeometry, boards::kEyes> eyes;
+  std::array<EyePairs, boards::kEyes> pairs;
+  std::vector<std::string> replayable = replayable_nodes();
+  for (std::size_t eye = 0; eye < boards::kEyes; ++eye) {
+    const std::string* text = run->find("eye" + std::to_string(eye));
+    if (text == nullptr || !parse_eye(*text, eyes[eye])) {
+      err << "error: " << options.file << ": no eye" << eye << " geometry in traverse.run\n";
       return 1;
     }
+    pairs[eye] = eye_pairs(recording, *run, kSp1Names[eye], eyes[eye]);
+    if (pairs[eye].why_not.empty())
+      replayable.push_back(kSp1Names[eye]);
+  }
+  std::vector<std::string> nodes = options.nodes.empty() ? replayable : options.nodes;
+  for (const std::string& n : nodes) {
+    if (std::find(replayable.begin(), replayable.end(), n) != replayable.end())
+      continue;
+    const auto eye = std::find(std::begin(kSp1Names), std::end(kSp1Names), n);
+    if (eye != std::end(kSp1Names)) {
+      err << "error: --nodes: " << n << " cannot be replayed: "
+          << pairs[static_cast<std::size_t>(eye - std::begin(kSp1Names))].why_not << "\n";
+      return 1;
+    }
+    err << "error: --nodes: " << n << " cannot be replayed (it reads devices, not channels; "
+        << "replayable:";
+    for (const std::string& r : replayable)
+      err << " " << r;
+    err << ")\n";
+    return 1;
   }
 
   // The operator station's steps: by the vehicle file's [operator] table, its instance too.
@@ -618,14 +818,24 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   links.can_fd = can[0];
   links.gps_fd = gps[0];
   links.imu_fd = imu[0];
-  std::array<std::unique_ptr<NoFrames>, boards::kEyes> cameras;
+  const auto replayed = [&](const std::string& node) {
+    return std::find(nodes.begin(), nodes.end(), node) != nodes.end();
+  };
+  // A replayed SP1 grabs the recorded pair of the release being run: the feeder, first in every
+  // group, says which.
+  rcs::Nanos release_now = 0;
+  std::array<std::unique_ptr<drivers::camera::FrameSource>, boards::kEyes> cameras;
+  std::array<RecordedPairs*, boards::kEyes> recorded_cameras{};
   for (std::size_t eye = 0; eye < boards::kEyes; ++eye) {
-    const std::string* text = run->find("eye" + std::to_string(eye));
-    if (text == nullptr || !parse_eye(*text, links.eyes[eye])) {
-      err << "error: " << options.file << ": no eye" << eye << " geometry in traverse.run\n";
-      return 1;
+    links.eyes[eye] = eyes[eye];
+    if (replayed(kSp1Names[eye])) {
+      auto source = std::make_unique<RecordedPairs>(recording, pairs[eye].messages,
+                                                    pairs[eye].format, release_now);
+      recorded_cameras[eye] = source.get();
+      cameras[eye] = std::move(source);
+    } else {
+      cameras[eye] = std::make_unique<NoFrames>(eyes[eye].width, eyes[eye].height);
     }
-    cameras[eye] = std::make_unique<NoFrames>(links.eyes[eye].width, links.eyes[eye].height);
     links.cameras[eye] = cameras[eye].get();
   }
 
@@ -633,6 +843,7 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   std::vector<Track> tracks(recording.channels.size());
   std::map<std::string, std::unique_ptr<Feeder>> stand_ins;
   Feeder feeder("replay-feed", recording);
+  feeder.tell_time(&release_now);
   // The recorded clock's zero: a lockstep run starts at 0; the vehicle image's clock is
   // CLOCK_MONOTONIC, so its replay starts at its first message (whole milliseconds, so the rate
   // groups' releases fall as in lockstep). --from, --to and the times printed count from it.
@@ -644,6 +855,11 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
     origin = static_cast<rcs::Nanos>(first) / rcs::kNanosPerMilli * rcs::kNanosPerMilli;
   }
   const rcs::Nanos from = origin + static_cast<rcs::Nanos>(std::llround(options.from_s * 1e9));
+  // The recorder kept camera images at most one per image_period_s (1 s before the recordings
+  // said so).
+  const std::string* image_period_text = run->find("image_period_s");
+  const double image_period_s =
+      image_period_text != nullptr ? std::atof(image_period_text->c_str()) : 1.0;
   Checker checker(recording, from);
   for (std::size_t i = 0; i < recording.channels.size(); ++i) {
     const record::McapChannel& c = recording.channels[i];
@@ -661,9 +877,6 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
         break;
       }
   }
-  const auto replayed = [&](const std::string& node) {
-    return std::find(nodes.begin(), nodes.end(), node) != nodes.end();
-  };
   controller.replay.nodes = nodes;
   controller.replay.stand_in = [&](const std::string& node) -> rcs::Periodic* {
     auto& s = stand_ins[node];
@@ -697,6 +910,11 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
     // store names as their writer.
     if (t.core == board->operator_command_channel())
       t.writer = "operator";
+    // A replayed SP1's recorded pairs are its cameras (RecordedPairs), not an output: the
+    // replay's SP1 writes none, as no recorder records it.
+    if (t.core->type_id() == msg::CameraPair::kTypeId && replayed(t.writer))
+      continue;
+    t.thinned = t.core->type_id() == msg::CameraImage::kTypeId && image_period_s > 0.0;
     if (replayed(t.writer)) {
       if (options.check)
         checker.add(t);
@@ -717,6 +935,21 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
   for (const std::string& n : nodes)
     out << " " << n;
   out << "; config " << controller.config_dir << "\n";
+  // The eyes SP1 runs on the recorded pairs, and why the others are stood in for (one line when
+  // both are, for one reason).
+  for (std::size_t eye = 0; eye < boards::kEyes; ++eye) {
+    if (replayed(kSp1Names[eye])) {
+      out << kSp1Names[eye] << ": on its " << pairs[eye].messages.size()
+          << " recorded camera pairs\n";
+    } else if (!pairs[eye].why_not.empty()) {
+      static_assert(boards::kEyes == 2);
+      const bool both = eye == 0 && pairs[1].why_not == pairs[0].why_not;
+      out << kSp1Names[eye] << (both ? std::string(", ") + kSp1Names[1] : std::string())
+          << " stood in for: " << pairs[eye].why_not << "\n";
+      if (both)
+        break;
+    }
+  }
   StatePublisher state_channel;
   if (!share.empty()) {
     out << "shared memory: " << store.channel_count() << " channels under instance " << share
@@ -814,7 +1047,17 @@ int run_replay_command(const ReplayOptions& options, std::istream& in, std::ostr
     out << "first difference: " << checker.first().text << "\n";
     return 4;
   }
-  out << "every output identical: " << checker.compared() << " messages compared\n";
+  out << "every output identical: " << checker.compared() << " messages compared (";
+  const char* separator = "";
+  for (const auto& [writer, count] : checker.compared_by_writer()) {
+    out << separator << writer << " " << count;
+    separator = ", ";
+  }
+  out << ")";
+  for (std::size_t eye = 0; eye < boards::kEyes; ++eye)
+    if (recorded_cameras[eye] != nullptr)
+      out << "; " << kSp1Names[eye] << " read " << recorded_cameras[eye]->fed() << " pairs";
+  out << "\n";
   return 0;
 }
 

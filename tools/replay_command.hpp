@@ -10,8 +10,11 @@
 // prints the channels that changed; with --vehicle FILE a step (or a run to a time, or on to the
 // end) also comes from the operator station, as an authenticated write_buffer command to
 // "replay.control" checked by the vehicle's own gate with the file's [operator] key, and the
-// replay's place is shared as "replay.state" for the station's page. POSE, BG0 comms and SP1 read
-// devices, not channels: they are always stood in for. The nodes start from an empty state folder:
+// replay's place is shared as "replay.state" for the station's page. POSE and BG0 comms read
+// devices, not channels: they are always stood in for; SP1 reads cameras, and runs again (on
+// its recorded pairs, sp1_*.pair) only when the recording holds every pair it grabbed, passed
+// through unrectified as `traverse run` does; otherwise it is stood in for and the replay says
+// why. The nodes start from an empty state folder:
 // a run that began from saved maps replays exactly only with --state DIR holding what it began
 // from. Host tool.
 #pragma once
@@ -25,9 +28,10 @@ namespace traverse::tools {
 
 struct ReplayOptions {
   std::string file;
-  std::vector<std::string> nodes;  // empty: every node that reads only channels
-  double from_s = 0.0;             // --check and --step start here (the nodes run from 0)
-  double to_s = -1.0;              // < 0: to the recording's end
+  // Empty: every node that reads only channels, and SP1's eyes whose every pair is recorded.
+  std::vector<std::string> nodes;
+  double from_s = 0.0;  // --check and --step start here (the nodes run from 0)
+  double to_s = -1.0;   // < 0: to the recording's end
   bool step = false;
   bool check = false;
   std::string config;  // "": the recording's config folder
@@ -40,7 +44,8 @@ struct ReplayOptions {
   std::string vehicle;
 };
 
-// The nodes replay can run: those whose every input is a channel.
+// The nodes replay can always run: those whose every input is a channel (SP1's eyes join them
+// for a recording of their every camera pair).
 const std::vector<std::string>& replayable_nodes();
 
 // 0: replayed (with --check: every output identical); 4: --check found a difference; 1: the

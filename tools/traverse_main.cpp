@@ -216,14 +216,16 @@ int main(int argc, char** argv) {
   CLI::App* replay_cmd = app.add_subcommand(
       "replay",
       "A recording of `traverse run --record` fed back to the controller's nodes in lockstep on "
-      "the recorded clock: every node not replayed (and POSE, comms, SP1, which read devices) "
-      "is stood in for by the messages it wrote. --check compares every output with the "
+      "the recorded clock: every node not replayed (and POSE and comms, which read devices; "
+      "SP1 too unless the recording holds every camera pair it grabbed) is stood in for by the "
+      "messages it wrote. --check compares every output with the "
       "recording and reports the first cycle, channel and field that differ (exit 4). A "
       "traverse-vehicle recording replays approximately, without --check. docs/recording.md");
   replay_cmd->add_option("file", replay.file, "The MCAP file")->required();
   replay_cmd->add_option("--nodes", replay_nodes,
                          "Nodes to run, comma-separated (default: spc,wm1,follower,sp2,wm2,"
-                         "planner,supervisor)");
+                         "planner,supervisor, and sp1_left,sp1_right when their pairs are all "
+                         "recorded)");
   replay_cmd->add_option("--from", replay.from_s, "Check and step from this recorded time (s)");
   replay_cmd->add_option("--to", replay.to_s, "Stop at this recorded time (s)");
   replay_cmd->add_flag("--step", replay.step,

@@ -16,8 +16,9 @@ add_test(NAME record_hil
                  ${CMAKE_CURRENT_BINARY_DIR}/hil)
 set_tests_properties(record_hil PROPERTIES LABELS "record;integration;hil" TIMEOUT 300
                      RESOURCE_LOCK hil)
-# `traverse replay --check` on a smoke recording: identical, then the first difference with one
-# node's config changed; --step.
+# `traverse replay --check` on a smoke recording: identical with SP1 run again on its recorded
+# camera pairs, then the first difference with one node's config changed (the follower's, SP1's
+# stereo matcher); --step; pairs thinned to one a second leave SP1 stood in for.
 add_test(NAME record_replay
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_replay_test.sh $<TARGET_FILE:traverse>
                  ${CMAKE_CURRENT_BINARY_DIR}/replay)
