@@ -151,6 +151,7 @@ await sleep(1500);
 second.close();
 
 while (Date.now() < deadline && (pending().length > 0 || channelTable === null)) await sleep(250);
+console.log(`every channel decoded or excused after ${((Date.now() - (deadline - seconds * 1000)) / 1000).toFixed(1)} s${pending().length ? ` (still pending: ${pending().slice(0, 5).join(" ")})` : ""}`);
 
 // Parameters: the controller's config, read-only.
 if (!parameters || parameters.length < 10) problems.push(`getParameters gave ${parameters?.length ?? 0} values`);
@@ -203,6 +204,19 @@ if (forged > 0) {
     if (i % 10 === 9) await sleep(20);
   }
   counter += BigInt(forged);
+  // After the flood (during it the kernel may drop one), the holder's heartbeats, as the page
+  // sends them, so control is not lost to the lease (control_lease_s) however long the vehicle
+  // takes to count the flood on a loaded machine.
+  let heartbeats = 0;
+  const heartbeat = () => {
+    client.sendMessage(commandChannel, good("heartbeat"));
+    heartbeats++;
+  };
+  let beating = null;
+  if (obeyed) {
+    heartbeat();
+    beating = setInterval(heartbeat, 2000);
+  }
   await sleep(2500);
   if (args["datagrams-file"]) {
     const sizes = existsSync(args["datagrams-file"]) ? readFileSync(args["datagrams-file"], "utf8").trim().split("\n").filter(Boolean) : [];
@@ -216,7 +230,11 @@ if (forged > 0) {
     while (Date.now() < deadlineLink && Object.entries(sent).some(([why, n]) => counted(why) < n)) await sleep(200);
     if (refusedOf(link, "bad_mac") === null) problems.push(`/traverse/operator.link has no refusal counts: ${JSON.stringify(link)?.slice(0, 300)}`);
     for (const [why, n] of Object.entries(sent)) if (counted(why) !== n) problems.push(`operator.link counted ${counted(why)} ${why}, not ${n}`);
-    const acceptedBad = (link?.accepted ?? 0) - (base?.accepted ?? 0) - (obeyed ? 1 : 0);
+    if (beating) {
+      clearInterval(beating);
+      await sleep(500);  // the last heartbeat counted before the release is
+    }
+    const acceptedBad = (link?.accepted ?? 0) - (base?.accepted ?? 0) - (obeyed ? 1 : 0) - heartbeats;
     if (acceptedBad !== 0) problems.push(`operator.link accepted ${acceptedBad} bad commands`);
     if (link?.estop) problems.push("a bad e-stop was obeyed");
     console.log(`operator.link: ${Object.entries(sent).map(([why, n]) => `${counted(why)}/${n} ${why}`).join(", ")} refused; ${acceptedBad} bad ones obeyed`);
@@ -225,7 +243,7 @@ if (forged > 0) {
       client.sendMessage(commandChannel, good("release_control"));
       const deadlineOk = Date.now() + 5000;
       while (Date.now() < deadlineOk && (link?.accepted ?? 0) === before) await sleep(100);
-      if ((link?.accepted ?? 0) !== before + 1) problems.push("release_control with the real key was not obeyed after the bad commands");
+      if ((link?.accepted ?? 0) !== before + 1) problems.push(`release_control with the real key was not obeyed after the bad commands (accepted ${before} -> ${link?.accepted}; link ${JSON.stringify(link)?.slice(0, 400)})`);
       else console.log("operator.link: the good commands around them obeyed (take_control, release_control)");
     }
   }
