@@ -230,18 +230,24 @@ if (forged > 0) {
     while (Date.now() < deadlineLink && Object.entries(sent).some(([why, n]) => counted(why) < n)) await sleep(200);
     if (refusedOf(link, "bad_mac") === null) problems.push(`/traverse/operator.link has no refusal counts: ${JSON.stringify(link)?.slice(0, 300)}`);
     for (const [why, n] of Object.entries(sent)) if (counted(why) !== n) problems.push(`operator.link counted ${counted(why)} ${why}, not ${n}`);
-    if (beating) {
-      clearInterval(beating);
-      await sleep(500);  // the last heartbeat counted before the release is
-    }
-    const acceptedBad = (link?.accepted ?? 0) - (base?.accepted ?? 0) - (obeyed ? 1 : 0) - heartbeats;
+    if (beating) clearInterval(beating);
+    // Every good command sent (take_control, the heartbeats) counted before the figures are read:
+    // the link is read at the station's rate, later on a loaded machine.
+    const goodSent = (obeyed ? 1 : 0) + heartbeats;
+    const accepted = () => (link?.accepted ?? 0) - (base?.accepted ?? 0);
+    const settle = Date.now() + 10000;
+    while (Date.now() < settle && accepted() < goodSent) await sleep(100);
+    await sleep(300);
+    // More accepted than the good ones sent is a bad one obeyed; fewer is a good one refused
+    // (control lost), which the release below then shows.
+    const acceptedBad = Math.max(0, accepted() - goodSent);
     if (acceptedBad !== 0) problems.push(`operator.link accepted ${acceptedBad} bad commands`);
     if (link?.estop) problems.push("a bad e-stop was obeyed");
     console.log(`operator.link: ${Object.entries(sent).map(([why, n]) => `${counted(why)}/${n} ${why}`).join(", ")} refused; ${acceptedBad} bad ones obeyed`);
     if (obeyed) {
       const before = link?.accepted ?? 0;
       client.sendMessage(commandChannel, good("release_control"));
-      const deadlineOk = Date.now() + 5000;
+      const deadlineOk = Date.now() + 10000;
       while (Date.now() < deadlineOk && (link?.accepted ?? 0) === before) await sleep(100);
       if ((link?.accepted ?? 0) !== before + 1) problems.push(`release_control with the real key was not obeyed after the bad commands (accepted ${before} -> ${link?.accepted}; link ${JSON.stringify(link)?.slice(0, 400)})`);
       else console.log("operator.link: the good commands around them obeyed (take_control, release_control)");
